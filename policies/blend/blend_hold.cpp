@@ -1,0 +1,51 @@
+// Bounded-blend HOLD: u_t = wrap(u_{t-1} + b * wrap(p_t - u_{t-1})),
+// b = alpha while h_t <= max_hold, rho afterwards.
+#include <cstdint>
+
+#include "confgate/sdk/angles.hpp"
+#include "confgate/sdk/export.hpp"
+#include "confgate/sdk/hold_policy.hpp"
+
+namespace confgate::policies {
+
+class BoundedBlendHold final : public sdk::HoldPolicy {
+ public:
+  void configure(const sdk::ParameterSet& parameters) override {
+    alpha_ = parameters.number("alpha");
+    rho_ = parameters.number("rho");
+    max_hold_ = static_cast<std::uint32_t>(parameters.integer("max_hold"));
+  }
+
+  double hold(double previous_command, double prediction, std::uint32_t hold_count) noexcept override {
+    const double b = hold_count <= max_hold_ ? alpha_ : rho_;
+    return sdk::wrap_deg(previous_command + b * sdk::wrap_deg(prediction - previous_command));
+  }
+
+ private:
+  double alpha_ = 0.1;
+  double rho_ = 0.3;
+  std::uint32_t max_hold_ = 15;
+};
+
+namespace {
+const confgate_param_spec kParams[] = {
+    {"alpha", CONFGATE_PARAM_NUMBER, "0.1", "",
+     "Blend factor for short holds (h <= max_hold): the command moves this fraction of the way to "
+     "the prediction each held frame. Small, because a held prediction failed a reliability check.",
+     0.0, 1.0},
+    {"rho", CONFGATE_PARAM_NUMBER, "0.3", "",
+     "Recovery blend factor once h > max_hold: larger than alpha so a long hold cannot leave the "
+     "command stale.",
+     0.0, 1.0},
+    {"max_hold", CONFGATE_PARAM_INTEGER, "15", "frames",
+     "Held frames blended with alpha before switching to rho (15 frames = 0.5 s at 30 Hz).", 0.0,
+     4294967295.0},
+};
+}  // namespace
+
+}  // namespace confgate::policies
+
+CONFGATE_EXPORT_PLUGIN(confgate::policies::BoundedBlendHold, confgate::sdk::HoldPolicy,
+                       "confgate/BoundedBlendHold",
+                       "Blends towards the prediction during HOLD: alpha for short holds, rho after max_hold.",
+                       confgate::policies::kParams)

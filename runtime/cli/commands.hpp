@@ -1,0 +1,11 @@
+// Subcommands of the confgate CLI; each registers itself on the app.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace confgate::cli {
+
+void add_replay_command(CLI::App& app);
+void add_plugins_command(CLI::App& app);
+
+}  // namespace confgate::cli

@@ -1,0 +1,80 @@
+// confgate replay INPUT.csv [...]: run a recorded sequence through a gate.
+#include <cstdio>
+#include <optional>
+#include <string>
+
+#include "commands.hpp"
+#include "confgate/runtime/csv.hpp"
+#include "confgate/runtime/gate_builder.hpp"
+#include "confgate/runtime/gate_config.hpp"
+#include "confgate/runtime/loader.hpp"
+#include "confgate/runtime/replay.hpp"
+#include "confgate/runtime/replay_input.hpp"
+
+namespace confgate::cli {
+namespace {
+
+struct ReplayOptions {
+  std::string input;
+  std::string config;
+  std::string gate;
+  std::string policy;
+  std::optional<double> tau_area, tau_sigma, alpha, rho;
+  std::optional<long long> window, max_hold;
+  std::string decisions_out;
+  std::string metrics_out;
+  bool quiet = false;
+};
+
+std::string text(double v) { return runtime::format_double(v); }
+
+void run(const ReplayOptions& o) {
+  using namespace confgate::runtime;
+  GateConfig config = o.config.empty() ? default_gate_config() : read_gate_config(o.config);
+  if (!o.gate.empty()) select_gate_variant(config, *parse_gate_variant(o.gate));
+  if (!o.policy.empty()) select_hold_policy(config, o.policy == "freeze" ? kFreezeHoldClass : kBlendHoldClass);
+  if (o.tau_area) override_parameter(config, kAreaProxyClass, "tau_area", text(*o.tau_area), "--tau-area");
+  if (o.tau_sigma) override_parameter(config, kStabilityProxyClass, "tau_sigma", text(*o.tau_sigma), "--tau-sigma");
+  if (o.window) override_parameter(config, kStabilityProxyClass, "window", std::to_string(*o.window), "--window");
+  if (o.alpha) override_parameter(config, kBlendHoldClass, "alpha", text(*o.alpha), "--alpha");
+  if (o.rho) override_parameter(config, kBlendHoldClass, "rho", text(*o.rho), "--rho");
+  if (o.max_hold) override_parameter(config, kBlendHoldClass, "max_hold", std::to_string(*o.max_hold), "--max-hold");
+
+  PluginLoader loader(PluginLoader::default_search_path());
+  const ReplayInput input = read_replay_input(o.input);
+  const ReplayOutcome outcome = run_replay(input, loader, config);
+  // Outputs are written only after the whole run succeeded.
+  if (!o.decisions_out.empty()) write_decisions_csv(o.decisions_out, input, outcome);
+  if (!o.metrics_out.empty()) write_metrics_json(o.metrics_out, outcome.metrics);
+  if (!o.quiet) {
+    std::printf("confgate replay: %s (%zu stream%s, %zu frames)\ngate:\n%s\n%s", o.input.c_str(),
+                input.streams.size(), input.streams.size() == 1 ? "" : "s", input.rows.size(),
+                describe_gate(loader, config).c_str(), format_metrics_table(input, outcome).c_str());
+  }
+}
+
+}  // namespace
+
+void add_replay_command(CLI::App& app) {
+  auto options = std::make_shared<ReplayOptions>();
+  CLI::App* cmd = app.add_subcommand("replay", "Replay a recorded sequence (CSV) through a gate and report metrics");
+  cmd->add_option("input", options->input, "CSV with frame,cx,cy,area,aspect_ratio,theta_hat[,theta_gt,stream,...]")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--config", options->config, "gate YAML (proxies and hold policy as plugins)")->check(CLI::ExistingFile);
+  cmd->add_option("--gate", options->gate, "paper gate variant (replaces the config's proxies)")
+      ->check(CLI::IsMember({"always", "area", "stability", "full"}));
+  cmd->add_option("--policy", options->policy, "HOLD policy")->check(CLI::IsMember({"freeze", "blend"}));
+  cmd->add_option("--tau-area", options->tau_area, "area threshold (fraction of image area)");
+  cmd->add_option("--tau-sigma", options->tau_sigma, "stability threshold [deg]");
+  cmd->add_option("--window", options->window, "stability window k [frames]");
+  cmd->add_option("--alpha", options->alpha, "blend factor for short holds");
+  cmd->add_option("--rho", options->rho, "blend factor after max-hold held frames");
+  cmd->add_option("--max-hold", options->max_hold, "held frames blended with alpha [frames]");
+  cmd->add_option("--out", options->decisions_out, "write per-frame decisions (CSV)");
+  cmd->add_option("--metrics", options->metrics_out, "write metrics (JSON)");
+  cmd->add_flag("-q,--quiet", options->quiet, "print nothing on success");
+  cmd->callback([options] { run(*options); });
+}
+
+}  // namespace confgate::cli

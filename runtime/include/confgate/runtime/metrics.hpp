@@ -1,0 +1,46 @@
+// The paper's evaluation metrics, accumulated frame by frame.
+// err(x, y) = |wrap(x - y)|; jerk J_t = |wrap(u_t - u_{t-1}) - wrap(u_{t-1} - u_{t-2})|.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+
+namespace confgate::runtime {
+
+struct Metrics {
+  std::uint64_t frames = 0;
+  std::uint64_t executed = 0;
+  std::optional<double> exec_frac;   // executed / frames (null without frames)
+  std::optional<double> mae_exec;    // mean err(g, p) over executed frames (null if none or no ground truth)
+  std::optional<double> mae_issued;  // mean err(g, u)
+  std::optional<double> mean_jerk;   // over t = 3..T of each stream (null if no such t)
+  std::optional<double> mae_pred;    // mean err(g, p) over all frames
+  std::optional<double> rmse_pred;   // sqrt(mean err(g, p)^2)
+};
+
+/// One accumulator per stream (jerk differences never cross streams);
+/// merge() pools streams frame-weighted.
+class MetricsAccumulator {
+ public:
+  /// theta_gt NaN means "no ground truth for this frame".
+  void add(double theta_hat, double theta_gt, double command, bool executed) noexcept;
+  void merge(const MetricsAccumulator& other) noexcept;
+  Metrics result() const noexcept;
+
+ private:
+  std::uint64_t frames_ = 0;
+  std::uint64_t executed_ = 0;
+  std::uint64_t truth_frames_ = 0;
+  std::uint64_t truth_executed_ = 0;
+  double sum_err_pred_ = 0.0;
+  double sum_sq_err_pred_ = 0.0;
+  double sum_err_exec_ = 0.0;
+  double sum_err_issued_ = 0.0;
+  double sum_jerk_ = 0.0;
+  std::uint64_t jerk_terms_ = 0;
+  double u1_ = 0.0;  // u_{t-1}
+  double u2_ = 0.0;  // u_{t-2}
+  std::uint64_t stream_frames_ = 0;  // frames of the stream fed through add()
+};
+
+}  // namespace confgate::runtime

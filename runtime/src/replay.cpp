@@ -1,0 +1,134 @@
+#include "confgate/runtime/replay.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "confgate/runtime/csv.hpp"
+#include "confgate/runtime/gate_builder.hpp"
+
+namespace confgate::runtime {
+
+ReplayOutcome run_replay(const ReplayInput& input, PluginLoader& loader, const GateConfig& config) {
+  std::vector<DecisionEngine> engines;
+  engines.reserve(input.streams.size());
+  for (std::size_t s = 0; s < input.streams.size(); ++s) engines.push_back(build_engine(loader, config));
+
+  ReplayOutcome out;
+  const std::size_t proxies = engines.front().proxy_count();
+  for (std::size_t i = 0; i < proxies; ++i) {
+    out.proxy_ids.push_back(engines.front().proxy(i).id);
+    out.proxy_classes.push_back(engines.front().proxy(i).class_name);
+  }
+  out.policy_class = engines.front().policy_class();
+  out.decisions.resize(input.rows.size());
+  out.proxy_values.resize(input.rows.size() * proxies);
+
+  std::vector<MetricsAccumulator> accumulators(input.streams.size());
+  for (std::size_t r = 0; r < input.rows.size(); ++r) {
+    const std::uint32_t s = input.stream_of_row[r];
+    DecisionEngine& engine = engines[s];
+    const Decision d = engine.step(input.rows[r]);
+    out.decisions[r] = d;
+    const auto verdicts = engine.verdicts();
+    for (std::size_t i = 0; i < proxies; ++i) out.proxy_values[r * proxies + i] = verdicts[i].value;
+    accumulators[s].add(input.rows[r].theta_hat, input.theta_gt[r], d.command, d.action == Action::kExecute);
+  }
+  MetricsAccumulator pooled;
+  for (const auto& a : accumulators) {
+    out.stream_metrics.push_back(a.result());
+    pooled.merge(a);
+  }
+  out.metrics = pooled.result();
+  return out;
+}
+
+namespace {
+std::string number_or_empty(double v) { return std::isnan(v) ? std::string() : format_double(v); }
+
+std::string csv_field(const std::string& text) {
+  if (text.find_first_of(",\"\n") == std::string::npos) return text;
+  std::string out = "\"";
+  for (char c : text) out += (c == '"') ? std::string("\"\"") : std::string(1, c);
+  return out + "\"";
+}
+}  // namespace
+
+void write_decisions_csv(const std::filesystem::path& file, const ReplayInput& input, const ReplayOutcome& outcome) {
+  const std::size_t proxies = outcome.proxy_ids.size();
+  std::size_t sigma_index = proxies;  // the stability proxy's value is the sigma column
+  for (std::size_t i = 0; i < proxies; ++i)
+    if (outcome.proxy_classes[i] == kStabilityProxyClass) { sigma_index = i; break; }
+
+  AtomicFileWriter writer(file);
+  std::ostream& out = writer.stream();
+  out << "frame,theta_hat,theta_gt,area,sigma,action,hold_count,u,stream,failed";
+  for (const auto& id : outcome.proxy_ids) out << "," << csv_field("proxy." + id);
+  out << "\n";
+  std::string line;
+  for (std::size_t r = 0; r < input.rows.size(); ++r) {
+    const auto& obs = input.rows[r];
+    const Decision& d = outcome.decisions[r];
+    const double* values = outcome.proxy_values.data() + r * proxies;
+    line.clear();
+    line += std::to_string(obs.frame) + ",";
+    line += number_or_empty(obs.theta_hat) + ",";
+    line += number_or_empty(input.theta_gt[r]) + ",";
+    line += format_double(obs.area) + ",";
+    line += (sigma_index < proxies ? number_or_empty(values[sigma_index]) : std::string()) + ",";
+    line += action_name(d.action);
+    line += "," + std::to_string(d.hold_count) + "," + format_double(d.command) + ",";
+    line += csv_field(input.streams[input.stream_of_row[r]]) + ",";
+    std::string failed;
+    for (std::size_t i = 0; i < proxies; ++i)
+      if (d.failed_mask & (1u << i)) failed += (failed.empty() ? "" : "|") + outcome.proxy_ids[i];
+    line += csv_field(failed);
+    for (std::size_t i = 0; i < proxies; ++i) line += "," + number_or_empty(values[i]);
+    out << line << "\n";
+  }
+  writer.commit();
+}
+
+std::string metrics_json(const Metrics& m) {
+  const auto value = [](const std::optional<double>& v) { return v ? format_double(*v) : std::string("null"); };
+  std::ostringstream out;
+  out << "{\"frames\": " << m.frames << ", \"exec_frac\": " << value(m.exec_frac)
+      << ", \"mae_exec\": " << value(m.mae_exec) << ", \"mae_issued\": " << value(m.mae_issued)
+      << ", \"mean_jerk\": " << value(m.mean_jerk) << ", \"mae_pred\": " << value(m.mae_pred)
+      << ", \"rmse_pred\": " << value(m.rmse_pred) << "}";
+  return out.str();
+}
+
+void write_metrics_json(const std::filesystem::path& file, const Metrics& metrics) {
+  AtomicFileWriter writer(file);
+  writer.stream() << metrics_json(metrics) << "\n";
+  writer.commit();
+}
+
+std::string format_metrics_table(const ReplayInput& input, const ReplayOutcome& outcome) {
+  const auto cell = [](const std::optional<double>& v, int digits) {
+    if (!v) return std::string("n/a");
+    char buffer[64];
+    std::snprintf(buffer, sizeof buffer, "%.*f", digits, *v);
+    return std::string(buffer);
+  };
+  std::ostringstream out;
+  const auto row = [&](const std::string& name, const Metrics& m) {
+    char buffer[256];
+    std::snprintf(buffer, sizeof buffer, "%-16s %8llu %9s %10s %11s %10s %10s %10s\n", name.c_str(),
+                  static_cast<unsigned long long>(m.frames), cell(m.exec_frac, 4).c_str(), cell(m.mae_exec, 6).c_str(),
+                  cell(m.mae_issued, 6).c_str(), cell(m.mean_jerk, 6).c_str(), cell(m.mae_pred, 6).c_str(),
+                  cell(m.rmse_pred, 6).c_str());
+    out << buffer;
+  };
+  out << "stream             frames exec_frac   mae_exec  mae_issued  mean_jerk   mae_pred  rmse_pred\n";
+  if (input.streams.size() > 1)
+    for (std::size_t s = 0; s < input.streams.size(); ++s) row(input.streams[s], outcome.stream_metrics[s]);
+  row(input.streams.size() > 1 ? "all" : (input.streams.front().empty() ? "all" : input.streams.front()),
+      outcome.metrics);
+  out << "(angles in deg; mean_jerk in deg/step^2" << (input.has_ground_truth ? "" : "; no theta_gt column: error metrics n/a")
+      << ")\n";
+  return out.str();
+}
+
+}  // namespace confgate::runtime
