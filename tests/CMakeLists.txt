@@ -1,1 +1,50 @@
+find_package(GTest REQUIRED)
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+include(GoogleTest)
 
+add_subdirectory(fixtures)
+
+# One binary for the unit tests; files mirror the source tree.
+add_executable(confgate_unit_tests
+  plugins/sdk/test_angles.cpp
+  proxies/test_area_proxy.cpp
+  proxies/test_stability_proxy.cpp
+  policies/test_freeze_hold.cpp
+  policies/test_blend_hold.cpp
+  runtime/test_csv.cpp
+  runtime/test_decision_engine.cpp
+  runtime/test_gate_config.cpp
+  runtime/test_loader.cpp
+  runtime/test_manifest.cpp
+  runtime/test_metrics.cpp
+  runtime/test_parameter_input.cpp
+  runtime/test_replay.cpp
+  runtime/test_replay_input.cpp)
+target_include_directories(confgate_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(confgate_unit_tests PRIVATE confgate_runtime GTest::gmock GTest::gtest GTest::gtest_main ${CMAKE_DL_LIBS})
+target_compile_definitions(confgate_unit_tests PRIVATE
+  CONFGATE_TEST_PLUGIN_DIR="${CONFGATE_BUILD_PLUGIN_DIR}"
+  CONFGATE_TEST_FIXTURE_DIR="${CONFGATE_FIXTURE_DIR}"
+  CONFGATE_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+confgate_set_warnings(confgate_unit_tests)
+add_dependencies(confgate_unit_tests ${CONFGATE_FIXTURE_TARGETS}
+  confgate_area_proxy confgate_stability_proxy confgate_freeze_hold confgate_blend_hold)
+gtest_discover_tests(confgate_unit_tests DISCOVERY_TIMEOUT 30)
+
+# The CLI end to end, and the replay against an independent Python reference.
+add_test(NAME cli.replay
+  COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_replay_cli.py
+          $<TARGET_FILE:confgate> ${PROJECT_SOURCE_DIR})
+add_test(NAME cli.replay_matches_reference
+  COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/reference/test_against_reference.py
+          $<TARGET_FILE:confgate> ${PROJECT_SOURCE_DIR}/examples/data/sample_sequence.csv)
+add_test(NAME cli.plugins
+  COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_plugins_cli.py $<TARGET_FILE:confgate>)
+
+# The out-of-tree example built against a temporary install prefix.
+add_test(NAME examples.custom_proxy
+  COMMAND ${CMAKE_COMMAND}
+          -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+          -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/custom_proxy_work
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/examples/test_custom_proxy.cmake)
+set_tests_properties(examples.custom_proxy PROPERTIES TIMEOUT 300)

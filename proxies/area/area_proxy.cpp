@@ -10,6 +10,10 @@ class AreaProxy final : public sdk::ReliabilityProxy {
  public:
   void configure(const sdk::ParameterSet& parameters) override { tau_area_ = parameters.number("tau_area"); }
   void reset() noexcept override {}
+  void evaluate_batch(std::span<const sdk::Observation> in, std::span<sdk::ProxyVerdict> out) noexcept override {
+    sdk::evaluate_each(*this, in, out);
+  }
+
   sdk::ProxyVerdict evaluate(const sdk::Observation& observation) noexcept override {
     // Written as a negated "less than" would let NaN pass; this form fails it.
     return {observation.area, true, observation.area >= tau_area_};

@@ -29,6 +29,10 @@ class StabilityProxy final : public sdk::ReliabilityProxy {
     next_ = 0;
   }
 
+  void evaluate_batch(std::span<const sdk::Observation> in, std::span<sdk::ProxyVerdict> out) noexcept override {
+    sdk::evaluate_each(*this, in, out);
+  }
+
   sdk::ProxyVerdict evaluate(const sdk::Observation& observation) noexcept override {
     const double newest = observation.theta_hat;
     history_[next_] = newest;
@@ -36,17 +40,20 @@ class StabilityProxy final : public sdk::ReliabilityProxy {
     if (seen_ < window_) ++seen_;
     if (seen_ < window_) return {std::numeric_limits<double>::quiet_NaN(), false, false};
 
-    // Two passes over k values: exact enough and cheaper than a running
-    // update that would need the wrapped deviations re-based every frame.
-    double sum = 0.0;
-    for (std::size_t i = 0; i < window_; ++i) sum += sdk::wrap_deg(history_[i] - newest);
-    const double mean = sum / static_cast<double>(window_);
-    double squares = 0.0;
+    // One pass over the k deviations d_j from the newest prediction. Because
+    // d_0 = 0, every |d_j| is bounded by a small multiple of sigma * sqrt(k)
+    // whenever sigma is small, so E[d^2] - E[d]^2 cannot cancel
+    // catastrophically (this is the shifted-data variance algorithm).
+    double sum = 0.0, squares = 0.0;
     for (std::size_t i = 0; i < window_; ++i) {
-      const double d = sdk::wrap_deg(history_[i] - newest) - mean;
+      const double d = sdk::wrap_deg(history_[i] - newest);
+      sum += d;
       squares += d * d;
     }
-    const double sigma = std::sqrt(squares / static_cast<double>(window_));
+    const double k = static_cast<double>(window_);
+    const double mean = sum / k;
+    const double variance = squares / k - mean * mean;
+    const double sigma = variance > 0.0 ? std::sqrt(variance) : 0.0;
     return {sigma, true, sigma <= tau_sigma_};
   }
 

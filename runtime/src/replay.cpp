@@ -24,15 +24,28 @@ ReplayOutcome run_replay(const ReplayInput& input, PluginLoader& loader, const G
   out.decisions.resize(input.rows.size());
   out.proxy_values.resize(input.rows.size() * proxies);
 
+  // Gather each stream's rows so its engine sees them as one contiguous batch.
+  std::vector<std::vector<std::size_t>> rows_of_stream(input.streams.size());
+  for (std::size_t r = 0; r < input.rows.size(); ++r) rows_of_stream[input.stream_of_row[r]].push_back(r);
+
   std::vector<MetricsAccumulator> accumulators(input.streams.size());
-  for (std::size_t r = 0; r < input.rows.size(); ++r) {
-    const std::uint32_t s = input.stream_of_row[r];
-    DecisionEngine& engine = engines[s];
-    const Decision d = engine.step(input.rows[r]);
-    out.decisions[r] = d;
-    const auto verdicts = engine.verdicts();
-    for (std::size_t i = 0; i < proxies; ++i) out.proxy_values[r * proxies + i] = verdicts[i].value;
-    accumulators[s].add(input.rows[r].theta_hat, input.theta_gt[r], d.command, d.action == Action::kExecute);
+  std::vector<sdk::Observation> observations;
+  std::vector<Decision> decisions;
+  std::vector<sdk::ProxyVerdict> verdicts;
+  for (std::size_t s = 0; s < input.streams.size(); ++s) {
+    const auto& rows = rows_of_stream[s];
+    observations.clear();
+    for (std::size_t r : rows) observations.push_back(input.rows[r]);
+    decisions.resize(rows.size());
+    verdicts.resize(rows.size() * proxies);
+    engines[s].step_batch(observations, decisions, verdicts);
+    for (std::size_t j = 0; j < rows.size(); ++j) {
+      const std::size_t r = rows[j];
+      const Decision& d = decisions[j];
+      out.decisions[r] = d;
+      for (std::size_t i = 0; i < proxies; ++i) out.proxy_values[r * proxies + i] = verdicts[j * proxies + i].value;
+      accumulators[s].add(input.rows[r].theta_hat, input.theta_gt[r], d.command, d.action == Action::kExecute);
+    }
   }
   MetricsAccumulator pooled;
   for (const auto& a : accumulators) {

@@ -7,7 +7,11 @@
 #include <string>
 #include <vector>
 
+#include <algorithm>
+#include <cmath>
+
 #include "confgate/runtime/loader.hpp"
+#include "confgate/sdk/angles.hpp"
 #include "confgate/sdk/hold_policy.hpp"
 #include "confgate/sdk/observation.hpp"
 #include "confgate/sdk/reliability_proxy.hpp"
@@ -44,6 +48,13 @@ class DecisionEngine {
   /// A non-finite prediction is held without consulting proxies or policy.
   Decision step(const sdk::Observation& observation) noexcept;
 
+  /// step() over consecutive frames of this stream, with identical results:
+  /// each proxy judges a chunk of frames per virtual call. When
+  /// verdicts_out is not empty it receives in.size() x proxy_count()
+  /// verdicts, row-major. out.size() must equal in.size().
+  void step_batch(std::span<const sdk::Observation> in, std::span<Decision> out,
+                  std::span<sdk::ProxyVerdict> verdicts_out = {}) noexcept;
+
   /// Verdicts of the last step(), one per proxy in configuration order.
   std::span<const sdk::ProxyVerdict> verdicts() const noexcept { return verdicts_; }
   std::size_t proxy_count() const noexcept { return proxies_.size(); }
@@ -63,6 +74,94 @@ class DecisionEngine {
   std::uint32_t hold_count_ = 0;
   bool has_command_ = false;
   std::uint32_t all_proxies_mask_ = 0;
+  static constexpr std::size_t kChunk = 256;
+  std::vector<sdk::ProxyVerdict> chunk_verdicts_;  // kChunk per proxy, proxy-major
+
+  Decision decide(double prediction, std::uint32_t failed) noexcept;
 };
+
+// Defined inline: the per-frame path is a few virtual calls, and letting the
+// caller inline the rest keeps the plugin overhead small.
+inline Decision DecisionEngine::step(const sdk::Observation& observation) noexcept {
+  Decision decision;
+  const double prediction = observation.theta_hat;
+  if (!std::isfinite(prediction)) {
+    // Nothing trustworthy to judge or blend towards: hold the last command.
+    decision.failed_mask = all_proxies_mask_;
+    hold_count_ += 1;
+    decision.hold_count = hold_count_;
+    decision.command = previous_command_;
+    for (auto& v : verdicts_) v = sdk::ProxyVerdict{};
+    return decision;
+  }
+
+  std::uint32_t failed = 0;
+  const std::size_t n = raw_proxies_.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const sdk::ProxyVerdict verdict = raw_proxies_[i]->evaluate(observation);
+    verdicts_[i] = verdict;
+    failed |= static_cast<std::uint32_t>(!(verdict.ready && verdict.pass)) << i;
+  }
+  return decide(prediction, failed);
+}
+
+inline Decision DecisionEngine::decide(double prediction, std::uint32_t failed) noexcept {
+  Decision decision;
+  decision.failed_mask = failed;
+  double command;
+  if (failed == 0) {
+    decision.action = Action::kExecute;
+    hold_count_ = 0;
+    command = sdk::wrap_deg(prediction);
+  } else {
+    decision.action = Action::kHold;
+    hold_count_ += 1;
+    if (!has_command_) {
+      command = sdk::wrap_deg(prediction);  // u_1 = p_1: there is no earlier command to hold
+    } else {
+      command = sdk::wrap_deg(policy_->hold(previous_command_, prediction, hold_count_));
+      if (!std::isfinite(command)) command = previous_command_;  // a misbehaving policy never yields NaN
+    }
+  }
+  decision.hold_count = hold_count_;
+  decision.command = command;
+  previous_command_ = command;
+  has_command_ = true;
+  return decision;
+}
+
+inline void DecisionEngine::step_batch(std::span<const sdk::Observation> in, std::span<Decision> out,
+                                       std::span<sdk::ProxyVerdict> verdicts_out) noexcept {
+  const std::size_t n = raw_proxies_.size();
+  for (std::size_t start = 0; start < in.size(); start += kChunk) {
+    const std::size_t count = std::min(kChunk, in.size() - start);
+    const auto chunk = in.subspan(start, count);
+    bool all_finite = true;
+    for (const auto& o : chunk) all_finite &= std::isfinite(o.theta_hat);
+    if (!all_finite) {
+      // Rare: keep step()'s rule that proxies never see a non-finite prediction.
+      for (std::size_t f = 0; f < count; ++f) {
+        out[start + f] = step(chunk[f]);
+        if (!verdicts_out.empty())
+          for (std::size_t i = 0; i < n; ++i) verdicts_out[(start + f) * n + i] = verdicts_[i];
+      }
+      continue;
+    }
+    for (std::size_t i = 0; i < n; ++i)
+      raw_proxies_[i]->evaluate_batch(chunk, std::span(chunk_verdicts_.data() + i * kChunk, count));
+    for (std::size_t f = 0; f < count; ++f) {
+      std::uint32_t failed = 0;
+      for (std::size_t i = 0; i < n; ++i) {
+        const sdk::ProxyVerdict& v = chunk_verdicts_[i * kChunk + f];
+        failed |= static_cast<std::uint32_t>(!(v.ready && v.pass)) << i;
+      }
+      out[start + f] = decide(chunk[f].theta_hat, failed);
+    }
+    if (!verdicts_out.empty())
+      for (std::size_t f = 0; f < count; ++f)
+        for (std::size_t i = 0; i < n; ++i) verdicts_out[(start + f) * n + i] = chunk_verdicts_[i * kChunk + f];
+    for (std::size_t i = 0; i < n; ++i) verdicts_[i] = chunk_verdicts_[i * kChunk + count - 1];
+  }
+}
 
 }  // namespace confgate::runtime

@@ -38,9 +38,12 @@ class PluginLibrary {
 /// Deleter that destroys the instance inside its own library, then releases
 /// the library (so the code of the destructor is still mapped when it runs).
 struct PluginDeleter {
-  std::shared_ptr<PluginLibrary> library;
+  // mutable: unique_ptr::reset() keeps its deleter, and the library must be
+  // released together with the instance, not when the handle object dies.
+  mutable std::shared_ptr<PluginLibrary> library;
   void operator()(void* instance) const noexcept {
     if (instance != nullptr && library) library->descriptor().destroy(instance);
+    library.reset();
   }
 };
 

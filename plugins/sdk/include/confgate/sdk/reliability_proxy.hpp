@@ -1,7 +1,9 @@
 // Plugin family: a reliability proxy judges one frame.
 #pragma once
 
+#include <cstddef>
 #include <limits>
+#include <span>
 
 #include "confgate/sdk/observation.hpp"
 #include "confgate/sdk/parameters.hpp"
@@ -25,6 +27,21 @@ class ReliabilityProxy {
   /// Forget all history, as if no frame had been seen.
   virtual void reset() noexcept = 0;
   virtual ProxyVerdict evaluate(const Observation& observation) noexcept = 0;
+
+  /// Consecutive frames of one stream at once (out.size() == in.size()):
+  /// one virtual call per chunk instead of per frame. Must equal calling
+  /// evaluate() on each frame in order. Override with
+  /// `sdk::evaluate_each(*this, in, out)` to let the compiler inline a final
+  /// class's evaluate() into the loop.
+  virtual void evaluate_batch(std::span<const Observation> in, std::span<ProxyVerdict> out) noexcept {
+    for (std::size_t i = 0; i < in.size(); ++i) out[i] = evaluate(in[i]);
+  }
 };
+
+/// Loop over a batch calling Proxy::evaluate non-virtually (Proxy final).
+template <typename Proxy>
+inline void evaluate_each(Proxy& proxy, std::span<const Observation> in, std::span<ProxyVerdict> out) noexcept {
+  for (std::size_t i = 0; i < in.size(); ++i) out[i] = proxy.Proxy::evaluate(in[i]);
+}
 
 }  // namespace confgate::sdk

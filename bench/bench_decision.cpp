@@ -1,0 +1,170 @@
+// Decision layer throughput: the full gate + bounded blend through the
+// loaded plugins (virtual calls into four dlopen()ed libraries) against a
+// fused hand-written loop computing the same thing. Both run on the same
+// frames; the fused loop's commands are checked against the engine's first.
+//
+//   build/bench/confgate_bench_decision
+// reports items_per_second = frames/s per core (single thread).
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <random>
+#include <vector>
+
+#include "confgate/runtime/gate_builder.hpp"
+#include "confgate/runtime/gate_config.hpp"
+#include "confgate/runtime/loader.hpp"
+#include "confgate/sdk/angles.hpp"
+
+namespace {
+using namespace confgate;
+
+constexpr std::size_t kFrames = 1 << 20;
+constexpr double kTauArea = 0.025583, kTauSigma = 0.256323, kAlpha = 0.1, kRho = 0.3;
+constexpr std::uint32_t kMaxHold = 15;
+// Runtime value, as a hand-written loop reading its configuration would have.
+std::size_t window_from_config() {
+  volatile std::size_t k = 5;
+  return k;
+}
+
+const std::vector<sdk::Observation>& frames() {
+  static const std::vector<sdk::Observation> data = [] {
+    std::mt19937_64 rng(42);
+    std::normal_distribution<double> noise(0.0, 0.15);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    std::vector<sdk::Observation> v(kFrames);
+    double heading = 150.0;
+    for (std::size_t i = 0; i < kFrames; ++i) {
+      heading = sdk::wrap_deg(heading + 0.03);
+      v[i].frame = static_cast<std::int64_t>(i);
+      v[i].area = 0.02 + 0.06 * u(rng);  // ~9% below tau_area
+      v[i].theta_hat = sdk::wrap_deg(heading + noise(rng) * (u(rng) < 0.05 ? 10.0 : 1.0));
+    }
+    return v;
+  }();
+  return data;
+}
+
+runtime::DecisionEngine make_engine() {
+  static runtime::PluginLoader loader({CONFGATE_BENCH_PLUGIN_DIR});
+  return runtime::build_engine(loader, runtime::default_gate_config());
+}
+
+// The same arithmetic as the four plugins and the engine, inlined.
+struct FusedGate {
+  std::vector<double> history = std::vector<double>(window_from_config());
+  std::size_t window = history.size();
+  std::size_t seen = 0, next = 0;
+  double previous = 0.0;
+  std::uint32_t hold = 0;
+  bool has_command = false;
+
+  double step(const sdk::Observation& o) noexcept {
+    const double p = o.theta_hat;
+    history[next] = p;
+    next = next + 1 == window ? 0 : next + 1;
+    if (seen < window) ++seen;
+    bool stable = false;
+    if (seen == window) {
+      double sum = 0.0, sq = 0.0;
+      for (std::size_t i = 0; i < window; ++i) {
+        const double d = sdk::wrap_deg(history[i] - p);
+        sum += d;
+        sq += d * d;
+      }
+      const double k = static_cast<double>(window);
+      const double mean = sum / k;
+      const double var = sq / k - mean * mean;
+      stable = (var > 0.0 ? std::sqrt(var) : 0.0) <= kTauSigma;
+    }
+    double u;
+    if (o.area >= kTauArea && stable) {
+      hold = 0;
+      u = sdk::wrap_deg(p);
+    } else {
+      ++hold;
+      if (!has_command) {
+        u = sdk::wrap_deg(p);
+      } else {
+        const double b = hold <= kMaxHold ? kAlpha : kRho;
+        u = sdk::wrap_deg(previous + b * sdk::wrap_deg(p - previous));
+      }
+    }
+    previous = u;
+    has_command = true;
+    return u;
+  }
+};
+
+void check_equivalence() {
+  auto engine = make_engine();
+  auto batch_engine = make_engine();
+  std::vector<runtime::Decision> batch(frames().size());
+  batch_engine.step_batch(frames(), batch);
+  FusedGate fused;
+  for (std::size_t i = 0; i < frames().size(); ++i) {
+    const auto& o = frames()[i];
+    const double a = engine.step(o).command, b = fused.step(o), c = batch[i].command;
+    if (a != b || a != c) {
+      std::fprintf(stderr, "engine, fused loop and batch disagree at frame %lld: %.17g %.17g %.17g\n",
+                   static_cast<long long>(o.frame), a, b, c);
+      std::exit(1);
+    }
+  }
+}
+
+// Batch entry point: what replay and evaluation use.
+void BM_DecisionEngineThroughPlugins(benchmark::State& state) {
+  auto engine = make_engine();
+  const auto& data = frames();
+  std::vector<runtime::Decision> decisions(data.size());
+  for (auto _ : state) {
+    engine.reset();
+    engine.step_batch(data, decisions);
+    double acc = 0.0;
+    for (const auto& d : decisions) acc += d.command;
+    benchmark::DoNotOptimize(acc);
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * data.size()));
+}
+BENCHMARK(BM_DecisionEngineThroughPlugins)->Unit(benchmark::kMillisecond);
+
+// One frame at a time: what a live node does per received detection.
+void BM_DecisionEngineFrameByFrame(benchmark::State& state) {
+  auto engine = make_engine();
+  const auto& data = frames();
+  for (auto _ : state) {
+    engine.reset();
+    double acc = 0.0;
+    for (const auto& o : data) acc += engine.step(o).command;
+    benchmark::DoNotOptimize(acc);
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * data.size()));
+}
+BENCHMARK(BM_DecisionEngineFrameByFrame)->Unit(benchmark::kMillisecond);
+
+void BM_FusedHandWrittenLoop(benchmark::State& state) {
+  const auto& data = frames();
+  for (auto _ : state) {
+    FusedGate fused;
+    double acc = 0.0;
+    for (const auto& o : data) acc += fused.step(o);
+    benchmark::DoNotOptimize(acc);
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * data.size()));
+}
+BENCHMARK(BM_FusedHandWrittenLoop)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  check_equivalence();
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -1,0 +1,136 @@
+#!/usr/bin/env python3
+"""End-to-end tests of `confgate replay`: outputs, flags, config, bad input.
+Usage: test_replay_cli.py CONFGATE_BINARY SOURCE_DIR"""
+import csv
+import json
+import math
+import os
+import subprocess
+import sys
+import tempfile
+import unittest
+
+BINARY, SOURCE = sys.argv[1], sys.argv[2]
+HEADER = "frame,cx,cy,area,aspect_ratio,theta_hat,theta_gt\n"
+# The hand-worked 7-frame sequence of tests/runtime/test_decision_engine.cpp.
+SEQUENCE = HEADER + "".join(
+    f"{t},0.5,0.5,{a},1,{p},10\n"
+    for t, (a, p) in enumerate([(0.05, 10), (0.05, 11), (0.05, 10), (0.01, 10.1),
+                                (0.05, 10.2), (0.05, 10.1), (0.05, 10.2)], start=1))
+
+
+def run(*args, env=None):
+    return subprocess.run([BINARY, *map(str, args)], capture_output=True, text=True, env=env)
+
+
+class ReplayCli(unittest.TestCase):
+    def setUp(self):
+        self.tmp = tempfile.TemporaryDirectory()
+        self.dir = self.tmp.name
+
+    def tearDown(self):
+        self.tmp.cleanup()
+
+    def write(self, name, text):
+        path = os.path.join(self.dir, name)
+        with open(path, "w") as f:
+            f.write(text)
+        return path
+
+    def test_hand_sequence_outputs(self):
+        src = self.write("in.csv", SEQUENCE)
+        out, met = os.path.join(self.dir, "d.csv"), os.path.join(self.dir, "m.json")
+        r = run("replay", src, "--window", 2, "--out", out, "--metrics", met)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertIn("exec_frac", r.stdout)
+        with open(out) as f:
+            rows = list(csv.DictReader(f))
+        with open(out) as f:
+            header = f.readline().strip().split(",")
+        self.assertEqual(header[:8], ["frame", "theta_hat", "theta_gt", "area", "sigma", "action", "hold_count", "u"])
+        self.assertEqual([r["action"] for r in rows], ["HOLD"] * 4 + ["EXECUTE"] * 3)
+        self.assertEqual([int(r["hold_count"]) for r in rows], [1, 2, 3, 4, 0, 0, 0])
+        for got, want in zip([float(r["u"]) for r in rows], [10, 10.1, 10.09, 10.091, 10.2, 10.1, 10.2]):
+            self.assertAlmostEqual(got, want, places=12)
+        self.assertEqual(rows[0]["sigma"], "")
+        self.assertEqual(float(rows[1]["sigma"]), 0.5)
+        self.assertEqual(rows[3]["failed"], "area")
+        with open(met) as f:
+            m = json.load(f)
+        self.assertEqual(set(m), {"frames", "exec_frac", "mae_exec", "mae_issued", "mean_jerk", "mae_pred", "rmse_pred"})
+        self.assertEqual(m["frames"], 7)
+        self.assertAlmostEqual(m["exec_frac"], 3 / 7, places=15)
+        self.assertAlmostEqual(m["mae_issued"], 0.781 / 7, places=12)
+        self.assertAlmostEqual(m["mean_jerk"], 0.638 / 5, places=12)
+        self.assertAlmostEqual(m["rmse_pred"], math.sqrt(1.1 / 7), places=12)
+
+    def test_values_round_trip(self):
+        src = self.write("in.csv", HEADER + "1,0.5,0.5,0.1,1,0.1234567890123456789,0\n2,0.5,0.5,0.1,1,1e-20,0\n")
+        out = os.path.join(self.dir, "d.csv")
+        self.assertEqual(run("replay", src, "--gate", "always", "--out", out).returncode, 0)
+        with open(out) as f:
+            rows = list(csv.DictReader(f))
+        self.assertEqual(float(rows[0]["u"]), 0.1234567890123456789)
+        self.assertEqual(float(rows[1]["u"]), 1e-20)
+
+    def test_freeze_flag_and_config_file(self):
+        src = self.write("in.csv", SEQUENCE)
+        cfg = self.write("g.yaml", "gate:\n  proxies: [area, stability]\n  stability:\n"
+                         "    plugin: confgate/StabilityProxy\n    window: 2\n"
+                         "  hold_policy:\n    plugin: confgate/FreezeHold\n")
+        met = os.path.join(self.dir, "m.json")
+        r = run("replay", src, "--config", cfg, "--metrics", met)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        with open(met) as f:
+            self.assertAlmostEqual(json.load(f)["mae_issued"], 0.5 / 7, places=12)
+        # Flags override the file: blend with alpha 0.1 gives the blend numbers.
+        r = run("replay", src, "--config", cfg, "--policy", "blend", "--metrics", met)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        with open(met) as f:
+            self.assertAlmostEqual(json.load(f)["mae_issued"], 0.781 / 7, places=12)
+
+    def test_defaults_are_full_gate_paper_thresholds_and_blend(self):
+        r = run("replay", os.path.join(SOURCE, "examples/data/sample_sequence.csv"))
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertIn("confgate/AreaProxy tau_area=0.025583", r.stdout)
+        self.assertIn("confgate/StabilityProxy window=5 tau_sigma=0.256323", r.stdout)
+        self.assertIn("confgate/BoundedBlendHold alpha=0.1 rho=0.3 max_hold=15", r.stdout)
+
+    def test_bad_input_stops_without_output(self):
+        cases = {
+            "missing column": ("frame,cx,cy,area,aspect_ratio\n1,0.5,0.5,0.1,1\n", "column 'theta_hat'"),
+            "non-number": (HEADER + "1,0.5,0.5,0.1,1,10,10\n2,0.5,0.5,x,1,10,10\n", ":3: column 'area'"),
+            "nan": (HEADER + "1,0.5,0.5,0.1,1,NaN,10\n", ":2: column 'theta_hat'"),
+            "area": (HEADER + "1,0.5,0.5,1.5,1,10,10\n", ":2: column 'area'"),
+            "frames": (HEADER + "5,0.5,0.5,0.1,1,10,10\n4,0.5,0.5,0.1,1,10,10\n", ":3: column 'frame'"),
+        }
+        for name, (text, expect) in cases.items():
+            with self.subTest(name):
+                src = self.write("bad.csv", text)
+                out, met = os.path.join(self.dir, "d.csv"), os.path.join(self.dir, "m.json")
+                r = run("replay", src, "--out", out, "--metrics", met)
+                self.assertNotEqual(r.returncode, 0)
+                self.assertIn("bad.csv", r.stderr)
+                self.assertIn(expect, r.stderr)
+                self.assertFalse(os.path.exists(out))
+                self.assertFalse(os.path.exists(met))
+                self.assertEqual(os.listdir(self.dir), ["bad.csv"])
+
+    def test_flag_for_unused_plugin_is_an_error(self):
+        src = self.write("in.csv", SEQUENCE)
+        r = run("replay", src, "--policy", "freeze", "--alpha", 0.2)
+        self.assertNotEqual(r.returncode, 0)
+        self.assertIn("--alpha", r.stderr)
+
+    def test_bad_config_names_file_and_line(self):
+        src = self.write("in.csv", SEQUENCE)
+        cfg = self.write("g.yaml", "gate:\n  proxies: [area]\n  area:\n    plugin: confgate/AreaProxy\n"
+                         "    tau_areaa: 0.1\n")
+        r = run("replay", src, "--config", cfg)
+        self.assertNotEqual(r.returncode, 0)
+        self.assertIn("g.yaml:5", r.stderr)
+        self.assertIn("unknown parameter 'tau_areaa'", r.stderr)
+
+
+if __name__ == "__main__":
+    unittest.main(argv=sys.argv[:1], verbosity=2)

@@ -1,0 +1,94 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "confgate/runtime/loader.hpp"
+#include "test_support.hpp"
+
+namespace {
+using confgate::sdk::Observation;
+using confgate::sdk::ProxyVerdict;
+using confgate::sdk::ReliabilityProxy;
+
+confgate::runtime::PluginPtr<ReliabilityProxy> make(int window, double tau) {
+  return confgate::test::builtin_loader().create<ReliabilityProxy>(
+      "confgate/StabilityProxy",
+      {{"window", {std::to_string(window), "test"}}, {"tau_sigma", {std::to_string(tau), "test"}}});
+}
+
+std::vector<ProxyVerdict> feed(ReliabilityProxy& proxy, const std::vector<double>& predictions) {
+  std::vector<ProxyVerdict> out;
+  for (double p : predictions) {
+    Observation o;
+    o.area = 0.1;
+    o.theta_hat = p;
+    out.push_back(proxy.evaluate(o));
+  }
+  return out;
+}
+
+// k = 3: windows {10,12,14} -> sqrt(8/3); {12,14,14} -> sqrt(8/9); {14,14,14} -> 0.
+TEST(StabilityProxy, HandWorkedWindow) {
+  auto proxy = make(3, 1.0);
+  const auto v = feed(*proxy, {10, 12, 14, 14, 14});
+  EXPECT_FALSE(v[0].ready);
+  EXPECT_FALSE(v[0].pass);
+  EXPECT_TRUE(std::isnan(v[0].value));
+  EXPECT_FALSE(v[1].ready);
+  EXPECT_FALSE(v[1].pass);
+  ASSERT_TRUE(v[2].ready);
+  EXPECT_NEAR(v[2].value, std::sqrt(8.0 / 3.0), 1e-12);
+  EXPECT_FALSE(v[2].pass);
+  EXPECT_NEAR(v[3].value, std::sqrt(8.0 / 9.0), 1e-12);
+  EXPECT_TRUE(v[3].pass);
+  EXPECT_NEAR(v[4].value, 0.0, 1e-12);
+  EXPECT_TRUE(v[4].pass);
+}
+
+// Across the seam {179, -179, 177} is {179, 181, 177}: deviations from 177
+// are {2, 4, 0}, std sqrt(8/3). Without the wrap it would be ~167 deg.
+TEST(StabilityProxy, ContinuousAcrossTheSeam) {
+  auto proxy = make(3, 2.0);
+  const auto v = feed(*proxy, {179.0, -179.0, 177.0, -178.0});
+  EXPECT_NEAR(v[2].value, std::sqrt(8.0 / 3.0), 1e-12);
+  EXPECT_TRUE(v[2].pass);
+  // {-179, 177, -178} = {181, 177, 182}: mean 180, deviations {1,-3,2}: sqrt(14/3)
+  EXPECT_NEAR(v[3].value, std::sqrt(14.0 / 3.0), 1e-12);
+  EXPECT_FALSE(v[3].pass);
+}
+
+TEST(StabilityProxy, ThresholdIsInclusive) {
+  auto proxy = make(2, 0.5);
+  const auto v = feed(*proxy, {10.0, 11.0});  // pop std of {10, 11} = 0.5
+  EXPECT_DOUBLE_EQ(v[1].value, 0.5);
+  EXPECT_TRUE(v[1].pass);
+}
+
+TEST(StabilityProxy, ResetForgetsTheWindow) {
+  auto proxy = make(2, 10.0);
+  feed(*proxy, {1.0, 2.0});
+  proxy->reset();
+  const auto v = feed(*proxy, {5.0});
+  EXPECT_FALSE(v[0].ready);
+}
+
+TEST(StabilityProxy, MatchesPlainRollingStdOnLongSequence) {
+  // Away from the seam the proxy equals the paper's rolling population std.
+  auto proxy = make(5, 1.0);
+  std::vector<double> p;
+  for (int i = 0; i < 200; ++i) p.push_back(20.0 + 3.0 * std::sin(i * 0.7) + 0.01 * i);
+  const auto v = feed(*proxy, p);
+  for (std::size_t t = 4; t < p.size(); ++t) {
+    double mean = 0.0;
+    for (std::size_t j = 0; j < 5; ++j) mean += p[t - j] / 5.0;
+    double var = 0.0;
+    for (std::size_t j = 0; j < 5; ++j) var += (p[t - j] - mean) * (p[t - j] - mean) / 5.0;
+    EXPECT_NEAR(v[t].value, std::sqrt(var), 1e-11) << t;
+  }
+}
+
+TEST(StabilityProxy, RejectsWindowBelowTwo) {
+  EXPECT_THROW(make(1, 1.0), confgate::runtime::ParameterError);
+}
+}  // namespace

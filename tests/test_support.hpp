@@ -1,0 +1,51 @@
+// Paths and helpers shared by the unit tests.
+#pragma once
+
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "confgate/runtime/loader.hpp"
+#include "confgate/sdk/hold_policy.hpp"
+#include "confgate/sdk/reliability_proxy.hpp"
+
+namespace confgate::test {
+
+inline std::filesystem::path builtin_plugin_dir() { return CONFGATE_TEST_PLUGIN_DIR; }
+inline std::filesystem::path fixture_dir(const std::string& name) {
+  return std::filesystem::path(CONFGATE_TEST_FIXTURE_DIR) / name;
+}
+inline std::filesystem::path source_dir() { return CONFGATE_TEST_SOURCE_DIR; }
+
+/// A loader that sees only the built-in plugins (no environment influence).
+inline runtime::PluginLoader& builtin_loader() {
+  static runtime::PluginLoader loader({builtin_plugin_dir()});
+  return loader;
+}
+
+/// A fresh directory under the system temp dir, removed on destruction.
+class TempDir {
+ public:
+  TempDir() {
+    std::random_device rd;
+    path_ = std::filesystem::temp_directory_path() / ("confgate-test-" + std::to_string(rd()) + std::to_string(rd()));
+    std::filesystem::create_directories(path_);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  const std::filesystem::path& path() const { return path_; }
+  std::filesystem::path write(const std::string& name, const std::string& content) const {
+    const auto file = path_ / name;
+    std::ofstream(file) << content;
+    return file;
+  }
+
+ private:
+  std::filesystem::path path_;
+};
+
+}  // namespace confgate::test
