@@ -6,10 +6,13 @@
 //   build/bench/confgate_bench_decision
 // reports items_per_second = frames/s per core (single thread).
 #include <benchmark/benchmark.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
+#include <string>
 #include <random>
 #include <vector>
 
@@ -158,13 +161,38 @@ void BM_FusedHandWrittenLoop(benchmark::State& state) {
 }
 BENCHMARK(BM_FusedHandWrittenLoop)->Unit(benchmark::kMillisecond);
 
+// Console output plus, at the end, each benchmark's time relative to the
+// fused loop measured in the same process.
+class RatioReporter : public benchmark::ConsoleReporter {
+ public:
+  RatioReporter() : ConsoleReporter(isatty(STDOUT_FILENO) ? OO_Defaults : OO_Tabular) {}
+  void ReportRuns(const std::vector<Run>& runs) override {
+    for (const auto& run : runs)
+      if (run.run_type == Run::RT_Iteration && run.iterations > 0)
+        seconds_per_iteration_[run.run_name.function_name] = run.GetAdjustedRealTime();
+    ConsoleReporter::ReportRuns(runs);
+  }
+  void Finalize() override {
+    ConsoleReporter::Finalize();
+    const auto base = seconds_per_iteration_.find("BM_FusedHandWrittenLoop");
+    if (base == seconds_per_iteration_.end()) return;
+    std::printf("\nratio to BM_FusedHandWrittenLoop (time per frame; target <= 1.5 through plugins):\n");
+    for (const auto& [name, t] : seconds_per_iteration_)
+      std::printf("  %-34s %.2fx\n", name.c_str(), t / base->second);
+  }
+
+ private:
+  std::map<std::string, double> seconds_per_iteration_;
+};
+
 }  // namespace
 
 int main(int argc, char** argv) {
   check_equivalence();
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
+  RatioReporter reporter;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
   benchmark::Shutdown();
   return 0;
 }

@@ -96,6 +96,15 @@ class ReplayCli(unittest.TestCase):
         self.assertIn("confgate/StabilityProxy window=5 tau_sigma=0.256323", r.stdout)
         self.assertIn("confgate/BoundedBlendHold alpha=0.1 rho=0.3 max_hold=15", r.stdout)
 
+    def test_example_config_is_the_default_gate(self):
+        data = os.path.join(SOURCE, "examples/data/sample_sequence.csv")
+        a, b = os.path.join(self.dir, "a.json"), os.path.join(self.dir, "b.json")
+        self.assertEqual(run("replay", data, "--metrics", a, "-q").returncode, 0)
+        r = run("replay", data, "--config", os.path.join(SOURCE, "examples/gate.yaml"), "--metrics", b, "-q")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        with open(a) as fa, open(b) as fb:
+            self.assertEqual(json.load(fa), json.load(fb))
+
     def test_bad_input_stops_without_output(self):
         cases = {
             "missing column": ("frame,cx,cy,area,aspect_ratio\n1,0.5,0.5,0.1,1\n", "column 'theta_hat'"),
