@@ -1,11 +1,14 @@
 // Paths and helpers shared by the unit tests.
 #pragma once
 
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <random>
 #include <string>
 #include <vector>
+
+#include <gtest/gtest.h>
 
 #include "confgate/runtime/loader.hpp"
 #include "confgate/sdk/hold_policy.hpp"
@@ -18,6 +21,22 @@ inline std::filesystem::path fixture_dir(const std::string& name) {
   return std::filesystem::path(CONFGATE_TEST_FIXTURE_DIR) / name;
 }
 inline std::filesystem::path source_dir() { return CONFGATE_TEST_SOURCE_DIR; }
+
+/// The message of the Error that fn throws; a test failure (and "") when it
+/// throws nothing or something else.
+template <typename Error, typename Fn>
+std::string message_of(Fn&& fn) {
+  try {
+    fn();
+  } catch (const Error& e) {
+    return e.what();
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "wrong exception type: " << e.what();
+    return {};
+  }
+  ADD_FAILURE() << "no exception";
+  return {};
+}
 
 /// A loader that sees only the built-in plugins (no environment influence).
 inline runtime::PluginLoader& builtin_loader() {

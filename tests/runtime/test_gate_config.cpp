@@ -13,12 +13,8 @@ using ::testing::HasSubstr;
 
 std::string error_of(const std::string& yaml) {
   confgate::test::TempDir dir;
-  try {
-    read_gate_config(dir.write("g.yaml", yaml));
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no error";
+  const auto file = dir.write("g.yaml", yaml);
+  return confgate::test::message_of<InputError>([&] { read_gate_config(file); });
 }
 
 TEST(GateConfig, ReadsNav2StyleConfig) {

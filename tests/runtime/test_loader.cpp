@@ -17,20 +17,7 @@ using confgate::sdk::HoldPolicy;
 using confgate::sdk::ReliabilityProxy;
 using confgate::test::fixture_dir;
 
-template <typename Error, typename Fn>
-std::string message_of(Fn&& fn) {
-  try {
-    fn();
-  } catch (const Error& e) {
-    return e.what();
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "wrong exception type: " << e.what();
-    return {};
-  }
-  ADD_FAILURE() << "no exception";
-  return {};
-}
-
+using confgate::test::message_of;
 using ::testing::HasSubstr;
 
 TEST(PluginLoader, FindsBuiltinsInTheBuildTree) {

@@ -13,12 +13,7 @@ using ::testing::HasSubstr;
 std::string error_of(const std::string& xml) {
   confgate::test::TempDir dir;
   const auto file = dir.write("m.xml", xml);
-  try {
-    read_manifest(file);
-  } catch (const ManifestError& e) {
-    return e.what();
-  }
-  return "no error";
+  return confgate::test::message_of<ManifestError>([&] { read_manifest(file); });
 }
 
 TEST(Manifest, ReadsPluginlibStyleManifest) {

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "confgate/runtime/loader_errors.hpp"
+#include "test_support.hpp"
 
 namespace {
 using namespace confgate::runtime;
@@ -20,12 +21,7 @@ const confgate_param_spec kSpecs[] = {
 };
 
 std::string error_of(const ParameterInputs& in) {
-  try {
-    build_parameter_set("lab/P", kSpecs, 4, in);
-  } catch (const ParameterError& e) {
-    return e.what();
-  }
-  return "no error";
+  return confgate::test::message_of<ParameterError>([&] { build_parameter_set("lab/P", kSpecs, 4, in); });
 }
 
 TEST(ParameterInput, DefaultsFillMissingValues) {

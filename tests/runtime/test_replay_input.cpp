@@ -15,12 +15,7 @@ const char* kHeader = "frame,cx,cy,area,aspect_ratio,theta_hat,theta_gt\n";
 std::string error_of(const std::string& body, const char* header = kHeader) {
   confgate::test::TempDir dir;
   const auto file = dir.write("in.csv", std::string(header) + body);
-  try {
-    read_replay_input(file);
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no error";
+  return confgate::test::message_of<InputError>([&] { read_replay_input(file); });
 }
 
 TEST(ReplayInput, ReadsStreamsAndOptionalColumns) {
@@ -59,7 +54,8 @@ TEST(ReplayInput, NonFiniteRejected) {
 TEST(ReplayInput, AreaOutsideUnitInterval) {
   EXPECT_THAT(error_of("1,0.5,0.5,0,1,10,10\n"), HasSubstr("column 'area': 0 is outside (0, 1]"));
   EXPECT_THAT(error_of("1,0.5,0.5,1.2,1,10,10\n"), HasSubstr("outside (0, 1]"));
-  EXPECT_EQ(error_of("1,0.5,0.5,1,1,10,10\n"), "no error");
+  confgate::test::TempDir dir;
+  EXPECT_NO_THROW(read_replay_input(dir.write("ok.csv", std::string(kHeader) + "1,0.5,0.5,1,1,10,10\n")));
 }
 
 TEST(ReplayInput, FramesMustIncreaseWithinStream) {
