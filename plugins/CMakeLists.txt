@@ -9,3 +9,49 @@ target_compile_features(confgate_sdk INTERFACE cxx_std_20)
 install(TARGETS confgate_sdk EXPORT confgateTargets)
 install(DIRECTORY sdk/include/confgate DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(FILES sdk/schema/plugin_manifest.xsd DESTINATION ${CMAKE_INSTALL_DATADIR}/confgate)
+
+# Built-in plugins that are neither proxies nor policies, and their support
+# libraries (static, PIC, linked into the plugins and the CLI).
+add_subdirectory(vision)
+
+add_library(confgate_ann_model STATIC predictors/ann/ann_model.cpp)
+set_target_properties(confgate_ann_model PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_include_directories(confgate_ann_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/predictors/ann/include)
+target_link_libraries(confgate_ann_model PUBLIC confgate_sdk PRIVATE opencv_core opencv_ml)
+confgate_set_warnings(confgate_ann_model)
+
+confgate_add_plugin(confgate_ann_predictor
+  SOURCES predictors/ann/ann_predictor.cpp
+  MANIFEST predictors/ann/confgate_ann_predictor.xml
+  INSTALL_DESTINATION ${CONFGATE_PLUGIN_SUBDIR})
+target_link_libraries(confgate_ann_predictor PRIVATE confgate_ann_model)
+
+confgate_add_plugin(confgate_onnx_predictor
+  SOURCES predictors/onnx/onnx_predictor.cpp
+  MANIFEST predictors/onnx/confgate_onnx_predictor.xml
+  INSTALL_DESTINATION ${CONFGATE_PLUGIN_SUBDIR})
+target_link_libraries(confgate_onnx_predictor PRIVATE opencv_core opencv_dnn)
+
+confgate_add_plugin(confgate_pinhole_predictor
+  SOURCES predictors/pinhole/pinhole_predictor.cpp
+  MANIFEST predictors/pinhole/confgate_pinhole_predictor.xml
+  INSTALL_DESTINATION ${CONFGATE_PLUGIN_SUBDIR})
+target_link_libraries(confgate_pinhole_predictor PRIVATE confgate_vision)
+
+confgate_add_plugin(confgate_simulated_camera
+  SOURCES sources/sim/simulated_camera.cpp
+  MANIFEST sources/sim/confgate_simulated_camera.xml
+  INSTALL_DESTINATION ${CONFGATE_PLUGIN_SUBDIR})
+target_link_libraries(confgate_simulated_camera PRIVATE confgate_vision)
+
+confgate_add_plugin(confgate_video_detector
+  SOURCES sources/video/video_detector.cpp
+  MANIFEST sources/video/confgate_video_detector.xml
+  INSTALL_DESTINATION ${CONFGATE_PLUGIN_SUBDIR})
+target_link_libraries(confgate_video_detector PRIVATE confgate_vision opencv_imgcodecs opencv_videoio)
+
+set(CONFGATE_BUILTIN_PLUGINS
+  confgate_area_proxy confgate_stability_proxy confgate_freeze_hold confgate_blend_hold
+  confgate_ann_predictor confgate_onnx_predictor confgate_pinhole_predictor
+  confgate_simulated_camera confgate_video_detector
+  CACHE INTERNAL "every built-in plugin target")

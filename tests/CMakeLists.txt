@@ -27,8 +27,7 @@ target_compile_definitions(confgate_unit_tests PRIVATE
   CONFGATE_TEST_FIXTURE_DIR="${CONFGATE_FIXTURE_DIR}"
   CONFGATE_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 confgate_set_warnings(confgate_unit_tests)
-add_dependencies(confgate_unit_tests ${CONFGATE_FIXTURE_TARGETS}
-  confgate_area_proxy confgate_stability_proxy confgate_freeze_hold confgate_blend_hold)
+add_dependencies(confgate_unit_tests ${CONFGATE_FIXTURE_TARGETS} ${CONFGATE_BUILTIN_PLUGINS})
 gtest_discover_tests(confgate_unit_tests DISCOVERY_TIMEOUT 30)
 
 # The CLI end to end, and the replay against an independent Python reference.

@@ -7,5 +7,9 @@ namespace confgate::cli {
 
 void add_replay_command(CLI::App& app);
 void add_plugins_command(CLI::App& app);
+void add_sim_command(CLI::App& app);
+void add_train_command(CLI::App& app);
+void add_predict_command(CLI::App& app);
+void add_dataset_command(CLI::App& app);
 
 }  // namespace confgate::cli

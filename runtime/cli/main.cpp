@@ -12,6 +12,10 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", CONFGATE_VERSION);
   confgate::cli::add_replay_command(app);
   confgate::cli::add_plugins_command(app);
+  confgate::cli::add_sim_command(app);
+  confgate::cli::add_train_command(app);
+  confgate::cli::add_predict_command(app);
+  confgate::cli::add_dataset_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -2,12 +2,15 @@
 #include <cstdio>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "commands.hpp"
 #include "confgate/runtime/csv.hpp"
 #include "confgate/runtime/gate_builder.hpp"
 #include "confgate/runtime/gate_config.hpp"
 #include "confgate/runtime/loader.hpp"
+#include "confgate/runtime/paths.hpp"
+#include "confgate/runtime/predictor_runner.hpp"
 #include "confgate/runtime/replay.hpp"
 #include "confgate/runtime/replay_input.hpp"
 
@@ -21,6 +24,8 @@ struct ReplayOptions {
   std::string policy;
   std::optional<double> tau_area, tau_sigma, alpha, rho;
   std::optional<long long> window, max_hold;
+  std::string predictor, model;
+  std::vector<std::string> predictor_params;
   std::string decisions_out;
   std::string metrics_out;
   bool quiet = false;
@@ -41,13 +46,18 @@ void run(const ReplayOptions& o) {
   if (o.max_hold) override_parameter(config, kBlendHoldClass, "max_hold", std::to_string(*o.max_hold), "--max-hold");
 
   PluginLoader loader(PluginLoader::default_search_path());
-  const ReplayInput input = read_replay_input(o.input);
+  const std::string file = o.input.empty() ? default_dataset().string() : o.input;
+  ReplayInput input = read_replay_input(file, {.require_theta_hat = o.predictor.empty()});
+  if (!o.predictor.empty()) {
+    auto predictor = load_predictor(loader, o.predictor, o.model, o.predictor_params);
+    predict_into(*predictor, input);
+  }
   const ReplayOutcome outcome = run_replay(input, loader, config);
   // Outputs are written only after the whole run succeeded.
   if (!o.decisions_out.empty()) write_decisions_csv(o.decisions_out, input, outcome);
   if (!o.metrics_out.empty()) write_metrics_json(o.metrics_out, outcome.metrics);
   if (!o.quiet) {
-    std::printf("confgate replay: %s (%zu stream%s, %zu frames)\ngate:\n%s\n%s", o.input.c_str(),
+    std::printf("confgate replay: %s (%zu stream%s, %zu frames)\ngate:\n%s\n%s", file.c_str(),
                 input.streams.size(), input.streams.size() == 1 ? "" : "s", input.rows.size(),
                 describe_gate(loader, config).c_str(), format_metrics_table(input, outcome).c_str());
   }
@@ -58,8 +68,9 @@ void run(const ReplayOptions& o) {
 void add_replay_command(CLI::App& app) {
   auto options = std::make_shared<ReplayOptions>();
   CLI::App* cmd = app.add_subcommand("replay", "Replay a recorded sequence (CSV) through a gate and report metrics");
-  cmd->add_option("input", options->input, "CSV with frame,cx,cy,area,aspect_ratio,theta_hat[,theta_gt,stream,...]")
-      ->required()
+  cmd->add_option("input", options->input,
+                  "CSV with frame,cx,cy,area,aspect_ratio,theta_hat[,theta_gt,stream,...]; "
+                  "default: the embedded default dataset")
       ->check(CLI::ExistingFile);
   cmd->add_option("--config", options->config, "gate YAML (proxies and hold policy as plugins)")->check(CLI::ExistingFile);
   cmd->add_option("--gate", options->gate, "paper gate variant (replaces the config's proxies)")
@@ -71,6 +82,9 @@ void add_replay_command(CLI::App& app) {
   cmd->add_option("--alpha", options->alpha, "blend factor for short holds");
   cmd->add_option("--rho", options->rho, "blend factor after max-hold held frames");
   cmd->add_option("--max-hold", options->max_hold, "held frames blended with alpha [frames]");
+  cmd->add_option("--predictor", options->predictor, "predict theta_hat from the features: ann, onnx, pinhole or a class");
+  cmd->add_option("--model", options->model, "model file of the predictor");
+  cmd->add_option("--param", options->predictor_params, "key=value for the predictor plugin");
   cmd->add_option("--out", options->decisions_out, "write per-frame decisions (CSV)");
   cmd->add_option("--metrics", options->metrics_out, "write metrics (JSON)");
   cmd->add_flag("-q,--quiet", options->quiet, "print nothing on success");

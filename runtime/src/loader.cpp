@@ -1,5 +1,7 @@
 #include "confgate/runtime/loader.hpp"
 
+#include "confgate/runtime/paths.hpp"
+
 #include <dlfcn.h>
 
 #include <algorithm>
@@ -17,16 +19,6 @@ std::string join_paths(const std::vector<fs::path>& paths, const char* separator
   std::string out;
   for (const auto& p : paths) out += (out.empty() ? "" : separator) + p.string();
   return out;
-}
-
-fs::path runtime_library_directory() {
-  Dl_info info{};
-  // Any function of this library locates the file it was loaded from, so the
-  // build tree and any install prefix work without configuration.
-  if (dladdr(reinterpret_cast<void*>(&runtime_library_directory), &info) == 0 || info.dli_fname == nullptr) return {};
-  std::error_code ec;
-  fs::path file = fs::canonical(info.dli_fname, ec);
-  return ec ? fs::path() : file.parent_path();
 }
 
 }  // namespace

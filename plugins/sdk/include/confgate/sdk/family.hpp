@@ -9,6 +9,8 @@ namespace confgate::sdk {
 
 class ReliabilityProxy;
 class HoldPolicy;
+class HeadingPredictor;
+class DetectionSource;
 
 template <typename Base>
 struct FamilyTraits;  // specialised once per interface
@@ -25,6 +27,20 @@ struct FamilyTraits<HoldPolicy> {
   static constexpr std::uint32_t family = CONFGATE_FAMILY_HOLD_POLICY;
   static constexpr const char* base_class_type = "confgate::sdk::HoldPolicy";
   static constexpr const char* label = "hold policy";
+};
+
+template <>
+struct FamilyTraits<HeadingPredictor> {
+  static constexpr std::uint32_t family = CONFGATE_FAMILY_HEADING_PREDICTOR;
+  static constexpr const char* base_class_type = "confgate::sdk::HeadingPredictor";
+  static constexpr const char* label = "heading predictor";
+};
+
+template <>
+struct FamilyTraits<DetectionSource> {
+  static constexpr std::uint32_t family = CONFGATE_FAMILY_DETECTION_SOURCE;
+  static constexpr const char* base_class_type = "confgate::sdk::DetectionSource";
+  static constexpr const char* label = "detection source";
 };
 
 /// Human-readable family name for messages ("reliability proxy", ...).

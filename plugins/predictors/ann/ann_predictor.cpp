@@ -1,0 +1,43 @@
+#include <limits>
+#include <optional>
+
+#include "confgate/predictors/ann_model.hpp"
+#include "confgate/sdk/export.hpp"
+#include "confgate/sdk/heading_predictor.hpp"
+
+namespace confgate::predictors {
+
+class AnnPredictor final : public sdk::HeadingPredictor {
+ public:
+  void configure(const sdk::ParameterSet& p) override {
+    const std::string& file = p.string("model");
+    if (file.empty()) throw sdk::ConfigError("parameter 'model' is empty: name a model file made by `confgate train`");
+    try {
+      model_.emplace(AnnModel::load(file));
+    } catch (const std::exception& e) {
+      throw sdk::ConfigError(e.what());
+    }
+  }
+  double predict(const sdk::BoxFeatures& f) noexcept override {
+    const double x[4] = {f.cx, f.cy, f.area, f.aspect_ratio};
+    return model_->predict(x);
+  }
+  void predict_batch(std::span<const sdk::BoxFeatures> in, std::span<double> out) noexcept override {
+    for (std::size_t i = 0; i < in.size(); ++i) out[i] = AnnPredictor::predict(in[i]);
+  }
+
+ private:
+  std::optional<AnnModel> model_;
+};
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+const confgate_param_spec kParams[] = {
+    {"model", CONFGATE_PARAM_STRING, "", "", "Model file written by `confgate train` (OpenCV FileStorage YAML)", -kInf, kInf},
+};
+}  // namespace
+
+}  // namespace confgate::predictors
+
+CONFGATE_EXPORT_PLUGIN(confgate::predictors::AnnPredictor, confgate::sdk::HeadingPredictor, "confgate/AnnPredictor",
+                       "Feed-forward ANN heading predictor (cv::ml::ANN_MLP weights).", confgate::predictors::kParams)

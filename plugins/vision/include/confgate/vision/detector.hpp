@@ -1,0 +1,51 @@
+// Detectors that find the UGV's bounding box in pixels.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include <opencv2/core.hpp>
+#include <opencv2/video/background_segm.hpp>
+
+#include "confgate/vision/ugv_model.hpp"
+
+namespace confgate::vision {
+
+struct PixelDetection {
+  bool found = false;
+  BoxPx box;
+  double score = 0.0;  // fraction of the box covered by the blob
+};
+
+/// Colour threshold in HSV + external contours; the largest blob wins.
+struct ColorDetectorConfig {
+  double hue_center = 0.0;     // OpenCV hue, 0..180 (0 = red)
+  double hue_width = 12.0;     // +- around the centre, wrapping at 180
+  double min_saturation = 90;  // 0..255
+  double min_value = 50;       // 0..255
+  double min_area_px = 40;     // smaller blobs are noise
+};
+
+class ColorBlobDetector {
+ public:
+  explicit ColorBlobDetector(ColorDetectorConfig config = {}) : config_(config) {}
+  PixelDetection detect(const cv::Mat& bgr);
+
+ private:
+  ColorDetectorConfig config_;
+  cv::Mat hsv_, mask_, mask2_;
+};
+
+/// MOG2 background subtraction for a static camera; the largest moving blob wins.
+class BackgroundDetector {
+ public:
+  explicit BackgroundDetector(double min_area_px = 40);
+  PixelDetection detect(const cv::Mat& bgr);
+
+ private:
+  cv::Ptr<cv::BackgroundSubtractorMOG2> model_;
+  double min_area_px_;
+  cv::Mat mask_;
+};
+
+}  // namespace confgate::vision

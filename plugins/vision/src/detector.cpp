@@ -1,0 +1,54 @@
+#include "confgate/vision/detector.hpp"
+
+#include <vector>
+
+#include <opencv2/imgproc.hpp>
+
+namespace confgate::vision {
+namespace {
+
+PixelDetection largest_blob(const cv::Mat& mask, double min_area_px) {
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+  PixelDetection best;
+  double best_area = min_area_px;
+  for (const auto& c : contours) {
+    const double area = cv::contourArea(c);
+    if (area < best_area) continue;
+    best_area = area;
+    const cv::Rect r = cv::boundingRect(c);
+    best.found = true;
+    best.box = {static_cast<double>(r.x), static_cast<double>(r.y), static_cast<double>(r.x + r.width),
+                static_cast<double>(r.y + r.height)};
+    best.score = area / std::max(1.0, static_cast<double>(r.area()));
+  }
+  return best;
+}
+
+}  // namespace
+
+PixelDetection ColorBlobDetector::detect(const cv::Mat& bgr) {
+  cv::cvtColor(bgr, hsv_, cv::COLOR_BGR2HSV);
+  const double lo = config_.hue_center - config_.hue_width, hi = config_.hue_center + config_.hue_width;
+  cv::inRange(hsv_, cv::Scalar(std::max(lo, 0.0), config_.min_saturation, config_.min_value),
+              cv::Scalar(std::min(hi, 180.0), 255, 255), mask_);
+  // Hue wraps at 180: add the other end when the range crosses it.
+  if (lo < 0.0 || hi > 180.0) {
+    const double a = lo < 0.0 ? lo + 180.0 : 0.0, b = hi > 180.0 ? hi - 180.0 : 180.0;
+    cv::inRange(hsv_, cv::Scalar(lo < 0.0 ? a : 0.0, config_.min_saturation, config_.min_value),
+                cv::Scalar(hi > 180.0 ? b : 180.0, 255, 255), mask2_);
+    cv::bitwise_or(mask_, mask2_, mask_);
+  }
+  return largest_blob(mask_, config_.min_area_px);
+}
+
+BackgroundDetector::BackgroundDetector(double min_area_px)
+    : model_(cv::createBackgroundSubtractorMOG2(200, 25.0, false)), min_area_px_(min_area_px) {}
+
+PixelDetection BackgroundDetector::detect(const cv::Mat& bgr) {
+  model_->apply(bgr, mask_);
+  cv::morphologyEx(mask_, mask_, cv::MORPH_OPEN, cv::getStructuringElement(cv::MORPH_RECT, {3, 3}));
+  return largest_blob(mask_, min_area_px_);
+}
+
+}  // namespace confgate::vision

@@ -1,0 +1,90 @@
+// confgate predict DATA.csv --predictor NAME [--model FILE] --out OUT.csv:
+// the input with a theta_hat column added (or replaced).
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "commands.hpp"
+#include "confgate/runtime/csv.hpp"
+#include "confgate/runtime/loader.hpp"
+#include "confgate/runtime/predictor_runner.hpp"
+#include "confgate/runtime/replay_input.hpp"
+#include "confgate/sdk/angles.hpp"
+
+namespace confgate::cli {
+namespace {
+
+struct PredictOptions {
+  std::string input, out, predictor, model;
+  std::vector<std::string> params;
+  bool quiet = false;
+};
+
+std::string field(std::string_view text) {
+  if (text.find_first_of(",\"") == std::string_view::npos) return std::string(text);
+  std::string out = "\"";
+  for (char c : text) out += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return out + "\"";
+}
+
+void run(const PredictOptions& o) {
+  runtime::ReplayInput input = runtime::read_replay_input(o.input, {.require_theta_hat = false});
+  runtime::PluginLoader loader(runtime::PluginLoader::default_search_path());
+  auto predictor = runtime::load_predictor(loader, o.predictor, o.model, o.params);
+  runtime::predict_into(*predictor, input);
+
+  // Copy every input column through, then theta_hat.
+  runtime::CsvReader reader(o.input);
+  const auto replaced = reader.column("theta_hat");
+  runtime::AtomicFileWriter writer(o.out);
+  auto& out = writer.stream();
+  bool first = true;
+  for (std::size_t i = 0; i < reader.header().size(); ++i) {
+    if (replaced && *replaced == i) continue;
+    out << (first ? "" : ",") << field(reader.header()[i]);
+    first = false;
+  }
+  out << ",theta_hat\n";
+  std::vector<std::string_view> fields;
+  std::size_t row = 0;
+  while (reader.next(fields)) {
+    first = true;
+    for (std::size_t i = 0; i < fields.size(); ++i) {
+      if (replaced && *replaced == i) continue;
+      out << (first ? "" : ",") << field(fields[i]);
+      first = false;
+    }
+    out << "," << runtime::format_double(input.rows[row++].theta_hat) << "\n";
+  }
+  writer.commit();
+  if (o.quiet) return;
+  std::printf("confgate predict: %zu frames with %s -> %s\n", input.rows.size(), runtime::predictor_class(o.predictor).c_str(),
+              o.out.c_str());
+  if (input.has_ground_truth) {
+    double e = 0, s = 0;
+    for (std::size_t r = 0; r < input.rows.size(); ++r) {
+      const double x = sdk::angular_error_deg(input.theta_gt[r], input.rows[r].theta_hat);
+      e += x;
+      s += x * x;
+    }
+    const double n = static_cast<double>(input.rows.size());
+    std::printf("  against theta_gt: MAE %.4f deg, RMSE %.4f deg\n", e / n, std::sqrt(s / n));
+  }
+}
+
+}  // namespace
+
+void add_predict_command(CLI::App& app) {
+  auto o = std::make_shared<PredictOptions>();
+  CLI::App* cmd = app.add_subcommand("predict", "Add a theta_hat column predicted from the box features");
+  cmd->add_option("input", o->input, "CSV with cx,cy,area,aspect_ratio (frame, ...)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--predictor", o->predictor, "ann, onnx, pinhole or a plugin class name")->required();
+  cmd->add_option("--model", o->model, "model file (ann: from `confgate train`; onnx: .onnx)");
+  cmd->add_option("--param", o->params, "key=value for the predictor plugin");
+  cmd->add_option("--out", o->out, "output CSV")->required();
+  cmd->add_flag("-q,--quiet", o->quiet, "print nothing on success");
+  cmd->callback([o] { run(*o); });
+}
+
+}  // namespace confgate::cli

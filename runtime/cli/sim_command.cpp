@@ -1,0 +1,198 @@
+// confgate sim: simulated (or real) footage -> replay CSV, optionally with
+// predictions and rendered frames.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "commands.hpp"
+#include "confgate/runtime/csv.hpp"
+#include "confgate/runtime/features.hpp"
+#include "confgate/runtime/gate_builder.hpp"
+#include "confgate/runtime/loader.hpp"
+#include "confgate/runtime/predictor_runner.hpp"
+#include "confgate/sdk/angles.hpp"
+#include "confgate/sdk/detection_source.hpp"
+
+namespace confgate::cli {
+namespace {
+
+struct SimOptions {
+  std::string scenario = "tour";
+  long long frames = 12000;
+  long long seed = 1;
+  std::string mode = "geometric";
+  std::string input;
+  std::string detector = "color";
+  std::vector<std::string> source_params;
+  std::string predictor, model;
+  std::vector<std::string> predictor_params;
+  std::string render_dir;
+  long long render_every = 1;
+  std::string out;
+  bool quiet = false;
+};
+
+// A compass in the corner: ground truth green, prediction yellow, issued cyan.
+void draw_overlay(cv::Mat& img, const sdk::Detection& d, double theta_hat, const runtime::Decision* decision) {
+  if (d.detected)
+    cv::rectangle(img, cv::Point2d(d.x1, d.y1), cv::Point2d(d.x2, d.y2), cv::Scalar(0, 255, 0), 2);
+  const cv::Point c(60, img.rows - 60);
+  cv::circle(img, c, 48, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+  const auto arrow = [&](double deg, const cv::Scalar& colour) {
+    if (!std::isfinite(deg)) return;
+    const double a = deg * M_PI / 180.0;  // world heading, counter-clockwise from +x (east = right)
+    cv::arrowedLine(img, c, c + cv::Point(static_cast<int>(45 * std::cos(a)), static_cast<int>(-45 * std::sin(a))),
+                    colour, 2, cv::LINE_AA, 0, 0.2);
+  };
+  arrow(d.theta_gt, cv::Scalar(0, 220, 0));
+  arrow(theta_hat, cv::Scalar(0, 220, 255));
+  std::string text = "frame " + std::to_string(d.frame);
+  if (decision) {
+    arrow(decision->command, cv::Scalar(255, 255, 0));
+    text += std::string("  ") + runtime::action_name(decision->action);
+    if (decision->action == runtime::Action::kHold) text += " h=" + std::to_string(decision->hold_count);
+  }
+  if (!d.detected) text += "  no detection";
+  cv::putText(img, text, {10, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
+  cv::putText(img, text, {10, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+}
+
+runtime::ParameterInputs source_parameters(const SimOptions& o) {
+  runtime::ParameterInputs p;
+  const auto set = [&](const char* k, const std::string& v, const char* flag) { p[k] = runtime::ParameterInput{v, flag}; };
+  if (o.input.empty()) {
+    set("scenario", o.scenario, "--scenario");
+    set("frames", std::to_string(o.frames), "--frames");
+    set("seed", std::to_string(o.seed), "--seed");
+    set("mode", o.mode, "--mode");
+  } else {
+    set("input", o.input, "--input");
+    set("detector", o.detector, "--detector");
+  }
+  for (const auto& s : o.source_params) {
+    const auto eq = s.find('=');
+    if (eq == std::string::npos || eq == 0) throw std::invalid_argument("--source-param expects key=value, got '" + s + "'");
+    p[s.substr(0, eq)] = runtime::ParameterInput{s.substr(eq + 1), "--source-param " + s};
+  }
+  return p;
+}
+
+void run(const SimOptions& o) {
+  runtime::PluginLoader loader(runtime::PluginLoader::default_search_path());
+  const std::string source_class = o.input.empty() ? "confgate/SimulatedCamera" : "confgate/VideoDetector";
+  runtime::PluginPtr<sdk::DetectionSource> source;
+  try {
+    source = loader.create<sdk::DetectionSource>(source_class, source_parameters(o));
+  } catch (const runtime::PluginError& e) {
+    throw std::runtime_error(source_class + ": " + e.what());
+  }
+  runtime::PluginPtr<sdk::HeadingPredictor> predictor;
+  if (!o.predictor.empty()) predictor = runtime::load_predictor(loader, o.predictor, o.model, o.predictor_params);
+  std::optional<runtime::DecisionEngine> gate;
+  if (!o.render_dir.empty()) {
+    std::filesystem::create_directories(o.render_dir);
+    if (predictor) gate.emplace(runtime::build_engine(loader, runtime::default_gate_config()));
+  }
+
+  // Rows are collected first: theta_gt is written only if the source knows it.
+  struct Row {
+    sdk::Detection d;
+    sdk::BoxFeatures f;
+    double theta_hat;
+  };
+  std::vector<Row> rows;
+  std::int64_t frames = 0, missed = 0;
+  bool has_truth = false;
+  const auto start = std::chrono::steady_clock::now();
+  sdk::Detection d;
+  for (;;) {
+    const sdk::SourceStatus status = source->next(d);
+    if (status == sdk::SourceStatus::kEnd) break;
+    if (status == sdk::SourceStatus::kError) throw std::runtime_error(source->error_message());
+    ++frames;
+    has_truth |= std::isfinite(d.theta_gt);
+    double theta_hat = std::numeric_limits<double>::quiet_NaN();
+    std::optional<runtime::Decision> decision;
+    if (runtime::has_box(d)) {
+      const sdk::BoxFeatures f = runtime::features_of(d);
+      if (predictor) theta_hat = predictor->predict(f);
+      if (gate && std::isfinite(theta_hat)) {
+        sdk::Observation obs{d.frame, f.cx, f.cy, f.area, f.aspect_ratio, theta_hat, d.stamp, d.score};
+        decision = gate->step(obs);
+      }
+      rows.push_back({d, f, theta_hat});
+    } else {
+      ++missed;
+    }
+    if (!o.render_dir.empty() && (d.frame % o.render_every) == 0) {
+      sdk::ImageView view;
+      cv::Mat img;
+      if (source->image(view)) {
+        img = cv::Mat(view.height, view.width, CV_8UC3, const_cast<std::uint8_t*>(view.data), view.stride).clone();
+      } else {
+        img = cv::Mat(d.image_height, d.image_width, CV_8UC3, cv::Scalar(60, 60, 60));
+      }
+      draw_overlay(img, d, theta_hat, decision ? &*decision : nullptr);
+      char name[64];
+      std::snprintf(name, sizeof name, "frame_%06lld.png", static_cast<long long>(d.frame));
+      const auto file = std::filesystem::path(o.render_dir) / name;
+      if (!cv::imwrite(file.string(), img)) throw std::runtime_error("cannot write " + file.string());
+    }
+  }
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  runtime::AtomicFileWriter writer(o.out);
+  auto& out = writer.stream();
+  out << "frame,stamp,cx,cy,area,aspect_ratio,score" << (has_truth ? ",theta_gt" : "") << (predictor ? ",theta_hat" : "")
+      << "\n";
+  const auto num = [](double v) { return std::isfinite(v) ? runtime::format_double(v) : std::string(); };
+  for (const Row& r : rows) {
+    out << r.d.frame << "," << num(r.d.stamp) << "," << runtime::format_double(r.f.cx) << ","
+        << runtime::format_double(r.f.cy) << "," << runtime::format_double(r.f.area) << ","
+        << runtime::format_double(r.f.aspect_ratio) << "," << num(r.d.score);
+    if (has_truth) out << "," << num(r.d.theta_gt);
+    if (predictor) out << "," << num(r.theta_hat);
+    out << "\n";
+  }
+  writer.commit();
+  if (!o.quiet)
+    std::printf("confgate sim: %lld frames (%lld without a box, not written), %.0f frames/s -> %s\n",
+                static_cast<long long>(frames), static_cast<long long>(missed), static_cast<double>(frames) / std::max(seconds, 1e-9),
+                o.out.c_str());
+}
+
+}  // namespace
+
+void add_sim_command(CLI::App& app) {
+  auto o = std::make_shared<SimOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "sim", "Simulate a UAV camera watching a UGV (or detect it in your footage) and write a replay CSV");
+  cmd->add_option("--scenario", o->scenario, "loop, figure8, stop_and_go, approach_retreat, tour")->capture_default_str();
+  cmd->add_option("--frames", o->frames, "number of frames")->capture_default_str();
+  cmd->add_option("--seed", o->seed, "seed (same seed, same sequence)")->capture_default_str();
+  cmd->add_option("--mode", o->mode, "geometric (projected box + noise model) or vision (rendered + detected)")
+      ->check(CLI::IsMember({"geometric", "vision"}))
+      ->capture_default_str();
+  cmd->add_option("--input", o->input, "your footage instead of the simulator: video file, image folder or pattern");
+  cmd->add_option("--detector", o->detector, "pixel detector for --input")->check(CLI::IsMember({"color", "background"}));
+  cmd->add_option("--source-param", o->source_params, "key=value for the source plugin (see plugins describe)");
+  cmd->add_option("--predictor", o->predictor, "add theta_hat: ann, onnx, pinhole or a class name");
+  cmd->add_option("--model", o->model, "model file of the predictor");
+  cmd->add_option("--param", o->predictor_params, "key=value for the predictor plugin");
+  cmd->add_option("--render", o->render_dir, "write PNG frames with the box and headings drawn");
+  cmd->add_option("--render-every", o->render_every, "render every Nth frame")->check(CLI::PositiveNumber);
+  cmd->add_option("--out", o->out, "output CSV")->required();
+  cmd->add_flag("-q,--quiet", o->quiet, "print nothing on success");
+  cmd->callback([o] { run(*o); });
+}
+
+}  // namespace confgate::cli

@@ -1,0 +1,88 @@
+// confgate train DATA.csv --out model.yml: the `ann` predictor, fitted on the
+// calibration part only.
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "commands.hpp"
+#include "confgate/predictors/ann_model.hpp"
+#include "confgate/runtime/input_error.hpp"
+#include "confgate/runtime/replay_input.hpp"
+#include "confgate/runtime/split.hpp"
+#include "confgate/sdk/angles.hpp"
+
+namespace confgate::cli {
+namespace {
+
+struct TrainOptions {
+  std::string input, out, hidden = "48,48";
+  double calibration_fraction = 0.5;
+  int iterations = 10000;
+  long long seed = 1;
+  bool quiet = false;
+};
+
+void run(const TrainOptions& o) {
+  runtime::ReplayInput input = runtime::read_replay_input(o.input, {.require_theta_hat = false});
+  if (!input.has_ground_truth)
+    throw runtime::InputError(o.input, 1, "theta_gt", "is required to train (the heading each box should map to)");
+  const std::vector<bool> calibration = runtime::calibration_mask(input, o.calibration_fraction);
+  predictors::AnnTrainingOptions options;
+  options.hidden_layers.clear();
+  std::stringstream layers(o.hidden);
+  for (std::string item; std::getline(layers, item, ',');) {
+    const int n = std::stoi(item);
+    if (n < 2) throw std::invalid_argument("--hidden layers need at least 2 neurons each, got " + item);
+    options.hidden_layers.push_back(n);
+  }
+  options.max_iterations = o.iterations;
+  options.seed = static_cast<unsigned long long>(o.seed);
+  std::vector<double> features, headings;
+  for (std::size_t r = 0; r < input.rows.size(); ++r) {
+    if (!calibration[r]) continue;
+    const auto& x = input.rows[r];
+    features.insert(features.end(), {x.cx, x.cy, x.area, x.aspect_ratio});
+    headings.push_back(input.theta_gt[r]);
+  }
+  const predictors::AnnModel model = predictors::AnnModel::train(features, headings, options);
+  model.save(o.out);
+  if (o.quiet) return;
+  double err[2] = {0, 0}, sq[2] = {0, 0};
+  double n[2] = {0, 0};
+  for (std::size_t r = 0; r < input.rows.size(); ++r) {
+    const auto& x = input.rows[r];
+    const double f[4] = {x.cx, x.cy, x.area, x.aspect_ratio};
+    const double e = sdk::angular_error_deg(input.theta_gt[r], model.predict(f));
+    const int part = calibration[r] ? 0 : 1;
+    err[part] += e;
+    sq[part] += e * e;
+    n[part] += 1.0;
+  }
+  std::printf("confgate train: %.0f calibration frames -> %s (layers 4", n[0], o.out.c_str());
+  for (int h : options.hidden_layers) std::printf("-%d", h);
+  std::printf("-1, heading centre %.3f deg)\n", model.centre_deg());
+  std::printf("  calibration part: MAE %.4f deg, RMSE %.4f deg\n", err[0] / n[0], std::sqrt(sq[0] / n[0]));
+  if (n[1] > 0)
+    std::printf("  test part (%.0f frames, not used for training): MAE %.4f deg, RMSE %.4f deg\n", n[1], err[1] / n[1],
+                std::sqrt(sq[1] / n[1]));
+}
+
+}  // namespace
+
+void add_train_command(CLI::App& app) {
+  auto o = std::make_shared<TrainOptions>();
+  CLI::App* cmd = app.add_subcommand("train", "Train the `ann` heading predictor on the calibration part of a CSV");
+  cmd->add_option("input", o->input, "CSV with cx,cy,area,aspect_ratio,theta_gt")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--out", o->out, "model file (OpenCV FileStorage YAML)")->required();
+  cmd->add_option("--calibration-fraction", o->calibration_fraction,
+                  "leading fraction of each stream used for training")->capture_default_str();
+  cmd->add_option("--hidden", o->hidden, "hidden layer sizes, comma-separated")->capture_default_str();
+  cmd->add_option("--iterations", o->iterations, "RPROP iterations at most")->capture_default_str();
+  cmd->add_option("--seed", o->seed, "weight initialisation seed")->capture_default_str();
+  cmd->add_flag("-q,--quiet", o->quiet, "print nothing on success");
+  cmd->callback([o] { run(*o); });
+}
+
+}  // namespace confgate::cli
