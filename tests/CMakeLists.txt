@@ -1,12 +1,16 @@
 find_package(GTest REQUIRED)
-find_package(Python3 REQUIRED COMPONENTS Interpreter)
+# Debian's interpreter: the one that has python3-onnx and python3-numpy.
+find_program(CONFGATE_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
 include(GoogleTest)
 
 add_subdirectory(fixtures)
 
 # One binary for the unit tests; files mirror the source tree.
 add_executable(confgate_unit_tests
+  plugins/predictors/test_ann_model.cpp
   plugins/sdk/test_angles.cpp
+  plugins/vision/test_camera_model.cpp
+  plugins/vision/test_simulator.cpp
   proxies/test_area_proxy.cpp
   proxies/test_stability_proxy.cpp
   policies/test_freeze_hold.cpp
@@ -21,7 +25,7 @@ add_executable(confgate_unit_tests
   runtime/test_replay.cpp
   runtime/test_replay_input.cpp)
 target_include_directories(confgate_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(confgate_unit_tests PRIVATE confgate_runtime GTest::gmock GTest::gtest GTest::gtest_main ${CMAKE_DL_LIBS})
+target_link_libraries(confgate_unit_tests PRIVATE confgate_runtime confgate_vision confgate_ann_model GTest::gmock GTest::gtest GTest::gtest_main ${CMAKE_DL_LIBS})
 target_compile_definitions(confgate_unit_tests PRIVATE
   CONFGATE_TEST_PLUGIN_DIR="${CONFGATE_BUILD_PLUGIN_DIR}"
   CONFGATE_TEST_FIXTURE_DIR="${CONFGATE_FIXTURE_DIR}"
@@ -32,13 +36,13 @@ gtest_discover_tests(confgate_unit_tests DISCOVERY_TIMEOUT 30)
 
 # The CLI end to end, and the replay against an independent Python reference.
 add_test(NAME cli.replay
-  COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_replay_cli.py
+  COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_replay_cli.py
           $<TARGET_FILE:confgate> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.replay_matches_reference
-  COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/reference/test_against_reference.py
+  COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/reference/test_against_reference.py
           $<TARGET_FILE:confgate> ${PROJECT_SOURCE_DIR}/examples/data/sample_sequence.csv)
 add_test(NAME cli.plugins
-  COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_plugins_cli.py $<TARGET_FILE:confgate>)
+  COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_plugins_cli.py $<TARGET_FILE:confgate>)
 
 # The out-of-tree example built against a temporary install prefix.
 add_test(NAME examples.custom_proxy

@@ -24,8 +24,10 @@ TEST(PluginLoader, FindsBuiltinsInTheBuildTree) {
   PluginLoader loader({confgate::test::builtin_plugin_dir()});
   std::vector<std::string> names;
   for (const auto& c : loader.classes()) names.push_back(c.manifest.entry.name);
-  EXPECT_EQ(names, (std::vector<std::string>{"confgate/AreaProxy", "confgate/BoundedBlendHold", "confgate/FreezeHold",
-                                             "confgate/StabilityProxy"}));
+  EXPECT_EQ(names, (std::vector<std::string>{"confgate/AnnPredictor", "confgate/AreaProxy", "confgate/BoundedBlendHold",
+                                             "confgate/FreezeHold", "confgate/OnnxPredictor", "confgate/PinholePredictor",
+                                             "confgate/SimulatedCamera", "confgate/StabilityProxy",
+                                             "confgate/VideoDetector"}));
   EXPECT_TRUE(loader.diagnostics().empty());
 }
 
@@ -90,6 +92,7 @@ TEST(PluginLoader, UnknownClassListsAvailable) {
   PluginLoader loader({confgate::test::builtin_plugin_dir()});
   const auto msg = message_of<UnknownClassError>([&] { loader.create<ReliabilityProxy>("confgate/AreaProxi"); });
   EXPECT_THAT(msg, HasSubstr("confgate/AreaProxy, confgate/BoundedBlendHold"));
+  EXPECT_THAT(msg, HasSubstr("confgate/VideoDetector"));
   EXPECT_THAT(msg, HasSubstr("CONFGATE_PLUGIN_PATH"));
 }
 
