@@ -4,3 +4,7 @@ target_link_libraries(confgate_bench_decision PRIVATE confgate_runtime benchmark
 target_compile_definitions(confgate_bench_decision PRIVATE CONFGATE_BENCH_PLUGIN_DIR="${CONFGATE_BUILD_PLUGIN_DIR}")
 confgate_set_warnings(confgate_bench_decision)
 add_dependencies(confgate_bench_decision confgate_area_proxy confgate_stability_proxy confgate_freeze_hold confgate_blend_hold)
+
+add_executable(confgate_bench_sim bench_sim.cpp)
+target_link_libraries(confgate_bench_sim PRIVATE confgate_vision benchmark::benchmark)
+confgate_set_warnings(confgate_bench_sim)

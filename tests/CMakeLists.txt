@@ -2,6 +2,8 @@ find_package(GTest REQUIRED)
 # Debian's interpreter: the one that has python3-onnx and python3-numpy.
 find_program(CONFGATE_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
 include(GoogleTest)
+# The team's shared folder (paper, real data) sits beside the checkout.
+set(CONFGATE_SHARED_DIR ${PROJECT_SOURCE_DIR}/../shared CACHE PATH "shared/ folder with datasets/dut")
 
 add_subdirectory(fixtures)
 
@@ -43,6 +45,15 @@ add_test(NAME cli.replay_matches_reference
           $<TARGET_FILE:confgate> ${PROJECT_SOURCE_DIR}/examples/data/sample_sequence.csv)
 add_test(NAME cli.plugins
   COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_plugins_cli.py $<TARGET_FILE:confgate>)
+
+add_test(NAME cli.sim
+  COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_sim_cli.py $<TARGET_FILE:confgate>)
+set_tests_properties(cli.sim PROPERTIES TIMEOUT 300)
+add_test(NAME cli.dataset_import_dut
+  COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_dataset_cli.py $<TARGET_FILE:confgate>
+          ${CONFGATE_SHARED_DIR}/datasets/dut)
+add_test(NAME plugins.onnx_predictor
+  COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/plugins/predictors/test_onnx_predictor.py $<TARGET_FILE:confgate>)
 
 # The out-of-tree example built against a temporary install prefix.
 add_test(NAME examples.custom_proxy

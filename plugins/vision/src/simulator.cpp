@@ -5,6 +5,9 @@
 #include <stdexcept>
 
 namespace confgate::vision {
+namespace {
+constexpr std::int64_t kLongestEpisode = 120;  // frames; see the schedule() calls
+}  // namespace
 
 Simulator::Simulator(SimConfig config)
     : config_(std::move(config)),
@@ -33,6 +36,7 @@ Simulator::Simulator(SimConfig config)
   schedule(config_.jitter_per_minute, 0, 10, 30, 0.0, 0.0);
   schedule(config_.occlusion_per_minute, 1, 15, 45, 0.2, 0.5);
   schedule(config_.leave_per_minute, 2, 60, 120, 1.6, 2.2);  // fraction = detour amplitude [m]
+  std::sort(episodes_.begin(), episodes_.end(), [](const Episode& a, const Episode& b) { return a.start < b.start; });
 }
 
 bool Simulator::next(SimFrame& out) {
@@ -49,8 +53,13 @@ bool Simulator::next(SimFrame& out) {
   out.occlusion = 0.0;
   out.jitter = false;
   out.detour = 0.0;
-  for (const auto& e : episodes_) {
-    if (frame < e.start || frame >= e.start + e.length) continue;
+  // Episodes are sorted by start and last at most kLongestEpisode frames, so
+  // only those starting in the last kLongestEpisode frames can be active.
+  auto first = std::lower_bound(episodes_.begin(), episodes_.end(), frame - kLongestEpisode,
+                                [](const Episode& e, std::int64_t f) { return e.start < f; });
+  for (auto it = first; it != episodes_.end() && it->start <= frame; ++it) {
+    const Episode& e = *it;
+    if (frame >= e.start + e.length) continue;
     if (e.kind == 0) out.jitter = true;
     if (e.kind == 1) {
       out.occlusion = e.fraction;

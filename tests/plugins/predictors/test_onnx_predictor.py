@@ -1,0 +1,123 @@
+#!/usr/bin/env python3
+"""The onnx predictor against the same weights evaluated by hand.
+Builds a tiny ONNX regressor with python3-onnx (Gemm 4->3, Tanh, Gemm 3->1,
+dynamic batch), runs `confgate predict --predictor onnx`, and compares with a
+plain-Python evaluation of the same network. Also: models of the wrong shape
+and corrupt files are refused with the file named.
+Usage: test_onnx_predictor.py CONFGATE_BINARY"""
+import csv
+import math
+import os
+import subprocess
+import sys
+import tempfile
+import unittest
+
+import numpy as np
+import onnx
+from onnx import TensorProto, helper, numpy_helper
+
+BINARY = sys.argv[1]
+W1 = [[0.5, -1.0, 2.0], [1.5, 0.25, -0.5], [10.0, -3.0, 4.0], [0.1, 0.2, -0.3]]  # 4x3
+B1 = [0.1, -0.2, 0.05]
+W2 = [[20.0], [-15.0], [7.5]]  # 3x1
+B2 = [90.0]
+
+
+def by_hand(x):
+    hidden = [math.tanh(sum(x[i] * W1[i][j] for i in range(4)) + B1[j]) for j in range(3)]
+    return sum(hidden[j] * W2[j][0] for j in range(3)) + B2[0]
+
+
+def save(graph, path):
+    model = helper.make_model(graph, opset_imports=[helper.make_opsetid("", 11)])
+    model.ir_version = 7
+    onnx.checker.check_model(model)
+    onnx.save(model, path)
+
+
+def make_model(path):
+    graph = helper.make_graph(
+        # transB=1 with [out, in] weights: how PyTorch exports Linear layers
+        # (OpenCV 4.6 mis-imports Gemm without it).
+        [helper.make_node("Gemm", ["x", "w1", "b1"], ["h"], transB=1),
+         helper.make_node("Tanh", ["h"], ["t"]),
+         helper.make_node("Gemm", ["t", "w2", "b2"], ["y"], transB=1)],
+        "heading",
+        [helper.make_tensor_value_info("x", TensorProto.FLOAT, ["N", 4])],
+        [helper.make_tensor_value_info("y", TensorProto.FLOAT, ["N", 1])],
+        [numpy_helper.from_array(np.array(W1, dtype=np.float32).T.copy(), "w1"),
+         numpy_helper.from_array(np.array(B1, dtype=np.float32), "b1"),
+         numpy_helper.from_array(np.array(W2, dtype=np.float32).T.copy(), "w2"),
+         numpy_helper.from_array(np.array(B2, dtype=np.float32), "b2")])
+    save(graph, path)
+
+
+def make_linear(path, inputs, outputs):
+    """One Gemm inputs -> outputs: a model of the wrong shape."""
+    graph = helper.make_graph(
+        [helper.make_node("Gemm", ["x", "w", "b"], ["y"], transB=1)], "wrong",
+        [helper.make_tensor_value_info("x", TensorProto.FLOAT, ["N", inputs])],
+        [helper.make_tensor_value_info("y", TensorProto.FLOAT, ["N", outputs])],
+        [numpy_helper.from_array(np.ones((outputs, inputs), dtype=np.float32), "w"),
+         numpy_helper.from_array(np.zeros(outputs, dtype=np.float32), "b")])
+    save(graph, path)
+
+
+class OnnxPredictor(unittest.TestCase):
+    def setUp(self):
+        self.tmp = tempfile.TemporaryDirectory()
+        self.dir = self.tmp.name
+        self.data = os.path.join(self.dir, "in.csv")
+        self.rows = [(0.1 * i % 1.0, 0.37 * i % 1.0, 0.01 + 0.003 * i, 0.5 + 0.05 * i) for i in range(1, 40)]
+        with open(self.data, "w") as f:
+            f.write("frame,cx,cy,area,aspect_ratio\n")
+            for i, r in enumerate(self.rows):
+                f.write(f"{i},{r[0]!r},{r[1]!r},{r[2]!r},{r[3]!r}\n")
+
+    def tearDown(self):
+        self.tmp.cleanup()
+
+    def predict(self, model):
+        out = os.path.join(self.dir, "out.csv")
+        r = subprocess.run([BINARY, "predict", self.data, "--predictor", "onnx", "--model", model, "--out", out],
+                           capture_output=True, text=True)
+        return r, out
+
+    def test_matches_hand_evaluation(self):
+        model = os.path.join(self.dir, "m.onnx")
+        make_model(model)
+        r, out = self.predict(model)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        with open(out) as f:
+            got = [float(row["theta_hat"]) for row in csv.DictReader(f)]
+        self.assertEqual(len(got), len(self.rows))
+        for g, x in zip(got, self.rows):
+            self.assertAlmostEqual(g, by_hand(x), delta=1e-3)  # float32 inside the network
+
+    def test_wrong_output_shape_is_refused(self):
+        model = os.path.join(self.dir, "two.onnx")
+        make_linear(model, 4, 2)
+        r, _ = self.predict(model)
+        self.assertNotEqual(r.returncode, 0)
+        self.assertIn("two.onnx", r.stderr)
+        self.assertIn("expected exactly 1", r.stderr)
+
+    def test_wrong_input_shape_is_refused(self):
+        model = os.path.join(self.dir, "five.onnx")
+        make_linear(model, 5, 1)
+        r, _ = self.predict(model)
+        self.assertNotEqual(r.returncode, 0)
+        self.assertIn("five.onnx", r.stderr)
+
+    def test_corrupt_file_is_refused(self):
+        model = os.path.join(self.dir, "corrupt.onnx")
+        with open(model, "wb") as f:
+            f.write(b"\x08\x07garbage" * 10)
+        r, _ = self.predict(model)
+        self.assertNotEqual(r.returncode, 0)
+        self.assertIn("corrupt.onnx", r.stderr)
+
+
+if __name__ == "__main__":
+    unittest.main(argv=sys.argv[:1], verbosity=2)
