@@ -6,8 +6,9 @@ cd "$(dirname "$0")/.."
 
 PACKAGES=(
   build-essential cmake pkg-config python3
-  libyaml-cpp-dev libcli11-dev libtinyxml2-dev
+  libyaml-cpp-dev libcli11-dev libtinyxml2-dev libopencv-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  python3-numpy python3-onnx python3-matplotlib
 )
 
 missing=()
