@@ -1,8 +1,12 @@
 # The core library: loader, decision engine, metrics, replay.
 add_library(confgate_runtime SHARED
+  src/calibration.cpp
   src/csv.cpp
   src/decision_engine.cpp
   src/dut_import.cpp
+  src/eval_report.cpp
+  src/evaluation.cpp
+  src/experiment.cpp
   src/gate_builder.cpp
   src/gate_config.cpp
   src/loader.cpp
@@ -18,9 +22,10 @@ set_target_properties(confgate_runtime PROPERTIES EXPORT_NAME runtime VERSION ${
 target_include_directories(confgate_runtime PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+find_package(Threads REQUIRED)
 target_link_libraries(confgate_runtime
   PUBLIC confgate_sdk
-  PRIVATE yaml-cpp tinyxml2::tinyxml2 ${CMAKE_DL_LIBS})
+  PRIVATE Threads::Threads yaml-cpp tinyxml2::tinyxml2 ${CMAKE_DL_LIBS})
 file(RELATIVE_PATH CONFGATE_LIB_TO_DATA ${CMAKE_INSTALL_FULL_LIBDIR} ${CMAKE_INSTALL_FULL_DATADIR}/confgate)
 target_compile_definitions(confgate_runtime PRIVATE
   CONFGATE_INSTALL_PLUGIN_DIR="${CMAKE_INSTALL_FULL_LIBDIR}/confgate/plugins"
@@ -31,6 +36,7 @@ add_executable(confgate
   cli/main.cpp
   cli/plugins_command.cpp
   cli/dataset_command.cpp
+  cli/eval_command.cpp
   cli/predict_command.cpp
   cli/replay_command.cpp
   cli/sim_command.cpp
@@ -69,4 +75,6 @@ add_custom_command(
   VERBATIM)
 add_custom_target(confgate_default_dataset ALL
   DEPENDS ${CONFGATE_DATA_DIR}/datasets/default.csv ${CONFGATE_DATA_DIR}/models/default_ann.yml)
+# The figure script goes where the runtime finds it (share/confgate/scripts).
+configure_file(${PROJECT_SOURCE_DIR}/scripts/plot_eval.py ${CONFGATE_DATA_DIR}/scripts/plot_eval.py COPYONLY)
 install(DIRECTORY ${CONFGATE_DATA_DIR}/ DESTINATION ${CMAKE_INSTALL_DATADIR}/confgate)

@@ -17,15 +17,18 @@ add_executable(confgate_unit_tests
   proxies/test_stability_proxy.cpp
   policies/test_freeze_hold.cpp
   policies/test_blend_hold.cpp
+  runtime/test_calibration.cpp
   runtime/test_csv.cpp
   runtime/test_decision_engine.cpp
+  runtime/test_experiment.cpp
   runtime/test_gate_config.cpp
   runtime/test_loader.cpp
   runtime/test_manifest.cpp
   runtime/test_metrics.cpp
   runtime/test_parameter_input.cpp
   runtime/test_replay.cpp
-  runtime/test_replay_input.cpp)
+  runtime/test_replay_input.cpp
+  runtime/test_statistics.cpp)
 target_include_directories(confgate_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(confgate_unit_tests PRIVATE confgate_runtime confgate_vision confgate_ann_model GTest::gmock GTest::gtest GTest::gtest_main ${CMAKE_DL_LIBS})
 target_compile_definitions(confgate_unit_tests PRIVATE
@@ -52,6 +55,9 @@ set_tests_properties(cli.sim PROPERTIES TIMEOUT 300)
 add_test(NAME cli.dataset_import_dut
   COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_dataset_cli.py $<TARGET_FILE:confgate>
           ${CONFGATE_SHARED_DIR}/datasets/dut)
+add_test(NAME cli.eval
+  COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_eval_cli.py $<TARGET_FILE:confgate>)
+set_tests_properties(cli.eval PROPERTIES TIMEOUT 600)
 add_test(NAME plugins.onnx_predictor
   COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/plugins/predictors/test_onnx_predictor.py $<TARGET_FILE:confgate>)
 

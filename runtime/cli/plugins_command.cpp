@@ -37,10 +37,11 @@ void describe_plugin(const std::string& name) {
   }
   std::printf("  parameters:\n");
   for (const auto& p : d.parameters) {
-    std::printf("    %-12s %-8s default %-10s unit %-24s range [%s, %s]\n      %s\n", p.name,
-                runtime::parameter_kind_name(p.kind), p.default_value,
-                (p.unit && *p.unit) ? p.unit : "(dimensionless)", bound(p.min_value).c_str(),
-                bound(p.max_value).c_str(), p.description);
+    const bool numeric = p.kind == CONFGATE_PARAM_NUMBER || p.kind == CONFGATE_PARAM_INTEGER;
+    const std::string range = numeric ? "range [" + bound(p.min_value) + ", " + bound(p.max_value) + "]" : "";
+    std::printf("    %-12s %-8s default %-10s unit %-24s %s\n      %s\n", p.name, runtime::parameter_kind_name(p.kind),
+                *p.default_value ? p.default_value : "\"\"", (p.unit && *p.unit) ? p.unit : "(dimensionless)",
+                range.c_str(), p.description);
   }
 }
 

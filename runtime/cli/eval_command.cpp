@@ -1,0 +1,102 @@
+// confgate eval [--config experiment.yaml] [--data DATA.csv] --out DIR
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <mutex>
+#include <string>
+
+#include "commands.hpp"
+#include "confgate/runtime/csv.hpp"
+#include "confgate/runtime/eval_report.hpp"
+#include "confgate/runtime/evaluation.hpp"
+#include "confgate/runtime/experiment.hpp"
+#include "confgate/runtime/loader.hpp"
+
+namespace confgate::cli {
+namespace {
+
+struct EvalOptions {
+  std::string config, data, out = "eval-output";
+  std::optional<int> trials;
+  std::optional<double> tau_area, tau_sigma;
+  bool no_figures = false, quiet = false;
+};
+
+// A progress bar with ETA on a terminal; nothing in CI or when piped.
+class Progress {
+ public:
+  explicit Progress(bool enabled) : enabled_(enabled && isatty(STDERR_FILENO) && std::getenv("CI") == nullptr) {}
+  void operator()(std::size_t done, std::size_t total) {
+    if (!enabled_) return;
+    std::lock_guard lock(mutex_);
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    const double eta = done > 0 ? elapsed * static_cast<double>(total - done) / static_cast<double>(done) : 0.0;
+    const int width = 40, filled = static_cast<int>(width * done / total);
+    std::fprintf(stderr, "\r[%.*s%*s] %zu/%zu trials  %.1f s elapsed, ETA %.1f s ", filled,
+                 "########################################", width - filled, "", done, total, elapsed, eta);
+    if (done == total) std::fprintf(stderr, "\n");
+  }
+
+ private:
+  bool enabled_;
+  std::mutex mutex_;
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+};
+
+void run(const EvalOptions& o) {
+  runtime::ExperimentConfig config =
+      o.config.empty() ? runtime::default_experiment() : runtime::read_experiment_config(o.config);
+  if (!o.data.empty()) {
+    config.data = o.data;
+    if (config.predictor == "ann" && config.predictor_model.empty())
+      throw std::invalid_argument("--data with the ann predictor needs its model: set experiment.predictor.model in "
+                                  "a --config file (train one with `confgate train`)");
+  }
+  if (o.trials) config.trials = *o.trials;
+  if (o.tau_area || o.tau_sigma) {
+    if (!(o.tau_area && o.tau_sigma)) throw std::invalid_argument("--tau-area and --tau-sigma go together");
+    config.tau_area = o.tau_area;
+    config.tau_sigma = o.tau_sigma;
+  }
+  runtime::PluginLoader loader(runtime::PluginLoader::default_search_path());
+  Progress progress(!o.quiet);
+  const runtime::ExperimentResult result =
+      runtime::run_experiment(config, loader, [&](std::size_t d, std::size_t t) { progress(d, t); });
+  runtime::write_experiment(result, config, o.out);
+  std::string figures = "figures skipped";
+  if (!o.no_figures) {
+    const std::string problem = runtime::plot_experiment(o.out);
+    if (!problem.empty()) throw std::runtime_error(problem);
+    figures = "figures written";
+  }
+  if (o.quiet) return;
+  std::printf("confgate eval: %zu calibration + %zu test frames, tau_area=%s tau_sigma=%s (%s)\n",
+              result.calibration_frames, result.test_frames, runtime::format_double(result.calibration.tau_area).c_str(),
+              runtime::format_double(result.calibration.tau_sigma).c_str(), result.calibration.how.c_str());
+  std::printf("  %zu result rows in %.1f s on %u threads; %s -> %s/report.md\n", result.rows.size(), result.seconds,
+              result.threads, figures.c_str(), o.out.c_str());
+  for (const auto& c : runtime::check_paper_claims(result))
+    std::printf("  [%s] %s (%s)\n", c.holds ? "holds" : "FAILS", c.claim.c_str(), c.evidence.c_str());
+}
+
+}  // namespace
+
+void add_eval_command(CLI::App& app) {
+  auto o = std::make_shared<EvalOptions>();
+  CLI::App* cmd = app.add_subcommand("eval", "Run the paper's experiments: calibration, clean and perturbed sweeps, "
+                                             "every gate x policy, tables and figures");
+  cmd->add_option("--config", o->config, "experiment YAML (see docs in README)")->check(CLI::ExistingFile);
+  cmd->add_option("--data", o->data, "CSV with features and theta_gt; default: the embedded default dataset")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--out", o->out, "output directory")->capture_default_str();
+  cmd->add_option("--trials", o->trials, "Monte Carlo trials per noise level (default 50)")->check(CLI::PositiveNumber);
+  cmd->add_option("--tau-area", o->tau_area, "fix tau_area instead of calibrating (with --tau-sigma)");
+  cmd->add_option("--tau-sigma", o->tau_sigma, "fix tau_sigma [deg] instead of calibrating (with --tau-area)");
+  cmd->add_flag("--no-figures", o->no_figures, "skip the matplotlib figures");
+  cmd->add_flag("-q,--quiet", o->quiet, "print nothing on success");
+  cmd->callback([o] { run(*o); });
+}
+
+}  // namespace confgate::cli

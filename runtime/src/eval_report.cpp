@@ -1,0 +1,272 @@
+#include "confgate/runtime/eval_report.hpp"
+
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "confgate/runtime/csv.hpp"
+#include "confgate/runtime/paths.hpp"
+
+namespace confgate::runtime {
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string num(const std::optional<double>& v) { return v ? format_double(*v) : std::string(); }
+std::string json(const std::optional<double>& v) { return v ? format_double(*v) : std::string("null"); }
+
+const ResultRow* find(const ExperimentResult& r, const std::string& condition, double level, const std::string& gate,
+                      const std::string& policy) {
+  for (const auto& row : r.rows)
+    if (row.condition == condition && row.gate == gate && row.policy == policy &&
+        (condition == "clean" || std::fabs(row.level - level) < 1e-12))
+      return &row;
+  return nullptr;
+}
+
+double max_level(const ExperimentResult& r, const std::string& condition) {
+  double m = 0;
+  for (const auto& row : r.rows)
+    if (row.condition == condition) m = std::max(m, row.level);
+  return m;
+}
+
+std::string fixed(const std::optional<double>& v, int digits) {
+  if (!v) return "n/a";
+  char b[64];
+  std::snprintf(b, sizeof b, "%.*f", digits, *v);
+  return b;
+}
+
+const char* mode_name(const std::string& gate) {
+  if (gate == "always") return "Always-execute";
+  if (gate == "area") return "Area-only";
+  if (gate == "stability") return "Stability-only";
+  return "Full gate";
+}
+
+std::string condition_table(const ExperimentResult& r, const std::string& condition, double level,
+                            const std::string& policy, const std::string& title) {
+  std::ostringstream out;
+  out << "**" << title << "**\n\n| Mode | Execution Rate (%) | MAE Executed (deg) | MAE Issued (deg) | Mean Jerk (deg/step^2) |\n"
+      << "|---|---|---|---|---|\n";
+  for (const auto& g : gate_names()) {
+    const ResultRow* row = find(r, condition, level, g, policy);
+    if (!row) continue;
+    out << "| " << mode_name(g) << " | "
+        << (row->exec_frac.mean ? fixed(*row->exec_frac.mean * 100.0, 2) : "n/a") << " | " << fixed(row->mae_exec.mean, 6)
+        << " | " << fixed(row->mae_issued.mean, 6) << " | " << fixed(row->mean_jerk.mean, 6) << " |\n";
+  }
+  return out.str() + "\n";
+}
+
+}  // namespace
+
+std::vector<ClaimCheck> check_paper_claims(const ExperimentResult& r) {
+  std::vector<ClaimCheck> out;
+  const auto has = [&](const std::string& p) {
+    for (const auto& x : r.policies)
+      if (x == p) return true;
+    return false;
+  };
+  if (!has("freeze") || !has("blend")) return out;
+  char b[512];
+  {  // identical gate decisions
+    bool same = true;
+    for (const auto& row : r.rows) {
+      if (row.policy != "freeze") continue;
+      const ResultRow* other = find(r, row.condition, row.level, row.gate, "blend");
+      if (!other || row.exec_frac.mean != other->exec_frac.mean || row.mae_exec.mean != other->mae_exec.mean) same = false;
+    }
+    out.push_back({"Under identical gate decisions, executed fraction and executed-only MAE are the same for freeze "
+                   "and blend",
+                   same, same ? "equal in every row" : "differ in some row"});
+  }
+  {  // gated variants execute a cleaner subset than always-execute (clean condition)
+    const ResultRow* always = find(r, "clean", 0, "always", "freeze");
+    bool all = always && always->mae_exec.mean;
+    std::string evidence = "clean: always " + fixed(always ? always->mae_exec.mean : std::nullopt, 4);
+    for (const char* g : {"area", "stability", "full"}) {
+      const ResultRow* row = find(r, "clean", 0, g, "freeze");
+      all = all && row && row->mae_exec.mean && *row->mae_exec.mean < *always->mae_exec.mean;
+      evidence += std::string(", ") + g + " " + fixed(row ? row->mae_exec.mean : std::nullopt, 4);
+    }
+    out.push_back({"Gated variants have a lower executed-only MAE than always-execute (clean)", all, evidence});
+  }
+  const double top = max_level(r, "centroid");
+  if (top > 0) {
+    const ResultRow* always = find(r, "centroid", top, "always", "freeze");
+    for (const char* g : {"stability", "full"}) {
+      const ResultRow* fr = find(r, "centroid", top, g, "freeze");
+      const ResultRow* bl = find(r, "centroid", top, g, "blend");
+      if (!always || !fr || !bl) continue;
+      const double e = fr->exec_frac.mean.value_or(1), mf = *fr->mae_issued.mean, mb = *bl->mae_issued.mean,
+                   ma = *always->mae_issued.mean;
+      std::snprintf(b, sizeof b, "exec_frac %.4f; issued MAE freeze %.4f vs always %.4f; blend %.4f", e, mf, ma, mb);
+      out.push_back({std::string("Highest centroid noise, ") + g + ": executes rarely (< 10%)", e < 0.10, b});
+      out.push_back({std::string("Highest centroid noise, ") + g + ": freeze's issued MAE far above always-execute's (> 2x)",
+                     mf > 2.0 * ma, b});
+      out.push_back({std::string("Highest centroid noise, ") + g + ": blend's issued MAE far below freeze's (< 0.5x)",
+                     mb < 0.5 * mf, b});
+    }
+  }
+  return out;
+}
+
+void write_experiment(const ExperimentResult& r, const ExperimentConfig& cfg, const fs::path& dir) {
+  fs::create_directories(dir);
+  static const char* metric_names[] = {"exec_frac", "mae_exec", "mae_issued", "mean_jerk", "mae_pred", "rmse_pred"};
+  const auto summaries = [](const ResultRow& row) {
+    return std::array<const Summary*, 6>{&row.exec_frac, &row.mae_exec, &row.mae_issued,
+                                         &row.mean_jerk, &row.mae_pred,  &row.rmse_pred};
+  };
+  {
+    AtomicFileWriter w(dir / "results.csv");
+    auto& out = w.stream();
+    out << "condition,level,gate,policy,trials";
+    for (const char* m : metric_names) out << "," << m;
+    for (const char* m : metric_names) out << "," << m << "_ci_lo," << m << "_ci_hi";
+    out << ",mae_exec_trials\n";
+    for (const auto& row : r.rows) {
+      out << row.condition << "," << format_double(row.level) << "," << row.gate << "," << row.policy << "," << row.trials;
+      for (const Summary* s : summaries(row)) out << "," << num(s->mean);
+      for (const Summary* s : summaries(row)) out << "," << num(s->ci_lo) << "," << num(s->ci_hi);
+      out << "," << row.mae_exec.defined << "\n";
+    }
+    w.commit();
+  }
+  {
+    AtomicFileWriter w(dir / "results.json");
+    auto& out = w.stream();
+    out << "{\n  \"data\": \"" << r.data << "\",\n  \"calibration_frames\": " << r.calibration_frames
+        << ",\n  \"test_frames\": " << r.test_frames << ",\n  \"tau_area\": " << format_double(r.calibration.tau_area)
+        << ",\n  \"tau_sigma\": " << format_double(r.calibration.tau_sigma) << ",\n  \"threshold_selection\": \""
+        << r.calibration.how << "\",\n  \"seed\": " << cfg.seed << ",\n  \"rows\": [\n";
+    for (std::size_t i = 0; i < r.rows.size(); ++i) {
+      const auto& row = r.rows[i];
+      out << "    {\"condition\": \"" << row.condition << "\", \"level\": " << format_double(row.level) << ", \"gate\": \""
+          << row.gate << "\", \"policy\": \"" << row.policy << "\", \"trials\": " << row.trials;
+      const auto s = summaries(row);
+      for (int m = 0; m < 6; ++m)
+        out << ", \"" << metric_names[m] << "\": " << json(s[m]->mean) << ", \"" << metric_names[m]
+            << "_ci\": [" << json(s[m]->ci_lo) << ", " << json(s[m]->ci_hi) << "]";
+      out << "}" << (i + 1 < r.rows.size() ? "," : "") << "\n";
+    }
+    out << "  ]\n}\n";
+    w.commit();
+  }
+  {
+    AtomicFileWriter w(dir / "calibration.csv");
+    auto& out = w.stream();
+    out << "tau_area,tau_sigma,exec_frac,mae_exec,mean_jerk,pareto,chosen\n";
+    for (const auto& p : r.calibration.grid)
+      out << format_double(p.tau_area) << "," << format_double(p.tau_sigma) << "," << format_double(p.exec_frac) << ","
+          << num(p.mae_exec) << "," << num(p.mean_jerk) << "," << (p.pareto ? 1 : 0) << ","
+          << (p.tau_area == r.calibration.tau_area && p.tau_sigma == r.calibration.tau_sigma ? 1 : 0) << "\n";
+    w.commit();
+  }
+  {
+    AtomicFileWriter w(dir / "timeseries.csv");
+    auto& out = w.stream();
+    out << "condition,level,frame,theta_gt,theta_hat,hold";
+    for (const auto& p : r.policies) out << ",u_" << p;
+    out << "\n";
+    for (const auto& ts : r.series)
+      for (std::size_t i = 0; i < ts.frame.size(); ++i) {
+        out << ts.condition << "," << format_double(ts.level) << "," << ts.frame[i] << "," << format_double(ts.theta_gt[i])
+            << "," << format_double(ts.theta_hat[i]) << "," << ts.hold[i];
+        for (const auto& u : ts.command) out << "," << format_double(u[i]);
+        out << "\n";
+      }
+    w.commit();
+  }
+  std::ostringstream tables;
+  const bool both = r.policies.size() >= 2;
+  const std::string p0 = r.policies.front(), p1 = both ? r.policies[1] : p0;
+  tables << condition_table(r, "clean", 0, p0, "Clean sequence, " + p0 + " HOLD policy");
+  if (both) tables << condition_table(r, "clean", 0, p1, "Clean sequence, " + p1 + " HOLD policy");
+  const double c = max_level(r, "centroid"), a = max_level(r, "area");
+  if (c > 0) tables << condition_table(r, "centroid", c, p0, p0 + " at the highest centroid noise (sigma_c = " + format_double(c) + ")");
+  if (a > 0) tables << condition_table(r, "area", a, p0, p0 + " at the highest area noise (sigma_a = " + format_double(a) + ")");
+  if (both && (c > 0 || a > 0)) {
+    tables << "**" << p0 << " vs " << p1 << " at the highest perturbation levels**\n\n"
+           << "| Condition | Mode | Execution Rate (%) | MAE Exec. Only (deg) | MAE Issued " << p0 << " (deg) | MAE Issued "
+           << p1 << " (deg) |\n|---|---|---|---|---|---|\n";
+    for (const auto& [cond, level, label] : {std::tuple{std::string("centroid"), c, std::string("sigma_c = ")},
+                                             std::tuple{std::string("area"), a, std::string("sigma_a = ")}}) {
+      if (level <= 0) continue;
+      for (const char* g : {"stability", "full"}) {
+        const ResultRow* f = find(r, cond, level, g, p0);
+        const ResultRow* bl = find(r, cond, level, g, p1);
+        if (!f || !bl) continue;
+        tables << "| " << label << format_double(level) << " | " << mode_name(g) << " | "
+               << (f->exec_frac.mean ? fixed(*f->exec_frac.mean * 100.0, 2) : "n/a") << " | " << fixed(f->mae_exec.mean, 4)
+               << " | " << fixed(f->mae_issued.mean, 4) << " | " << fixed(bl->mae_issued.mean, 4) << " |\n";
+      }
+    }
+    tables << "\n";
+  }
+  {
+    AtomicFileWriter w(dir / "tables.md");
+    w.stream() << tables.str();
+    w.commit();
+  }
+  {
+    AtomicFileWriter w(dir / "report.md");
+    auto& out = w.stream();
+    char b[512];
+    out << "# confgate evaluation report\n\n";
+    out << "- data: `" << r.data << "` (" << r.streams << " stream" << (r.streams == 1 ? "" : "s") << ")\n";
+    std::snprintf(b, sizeof b, "- ordered split: %zu calibration frames (first %.0f%% of each stream), %zu test frames\n",
+                  r.calibration_frames, cfg.calibration_fraction * 100.0, r.test_frames);
+    out << b;
+    out << "- predictor: " << (cfg.predictor.empty() ? std::string("none (theta_hat from the data)") : cfg.predictor)
+        << ", re-run on every perturbed frame\n";
+    out << "- thresholds: tau_area = " << format_double(r.calibration.tau_area) << ", tau_sigma = "
+        << format_double(r.calibration.tau_sigma) << " deg (" << r.calibration.how << "), window k = " << cfg.window
+        << "\n";
+    out << "- Monte Carlo: " << cfg.trials << " trials per noise level, seed " << cfg.seed << "; intervals are 95% "
+        << "confidence intervals of the mean over trials (results.csv)\n";
+    std::snprintf(b, sizeof b, "- run time: %.1f s on %u threads\n\n", r.seconds, r.threads);
+    out << b;
+    out << "## Tables\n\n" << tables.str();
+    out << "## Figures\n\n";
+    for (const auto& [file, caption] : std::vector<std::pair<std::string, std::string>>{
+             {"calibration.png", "Calibration grid: executed fraction vs executed-only MAE, Pareto front, chosen point"},
+             {"centroid_freeze.png", "Centroid perturbation, freeze HOLD"},
+             {"centroid_blend.png", "Centroid perturbation, bounded-blend HOLD"},
+             {"area_freeze.png", "Area perturbation, freeze HOLD"},
+             {"area_blend.png", "Area perturbation, bounded-blend HOLD"},
+             {"timeseries.png", "Ground truth, prediction and issued command (full gate), HOLD shaded"}})
+      out << "### " << caption << "\n\n![" << caption << "](" << file << ")\n\n";
+    out << "## The paper's claims on this data\n\n| claim | holds | evidence |\n|---|---|---|\n";
+    for (const auto& c2 : check_paper_claims(r))
+      out << "| " << c2.claim << " | " << (c2.holds ? "yes" : "**no**") << " | " << c2.evidence << " |\n";
+    out << "\nCalibration grid: `calibration.csv`; every row with intervals: `results.csv` / `results.json`; the\n"
+           "time-series window: `timeseries.csv`.\n";
+    w.commit();
+  }
+}
+
+std::string plot_experiment(const fs::path& dir) {
+  fs::path script = data_directory() / "scripts" / "plot_eval.py";
+  if (data_directory().empty() || !fs::exists(script)) return "plot script share/confgate/scripts/plot_eval.py not found";
+  // Debian's interpreter has python3-matplotlib; a PATH python3 may not.
+  const std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+  const std::string command = python + " '" + script.string() + "' '" + dir.string() + "' 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  if (!pipe) return "cannot start python3";
+  std::string output;
+  char buffer[512];
+  while (std::fgets(buffer, sizeof buffer, pipe)) output += buffer;
+  const int status = pclose(pipe);
+  if (status != 0) return "plotting failed (python3 with python3-matplotlib needed): " + output;
+  return "";
+}
+
+}  // namespace confgate::runtime
