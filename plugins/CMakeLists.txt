@@ -14,7 +14,9 @@ install(FILES sdk/schema/plugin_manifest.xsd DESTINATION ${CMAKE_INSTALL_DATADIR
 # libraries (static, PIC, linked into the plugins and the CLI).
 add_subdirectory(vision)
 
-add_library(confgate_ann_model STATIC predictors/ann/ann_model.cpp)
+add_library(confgate_ann_model STATIC predictors/ann/ann_model.cpp predictors/ann/ann_batch_kernel.cpp)
+# The kernel alone: vector exp from libmvec needs -ffast-math; omp simd pragmas only.
+set_source_files_properties(predictors/ann/ann_batch_kernel.cpp PROPERTIES COMPILE_OPTIONS "-ffast-math;-ffp-contract=fast;-fopenmp-simd;-Wno-psabi")
 set_target_properties(confgate_ann_model PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(confgate_ann_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/predictors/ann/include)
 target_link_libraries(confgate_ann_model PUBLIC confgate_sdk PRIVATE opencv_core opencv_ml)

@@ -41,8 +41,18 @@ add_executable(confgate
   cli/replay_command.cpp
   cli/sim_command.cpp
   cli/train_command.cpp)
-target_link_libraries(confgate PRIVATE confgate_runtime confgate_ann_model CLI11::CLI11
-  opencv_core opencv_imgproc opencv_imgcodecs)
+target_include_directories(confgate PRIVATE render)
+target_link_libraries(confgate PRIVATE confgate_runtime confgate_ann_model CLI11::CLI11 ${CMAKE_DL_LIBS})
+
+# PNG rendering for `confgate sim --render`, dlopen()ed on demand so the CLI
+# itself does not load OpenCV's image codecs (a third of its start-up time).
+add_library(confgate_render MODULE render/frame_renderer.cpp)
+set_target_properties(confgate_render PROPERTIES PREFIX "lib" CXX_VISIBILITY_PRESET hidden
+  LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
+target_link_libraries(confgate_render PRIVATE confgate_sdk opencv_core opencv_imgproc opencv_imgcodecs)
+confgate_set_warnings(confgate_render)
+add_dependencies(confgate confgate_render)
+install(TARGETS confgate_render LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 target_compile_definitions(confgate PRIVATE CONFGATE_VERSION="${PROJECT_VERSION}")
 confgate_set_warnings(confgate)
 # Plugins are loaded at run time, but building the CLI should build them too.

@@ -25,6 +25,7 @@ add_executable(confgate_unit_tests
   runtime/test_loader.cpp
   runtime/test_manifest.cpp
   runtime/test_metrics.cpp
+  runtime/test_normal_sampler.cpp
   runtime/test_parameter_input.cpp
   runtime/test_replay.cpp
   runtime/test_replay_input.cpp

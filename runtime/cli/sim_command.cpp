@@ -10,14 +10,15 @@
 #include <string>
 #include <vector>
 
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
+#include <dlfcn.h>
 
 #include "commands.hpp"
 #include "confgate/runtime/csv.hpp"
 #include "confgate/runtime/features.hpp"
 #include "confgate/runtime/gate_builder.hpp"
 #include "confgate/runtime/loader.hpp"
+#include "confgate/runtime/paths.hpp"
+#include "frame_renderer.hpp"
 #include "confgate/runtime/predictor_runner.hpp"
 #include "confgate/sdk/angles.hpp"
 #include "confgate/sdk/detection_source.hpp"
@@ -41,29 +42,14 @@ struct SimOptions {
   bool quiet = false;
 };
 
-// A compass in the corner: ground truth green, prediction yellow, issued cyan.
-void draw_overlay(cv::Mat& img, const sdk::Detection& d, double theta_hat, const runtime::Decision* decision) {
-  if (d.detected)
-    cv::rectangle(img, cv::Point2d(d.x1, d.y1), cv::Point2d(d.x2, d.y2), cv::Scalar(0, 255, 0), 2);
-  const cv::Point c(60, img.rows - 60);
-  cv::circle(img, c, 48, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
-  const auto arrow = [&](double deg, const cv::Scalar& colour) {
-    if (!std::isfinite(deg)) return;
-    const double a = deg * M_PI / 180.0;  // world heading, counter-clockwise from +x (east = right)
-    cv::arrowedLine(img, c, c + cv::Point(static_cast<int>(45 * std::cos(a)), static_cast<int>(-45 * std::sin(a))),
-                    colour, 2, cv::LINE_AA, 0, 0.2);
-  };
-  arrow(d.theta_gt, cv::Scalar(0, 220, 0));
-  arrow(theta_hat, cv::Scalar(0, 220, 255));
-  std::string text = "frame " + std::to_string(d.frame);
-  if (decision) {
-    arrow(decision->command, cv::Scalar(255, 255, 0));
-    text += std::string("  ") + runtime::action_name(decision->action);
-    if (decision->action == runtime::Action::kHold) text += " h=" + std::to_string(decision->hold_count);
-  }
-  if (!d.detected) text += "  no detection";
-  cv::putText(img, text, {10, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
-  cv::putText(img, text, {10, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+// The PNG writer is a separate library, loaded on first use (see frame_renderer.hpp).
+confgate_render_fn load_renderer() {
+  const auto file = runtime::runtime_library_directory() / "libconfgate_render.so";
+  void* handle = dlopen(file.c_str(), RTLD_NOW | RTLD_LOCAL);  // kept for the process lifetime
+  if (!handle) throw std::runtime_error("--render needs " + file.string() + ": " + dlerror());
+  auto fn = reinterpret_cast<confgate_render_fn>(dlsym(handle, CONFGATE_RENDER_SYMBOL));
+  if (!fn) throw std::runtime_error(file.string() + " does not export " CONFGATE_RENDER_SYMBOL);
+  return fn;
 }
 
 runtime::ParameterInputs source_parameters(const SimOptions& o) {
@@ -98,8 +84,10 @@ void run(const SimOptions& o) {
   runtime::PluginPtr<sdk::HeadingPredictor> predictor;
   if (!o.predictor.empty()) predictor = runtime::load_predictor(loader, o.predictor, o.model, o.predictor_params);
   std::optional<runtime::DecisionEngine> gate;
+  confgate_render_fn render = nullptr;
   if (!o.render_dir.empty()) {
     std::filesystem::create_directories(o.render_dir);
+    render = load_renderer();
     if (predictor) gate.emplace(runtime::build_engine(loader, runtime::default_gate_config()));
   }
 
@@ -133,19 +121,22 @@ void run(const SimOptions& o) {
     } else {
       ++missed;
     }
-    if (!o.render_dir.empty() && (d.frame % o.render_every) == 0) {
+    if (render && (d.frame % o.render_every) == 0) {
       sdk::ImageView view;
-      cv::Mat img;
-      if (source->image(view)) {
-        img = cv::Mat(view.height, view.width, CV_8UC3, const_cast<std::uint8_t*>(view.data), view.stride).clone();
-      } else {
-        img = cv::Mat(d.image_height, d.image_width, CV_8UC3, cv::Scalar(60, 60, 60));
-      }
-      draw_overlay(img, d, theta_hat, decision ? &*decision : nullptr);
+      const bool has_image = source->image(view);
       char name[64];
       std::snprintf(name, sizeof name, "frame_%06lld.png", static_cast<long long>(d.frame));
-      const auto file = std::filesystem::path(o.render_dir) / name;
-      if (!cv::imwrite(file.string(), img)) throw std::runtime_error("cannot write " + file.string());
+      const std::string file = (std::filesystem::path(o.render_dir) / name).string();
+      confgate_render_request request{has_image ? &view : nullptr,
+                                      &d,
+                                      theta_hat,
+                                      decision ? 1 : 0,
+                                      decision && decision->action == runtime::Action::kExecute ? 1 : 0,
+                                      decision ? decision->hold_count : 0u,
+                                      decision ? decision->command : 0.0,
+                                      file.c_str()};
+      char error[512];
+      if (render(&request, error, sizeof error) != 0) throw std::runtime_error(error);
     }
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -14,6 +14,7 @@
 #include "confgate/runtime/csv.hpp"
 #include "confgate/runtime/gate_builder.hpp"
 #include "confgate/runtime/input_error.hpp"
+#include "confgate/runtime/normal_sampler.hpp"
 #include "confgate/runtime/paths.hpp"
 #include "confgate/runtime/predictor_runner.hpp"
 #include "confgate/runtime/split.hpp"
@@ -200,17 +201,23 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
   unsigned threads = std::max(1u, std::thread::hardware_concurrency());
   threads = static_cast<unsigned>(std::min<std::size_t>(threads, tasks.size()));
   result.threads = threads;
+  // Each worker judges every frame once per proxy (area, stability), combines
+  // the verdicts into the four gates' failure masks, and runs every policy on
+  // those same decisions (DecisionEngine::issue_batch).
   struct Worker {
     PluginPtr<sdk::HeadingPredictor> predictor;
-    std::vector<DecisionEngine> engines;  // gate-major
+    PluginPtr<sdk::ReliabilityProxy> area, stability;
+    std::vector<DecisionEngine> policies;  // one per policy, no proxies of their own
   };
   std::vector<Worker> workers(threads);
   for (auto& w : workers) {  // plugins are created here, outside the threads
     if (perturb) w.predictor = load_predictor(loader, cfg.predictor, model, cfg.predictor_params);
-    for (const auto& g : gates)
-      for (const auto& p : cfg.policies)
-        w.engines.push_back(build_engine(loader, gate_config(g, result.calibration.tau_area, result.calibration.tau_sigma,
-                                                             cfg.window, p)));
+    w.area = loader.create<sdk::ReliabilityProxy>(kAreaProxyClass,
+                                                  {{"tau_area", {format_double(result.calibration.tau_area), "calibration"}}});
+    w.stability = loader.create<sdk::ReliabilityProxy>(
+        kStabilityProxyClass, {{"tau_sigma", {format_double(result.calibration.tau_sigma), "calibration"}},
+                               {"window", {std::to_string(cfg.window), "experiment.window"}}});
+    for (const auto& p : cfg.policies) w.policies.push_back(build_engine(loader, gate_config("always", 0, 0, cfg.window, p)));
   }
 
   std::atomic<std::size_t> next{0}, done{0};
@@ -218,21 +225,23 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
     std::vector<std::vector<sdk::Observation>> perturbed(test.size());
     std::vector<sdk::BoxFeatures> features;
     std::vector<double> headings;
-    std::vector<Decision> scratch, captured;
+    std::vector<Decision> scratch;
+    std::vector<sdk::ProxyVerdict> area_v, stab_v;
+    std::vector<std::vector<std::uint32_t>> masks;
     for (std::size_t k; (k = next.fetch_add(1)) < tasks.size();) {
       const Task& task = tasks[k];
-      std::mt19937_64 rng(task_seed(cfg.seed, static_cast<std::uint64_t>(task.condition),
-                                    static_cast<std::uint64_t>(task.level_index), static_cast<std::uint64_t>(task.trial)));
-      std::normal_distribution<double> noise(0.0, task.level);
+      NormalSampler normal(task_seed(cfg.seed, static_cast<std::uint64_t>(task.condition),
+                                     static_cast<std::uint64_t>(task.level_index), static_cast<std::uint64_t>(task.trial)));
+      const double sd = task.level;
       for (std::size_t s = 0; s < test.size(); ++s) {
         perturbed[s] = test[s].obs;
         if (task.condition == 0) continue;
         for (auto& o : perturbed[s]) {
           if (task.condition == 1) {
-            o.cx += noise(rng);
-            o.cy += noise(rng);
+            o.cx += sd * normal();
+            o.cy += sd * normal();
           } else {
-            o.area = std::clamp(o.area * (1.0 + noise(rng)), 1e-12, 1.0);
+            o.area = std::clamp(o.area * (1.0 + sd * normal()), 1e-12, 1.0);
           }
         }
         if (perturb) {
@@ -248,25 +257,52 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
       }
       const bool series = wants_series(task);
       TimeSeries ts;
-      for (std::size_t g = 0; g < G; ++g)
-        for (std::size_t p = 0; p < P; ++p) {
-          const bool capture = series && gates[g] == "full";
-          metrics[(k * G + g) * P + p] =
-              run_segments(w.engines[g * P + p], test, &perturbed, scratch, capture ? &captured : nullptr);
-          if (!capture) continue;
-          if (ts.frame.empty()) {
-            ts.condition = task.condition == 0 ? "clean" : "centroid";
-            ts.level = task.level;
-            for (std::size_t i = 0; i < series_len; ++i) {
-              ts.frame.push_back(test.front().frames[i]);
-              ts.theta_gt.push_back(test.front().truth[i]);
-              ts.theta_hat.push_back(perturbed.front()[i].theta_hat);
-              ts.hold.push_back(captured[i].action == Action::kHold);
-            }
-          }
-          ts.command.emplace_back();
-          for (std::size_t i = 0; i < series_len; ++i) ts.command.back().push_back(captured[i].command);
+      std::vector<MetricsAccumulator> acc(G * P);
+      for (std::size_t s = 0; s < test.size(); ++s) {
+        const auto& obs = perturbed[s];
+        const std::size_t n = obs.size();
+        area_v.resize(n);
+        stab_v.resize(n);
+        w.area->reset();
+        w.stability->reset();
+        w.area->evaluate_batch(obs, area_v);
+        w.stability->evaluate_batch(obs, stab_v);
+        masks.resize(G);
+        for (auto& m : masks) m.resize(n);
+        for (std::size_t i = 0; i < n; ++i) {
+          const std::uint32_t a = !(area_v[i].ready && area_v[i].pass), st = !(stab_v[i].ready && stab_v[i].pass);
+          masks[0][i] = 0;             // always
+          masks[1][i] = a;             // area
+          masks[2][i] = st << 1;       // stability
+          masks[3][i] = a | (st << 1); // full
         }
+        scratch.resize(n);
+        for (std::size_t g = 0; g < G; ++g)
+          for (std::size_t p = 0; p < P; ++p) {
+            DecisionEngine& engine = w.policies[p];
+            engine.reset();
+            engine.issue_batch(obs, masks[g], scratch);
+            MetricsAccumulator& m = acc[g * P + p];
+            MetricsAccumulator stream;
+            for (std::size_t i = 0; i < n; ++i)
+              stream.add(obs[i].theta_hat, test[s].truth[i], scratch[i].command, scratch[i].action == Action::kExecute);
+            m.merge(stream);
+            if (!(series && s == 0 && gates[g] == "full")) continue;
+            if (ts.frame.empty()) {
+              ts.condition = task.condition == 0 ? "clean" : "centroid";
+              ts.level = task.level;
+              for (std::size_t i = 0; i < series_len; ++i) {
+                ts.frame.push_back(test.front().frames[i]);
+                ts.theta_gt.push_back(test.front().truth[i]);
+                ts.theta_hat.push_back(obs[i].theta_hat);
+                ts.hold.push_back(scratch[i].action == Action::kHold);
+              }
+            }
+            ts.command.emplace_back();
+            for (std::size_t i = 0; i < series_len; ++i) ts.command.back().push_back(scratch[i].command);
+          }
+      }
+      for (std::size_t j = 0; j < G * P; ++j) metrics[k * G * P + j] = acc[j].result();
       if (series) {
         std::lock_guard lock(series_mutex);
         result.series.push_back(std::move(ts));

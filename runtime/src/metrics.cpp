@@ -6,29 +6,6 @@
 
 namespace confgate::runtime {
 
-void MetricsAccumulator::add(double theta_hat, double theta_gt, double command, bool executed) noexcept {
-  ++frames_;
-  executed_ += executed ? 1 : 0;
-  if (!std::isnan(theta_gt)) {
-    const double err_pred = sdk::angular_error_deg(theta_gt, theta_hat);
-    ++truth_frames_;
-    sum_err_pred_ += err_pred;
-    sum_sq_err_pred_ += err_pred * err_pred;
-    sum_err_issued_ += sdk::angular_error_deg(theta_gt, command);
-    if (executed) {
-      ++truth_executed_;
-      sum_err_exec_ += err_pred;
-    }
-  }
-  if (stream_frames_ >= 2) {
-    sum_jerk_ += std::fabs(sdk::wrap_deg(command - u1_) - sdk::wrap_deg(u1_ - u2_));
-    ++jerk_terms_;
-  }
-  u2_ = u1_;
-  u1_ = command;
-  ++stream_frames_;
-}
-
 void MetricsAccumulator::merge(const MetricsAccumulator& other) noexcept {
   frames_ += other.frames_;
   executed_ += other.executed_;

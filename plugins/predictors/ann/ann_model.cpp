@@ -8,6 +8,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/ml.hpp>
 
+#include "ann_batch_kernel.hpp"
 #include "confgate/sdk/angles.hpp"
 
 namespace confgate::predictors {
@@ -146,6 +147,47 @@ void AnnModel::size_scratch() {
   const int widest = *std::max_element(layers_.begin(), layers_.end());
   scratch_a_.assign(static_cast<std::size_t>(widest), 0.0);
   scratch_b_.assign(static_cast<std::size_t>(widest), 0.0);
+  batch_a_.assign(kBatch * static_cast<std::size_t>(widest), 0.0);
+  batch_b_.assign(kBatch * static_cast<std::size_t>(widest), 0.0);
+  batch_fa_.assign(kBatch * static_cast<std::size_t>(widest), 0.0f);
+  batch_fb_.assign(kBatch * static_cast<std::size_t>(widest), 0.0f);
+  weights_f_.clear();
+  for (const auto& w : weights_) weights_f_.emplace_back(w.begin(), w.end());
+}
+
+void AnnModel::predict_batch(const double* features, std::size_t n, double* out, bool single_precision) const noexcept {
+  if (single_precision) {
+    for (std::size_t start = 0; start < n; start += kBatch) {
+      const std::size_t rows = std::min(kBatch, n - start);
+      float* in = batch_fa_.data();
+      float* next = batch_fb_.data();
+      for (std::size_t r = 0; r < rows; ++r)
+        for (int j = 0; j < 4; ++j)
+          in[r * 4 + j] = static_cast<float>(features[(start + r) * 4 + j] * in_scale_[j] + in_shift_[j]);
+      for (std::size_t l = 1; l < layers_.size(); ++l) {
+        detail::dense_layer_f(in, rows, static_cast<std::size_t>(layers_[l - 1]), weights_f_[l - 1].data(),
+                              static_cast<std::size_t>(layers_[l]), static_cast<float>(alpha_), static_cast<float>(beta_),
+                              next);
+        std::swap(in, next);
+      }
+      for (std::size_t r = 0; r < rows; ++r)
+        out[start + r] = sdk::wrap_deg(static_cast<double>(in[r]) * out_scale_ + out_shift_ + centre_deg_);
+    }
+    return;
+  }
+  for (std::size_t start = 0; start < n; start += kBatch) {
+    const std::size_t rows = std::min(kBatch, n - start);
+    double* in = batch_a_.data();
+    double* next = batch_b_.data();
+    for (std::size_t r = 0; r < rows; ++r)
+      for (int j = 0; j < 4; ++j) in[r * 4 + j] = features[(start + r) * 4 + j] * in_scale_[j] + in_shift_[j];
+    for (std::size_t l = 1; l < layers_.size(); ++l) {
+      detail::dense_layer(in, rows, static_cast<std::size_t>(layers_[l - 1]), weights_[l - 1].data(),
+                          static_cast<std::size_t>(layers_[l]), alpha_, beta_, next);
+      std::swap(in, next);
+    }
+    for (std::size_t r = 0; r < rows; ++r) out[start + r] = sdk::wrap_deg(in[r] * out_scale_ + out_shift_ + centre_deg_);
+  }
 }
 
 double AnnModel::predict(const double features[4]) const noexcept {

@@ -12,6 +12,10 @@ class AnnPredictor final : public sdk::HeadingPredictor {
   void configure(const sdk::ParameterSet& p) override {
     const std::string& file = p.string("model");
     if (file.empty()) throw sdk::ConfigError("parameter 'model' is empty: name a model file made by `confgate train`");
+    const std::string& precision = p.string("precision");
+    if (precision != "single" && precision != "double")
+      throw sdk::ConfigError("precision must be 'single' or 'double', got '" + precision + "'");
+    single_ = precision == "single";
     try {
       model_.emplace(AnnModel::load(file));
     } catch (const std::exception& e) {
@@ -23,17 +27,24 @@ class AnnPredictor final : public sdk::HeadingPredictor {
     return model_->predict(x);
   }
   void predict_batch(std::span<const sdk::BoxFeatures> in, std::span<double> out) noexcept override {
-    for (std::size_t i = 0; i < in.size(); ++i) out[i] = AnnPredictor::predict(in[i]);
+    // BoxFeatures is four doubles in the model's input order.
+    static_assert(sizeof(sdk::BoxFeatures) == 4 * sizeof(double));
+    model_->predict_batch(&in.data()->cx, in.size(), out.data(), single_);
   }
 
  private:
   std::optional<AnnModel> model_;
+  bool single_ = true;
 };
 
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 const confgate_param_spec kParams[] = {
     {"model", CONFGATE_PARAM_STRING, "", "", "Model file written by `confgate train` (OpenCV FileStorage YAML)", -kInf, kInf},
+    {"precision", CONFGATE_PARAM_STRING, "single", "",
+     "Arithmetic of batch prediction: single (float32, twice as fast, within ~1e-4 deg of double) or double; "
+     "frame-by-frame prediction is always double",
+     -kInf, kInf},
 };
 }  // namespace
 

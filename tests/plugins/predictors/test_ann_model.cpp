@@ -76,3 +76,19 @@ TEST(AnnModel, BadFilesAreNamed) {
               HasSubstr("shape.yml"));
 }
 }  // namespace
+
+namespace {
+TEST(AnnModel, BatchPathsAgreeWithFrameByFrame) {
+  const AnnModel m = small_model();
+  std::vector<double> x, y;
+  synthetic(x, y, 1000, 3);  // more than one 256-row chunk, and a ragged tail
+  std::vector<double> dbl(1000), sgl(1000);
+  m.predict_batch(x.data(), 1000, dbl.data(), false);
+  m.predict_batch(x.data(), 1000, sgl.data(), true);
+  for (int i = 0; i < 1000; ++i) {
+    const double one = m.predict(&x[4 * i]);
+    EXPECT_NEAR(dbl[i], one, 1e-9) << i;
+    EXPECT_NEAR(sgl[i], one, 1e-3) << i;
+  }
+}
+}  // namespace

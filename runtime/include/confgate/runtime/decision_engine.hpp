@@ -55,6 +55,13 @@ class DecisionEngine {
   void step_batch(std::span<const sdk::Observation> in, std::span<Decision> out,
                   std::span<sdk::ProxyVerdict> verdicts_out = {}) noexcept;
 
+  /// The HOLD/EXECUTE logic alone, on failure masks computed elsewhere (0 =
+  /// every proxy passed): what an evaluation uses to run several policies on
+  /// identical gate decisions without judging each frame again. The engine's
+  /// own proxies are not consulted.
+  void issue_batch(std::span<const sdk::Observation> in, std::span<const std::uint32_t> failed_masks,
+                   std::span<Decision> out) noexcept;
+
   /// Verdicts of the last step(), one per proxy in configuration order.
   std::span<const sdk::ProxyVerdict> verdicts() const noexcept { return verdicts_; }
   std::size_t proxy_count() const noexcept { return proxies_.size(); }
@@ -128,6 +135,18 @@ inline Decision DecisionEngine::decide(double prediction, std::uint32_t failed) 
   previous_command_ = command;
   has_command_ = true;
   return decision;
+}
+
+inline void DecisionEngine::issue_batch(std::span<const sdk::Observation> in,
+                                        std::span<const std::uint32_t> failed_masks, std::span<Decision> out) noexcept {
+  for (std::size_t f = 0; f < in.size(); ++f) {
+    if (!std::isfinite(in[f].theta_hat)) {
+      hold_count_ += 1;
+      out[f] = Decision{Action::kHold, hold_count_, previous_command_, failed_masks[f] | 1u};
+      continue;
+    }
+    out[f] = decide(in[f].theta_hat, failed_masks[f]);
+  }
 }
 
 inline void DecisionEngine::step_batch(std::span<const sdk::Observation> in, std::span<Decision> out,

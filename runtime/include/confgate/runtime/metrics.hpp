@@ -2,8 +2,11 @@
 // err(x, y) = |wrap(x - y)|; jerk J_t = |wrap(u_t - u_{t-1}) - wrap(u_{t-1} - u_{t-2})|.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <optional>
+
+#include "confgate/sdk/angles.hpp"
 
 namespace confgate::runtime {
 
@@ -42,5 +45,29 @@ class MetricsAccumulator {
   double u2_ = 0.0;  // u_{t-2}
   std::uint64_t stream_frames_ = 0;  // frames of the stream fed through add()
 };
+
+// Inline: called once per frame per gate and policy in evaluation sweeps.
+inline void MetricsAccumulator::add(double theta_hat, double theta_gt, double command, bool executed) noexcept {
+  ++frames_;
+  executed_ += executed ? 1 : 0;
+  if (!std::isnan(theta_gt)) {
+    const double err_pred = sdk::angular_error_deg(theta_gt, theta_hat);
+    ++truth_frames_;
+    sum_err_pred_ += err_pred;
+    sum_sq_err_pred_ += err_pred * err_pred;
+    sum_err_issued_ += sdk::angular_error_deg(theta_gt, command);
+    if (executed) {
+      ++truth_executed_;
+      sum_err_exec_ += err_pred;
+    }
+  }
+  if (stream_frames_ >= 2) {
+    sum_jerk_ += std::fabs(sdk::wrap_deg(command - u1_) - sdk::wrap_deg(u1_ - u2_));
+    ++jerk_terms_;
+  }
+  u2_ = u1_;
+  u1_ = command;
+  ++stream_frames_;
+}
 
 }  // namespace confgate::runtime

@@ -7,6 +7,7 @@
 // as well as data around 0.
 #pragma once
 
+#include <cstddef>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -32,6 +33,10 @@ class AnnModel {
 
   /// Heading [deg] for one feature vector; allocation-free.
   double predict(const double features[4]) const noexcept;
+  /// Headings for n feature vectors (rows of 4), in chunks through a
+  /// vectorised kernel; allocation-free. In double precision it equals
+  /// predict() to ~1e-12 deg; in single precision (twice as fast) to ~1e-4 deg.
+  void predict_batch(const double* features, std::size_t n, double* out, bool single_precision = false) const noexcept;
   const std::vector<int>& layer_sizes() const noexcept { return layers_; }
   double centre_deg() const noexcept { return centre_deg_; }
   /// Reference evaluation through cv::ml::ANN_MLP::predict (tests compare).
@@ -46,7 +51,11 @@ class AnnModel {
   double centre_deg_ = 0.0;
   std::string opencv_node_;          // the serialised cv::ml::ANN_MLP, for predict_with_opencv
   void size_scratch();  // buffers sized once, so predict() never allocates
-  mutable std::vector<double> scratch_a_, scratch_b_;
+  static constexpr std::size_t kBatch = 256;
+  mutable std::vector<double> scratch_a_, scratch_b_;          // one row
+  mutable std::vector<double> batch_a_, batch_b_;              // kBatch rows
+  std::vector<std::vector<float>> weights_f_;                  // weights_ in single precision
+  mutable std::vector<float> batch_fa_, batch_fb_;
 };
 
 }  // namespace confgate::predictors
