@@ -34,9 +34,12 @@ find_package(yaml-cpp REQUIRED)
 find_package(tinyxml2 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio video calib3d ml dnn)
+find_package(fastrtps 2.9 REQUIRED)
+find_package(fastcdr REQUIRED)
 
 include(cmake/ConfgatePlugin.cmake)
 
+add_subdirectory(idl)
 add_subdirectory(plugins)
 add_subdirectory(proxies)
 add_subdirectory(policies)

@@ -1,4 +1,6 @@
 # The core library: loader, decision engine, metrics, replay.
+add_subdirectory(dds)
+
 add_library(confgate_runtime SHARED
   src/calibration.cpp
   src/csv.cpp
@@ -32,17 +34,21 @@ target_compile_definitions(confgate_runtime PRIVATE
   CONFGATE_LIB_TO_DATA="${CONFGATE_LIB_TO_DATA}")
 confgate_set_warnings(confgate_runtime)
 
+add_subdirectory(node)
+
 add_executable(confgate
   cli/main.cpp
   cli/plugins_command.cpp
   cli/dataset_command.cpp
+  cli/demo_command.cpp
   cli/eval_command.cpp
+  cli/node_command.cpp
   cli/predict_command.cpp
   cli/replay_command.cpp
   cli/sim_command.cpp
   cli/train_command.cpp)
 target_include_directories(confgate PRIVATE render)
-target_link_libraries(confgate PRIVATE confgate_runtime confgate_ann_model CLI11::CLI11 ${CMAKE_DL_LIBS})
+target_link_libraries(confgate PRIVATE confgate_runtime confgate_node confgate_ann_model CLI11::CLI11 ${CMAKE_DL_LIBS})
 
 # PNG rendering for `confgate sim --render`, dlopen()ed on demand so the CLI
 # itself does not load OpenCV's image codecs (a third of its start-up time).

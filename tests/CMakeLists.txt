@@ -59,6 +59,9 @@ add_test(NAME cli.dataset_import_dut
 add_test(NAME cli.eval
   COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_eval_cli.py $<TARGET_FILE:confgate>)
 set_tests_properties(cli.eval PROPERTIES TIMEOUT 600)
+add_test(NAME cli.node
+  COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_node_cli.py $<TARGET_FILE:confgate>)
+set_tests_properties(cli.node PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
 add_test(NAME plugins.onnx_predictor
   COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/plugins/predictors/test_onnx_predictor.py $<TARGET_FILE:confgate>)
 

@@ -12,5 +12,7 @@ void add_train_command(CLI::App& app);
 void add_predict_command(CLI::App& app);
 void add_dataset_command(CLI::App& app);
 void add_eval_command(CLI::App& app);
+void add_node_command(CLI::App& app);
+void add_demo_command(CLI::App& app);
 
 }  // namespace confgate::cli

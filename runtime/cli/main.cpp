@@ -17,6 +17,8 @@ int main(int argc, char** argv) {
   confgate::cli::add_predict_command(app);
   confgate::cli::add_dataset_command(app);
   confgate::cli::add_eval_command(app);
+  confgate::cli::add_node_command(app);
+  confgate::cli::add_demo_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

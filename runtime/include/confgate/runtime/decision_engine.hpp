@@ -62,6 +62,11 @@ class DecisionEngine {
   void issue_batch(std::span<const sdk::Observation> in, std::span<const std::uint32_t> failed_masks,
                    std::span<Decision> out) noexcept;
 
+  /// A HOLD decided outside the proxies, e.g. because the detection stream
+  /// went stale: the policy moves the command towards `prediction` (the last
+  /// one seen). Before any command exists, it issues the prediction.
+  Decision hold(double prediction) noexcept { return decide(prediction, all_proxies_mask_ | (1u << 31)); }
+
   /// Verdicts of the last step(), one per proxy in configuration order.
   std::span<const sdk::ProxyVerdict> verdicts() const noexcept { return verdicts_; }
   std::size_t proxy_count() const noexcept { return proxies_.size(); }

@@ -1,0 +1,49 @@
+// A DDS participant configured for confgate: domain, transport, discovery,
+// and a short lease so a dead peer is noticed within seconds.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+
+namespace confgate::dds {
+
+struct DdsSettings {
+  int domain = 0;
+  /// default: Fast DDS's built-in UDPv4 + shared memory (fastest between
+  /// confgate processes); udp: UDPv4 only, for ROS 2 and other DDS peers
+  /// (shared memory of Fast DDS 2.9 does not talk to other versions).
+  std::string transport = "default";
+  /// "IP:PORT" of a Fast DDS Discovery Server (`fastdds discovery -i 0 -p PORT`)
+  /// to use instead of multicast discovery; empty = multicast.
+  std::string discovery_server;
+  double lease_duration_s = 2.0;  // peers silent for this long are dropped (Fast DDS default: 20 s)
+};
+
+/// ROS 2 topic naming: rt/<namespace>/<name>.
+inline std::string ros_topic(const std::string& ns, const std::string& name) {
+  return ns.empty() ? "rt/" + name : "rt/" + ns + "/" + name;
+}
+
+class Participant {
+ public:
+  /// Throws std::runtime_error if Fast DDS refuses the configuration.
+  Participant(const std::string& name, const DdsSettings& settings);
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  eprosima::fastdds::dds::DomainParticipant& get() noexcept { return *participant_; }
+  eprosima::fastdds::dds::Publisher& publisher() noexcept { return *publisher_; }
+  eprosima::fastdds::dds::Subscriber& subscriber() noexcept { return *subscriber_; }
+  /// Finds or creates the topic; registers the type on first use.
+  eprosima::fastdds::dds::Topic& topic(const std::string& name, eprosima::fastdds::dds::TypeSupport type);
+
+ private:
+  eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
+  eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
+  eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+};
+
+}  // namespace confgate::dds

@@ -1,0 +1,40 @@
+#include "confgate/dds/endpoints.hpp"
+
+namespace confgate::dds {
+using namespace eprosima::fastdds::dds;
+
+namespace {
+eprosima::fastrtps::Duration_t duration(double s) {
+  const auto sec = static_cast<std::int32_t>(s);
+  return {sec, static_cast<std::uint32_t>((s - sec) * 1e9)};
+}
+
+template <typename Qos>
+void apply(Qos& q, QosKind kind, const QosTiming& t) {
+  q.reliability().kind = kind == QosKind::kSensor ? BEST_EFFORT_RELIABILITY_QOS : RELIABLE_RELIABILITY_QOS;
+  q.durability().kind = VOLATILE_DURABILITY_QOS;
+  q.history().kind = KEEP_LAST_HISTORY_QOS;
+  q.history().depth = kind == QosKind::kSensor ? 5 : 10;
+  q.deadline().period = duration(t.deadline_s);
+  q.liveliness().kind = AUTOMATIC_LIVELINESS_QOS;
+  q.liveliness().lease_duration = duration(t.liveliness_lease_s);
+}
+}  // namespace
+
+DataWriterQos writer_qos(QosKind kind, const QosTiming& timing) {
+  DataWriterQos q = DATAWRITER_QOS_DEFAULT;
+  apply(q, kind, timing);
+  q.liveliness().announcement_period = duration(timing.liveliness_lease_s / 3.0);
+  // Unbounded strings keep data sharing off by itself; say so explicitly.
+  q.data_sharing().off();
+  return q;
+}
+
+DataReaderQos reader_qos(QosKind kind, const QosTiming& timing) {
+  DataReaderQos q = DATAREADER_QOS_DEFAULT;
+  apply(q, kind, timing);
+  q.data_sharing().off();
+  return q;
+}
+
+}  // namespace confgate::dds

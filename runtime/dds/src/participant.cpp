@@ -1,0 +1,74 @@
+#include "confgate/dds/participant.hpp"
+
+#include <stdexcept>
+
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
+
+namespace confgate::dds {
+using namespace eprosima::fastdds::dds;
+
+namespace {
+eprosima::fastrtps::Duration_t duration(double s) {
+  const auto sec = static_cast<std::int32_t>(s);
+  return {sec, static_cast<std::uint32_t>((s - sec) * 1e9)};
+}
+}  // namespace
+
+Participant::Participant(const std::string& name, const DdsSettings& settings) {
+  DomainParticipantQos qos = PARTICIPANT_QOS_DEFAULT;
+  qos.name(name);
+  auto& discovery = qos.wire_protocol().builtin.discovery_config;
+  discovery.leaseDuration = duration(settings.lease_duration_s);
+  discovery.leaseDuration_announcementperiod = duration(settings.lease_duration_s / 4.0);
+  if (settings.transport == "udp") {
+    qos.transport().use_builtin_transports = false;
+    qos.transport().user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
+  } else if (settings.transport != "default") {
+    throw std::runtime_error("transport must be 'default' (UDP + shared memory) or 'udp', got '" + settings.transport + "'");
+  }
+  if (!settings.discovery_server.empty()) {
+    const auto colon = settings.discovery_server.rfind(':');
+    if (colon == std::string::npos)
+      throw std::runtime_error("discovery_server must be IP:PORT, got '" + settings.discovery_server + "'");
+    eprosima::fastrtps::rtps::RemoteServerAttributes server;
+    // GUID prefix of `fastdds discovery -i 0`.
+    server.ReadguidPrefix("44.53.00.5f.45.50.52.4f.53.49.4d.41");
+    eprosima::fastrtps::rtps::Locator_t locator;
+    eprosima::fastrtps::rtps::IPLocator::setIPv4(locator, settings.discovery_server.substr(0, colon));
+    locator.port = static_cast<std::uint32_t>(std::stoul(settings.discovery_server.substr(colon + 1)));
+    server.metatrafficUnicastLocatorList.push_back(locator);
+    discovery.discoveryProtocol = eprosima::fastrtps::rtps::DiscoveryProtocol_t::CLIENT;
+    discovery.m_DiscoveryServers.push_back(server);
+  }
+  participant_ = DomainParticipantFactory::get_instance()->create_participant(settings.domain, qos);
+  if (participant_ == nullptr)
+    throw std::runtime_error("Fast DDS refused to create participant '" + name + "' on domain " +
+                             std::to_string(settings.domain));
+  publisher_ = participant_->create_publisher(PUBLISHER_QOS_DEFAULT);
+  subscriber_ = participant_->create_subscriber(SUBSCRIBER_QOS_DEFAULT);
+  if (!publisher_ || !subscriber_) throw std::runtime_error("cannot create DDS publisher/subscriber");
+}
+
+Participant::~Participant() {
+  if (participant_ == nullptr) return;
+  participant_->delete_contained_entities();
+  DomainParticipantFactory::get_instance()->delete_participant(participant_);
+}
+
+Topic& Participant::topic(const std::string& name, TypeSupport type) {
+  if (TopicDescription* existing = participant_->lookup_topicdescription(name))
+    return *static_cast<Topic*>(existing);
+  if (participant_->find_type(type.get_type_name()).empty()) type.register_type(participant_);
+  Topic* t = participant_->create_topic(name, type.get_type_name(), TOPIC_QOS_DEFAULT);
+  if (t == nullptr) throw std::runtime_error("cannot create DDS topic " + name);
+  return *t;
+}
+
+}  // namespace confgate::dds

@@ -1,0 +1,24 @@
+// Runs a composed node until its duration ends or a stop is requested.
+//
+// Failure semantics:
+// - Gate, per namespace: a detection older than stale_timeout_s (or none at
+//   all) makes the stream STALE: every status period the gate issues a HOLD
+//   command from its policy (towards the last prediction) and reports
+//   health STALE in GateStatus; the first fresh detection resumes normal
+//   gating, no restart needed. Invalid detections are rejected and counted.
+// - Consumer: no command within deadline_s enters the safe behaviour: keep
+//   the last commanded heading (yaw rate zero) and count the entry; the next
+//   command leaves it.
+#pragma once
+
+#include <atomic>
+#include <string>
+
+#include "confgate/node/node_config.hpp"
+
+namespace confgate::node {
+
+/// Returns the JSON report (also written to config.report when set).
+std::string run_node(const NodeConfig& config, const std::atomic<bool>& stop);
+
+}  // namespace confgate::node

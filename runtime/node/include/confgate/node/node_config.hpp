@@ -1,0 +1,76 @@
+// One confgate process, composed from a YAML file (`confgate node --config`):
+//
+//   node:
+//     name: uav1-camera
+//     domain: 0
+//     transport: default            # default (UDP + shared memory) | udp (ROS 2 interop)
+//     discovery_server: ""          # IP:PORT of `fastdds discovery`, empty = multicast
+//     duration_s: 10                # 0 = until SIGINT/SIGTERM
+//     report: camera_report.json
+//     camera:                       # UAV side: detections (+ optional prediction) out
+//       namespace: uav1
+//       rate_hz: 30
+//       source: {plugin: confgate/SimulatedCamera, scenario: tour, frames: 100000}
+//       predictor: {name: ann, model: default}   # optional; 'default' = the embedded model
+//     gate:                         # proxies, gate, HOLD policy; one engine per namespace
+//       namespaces: [uav1]
+//       config: gate.yaml           # optional, default: paper gate + bounded blend
+//       predictor: {name: ann}      # used when a detection carries no prediction
+//       stale_timeout_s: 0.5        # no detection for this long: HOLD and report STALE
+//       status_period_s: 0.2
+//     consumer:                     # UGV side: heading commands in
+//       namespace: uav1
+//       deadline_s: 0.3             # no command for this long: safe behaviour
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "confgate/dds/participant.hpp"
+#include "confgate/runtime/parameter_input.hpp"
+
+namespace confgate::node {
+
+struct PredictorSpec {
+  std::string name;   // ann, onnx, pinhole, or a class
+  std::string model;  // "default" = the embedded default model
+  std::vector<std::string> params;
+};
+
+struct CameraStage {
+  std::string ns = "uav1";
+  double rate_hz = 30.0;
+  std::string source = "confgate/SimulatedCamera";
+  runtime::ParameterInputs source_params;
+  std::optional<PredictorSpec> predictor;
+};
+
+struct GateStage {
+  std::vector<std::string> namespaces{"uav1"};
+  std::filesystem::path config;  // empty: default gate
+  std::optional<PredictorSpec> predictor;
+  double stale_timeout_s = 0.5;
+  double status_period_s = 0.2;
+};
+
+struct ConsumerStage {
+  std::string ns = "uav1";
+  double deadline_s = 0.3;
+};
+
+struct NodeConfig {
+  std::string name = "confgate";
+  dds::DdsSettings dds;
+  double duration_s = 0.0;
+  std::filesystem::path report;
+  std::optional<CameraStage> camera;
+  std::optional<GateStage> gate;
+  std::optional<ConsumerStage> consumer;
+};
+
+/// Throws runtime::InputError naming file, line and key.
+NodeConfig read_node_config(const std::filesystem::path& file);
+
+}  // namespace confgate::node

@@ -1,0 +1,132 @@
+#include "confgate/node/node_config.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <set>
+
+#include "confgate/runtime/input_error.hpp"
+
+namespace confgate::node {
+namespace fs = std::filesystem;
+using runtime::InputError;
+
+namespace {
+
+std::size_t line_of(const YAML::Node& n) { return static_cast<std::size_t>(n.Mark().line + 1); }
+
+void only(const fs::path& f, const YAML::Node& m, const std::string& where, const std::set<std::string>& keys) {
+  if (!m.IsMap()) throw InputError(f, line_of(m), where, "expected a mapping");
+  for (const auto& kv : m) {
+    const std::string k = kv.first.as<std::string>();
+    if (!keys.count(k)) {
+      std::string list;
+      for (const auto& x : keys) list += (list.empty() ? "" : ", ") + x;
+      throw InputError(f, line_of(kv.first), where + "." + k, "unknown key; expected one of: " + list);
+    }
+  }
+}
+
+template <typename T>
+T get(const fs::path& f, const YAML::Node& n, const std::string& key, const char* what) {
+  try {
+    if (!n.IsScalar()) throw YAML::Exception(n.Mark(), "not a scalar");
+    return n.as<T>();
+  } catch (const YAML::Exception&) {
+    throw InputError(f, line_of(n), key, std::string("expected ") + what);
+  }
+}
+
+PredictorSpec predictor(const fs::path& f, const YAML::Node& n, const std::string& where) {
+  only(f, n, where, {"name", "model", "params"});
+  PredictorSpec p;
+  if (!n["name"]) throw InputError(f, line_of(n), where + ".name", "is missing (ann, onnx, pinhole or a class)");
+  p.name = get<std::string>(f, n["name"], where + ".name", "a predictor name");
+  if (n["model"]) {
+    p.model = get<std::string>(f, n["model"], where + ".model", "a file name");
+    if (p.model != "default" && fs::path(p.model).is_relative()) p.model = (f.parent_path() / p.model).string();
+  } else if (p.name == "ann") {
+    p.model = "default";
+  }
+  if (n["params"])
+    for (const auto& kv : n["params"]) p.params.push_back(kv.first.as<std::string>() + "=" + kv.second.as<std::string>());
+  return p;
+}
+
+}  // namespace
+
+NodeConfig read_node_config(const fs::path& file) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(file.string());
+  } catch (const YAML::BadFile&) {
+    throw InputError(file, 0, "", "cannot open for reading (does it exist?)");
+  } catch (const YAML::ParserException& e) {
+    throw InputError(file, static_cast<std::size_t>(e.mark.line + 1), "", "YAML syntax error: " + e.msg);
+  }
+  if (!root.IsMap() || !root["node"]) throw InputError(file, 1, "node", "expected a top-level mapping 'node:'");
+  only(file, root, "", {"node"});
+  const YAML::Node n = root["node"];
+  only(file, n, "node",
+       {"name", "domain", "transport", "discovery_server", "duration_s", "report", "camera", "gate", "consumer"});
+  NodeConfig c;
+  if (n["name"]) c.name = get<std::string>(file, n["name"], "node.name", "a name");
+  if (n["domain"]) c.dds.domain = get<int>(file, n["domain"], "node.domain", "a domain id (0-232)");
+  if (c.dds.domain < 0 || c.dds.domain > 232) throw InputError(file, line_of(n["domain"]), "node.domain", "must be 0-232");
+  if (n["transport"]) c.dds.transport = get<std::string>(file, n["transport"], "node.transport", "default or udp");
+  if (c.dds.transport != "default" && c.dds.transport != "udp")
+    throw InputError(file, line_of(n["transport"]), "node.transport", "must be default or udp");
+  if (n["discovery_server"]) c.dds.discovery_server = get<std::string>(file, n["discovery_server"], "node.discovery_server", "IP:PORT");
+  if (n["duration_s"]) c.duration_s = get<double>(file, n["duration_s"], "node.duration_s", "seconds");
+  if (n["report"]) {
+    c.report = get<std::string>(file, n["report"], "node.report", "a file name");
+    if (c.report.is_relative()) c.report = file.parent_path() / c.report;
+  }
+  if (const YAML::Node s = n["camera"]) {
+    only(file, s, "node.camera", {"namespace", "rate_hz", "source", "predictor"});
+    CameraStage cam;
+    if (s["namespace"]) cam.ns = get<std::string>(file, s["namespace"], "node.camera.namespace", "a namespace");
+    if (s["rate_hz"]) cam.rate_hz = get<double>(file, s["rate_hz"], "node.camera.rate_hz", "a rate in Hz");
+    if (!(cam.rate_hz > 0 && cam.rate_hz <= 10000)) throw InputError(file, line_of(s["rate_hz"]), "node.camera.rate_hz", "must be in (0, 10000]");
+    if (const YAML::Node src = s["source"]) {
+      if (!src.IsMap()) throw InputError(file, line_of(src), "node.camera.source", "expected {plugin: ..., params}");
+      for (const auto& kv : src) {
+        const std::string k = kv.first.as<std::string>();
+        if (k == "plugin") cam.source = get<std::string>(file, kv.second, "node.camera.source.plugin", "a class name");
+        else cam.source_params[k] = runtime::ParameterInput{kv.second.as<std::string>(),
+                                                             file.string() + ":" + std::to_string(line_of(kv.second)) + " (node.camera.source." + k + ")"};
+      }
+    }
+    if (s["predictor"]) cam.predictor = predictor(file, s["predictor"], "node.camera.predictor");
+    c.camera = cam;
+  }
+  if (const YAML::Node s = n["gate"]) {
+    only(file, s, "node.gate", {"namespaces", "config", "predictor", "stale_timeout_s", "status_period_s"});
+    GateStage g;
+    if (s["namespaces"]) {
+      if (!s["namespaces"].IsSequence() || s["namespaces"].size() == 0)
+        throw InputError(file, line_of(s["namespaces"]), "node.gate.namespaces", "expected a non-empty list");
+      g.namespaces.clear();
+      for (const auto& v : s["namespaces"]) g.namespaces.push_back(get<std::string>(file, v, "node.gate.namespaces", "a namespace"));
+    }
+    if (s["config"]) {
+      g.config = get<std::string>(file, s["config"], "node.gate.config", "a file name");
+      if (g.config.is_relative()) g.config = file.parent_path() / g.config;
+    }
+    if (s["predictor"]) g.predictor = predictor(file, s["predictor"], "node.gate.predictor");
+    if (s["stale_timeout_s"]) g.stale_timeout_s = get<double>(file, s["stale_timeout_s"], "node.gate.stale_timeout_s", "seconds");
+    if (s["status_period_s"]) g.status_period_s = get<double>(file, s["status_period_s"], "node.gate.status_period_s", "seconds");
+    c.gate = g;
+  }
+  if (const YAML::Node s = n["consumer"]) {
+    only(file, s, "node.consumer", {"namespace", "deadline_s"});
+    ConsumerStage k;
+    if (s["namespace"]) k.ns = get<std::string>(file, s["namespace"], "node.consumer.namespace", "a namespace");
+    if (s["deadline_s"]) k.deadline_s = get<double>(file, s["deadline_s"], "node.consumer.deadline_s", "seconds");
+    c.consumer = k;
+  }
+  if (!c.camera && !c.gate && !c.consumer)
+    throw InputError(file, line_of(n), "node", "runs nothing: add a camera, gate or consumer section");
+  return c;
+}
+
+}  // namespace confgate::node

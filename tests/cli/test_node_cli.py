@@ -1,0 +1,108 @@
+#!/usr/bin/env python3
+"""Distributed runtime end to end: `confgate demo`, one gate serving two
+namespaces, a stale stream, bad node configs. Real processes over Fast DDS on
+this machine, each on its own domain id. Usage: test_node_cli.py CONFGATE_BINARY"""
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import unittest
+
+BINARY = sys.argv[1]
+DOMAIN = 100 + os.getpid() % 100
+
+
+def node_yaml(name, duration, body, report):
+    return (f"node:\n  name: {name}\n  domain: {DOMAIN}\n  duration_s: {duration}\n  report: {report}\n" + body)
+
+
+class Nodes(unittest.TestCase):
+    def setUp(self):
+        self.tmp = tempfile.TemporaryDirectory()
+        self.dir = self.tmp.name
+
+    def tearDown(self):
+        self.tmp.cleanup()
+
+    def start(self, name, text):
+        path = os.path.join(self.dir, name + ".yaml")
+        with open(path, "w") as f:
+            f.write(text)
+        return subprocess.Popen([BINARY, "node", "--config", path, "-q"], stdout=subprocess.PIPE,
+                                stderr=subprocess.STDOUT, text=True)
+
+    def report(self, name):
+        with open(os.path.join(self.dir, name)) as f:
+            return json.load(f)
+
+    def wait(self, *procs):
+        for p in procs:
+            out, _ = p.communicate(timeout=60)
+            self.assertEqual(p.returncode, 0, out)
+
+    def test_demo_three_processes(self):
+        out = os.path.join(self.dir, "demo")
+        r = subprocess.run([BINARY, "demo", "--out", out, "--duration", "4", "--domain", str(DOMAIN)],
+                           capture_output=True, text=True, timeout=120)
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        with open(os.path.join(out, "demo_report.json")) as f:
+            rep = json.load(f)
+        published = rep["uav"]["camera"]["published"]
+        gate = rep["gate"]["gate"][0]
+        ugv = rep["ugv"]["consumer"]
+        self.assertGreater(published, 100)                     # ~30 Hz for 4 s
+        self.assertGreaterEqual(gate["received"], 0.95 * published)  # best effort, same host
+        self.assertEqual(gate["rejected"], 0)
+        self.assertEqual(ugv["lost"], 0)                        # reliable topic: nothing lost
+        self.assertGreaterEqual(ugv["received"], gate["received"])
+        self.assertTrue(0 < gate["exec_frac"] <= 1)
+        self.assertLess(gate["mae_issued"], 2.0)
+        self.assertLess(ugv["latency_ms"]["p99"], 50.0)
+        self.assertIn("end-to-end latency", r.stdout)
+
+    def test_one_gate_serves_two_namespaces(self):
+        cam = "  camera:\n    namespace: {ns}\n    rate_hz: 30\n    source: {{plugin: confgate/SimulatedCamera, scenario: {sc}, frames: 400, seed: {seed}}}\n    predictor: {{name: pinhole}}\n"
+        gate = self.start("gate", node_yaml("gate", 4.5, "  gate:\n    namespaces: [uav1, uav2]\n", "gate.json"))
+        ugv1 = self.start("ugv1", node_yaml("ugv1", 5, "  consumer:\n    namespace: uav1\n", "ugv1.json"))
+        ugv2 = self.start("ugv2", node_yaml("ugv2", 5, "  consumer:\n    namespace: uav2\n", "ugv2.json"))
+        import time
+        time.sleep(0.8)
+        c1 = self.start("cam1", node_yaml("cam1", 3, cam.format(ns="uav1", sc="loop", seed=1), "cam1.json"))
+        c2 = self.start("cam2", node_yaml("cam2", 3, cam.format(ns="uav2", sc="figure8", seed=2), "cam2.json"))
+        self.wait(c1, c2, gate, ugv1, ugv2)
+        g = {s["namespace"]: s for s in self.report("gate.json")["gate"]}
+        self.assertEqual(set(g), {"uav1", "uav2"})
+        for ns in ("uav1", "uav2"):
+            self.assertGreater(g[ns]["received"], 60, ns)
+            u = self.report(f"ugv{ns[-1]}.json")["consumer"]
+            self.assertEqual(u["namespace"], ns)
+            self.assertGreaterEqual(u["received"], g[ns]["received"])
+            self.assertEqual(u["lost"], 0)
+
+    def test_stale_stream_holds_and_reports(self):
+        gate = self.start("gate", node_yaml("gate", 4, "  gate:\n    namespaces: [uav1]\n    stale_timeout_s: 0.4\n", "gate.json"))
+        ugv = self.start("ugv", node_yaml("ugv", 4.5, "  consumer:\n    namespace: uav1\n    deadline_s: 1.0\n", "ugv.json"))
+        import time
+        time.sleep(0.8)
+        cam = self.start("cam", node_yaml("cam", 1.0, "  camera:\n    namespace: uav1\n    source: {plugin: confgate/SimulatedCamera, frames: 100}\n    predictor: {name: pinhole}\n", "cam.json"))
+        self.wait(cam, gate, ugv)
+        g = self.report("gate.json")["gate"][0]
+        u = self.report("ugv.json")["consumer"]
+        # The camera stopped ~2 s before the gate: stale after 0.4 s, a HOLD every 0.2 s.
+        self.assertGreaterEqual(g["stale_commands"], 5)
+        self.assertGreaterEqual(u["received"], g["received"] + 5)
+        self.assertEqual(u["safe_entries"], 0)  # the stale HOLDs kept the UGV inside its 1 s deadline
+
+    def test_bad_node_config_is_named(self):
+        path = os.path.join(self.dir, "bad.yaml")
+        with open(path, "w") as f:
+            f.write("node:\n  name: x\n  transport: carrier-pigeon\n  gate: {}\n")
+        r = subprocess.run([BINARY, "node", "--config", path], capture_output=True, text=True)
+        self.assertNotEqual(r.returncode, 0)
+        self.assertIn("bad.yaml:3", r.stderr)
+        self.assertIn("node.transport", r.stderr)
+
+
+if __name__ == "__main__":
+    unittest.main(argv=sys.argv[:1], verbosity=2)
