@@ -7,7 +7,7 @@ cd "$(dirname "$0")/.."
 PACKAGES=(
   build-essential cmake pkg-config python3
   libyaml-cpp-dev libcli11-dev libtinyxml2-dev libopencv-dev
-  libfastrtps-dev fastddsgen fastdds-tools
+  libfastrtps-dev fastddsgen fastdds-tools cyclonedds-dev cyclonedds-tools
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-numpy python3-onnx python3-matplotlib python3-pandas python3-yaml
 )

@@ -65,6 +65,38 @@ set_tests_properties(cli.node PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
 add_test(NAME plugins.onnx_predictor
   COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/plugins/predictors/test_onnx_predictor.py $<TARGET_FILE:confgate>)
 
+add_test(NAME idl.msg_in_step
+  COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/idl/test_msg_idl_in_step.py ${PROJECT_SOURCE_DIR})
+
+# An independent DDS peer: Cyclone DDS, types from the same IDL with ROS 2's
+# type names (tests/interop/ros_idl.cmake), compiled by Cyclone's idlc.
+enable_language(C)
+find_package(CycloneDDS REQUIRED)
+find_program(IDLC idlc REQUIRED)
+set(ros_idl ${CMAKE_CURRENT_BINARY_DIR}/interop/ros_idl)
+set(ros_gen ${CMAKE_CURRENT_BINARY_DIR}/interop/gen)
+set(peer_sources)
+foreach(idl builtin_interfaces/msg/Time std_msgs/msg/Header confgate_msgs/msg/Detection confgate_msgs/msg/HeadingCommand)
+  add_custom_command(
+    OUTPUT ${ros_gen}/${idl}.c ${ros_gen}/${idl}.h
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${ros_idl}/builtin_interfaces/msg ${ros_idl}/std_msgs/msg
+            ${ros_idl}/confgate_msgs/msg ${ros_gen}
+    COMMAND ${CMAKE_COMMAND} -DIN=${PROJECT_SOURCE_DIR}/idl/${idl}.idl -DOUT=${ros_idl}/${idl}.idl
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/interop/ros_idl.cmake
+    COMMAND ${IDLC} -I ${ros_idl} -b ${ros_idl} -o ${ros_gen} ${ros_idl}/${idl}.idl
+    DEPENDS ${PROJECT_SOURCE_DIR}/idl/${idl}.idl ${CMAKE_CURRENT_SOURCE_DIR}/interop/ros_idl.cmake
+    COMMENT "idlc (ROS 2 names) ${idl}.idl"
+    VERBATIM)
+  list(APPEND peer_sources ${ros_gen}/${idl}.c)
+endforeach()
+add_executable(confgate_cyclone_peer interop/cyclone_peer.c ${peer_sources})
+target_include_directories(confgate_cyclone_peer PRIVATE ${ros_gen})
+target_link_libraries(confgate_cyclone_peer PRIVATE CycloneDDS::ddsc m)
+add_test(NAME interop.cyclone_peer
+  COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/interop/test_cyclone_peer.py $<TARGET_FILE:confgate>
+          $<TARGET_FILE:confgate_cyclone_peer>)
+set_tests_properties(interop.cyclone_peer PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE)
+
 # The out-of-tree example built against a temporary install prefix.
 add_test(NAME examples.custom_proxy
   COMMAND ${CMAKE_COMMAND}

@@ -67,7 +67,9 @@ void run(const DemoOptions& o) {
   const int domain = o.domain >= 0 ? o.domain : static_cast<int>(getpid() % 200) + 10;
   const double tail = 1.5;  // gate and UGV outlive the camera to receive its last frames
   const int frames = static_cast<int>(o.duration * 30.0) + 60;
-  const std::string common = "  domain: " + std::to_string(domain) + "\n  transport: " + o.transport + "\n";
+  // Loopback only: the demo's traffic never leaves this machine.
+  const std::string common = "  domain: " + std::to_string(domain) + "\n  transport: " + o.transport +
+                             "\n  interfaces: [127.0.0.1]\n";
   write(out / "ugv.yaml", "node:\n  name: ugv1\n" + common + "  duration_s: " + runtime::format_double(o.duration + 2 * tail) +
                               "\n  report: ugv_report.json\n  consumer:\n    namespace: uav1\n    deadline_s: 0.3\n");
   write(out / "gate.yaml", "node:\n  name: gate\n" + common + "  duration_s: " + runtime::format_double(o.duration + tail) +

@@ -14,7 +14,9 @@ DOMAIN = 100 + os.getpid() % 100
 
 
 def node_yaml(name, duration, body, report):
-    return (f"node:\n  name: {name}\n  domain: {DOMAIN}\n  duration_s: {duration}\n  report: {report}\n" + body)
+    # Loopback only: test traffic stays on this machine.
+    return (f"node:\n  name: {name}\n  domain: {DOMAIN}\n  interfaces: [127.0.0.1]\n  duration_s: {duration}\n"
+            f"  report: {report}\n" + body)
 
 
 class Nodes(unittest.TestCase):

@@ -9,6 +9,7 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 
 namespace confgate::dds {
@@ -27,11 +28,15 @@ Participant::Participant(const std::string& name, const DdsSettings& settings) {
   auto& discovery = qos.wire_protocol().builtin.discovery_config;
   discovery.leaseDuration = duration(settings.lease_duration_s);
   discovery.leaseDuration_announcementperiod = duration(settings.lease_duration_s / 4.0);
-  if (settings.transport == "udp") {
-    qos.transport().use_builtin_transports = false;
-    qos.transport().user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
-  } else if (settings.transport != "default") {
+  if (settings.transport != "default" && settings.transport != "udp")
     throw std::runtime_error("transport must be 'default' (UDP + shared memory) or 'udp', got '" + settings.transport + "'");
+  if (settings.transport == "udp" || !settings.interfaces.empty()) {
+    qos.transport().use_builtin_transports = false;
+    auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+    for (const auto& address : settings.interfaces) udp->interfaceWhiteList.push_back(address);
+    qos.transport().user_transports.push_back(udp);
+    if (settings.transport == "default")
+      qos.transport().user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
   }
   if (!settings.discovery_server.empty()) {
     const auto colon = settings.discovery_server.rfind(':');

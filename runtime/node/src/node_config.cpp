@@ -67,7 +67,8 @@ NodeConfig read_node_config(const fs::path& file) {
   only(file, root, "", {"node"});
   const YAML::Node n = root["node"];
   only(file, n, "node",
-       {"name", "domain", "transport", "discovery_server", "duration_s", "report", "camera", "gate", "consumer"});
+       {"name", "domain", "transport", "discovery_server", "interfaces", "duration_s", "report", "camera", "gate",
+        "consumer"});
   NodeConfig c;
   if (n["name"]) c.name = get<std::string>(file, n["name"], "node.name", "a name");
   if (n["domain"]) c.dds.domain = get<int>(file, n["domain"], "node.domain", "a domain id (0-232)");
@@ -76,6 +77,10 @@ NodeConfig read_node_config(const fs::path& file) {
   if (c.dds.transport != "default" && c.dds.transport != "udp")
     throw InputError(file, line_of(n["transport"]), "node.transport", "must be default or udp");
   if (n["discovery_server"]) c.dds.discovery_server = get<std::string>(file, n["discovery_server"], "node.discovery_server", "IP:PORT");
+  if (const YAML::Node i = n["interfaces"]) {
+    if (!i.IsSequence()) throw InputError(file, line_of(i), "node.interfaces", "expected a list of addresses, e.g. [127.0.0.1]");
+    for (const auto& a : i) c.dds.interfaces.push_back(get<std::string>(file, a, "node.interfaces", "an IPv4 address"));
+  }
   if (n["duration_s"]) c.duration_s = get<double>(file, n["duration_s"], "node.duration_s", "seconds");
   if (n["report"]) {
     c.report = get<std::string>(file, n["report"], "node.report", "a file name");

@@ -4,6 +4,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 
@@ -19,6 +20,9 @@ struct DdsSettings {
   /// to use instead of multicast discovery; empty = multicast.
   std::string discovery_server;
   double lease_duration_s = 2.0;  // peers silent for this long are dropped (Fast DDS default: 20 s)
+  /// UDP only on these interface addresses (e.g. {"127.0.0.1"} keeps all
+  /// traffic on this host); empty = every interface.
+  std::vector<std::string> interfaces;
 };
 
 /// ROS 2 topic naming: rt/<namespace>/<name>.

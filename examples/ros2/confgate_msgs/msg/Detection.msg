@@ -1,0 +1,13 @@
+# A detection of the UGV in one UAV camera frame (topic <ns>/detections).
+std_msgs/Header header     # stamp = capture time
+string stream_id           # vehicle / camera stream
+uint64 sequence_number     # +1 per frame of the stream
+float64 cx                 # box centre x / image width
+float64 cy                 # box centre y / image height
+float64 area               # box area / image area
+float64 aspect_ratio       # box height / width
+float64 score              # detector confidence, NaN if unknown
+uint32 image_width
+uint32 image_height
+float64 prediction         # heading predicted on the UAV [deg], NaN if the gate predicts
+float64 ground_truth       # simulator ground truth [deg], NaN in the field

@@ -1,0 +1,143 @@
+/* An independent DDS peer built with Cyclone DDS (one of ROS 2's own
+ * middlewares) from confgate's IDL with ROS 2 type names: it publishes
+ * detections on rt/<ns>/detections as a ROS 2 camera node would, subscribes
+ * to rt/<ns>/heading_command, and checks every command it gets back.
+ * Usage: cyclone_peer DOMAIN NAMESPACE COUNT RATE_HZ
+ * Prints one JSON line; exits 0 when >= 90% of the commands came back valid. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "confgate_msgs/msg/Detection.h"
+#include "confgate_msgs/msg/HeadingCommand.h"
+#include "dds/dds.h"
+
+static double wall_now(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+static int compare(const void* a, const void* b) {
+  const double x = *(const double*)a, y = *(const double*)b;
+  return (x > y) - (x < y);
+}
+
+int main(int argc, char** argv) {
+  if (argc != 5) {
+    fprintf(stderr, "usage: %s DOMAIN NAMESPACE COUNT RATE_HZ\n", argv[0]);
+    return 2;
+  }
+  const dds_domainid_t domain = (dds_domainid_t)atoi(argv[1]);
+  const char* ns = argv[2];
+  const int count = atoi(argv[3]);
+  const double rate = atof(argv[4]);
+  char detections_topic[256], commands_topic[256];
+  snprintf(detections_topic, sizeof detections_topic, "rt/%s/detections", ns);
+  snprintf(commands_topic, sizeof commands_topic, "rt/%s/heading_command", ns);
+
+  const dds_entity_t participant = dds_create_participant(domain, NULL, NULL);
+  if (participant < 0) {
+    fprintf(stderr, "dds_create_participant: %s\n", dds_strretcode(-participant));
+    return 2;
+  }
+  const dds_entity_t det_topic =
+      dds_create_topic(participant, &confgate_msgs_msg_dds__Detection__desc, detections_topic, NULL, NULL);
+  const dds_entity_t cmd_topic =
+      dds_create_topic(participant, &confgate_msgs_msg_dds__HeadingCommand__desc, commands_topic, NULL, NULL);
+
+  /* ROS 2 sensor-data QoS, plus the deadline and liveliness confgate requests. */
+  dds_qos_t* wq = dds_create_qos();
+  dds_qset_reliability(wq, DDS_RELIABILITY_BEST_EFFORT, 0);
+  dds_qset_history(wq, DDS_HISTORY_KEEP_LAST, 5);
+  dds_qset_deadline(wq, DDS_MSECS(500));
+  dds_qset_liveliness(wq, DDS_LIVELINESS_AUTOMATIC, DDS_SECS(1));
+  const dds_entity_t writer = dds_create_writer(participant, det_topic, wq, NULL);
+  /* ROS 2 default QoS for the commands; requested deadline/lease >= what the gate offers. */
+  dds_qos_t* rq = dds_create_qos();
+  dds_qset_reliability(rq, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+  dds_qset_history(rq, DDS_HISTORY_KEEP_LAST, 1000);
+  dds_qset_deadline(rq, DDS_SECS(1));
+  dds_qset_liveliness(rq, DDS_LIVELINESS_AUTOMATIC, DDS_SECS(2));
+  const dds_entity_t reader = dds_create_reader(participant, cmd_topic, rq, NULL);
+  if (writer < 0 || reader < 0) {
+    fprintf(stderr, "cannot create writer/reader\n");
+    return 2;
+  }
+
+  /* Wait (up to 10 s) until the gate has matched both endpoints. */
+  for (int i = 0; i < 200; ++i) {
+    dds_publication_matched_status_t pub;
+    dds_subscription_matched_status_t sub;
+    dds_get_publication_matched_status(writer, &pub);
+    dds_get_subscription_matched_status(reader, &sub);
+    if (pub.current_count > 0 && sub.current_count > 0) break;
+    dds_sleepfor(DDS_MSECS(50));
+  }
+
+  double* latency = calloc((size_t)count + 1, sizeof(double));
+  char* seen = calloc((size_t)count + 2, 1);
+  int received = 0, invalid = 0, latencies = 0;
+  double* stamps = calloc((size_t)count + 2, sizeof(double));
+
+  void* samples[64];
+  dds_sample_info_t infos[64];
+  const double period = 1.0 / rate;
+  double next = wall_now();
+  const int total_wait = (int)(1.5 * rate);
+  for (int i = 0; i < count + total_wait; ++i) {
+    if (i < count) {
+      confgate_msgs_msg_dds__Detection_ d;
+      memset(&d, 0, sizeof d);
+      const double now = wall_now();
+      stamps[i + 1] = now;
+      d.header.stamp.sec = (int32_t)floor(now);
+      d.header.stamp.nanosec = (uint32_t)((now - floor(now)) * 1e9);
+      d.header.frame_id = "cyclone_peer/camera";
+      d.stream_id = (char*)ns;
+      d.sequence_number = (uint64_t)(i + 1);
+      d.cx = 0.5 + 0.1 * sin(i / 30.0);
+      d.cy = 0.5;
+      d.area = 0.05;
+      d.aspect_ratio = 0.8;
+      d.score = 0.9;
+      d.image_width = 640;
+      d.image_height = 640;
+      d.prediction = 90.0 + 2.0 * sin(i / 40.0);
+      d.ground_truth = d.prediction;
+      dds_write(writer, &d);
+    }
+    samples[0] = NULL;
+    const int n = dds_take(reader, samples, infos, 64, 64);
+    for (int k = 0; k < n; ++k) {
+      if (!infos[k].valid_data) continue;
+      const confgate_msgs_msg_dds__HeadingCommand_* c = samples[k];
+      const int ok = isfinite(c->heading) && c->heading >= -180.0 && c->heading < 180.0 &&
+                     strcmp(c->stream_id, ns) == 0 && (c->action == 0 || c->action == 1) &&
+                     c->sequence_number >= 1 && c->sequence_number <= (uint64_t)count;
+      if (!ok) {
+        ++invalid;
+        continue;
+      }
+      if (strcmp(c->failed_proxy, "stale") == 0) continue; /* the gate's HOLDs after the stream ends */
+      if (!seen[c->sequence_number]) {
+        seen[c->sequence_number] = 1;
+        ++received;
+        const double stamp = c->header.stamp.sec + c->header.stamp.nanosec * 1e-9;
+        if (fabs(stamp - stamps[c->sequence_number]) < 1e-6) latency[latencies++] = (wall_now() - stamp) * 1e3;
+      }
+    }
+    if (n > 0) dds_return_loan(reader, samples, n);
+    next += period;
+    const double sleep = next - wall_now();
+    if (sleep > 0) dds_sleepfor((dds_duration_t)(sleep * 1e9));
+  }
+  qsort(latency, (size_t)latencies, sizeof(double), compare);
+  printf("{\"sent\": %d, \"received\": %d, \"invalid\": %d, \"latency_ms_p50\": %.4f, \"latency_ms_p99\": %.4f}\n", count,
+         received, invalid, latencies ? latency[latencies / 2] : -1.0,
+         latencies ? latency[(int)(0.99 * (latencies - 1))] : -1.0);
+  dds_delete(participant);
+  return (invalid == 0 && received >= 0.9 * count) ? 0 : 1;
+}
