@@ -96,6 +96,30 @@ class Nodes(unittest.TestCase):
         self.assertGreaterEqual(u["received"], g["received"] + 5)
         self.assertEqual(u["safe_entries"], 0)  # the stale HOLDs kept the UGV inside its 1 s deadline
 
+    def test_discovery_server_instead_of_multicast(self):
+        # A Fast DDS Discovery Server (fastdds-tools) as the only discovery path.
+        port = 21000 + os.getpid() % 1000
+        server = subprocess.Popen(["fastdds", "discovery", "-i", "0", "-l", "127.0.0.1", "-p", str(port)],
+                                  stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        try:
+            ds = f"  discovery_server: 127.0.0.1:{port}\n  transport: udp\n"
+            gate = self.start("gate", node_yaml("gate", 6, ds + "  gate:\n    namespaces: [uav1]\n", "gate.json"))
+            ugv = self.start("ugv", node_yaml("ugv", 6.5, ds + "  consumer:\n    namespace: uav1\n", "ugv.json"))
+            import time
+            time.sleep(1.5)
+            cam = self.start("cam", node_yaml("cam", 3, ds + "  camera:\n    namespace: uav1\n    source: {plugin: confgate/SimulatedCamera, frames: 100}\n    predictor: {name: pinhole}\n", "cam.json"))
+            self.wait(cam, gate, ugv)
+        finally:
+            server.terminate()
+            server.wait(timeout=10)
+        # Endpoint discovery through the server takes a moment: the first
+        # best-effort frames may go unheard; the rest must flow end to end.
+        published = self.report("cam.json")["camera"]["published"]
+        received = self.report("gate.json")["gate"][0]["received"]
+        self.assertGreater(published, 70)
+        self.assertGreaterEqual(received, 0.6 * published)
+        self.assertGreaterEqual(self.report("ugv.json")["consumer"]["received"], received)
+
     def test_bad_node_config_is_named(self):
         path = os.path.join(self.dir, "bad.yaml")
         with open(path, "w") as f:
