@@ -39,6 +39,7 @@ add_subdirectory(node)
 add_executable(confgate
   cli/main.cpp
   cli/plugins_command.cpp
+  cli/bench_command.cpp
   cli/dataset_command.cpp
   cli/demo_command.cpp
   cli/eval_command.cpp
