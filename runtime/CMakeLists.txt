@@ -94,4 +94,5 @@ add_custom_target(confgate_default_dataset ALL
   DEPENDS ${CONFGATE_DATA_DIR}/datasets/default.csv ${CONFGATE_DATA_DIR}/models/default_ann.yml)
 # The figure script goes where the runtime finds it (share/confgate/scripts).
 configure_file(${PROJECT_SOURCE_DIR}/scripts/plot_eval.py ${CONFGATE_DATA_DIR}/scripts/plot_eval.py COPYONLY)
+configure_file(${CMAKE_CURRENT_SOURCE_DIR}/dds/profiles/confgate_profiles.xml ${CONFGATE_DATA_DIR}/dds/confgate_profiles.xml COPYONLY)
 install(DIRECTORY ${CONFGATE_DATA_DIR}/ DESTINATION ${CMAKE_INSTALL_DATADIR}/confgate)

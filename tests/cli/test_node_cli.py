@@ -120,6 +120,25 @@ class Nodes(unittest.TestCase):
         self.assertGreaterEqual(received, 0.6 * published)
         self.assertGreaterEqual(self.report("ugv.json")["consumer"]["received"], received)
 
+    def test_fast_dds_xml_profile(self):
+        xml = os.path.join(os.path.dirname(os.path.abspath(__file__)), "../../runtime/dds/profiles/confgate_profiles.xml")
+        prof = f"  profiles: {os.path.abspath(xml)}\n  participant_profile: confgate_udp_only\n"
+        gate = self.start("gate", node_yaml("gate", 4, prof + "  gate:\n    namespaces: [uav1]\n", "gate.json"))
+        ugv = self.start("ugv", node_yaml("ugv", 4.5, prof + "  consumer:\n    namespace: uav1\n", "ugv.json"))
+        import time
+        time.sleep(0.8)
+        cam = self.start("cam", node_yaml("cam", 2, prof + "  camera:\n    namespace: uav1\n    source: {plugin: confgate/SimulatedCamera, frames: 100}\n    predictor: {name: pinhole}\n", "cam.json"))
+        self.wait(cam, gate, ugv)
+        published = self.report("cam.json")["camera"]["published"]
+        self.assertGreaterEqual(self.report("ugv.json")["consumer"]["received"], 0.9 * published)
+        # An unknown profile is a clear error.
+        bad = os.path.join(self.dir, "bad_profile.yaml")
+        with open(bad, "w") as f:
+            f.write(node_yaml("x", 1, f"  profiles: {os.path.abspath(xml)}\n  participant_profile: nope\n  consumer: {{}}\n", "x.json"))
+        r = subprocess.run([BINARY, "node", "--config", bad], capture_output=True, text=True)
+        self.assertNotEqual(r.returncode, 0)
+        self.assertIn("no participant profile 'nope'", r.stderr)
+
     def test_bad_node_config_is_named(self):
         path = os.path.join(self.dir, "bad.yaml")
         with open(path, "w") as f:

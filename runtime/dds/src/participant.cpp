@@ -24,13 +24,27 @@ eprosima::fastrtps::Duration_t duration(double s) {
 
 Participant::Participant(const std::string& name, const DdsSettings& settings) {
   DomainParticipantQos qos = PARTICIPANT_QOS_DEFAULT;
+  auto* factory = DomainParticipantFactory::get_instance();
+  if (!settings.profiles_file.empty()) {
+    // Profiles load only when asked: load the file before looking one up.
+    if (factory->load_XML_profiles_file(settings.profiles_file) != ReturnCode_t::RETCODE_OK)
+      throw std::runtime_error("cannot load Fast DDS XML profiles from " + settings.profiles_file +
+                               " (missing or not valid Fast DDS XML)");
+    if (settings.participant_profile.empty() ||
+        factory->get_participant_qos_from_profile(settings.participant_profile, qos) != ReturnCode_t::RETCODE_OK)
+      throw std::runtime_error("no participant profile '" + settings.participant_profile + "' in " +
+                               settings.profiles_file);
+  }
   qos.name(name);
   auto& discovery = qos.wire_protocol().builtin.discovery_config;
-  discovery.leaseDuration = duration(settings.lease_duration_s);
-  discovery.leaseDuration_announcementperiod = duration(settings.lease_duration_s / 4.0);
+  if (settings.profiles_file.empty()) {
+    discovery.leaseDuration = duration(settings.lease_duration_s);
+    discovery.leaseDuration_announcementperiod = duration(settings.lease_duration_s / 4.0);
+  }
   if (settings.transport != "default" && settings.transport != "udp")
     throw std::runtime_error("transport must be 'default' (UDP + shared memory) or 'udp', got '" + settings.transport + "'");
-  if (settings.transport == "udp" || !settings.interfaces.empty()) {
+  if ((settings.transport == "udp" || !settings.interfaces.empty()) &&
+      (settings.profiles_file.empty() || !settings.interfaces.empty())) {
     qos.transport().use_builtin_transports = false;
     auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
     for (const auto& address : settings.interfaces) udp->interfaceWhiteList.push_back(address);
@@ -52,7 +66,7 @@ Participant::Participant(const std::string& name, const DdsSettings& settings) {
     discovery.discoveryProtocol = eprosima::fastrtps::rtps::DiscoveryProtocol_t::CLIENT;
     discovery.m_DiscoveryServers.push_back(server);
   }
-  participant_ = DomainParticipantFactory::get_instance()->create_participant(settings.domain, qos);
+  participant_ = factory->create_participant(settings.domain, qos);
   if (participant_ == nullptr)
     throw std::runtime_error("Fast DDS refused to create participant '" + name + "' on domain " +
                              std::to_string(settings.domain));

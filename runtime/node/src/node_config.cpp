@@ -67,8 +67,8 @@ NodeConfig read_node_config(const fs::path& file) {
   only(file, root, "", {"node"});
   const YAML::Node n = root["node"];
   only(file, n, "node",
-       {"name", "domain", "transport", "discovery_server", "interfaces", "duration_s", "report", "camera", "gate",
-        "consumer"});
+       {"name", "domain", "transport", "discovery_server", "interfaces", "profiles", "participant_profile",
+        "duration_s", "report", "camera", "gate", "consumer"});
   NodeConfig c;
   if (n["name"]) c.name = get<std::string>(file, n["name"], "node.name", "a name");
   if (n["domain"]) c.dds.domain = get<int>(file, n["domain"], "node.domain", "a domain id (0-232)");
@@ -80,6 +80,15 @@ NodeConfig read_node_config(const fs::path& file) {
   if (const YAML::Node i = n["interfaces"]) {
     if (!i.IsSequence()) throw InputError(file, line_of(i), "node.interfaces", "expected a list of addresses, e.g. [127.0.0.1]");
     for (const auto& a : i) c.dds.interfaces.push_back(get<std::string>(file, a, "node.interfaces", "an IPv4 address"));
+  }
+  if (n["profiles"]) {
+    fs::path xml = get<std::string>(file, n["profiles"], "node.profiles", "a Fast DDS XML file");
+    if (xml.is_relative()) xml = file.parent_path() / xml;
+    if (!fs::exists(xml)) throw InputError(file, line_of(n["profiles"]), "node.profiles", xml.string() + " does not exist");
+    c.dds.profiles_file = xml.string();
+    if (!n["participant_profile"])
+      throw InputError(file, line_of(n["profiles"]), "node.participant_profile", "is needed with node.profiles");
+    c.dds.participant_profile = get<std::string>(file, n["participant_profile"], "node.participant_profile", "a profile name");
   }
   if (n["duration_s"]) c.duration_s = get<double>(file, n["duration_s"], "node.duration_s", "seconds");
   if (n["report"]) {

@@ -23,6 +23,11 @@ struct DdsSettings {
   /// UDP only on these interface addresses (e.g. {"127.0.0.1"} keeps all
   /// traffic on this host); empty = every interface.
   std::vector<std::string> interfaces;
+  /// Fast DDS XML profiles file and the participant profile to start from
+  /// (share/confgate/dds/confgate_profiles.xml ships confgate_udp_only and
+  /// confgate_shm_udp). Settings above that are given explicitly apply on top.
+  std::string profiles_file;
+  std::string participant_profile;
 };
 
 /// ROS 2 topic naming: rt/<namespace>/<name>.

@@ -6,6 +6,8 @@
 //     transport: default            # default (UDP + shared memory) | udp (ROS 2 interop)
 //     discovery_server: ""          # IP:PORT of `fastdds discovery`, empty = multicast
 //     interfaces: [127.0.0.1]       # UDP only on these addresses; default: all
+//     profiles: confgate_profiles.xml   # Fast DDS XML (optional), with
+//     participant_profile: confgate_udp_only
 //     duration_s: 10                # 0 = until SIGINT/SIGTERM
 //     report: camera_report.json
 //     camera:                       # UAV side: detections (+ optional prediction) out
