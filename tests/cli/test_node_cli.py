@@ -62,6 +62,7 @@ class Nodes(unittest.TestCase):
         self.assertLess(gate["mae_issued"], 2.0)
         self.assertLess(ugv["latency_ms"]["p99"], 50.0)
         self.assertIn("end-to-end latency", r.stdout)
+        self.assertLess(ugv["mean_yaw_tracking_error"], 5.0)  # the vehicle's yaw follows the commands
 
     def test_one_gate_serves_two_namespaces(self):
         cam = "  camera:\n    namespace: {ns}\n    rate_hz: 30\n    source: {{plugin: confgate/SimulatedCamera, scenario: {sc}, frames: 400, seed: {seed}}}\n    predictor: {{name: pinhole}}\n"
@@ -138,6 +139,24 @@ class Nodes(unittest.TestCase):
         r = subprocess.run([BINARY, "node", "--config", bad], capture_output=True, text=True)
         self.assertNotEqual(r.returncode, 0)
         self.assertIn("no participant profile 'nope'", r.stderr)
+
+    def test_restarted_camera_resumes_without_restarting_the_gate(self):
+        cam_body = "  camera:\n    namespace: uav1\n    source: {plugin: confgate/SimulatedCamera, frames: 100}\n    predictor: {name: pinhole}\n"
+        gate = self.start("gate", node_yaml("gate", 6, "  gate:\n    namespaces: [uav1]\n", "gate.json"))
+        ugv = self.start("ugv", node_yaml("ugv", 6.5, "  consumer:\n    namespace: uav1\n", "ugv.json"))
+        import time
+        time.sleep(0.8)
+        first = self.start("cam1", node_yaml("cam1", 1.5, cam_body, "cam1.json"))
+        self.wait(first)
+        time.sleep(1.0)  # the stream goes stale; the gate HOLDs
+        second = self.start("cam2", node_yaml("cam2", 1.5, cam_body, "cam2.json"))  # sequence starts at 1 again
+        self.wait(second, gate, ugv)
+        g = self.report("gate.json")["gate"][0]
+        sent = self.report("cam1.json")["camera"]["published"] + self.report("cam2.json")["camera"]["published"]
+        self.assertEqual(g["rejected"], 0, g)
+        self.assertEqual(g["source_restarts"], 1)
+        self.assertGreaterEqual(g["received"], 0.9 * sent)
+        self.assertGreaterEqual(self.report("ugv.json")["consumer"]["received"], g["received"])
 
     def test_bad_node_config_is_named(self):
         path = os.path.join(self.dir, "bad.yaml")

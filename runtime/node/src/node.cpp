@@ -141,7 +141,7 @@ struct Stream {
   bool seen = false, stale = true;
   double last_prediction = kNaN, last_stamp = 0.0;
   std::uint64_t last_sequence = 0, received = 0, executed = 0, held = 0, rejected = 0, stale_periods = 0;
-  std::uint64_t stale_commands = 0;
+  std::uint64_t stale_commands = 0, restarts = 0;
   std::string last_error;
   runtime::MetricsAccumulator metrics;  // against the simulator's ground truth, when sent
   HeadingCommand command;
@@ -190,7 +190,12 @@ class Gate {
     if (!(std::isfinite(d.cx()) && std::isfinite(d.cy()) && std::isfinite(d.aspect_ratio()) && d.aspect_ratio() > 0))
       return reject("non-finite features or non-positive aspect ratio");
     if (!(d.area() > 0.0 && d.area() <= 1.0)) return reject("area outside (0, 1]");
-    if (s.seen && d.sequence_number() <= s.last_sequence) return reject("sequence number repeated or going back");
+    // A stale stream accepts any sequence number: its source may have
+    // restarted (counting from 1 again), and that must resume without a restart here.
+    const bool stale = !s.seen || since(s.last_detection) > stage_.stale_timeout_s;
+    if (s.seen && !stale && d.sequence_number() <= s.last_sequence)
+      return reject("sequence number repeated or going back");
+    if (s.seen && stale && d.sequence_number() <= s.last_sequence) ++s.restarts;
     double prediction = d.prediction();
     if (!std::isfinite(prediction)) {
       if (!s.predictor) return reject("detection carries no prediction and the gate has no predictor");
@@ -282,6 +287,7 @@ class Gate {
       o << (i ? ", " : "") << "{\"namespace\": \"" << s.ns << "\", \"received\": " << s.received
         << ", \"executed\": " << s.executed << ", \"held\": " << s.held << ", \"rejected\": " << s.rejected
         << ", \"stale_periods\": " << s.stale_periods << ", \"stale_commands\": " << s.stale_commands
+        << ", \"source_restarts\": " << s.restarts
         << ", \"exec_frac\": " << num(m.exec_frac.value_or(kNaN)) << ", \"mae_issued\": "
         << num(m.mae_issued.value_or(kNaN)) << ", \"mae_pred\": " << num(m.mae_pred.value_or(kNaN))
         << ", \"last_error\": \"" << s.last_error << "\"}";
@@ -327,6 +333,19 @@ class Consumer {
       safe_ = true;  // safe behaviour: keep the last heading, yaw rate zero
       ++safe_entries_;
     }
+    // The simulated vehicle: yaw turns towards the commanded heading at up to
+    // max_yaw_rate, along the shorter arc; in safe mode it does not turn.
+    const auto now = Clock::now();
+    const double dt = std::chrono::duration<double>(now - last_tick_).count();
+    last_tick_ = now;
+    if (!std::isfinite(heading_)) return;
+    if (!std::isfinite(yaw_)) yaw_ = heading_;
+    if (!safe_) {
+      const double step = stage_.max_yaw_rate_deg_s * dt;
+      yaw_ = sdk::wrap_deg(yaw_ + std::clamp(sdk::wrap_deg(heading_ - yaw_), -step, step));
+    }
+    tracking_error_sum_ += std::fabs(sdk::wrap_deg(heading_ - yaw_));
+    ++tracking_samples_;
   }
 
   std::string report() {
@@ -339,7 +358,8 @@ class Consumer {
       << ", \"latency_ms\": {\"p50\": " << num(pct(0.5)) << ", \"p99\": " << num(pct(0.99)) << ", \"max\": "
       << num(l.empty() ? kNaN : l.back()) << "}, \"safe_entries\": " << safe_entries_ << ", \"recoveries\": "
       << recoveries_ << ", \"deadline_misses\": " << reader_.deadline_misses() << ", \"last_heading\": " << num(heading_)
-      << "}";
+      << ", \"yaw\": " << num(yaw_) << ", \"mean_yaw_tracking_error\": "
+      << num(tracking_samples_ ? tracking_error_sum_ / static_cast<double>(tracking_samples_) : kNaN) << "}";
     return o.str();
   }
 
@@ -350,8 +370,10 @@ class Consumer {
   std::vector<double> latencies_;
   std::uint64_t received_ = 0, lost_ = 0, last_sequence_ = 0, safe_entries_ = 0, recoveries_ = 0;
   bool have_sequence_ = false, safe_ = false;
-  double heading_ = kNaN;
-  Clock::time_point last_command_ = Clock::now();
+  double heading_ = kNaN, yaw_ = kNaN;
+  double tracking_error_sum_ = 0.0;
+  std::uint64_t tracking_samples_ = 0;
+  Clock::time_point last_command_ = Clock::now(), last_tick_ = Clock::now();
 };
 
 }  // namespace

@@ -132,10 +132,12 @@ NodeConfig read_node_config(const fs::path& file) {
     c.gate = g;
   }
   if (const YAML::Node s = n["consumer"]) {
-    only(file, s, "node.consumer", {"namespace", "deadline_s"});
+    only(file, s, "node.consumer", {"namespace", "deadline_s", "max_yaw_rate_deg_s"});
     ConsumerStage k;
     if (s["namespace"]) k.ns = get<std::string>(file, s["namespace"], "node.consumer.namespace", "a namespace");
     if (s["deadline_s"]) k.deadline_s = get<double>(file, s["deadline_s"], "node.consumer.deadline_s", "seconds");
+    if (s["max_yaw_rate_deg_s"])
+      k.max_yaw_rate_deg_s = get<double>(file, s["max_yaw_rate_deg_s"], "node.consumer.max_yaw_rate_deg_s", "deg/s");
     c.consumer = k;
   }
   if (!c.camera && !c.gate && !c.consumer)

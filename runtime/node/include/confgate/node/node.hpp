@@ -5,10 +5,13 @@
 //   all) makes the stream STALE: every status period the gate issues a HOLD
 //   command from its policy (towards the last prediction) and reports
 //   health STALE in GateStatus; the first fresh detection resumes normal
-//   gating, no restart needed. Invalid detections are rejected and counted.
-// - Consumer: no command within deadline_s enters the safe behaviour: keep
-//   the last commanded heading (yaw rate zero) and count the entry; the next
-//   command leaves it.
+//   gating, no restart needed; a stale stream also accepts a sequence that
+//   starts over (its source restarted). Invalid detections are rejected and
+//   counted.
+// - Consumer: a simulated vehicle whose yaw turns towards the commanded
+//   heading at up to max_yaw_rate. No command within deadline_s enters the
+//   safe behaviour: yaw rate zero (keep the current heading), entry counted;
+//   the next command leaves it.
 #pragma once
 
 #include <atomic>

@@ -24,6 +24,7 @@
 //     consumer:                     # UGV side: heading commands in
 //       namespace: uav1
 //       deadline_s: 0.3             # no command for this long: safe behaviour
+//       max_yaw_rate_deg_s: 90      # the simulated vehicle turns towards the command this fast
 #pragma once
 
 #include <filesystem>
@@ -61,6 +62,7 @@ struct GateStage {
 struct ConsumerStage {
   std::string ns = "uav1";
   double deadline_s = 0.3;
+  double max_yaw_rate_deg_s = 90.0;  // the simulated vehicle's yaw follows commands at most this fast
 };
 
 struct NodeConfig {
