@@ -5,30 +5,29 @@
 #include <set>
 
 #include "confgate/runtime/input_error.hpp"
+#include "confgate/runtime/yaml_file.hpp"
 
 namespace confgate::runtime {
 namespace fs = std::filesystem;
 
 namespace {
 
-std::size_t line_of(const YAML::Node& n) { return static_cast<std::size_t>(n.Mark().line + 1); }
-
 template <typename T>
 T scalar(const fs::path& file, const YAML::Node& n, const std::string& key, const char* expected) {
-  if (!n.IsScalar()) throw InputError(file, line_of(n), key, std::string("expected ") + expected);
+  if (!n.IsScalar()) throw InputError(file, yaml_line(n), key, std::string("expected ") + expected);
   try {
     return n.as<T>();
   } catch (const YAML::Exception&) {
-    throw InputError(file, line_of(n), key, std::string("expected ") + expected + ", got '" + n.Scalar() + "'");
+    throw InputError(file, yaml_line(n), key, std::string("expected ") + expected + ", got '" + n.Scalar() + "'");
   }
 }
 
 std::vector<double> levels(const fs::path& file, const YAML::Node& n, const std::string& key) {
-  if (!n.IsSequence()) throw InputError(file, line_of(n), key, "expected a list of noise levels, e.g. [0.01, 0.02]");
+  if (!n.IsSequence()) throw InputError(file, yaml_line(n), key, "expected a list of noise levels, e.g. [0.01, 0.02]");
   std::vector<double> out;
   for (const auto& v : n) {
     const double x = scalar<double>(file, v, key, "a number");
-    if (!(x > 0.0)) throw InputError(file, line_of(v), key, "noise levels must be positive");
+    if (!(x > 0.0)) throw InputError(file, yaml_line(v), key, "noise levels must be positive");
     out.push_back(x);
   }
   return out;
@@ -40,7 +39,7 @@ void only_keys(const fs::path& file, const YAML::Node& map, const std::string& w
     if (keys.count(k) == 0) {
       std::string list;
       for (const auto& x : keys) list += (list.empty() ? "" : ", ") + x;
-      throw InputError(file, line_of(item.first), where + k, "unknown key; expected one of: " + list);
+      throw InputError(file, yaml_line(item.first), where + k, "unknown key; expected one of: " + list);
     }
   }
 }
@@ -56,14 +55,7 @@ ExperimentConfig default_experiment() {
 }
 
 ExperimentConfig read_experiment_config(const fs::path& file) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(file.string());
-  } catch (const YAML::BadFile&) {
-    throw InputError(file, 0, "", "cannot open for reading (does it exist?)");
-  } catch (const YAML::ParserException& e) {
-    throw InputError(file, static_cast<std::size_t>(e.mark.line + 1), "", "YAML syntax error: " + e.msg);
-  }
+  const YAML::Node root = load_yaml_file(file);
   if (!root.IsMap() || !root["experiment"] || !root["experiment"].IsMap())
     throw InputError(file, 1, "experiment", "expected a top-level mapping 'experiment:'");
   only_keys(file, root, "", {"experiment"});
@@ -79,11 +71,11 @@ ExperimentConfig read_experiment_config(const fs::path& file) {
   if (e["calibration_fraction"])
     c.calibration_fraction = scalar<double>(file, e["calibration_fraction"], "experiment.calibration_fraction", "a number in (0, 1)");
   if (!(c.calibration_fraction > 0.0 && c.calibration_fraction < 1.0))
-    throw InputError(file, line_of(e["calibration_fraction"]), "experiment.calibration_fraction", "must be in (0, 1)");
+    throw InputError(file, yaml_line(e["calibration_fraction"]), "experiment.calibration_fraction", "must be in (0, 1)");
   if (e["seed"]) c.seed = scalar<std::uint64_t>(file, e["seed"], "experiment.seed", "a non-negative integer");
   if (e["trials"]) {
     c.trials = scalar<int>(file, e["trials"], "experiment.trials", "a positive integer");
-    if (c.trials < 1) throw InputError(file, line_of(e["trials"]), "experiment.trials", "must be at least 1");
+    if (c.trials < 1) throw InputError(file, yaml_line(e["trials"]), "experiment.trials", "must be at least 1");
   }
   if (e["centroid_levels"]) c.centroid_levels = levels(file, e["centroid_levels"], "experiment.centroid_levels");
   if (e["area_levels"]) c.area_levels = levels(file, e["area_levels"], "experiment.area_levels");
@@ -92,7 +84,7 @@ ExperimentConfig read_experiment_config(const fs::path& file) {
     if (p.IsScalar() && p.Scalar() == "none") {
       c.predictor.clear();
     } else {
-      if (!p.IsMap()) throw InputError(file, line_of(p), "experiment.predictor", "expected {name: ann, model: FILE} or none");
+      if (!p.IsMap()) throw InputError(file, yaml_line(p), "experiment.predictor", "expected {name: ann, model: FILE} or none");
       only_keys(file, p, "experiment.predictor.", {"name", "model", "params"});
       if (p["name"]) c.predictor = scalar<std::string>(file, p["name"], "experiment.predictor.name", "a predictor name");
       if (p["model"]) {
@@ -100,7 +92,7 @@ ExperimentConfig read_experiment_config(const fs::path& file) {
         c.predictor_model = (m.is_relative() ? file.parent_path() / m : m).string();
       }
       if (const YAML::Node params = p["params"]) {
-        if (!params.IsMap()) throw InputError(file, line_of(params), "experiment.predictor.params", "expected a mapping");
+        if (!params.IsMap()) throw InputError(file, yaml_line(params), "experiment.predictor.params", "expected a mapping");
         for (const auto& kv : params)
           c.predictor_params.push_back(kv.first.as<std::string>() + "=" + kv.second.as<std::string>());
       }
@@ -108,13 +100,13 @@ ExperimentConfig read_experiment_config(const fs::path& file) {
   }
   if (const YAML::Node t = e["thresholds"]) {
     if (!t.IsMap() || !t["tau_area"] || !t["tau_sigma"])
-      throw InputError(file, line_of(t), "experiment.thresholds", "expected {tau_area: X, tau_sigma: Y}");
+      throw InputError(file, yaml_line(t), "experiment.thresholds", "expected {tau_area: X, tau_sigma: Y}");
     only_keys(file, t, "experiment.thresholds.", {"tau_area", "tau_sigma"});
     c.tau_area = scalar<double>(file, t["tau_area"], "experiment.thresholds.tau_area", "a number");
     c.tau_sigma = scalar<double>(file, t["tau_sigma"], "experiment.thresholds.tau_sigma", "a number");
   }
   if (const YAML::Node cal = e["calibration"]) {
-    if (!cal.IsMap()) throw InputError(file, line_of(cal), "experiment.calibration", "expected a mapping");
+    if (!cal.IsMap()) throw InputError(file, yaml_line(cal), "experiment.calibration", "expected a mapping");
     only_keys(file, cal, "experiment.calibration.", {"area_quantiles", "sigma_quantiles", "policy", "rule", "mae_ratio"});
     auto& s = c.calibration;
     if (cal["area_quantiles"]) s.area_quantiles = scalar<int>(file, cal["area_quantiles"], "experiment.calibration.area_quantiles", "an integer >= 2");
@@ -123,29 +115,29 @@ ExperimentConfig read_experiment_config(const fs::path& file) {
     if (cal["rule"]) s.rule = scalar<std::string>(file, cal["rule"], "experiment.calibration.rule", "max_exec or knee");
     if (cal["mae_ratio"]) s.mae_ratio = scalar<double>(file, cal["mae_ratio"], "experiment.calibration.mae_ratio", "a number");
     if (s.rule != "max_exec" && s.rule != "knee")
-      throw InputError(file, line_of(cal["rule"]), "experiment.calibration.rule", "must be max_exec or knee");
+      throw InputError(file, yaml_line(cal["rule"]), "experiment.calibration.rule", "must be max_exec or knee");
     if (s.area_quantiles < 2 || s.sigma_quantiles < 2)
-      throw InputError(file, line_of(cal), "experiment.calibration", "grids need at least 2 points per axis");
+      throw InputError(file, yaml_line(cal), "experiment.calibration", "grids need at least 2 points per axis");
   }
   if (const YAML::Node list = e["policies"]) {
     if (!list.IsSequence() || list.size() == 0)
-      throw InputError(file, line_of(list), "experiment.policies", "expected a non-empty list of {id, plugin, ...}");
+      throw InputError(file, yaml_line(list), "experiment.policies", "expected a non-empty list of {id, plugin, ...}");
     c.policies.clear();
     std::set<std::string> ids;
     for (const auto& p : list) {
       if (!p.IsMap() || !p["id"] || !p["plugin"])
-        throw InputError(file, line_of(p), "experiment.policies", "each entry needs id and plugin, e.g. {id: blend, plugin: confgate/BoundedBlendHold}");
+        throw InputError(file, yaml_line(p), "experiment.policies", "each entry needs id and plugin, e.g. {id: blend, plugin: confgate/BoundedBlendHold}");
       PluginConfig pc;
       pc.id = scalar<std::string>(file, p["id"], "experiment.policies.id", "a name");
       pc.class_name = scalar<std::string>(file, p["plugin"], "experiment.policies.plugin", "a class name");
-      pc.where = file.string() + ":" + std::to_string(line_of(p));
-      if (!ids.insert(pc.id).second) throw InputError(file, line_of(p), "experiment.policies", "policy id '" + pc.id + "' twice");
+      pc.where = file.string() + ":" + std::to_string(yaml_line(p));
+      if (!ids.insert(pc.id).second) throw InputError(file, yaml_line(p), "experiment.policies", "policy id '" + pc.id + "' twice");
       for (const auto& kv : p) {
         const std::string k = kv.first.as<std::string>();
         if (k == "id" || k == "plugin") continue;
-        if (!kv.second.IsScalar()) throw InputError(file, line_of(kv.second), "experiment.policies." + k, "expected a single value");
+        if (!kv.second.IsScalar()) throw InputError(file, yaml_line(kv.second), "experiment.policies." + k, "expected a single value");
         pc.parameters[k] = ParameterInput{kv.second.Scalar(),
-                                          file.string() + ":" + std::to_string(line_of(kv.second)) + " (policies." + pc.id + "." + k + ")"};
+                                          file.string() + ":" + std::to_string(yaml_line(kv.second)) + " (policies." + pc.id + "." + k + ")"};
       }
       c.policies.push_back(pc);
     }

@@ -7,13 +7,12 @@
 #include <stdexcept>
 
 #include "confgate/runtime/input_error.hpp"
+#include "confgate/runtime/yaml_file.hpp"
 
 namespace confgate::runtime {
 namespace fs = std::filesystem;
 
 namespace {
-
-std::size_t line_of(const YAML::Node& node) { return static_cast<std::size_t>(node.Mark().line + 1); }
 
 PluginConfig builtin(const char* id, const char* class_name) {
   return PluginConfig{id, class_name, {}, "built-in default"};
@@ -22,26 +21,26 @@ PluginConfig builtin(const char* id, const char* class_name) {
 PluginConfig read_plugin(const fs::path& file, const std::string& id, const std::string& key_path,
                          const YAML::Node& node) {
   if (!node.IsMap())
-    throw InputError(file, line_of(node), key_path,
+    throw InputError(file, yaml_line(node), key_path,
                      "expected a mapping with 'plugin: <class name>' and the plugin's parameters");
   PluginConfig plugin;
   plugin.id = id;
-  plugin.where = file.string() + ":" + std::to_string(line_of(node));
+  plugin.where = file.string() + ":" + std::to_string(yaml_line(node));
   for (const auto& item : node) {
     const std::string key = item.first.as<std::string>();
     const YAML::Node& value = item.second;
     const std::string full_key = key_path + "." + key;
     if (!value.IsScalar())
-      throw InputError(file, line_of(value), full_key, "expected a single value (number, integer, boolean or text)");
+      throw InputError(file, yaml_line(value), full_key, "expected a single value (number, integer, boolean or text)");
     if (key == "plugin") {
       plugin.class_name = value.Scalar();
     } else {
       plugin.parameters[key] = ParameterInput{
-          value.Scalar(), file.string() + ":" + std::to_string(line_of(value)) + " (" + full_key + ")"};
+          value.Scalar(), file.string() + ":" + std::to_string(yaml_line(value)) + " (" + full_key + ")"};
     }
   }
   if (plugin.class_name.empty())
-    throw InputError(file, line_of(node), key_path + ".plugin",
+    throw InputError(file, yaml_line(node), key_path + ".plugin",
                      "is missing: name the plugin class, e.g. plugin: confgate/AreaProxy (see `confgate plugins list`)");
   return plugin;
 }
@@ -64,23 +63,16 @@ GateConfig default_gate_config() {
 }
 
 GateConfig read_gate_config(const fs::path& file) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(file.string());
-  } catch (const YAML::BadFile&) {
-    throw InputError(file, 0, "", "cannot open for reading (does it exist?)");
-  } catch (const YAML::ParserException& e) {
-    throw InputError(file, static_cast<std::size_t>(e.mark.line + 1), "", "YAML syntax error: " + e.msg);
-  }
+  const YAML::Node root = load_yaml_file(file);
   if (!root.IsMap()) throw InputError(file, 1, "", "expected a mapping with a top-level 'gate' key");
   for (const auto& item : root) {
     const std::string key = item.first.as<std::string>();
     if (key != "gate")
-      throw InputError(file, line_of(item.first), key, "unknown top-level key; expected 'gate'");
+      throw InputError(file, yaml_line(item.first), key, "unknown top-level key; expected 'gate'");
   }
   const YAML::Node gate = root["gate"];
   if (!gate) throw InputError(file, 1, "gate", "is missing");
-  if (!gate.IsMap()) throw InputError(file, line_of(gate), "gate", "expected a mapping");
+  if (!gate.IsMap()) throw InputError(file, yaml_line(gate), "gate", "expected a mapping");
 
   GateConfig config;
   config.hold_policy = builtin("hold_policy", kBlendHoldClass);
@@ -88,13 +80,13 @@ GateConfig read_gate_config(const fs::path& file) {
   const YAML::Node list = gate["proxies"];
   if (list) {
     if (!list.IsSequence())
-      throw InputError(file, line_of(list), "gate.proxies", "expected a list of proxy ids, e.g. [area, stability]");
+      throw InputError(file, yaml_line(list), "gate.proxies", "expected a list of proxy ids, e.g. [area, stability]");
     for (const auto& id : list) {
-      if (!id.IsScalar()) throw InputError(file, line_of(id), "gate.proxies", "each entry must be a proxy id");
+      if (!id.IsScalar()) throw InputError(file, yaml_line(id), "gate.proxies", "each entry must be a proxy id");
       if (std::find(ids.begin(), ids.end(), id.Scalar()) != ids.end())
-        throw InputError(file, line_of(id), "gate.proxies", "proxy id '" + id.Scalar() + "' is listed twice");
+        throw InputError(file, yaml_line(id), "gate.proxies", "proxy id '" + id.Scalar() + "' is listed twice");
       if (id.Scalar() == "proxies" || id.Scalar() == "hold_policy")
-        throw InputError(file, line_of(id), "gate.proxies", "'" + id.Scalar() + "' is reserved and cannot be a proxy id");
+        throw InputError(file, yaml_line(id), "gate.proxies", "'" + id.Scalar() + "' is reserved and cannot be a proxy id");
       ids.push_back(id.Scalar());
     }
   } else {
@@ -112,7 +104,7 @@ GateConfig read_gate_config(const fs::path& file) {
     if (std::find(ids.begin(), ids.end(), key) == ids.end()) {
       std::string listed;
       for (const auto& id : ids) listed += (listed.empty() ? "" : ", ") + id;
-      throw InputError(file, line_of(item.first), "gate." + key,
+      throw InputError(file, yaml_line(item.first), "gate." + key,
                        "is not a proxy id listed in gate.proxies (listed: " + (listed.empty() ? "none" : listed) +
                            ") nor 'hold_policy'");
     }
@@ -123,7 +115,7 @@ GateConfig read_gate_config(const fs::path& file) {
       // Listing a built-in name without a section means its defaults.
       if (id == "area") { config.proxies.push_back(builtin("area", kAreaProxyClass)); continue; }
       if (id == "stability") { config.proxies.push_back(builtin("stability", kStabilityProxyClass)); continue; }
-      throw InputError(file, line_of(list), "gate." + id,
+      throw InputError(file, yaml_line(list), "gate." + id,
                        "is listed in gate.proxies but not defined; add a section 'gate." + id +
                            ": {plugin: <class name>, ...}'");
     }

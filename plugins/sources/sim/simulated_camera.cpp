@@ -55,13 +55,7 @@ class SimulatedCamera final : public sdk::DetectionSource {
       out = frame_.detection;
       if (renderer_) {
         image_ = &renderer_->render(frame_);
-        const vision::PixelDetection d = detector_->detect(*image_);
-        out.detected = d.found;
-        out.x1 = d.box.x1;
-        out.y1 = d.box.y1;
-        out.x2 = d.box.x2;
-        out.y2 = d.box.y2;
-        out.score = d.found ? d.score : std::numeric_limits<double>::quiet_NaN();
+        vision::apply(detector_->detect(*image_), out);
       }
       return sdk::SourceStatus::kFrame;
     } catch (const std::exception& e) {  // OpenCV reports failures as exceptions
@@ -74,7 +68,7 @@ class SimulatedCamera final : public sdk::DetectionSource {
 
   bool image(sdk::ImageView& out) const noexcept override {
     if (image_ == nullptr) return false;
-    out = {image_->data, image_->cols, image_->rows, static_cast<std::int32_t>(image_->step[0])};
+    out = vision::view_of(*image_);
     return true;
   }
 

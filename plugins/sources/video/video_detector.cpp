@@ -85,12 +85,7 @@ class VideoDetector final : public sdk::DetectionSource {
       out.stamp = static_cast<double>(index_) / (fps_ > 0.0 ? fps_ : 30.0);
       out.image_width = image_.cols;
       out.image_height = image_.rows;
-      out.detected = d.found;
-      out.x1 = d.box.x1;
-      out.y1 = d.box.y1;
-      out.x2 = d.box.x2;
-      out.y2 = d.box.y2;
-      out.score = d.found ? d.score : std::numeric_limits<double>::quiet_NaN();
+      vision::apply(d, out);
       ++index_;
       return sdk::SourceStatus::kFrame;
     } catch (const std::exception& e) {
@@ -103,7 +98,7 @@ class VideoDetector final : public sdk::DetectionSource {
 
   bool image(sdk::ImageView& out) const noexcept override {
     if (image_.empty()) return false;
-    out = {image_.data, image_.cols, image_.rows, static_cast<std::int32_t>(image_.step[0])};
+    out = vision::view_of(image_);
     return true;
   }
 

@@ -1,5 +1,6 @@
 #include "confgate/vision/detector.hpp"
 
+#include <limits>
 #include <vector>
 
 #include <opencv2/imgproc.hpp>
@@ -26,6 +27,19 @@ PixelDetection largest_blob(const cv::Mat& mask, double min_area_px) {
 }
 
 }  // namespace
+
+void apply(const PixelDetection& found, sdk::Detection& out) noexcept {
+  out.detected = found.found;
+  out.x1 = found.box.x1;
+  out.y1 = found.box.y1;
+  out.x2 = found.box.x2;
+  out.y2 = found.box.y2;
+  out.score = found.found ? found.score : std::numeric_limits<double>::quiet_NaN();
+}
+
+sdk::ImageView view_of(const cv::Mat& bgr) noexcept {
+  return {bgr.data, bgr.cols, bgr.rows, static_cast<std::int32_t>(bgr.step[0])};
+}
 
 PixelDetection ColorBlobDetector::detect(const cv::Mat& bgr) {
   cv::cvtColor(bgr, hsv_, cv::COLOR_BGR2HSV);

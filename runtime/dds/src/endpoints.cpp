@@ -1,13 +1,11 @@
+#include "duration.hpp"
 #include "confgate/dds/endpoints.hpp"
 
 namespace confgate::dds {
 using namespace eprosima::fastdds::dds;
 
 namespace {
-eprosima::fastrtps::Duration_t duration(double s) {
-  const auto sec = static_cast<std::int32_t>(s);
-  return {sec, static_cast<std::uint32_t>((s - sec) * 1e9)};
-}
+using detail::duration;
 
 template <typename Qos>
 void apply(Qos& q, QosKind kind, const QosTiming& t) {

@@ -1,3 +1,4 @@
+#include "duration.hpp"
 #include "confgate/dds/participant.hpp"
 
 #include <stdexcept>
@@ -16,10 +17,7 @@ namespace confgate::dds {
 using namespace eprosima::fastdds::dds;
 
 namespace {
-eprosima::fastrtps::Duration_t duration(double s) {
-  const auto sec = static_cast<std::int32_t>(s);
-  return {sec, static_cast<std::uint32_t>((s - sec) * 1e9)};
-}
+using detail::duration;
 }  // namespace
 
 Participant::Participant(const std::string& name, const DdsSettings& settings) {

@@ -5,23 +5,24 @@
 #include <set>
 
 #include "confgate/runtime/input_error.hpp"
+#include "confgate/runtime/yaml_file.hpp"
 
 namespace confgate::node {
 namespace fs = std::filesystem;
 using runtime::InputError;
+using runtime::load_yaml_file;
+using runtime::yaml_line;
 
 namespace {
 
-std::size_t line_of(const YAML::Node& n) { return static_cast<std::size_t>(n.Mark().line + 1); }
-
 void only(const fs::path& f, const YAML::Node& m, const std::string& where, const std::set<std::string>& keys) {
-  if (!m.IsMap()) throw InputError(f, line_of(m), where, "expected a mapping");
+  if (!m.IsMap()) throw InputError(f, yaml_line(m), where, "expected a mapping");
   for (const auto& kv : m) {
     const std::string k = kv.first.as<std::string>();
     if (!keys.count(k)) {
       std::string list;
       for (const auto& x : keys) list += (list.empty() ? "" : ", ") + x;
-      throw InputError(f, line_of(kv.first), where + "." + k, "unknown key; expected one of: " + list);
+      throw InputError(f, yaml_line(kv.first), where + "." + k, "unknown key; expected one of: " + list);
     }
   }
 }
@@ -32,14 +33,14 @@ T get(const fs::path& f, const YAML::Node& n, const std::string& key, const char
     if (!n.IsScalar()) throw YAML::Exception(n.Mark(), "not a scalar");
     return n.as<T>();
   } catch (const YAML::Exception&) {
-    throw InputError(f, line_of(n), key, std::string("expected ") + what);
+    throw InputError(f, yaml_line(n), key, std::string("expected ") + what);
   }
 }
 
 PredictorSpec predictor(const fs::path& f, const YAML::Node& n, const std::string& where) {
   only(f, n, where, {"name", "model", "params"});
   PredictorSpec p;
-  if (!n["name"]) throw InputError(f, line_of(n), where + ".name", "is missing (ann, onnx, pinhole or a class)");
+  if (!n["name"]) throw InputError(f, yaml_line(n), where + ".name", "is missing (ann, onnx, pinhole or a class)");
   p.name = get<std::string>(f, n["name"], where + ".name", "a predictor name");
   if (n["model"]) {
     p.model = get<std::string>(f, n["model"], where + ".model", "a file name");
@@ -55,14 +56,7 @@ PredictorSpec predictor(const fs::path& f, const YAML::Node& n, const std::strin
 }  // namespace
 
 NodeConfig read_node_config(const fs::path& file) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(file.string());
-  } catch (const YAML::BadFile&) {
-    throw InputError(file, 0, "", "cannot open for reading (does it exist?)");
-  } catch (const YAML::ParserException& e) {
-    throw InputError(file, static_cast<std::size_t>(e.mark.line + 1), "", "YAML syntax error: " + e.msg);
-  }
+  const YAML::Node root = load_yaml_file(file);
   if (!root.IsMap() || !root["node"]) throw InputError(file, 1, "node", "expected a top-level mapping 'node:'");
   only(file, root, "", {"node"});
   const YAML::Node n = root["node"];
@@ -72,22 +66,22 @@ NodeConfig read_node_config(const fs::path& file) {
   NodeConfig c;
   if (n["name"]) c.name = get<std::string>(file, n["name"], "node.name", "a name");
   if (n["domain"]) c.dds.domain = get<int>(file, n["domain"], "node.domain", "a domain id (0-232)");
-  if (c.dds.domain < 0 || c.dds.domain > 232) throw InputError(file, line_of(n["domain"]), "node.domain", "must be 0-232");
+  if (c.dds.domain < 0 || c.dds.domain > 232) throw InputError(file, yaml_line(n["domain"]), "node.domain", "must be 0-232");
   if (n["transport"]) c.dds.transport = get<std::string>(file, n["transport"], "node.transport", "default or udp");
   if (c.dds.transport != "default" && c.dds.transport != "udp")
-    throw InputError(file, line_of(n["transport"]), "node.transport", "must be default or udp");
+    throw InputError(file, yaml_line(n["transport"]), "node.transport", "must be default or udp");
   if (n["discovery_server"]) c.dds.discovery_server = get<std::string>(file, n["discovery_server"], "node.discovery_server", "IP:PORT");
   if (const YAML::Node i = n["interfaces"]) {
-    if (!i.IsSequence()) throw InputError(file, line_of(i), "node.interfaces", "expected a list of addresses, e.g. [127.0.0.1]");
+    if (!i.IsSequence()) throw InputError(file, yaml_line(i), "node.interfaces", "expected a list of addresses, e.g. [127.0.0.1]");
     for (const auto& a : i) c.dds.interfaces.push_back(get<std::string>(file, a, "node.interfaces", "an IPv4 address"));
   }
   if (n["profiles"]) {
     fs::path xml = get<std::string>(file, n["profiles"], "node.profiles", "a Fast DDS XML file");
     if (xml.is_relative()) xml = file.parent_path() / xml;
-    if (!fs::exists(xml)) throw InputError(file, line_of(n["profiles"]), "node.profiles", xml.string() + " does not exist");
+    if (!fs::exists(xml)) throw InputError(file, yaml_line(n["profiles"]), "node.profiles", xml.string() + " does not exist");
     c.dds.profiles_file = xml.string();
     if (!n["participant_profile"])
-      throw InputError(file, line_of(n["profiles"]), "node.participant_profile", "is needed with node.profiles");
+      throw InputError(file, yaml_line(n["profiles"]), "node.participant_profile", "is needed with node.profiles");
     c.dds.participant_profile = get<std::string>(file, n["participant_profile"], "node.participant_profile", "a profile name");
   }
   if (n["duration_s"]) c.duration_s = get<double>(file, n["duration_s"], "node.duration_s", "seconds");
@@ -100,14 +94,14 @@ NodeConfig read_node_config(const fs::path& file) {
     CameraStage cam;
     if (s["namespace"]) cam.ns = get<std::string>(file, s["namespace"], "node.camera.namespace", "a namespace");
     if (s["rate_hz"]) cam.rate_hz = get<double>(file, s["rate_hz"], "node.camera.rate_hz", "a rate in Hz");
-    if (!(cam.rate_hz > 0 && cam.rate_hz <= 10000)) throw InputError(file, line_of(s["rate_hz"]), "node.camera.rate_hz", "must be in (0, 10000]");
+    if (!(cam.rate_hz > 0 && cam.rate_hz <= 10000)) throw InputError(file, yaml_line(s["rate_hz"]), "node.camera.rate_hz", "must be in (0, 10000]");
     if (const YAML::Node src = s["source"]) {
-      if (!src.IsMap()) throw InputError(file, line_of(src), "node.camera.source", "expected {plugin: ..., params}");
+      if (!src.IsMap()) throw InputError(file, yaml_line(src), "node.camera.source", "expected {plugin: ..., params}");
       for (const auto& kv : src) {
         const std::string k = kv.first.as<std::string>();
         if (k == "plugin") cam.source = get<std::string>(file, kv.second, "node.camera.source.plugin", "a class name");
         else cam.source_params[k] = runtime::ParameterInput{kv.second.as<std::string>(),
-                                                             file.string() + ":" + std::to_string(line_of(kv.second)) + " (node.camera.source." + k + ")"};
+                                                             file.string() + ":" + std::to_string(yaml_line(kv.second)) + " (node.camera.source." + k + ")"};
       }
     }
     if (s["predictor"]) cam.predictor = predictor(file, s["predictor"], "node.camera.predictor");
@@ -118,7 +112,7 @@ NodeConfig read_node_config(const fs::path& file) {
     GateStage g;
     if (s["namespaces"]) {
       if (!s["namespaces"].IsSequence() || s["namespaces"].size() == 0)
-        throw InputError(file, line_of(s["namespaces"]), "node.gate.namespaces", "expected a non-empty list");
+        throw InputError(file, yaml_line(s["namespaces"]), "node.gate.namespaces", "expected a non-empty list");
       g.namespaces.clear();
       for (const auto& v : s["namespaces"]) g.namespaces.push_back(get<std::string>(file, v, "node.gate.namespaces", "a namespace"));
     }
@@ -141,7 +135,7 @@ NodeConfig read_node_config(const fs::path& file) {
     c.consumer = k;
   }
   if (!c.camera && !c.gate && !c.consumer)
-    throw InputError(file, line_of(n), "node", "runs nothing: add a camera, gate or consumer section");
+    throw InputError(file, yaml_line(n), "node", "runs nothing: add a camera, gate or consumer section");
   return c;
 }
 

@@ -7,6 +7,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/video/background_segm.hpp>
 
+#include "confgate/sdk/detection_source.hpp"
 #include "confgate/vision/ugv_model.hpp"
 
 namespace confgate::vision {
@@ -16,6 +17,13 @@ struct PixelDetection {
   BoxPx box;
   double score = 0.0;  // fraction of the box covered by the blob
 };
+
+/// Copies a pixel detection's box and score into a Detection (frame, stamp,
+/// size and ground truth are the caller's).
+void apply(const PixelDetection& found, sdk::Detection& out) noexcept;
+
+/// A non-owning view of a BGR frame for DetectionSource::image().
+sdk::ImageView view_of(const cv::Mat& bgr) noexcept;
 
 /// Colour threshold in HSV + external contours; the largest blob wins.
 struct ColorDetectorConfig {
