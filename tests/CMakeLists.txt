@@ -75,17 +75,31 @@ find_package(CycloneDDS REQUIRED)
 find_program(IDLC idlc REQUIRED)
 set(ros_idl ${CMAKE_CURRENT_BINARY_DIR}/interop/ros_idl)
 set(ros_gen ${CMAKE_CURRENT_BINARY_DIR}/interop/gen)
+set(peer_idls builtin_interfaces/msg/Time std_msgs/msg/Header confgate_msgs/msg/Detection confgate_msgs/msg/HeadingCommand)
+# All rewritten IDL first, in one step: idlc of one file reads the files it includes.
+set(mangled)
+set(mangle_commands)
+foreach(idl ${peer_idls})
+  list(APPEND mangled ${ros_idl}/${idl}.idl)
+  list(APPEND mangle_commands COMMAND ${CMAKE_COMMAND} -DIN=${PROJECT_SOURCE_DIR}/idl/${idl}.idl
+       -DOUT=${ros_idl}/${idl}.idl -P ${CMAKE_CURRENT_SOURCE_DIR}/interop/ros_idl.cmake)
+  list(APPEND mangle_depends ${PROJECT_SOURCE_DIR}/idl/${idl}.idl)
+endforeach()
+add_custom_command(
+  OUTPUT ${mangled}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${ros_idl}/builtin_interfaces/msg ${ros_idl}/std_msgs/msg
+          ${ros_idl}/confgate_msgs/msg ${ros_gen}
+  ${mangle_commands}
+  DEPENDS ${mangle_depends} ${CMAKE_CURRENT_SOURCE_DIR}/interop/ros_idl.cmake
+  COMMENT "IDL with ROS 2 type names for the Cyclone DDS peer"
+  VERBATIM)
 set(peer_sources)
-foreach(idl builtin_interfaces/msg/Time std_msgs/msg/Header confgate_msgs/msg/Detection confgate_msgs/msg/HeadingCommand)
+foreach(idl ${peer_idls})
   add_custom_command(
     OUTPUT ${ros_gen}/${idl}.c ${ros_gen}/${idl}.h
-    COMMAND ${CMAKE_COMMAND} -E make_directory ${ros_idl}/builtin_interfaces/msg ${ros_idl}/std_msgs/msg
-            ${ros_idl}/confgate_msgs/msg ${ros_gen}
-    COMMAND ${CMAKE_COMMAND} -DIN=${PROJECT_SOURCE_DIR}/idl/${idl}.idl -DOUT=${ros_idl}/${idl}.idl
-            -P ${CMAKE_CURRENT_SOURCE_DIR}/interop/ros_idl.cmake
     COMMAND ${IDLC} -I ${ros_idl} -b ${ros_idl} -o ${ros_gen} ${ros_idl}/${idl}.idl
-    DEPENDS ${PROJECT_SOURCE_DIR}/idl/${idl}.idl ${CMAKE_CURRENT_SOURCE_DIR}/interop/ros_idl.cmake
-    COMMENT "idlc (ROS 2 names) ${idl}.idl"
+    DEPENDS ${mangled}
+    COMMENT "idlc ${idl}.idl"
     VERBATIM)
   list(APPEND peer_sources ${ros_gen}/${idl}.c)
 endforeach()
