@@ -111,6 +111,9 @@ add_test(NAME interop.cyclone_peer
           $<TARGET_FILE:confgate_cyclone_peer>)
 set_tests_properties(interop.cyclone_peer PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE)
 
+add_test(NAME cli.bench
+  COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_bench_cli.py $<TARGET_FILE:confgate>)
+set_tests_properties(cli.bench PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
 add_test(NAME net.netns_veth
   COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/net/test_netns.py $<TARGET_FILE:confgate>)
 set_tests_properties(net.netns_veth PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE)
