@@ -114,6 +114,9 @@ set_tests_properties(interop.cyclone_peer PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE
 add_test(NAME cli.bench
   COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_bench_cli.py $<TARGET_FILE:confgate>)
 set_tests_properties(cli.bench PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+add_test(NAME faults.kill
+  COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/faults/test_kill.py $<TARGET_FILE:confgate>)
+set_tests_properties(faults.kill PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE)
 add_test(NAME net.netns_veth
   COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/net/test_netns.py $<TARGET_FILE:confgate>)
 set_tests_properties(net.netns_veth PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE)

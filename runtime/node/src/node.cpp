@@ -54,6 +54,11 @@ void set_stamp(builtin_interfaces::msg::Time& t, double s) {
 }
 double seconds(const builtin_interfaces::msg::Time& t) { return t.sec() + t.nanosec() * 1e-9; }
 std::string num(double v) { return std::isfinite(v) ? runtime::format_double(v) : std::string("null"); }
+std::string list(const std::vector<double>& v) {
+  std::string out = "[";
+  for (std::size_t i = 0; i < v.size(); ++i) out += (i ? ", " : "") + num(v[i]);
+  return out + "]";
+}
 
 runtime::PluginPtr<sdk::HeadingPredictor> make_predictor(runtime::PluginLoader& loader, const PredictorSpec& p) {
   const std::string model =
@@ -142,6 +147,7 @@ struct Stream {
   double last_prediction = kNaN, last_stamp = 0.0;
   std::uint64_t last_sequence = 0, received = 0, executed = 0, held = 0, rejected = 0, stale_periods = 0;
   std::uint64_t stale_commands = 0, restarts = 0;
+  std::vector<double> stale_events, resume_events;  // wall-clock times of the transitions
   std::string last_error;
   runtime::MetricsAccumulator metrics;  // against the simulator's ground truth, when sent
   HeadingCommand command;
@@ -212,6 +218,7 @@ class Gate {
     o.stamp = seconds(d.header().stamp());
     o.score = d.score();
     const runtime::Decision decision = s.engine->step(o);
+    if (s.seen && s.stale) s.resume_events.push_back(wall_now());
     s.seen = true;
     s.stale = false;
     s.last_detection = Clock::now();
@@ -252,6 +259,7 @@ class Gate {
       std::lock_guard lock(s.mutex);
       const bool stale_now = !s.seen || since(s.last_detection) > stage_.stale_timeout_s;
       if (stale_now) {
+        if (s.seen && !s.stale) s.stale_events.push_back(wall_now());
         s.stale = true;
         ++s.stale_periods;
         if (std::isfinite(s.last_prediction)) {
@@ -287,7 +295,8 @@ class Gate {
       o << (i ? ", " : "") << "{\"namespace\": \"" << s.ns << "\", \"received\": " << s.received
         << ", \"executed\": " << s.executed << ", \"held\": " << s.held << ", \"rejected\": " << s.rejected
         << ", \"stale_periods\": " << s.stale_periods << ", \"stale_commands\": " << s.stale_commands
-        << ", \"source_restarts\": " << s.restarts
+        << ", \"source_restarts\": " << s.restarts << ", \"stale_events\": " << list(s.stale_events)
+        << ", \"resume_events\": " << list(s.resume_events)
         << ", \"exec_frac\": " << num(m.exec_frac.value_or(kNaN)) << ", \"mae_issued\": "
         << num(m.mae_issued.value_or(kNaN)) << ", \"mae_pred\": " << num(m.mae_pred.value_or(kNaN))
         << ", \"last_error\": \"" << s.last_error << "\"}";
@@ -324,6 +333,7 @@ class Consumer {
     if (safe_) {
       safe_ = false;
       ++recoveries_;
+      recovery_events_.push_back(wall_now());
     }
   }
 
@@ -332,6 +342,7 @@ class Consumer {
     if (received_ > 0 && !safe_ && since(last_command_) > stage_.deadline_s) {
       safe_ = true;  // safe behaviour: keep the last heading, yaw rate zero
       ++safe_entries_;
+      safe_events_.push_back(wall_now());
     }
     // The simulated vehicle: yaw turns towards the commanded heading at up to
     // max_yaw_rate, along the shorter arc; in safe mode it does not turn.
@@ -359,7 +370,8 @@ class Consumer {
       << num(l.empty() ? kNaN : l.back()) << "}, \"safe_entries\": " << safe_entries_ << ", \"recoveries\": "
       << recoveries_ << ", \"deadline_misses\": " << reader_.deadline_misses() << ", \"last_heading\": " << num(heading_)
       << ", \"yaw\": " << num(yaw_) << ", \"mean_yaw_tracking_error\": "
-      << num(tracking_samples_ ? tracking_error_sum_ / static_cast<double>(tracking_samples_) : kNaN) << "}";
+      << num(tracking_samples_ ? tracking_error_sum_ / static_cast<double>(tracking_samples_) : kNaN)
+      << ", \"safe_events\": " << list(safe_events_) << ", \"recovery_events\": " << list(recovery_events_) << "}";
     return o.str();
   }
 
@@ -372,6 +384,7 @@ class Consumer {
   bool have_sequence_ = false, safe_ = false;
   double heading_ = kNaN, yaw_ = kNaN;
   double tracking_error_sum_ = 0.0;
+  std::vector<double> safe_events_, recovery_events_;
   std::uint64_t tracking_samples_ = 0;
   Clock::time_point last_command_ = Clock::now(), last_tick_ = Clock::now();
 };
