@@ -12,6 +12,7 @@ endif()
 
 option(CONFGATE_BUILD_TESTS "Build the unit and end-to-end tests" ON)
 option(CONFGATE_BUILD_BENCHMARKS "Build the Google Benchmark suite" ON)
+option(CONFGATE_FUZZ "Build the libFuzzer targets (clang; see scripts/fuzz.sh)" OFF)
 set(CONFGATE_SANITIZE "" CACHE STRING "Sanitizers to enable, e.g. address,undefined")
 
 include(GNUInstallDirs)
@@ -51,6 +52,9 @@ if(CONFGATE_BUILD_TESTS)
 endif()
 if(CONFGATE_BUILD_BENCHMARKS)
   add_subdirectory(bench)
+endif()
+if(CONFGATE_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 # --- find_package(confgate) for plugin authors --------------------------------

@@ -1,0 +1,24 @@
+// The three YAML readers (gate, experiment, node) on arbitrary bytes: a clear
+// InputError (or a plugin-parameter error later), never a crash.
+#include "confgate/node/node_config.hpp"
+#include "confgate/runtime/experiment.hpp"
+#include "confgate/runtime/gate_config.hpp"
+#include "confgate/runtime/input_error.hpp"
+#include "fuzz_support.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const auto file = confgate::fuzz::write_input(data, size, ".yaml");
+  try {
+    confgate::runtime::read_gate_config(file);
+  } catch (const confgate::runtime::InputError&) {
+  }
+  try {
+    confgate::runtime::read_experiment_config(file);
+  } catch (const confgate::runtime::InputError&) {
+  }
+  try {
+    confgate::node::read_node_config(file);
+  } catch (const confgate::runtime::InputError&) {
+  }
+  return 0;
+}

@@ -1,0 +1,19 @@
+// The plugin manifest reader on arbitrary bytes: ManifestError or a manifest
+// with every required attribute, never a crash.
+#include <cstdlib>
+
+#include "confgate/runtime/loader_errors.hpp"
+#include "confgate/runtime/manifest.hpp"
+#include "fuzz_support.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const auto file = confgate::fuzz::write_input(data, size, ".xml");
+  try {
+    const auto m = confgate::runtime::read_manifest(file);
+    if (m.library.empty() || m.entry.name.empty() || m.entry.type.empty() || m.entry.base_class_type.empty())
+      std::abort();
+    (void)confgate::runtime::library_candidates(m);
+  } catch (const confgate::runtime::ManifestError&) {
+  }
+  return 0;
+}
