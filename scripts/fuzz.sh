@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets with clang, AddressSanitizer and
-# UndefinedBehaviorSanitizer into build-fuzz/, then runs each for
-# ${CONFGATE_FUZZ_SECONDS:-60} s from its seed corpus (tests/fuzz/corpus/).
+# UndefinedBehaviorSanitizer into build-fuzz/, then runs each from its seed
+# corpus (tests/fuzz/corpus/) with a fixed seed for a fixed number of runs
+# (about 60 s each on this machine, capped at twice ${CONFGATE_FUZZ_SECONDS:-60} s),
+# so a CI run is reproducible. CONFGATE_FUZZ_RANDOM=1 explores instead:
+# a random seed for ${CONFGATE_FUZZ_SECONDS} s per target.
 # New interesting inputs collect in build-fuzz/corpus/; crashes stop the run
 # with the reproducer written to the current directory.
 set -euo pipefail
@@ -13,11 +16,17 @@ CC=clang CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo 
   > build-fuzz.configure.log 2>&1 || { cat build-fuzz.configure.log; exit 1; }
 cmake --build build-fuzz -j "${CONFGATE_JOBS:-$(nproc)}" --target fuzz_csv fuzz_config fuzz_manifest fuzz_engine
 export ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
+declare -A RUNS=([csv]=250000 [config]=60000 [manifest]=250000 [engine]=600000)
 for target in csv config manifest engine; do
   mkdir -p "build-fuzz/corpus/$target"
-  echo "fuzz_$target: ${SECONDS_PER_TARGET} s"
+  if [ -n "${CONFGATE_FUZZ_RANDOM:-}" ]; then
+    bound=(-max_total_time="$SECONDS_PER_TARGET")
+  else
+    bound=(-seed=1 -runs="${RUNS[$target]}" -max_total_time=$((2 * SECONDS_PER_TARGET)))
+  fi
+  echo "fuzz_$target: ${bound[*]}"
   log="build-fuzz/fuzz_$target.log"
-  if ! "build-fuzz/bin/fuzz_$target" -max_total_time="$SECONDS_PER_TARGET" -print_final_stats=1 \
+  if ! "build-fuzz/bin/fuzz_$target" "${bound[@]}" -print_final_stats=1 \
       "build-fuzz/corpus/$target" "tests/fuzz/corpus/$target" > "$log" 2>&1; then
     tail -60 "$log"
     echo "fuzz_$target FAILED (log: $log)"

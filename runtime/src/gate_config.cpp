@@ -63,65 +63,67 @@ GateConfig default_gate_config() {
 }
 
 GateConfig read_gate_config(const fs::path& file) {
-  const YAML::Node root = load_yaml_file(file);
-  if (!root.IsMap()) throw InputError(file, 1, "", "expected a mapping with a top-level 'gate' key");
-  for (const auto& item : root) {
-    const std::string key = item.first.as<std::string>();
-    if (key != "gate")
-      throw InputError(file, yaml_line(item.first), key, "unknown top-level key; expected 'gate'");
-  }
-  const YAML::Node gate = root["gate"];
-  if (!gate) throw InputError(file, 1, "gate", "is missing");
-  if (!gate.IsMap()) throw InputError(file, yaml_line(gate), "gate", "expected a mapping");
-
-  GateConfig config;
-  config.hold_policy = builtin("hold_policy", kBlendHoldClass);
-  std::vector<std::string> ids;
-  const YAML::Node list = gate["proxies"];
-  if (list) {
-    if (!list.IsSequence())
-      throw InputError(file, yaml_line(list), "gate.proxies", "expected a list of proxy ids, e.g. [area, stability]");
-    for (const auto& id : list) {
-      if (!id.IsScalar()) throw InputError(file, yaml_line(id), "gate.proxies", "each entry must be a proxy id");
-      if (std::find(ids.begin(), ids.end(), id.Scalar()) != ids.end())
-        throw InputError(file, yaml_line(id), "gate.proxies", "proxy id '" + id.Scalar() + "' is listed twice");
-      if (id.Scalar() == "proxies" || id.Scalar() == "hold_policy")
-        throw InputError(file, yaml_line(id), "gate.proxies", "'" + id.Scalar() + "' is reserved and cannot be a proxy id");
-      ids.push_back(id.Scalar());
+  return with_yaml_errors(file, [&]() -> GateConfig {
+    const YAML::Node root = load_yaml_file(file);
+    if (!root.IsMap()) throw InputError(file, 1, "", "expected a mapping with a top-level 'gate' key");
+    for (const auto& item : root) {
+      const std::string key = item.first.as<std::string>();
+      if (key != "gate")
+        throw InputError(file, yaml_line(item.first), key, "unknown top-level key; expected 'gate'");
     }
-  } else {
-    ids = {"area", "stability"};
-  }
-
-  std::set<std::string> defined;
-  for (const auto& item : gate) {
-    const std::string key = item.first.as<std::string>();
-    if (key == "proxies") continue;
-    if (key == "hold_policy") {
-      config.hold_policy = read_plugin(file, "hold_policy", "gate.hold_policy", item.second);
-      continue;
+    const YAML::Node gate = root["gate"];
+    if (!gate) throw InputError(file, 1, "gate", "is missing");
+    if (!gate.IsMap()) throw InputError(file, yaml_line(gate), "gate", "expected a mapping");
+  
+    GateConfig config;
+    config.hold_policy = builtin("hold_policy", kBlendHoldClass);
+    std::vector<std::string> ids;
+    const YAML::Node list = gate["proxies"];
+    if (list) {
+      if (!list.IsSequence())
+        throw InputError(file, yaml_line(list), "gate.proxies", "expected a list of proxy ids, e.g. [area, stability]");
+      for (const auto& id : list) {
+        if (!id.IsScalar()) throw InputError(file, yaml_line(id), "gate.proxies", "each entry must be a proxy id");
+        if (std::find(ids.begin(), ids.end(), id.Scalar()) != ids.end())
+          throw InputError(file, yaml_line(id), "gate.proxies", "proxy id '" + id.Scalar() + "' is listed twice");
+        if (id.Scalar() == "proxies" || id.Scalar() == "hold_policy")
+          throw InputError(file, yaml_line(id), "gate.proxies", "'" + id.Scalar() + "' is reserved and cannot be a proxy id");
+        ids.push_back(id.Scalar());
+      }
+    } else {
+      ids = {"area", "stability"};
     }
-    if (std::find(ids.begin(), ids.end(), key) == ids.end()) {
-      std::string listed;
-      for (const auto& id : ids) listed += (listed.empty() ? "" : ", ") + id;
-      throw InputError(file, yaml_line(item.first), "gate." + key,
-                       "is not a proxy id listed in gate.proxies (listed: " + (listed.empty() ? "none" : listed) +
-                           ") nor 'hold_policy'");
+  
+    std::set<std::string> defined;
+    for (const auto& item : gate) {
+      const std::string key = item.first.as<std::string>();
+      if (key == "proxies") continue;
+      if (key == "hold_policy") {
+        config.hold_policy = read_plugin(file, "hold_policy", "gate.hold_policy", item.second);
+        continue;
+      }
+      if (std::find(ids.begin(), ids.end(), key) == ids.end()) {
+        std::string listed;
+        for (const auto& id : ids) listed += (listed.empty() ? "" : ", ") + id;
+        throw InputError(file, yaml_line(item.first), "gate." + key,
+                         "is not a proxy id listed in gate.proxies (listed: " + (listed.empty() ? "none" : listed) +
+                             ") nor 'hold_policy'");
+      }
+      defined.insert(key);
     }
-    defined.insert(key);
-  }
-  for (const auto& id : ids) {
-    if (defined.count(id) == 0) {
-      // Listing a built-in name without a section means its defaults.
-      if (id == "area") { config.proxies.push_back(builtin("area", kAreaProxyClass)); continue; }
-      if (id == "stability") { config.proxies.push_back(builtin("stability", kStabilityProxyClass)); continue; }
-      throw InputError(file, yaml_line(list), "gate." + id,
-                       "is listed in gate.proxies but not defined; add a section 'gate." + id +
-                           ": {plugin: <class name>, ...}'");
+    for (const auto& id : ids) {
+      if (defined.count(id) == 0) {
+        // Listing a built-in name without a section means its defaults.
+        if (id == "area") { config.proxies.push_back(builtin("area", kAreaProxyClass)); continue; }
+        if (id == "stability") { config.proxies.push_back(builtin("stability", kStabilityProxyClass)); continue; }
+        throw InputError(file, yaml_line(list), "gate." + id,
+                         "is listed in gate.proxies but not defined; add a section 'gate." + id +
+                             ": {plugin: <class name>, ...}'");
+      }
+      config.proxies.push_back(read_plugin(file, id, "gate." + id, gate[id]));
     }
-    config.proxies.push_back(read_plugin(file, id, "gate." + id, gate[id]));
-  }
-  return config;
+    return config;
+  });
 }
 
 void select_gate_variant(GateConfig& config, GateVariant variant) {

@@ -90,3 +90,11 @@ TEST(GateConfig, VariantsAndOverrides) {
   EXPECT_FALSE(parse_gate_variant("most"));
 }
 }  // namespace
+
+namespace {
+TEST(GateConfig, NonScalarKeysAreInputErrors) {
+  // Found by fuzz_config: a mapping key that is a list.
+  EXPECT_THAT(error_of("gate:\n  ? [a, b]\n  : 1\n"), HasSubstr("g.yaml:"));
+  EXPECT_THAT(error_of("? {x: 1}\n: 2\n"), HasSubstr("keys must be plain names"));
+}
+}  // namespace

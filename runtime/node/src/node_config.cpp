@@ -11,6 +11,7 @@ namespace confgate::node {
 namespace fs = std::filesystem;
 using runtime::InputError;
 using runtime::load_yaml_file;
+using runtime::with_yaml_errors;
 using runtime::yaml_line;
 
 namespace {
@@ -56,87 +57,89 @@ PredictorSpec predictor(const fs::path& f, const YAML::Node& n, const std::strin
 }  // namespace
 
 NodeConfig read_node_config(const fs::path& file) {
-  const YAML::Node root = load_yaml_file(file);
-  if (!root.IsMap() || !root["node"]) throw InputError(file, 1, "node", "expected a top-level mapping 'node:'");
-  only(file, root, "", {"node"});
-  const YAML::Node n = root["node"];
-  only(file, n, "node",
-       {"name", "domain", "transport", "discovery_server", "interfaces", "profiles", "participant_profile",
-        "duration_s", "report", "camera", "gate", "consumer"});
-  NodeConfig c;
-  if (n["name"]) c.name = get<std::string>(file, n["name"], "node.name", "a name");
-  if (n["domain"]) c.dds.domain = get<int>(file, n["domain"], "node.domain", "a domain id (0-232)");
-  if (c.dds.domain < 0 || c.dds.domain > 232) throw InputError(file, yaml_line(n["domain"]), "node.domain", "must be 0-232");
-  if (n["transport"]) c.dds.transport = get<std::string>(file, n["transport"], "node.transport", "default or udp");
-  if (c.dds.transport != "default" && c.dds.transport != "udp")
-    throw InputError(file, yaml_line(n["transport"]), "node.transport", "must be default or udp");
-  if (n["discovery_server"]) c.dds.discovery_server = get<std::string>(file, n["discovery_server"], "node.discovery_server", "IP:PORT");
-  if (const YAML::Node i = n["interfaces"]) {
-    if (!i.IsSequence()) throw InputError(file, yaml_line(i), "node.interfaces", "expected a list of addresses, e.g. [127.0.0.1]");
-    for (const auto& a : i) c.dds.interfaces.push_back(get<std::string>(file, a, "node.interfaces", "an IPv4 address"));
-  }
-  if (n["profiles"]) {
-    fs::path xml = get<std::string>(file, n["profiles"], "node.profiles", "a Fast DDS XML file");
-    if (xml.is_relative()) xml = file.parent_path() / xml;
-    if (!fs::exists(xml)) throw InputError(file, yaml_line(n["profiles"]), "node.profiles", xml.string() + " does not exist");
-    c.dds.profiles_file = xml.string();
-    if (!n["participant_profile"])
-      throw InputError(file, yaml_line(n["profiles"]), "node.participant_profile", "is needed with node.profiles");
-    c.dds.participant_profile = get<std::string>(file, n["participant_profile"], "node.participant_profile", "a profile name");
-  }
-  if (n["duration_s"]) c.duration_s = get<double>(file, n["duration_s"], "node.duration_s", "seconds");
-  if (n["report"]) {
-    c.report = get<std::string>(file, n["report"], "node.report", "a file name");
-    if (c.report.is_relative()) c.report = file.parent_path() / c.report;
-  }
-  if (const YAML::Node s = n["camera"]) {
-    only(file, s, "node.camera", {"namespace", "rate_hz", "source", "predictor"});
-    CameraStage cam;
-    if (s["namespace"]) cam.ns = get<std::string>(file, s["namespace"], "node.camera.namespace", "a namespace");
-    if (s["rate_hz"]) cam.rate_hz = get<double>(file, s["rate_hz"], "node.camera.rate_hz", "a rate in Hz");
-    if (!(cam.rate_hz > 0 && cam.rate_hz <= 10000)) throw InputError(file, yaml_line(s["rate_hz"]), "node.camera.rate_hz", "must be in (0, 10000]");
-    if (const YAML::Node src = s["source"]) {
-      if (!src.IsMap()) throw InputError(file, yaml_line(src), "node.camera.source", "expected {plugin: ..., params}");
-      for (const auto& kv : src) {
-        const std::string k = kv.first.as<std::string>();
-        if (k == "plugin") cam.source = get<std::string>(file, kv.second, "node.camera.source.plugin", "a class name");
-        else cam.source_params[k] = runtime::ParameterInput{kv.second.as<std::string>(),
-                                                             file.string() + ":" + std::to_string(yaml_line(kv.second)) + " (node.camera.source." + k + ")"};
+  return with_yaml_errors(file, [&]() -> NodeConfig {
+    const YAML::Node root = load_yaml_file(file);
+    if (!root.IsMap() || !root["node"]) throw InputError(file, 1, "node", "expected a top-level mapping 'node:'");
+    only(file, root, "", {"node"});
+    const YAML::Node n = root["node"];
+    only(file, n, "node",
+         {"name", "domain", "transport", "discovery_server", "interfaces", "profiles", "participant_profile",
+          "duration_s", "report", "camera", "gate", "consumer"});
+    NodeConfig c;
+    if (n["name"]) c.name = get<std::string>(file, n["name"], "node.name", "a name");
+    if (n["domain"]) c.dds.domain = get<int>(file, n["domain"], "node.domain", "a domain id (0-232)");
+    if (c.dds.domain < 0 || c.dds.domain > 232) throw InputError(file, yaml_line(n["domain"]), "node.domain", "must be 0-232");
+    if (n["transport"]) c.dds.transport = get<std::string>(file, n["transport"], "node.transport", "default or udp");
+    if (c.dds.transport != "default" && c.dds.transport != "udp")
+      throw InputError(file, yaml_line(n["transport"]), "node.transport", "must be default or udp");
+    if (n["discovery_server"]) c.dds.discovery_server = get<std::string>(file, n["discovery_server"], "node.discovery_server", "IP:PORT");
+    if (const YAML::Node i = n["interfaces"]) {
+      if (!i.IsSequence()) throw InputError(file, yaml_line(i), "node.interfaces", "expected a list of addresses, e.g. [127.0.0.1]");
+      for (const auto& a : i) c.dds.interfaces.push_back(get<std::string>(file, a, "node.interfaces", "an IPv4 address"));
+    }
+    if (n["profiles"]) {
+      fs::path xml = get<std::string>(file, n["profiles"], "node.profiles", "a Fast DDS XML file");
+      if (xml.is_relative()) xml = file.parent_path() / xml;
+      if (!fs::exists(xml)) throw InputError(file, yaml_line(n["profiles"]), "node.profiles", xml.string() + " does not exist");
+      c.dds.profiles_file = xml.string();
+      if (!n["participant_profile"])
+        throw InputError(file, yaml_line(n["profiles"]), "node.participant_profile", "is needed with node.profiles");
+      c.dds.participant_profile = get<std::string>(file, n["participant_profile"], "node.participant_profile", "a profile name");
+    }
+    if (n["duration_s"]) c.duration_s = get<double>(file, n["duration_s"], "node.duration_s", "seconds");
+    if (n["report"]) {
+      c.report = get<std::string>(file, n["report"], "node.report", "a file name");
+      if (c.report.is_relative()) c.report = file.parent_path() / c.report;
+    }
+    if (const YAML::Node s = n["camera"]) {
+      only(file, s, "node.camera", {"namespace", "rate_hz", "source", "predictor"});
+      CameraStage cam;
+      if (s["namespace"]) cam.ns = get<std::string>(file, s["namespace"], "node.camera.namespace", "a namespace");
+      if (s["rate_hz"]) cam.rate_hz = get<double>(file, s["rate_hz"], "node.camera.rate_hz", "a rate in Hz");
+      if (!(cam.rate_hz > 0 && cam.rate_hz <= 10000)) throw InputError(file, yaml_line(s["rate_hz"]), "node.camera.rate_hz", "must be in (0, 10000]");
+      if (const YAML::Node src = s["source"]) {
+        if (!src.IsMap()) throw InputError(file, yaml_line(src), "node.camera.source", "expected {plugin: ..., params}");
+        for (const auto& kv : src) {
+          const std::string k = kv.first.as<std::string>();
+          if (k == "plugin") cam.source = get<std::string>(file, kv.second, "node.camera.source.plugin", "a class name");
+          else cam.source_params[k] = runtime::ParameterInput{kv.second.as<std::string>(),
+                                                               file.string() + ":" + std::to_string(yaml_line(kv.second)) + " (node.camera.source." + k + ")"};
+        }
       }
+      if (s["predictor"]) cam.predictor = predictor(file, s["predictor"], "node.camera.predictor");
+      c.camera = cam;
     }
-    if (s["predictor"]) cam.predictor = predictor(file, s["predictor"], "node.camera.predictor");
-    c.camera = cam;
-  }
-  if (const YAML::Node s = n["gate"]) {
-    only(file, s, "node.gate", {"namespaces", "config", "predictor", "stale_timeout_s", "status_period_s"});
-    GateStage g;
-    if (s["namespaces"]) {
-      if (!s["namespaces"].IsSequence() || s["namespaces"].size() == 0)
-        throw InputError(file, yaml_line(s["namespaces"]), "node.gate.namespaces", "expected a non-empty list");
-      g.namespaces.clear();
-      for (const auto& v : s["namespaces"]) g.namespaces.push_back(get<std::string>(file, v, "node.gate.namespaces", "a namespace"));
+    if (const YAML::Node s = n["gate"]) {
+      only(file, s, "node.gate", {"namespaces", "config", "predictor", "stale_timeout_s", "status_period_s"});
+      GateStage g;
+      if (s["namespaces"]) {
+        if (!s["namespaces"].IsSequence() || s["namespaces"].size() == 0)
+          throw InputError(file, yaml_line(s["namespaces"]), "node.gate.namespaces", "expected a non-empty list");
+        g.namespaces.clear();
+        for (const auto& v : s["namespaces"]) g.namespaces.push_back(get<std::string>(file, v, "node.gate.namespaces", "a namespace"));
+      }
+      if (s["config"]) {
+        g.config = get<std::string>(file, s["config"], "node.gate.config", "a file name");
+        if (g.config.is_relative()) g.config = file.parent_path() / g.config;
+      }
+      if (s["predictor"]) g.predictor = predictor(file, s["predictor"], "node.gate.predictor");
+      if (s["stale_timeout_s"]) g.stale_timeout_s = get<double>(file, s["stale_timeout_s"], "node.gate.stale_timeout_s", "seconds");
+      if (s["status_period_s"]) g.status_period_s = get<double>(file, s["status_period_s"], "node.gate.status_period_s", "seconds");
+      c.gate = g;
     }
-    if (s["config"]) {
-      g.config = get<std::string>(file, s["config"], "node.gate.config", "a file name");
-      if (g.config.is_relative()) g.config = file.parent_path() / g.config;
+    if (const YAML::Node s = n["consumer"]) {
+      only(file, s, "node.consumer", {"namespace", "deadline_s", "max_yaw_rate_deg_s"});
+      ConsumerStage k;
+      if (s["namespace"]) k.ns = get<std::string>(file, s["namespace"], "node.consumer.namespace", "a namespace");
+      if (s["deadline_s"]) k.deadline_s = get<double>(file, s["deadline_s"], "node.consumer.deadline_s", "seconds");
+      if (s["max_yaw_rate_deg_s"])
+        k.max_yaw_rate_deg_s = get<double>(file, s["max_yaw_rate_deg_s"], "node.consumer.max_yaw_rate_deg_s", "deg/s");
+      c.consumer = k;
     }
-    if (s["predictor"]) g.predictor = predictor(file, s["predictor"], "node.gate.predictor");
-    if (s["stale_timeout_s"]) g.stale_timeout_s = get<double>(file, s["stale_timeout_s"], "node.gate.stale_timeout_s", "seconds");
-    if (s["status_period_s"]) g.status_period_s = get<double>(file, s["status_period_s"], "node.gate.status_period_s", "seconds");
-    c.gate = g;
-  }
-  if (const YAML::Node s = n["consumer"]) {
-    only(file, s, "node.consumer", {"namespace", "deadline_s", "max_yaw_rate_deg_s"});
-    ConsumerStage k;
-    if (s["namespace"]) k.ns = get<std::string>(file, s["namespace"], "node.consumer.namespace", "a namespace");
-    if (s["deadline_s"]) k.deadline_s = get<double>(file, s["deadline_s"], "node.consumer.deadline_s", "seconds");
-    if (s["max_yaw_rate_deg_s"])
-      k.max_yaw_rate_deg_s = get<double>(file, s["max_yaw_rate_deg_s"], "node.consumer.max_yaw_rate_deg_s", "deg/s");
-    c.consumer = k;
-  }
-  if (!c.camera && !c.gate && !c.consumer)
-    throw InputError(file, yaml_line(n), "node", "runs nothing: add a camera, gate or consumer section");
-  return c;
+    if (!c.camera && !c.gate && !c.consumer)
+      throw InputError(file, yaml_line(n), "node", "runs nothing: add a camera, gate or consumer section");
+    return c;
+  });
 }
 
 }  // namespace confgate::node
