@@ -58,12 +58,11 @@ GateConfig gate_config(const std::string& gate, double tau_area, double tau_sigm
 }
 
 
-Metrics run_segments(DecisionEngine& engine, const std::vector<Segment>& segs,
-                     const std::vector<std::vector<sdk::Observation>>* perturbed, std::vector<Decision>& scratch,
-                     std::vector<Decision>* first_segment_out = nullptr) {
+// Calibration: one engine over the clean segments, metrics pooled.
+Metrics run_segments(DecisionEngine& engine, const std::vector<Segment>& segs, std::vector<Decision>& scratch) {
   MetricsAccumulator pooled;
   for (std::size_t s = 0; s < segs.size(); ++s) {
-    const auto& obs = perturbed ? (*perturbed)[s] : segs[s].obs;
+    const auto& obs = segs[s].obs;
     scratch.resize(obs.size());
     engine.reset();
     engine.step_batch(obs, scratch);
@@ -71,7 +70,6 @@ Metrics run_segments(DecisionEngine& engine, const std::vector<Segment>& segs,
     for (std::size_t i = 0; i < obs.size(); ++i)
       acc.add(obs[i].theta_hat, segs[s].truth[i], scratch[i].command, scratch[i].action == Action::kExecute);
     pooled.merge(acc);
-    if (s == 0 && first_segment_out) *first_segment_out = scratch;
   }
   return pooled.result();
 }
@@ -103,7 +101,7 @@ CalibrationResult calibrate(const ExperimentConfig& cfg, PluginLoader& loader, c
   std::vector<Decision> scratch;
   {
     auto always = build_engine(loader, gate_config("always", 0, 0, cfg.window, *policy));
-    out.always_mae_exec = run_segments(always, calib, nullptr, scratch).mae_exec;
+    out.always_mae_exec = run_segments(always, calib, scratch).mae_exec;
   }
   // Grid axes from the calibration data itself: area quantiles 0..0.3 (gating
   // away up to 30% of frames), sigma quantiles 0.5..1 of the ready windows.
@@ -125,7 +123,7 @@ CalibrationResult calibrate(const ExperimentConfig& cfg, PluginLoader& loader, c
   for (double a : grid_area)
     for (double s : grid_sigma) {
       auto engine = build_engine(loader, gate_config("full", a, s, cfg.window, *policy));
-      const Metrics m = run_segments(engine, calib, nullptr, scratch);
+      const Metrics m = run_segments(engine, calib, scratch);
       out.grid.push_back({a, s, m.exec_frac.value_or(0.0), m.mae_exec, m.mean_jerk, false});
     }
   const GridPoint& chosen = select_thresholds(out.grid, cfg.calibration, out.always_mae_exec, out.how);

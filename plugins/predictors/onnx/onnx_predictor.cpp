@@ -11,6 +11,15 @@
 #include "confgate/sdk/heading_predictor.hpp"
 
 namespace confgate::predictors {
+namespace {
+// The network's input row: [cx, cy, area, aspect_ratio] in float.
+void pack(float* x, const sdk::BoxFeatures& f) noexcept {
+  x[0] = static_cast<float>(f.cx);
+  x[1] = static_cast<float>(f.cy);
+  x[2] = static_cast<float>(f.area);
+  x[3] = static_cast<float>(f.aspect_ratio);
+}
+}  // namespace
 
 class OnnxPredictor final : public sdk::HeadingPredictor {
  public:
@@ -49,11 +58,7 @@ class OnnxPredictor final : public sdk::HeadingPredictor {
 
   double predict(const sdk::BoxFeatures& f) noexcept override {
     try {
-      float* x = input_.ptr<float>();
-      x[0] = static_cast<float>(f.cx);
-      x[1] = static_cast<float>(f.cy);
-      x[2] = static_cast<float>(f.area);
-      x[3] = static_cast<float>(f.aspect_ratio);
+      pack(input_.ptr<float>(), f);
       net_.setInput(input_);
       const cv::Mat y = net_.forward();
       return static_cast<double>(y.ptr<float>()[0]);
@@ -72,14 +77,7 @@ class OnnxPredictor final : public sdk::HeadingPredictor {
       for (std::size_t s = 0; s < in.size(); s += kChunk) {
         const std::size_t n = std::min(kChunk, in.size() - s);
         batch_.create(static_cast<int>(n), 4, CV_32F);
-        for (std::size_t i = 0; i < n; ++i) {
-          float* x = batch_.ptr<float>(static_cast<int>(i));
-          const auto& f = in[s + i];
-          x[0] = static_cast<float>(f.cx);
-          x[1] = static_cast<float>(f.cy);
-          x[2] = static_cast<float>(f.area);
-          x[3] = static_cast<float>(f.aspect_ratio);
-        }
+        for (std::size_t i = 0; i < n; ++i) pack(batch_.ptr<float>(static_cast<int>(i)), in[s + i]);
         net_.setInput(batch_);
         const cv::Mat y = net_.forward();
         const float* v = y.ptr<float>();

@@ -19,28 +19,24 @@ template <>
 struct FamilyTraits<ReliabilityProxy> {
   static constexpr std::uint32_t family = CONFGATE_FAMILY_RELIABILITY_PROXY;
   static constexpr const char* base_class_type = "confgate::sdk::ReliabilityProxy";
-  static constexpr const char* label = "reliability proxy";
 };
 
 template <>
 struct FamilyTraits<HoldPolicy> {
   static constexpr std::uint32_t family = CONFGATE_FAMILY_HOLD_POLICY;
   static constexpr const char* base_class_type = "confgate::sdk::HoldPolicy";
-  static constexpr const char* label = "hold policy";
 };
 
 template <>
 struct FamilyTraits<HeadingPredictor> {
   static constexpr std::uint32_t family = CONFGATE_FAMILY_HEADING_PREDICTOR;
   static constexpr const char* base_class_type = "confgate::sdk::HeadingPredictor";
-  static constexpr const char* label = "heading predictor";
 };
 
 template <>
 struct FamilyTraits<DetectionSource> {
   static constexpr std::uint32_t family = CONFGATE_FAMILY_DETECTION_SOURCE;
   static constexpr const char* base_class_type = "confgate::sdk::DetectionSource";
-  static constexpr const char* label = "detection source";
 };
 
 /// Human-readable family name for messages ("reliability proxy", ...).
