@@ -65,7 +65,7 @@ void run(const DemoOptions& o) {
   fs::create_directories(o.out);
   const fs::path out = fs::absolute(o.out);
   const int domain = o.domain >= 0 ? o.domain : static_cast<int>(getpid() % 200) + 10;
-  const double tail = 1.5;  // gate and UGV outlive the camera to receive its last frames
+  const double tail = 2.0;  // gate and UGV outlive the camera (which may wait 1 s for them) to receive its last frames
   const int frames = static_cast<int>(o.duration * 30.0) + 60;
   // Loopback only: the demo's traffic never leaves this machine.
   const std::string common = "  domain: " + std::to_string(domain) + "\n  transport: " + o.transport +
@@ -79,7 +79,8 @@ void run(const DemoOptions& o) {
   write(out / "uav.yaml", "node:\n  name: uav1-camera\n" + common + "  duration_s: " + runtime::format_double(o.duration) +
                               "\n  report: uav_report.json\n  camera:\n    namespace: uav1\n    rate_hz: 30\n"
                               "    source: {plugin: confgate/SimulatedCamera, scenario: tour, frames: " +
-                              std::to_string(frames) + ", seed: 2026}\n    predictor: {name: ann, model: default}\n");
+                              std::to_string(frames) + ", seed: 2026}\n    predictor: {name: ann, model: default}\n"
+                              "    wait_for_subscribers_s: 1.0\n");
   for (const char* r : {"ugv_report.json", "gate_report.json", "uav_report.json"}) fs::remove(out / r);
   const std::string self = fs::read_symlink("/proc/self/exe").string();
   std::printf("confgate demo: UGV, gate and UAV camera as three processes on DDS domain %d for %.0f s ...\n", domain,

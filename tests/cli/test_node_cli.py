@@ -65,10 +65,10 @@ class Nodes(unittest.TestCase):
         self.assertLess(ugv["mean_yaw_tracking_error"], 5.0)  # the vehicle's yaw follows the commands
 
     def test_one_gate_serves_two_namespaces(self):
-        cam = "  camera:\n    namespace: {ns}\n    rate_hz: 30\n    source: {{plugin: confgate/SimulatedCamera, scenario: {sc}, frames: 400, seed: {seed}}}\n    predictor: {{name: pinhole}}\n"
-        gate = self.start("gate", node_yaml("gate", 4.5, "  gate:\n    namespaces: [uav1, uav2]\n", "gate.json"))
-        ugv1 = self.start("ugv1", node_yaml("ugv1", 5, "  consumer:\n    namespace: uav1\n", "ugv1.json"))
-        ugv2 = self.start("ugv2", node_yaml("ugv2", 5, "  consumer:\n    namespace: uav2\n", "ugv2.json"))
+        cam = "  camera:\n    namespace: {ns}\n    rate_hz: 30\n    source: {{plugin: confgate/SimulatedCamera, scenario: {sc}, frames: 400, seed: {seed}}}\n    predictor: {{name: pinhole}}\n    wait_for_subscribers_s: 5\n"
+        gate = self.start("gate", node_yaml("gate", 5.5, "  gate:\n    namespaces: [uav1, uav2]\n", "gate.json"))
+        ugv1 = self.start("ugv1", node_yaml("ugv1", 6, "  consumer:\n    namespace: uav1\n", "ugv1.json"))
+        ugv2 = self.start("ugv2", node_yaml("ugv2", 6, "  consumer:\n    namespace: uav2\n", "ugv2.json"))
         import time
         time.sleep(0.8)
         c1 = self.start("cam1", node_yaml("cam1", 3, cam.format(ns="uav1", sc="loop", seed=1), "cam1.json"))
@@ -104,11 +104,11 @@ class Nodes(unittest.TestCase):
                                   stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         try:
             ds = f"  discovery_server: 127.0.0.1:{port}\n  transport: udp\n"
-            gate = self.start("gate", node_yaml("gate", 6, ds + "  gate:\n    namespaces: [uav1]\n", "gate.json"))
-            ugv = self.start("ugv", node_yaml("ugv", 6.5, ds + "  consumer:\n    namespace: uav1\n", "ugv.json"))
+            gate = self.start("gate", node_yaml("gate", 7, ds + "  gate:\n    namespaces: [uav1]\n", "gate.json"))
+            ugv = self.start("ugv", node_yaml("ugv", 7.5, ds + "  consumer:\n    namespace: uav1\n", "ugv.json"))
             import time
             time.sleep(1.5)
-            cam = self.start("cam", node_yaml("cam", 3, ds + "  camera:\n    namespace: uav1\n    source: {plugin: confgate/SimulatedCamera, frames: 100}\n    predictor: {name: pinhole}\n", "cam.json"))
+            cam = self.start("cam", node_yaml("cam", 3, ds + "  camera:\n    namespace: uav1\n    source: {plugin: confgate/SimulatedCamera, frames: 100}\n    predictor: {name: pinhole}\n    wait_for_subscribers_s: 5\n", "cam.json"))
             self.wait(cam, gate, ugv)
         finally:
             server.terminate()
@@ -128,9 +128,10 @@ class Nodes(unittest.TestCase):
         ugv = self.start("ugv", node_yaml("ugv", 4.5, prof + "  consumer:\n    namespace: uav1\n", "ugv.json"))
         import time
         time.sleep(0.8)
-        cam = self.start("cam", node_yaml("cam", 2, prof + "  camera:\n    namespace: uav1\n    source: {plugin: confgate/SimulatedCamera, frames: 100}\n    predictor: {name: pinhole}\n", "cam.json"))
+        cam = self.start("cam", node_yaml("cam", 2, prof + "  camera:\n    namespace: uav1\n    source: {plugin: confgate/SimulatedCamera, frames: 100}\n    predictor: {name: pinhole}\n    wait_for_subscribers_s: 5\n", "cam.json"))
         self.wait(cam, gate, ugv)
         published = self.report("cam.json")["camera"]["published"]
+        self.assertLess(self.report("cam.json")["camera"]["waited_for_subscribers_s"], 5)  # the gate matched
         self.assertGreaterEqual(self.report("ugv.json")["consumer"]["received"], 0.9 * published)
         # An unknown profile is a clear error.
         bad = os.path.join(self.dir, "bad_profile.yaml")
@@ -141,9 +142,9 @@ class Nodes(unittest.TestCase):
         self.assertIn("no participant profile 'nope'", r.stderr)
 
     def test_restarted_camera_resumes_without_restarting_the_gate(self):
-        cam_body = "  camera:\n    namespace: uav1\n    source: {plugin: confgate/SimulatedCamera, frames: 100}\n    predictor: {name: pinhole}\n"
-        gate = self.start("gate", node_yaml("gate", 6, "  gate:\n    namespaces: [uav1]\n", "gate.json"))
-        ugv = self.start("ugv", node_yaml("ugv", 6.5, "  consumer:\n    namespace: uav1\n", "ugv.json"))
+        cam_body = "  camera:\n    namespace: uav1\n    source: {plugin: confgate/SimulatedCamera, frames: 100}\n    predictor: {name: pinhole}\n    wait_for_subscribers_s: 5\n"
+        gate = self.start("gate", node_yaml("gate", 7, "  gate:\n    namespaces: [uav1]\n", "gate.json"))
+        ugv = self.start("ugv", node_yaml("ugv", 7.5, "  consumer:\n    namespace: uav1\n", "ugv.json"))
         import time
         time.sleep(0.8)
         first = self.start("cam1", node_yaml("cam1", 1.5, cam_body, "cam1.json"))
@@ -160,12 +161,16 @@ class Nodes(unittest.TestCase):
 
     def test_bad_node_config_is_named(self):
         path = os.path.join(self.dir, "bad.yaml")
-        with open(path, "w") as f:
-            f.write("node:\n  name: x\n  transport: carrier-pigeon\n  gate: {}\n")
-        r = subprocess.run([BINARY, "node", "--config", path], capture_output=True, text=True)
-        self.assertNotEqual(r.returncode, 0)
-        self.assertIn("bad.yaml:3", r.stderr)
-        self.assertIn("node.transport", r.stderr)
+        cases = [("node:\n  name: x\n  transport: carrier-pigeon\n  gate: {}\n", "bad.yaml:3", "node.transport"),
+                 ("node:\n  name: x\n  camera:\n    wait_for_subscribers_s: -1\n", "bad.yaml:4",
+                  "node.camera.wait_for_subscribers_s")]
+        for text, where, key in cases:
+            with open(path, "w") as f:
+                f.write(text)
+            r = subprocess.run([BINARY, "node", "--config", path], capture_output=True, text=True)
+            self.assertNotEqual(r.returncode, 0)
+            self.assertIn(where, r.stderr)
+            self.assertIn(key, r.stderr)
 
 
 if __name__ == "__main__":

@@ -28,7 +28,7 @@ def node_yaml(name, duration, body, report):
 
 
 CAMERA = ("  camera:\n    namespace: uav1\n    source: {plugin: confgate/SimulatedCamera, frames: 100000}\n"
-          "    predictor: {name: pinhole}\n")
+          "    predictor: {name: pinhole}\n    wait_for_subscribers_s: 5\n")
 
 
 class Kill(unittest.TestCase):

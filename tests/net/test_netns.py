@@ -61,7 +61,7 @@ class NetworkNamespaces(unittest.TestCase):
             time.sleep(1.5)
             cam = start(UAV_NS, config("cam", UAV_IP, 3, "  camera:\n    namespace: uav1\n"
                                        "    source: {plugin: confgate/SimulatedCamera, frames: 200}\n"
-                                       "    predictor: {name: pinhole}\n"))
+                                       "    predictor: {name: pinhole}\n    wait_for_subscribers_s: 5\n"))
             for p in (cam, gate, ugv):
                 out, _ = p.communicate(timeout=60)
                 self.assertEqual(p.returncode, 0, out)

@@ -81,7 +81,21 @@ class Camera {
   // Offers 0.5 s (readers request >= 0.5 s); slower cameras offer 5 frame periods.
   static dds::QosTiming timing(const CameraStage& s) { return {std::max(0.5, 5.0 / s.rate_hz), 1.0}; }
 
+  // Blocks until a reader has matched, the wait budget is spent, or stop.
+  void wait_for_subscribers(const std::atomic<bool>& stop) {
+    const auto begin = Clock::now();
+    eprosima::fastdds::dds::PublicationMatchedStatus matched;
+    while (!stop && since(begin) < stage_.wait_for_subscribers_s) {
+      writer_.get().get_publication_matched_status(matched);
+      if (matched.current_count > 0) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    waited_s_ = since(begin);
+  }
+
+  // The duration counts from the first frame, after the subscriber wait.
   void run(const std::atomic<bool>& stop, double duration_s) {
+    if (stage_.wait_for_subscribers_s > 0) wait_for_subscribers(stop);
     const auto period = std::chrono::duration<double>(1.0 / stage_.rate_hz);
     auto next = Clock::now();
     const auto start = Clock::now();
@@ -120,7 +134,8 @@ class Camera {
   std::string report() const {
     std::ostringstream o;
     o << "{\"namespace\": \"" << stage_.ns << "\", \"published\": " << published_ << ", \"no_box\": " << no_box_
-      << ", \"error\": \"" << error_ << "\"}";
+      << ", \"waited_for_subscribers_s\": " << runtime::format_double(waited_s_) << ", \"error\": \"" << error_
+      << "\"}";
     return o.str();
   }
 
@@ -130,6 +145,7 @@ class Camera {
   runtime::PluginPtr<sdk::DetectionSource> source_;
   runtime::PluginPtr<sdk::HeadingPredictor> predictor_;
   std::uint64_t sequence_ = 0, published_ = 0, no_box_ = 0;
+  double waited_s_ = 0.0;
   std::string error_;
 };
 
@@ -403,10 +419,16 @@ std::string run_node(const NodeConfig& config, const std::atomic<bool>& stop) {
 
   const auto start = Clock::now();
   std::thread camera_thread;
-  if (camera) camera_thread = std::thread([&] { camera->run(stop, config.duration_s); });
+  std::atomic<bool> camera_running{camera != nullptr};
+  if (camera)
+    camera_thread = std::thread([&] {
+      camera->run(stop, config.duration_s);
+      camera_running = false;
+    });
   const double tick = gate ? std::min(gate->status_period(), 0.05) : 0.05;
   auto next_status = Clock::now();
-  while (!stop && (config.duration_s <= 0 || since(start) < config.duration_s)) {
+  // A camera that waited for subscribers streams for its full duration after that.
+  while (!stop && (config.duration_s <= 0 || since(start) < config.duration_s || camera_running)) {
     std::this_thread::sleep_for(std::chrono::duration<double>(tick));
     if (consumer) consumer->tick();
     if (gate && Clock::now() >= next_status) {

@@ -92,7 +92,7 @@ NodeConfig read_node_config(const fs::path& file) {
       if (c.report.is_relative()) c.report = file.parent_path() / c.report;
     }
     if (const YAML::Node s = n["camera"]) {
-      only(file, s, "node.camera", {"namespace", "rate_hz", "source", "predictor"});
+      only(file, s, "node.camera", {"namespace", "rate_hz", "source", "predictor", "wait_for_subscribers_s"});
       CameraStage cam;
       if (s["namespace"]) cam.ns = get<std::string>(file, s["namespace"], "node.camera.namespace", "a namespace");
       if (s["rate_hz"]) cam.rate_hz = get<double>(file, s["rate_hz"], "node.camera.rate_hz", "a rate in Hz");
@@ -107,6 +107,12 @@ NodeConfig read_node_config(const fs::path& file) {
         }
       }
       if (s["predictor"]) cam.predictor = predictor(file, s["predictor"], "node.camera.predictor");
+      if (s["wait_for_subscribers_s"]) {
+        cam.wait_for_subscribers_s =
+            get<double>(file, s["wait_for_subscribers_s"], "node.camera.wait_for_subscribers_s", "seconds");
+        if (!(cam.wait_for_subscribers_s >= 0 && cam.wait_for_subscribers_s <= 3600))
+          throw InputError(file, yaml_line(s["wait_for_subscribers_s"]), "node.camera.wait_for_subscribers_s", "must be in [0, 3600]");
+      }
       c.camera = cam;
     }
     if (const YAML::Node s = n["gate"]) {

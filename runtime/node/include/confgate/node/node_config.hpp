@@ -15,6 +15,7 @@
 //       rate_hz: 30
 //       source: {plugin: confgate/SimulatedCamera, scenario: tour, frames: 100000}
 //       predictor: {name: ann, model: default}   # optional; 'default' = the embedded model
+//       wait_for_subscribers_s: 0   # wait up to this long for a matched reader before the first frame
 //     gate:                         # proxies, gate, HOLD policy; one engine per namespace
 //       namespaces: [uav1]
 //       config: gate.yaml           # optional, default: paper gate + bounded blend
@@ -49,6 +50,9 @@ struct CameraStage {
   std::string source = "confgate/SimulatedCamera";
   runtime::ParameterInputs source_params;
   std::optional<PredictorSpec> predictor;
+  // Frames sent before discovery has matched a reader are heard by nobody;
+  // a camera may wait for its first subscriber (then streams regardless).
+  double wait_for_subscribers_s = 0.0;
 };
 
 struct GateStage {
