@@ -5,7 +5,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 PACKAGES=(
-  build-essential cmake pkg-config python3 iproute2 clang libclang-rt-14-dev
+  build-essential cmake pkg-config python3 iproute2 openssl clang libclang-rt-14-dev
   libyaml-cpp-dev libcli11-dev libtinyxml2-dev libopencv-dev
   libfastrtps-dev fastddsgen fastdds-tools cyclonedds-dev cyclonedds-tools
   libgtest-dev libgmock-dev libbenchmark-dev

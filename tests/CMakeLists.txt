@@ -128,3 +128,6 @@ add_test(NAME examples.custom_proxy
           -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/custom_proxy_work
           -P ${CMAKE_CURRENT_SOURCE_DIR}/examples/test_custom_proxy.cmake)
 set_tests_properties(examples.custom_proxy PROPERTIES TIMEOUT 300)
+add_test(NAME faults.lossy_link
+  COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/faults/test_lossy_link.py $<TARGET_FILE:confgate>)
+set_tests_properties(faults.lossy_link PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE)

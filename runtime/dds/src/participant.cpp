@@ -50,6 +50,19 @@ Participant::Participant(const std::string& name, const DdsSettings& settings) {
     if (settings.transport == "default")
       qos.transport().user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
   }
+  if (settings.impairment.active()) {
+    if (!(settings.impairment.loss_percent >= 0 && settings.impairment.loss_percent < 100 &&
+          settings.impairment.reorder_percent >= 0 && settings.impairment.reorder_percent <= 100))
+      throw std::runtime_error("impairment: loss_percent must be in [0, 100) and reorder_percent in [0, 100]");
+    // Shared memory would bypass the lossy link: UDP only, through the impairment.
+    auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+    for (const auto& address : settings.interfaces) udp->interfaceWhiteList.push_back(address);
+    auto impaired = std::make_shared<ImpairedTransportDescriptor>(udp, settings.impairment);
+    impairment_counters_ = impaired->counters;
+    qos.transport().use_builtin_transports = false;
+    qos.transport().user_transports.clear();
+    qos.transport().user_transports.push_back(impaired);
+  }
   if (!settings.discovery_server.empty()) {
     const auto colon = settings.discovery_server.rfind(':');
     if (colon == std::string::npos)

@@ -42,6 +42,9 @@ using confgate_msgs::msg::HeadingCommandPubSubType;
 using Clock = std::chrono::steady_clock;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kOfferedCommandDeadline = 0.5;  // [s]
+// Commands are kept 100 deep on both ends (3 s at 30 Hz): on a lossy link a
+// sample waits in history until repaired instead of being overwritten.
+constexpr int kCommandHistory = 100;
 
 double wall_now() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
@@ -177,7 +180,7 @@ class Gate {
     // Offered (writer) deadlines must not exceed requested (reader) ones: the
     // gate writes commands at least every status period even when the stream
     // is stale, so it can offer 0.5 s; every confgate reader requests >= 0.5 s.
-    const dds::QosTiming sensor{std::max(0.5, s.stale_timeout_s), 1.0}, reliable{kOfferedCommandDeadline, 1.0};
+    const dds::QosTiming sensor{std::max(0.5, s.stale_timeout_s), 1.0}, reliable{kOfferedCommandDeadline, 1.0, kCommandHistory};
     if (s.status_period_s > kOfferedCommandDeadline)
       throw std::invalid_argument("node.gate.status_period_s must be <= 0.5 s (the command deadline the gate offers)");
     for (const auto& ns : s.namespaces) {
@@ -301,6 +304,17 @@ class Gate {
   }
   double status_period() const { return stage_.status_period_s; }
 
+  // At shutdown: give readers up to timeout_s to acknowledge the last
+  // commands, so a lossy link still gets them repaired before the writer goes.
+  void drain(double timeout_s) {
+    for (auto& s : streams_) {
+      const auto sec = static_cast<std::int32_t>(timeout_s);
+      const eprosima::fastrtps::Duration_t t{sec, static_cast<std::uint32_t>((timeout_s - sec) * 1e9)};
+      s->commands->get().wait_for_acknowledgments(t);
+      s->status->get().wait_for_acknowledgments(t);
+    }
+  }
+
   std::string report() {
     std::ostringstream o;
     o << "[";
@@ -330,7 +344,8 @@ class Consumer {
  public:
   Consumer(const ConsumerStage& s, dds::Participant& p)
       : stage_(s),
-        reader_(p, dds::ros_topic(s.ns, "heading_command"), dds::QosKind::kReliable, {std::max(0.5, s.deadline_s * 2), 1.0},
+        reader_(p, dds::ros_topic(s.ns, "heading_command"), dds::QosKind::kReliable,
+                {std::max(0.5, s.deadline_s * 2), 1.0, kCommandHistory},
                 [this](const HeadingCommand& c) { on_command(c); }) {
     latencies_.reserve(1 << 20);
   }
@@ -339,6 +354,7 @@ class Consumer {
     std::lock_guard lock(mutex_);
     ++received_;
     if (c.failed_proxy() != "stale") {  // stale HOLDs repeat the last sequence number on purpose
+      ++fresh_;
       if (have_sequence_ && c.sequence_number() > last_sequence_ + 1) lost_ += c.sequence_number() - last_sequence_ - 1;
       if (!have_sequence_ || c.sequence_number() > last_sequence_) last_sequence_ = c.sequence_number();
       have_sequence_ = true;
@@ -381,7 +397,8 @@ class Consumer {
     std::sort(l.begin(), l.end());
     const auto pct = [&](double q) { return l.empty() ? kNaN : l[std::min(l.size() - 1, static_cast<std::size_t>(q * static_cast<double>(l.size())))]; };
     std::ostringstream o;
-    o << "{\"namespace\": \"" << stage_.ns << "\", \"received\": " << received_ << ", \"lost\": " << lost_
+    o << "{\"namespace\": \"" << stage_.ns << "\", \"received\": " << received_ << ", \"fresh\": " << fresh_
+      << ", \"lost\": " << lost_
       << ", \"latency_ms\": {\"p50\": " << num(pct(0.5)) << ", \"p99\": " << num(pct(0.99)) << ", \"max\": "
       << num(l.empty() ? kNaN : l.back()) << "}, \"safe_entries\": " << safe_entries_ << ", \"recoveries\": "
       << recoveries_ << ", \"deadline_misses\": " << reader_.deadline_misses() << ", \"last_heading\": " << num(heading_)
@@ -396,7 +413,7 @@ class Consumer {
   std::mutex mutex_;
   dds::Reader<HeadingCommand, HeadingCommandPubSubType> reader_;
   std::vector<double> latencies_;
-  std::uint64_t received_ = 0, lost_ = 0, last_sequence_ = 0, safe_entries_ = 0, recoveries_ = 0;
+  std::uint64_t received_ = 0, fresh_ = 0, lost_ = 0, last_sequence_ = 0, safe_entries_ = 0, recoveries_ = 0;
   bool have_sequence_ = false, safe_ = false;
   double heading_ = kNaN, yaw_ = kNaN;
   double tracking_error_sum_ = 0.0;
@@ -437,12 +454,17 @@ std::string run_node(const NodeConfig& config, const std::atomic<bool>& stop) {
     }
   }
   if (camera_thread.joinable()) camera_thread.join();
+  if (gate) gate->drain(1.0);
 
   std::ostringstream o;
   o << "{\"node\": \"" << config.name << "\", \"seconds\": " << runtime::format_double(since(start));
   if (camera) o << ", \"camera\": " << camera->report();
   if (gate) o << ", \"gate\": " << gate->report();
   if (consumer) o << ", \"consumer\": " << consumer->report();
+  if (const dds::ImpairmentCounters* c = participant.impairment_counters())
+    o << ", \"impairment\": {\"sent\": " << c->sent << ", \"send_dropped\": " << c->send_dropped
+      << ", \"received\": " << c->received << ", \"receive_dropped\": " << c->receive_dropped
+      << ", \"reordered\": " << c->reordered << "}";
   o << "}";
   const std::string report = o.str();
   if (!config.report.empty()) {

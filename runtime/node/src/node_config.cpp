@@ -64,7 +64,7 @@ NodeConfig read_node_config(const fs::path& file) {
     const YAML::Node n = root["node"];
     only(file, n, "node",
          {"name", "domain", "transport", "discovery_server", "interfaces", "profiles", "participant_profile",
-          "duration_s", "report", "camera", "gate", "consumer"});
+          "duration_s", "report", "impairment", "camera", "gate", "consumer"});
     NodeConfig c;
     if (n["name"]) c.name = get<std::string>(file, n["name"], "node.name", "a name");
     if (n["domain"]) c.dds.domain = get<int>(file, n["domain"], "node.domain", "a domain id (0-232)");
@@ -85,6 +85,18 @@ NodeConfig read_node_config(const fs::path& file) {
       if (!n["participant_profile"])
         throw InputError(file, yaml_line(n["profiles"]), "node.participant_profile", "is needed with node.profiles");
       c.dds.participant_profile = get<std::string>(file, n["participant_profile"], "node.participant_profile", "a profile name");
+    }
+    if (const YAML::Node i = n["impairment"]) {
+      only(file, i, "node.impairment", {"loss_percent", "reorder_percent", "seed"});
+      auto& m = c.dds.impairment;
+      if (i["loss_percent"]) m.loss_percent = get<double>(file, i["loss_percent"], "node.impairment.loss_percent", "a percentage");
+      if (!(m.loss_percent >= 0 && m.loss_percent < 100))
+        throw InputError(file, yaml_line(i["loss_percent"]), "node.impairment.loss_percent", "must be in [0, 100)");
+      if (i["reorder_percent"])
+        m.reorder_percent = get<double>(file, i["reorder_percent"], "node.impairment.reorder_percent", "a percentage");
+      if (!(m.reorder_percent >= 0 && m.reorder_percent <= 100))
+        throw InputError(file, yaml_line(i["reorder_percent"]), "node.impairment.reorder_percent", "must be in [0, 100]");
+      if (i["seed"]) m.seed = get<std::uint64_t>(file, i["seed"], "node.impairment.seed", "an unsigned integer");
     }
     if (n["duration_s"]) c.duration_s = get<double>(file, n["duration_s"], "node.duration_s", "seconds");
     if (n["report"]) {

@@ -29,6 +29,9 @@ enum class QosKind { kSensor, kReliable };
 struct QosTiming {
   double deadline_s = 0.5;
   double liveliness_lease_s = 1.0;
+  /// Keep-last depth; 0 = the kind's ROS 2 default (sensor 5, reliable 10).
+  /// Depth is not matched between endpoints, so a deeper one stays ROS 2 compatible.
+  int history_depth = 0;
 };
 
 eprosima::fastdds::dds::DataWriterQos writer_qos(QosKind kind, const QosTiming& timing);

@@ -8,6 +8,8 @@
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 
+#include "confgate/dds/impaired_transport.hpp"
+
 namespace confgate::dds {
 
 struct DdsSettings {
@@ -28,6 +30,8 @@ struct DdsSettings {
   /// confgate_shm_udp). Settings above that are given explicitly apply on top.
   std::string profiles_file;
   std::string participant_profile;
+  /// Fault testing: lose/reorder UDP datagrams on purpose (UDP only, no shared memory).
+  LinkImpairment impairment;
 };
 
 /// ROS 2 topic naming: rt/<namespace>/<name>.
@@ -48,8 +52,11 @@ class Participant {
   eprosima::fastdds::dds::Subscriber& subscriber() noexcept { return *subscriber_; }
   /// Finds or creates the topic; registers the type on first use.
   eprosima::fastdds::dds::Topic& topic(const std::string& name, eprosima::fastdds::dds::TypeSupport type);
+  /// Datagram counters of the impaired link; null unless settings.impairment is active.
+  const ImpairmentCounters* impairment_counters() const noexcept { return impairment_counters_.get(); }
 
  private:
+  std::shared_ptr<ImpairmentCounters> impairment_counters_;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;

@@ -1,0 +1,85 @@
+#!/usr/bin/env python3
+"""20% packet loss and 20% reordering on the UGV's link (netem is not
+available here: the kernel has no sch_netem, so the UGV's participant runs
+confgate's impaired UDP transport, which loses datagrams both ways and
+swaps received ones). Reliable heading commands must all arrive, in order:
+sequence numbers checked end to end, latency reported.
+Usage: test_lossy_link.py CONFGATE_BINARY"""
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+import unittest
+
+BINARY = sys.argv[1]
+DOMAIN = 160 + os.getpid() % 60
+
+
+def node_yaml(name, duration, body):
+    return (f"node:\n  name: {name}\n  domain: {DOMAIN}\n  transport: udp\n  interfaces: [127.0.0.1]\n"
+            f"  duration_s: {duration}\n  report: {name}.json\n" + body)
+
+
+LOSSY = "  impairment: {loss_percent: 20, reorder_percent: 20, seed: 7}\n"
+
+
+class LossyLink(unittest.TestCase):
+    def run_link(self, gate_impairment="", ugv_impairment=""):
+        with tempfile.TemporaryDirectory() as d:
+            def start(name, text):
+                path = os.path.join(d, name + ".yaml")
+                with open(path, "w") as f:
+                    f.write(text)
+                return subprocess.Popen([BINARY, "node", "--config", path, "-q"], stdout=subprocess.PIPE,
+                                        stderr=subprocess.STDOUT, text=True)
+            procs = [start("gate", node_yaml("gate", 8, gate_impairment + "  gate:\n    namespaces: [uav1]\n")),
+                     start("ugv", node_yaml("ugv", 10, ugv_impairment + "  consumer:\n    namespace: uav1\n    deadline_s: 1.0\n"))]
+            time.sleep(1.0)
+            procs.append(start("cam", node_yaml("cam", 5, "  camera:\n    namespace: uav1\n    rate_hz: 30\n"
+                                                "    source: {plugin: confgate/SimulatedCamera, frames: 100000}\n"
+                                                "    predictor: {name: pinhole}\n    wait_for_subscribers_s: 5\n")))
+            try:
+                for p in procs:
+                    out, _ = p.communicate(timeout=60)
+                    self.assertEqual(p.returncode, 0, out)
+            finally:
+                for p in procs:
+                    if p.poll() is None:
+                        p.kill()
+            reports = {}
+            for n in ("gate", "ugv", "cam"):
+                with open(os.path.join(d, n + ".json")) as f:
+                    reports[n] = json.load(f)
+            return reports
+
+    def test_twenty_percent_loss_and_reordering_lose_no_command(self):
+        r = self.run_link(ugv_impairment=LOSSY)
+        g, u, link = r["gate"]["gate"][0], r["ugv"]["consumer"], r["ugv"]["impairment"]
+        print(json.dumps({"impairment": link, "latency_ms": u["latency_ms"], "commands": g["executed"] + g["held"],
+                          "received": u["received"]}))
+        # The link really was bad: about a fifth of the datagrams lost each way, some swapped.
+        self.assertGreater(link["receive_dropped"], 0.12 * link["received"])
+        self.assertGreater(link["send_dropped"], 0.12 * link["sent"])
+        self.assertGreater(link["reordered"], 0.05 * link["received"])
+        self.assertGreater(g["received"], 120)  # ~30 Hz for 5 s
+        # Every command the gate wrote reached the UGV, in order, none missing.
+        self.assertEqual(u["lost"], 0)
+        self.assertEqual(u["fresh"], g["received"] - g["rejected"])
+        self.assertEqual(u["received"], g["executed"] + g["held"])
+        self.assertLess(u["latency_ms"]["p50"], 100.0)
+
+    def test_best_effort_detections_do_lose_a_fifth_on_the_same_link(self):
+        # The gate's own link impaired: sensor-data detections are best effort
+        # and really go missing (the impairment bites user data), while its
+        # reliable commands still all reach the UGV.
+        r = self.run_link(gate_impairment=LOSSY)
+        g, u, published = r["gate"]["gate"][0], r["ugv"]["consumer"], r["cam"]["camera"]["published"]
+        print(json.dumps({"published": published, "gate_received": g["received"], "ugv_received": u["received"]}))
+        self.assertLess(g["received"], 0.9 * published)
+        self.assertEqual(u["received"], g["executed"] + g["held"])
+
+
+if __name__ == "__main__":
+    unittest.main(argv=sys.argv[:1], verbosity=2)
