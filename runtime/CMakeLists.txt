@@ -46,6 +46,7 @@ add_executable(confgate
   cli/node_command.cpp
   cli/predict_command.cpp
   cli/replay_command.cpp
+  cli/security_command.cpp
   cli/sim_command.cpp
   cli/train_command.cpp)
 target_include_directories(confgate PRIVATE render)

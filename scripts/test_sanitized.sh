@@ -13,4 +13,4 @@ export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 bash scripts/bootstrap.sh
 # Unit tests and the CLI/plugin tests; the DDS process tests run in the plain build.
 ctest --test-dir build-asan -j "${CONFGATE_JOBS:-$(nproc)}" --output-on-failure \
-  -E "^(cli\.node|cli\.bench|faults\.|net\.|interop\.)"
+  -E "^(cli\.node|cli\.bench|faults\.|net\.|interop\.|security\.)"

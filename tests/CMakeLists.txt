@@ -40,6 +40,15 @@ confgate_set_warnings(confgate_unit_tests)
 add_dependencies(confgate_unit_tests ${CONFGATE_FIXTURE_TARGETS} ${CONFGATE_BUILTIN_PLUGINS})
 gtest_discover_tests(confgate_unit_tests DISCOVERY_TIMEOUT 30)
 
+# The DDS layer: keystore documents, security properties, the impaired link.
+add_executable(confgate_dds_tests
+  runtime/dds/test_impaired_transport.cpp
+  runtime/dds/test_keystore.cpp
+  runtime/dds/test_security.cpp)
+target_link_libraries(confgate_dds_tests PRIVATE confgate_dds GTest::gtest GTest::gtest_main)
+confgate_set_warnings(confgate_dds_tests)
+gtest_discover_tests(confgate_dds_tests DISCOVERY_TIMEOUT 30 PROPERTIES RUN_SERIAL TRUE)
+
 # The CLI end to end, and the replay against an independent Python reference.
 add_test(NAME cli.replay
   COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_replay_cli.py
@@ -131,3 +140,6 @@ set_tests_properties(examples.custom_proxy PROPERTIES TIMEOUT 300)
 add_test(NAME faults.lossy_link
   COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/faults/test_lossy_link.py $<TARGET_FILE:confgate>)
 set_tests_properties(faults.lossy_link PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE)
+add_test(NAME security.dds_security
+  COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/security/test_dds_security.py $<TARGET_FILE:confgate>)
+set_tests_properties(security.dds_security PROPERTIES TIMEOUT 240 RUN_SERIAL TRUE)

@@ -5,6 +5,7 @@
 //   comes back for each, first from a raw echo (same topics, QoS and payload,
 //   no decision) and then from a real gate node; the difference is what the
 //   gate adds.
+// security: the same A/B, a plain gate node against one with DDS Security.
 // fleet: one gate process serving N namespaces at R Hz each; reports lost
 //   commands on the reliable topic, p99 latency and the gate's CPU use.
 #include <fcntl.h>
@@ -32,6 +33,7 @@
 
 #include "commands.hpp"
 #include "confgate/dds/endpoints.hpp"
+#include "confgate/dds/keystore.hpp"
 #include "confgate/dds/participant.hpp"
 #include "confgate/runtime/csv.hpp"
 #include "confgate_msgs/msg/DetectionPubSubTypes.h"
@@ -132,8 +134,8 @@ void run_echo(int domain, const std::string& transport, const std::string& ns) {
 // detection and waits for its command (strict ping-pong, nothing queued).
 class Pinger {
  public:
-  Pinger(int domain, const std::string& transport, const std::string& ns)
-      : p_("bench-pinger-" + std::to_string(domain), loopback(domain, transport)),
+  Pinger(const dds::DdsSettings& settings, const std::string& ns)
+      : p_("bench-pinger-" + std::to_string(settings.domain), settings),
         out_(p_, dds::ros_topic(ns, "detections"), dds::QosKind::kSensor, kSensor),
         in_(p_, dds::ros_topic(ns, "heading_command"), dds::QosKind::kReliable, kReliable,
             [this](const HeadingCommand& c) {
@@ -174,6 +176,40 @@ class Pinger {
   Detection d_;
 };
 
+struct AbResult {
+  std::vector<double> a, b;  // round trips [ms]
+  std::size_t a_lost = 0, b_lost = 0;
+};
+
+// Two pingers, each against its own peer; alternating which side goes first
+// (the first ping after the idle gap pays the scheduler's wake-up, and that
+// must not favour either side).
+AbResult ab_round_trips(const dds::DdsSettings& side_a, const dds::DdsSettings& side_b, int samples, double rate) {
+  AbResult r;
+  Pinger a(side_a, "bench"), b(side_b, "bench");
+  for (int i = 0; i < 400 && !(a.matched() && b.matched()); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(25));
+  std::this_thread::sleep_for(std::chrono::milliseconds(800));  // reliable readers matched too
+  for (int i = 1; i <= 50; ++i) {  // warm-up, not measured
+    a.once(static_cast<std::uint64_t>(i));
+    b.once(static_cast<std::uint64_t>(i));
+  }
+  const auto gap = std::chrono::duration<double>(1.0 / rate);
+  for (int i = 51; i < 51 + samples; ++i) {
+    double x, y;
+    if (i % 2) {
+      x = a.once(static_cast<std::uint64_t>(i));
+      y = b.once(static_cast<std::uint64_t>(i));
+    } else {
+      y = b.once(static_cast<std::uint64_t>(i));
+      x = a.once(static_cast<std::uint64_t>(i));
+    }
+    std::isnan(x) ? ++r.a_lost : (r.a.push_back(x), 0u);
+    std::isnan(y) ? ++r.b_lost : (r.b.push_back(y), 0u);
+    std::this_thread::sleep_for(gap);
+  }
+  return r;
+}
+
 struct LatencyOptions {
   int samples = 3000;
   double rate = 200.0;
@@ -194,33 +230,10 @@ void run_latency(const LatencyOptions& o) {
                         << "\n  interfaces: [127.0.0.1]\n  duration_s: 0\n  gate:\n    namespaces: [bench]\n"
                         << "    status_period_s: 0.5\n    stale_timeout_s: 10\n";
   const pid_t gate = spawn({self(), "node", "--config", config.string(), "--quiet"}, fs::path(o.out) / "gate.log");
-  std::vector<double> raw, gated;
-  std::size_t raw_lost = 0, gate_lost = 0;
-  {
-    Pinger a(raw_domain, o.transport, "bench"), b(gate_domain, o.transport, "bench");
-    for (int i = 0; i < 400 && !(a.matched() && b.matched()); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(25));
-    std::this_thread::sleep_for(std::chrono::milliseconds(800));  // reliable readers matched too
-    for (int i = 1; i <= 50; ++i) {  // warm-up, not measured
-      a.once(static_cast<std::uint64_t>(i));
-      b.once(static_cast<std::uint64_t>(i));
-    }
-    const auto gap = std::chrono::duration<double>(1.0 / o.rate);
-    for (int i = 51; i < 51 + o.samples; ++i) {
-      // Alternate which side goes first: the first ping after the idle gap
-      // pays the scheduler's wake-up, and that must not favour either side.
-      double x, y;
-      if (i % 2) {
-        x = a.once(static_cast<std::uint64_t>(i));
-        y = b.once(static_cast<std::uint64_t>(i));
-      } else {
-        y = b.once(static_cast<std::uint64_t>(i));
-        x = a.once(static_cast<std::uint64_t>(i));
-      }
-      std::isnan(x) ? ++raw_lost : (raw.push_back(x), 0u);
-      std::isnan(y) ? ++gate_lost : (gated.push_back(y), 0u);
-      std::this_thread::sleep_for(gap);
-    }
-  }
+  const AbResult r = ab_round_trips(loopback(raw_domain, o.transport), loopback(gate_domain, o.transport), o.samples, o.rate);
+  const auto& raw = r.a;
+  const auto& gated = r.b;
+  const std::size_t raw_lost = r.a_lost, gate_lost = r.b_lost;
   kill(echo, SIGTERM);
   kill(gate, SIGTERM);
   waitpid(echo, nullptr, 0);
@@ -237,6 +250,50 @@ void run_latency(const LatencyOptions& o) {
   std::printf("%s(target: the gate adds <= 15%% to the raw round trip; no reply within 200 ms: raw %zu, gate %zu)\n", b,
               raw_lost, gate_lost);
   std::ofstream(fs::path(o.out) / "latency.md") << b;
+}
+
+// ------------------------------------------------------------- security
+struct SecurityBenchOptions {
+  int samples = 2000;
+  double rate = 200.0;
+  std::string out = "bench-output";
+};
+
+void run_security_bench(const SecurityBenchOptions& o) {
+  fs::create_directories(o.out);
+  const fs::path keystore = fs::absolute(fs::path(o.out) / "keystore");
+  dds::create_keystore(keystore, {{"gate", {dds::Role::kGate}}, {"bench-pinger", {dds::Role::kCamera, dds::Role::kConsumer}}}, {});
+  const int plain_domain = static_cast<int>(getpid() % 100) + 20, secure_domain = plain_domain + 1;
+  std::printf("confgate bench security: %d alternating round trips through a plain and a secure gate node, loopback UDP\n",
+              o.samples);
+  std::fflush(stdout);
+  // UDP on both sides: the comparison is about security, not shared memory.
+  std::vector<pid_t> gates;
+  for (const bool secure : {false, true}) {
+    const fs::path config = fs::path(o.out) / (secure ? "secure_gate.yaml" : "plain_gate.yaml");
+    std::ofstream(config) << "node:\n  name: gate\n  domain: " << (secure ? secure_domain : plain_domain)
+                          << "\n  transport: udp\n  interfaces: [127.0.0.1]\n  duration_s: 0\n"
+                          << (secure ? "  security: {keystore: " + keystore.string() + ", identity: gate}\n" : "")
+                          << "  gate:\n    namespaces: [bench]\n    status_period_s: 0.5\n    stale_timeout_s: 10\n";
+    gates.push_back(spawn({self(), "node", "--config", config.string(), "--quiet"},
+                          fs::path(o.out) / (secure ? "secure_gate.log" : "plain_gate.log")));
+  }
+  dds::DdsSettings plain = loopback(plain_domain, "udp"), secure = loopback(secure_domain, "udp");
+  secure.security = {keystore, "bench-pinger"};
+  const AbResult r = ab_round_trips(plain, secure, o.samples, o.rate);
+  for (pid_t g : gates) kill(g, SIGTERM);
+  for (pid_t g : gates) waitpid(g, nullptr, 0);
+  const double p50 = pct(r.a, 0.5), p99 = pct(r.a, 0.99), s50 = pct(r.b, 0.5), s99 = pct(r.b, 0.99);
+  char b[1024];
+  std::snprintf(b, sizeof b,
+                "| round trip detection -> gate -> command | p50 [ms] | p99 [ms] | replies |\n|---|---|---|---|\n"
+                "| plain (no DDS Security) | %.4f | %.4f | %zu / %d |\n"
+                "| secure (PKI-DH, access control, AES-GCM) | %.4f | %.4f | %zu / %d |\n"
+                "| security adds | %+.1f%% (%+.1f us) | %+.1f%% | |\n",
+                p50, p99, r.a.size(), o.samples, s50, s99, r.b.size(), o.samples, 100.0 * (s50 / p50 - 1.0),
+                1e3 * (s50 - p50), 100.0 * (s99 / p99 - 1.0));
+  std::printf("%s", b);
+  std::ofstream(fs::path(o.out) / "security.md") << b;
 }
 
 // ------------------------------------------------------------- fleet
@@ -372,6 +429,12 @@ void add_bench_command(CLI::App& app) {
   fleet->add_option("--transport", fo->transport, "default or udp")->check(CLI::IsMember({"default", "udp"}));
   fleet->add_option("--out", fo->out, "output directory")->capture_default_str();
   fleet->callback([fo] { run_fleet(*fo); });
+  auto so = std::make_shared<SecurityBenchOptions>();
+  CLI::App* sec = cmd->add_subcommand("security", "Round trip through a secure gate node vs a plain one");
+  sec->add_option("--samples", so->samples, "detections per side")->capture_default_str();
+  sec->add_option("--rate", so->rate, "detections per second")->capture_default_str();
+  sec->add_option("--out", so->out, "output directory")->capture_default_str();
+  sec->callback([so] { run_security_bench(*so); });
   auto domain = std::make_shared<int>(0);
   auto transport = std::make_shared<std::string>("default");
   CLI::App* echo = cmd->add_subcommand("echo", "(internal) raw echo peer for `bench latency`");

@@ -15,5 +15,6 @@ void add_eval_command(CLI::App& app);
 void add_node_command(CLI::App& app);
 void add_demo_command(CLI::App& app);
 void add_bench_command(CLI::App& app);
+void add_security_command(CLI::App& app);
 
 }  // namespace confgate::cli

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "confgate/dds/keystore.hpp"
 #include "confgate/runtime/csv.hpp"
 
 extern char** environ;
@@ -30,6 +31,7 @@ struct DemoOptions {
   int domain = -1;  // -1: pick one from the process id, so parallel demos do not meet
   std::string transport = "default";
   std::string gate_config;
+  bool secure = false;  // DDS Security on, with a keystore made in OUT/keystore
 };
 
 void write(const fs::path& file, const std::string& text) {
@@ -68,8 +70,15 @@ void run(const DemoOptions& o) {
   const double tail = 2.0;  // gate and UGV outlive the camera (which may wait 1 s for them) to receive its last frames
   const int frames = static_cast<int>(o.duration * 30.0) + 60;
   // Loopback only: the demo's traffic never leaves this machine.
-  const std::string common = "  domain: " + std::to_string(domain) + "\n  transport: " + o.transport +
-                             "\n  interfaces: [127.0.0.1]\n";
+  std::string common = "  domain: " + std::to_string(domain) + "\n  transport: " + o.transport +
+                       "\n  interfaces: [127.0.0.1]\n";
+  if (o.secure) {
+    // Identities named like the nodes, so each node's identity defaults to its name.
+    const fs::path keystore = out / "keystore";
+    if (!fs::is_directory(keystore / "enclaves" / "gate"))
+      dds::create_keystore(keystore, {{"uav1-camera", {dds::Role::kCamera}}, {"gate", {dds::Role::kGate}}, {"ugv1", {dds::Role::kConsumer}}}, {});
+    common += "  security: {keystore: " + keystore.string() + "}\n";
+  }
   write(out / "ugv.yaml", "node:\n  name: ugv1\n" + common + "  duration_s: " + runtime::format_double(o.duration + 2 * tail) +
                               "\n  report: ugv_report.json\n  consumer:\n    namespace: uav1\n    deadline_s: 0.3\n");
   write(out / "gate.yaml", "node:\n  name: gate\n" + common + "  duration_s: " + runtime::format_double(o.duration + tail) +
@@ -110,6 +119,7 @@ void run(const DemoOptions& o) {
   std::ostringstream report;
   char line[256];
   report << "# confgate demo report\n\n";
+  if (o.secure) report << "DDS Security on: PKI-DH authentication, access control, AES-GCM encryption (keystore/).\n\n";
   std::snprintf(line, sizeof line, "| frames published (UAV) | %.0f |\n| detections received (gate) | %.0f |\n", published, received);
   report << "| what | value |\n|---|---|\n" << line;
   std::snprintf(line, sizeof line, "| commands received (UGV) | %.0f (lost on the reliable topic: %.0f) |\n", commands, lost);
@@ -145,6 +155,7 @@ void add_demo_command(CLI::App& app) {
   cmd->add_option("--transport", o->transport, "default (UDP + shared memory) or udp")
       ->check(CLI::IsMember({"default", "udp"}));
   cmd->add_option("--gate-config", o->gate_config, "gate YAML for the gate node")->check(CLI::ExistingFile);
+  cmd->add_flag("--secure", o->secure, "DDS Security: authenticated, access-controlled, encrypted (keystore in OUT/keystore)");
   cmd->callback([o] { run(*o); });
 }
 

@@ -77,10 +77,19 @@ Participant::Participant(const std::string& name, const DdsSettings& settings) {
     discovery.discoveryProtocol = eprosima::fastrtps::rtps::DiscoveryProtocol_t::CLIENT;
     discovery.m_DiscoveryServers.push_back(server);
   }
+  security_ = settings.security;
+  if (security_.enabled()) {
+    const eprosima::fastrtps::rtps::PropertyPolicy security = security_properties(security_);
+    for (const auto& property : security.properties()) qos.properties().properties().push_back(property);
+  }
   participant_ = factory->create_participant(settings.domain, qos);
   if (participant_ == nullptr)
     throw std::runtime_error("Fast DDS refused to create participant '" + name + "' on domain " +
-                             std::to_string(settings.domain));
+                             std::to_string(settings.domain) +
+                             (security_.enabled() ? " (DDS Security: check that the identity's certificate, key and signed "
+                                                    "documents in " + enclave_files(security_).certificate.parent_path().string() +
+                                                    " belong to one keystore, are valid now and allow this domain)"
+                                                  : ""));
   publisher_ = participant_->create_publisher(PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(SUBSCRIBER_QOS_DEFAULT);
   if (!publisher_ || !subscriber_) throw std::runtime_error("cannot create DDS publisher/subscriber");
@@ -90,6 +99,12 @@ Participant::~Participant() {
   if (participant_ == nullptr) return;
   participant_->delete_contained_entities();
   DomainParticipantFactory::get_instance()->delete_participant(participant_);
+}
+
+std::string Participant::refusal_hint(const std::string& topic, const char* what) const {
+  if (!security_.enabled()) return "";
+  return ": DDS access control refused it; the permissions of identity '" + security_.identity + "' (keystore " +
+         security_.keystore.string() + ") do not allow " + what + " " + topic;
 }
 
 Topic& Participant::topic(const std::string& name, TypeSupport type) {

@@ -165,7 +165,7 @@ struct Stream {
   bool seen = false, stale = true;
   double last_prediction = kNaN, last_stamp = 0.0;
   std::uint64_t last_sequence = 0, received = 0, executed = 0, held = 0, rejected = 0, stale_periods = 0;
-  std::uint64_t stale_commands = 0, restarts = 0;
+  std::uint64_t stale_commands = 0, restarts = 0, first_sequence = 0;
   std::vector<double> stale_events, resume_events;  // wall-clock times of the transitions
   std::string last_error;
   runtime::MetricsAccumulator metrics;  // against the simulator's ground truth, when sent
@@ -238,6 +238,7 @@ class Gate {
     o.score = d.score();
     const runtime::Decision decision = s.engine->step(o);
     if (s.seen && s.stale) s.resume_events.push_back(wall_now());
+    if (!s.seen) s.first_sequence = d.sequence_number();
     s.seen = true;
     s.stale = false;
     s.last_detection = Clock::now();
@@ -325,7 +326,7 @@ class Gate {
       o << (i ? ", " : "") << "{\"namespace\": \"" << s.ns << "\", \"received\": " << s.received
         << ", \"executed\": " << s.executed << ", \"held\": " << s.held << ", \"rejected\": " << s.rejected
         << ", \"stale_periods\": " << s.stale_periods << ", \"stale_commands\": " << s.stale_commands
-        << ", \"source_restarts\": " << s.restarts << ", \"stale_events\": " << list(s.stale_events)
+        << ", \"source_restarts\": " << s.restarts << ", \"first_sequence\": " << s.first_sequence << ", \"stale_events\": " << list(s.stale_events)
         << ", \"resume_events\": " << list(s.resume_events)
         << ", \"exec_frac\": " << num(m.exec_frac.value_or(kNaN)) << ", \"mae_issued\": "
         << num(m.mae_issued.value_or(kNaN)) << ", \"mae_pred\": " << num(m.mae_pred.value_or(kNaN))
@@ -356,6 +357,7 @@ class Consumer {
     if (c.failed_proxy() != "stale") {  // stale HOLDs repeat the last sequence number on purpose
       ++fresh_;
       if (have_sequence_ && c.sequence_number() > last_sequence_ + 1) lost_ += c.sequence_number() - last_sequence_ - 1;
+      if (!have_sequence_) first_sequence_ = c.sequence_number();
       if (!have_sequence_ || c.sequence_number() > last_sequence_) last_sequence_ = c.sequence_number();
       have_sequence_ = true;
       if (latencies_.size() < latencies_.capacity()) latencies_.push_back((wall_now() - seconds(c.header().stamp())) * 1e3);
@@ -398,10 +400,11 @@ class Consumer {
     const auto pct = [&](double q) { return l.empty() ? kNaN : l[std::min(l.size() - 1, static_cast<std::size_t>(q * static_cast<double>(l.size())))]; };
     std::ostringstream o;
     o << "{\"namespace\": \"" << stage_.ns << "\", \"received\": " << received_ << ", \"fresh\": " << fresh_
-      << ", \"lost\": " << lost_
+      << ", \"lost\": " << lost_ << ", \"first_sequence\": " << first_sequence_
       << ", \"latency_ms\": {\"p50\": " << num(pct(0.5)) << ", \"p99\": " << num(pct(0.99)) << ", \"max\": "
       << num(l.empty() ? kNaN : l.back()) << "}, \"safe_entries\": " << safe_entries_ << ", \"recoveries\": "
-      << recoveries_ << ", \"deadline_misses\": " << reader_.deadline_misses() << ", \"last_heading\": " << num(heading_)
+      << recoveries_ << ", \"deadline_misses\": " << reader_.deadline_misses()
+      << ", \"command_writers\": " << reader_.distinct_writers() << ", \"lost_on_topic\": " << reader_.sequence_gaps() << ", \"last_heading\": " << num(heading_)
       << ", \"yaw\": " << num(yaw_) << ", \"mean_yaw_tracking_error\": "
       << num(tracking_samples_ ? tracking_error_sum_ / static_cast<double>(tracking_samples_) : kNaN)
       << ", \"safe_events\": " << list(safe_events_) << ", \"recovery_events\": " << list(recovery_events_) << "}";
@@ -413,7 +416,7 @@ class Consumer {
   std::mutex mutex_;
   dds::Reader<HeadingCommand, HeadingCommandPubSubType> reader_;
   std::vector<double> latencies_;
-  std::uint64_t received_ = 0, fresh_ = 0, lost_ = 0, last_sequence_ = 0, safe_entries_ = 0, recoveries_ = 0;
+  std::uint64_t received_ = 0, fresh_ = 0, lost_ = 0, first_sequence_ = 0, last_sequence_ = 0, safe_entries_ = 0, recoveries_ = 0;
   bool have_sequence_ = false, safe_ = false;
   double heading_ = kNaN, yaw_ = kNaN;
   double tracking_error_sum_ = 0.0;

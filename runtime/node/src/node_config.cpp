@@ -64,7 +64,7 @@ NodeConfig read_node_config(const fs::path& file) {
     const YAML::Node n = root["node"];
     only(file, n, "node",
          {"name", "domain", "transport", "discovery_server", "interfaces", "profiles", "participant_profile",
-          "duration_s", "report", "impairment", "camera", "gate", "consumer"});
+          "duration_s", "report", "impairment", "security", "camera", "gate", "consumer"});
     NodeConfig c;
     if (n["name"]) c.name = get<std::string>(file, n["name"], "node.name", "a name");
     if (n["domain"]) c.dds.domain = get<int>(file, n["domain"], "node.domain", "a domain id (0-232)");
@@ -97,6 +97,24 @@ NodeConfig read_node_config(const fs::path& file) {
       if (!(m.reorder_percent >= 0 && m.reorder_percent <= 100))
         throw InputError(file, yaml_line(i["reorder_percent"]), "node.impairment.reorder_percent", "must be in [0, 100]");
       if (i["seed"]) m.seed = get<std::uint64_t>(file, i["seed"], "node.impairment.seed", "an unsigned integer");
+    }
+    if (const YAML::Node sec = n["security"]) {
+      only(file, sec, "node.security", {"keystore", "identity"});
+      if (!sec["keystore"])
+        throw InputError(file, yaml_line(sec), "node.security.keystore", "is missing (a directory made by `confgate security init`)");
+      fs::path ks = get<std::string>(file, sec["keystore"], "node.security.keystore", "a directory");
+      if (ks.is_relative()) ks = file.parent_path() / ks;
+      if (!fs::is_directory(ks / "enclaves"))
+        throw InputError(file, yaml_line(sec["keystore"]), "node.security.keystore",
+                         ks.string() + " is not a keystore (no enclaves/); make one with `confgate security init " + ks.string() + "`");
+      c.dds.security.keystore = ks;
+      c.dds.security.identity = sec["identity"] ? get<std::string>(file, sec["identity"], "node.security.identity", "an enclave name")
+                                                : c.name;
+      if (!fs::is_directory(ks / "enclaves" / c.dds.security.identity))
+        throw InputError(file, yaml_line(sec["identity"] ? sec["identity"] : sec), "node.security.identity",
+                         "no enclave '" + c.dds.security.identity + "' in " + ks.string() +
+                             "; add it with `confgate security init " + ks.string() + " --participant " +
+                             c.dds.security.identity + ":ROLE`");
     }
     if (n["duration_s"]) c.duration_s = get<double>(file, n["duration_s"], "node.duration_s", "seconds");
     if (n["report"]) {

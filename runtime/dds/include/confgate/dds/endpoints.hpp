@@ -2,11 +2,13 @@
 // defaults differ from ROS 2's).
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <functional>
 #include <string>
 
 #include <fastdds/dds/core/status/DeadlineMissedStatus.hpp>
+#include <fastdds/dds/core/status/SubscriptionMatchedStatus.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
@@ -43,7 +45,8 @@ class Writer {
   Writer(Participant& p, const std::string& topic, QosKind kind, const QosTiming& timing) {
     auto& t = p.topic(topic, eprosima::fastdds::dds::TypeSupport(new PubSubType()));
     writer_ = p.publisher().create_datawriter(&t, writer_qos(kind, timing));
-    if (writer_ == nullptr) throw std::runtime_error("cannot create a DDS writer on " + topic);
+    if (writer_ == nullptr)
+      throw std::runtime_error("cannot create a DDS writer on " + topic + p.refusal_hint(topic, "publishing"));
   }
   bool write(T& sample) noexcept { return writer_->write(&sample); }
   eprosima::fastdds::dds::DataWriter& get() noexcept { return *writer_; }
@@ -65,7 +68,8 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
       : on_sample_(std::move(on_sample)), on_deadline_(std::move(on_deadline)) {
     auto& t = p.topic(topic, eprosima::fastdds::dds::TypeSupport(new PubSubType()));
     reader_ = p.subscriber().create_datareader(&t, reader_qos(kind, timing), this);
-    if (reader_ == nullptr) throw std::runtime_error("cannot create a DDS reader on " + topic);
+    if (reader_ == nullptr)
+      throw std::runtime_error("cannot create a DDS reader on " + topic + p.refusal_hint(topic, "subscribing to"));
     subscriber_ = &p.subscriber();
   }
   ~Reader() override {
@@ -78,6 +82,19 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
   Reader& operator=(const Reader&) = delete;
 
   std::uint64_t callback_errors() const noexcept { return errors_.load(); }
+  /// Writers matched right now (discovery complete on this side).
+  int matched_writers() const noexcept {
+    eprosima::fastdds::dds::SubscriptionMatchedStatus status;
+    reader_->get_subscription_matched_status(status);
+    return status.current_count;
+  }
+  /// How many different writers (by GUID) samples came from: more than one on
+  /// a command topic means a second publisher, legitimate or not.
+  std::size_t distinct_writers() const noexcept { return writer_count_.load(); }
+  /// Samples missing between consecutive ones of a writer, by its RTPS
+  /// sequence numbers: on a reliable topic, samples written and never
+  /// delivered (counted from the first sample seen of each writer).
+  std::uint64_t sequence_gaps() const noexcept { return gaps_.load(); }
   std::uint64_t deadline_misses() const noexcept { return deadlines_.load(); }
 
  private:
@@ -85,6 +102,7 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
     eprosima::fastdds::dds::SampleInfo info;
     while (reader->take_next_sample(&sample_, &info) == ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data) continue;
+      note_writer(info.publication_handle, info.sample_identity.sequence_number().to64long());
       try {
         on_sample_(sample_);
       } catch (...) {
@@ -102,8 +120,25 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
       ++errors_;
     }
   }
+  void note_writer(const eprosima::fastdds::dds::InstanceHandle_t& h, std::uint64_t sequence) noexcept {
+    const std::size_t n = writer_count_.load();
+    for (std::size_t i = 0; i < n; ++i)
+      if (writers_[i] == h) {
+        if (sequence > last_sequence_[i] + 1) gaps_ += sequence - last_sequence_[i] - 1;
+        if (sequence > last_sequence_[i]) last_sequence_[i] = sequence;
+        return;
+      }
+    if (n == writers_.size()) return;  // saturates: "16" reads as "16 or more"
+    writers_[n] = h;
+    last_sequence_[n] = sequence;
+    writer_count_ = n + 1;
+  }
   SampleCallback on_sample_;
   DeadlineCallback on_deadline_;
+  std::array<eprosima::fastdds::dds::InstanceHandle_t, 16> writers_{};
+  std::array<std::uint64_t, 16> last_sequence_{};
+  std::atomic<std::uint64_t> gaps_{0};
+  std::atomic<std::size_t> writer_count_{0};
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
   T sample_;

@@ -9,6 +9,7 @@
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 
 #include "confgate/dds/impaired_transport.hpp"
+#include "confgate/dds/security.hpp"
 
 namespace confgate::dds {
 
@@ -32,6 +33,8 @@ struct DdsSettings {
   std::string participant_profile;
   /// Fault testing: lose/reorder UDP datagrams on purpose (UDP only, no shared memory).
   LinkImpairment impairment;
+  /// DDS Security from a `confgate security init` keystore; off when keystore is empty.
+  SecuritySettings security;
 };
 
 /// ROS 2 topic naming: rt/<namespace>/<name>.
@@ -54,9 +57,12 @@ class Participant {
   eprosima::fastdds::dds::Topic& topic(const std::string& name, eprosima::fastdds::dds::TypeSupport type);
   /// Datagram counters of the impaired link; null unless settings.impairment is active.
   const ImpairmentCounters* impairment_counters() const noexcept { return impairment_counters_.get(); }
+  /// For error messages: why DDS may have refused an endpoint.
+  std::string refusal_hint(const std::string& topic, const char* what) const;
 
  private:
   std::shared_ptr<ImpairmentCounters> impairment_counters_;
+  SecuritySettings security_;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;

@@ -10,6 +10,7 @@
 //     participant_profile: confgate_udp_only
 //     duration_s: 10                # 0 = until SIGINT/SIGTERM
 //     report: camera_report.json
+//     security: {keystore: keys, identity: gate}   # DDS Security; identity defaults to name
 //     impairment: {loss_percent: 20, reorder_percent: 20, seed: 1}   # fault tests: a lossy UDP link
 //     camera:                       # UAV side: detections (+ optional prediction) out
 //       namespace: uav1
