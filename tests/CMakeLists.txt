@@ -143,3 +143,7 @@ set_tests_properties(faults.lossy_link PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE)
 add_test(NAME security.dds_security
   COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/security/test_dds_security.py $<TARGET_FILE:confgate>)
 set_tests_properties(security.dds_security PROPERTIES TIMEOUT 240 RUN_SERIAL TRUE)
+add_test(NAME faults.plugin_isolation
+  COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/faults/test_plugin_isolation.py $<TARGET_FILE:confgate>
+          ${CONFGATE_FIXTURE_DIR}/misbehaving)
+set_tests_properties(faults.plugin_isolation PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE)

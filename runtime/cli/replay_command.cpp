@@ -29,6 +29,7 @@ struct ReplayOptions {
   std::string decisions_out;
   std::string metrics_out;
   bool quiet = false;
+  bool strict = false;
 };
 
 std::string text(double v) { return runtime::format_double(v); }
@@ -47,7 +48,8 @@ void run(const ReplayOptions& o) {
 
   PluginLoader loader(PluginLoader::default_search_path());
   const std::string file = o.input.empty() ? default_dataset().string() : o.input;
-  ReplayInput input = read_replay_input(file, {.require_theta_hat = o.predictor.empty()});
+  ReplayInput input =
+      read_replay_input(file, {.require_theta_hat = o.predictor.empty(), .reject_bad_samples = !o.strict});
   if (!o.predictor.empty()) {
     auto predictor = load_predictor(loader, o.predictor, o.model, o.predictor_params);
     predict_into(*predictor, input);
@@ -88,6 +90,9 @@ void add_replay_command(CLI::App& app) {
   cmd->add_option("--out", options->decisions_out, "write per-frame decisions (CSV)");
   cmd->add_option("--metrics", options->metrics_out, "write metrics (JSON)");
   cmd->add_flag("-q,--quiet", options->quiet, "print nothing on success");
+  cmd->add_flag("--strict", options->strict,
+                "stop at the first bad sample (NaN/Inf, area outside (0,1], centre far outside, frame or stamp going "
+                "back) instead of rejecting it: the frame HOLDs and is counted");
   cmd->callback([options] { run(*options); });
 }
 

@@ -1,6 +1,7 @@
 # A composed process: camera (detections out), gate (commands and status out),
 # consumer (commands in), over the DDS transport.
-add_library(confgate_node STATIC src/node.cpp src/node_config.cpp)
+add_library(confgate_node STATIC src/node.cpp src/node_config.cpp src/camera_stage.cpp src/gate_stage.cpp
+  src/consumer_stage.cpp)
 set_target_properties(confgate_node PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(confgate_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(confgate_node PUBLIC confgate_runtime confgate_dds PRIVATE yaml-cpp Threads::Threads)

@@ -23,6 +23,39 @@ DecisionEngine::DecisionEngine(std::vector<ProxySlot> proxies, PluginPtr<sdk::Ho
   all_proxies_mask_ = proxies_.size() == kMaxProxies ? ~0u : (1u << proxies_.size()) - 1u;
 }
 
+const char* plugin_fault_name(PluginFault fault) noexcept {
+  switch (fault) {
+    case PluginFault::kNone: return "none";
+    case PluginFault::kProxyThrew: return "proxy threw";
+    case PluginFault::kProxyNonFinite: return "proxy returned a non-finite value";
+    case PluginFault::kPolicyThrew: return "hold policy threw";
+    case PluginFault::kPolicyNonFinite: return "hold policy returned a non-finite heading";
+  }
+  return "?";
+}
+
+std::string DecisionEngine::last_fault() const {
+  switch (faults_.last) {
+    case PluginFault::kNone: return "";
+    case PluginFault::kProxyThrew:
+    case PluginFault::kProxyNonFinite:
+      return "proxy '" + proxies_[faults_.last_proxy].id + "' (" + proxies_[faults_.last_proxy].class_name + ") " +
+             (faults_.last == PluginFault::kProxyThrew ? "threw: the frame failed it and it was reset"
+                                                       : "returned a non-finite value: the frame failed it");
+    case PluginFault::kPolicyThrew:
+    case PluginFault::kPolicyNonFinite:
+      return "hold policy " + policy_class_ +
+             (faults_.last == PluginFault::kPolicyThrew ? " threw" : " returned a non-finite heading") +
+             ": the previous command was repeated";
+  }
+  return "";
+}
+
+void DecisionEngine::isolate_throw(std::size_t i) noexcept {
+  note_proxy_fault(i, PluginFault::kProxyThrew);
+  raw_proxies_[i]->reset();  // its state may be half updated: start its history again
+}
+
 void DecisionEngine::reset() noexcept {
   for (auto* proxy : raw_proxies_) proxy->reset();
   policy_->reset();

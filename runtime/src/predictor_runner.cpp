@@ -39,8 +39,14 @@ void predict_into(sdk::HeadingPredictor& predictor, ReplayInput& input) {
     features[i] = {o.cx, o.cy, o.area, o.aspect_ratio};
   }
   std::vector<double> headings(features.size());
-  predictor.predict_batch(features, headings);
+  try {
+    predictor.predict_batch(features, headings);
+  } catch (const std::exception& e) {
+    throw InputError(input.file, 0, "", std::string("the predictor threw while predicting the rows: ") + e.what());
+  }
   for (std::size_t i = 0; i < headings.size(); ++i) {
+    const bool rejected = !input.rejection_of_row.empty() && input.rejection_of_row[i] != SampleRejection::kNone;
+    if (rejected) continue;  // stays NaN: held, not judged
     if (!std::isfinite(headings[i]))
       throw InputError(input.file, input.line_of_row[i], "", "the predictor returned no finite heading for this row");
     input.rows[i].theta_hat = headings[i];

@@ -44,7 +44,9 @@ ReplayOutcome run_replay(const ReplayInput& input, PluginLoader& loader, const G
       const Decision& d = decisions[j];
       out.decisions[r] = d;
       for (std::size_t i = 0; i < proxies; ++i) out.proxy_values[r * proxies + i] = verdicts[j * proxies + i].value;
-      accumulators[s].add(input.rows[r].theta_hat, input.theta_gt[r], d.command, d.action == Action::kExecute);
+      // A rejected sample is not a frame of the experiment: its HOLD is issued, not scored.
+      if (input.rejection_of_row.empty() || input.rejection_of_row[r] == SampleRejection::kNone)
+        accumulators[s].add(input.rows[r].theta_hat, input.theta_gt[r], d.command, d.action == Action::kExecute);
     }
   }
   MetricsAccumulator pooled;
@@ -93,8 +95,13 @@ void write_decisions_csv(const std::filesystem::path& file, const ReplayInput& i
     line += "," + std::to_string(d.hold_count) + "," + format_double(d.command) + ",";
     line += csv_field(input.streams[input.stream_of_row[r]]) + ",";
     std::string failed;
-    for (std::size_t i = 0; i < proxies; ++i)
-      if (d.failed_mask & (1u << i)) failed += (failed.empty() ? "" : "|") + outcome.proxy_ids[i];
+    const SampleRejection rejection = input.rejection_of_row.empty() ? SampleRejection::kNone : input.rejection_of_row[r];
+    if (rejection != SampleRejection::kNone) {
+      failed = std::string("rejected:") + sample_rejection_key(rejection);
+    } else {
+      for (std::size_t i = 0; i < proxies; ++i)
+        if (d.failed_mask & (1u << i)) failed += (failed.empty() ? "" : "|") + outcome.proxy_ids[i];
+    }
     line += csv_field(failed);
     for (std::size_t i = 0; i < proxies; ++i) line += "," + number_or_empty(values[i]);
     out << line << "\n";
@@ -141,6 +148,18 @@ std::string format_metrics_table(const ReplayInput& input, const ReplayOutcome& 
       outcome.metrics);
   out << "(angles in deg; mean_jerk in deg/step^2" << (input.has_ground_truth ? "" : "; no theta_gt column: error metrics n/a")
       << ")\n";
+  if (input.rejected > 0) {
+    std::size_t by[static_cast<std::size_t>(SampleRejection::kCount)] = {};
+    for (SampleRejection r : input.rejection_of_row) ++by[static_cast<std::size_t>(r)];
+    out << "rejected samples: " << input.rejected << " (held, not scored):";
+    for (std::size_t k = 1; k < static_cast<std::size_t>(SampleRejection::kCount); ++k)
+      if (by[k]) out << " " << sample_rejection_key(static_cast<SampleRejection>(k)) << "=" << by[k];
+    out << "\n";
+    for (const auto& r : input.first_rejections) out << "  " << input.file.string() << ":" << r.line << ": " << r.detail << "\n";
+    if (input.rejected > input.first_rejections.size())
+      out << "  ... and " << input.rejected - input.first_rejections.size() << " more (see the decisions CSV, failed = rejected:*)\n";
+  }
+  if (input.skipped_frames > 0) out << "skipped frame numbers: " << input.skipped_frames << " (gaps within streams)\n";
   return out.str();
 }
 

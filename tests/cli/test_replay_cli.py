@@ -105,6 +105,28 @@ class ReplayCli(unittest.TestCase):
         with open(a) as fa, open(b) as fb:
             self.assertEqual(json.load(fa), json.load(fb))
 
+    def test_bad_samples_are_rejected_counted_and_held(self):
+        # Rows 3 (area 1.5), 4 (NaN prediction) and 6 (frame going back) are
+        # bad samples: held, counted with their reasons, left out of the metrics.
+        text = HEADER + ("1,0.5,0.5,0.1,1,10,10\n2,0.5,0.5,0.1,1,10,10\n3,0.5,0.5,1.5,1,10,10\n"
+                         "4,0.5,0.5,0.1,1,NaN,10\n5,0.5,0.5,0.1,1,10,10\n2,0.5,0.5,0.1,1,10,10\n")
+        src = self.write("bad.csv", text)
+        out, met = os.path.join(self.dir, "d.csv"), os.path.join(self.dir, "m.json")
+        r = run("replay", src, "--out", out, "--metrics", met, "--gate", "area", "--policy", "freeze")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertIn("rejected samples: 3 (held, not scored): non_finite=1 area_out_of_range=1 frame_repeated_or_back=1",
+                      r.stdout)
+        self.assertIn("bad.csv:4: area: 1.5 is outside (0, 1]", r.stdout)
+        self.assertIn("bad.csv:7: frame: 2 does not increase (previous frame was 5)", r.stdout)
+        with open(out) as f:
+            rows = list(csv.DictReader(f))
+        self.assertEqual([row["failed"] for row in rows],
+                         ["", "", "rejected:area_out_of_range", "rejected:non_finite", "", "rejected:frame_repeated_or_back"])
+        self.assertEqual([row["action"] for row in rows], ["EXECUTE", "EXECUTE", "HOLD", "HOLD", "EXECUTE", "HOLD"])
+        self.assertEqual({row["u"] for row in rows}, {"10"})  # finite, and frozen at the last command
+        with open(met) as f:
+            self.assertEqual(json.load(f)["frames"], 3)  # only the good rows are scored
+
     def test_bad_input_stops_without_output(self):
         cases = {
             "missing column": ("frame,cx,cy,area,aspect_ratio\n1,0.5,0.5,0.1,1\n", "column 'theta_hat'"),
@@ -117,7 +139,7 @@ class ReplayCli(unittest.TestCase):
             with self.subTest(name):
                 src = self.write("bad.csv", text)
                 out, met = os.path.join(self.dir, "d.csv"), os.path.join(self.dir, "m.json")
-                r = run("replay", src, "--out", out, "--metrics", met)
+                r = run("replay", src, "--out", out, "--metrics", met, "--strict")
                 self.assertNotEqual(r.returncode, 0)
                 self.assertIn("bad.csv", r.stderr)
                 self.assertIn(expect, r.stderr)

@@ -188,3 +188,95 @@ TEST(DecisionEngine, BatchEqualsFrameByFrameIncludingNonFiniteFrames) {
   EXPECT_GT(holds, 50u);  // the sequence exercises both branches
 }
 }  // namespace
+
+// ---------------------------------------------------------------- isolation
+namespace isolation {
+
+PluginLoader& loader_with_misbehaving() {
+  static PluginLoader loader({confgate::test::builtin_plugin_dir(), confgate::test::fixture_dir("misbehaving")});
+  return loader;
+}
+
+GateConfig gate_with_proxy(ParameterInputs misbehaving, PluginConfig policy) {
+  GateConfig c;
+  c.proxies = {plugin("area", kAreaProxyClass, {}), plugin("bad", "fixture/MisbehavingProxy", std::move(misbehaving))};
+  c.hold_policy = std::move(policy);
+  return c;
+}
+
+std::vector<Frame> steady(int n) { return std::vector<Frame>(static_cast<std::size_t>(n), Frame{0.05, 20.0, 20.0}); }
+
+TEST(DecisionEngineIsolation, ProxyThatThrowsFailsTheFrameAndIsCounted) {
+  // Throws on frames 3, 6, 9: those HOLD (freeze repeats 20), the rest EXECUTE.
+  auto engine = build_engine(loader_with_misbehaving(),
+                             gate_with_proxy({{"mode", {"throw", ""}}, {"first", {"3", ""}}, {"every", {"3", ""}}},
+                                             plugin("hold_policy", kFreezeHoldClass, {})));
+  const auto d = run(engine, steady(9));
+  for (std::size_t t = 0; t < d.size(); ++t) {
+    const bool threw = (t + 1) % 3 == 0;
+    EXPECT_EQ(d[t].action, threw ? Action::kHold : Action::kExecute) << t;
+    EXPECT_EQ(d[t].failed_mask, threw ? 0b10u : 0u) << t;
+    EXPECT_EQ(d[t].fault, threw ? PluginFault::kProxyThrew : PluginFault::kNone) << t;
+    EXPECT_DOUBLE_EQ(d[t].command, 20.0);
+  }
+  EXPECT_EQ(engine.faults().proxy_threw, 3u);
+  EXPECT_EQ(engine.faults().total(), 3u);
+  EXPECT_EQ(engine.last_fault(), "proxy 'bad' (fixture/MisbehavingProxy) threw: the frame failed it and it was reset");
+}
+
+TEST(DecisionEngineIsolation, NonFiniteProxyValueFailsTheFrame) {
+  auto engine = build_engine(loader_with_misbehaving(),
+                             gate_with_proxy({{"mode", {"nan", ""}}, {"first", {"2", ""}}, {"every", {"100", ""}}},
+                                             plugin("hold_policy", kFreezeHoldClass, {})));
+  const auto d = run(engine, steady(3));
+  EXPECT_EQ(d[1].action, Action::kHold);  // the proxy said "pass" with value NaN: not believed
+  EXPECT_EQ(d[1].fault, PluginFault::kProxyNonFinite);
+  EXPECT_EQ(d[2].action, Action::kExecute);
+  EXPECT_EQ(engine.faults().proxy_non_finite, 1u);
+}
+
+TEST(DecisionEngineIsolation, BatchPathIsolatesLikeStep) {
+  // The batch path cannot tell which frame of a chunk threw: the chunk fails
+  // the proxy. Here every frame throws, so both paths agree frame by frame.
+  const ParameterInputs always{{"mode", {"throw", ""}}, {"first", {"1", ""}}, {"every", {"1", ""}}};
+  auto a = build_engine(loader_with_misbehaving(), gate_with_proxy(always, plugin("hold_policy", kFreezeHoldClass, {})));
+  auto b = build_engine(loader_with_misbehaving(), gate_with_proxy(always, plugin("hold_policy", kFreezeHoldClass, {})));
+  std::vector<confgate::sdk::Observation> in(600);
+  for (std::size_t i = 0; i < in.size(); ++i) {
+    in[i].area = 0.05;
+    in[i].theta_hat = 30.0 + static_cast<double>(i % 7);
+  }
+  std::vector<Decision> out(in.size());
+  b.step_batch(in, out);
+  for (std::size_t i = 0; i < in.size(); ++i) {
+    const Decision d = a.step(in[i]);
+    EXPECT_EQ(out[i].action, Action::kHold);
+    EXPECT_EQ(out[i].action, d.action);
+    EXPECT_DOUBLE_EQ(out[i].command, d.command);
+    EXPECT_EQ(out[i].hold_count, d.hold_count);
+    EXPECT_EQ(out[i].fault, PluginFault::kProxyThrew);
+  }
+  EXPECT_EQ(a.faults().proxy_threw, 600u);
+  EXPECT_EQ(b.faults().proxy_threw, 3u);  // one per chunk of 256: 256 + 256 + 88
+  EXPECT_DOUBLE_EQ(out.back().command, 30.0);  // u1 = p1 = 30, frozen since
+}
+
+TEST(DecisionEngineIsolation, PolicyThatThrowsOrReturnsNaNFreezes) {
+  for (const char* mode : {"throw", "nan"}) {
+    GateConfig c;
+    c.proxies = {plugin("area", kAreaProxyClass, {})};
+    c.hold_policy = plugin("hold_policy", "fixture/MisbehavingPolicy", {{"mode", {mode, ""}}, {"every", {"1", ""}}});
+    auto engine = build_engine(loader_with_misbehaving(), c);
+    // EXECUTE 20, then two small-box frames HOLD: the policy fails each time.
+    const auto d = run(engine, {{0.05, 20.0, 20.0}, {0.001, 50.0, 20.0}, {0.001, 60.0, 20.0}});
+    EXPECT_EQ(d[1].action, Action::kHold);
+    EXPECT_DOUBLE_EQ(d[1].command, 20.0) << mode;
+    EXPECT_DOUBLE_EQ(d[2].command, 20.0) << mode;
+    EXPECT_EQ(d[2].hold_count, 2u);
+    const auto expected = std::string(mode) == "throw" ? PluginFault::kPolicyThrew : PluginFault::kPolicyNonFinite;
+    EXPECT_EQ(d[1].fault, expected) << mode;
+    EXPECT_EQ(engine.faults().total(), 2u) << mode;
+  }
+}
+
+}  // namespace isolation

@@ -68,5 +68,48 @@ TEST(ReplayInput, NonPositiveAspectRatio) {
   EXPECT_THAT(error_of("1,0.5,0.5,0.1,0,10,10\n"), HasSubstr("column 'aspect_ratio'"));
 }
 
+TEST(ReplayInput, CentreFarOutsideTheImage) {
+  EXPECT_THAT(error_of("1,1.6,0.5,0.1,1,10,10\n"), HasSubstr("in.csv:2: column 'cx': 1.6 is far outside the image"));
+  EXPECT_THAT(error_of("1,0.5,-0.7,0.1,1,10,10\n"), HasSubstr("column 'cy'"));
+}
+
+TEST(ReplayInput, StampGoingBackWithinAStream) {
+  const auto msg = error_of("1,0.5,0.5,0.1,1,10,10,2.0\n2,0.5,0.5,0.1,1,10,10,1.5\n",
+                            "frame,cx,cy,area,aspect_ratio,theta_hat,theta_gt,stamp\n");
+  EXPECT_THAT(msg, HasSubstr("in.csv:3: column 'stamp': 1.5 is earlier than the stream's previous stamp 2"));
+}
+
+// Reject mode: each bad sample is kept as a row with theta_hat NaN, counted
+// with its reason; good rows around it are untouched; gaps are counted.
+TEST(ReplayInput, RejectModeCountsEachBadSampleWithItsReason) {
+  confgate::test::TempDir dir;
+  const auto file = dir.write("in.csv",
+                              "frame,cx,cy,area,aspect_ratio,theta_hat,theta_gt\n"
+                              "1,0.5,0.5,0.1,1,10,10\n"   // ok
+                              "2,0.5,0.5,0,1,10,10\n"     // area 0
+                              "3,0.5,0.5,0.1,1,inf,10\n"  // theta_hat Inf
+                              "3,0.5,0.5,0.1,1,12,10\n"   // ok (frame 3 was rejected, so this one increases)
+                              "3,0.5,0.5,0.1,1,12,10\n"   // frame repeated
+                              "4,2.0,0.5,0.1,1,12,10\n"   // cx far outside
+                              "5,0.5,0.5,0.1,0,12,10\n"   // zero-height box
+                              "9,0.5,0.5,0.1,1,13,10\n");  // ok; frames 4..8 never accepted: 5 skipped
+  ReplayInputOptions o;
+  o.reject_bad_samples = true;
+  const auto in = read_replay_input(file, o);
+  using R = SampleRejection;
+  EXPECT_EQ(in.rejection_of_row, (std::vector<R>{R::kNone, R::kArea, R::kNonFinite, R::kNone, R::kFrameOrder, R::kCentre,
+                                                 R::kAspectRatio, R::kNone}));
+  EXPECT_EQ(in.rejected, 5u);
+  EXPECT_EQ(in.skipped_frames, 1u + 5u);  // 1 -> 3 and 3 -> 9
+  for (std::size_t r = 0; r < in.rows.size(); ++r)
+    EXPECT_EQ(std::isnan(in.rows[r].theta_hat), in.rejection_of_row[r] != R::kNone) << r;
+  ASSERT_EQ(in.first_rejections.size(), 5u);
+  EXPECT_EQ(in.first_rejections[0].line, 3u);
+  EXPECT_THAT(in.first_rejections[0].detail, HasSubstr("area: 0 is outside (0, 1]"));
+  // A file that is not readable still stops, in either mode.
+  const auto broken = dir.write("broken.csv", "frame,cx,cy,area,aspect_ratio,theta_hat\n1,x,0.5,0.1,1,10\n");
+  EXPECT_THAT(confgate::test::message_of<InputError>([&] { read_replay_input(broken, o); }), HasSubstr("is not a number"));
+}
+
 TEST(ReplayInput, HeaderOnlyIsAnError) { EXPECT_THAT(error_of(""), HasSubstr("no rows")); }
 }  // namespace

@@ -146,7 +146,8 @@ NodeConfig read_node_config(const fs::path& file) {
       c.camera = cam;
     }
     if (const YAML::Node s = n["gate"]) {
-      only(file, s, "node.gate", {"namespaces", "config", "predictor", "stale_timeout_s", "status_period_s"});
+      only(file, s, "node.gate", {"namespaces", "config", "predictor", "stale_timeout_s", "status_period_s", "plugin_budget_ms",
+                           "max_clock_skew_s"});
       GateStage g;
       if (s["namespaces"]) {
         if (!s["namespaces"].IsSequence() || s["namespaces"].size() == 0)
@@ -161,6 +162,15 @@ NodeConfig read_node_config(const fs::path& file) {
       if (s["predictor"]) g.predictor = predictor(file, s["predictor"], "node.gate.predictor");
       if (s["stale_timeout_s"]) g.stale_timeout_s = get<double>(file, s["stale_timeout_s"], "node.gate.stale_timeout_s", "seconds");
       if (s["status_period_s"]) g.status_period_s = get<double>(file, s["status_period_s"], "node.gate.status_period_s", "seconds");
+      const auto positive = [&](const char* key, double& value, const char* unit) {
+        if (!s[key]) return;
+        value = get<double>(file, s[key], std::string("node.gate.") + key, unit);
+        if (!(value > 0 && value < 1e6)) throw InputError(file, yaml_line(s[key]), std::string("node.gate.") + key, "must be positive");
+      };
+      positive("plugin_budget_ms", g.plugin_budget_ms, "milliseconds");
+      positive("max_clock_skew_s", g.max_clock_skew_s, "seconds");
+      positive("stale_timeout_s", g.stale_timeout_s, "seconds");
+      positive("status_period_s", g.status_period_s, "seconds");
       c.gate = g;
     }
     if (const YAML::Node s = n["consumer"]) {

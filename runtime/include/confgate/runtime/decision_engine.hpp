@@ -22,8 +22,21 @@ enum class Action : std::uint8_t { kExecute, kHold };
 
 inline const char* action_name(Action action) noexcept { return action == Action::kExecute ? "EXECUTE" : "HOLD"; }
 
+/// A plugin that misbehaved on this frame (the engine isolated it).
+enum class PluginFault : std::uint8_t { kNone, kProxyThrew, kProxyNonFinite, kPolicyThrew, kPolicyNonFinite };
+const char* plugin_fault_name(PluginFault fault) noexcept;
+
+/// Faults isolated so far, for reports and GateStatus.
+struct FaultCounts {
+  std::uint64_t proxy_threw = 0, proxy_non_finite = 0, policy_threw = 0, policy_non_finite = 0;
+  PluginFault last = PluginFault::kNone;
+  std::uint32_t last_proxy = 0;  // index of the proxy behind the last proxy fault
+  std::uint64_t total() const noexcept { return proxy_threw + proxy_non_finite + policy_threw + policy_non_finite; }
+};
+
 struct Decision {
   Action action = Action::kHold;
+  PluginFault fault = PluginFault::kNone;  // fits in the padding: Decision stays 24 bytes
   std::uint32_t hold_count = 0;   // consecutive HOLD frames including this one; 0 on EXECUTE
   double command = 0.0;           // issued heading u_t [deg], in [-180, 180)
   std::uint32_t failed_mask = 0;  // bit i set when proxy i failed (or was not ready)
@@ -72,6 +85,9 @@ class DecisionEngine {
   std::size_t proxy_count() const noexcept { return proxies_.size(); }
   const ProxySlot& proxy(std::size_t i) const noexcept { return proxies_[i]; }
   const std::string& policy_class() const noexcept { return policy_class_; }
+  const FaultCounts& faults() const noexcept { return faults_; }
+  /// "proxy 'area' threw" etc.; empty before any fault. Not for the hot path.
+  std::string last_fault() const;
 
   /// Start a new stream: history of proxies, policy and command forgotten.
   void reset() noexcept;
@@ -88,8 +104,22 @@ class DecisionEngine {
   std::uint32_t all_proxies_mask_ = 0;
   static constexpr std::size_t kChunk = 256;
   std::vector<sdk::ProxyVerdict> chunk_verdicts_;  // kChunk per proxy, proxy-major
+  FaultCounts faults_;
+  PluginFault frame_fault_ = PluginFault::kNone;  // of the frame being decided
 
   Decision decide(double prediction, std::uint32_t failed) noexcept;
+  // Isolation: a throw or a ready non-finite value fails the proxy for the frame.
+  sdk::ProxyVerdict guarded_evaluate(std::size_t i, const sdk::Observation& o) noexcept;
+  void guarded_evaluate_batch(std::size_t i, std::span<const sdk::Observation> in, std::span<sdk::ProxyVerdict> out) noexcept;
+  void note_proxy_fault(std::size_t i, PluginFault fault) noexcept;
+  // Out of line and cold: the catch blocks stay small in the hot loops.
+  [[gnu::cold, gnu::noinline]] void isolate_throw(std::size_t i) noexcept;
+  bool check_verdict(std::size_t i, sdk::ProxyVerdict& v) noexcept {
+    if (!v.ready || std::isfinite(v.value)) return true;
+    v.pass = false;
+    note_proxy_fault(i, PluginFault::kProxyNonFinite);
+    return false;
+  }
 };
 
 // Defined inline: the per-frame path is a few virtual calls, and letting the
@@ -110,11 +140,41 @@ inline Decision DecisionEngine::step(const sdk::Observation& observation) noexce
   std::uint32_t failed = 0;
   const std::size_t n = raw_proxies_.size();
   for (std::size_t i = 0; i < n; ++i) {
-    const sdk::ProxyVerdict verdict = raw_proxies_[i]->evaluate(observation);
+    const sdk::ProxyVerdict verdict = guarded_evaluate(i, observation);
     verdicts_[i] = verdict;
     failed |= static_cast<std::uint32_t>(!(verdict.ready && verdict.pass)) << i;
   }
   return decide(prediction, failed);
+}
+
+inline void DecisionEngine::note_proxy_fault(std::size_t i, PluginFault fault) noexcept {
+  (fault == PluginFault::kProxyThrew ? faults_.proxy_threw : faults_.proxy_non_finite) += 1;
+  faults_.last = fault;
+  faults_.last_proxy = static_cast<std::uint32_t>(i);
+  frame_fault_ = fault;
+}
+
+inline sdk::ProxyVerdict DecisionEngine::guarded_evaluate(std::size_t i, const sdk::Observation& o) noexcept {
+  sdk::ProxyVerdict v;
+  try {
+    v = raw_proxies_[i]->evaluate(o);
+  } catch (...) {
+    isolate_throw(i);
+    return sdk::ProxyVerdict{};
+  }
+  if (v.ready && !((v.value - v.value) == 0.0)) [[unlikely]] check_verdict(i, v);
+  return v;
+}
+
+inline void DecisionEngine::guarded_evaluate_batch(std::size_t i, std::span<const sdk::Observation> in,
+                                                   std::span<sdk::ProxyVerdict> out) noexcept {
+  try {
+    raw_proxies_[i]->evaluate_batch(in, out);
+  } catch (...) {
+    // Which frame threw is unknown: the whole chunk fails this proxy.
+    isolate_throw(i);
+    for (auto& v : out) v = sdk::ProxyVerdict{};
+  }
 }
 
 inline Decision DecisionEngine::decide(double prediction, std::uint32_t failed) noexcept {
@@ -131,10 +191,22 @@ inline Decision DecisionEngine::decide(double prediction, std::uint32_t failed) 
     if (!has_command_) {
       command = sdk::wrap_deg(prediction);  // u_1 = p_1: there is no earlier command to hold
     } else {
-      command = sdk::wrap_deg(policy_->hold(previous_command_, prediction, hold_count_));
-      if (!std::isfinite(command)) command = previous_command_;  // a misbehaving policy never yields NaN
+      try {
+        command = sdk::wrap_deg(policy_->hold(previous_command_, prediction, hold_count_));
+        if (!std::isfinite(command)) {  // a misbehaving policy never yields NaN: freeze instead
+          command = previous_command_;
+          ++faults_.policy_non_finite;
+          faults_.last = frame_fault_ = PluginFault::kPolicyNonFinite;
+        }
+      } catch (...) {
+        command = previous_command_;
+        ++faults_.policy_threw;
+        faults_.last = frame_fault_ = PluginFault::kPolicyThrew;
+      }
     }
   }
+  decision.fault = frame_fault_;
+  frame_fault_ = PluginFault::kNone;
   decision.hold_count = hold_count_;
   decision.command = command;
   previous_command_ = command;
@@ -147,7 +219,7 @@ inline void DecisionEngine::issue_batch(std::span<const sdk::Observation> in,
   for (std::size_t f = 0; f < in.size(); ++f) {
     if (!std::isfinite(in[f].theta_hat)) {
       hold_count_ += 1;
-      out[f] = Decision{Action::kHold, hold_count_, previous_command_, failed_masks[f] | 1u};
+      out[f] = Decision{Action::kHold, PluginFault::kNone, hold_count_, previous_command_, failed_masks[f] | 1u};
       continue;
     }
     out[f] = decide(in[f].theta_hat, failed_masks[f]);
@@ -171,14 +243,22 @@ inline void DecisionEngine::step_batch(std::span<const sdk::Observation> in, std
       }
       continue;
     }
-    for (std::size_t i = 0; i < n; ++i)
-      raw_proxies_[i]->evaluate_batch(chunk, std::span(chunk_verdicts_.data() + i * kChunk, count));
+    std::uint32_t chunk_threw = 0;  // proxies whose whole chunk failed by a throw
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::uint64_t before = faults_.proxy_threw;
+      guarded_evaluate_batch(i, chunk, std::span(chunk_verdicts_.data() + i * kChunk, count));
+      chunk_threw |= static_cast<std::uint32_t>(faults_.proxy_threw != before) << i;
+    }
+    frame_fault_ = PluginFault::kNone;
     for (std::size_t f = 0; f < count; ++f) {
       std::uint32_t failed = 0;
       for (std::size_t i = 0; i < n; ++i) {
-        const sdk::ProxyVerdict& v = chunk_verdicts_[i * kChunk + f];
-        failed |= static_cast<std::uint32_t>(!(v.ready && v.pass)) << i;
+        sdk::ProxyVerdict& v = chunk_verdicts_[i * kChunk + f];
+        const bool finite = (v.value - v.value) == 0.0;  // false for NaN and +-Inf, without a branch
+        failed |= static_cast<std::uint32_t>(!(v.ready && v.pass && finite)) << i;
+        if (v.ready && !finite) [[unlikely]] check_verdict(i, v);
       }
+      if (chunk_threw) frame_fault_ = PluginFault::kProxyThrew;
       out[start + f] = decide(chunk[f].theta_hat, failed);
     }
     if (!verdicts_out.empty())

@@ -28,12 +28,14 @@ struct ImageView {
 enum class SourceStatus : std::uint8_t { kFrame, kEnd, kError };
 
 /// configure() opens the source (may throw ConfigError). next() produces the
-/// next frame and never throws: kError leaves the reason in error_message().
+/// next frame; on failure it returns kError with the reason in
+/// error_message(). A next() that throws is caught by the runtime and ends
+/// the stream with the exception's message as the error.
 class DetectionSource {
  public:
   virtual ~DetectionSource() = default;
   virtual void configure(const ParameterSet& parameters) = 0;
-  virtual SourceStatus next(Detection& out) noexcept = 0;
+  virtual SourceStatus next(Detection& out) = 0;
   virtual const char* error_message() const noexcept { return ""; }
   /// The pixels behind the last detection, for sources that have them.
   virtual bool image(ImageView& out) const noexcept {

@@ -17,16 +17,18 @@ struct BoxFeatures {
 };
 
 /// configure() loads the model (may throw ConfigError naming the file);
-/// predict() returns the heading in degrees, or NaN when it cannot (never
-/// throws). The heading need not be wrapped; consumers wrap it.
+/// predict() returns the heading in degrees, or NaN when it cannot. It
+/// should not throw (wrapped runtimes such as OpenCV DNN might): the runtime
+/// treats a throw like NaN for that frame (HOLD) and counts the fault. The
+/// heading need not be wrapped; consumers wrap it.
 class HeadingPredictor {
  public:
   virtual ~HeadingPredictor() = default;
   virtual void configure(const ParameterSet& parameters) = 0;
-  virtual double predict(const BoxFeatures& features) noexcept = 0;
+  virtual double predict(const BoxFeatures& features) = 0;
   /// Many frames at once (out.size() == in.size()); batch runtimes (ONNX) are
   /// much faster this way. Default: predict() per frame.
-  virtual void predict_batch(std::span<const BoxFeatures> in, std::span<double> out) noexcept {
+  virtual void predict_batch(std::span<const BoxFeatures> in, std::span<double> out) {
     for (std::size_t i = 0; i < in.size(); ++i) out[i] = predict(in[i]);
   }
 };

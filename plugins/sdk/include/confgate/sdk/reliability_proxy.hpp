@@ -18,29 +18,33 @@ struct ProxyVerdict {
 
 /// One instance serves one stream: per-stream state (e.g. a window) lives in
 /// the instance. configure() runs once, off the hot path, and may throw
-/// ConfigError; evaluate() is the hot path and must neither throw nor
-/// allocate.
+/// ConfigError; evaluate() is the hot path and should neither throw nor
+/// allocate. The engine isolates a proxy that throws anyway or returns a
+/// ready verdict with a non-finite value: the frame fails that proxy (so the
+/// gate HOLDs), a thrower is reset(), and the fault is counted and reported.
+/// Declare your override noexcept when it cannot throw.
 class ReliabilityProxy {
  public:
   virtual ~ReliabilityProxy() = default;
   virtual void configure(const ParameterSet& parameters) = 0;
   /// Forget all history, as if no frame had been seen.
   virtual void reset() noexcept = 0;
-  virtual ProxyVerdict evaluate(const Observation& observation) noexcept = 0;
+  virtual ProxyVerdict evaluate(const Observation& observation) = 0;
 
   /// Consecutive frames of one stream at once (out.size() == in.size()):
   /// one virtual call per chunk instead of per frame. Must equal calling
   /// evaluate() on each frame in order. Override with
   /// `sdk::evaluate_each(*this, in, out)` to let the compiler inline a final
   /// class's evaluate() into the loop.
-  virtual void evaluate_batch(std::span<const Observation> in, std::span<ProxyVerdict> out) noexcept {
+  virtual void evaluate_batch(std::span<const Observation> in, std::span<ProxyVerdict> out) {
     for (std::size_t i = 0; i < in.size(); ++i) out[i] = evaluate(in[i]);
   }
 };
 
 /// Loop over a batch calling Proxy::evaluate non-virtually (Proxy final).
 template <typename Proxy>
-inline void evaluate_each(Proxy& proxy, std::span<const Observation> in, std::span<ProxyVerdict> out) noexcept {
+inline void evaluate_each(Proxy& proxy, std::span<const Observation> in, std::span<ProxyVerdict> out) noexcept(
+    noexcept(proxy.Proxy::evaluate(in[0]))) {
   for (std::size_t i = 0; i < in.size(); ++i) out[i] = proxy.Proxy::evaluate(in[i]);
 }
 

@@ -24,6 +24,8 @@
 //       predictor: {name: ann}      # used when a detection carries no prediction
 //       stale_timeout_s: 0.5        # no detection for this long: HOLD and report STALE
 //       status_period_s: 0.2
+//       plugin_budget_ms: 100       # a plugin call longer than this is a hang (freeze HOLDs, health ERROR)
+//       max_clock_skew_s: 0.5       # detections stamped further in the future are rejected
 //     consumer:                     # UGV side: heading commands in
 //       namespace: uav1
 //       deadline_s: 0.3             # no command for this long: safe behaviour
@@ -63,6 +65,11 @@ struct GateStage {
   std::optional<PredictorSpec> predictor;
   double stale_timeout_s = 0.5;
   double status_period_s = 0.2;
+  // A plugin call (predictor, proxies, policy) longer than this is a hang:
+  // health ERROR and freeze HOLDs until it returns (noticed within a status period).
+  double plugin_budget_ms = 100.0;
+  // Detections stamped further ahead of this host's clock are rejected.
+  double max_clock_skew_s = 0.5;
 };
 
 struct ConsumerStage {

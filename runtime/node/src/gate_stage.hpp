@@ -1,0 +1,66 @@
+// The gate of a node: detections in, proxies + gate + HOLD policy, commands
+// and status out; one engine and one worker thread per namespace.
+//
+// Isolation: the DDS thread only queues a detection; the stream's worker runs
+// the plugins. A plugin that throws or returns NaN is caught by the engine
+// (the frame HOLDs, the fault is counted and reported); one that does not
+// return within plugin_budget_ms is noticed by the status thread, which
+// reports health ERROR and keeps the UGV fed with freeze HOLDs (the last
+// command, failed_proxy "plugin_timeout") until the plugin returns. Other
+// namespaces and the node carry on.
+#pragma once
+
+#include <array>
+#include <atomic>
+#include <condition_variable>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "confgate/dds/endpoints.hpp"
+#include "confgate/node/node_config.hpp"
+#include "confgate/runtime/decision_engine.hpp"
+#include "confgate/runtime/loader.hpp"
+#include "confgate/runtime/metrics.hpp"
+#include "confgate_msgs/msg/DetectionPubSubTypes.h"
+#include "confgate_msgs/msg/GateStatusPubSubTypes.h"
+#include "confgate_msgs/msg/HeadingCommandPubSubTypes.h"
+#include "stage_support.hpp"
+
+namespace confgate::node {
+
+// Commands are kept 100 deep on both ends (3 s at 30 Hz): on a lossy link a
+// sample waits in history until repaired instead of being overwritten.
+inline constexpr int kCommandHistory = 100;
+
+class Gate {
+ public:
+  Gate(const GateStage& s, runtime::PluginLoader& loader, dds::Participant& p);
+  ~Gate();
+  Gate(const Gate&) = delete;
+  Gate& operator=(const Gate&) = delete;
+
+  /// Status thread: staleness, hung plugins, GateStatus.
+  void tick();
+  double status_period() const { return stage_.status_period_s; }
+  /// At shutdown: give readers up to timeout_s to acknowledge the last commands.
+  void drain(double timeout_s);
+  std::string report();
+
+ private:
+  struct Stream;
+  void enqueue(Stream& s, const confgate_msgs::msg::Detection& d) noexcept;
+  void work(Stream& s);
+  void process(Stream& s, const confgate_msgs::msg::Detection& d);
+  void publish(Stream& s, const runtime::Decision& decision, const builtin_interfaces::msg::Time& stamp,
+               std::uint64_t sequence, double prediction, const char* tag = nullptr);
+  void watchdog_hold(Stream& s);
+
+  GateStage stage_;
+  std::vector<std::unique_ptr<Stream>> streams_;
+};
+
+}  // namespace confgate::node

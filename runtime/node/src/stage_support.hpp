@@ -1,0 +1,86 @@
+// Shared by the node's stages (internal): clocks, stamps, report helpers, and
+// the guarded predictor call.
+#pragma once
+
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "builtin_interfaces/msg/Time.h"
+#include "confgate/node/node_config.hpp"
+#include "confgate/runtime/csv.hpp"
+#include "confgate/runtime/loader.hpp"
+#include "confgate/runtime/paths.hpp"
+#include "confgate/runtime/predictor_runner.hpp"
+#include "confgate/sdk/heading_predictor.hpp"
+
+namespace confgate::node::detail {
+
+using Clock = std::chrono::steady_clock;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// failed_proxy of commands that answer no new detection; they repeat the
+// last sequence number on purpose, so consumers skip them in gap counting.
+inline constexpr const char* kStaleTag = "stale";              // no fresh detection
+inline constexpr const char* kTimeoutTag = "plugin_timeout";   // a plugin exceeded its budget
+inline constexpr const char* kRejectedTag = "rejected";        // the detection was invalid
+inline bool repeats_sequence(const std::string& failed_proxy) {
+  return failed_proxy == kStaleTag || failed_proxy == kTimeoutTag || failed_proxy == kRejectedTag;
+}
+
+inline double wall_now() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+inline double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+inline void set_stamp(builtin_interfaces::msg::Time& t, double s) {
+  const double whole = std::floor(s);
+  t.sec(static_cast<std::int32_t>(whole));
+  t.nanosec(static_cast<std::uint32_t>((s - whole) * 1e9));
+}
+inline double seconds(const builtin_interfaces::msg::Time& t) { return t.sec() + t.nanosec() * 1e-9; }
+inline std::string num(double v) { return std::isfinite(v) ? runtime::format_double(v) : std::string("null"); }
+inline std::string list(const std::vector<double>& v) {
+  std::string out = "[";
+  for (std::size_t i = 0; i < v.size(); ++i) out += (i ? ", " : "") + num(v[i]);
+  return out + "]";
+}
+/// JSON string contents: quotes, backslashes and control characters escaped.
+inline std::string escaped(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    if (static_cast<unsigned char>(c) < 0x20) c = ' ';
+    out += c;
+  }
+  return out;
+}
+
+inline runtime::PluginPtr<sdk::HeadingPredictor> make_predictor(runtime::PluginLoader& loader, const PredictorSpec& p) {
+  const std::string model =
+      p.model == "default" ? (runtime::data_directory() / "models" / "default_ann.yml").string() : p.model;
+  return runtime::load_predictor(loader, p.name, model, p.params);
+}
+
+/// A predictor that throws is treated as one that returned NaN; the reason
+/// goes to *error (only then, so the call allocates only on a fault).
+inline double guarded_predict(sdk::HeadingPredictor& predictor, const sdk::BoxFeatures& f, std::string* error) noexcept {
+  try {
+    return predictor.predict(f);
+  } catch (const std::exception& e) {
+    try {
+      *error = std::string("predictor threw: ") + e.what();
+    } catch (...) {
+    }
+  } catch (...) {
+    try {
+      *error = "predictor threw a non-standard exception";
+    } catch (...) {
+    }
+  }
+  return kNaN;
+}
+
+}  // namespace confgate::node::detail

@@ -1,0 +1,101 @@
+#!/usr/bin/env python3
+"""Plugins that misbehave inside a running gate node (fixtures in
+tests/fixtures/misbehaving): a proxy that throws, one that returns NaN, one
+that hangs for a while, one that never returns, a policy that throws. Each
+time the frame HOLDs, the fault is reported, the commands stay finite, the
+UGV is never left without commands, and the node runs to its end.
+One process per case: camera, gate and consumer stages together.
+Usage: test_plugin_isolation.py CONFGATE_BINARY FIXTURE_DIR"""
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import unittest
+
+BINARY, FIXTURES = sys.argv[1], sys.argv[2]
+DOMAIN = 90 + os.getpid() % 60
+
+
+def gate_yaml(proxy_params, policy="plugin: confgate/FreezeHold"):
+    return ("gate:\n  proxies: [area, bad]\n  area:\n    plugin: confgate/AreaProxy\n"
+            f"  bad:\n    plugin: fixture/MisbehavingProxy\n{proxy_params}  hold_policy:\n    {policy}\n")
+
+
+class PluginIsolation(unittest.TestCase):
+    def run_node(self, gate, duration=4):
+        with tempfile.TemporaryDirectory() as d:
+            with open(os.path.join(d, "gate.yaml"), "w") as f:
+                f.write(gate)
+            with open(os.path.join(d, "node.yaml"), "w") as f:
+                f.write(f"node:\n  name: iso\n  domain: {DOMAIN}\n  interfaces: [127.0.0.1]\n  duration_s: {duration}\n"
+                        "  report: report.json\n"
+                        "  camera:\n    namespace: uav1\n    rate_hz: 30\n"
+                        "    source: {plugin: confgate/SimulatedCamera, scenario: loop, frames: 100000}\n"
+                        "    predictor: {name: pinhole}\n    wait_for_subscribers_s: 3\n"
+                        "  gate:\n    namespaces: [uav1]\n    config: gate.yaml\n    plugin_budget_ms: 100\n"
+                        "  consumer:\n    namespace: uav1\n    deadline_s: 0.3\n")
+            env = dict(os.environ, CONFGATE_PLUGIN_PATH=FIXTURES)
+            r = subprocess.run([BINARY, "node", "--config", os.path.join(d, "node.yaml"), "-q"], env=env,
+                               capture_output=True, text=True, timeout=duration + 30)
+            self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+            with open(os.path.join(d, "report.json")) as f:
+                rep = json.load(f)
+        return rep["gate"][0], rep["consumer"], rep["camera"]
+
+    def assert_ugv_safe(self, u, g):
+        self.assertEqual(u["non_finite_commands"], 0)
+        self.assertEqual(u["lost_on_topic"], 0)
+        self.assertEqual(u["received"], g["executed"] + g["held"])  # every command the gate issued arrived
+
+    def test_proxy_that_throws(self):
+        g, u, cam = self.run_node(gate_yaml("    mode: throw\n    first: 10\n    every: 10\n"))
+        faults = g["plugin_faults"]
+        # Every 10th frame throws: about a tenth of the frames, each held.
+        self.assertGreaterEqual(faults["proxy_threw"], cam["published"] // 10 - 1)
+        self.assertLessEqual(faults["proxy_threw"], cam["published"] // 10 + 1)
+        self.assertEqual(faults["frames"], faults["proxy_threw"])
+        self.assertGreaterEqual(g["held"], faults["proxy_threw"])
+        self.assertIn("proxy 'bad' (fixture/MisbehavingProxy) threw", g["last_error"])
+        self.assertEqual(u["safe_entries"], 0)
+        self.assert_ugv_safe(u, g)
+
+    def test_proxy_that_returns_nan(self):
+        g, u, cam = self.run_node(gate_yaml("    mode: nan\n    first: 5\n    every: 5\n"))
+        self.assertGreaterEqual(g["plugin_faults"]["proxy_non_finite"], cam["published"] // 5 - 1)
+        self.assertIn("non-finite value", g["last_error"])
+        self.assert_ugv_safe(u, g)
+
+    def test_policy_that_throws(self):
+        # The proxy fails every 2nd frame (NaN), so the gate HOLDs and asks the
+        # policy, which throws every time: each HOLD freezes instead.
+        g, u, _ = self.run_node(gate_yaml("    mode: nan\n    first: 2\n    every: 2\n",
+                                          "plugin: fixture/MisbehavingPolicy\n    mode: throw\n    every: 1"))
+        self.assertGreater(g["held"], 40)
+        self.assertEqual(g["plugin_faults"]["policy_threw"], g["held"])
+        self.assertIn("threw: the previous command was repeated", g["last_error"])
+        self.assert_ugv_safe(u, g)
+
+    def test_proxy_that_hangs_for_a_while(self):
+        # 600 ms hangs on frames 30, 70, 110: past the 100 ms budget each time.
+        g, u, _ = self.run_node(gate_yaml("    mode: hang\n    first: 30\n    every: 40\n    hang_ms: 600\n"), duration=5)
+        self.assertGreaterEqual(g["plugin_hangs"], 3)
+        self.assertGreaterEqual(g["timeout_commands"], 3)  # freeze HOLDs while it hung
+        self.assertEqual(len(g["unhang_events"]), g["plugin_hangs"] - (1 if g["hung_at_exit"] else 0))
+        self.assertEqual(u["safe_entries"], 0)  # the UGV always had a command within 0.3 s
+        self.assertEqual(g["rejected"], 0)      # 18 frames per hang fit the queue; none dropped
+        self.assert_ugv_safe(u, g)
+
+    def test_proxy_that_never_returns(self):
+        g, u, _ = self.run_node(gate_yaml("    mode: hang\n    first: 20\n    every: 1000000\n    hang_ms: 100000000\n"),
+                                duration=4)
+        self.assertEqual(g["plugin_hangs"], 1)
+        self.assertTrue(g["hung_at_exit"])
+        self.assertGreaterEqual(g["timeout_commands"], 10)  # ~3 s of freeze HOLDs every 0.2 s
+        self.assertGreater(g["rejected"], 0)  # the queue filled up: further detections dropped and counted
+        self.assertEqual(u["safe_entries"], 0)
+        self.assert_ugv_safe(u, g)
+
+
+if __name__ == "__main__":
+    unittest.main(argv=sys.argv[:1], verbosity=2)
