@@ -214,6 +214,7 @@ struct LatencyOptions {
   int samples = 3000;
   double rate = 200.0;
   std::string transport = "default";
+  std::string isolation = "thread";
   std::string out = "bench-output";
 };
 
@@ -228,7 +229,7 @@ void run_latency(const LatencyOptions& o) {
   const fs::path config = fs::path(o.out) / "bench_gate.yaml";
   std::ofstream(config) << "node:\n  name: bench-gate\n  domain: " << gate_domain << "\n  transport: " << o.transport
                         << "\n  interfaces: [127.0.0.1]\n  duration_s: 0\n  gate:\n    namespaces: [bench]\n"
-                        << "    status_period_s: 0.5\n    stale_timeout_s: 10\n";
+                        << "    status_period_s: 0.5\n    stale_timeout_s: 10\n    isolation: " << o.isolation << "\n";
   const pid_t gate = spawn({self(), "node", "--config", config.string(), "--quiet"}, fs::path(o.out) / "gate.log");
   const AbResult r = ab_round_trips(loopback(raw_domain, o.transport), loopback(gate_domain, o.transport), o.samples, o.rate);
   const auto& raw = r.a;
@@ -243,9 +244,9 @@ void run_latency(const LatencyOptions& o) {
   std::snprintf(b, sizeof b,
                 "| round trip detection -> command | p50 [ms] | p99 [ms] | replies |\n|---|---|---|---|\n"
                 "| raw Fast DDS echo (same payload and QoS) | %.4f | %.4f | %zu / %d |\n"
-                "| confgate gate node | %.4f | %.4f | %zu / %d |\n"
+                "| confgate gate node (isolation %s) | %.4f | %.4f | %zu / %d |\n"
                 "| gate adds | %+.1f%% (%+.1f us) | %+.1f%% | |\n",
-                r50, r99, raw.size(), o.samples, g50, g99, gated.size(), o.samples, 100.0 * (g50 / r50 - 1.0),
+                r50, r99, raw.size(), o.samples, o.isolation.c_str(), g50, g99, gated.size(), o.samples, 100.0 * (g50 / r50 - 1.0),
                 1e3 * (g50 - r50), 100.0 * (g99 / r99 - 1.0));
   std::printf("%s(target: the gate adds <= 15%% to the raw round trip; no reply within 200 ms: raw %zu, gate %zu)\n", b,
               raw_lost, gate_lost);
@@ -419,6 +420,9 @@ void add_bench_command(CLI::App& app) {
   lat->add_option("--samples", lo->samples, "detections per run")->capture_default_str();
   lat->add_option("--rate", lo->rate, "detections per second")->capture_default_str();
   lat->add_option("--transport", lo->transport, "default or udp")->check(CLI::IsMember({"default", "udp"}));
+  lat->add_option("--isolation", lo->isolation, "the gate's plugin isolation: thread or inline")
+      ->check(CLI::IsMember({"thread", "inline"}))
+      ->capture_default_str();
   lat->add_option("--out", lo->out, "output directory")->capture_default_str();
   lat->callback([lo] { run_latency(*lo); });
   auto fo = std::make_shared<FleetOptions>();

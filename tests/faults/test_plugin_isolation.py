@@ -23,7 +23,7 @@ def gate_yaml(proxy_params, policy="plugin: confgate/FreezeHold"):
 
 
 class PluginIsolation(unittest.TestCase):
-    def run_node(self, gate, duration=4):
+    def run_node(self, gate, duration=4, isolation="thread"):
         with tempfile.TemporaryDirectory() as d:
             with open(os.path.join(d, "gate.yaml"), "w") as f:
                 f.write(gate)
@@ -34,6 +34,7 @@ class PluginIsolation(unittest.TestCase):
                         "    source: {plugin: confgate/SimulatedCamera, scenario: loop, frames: 100000}\n"
                         "    predictor: {name: pinhole}\n    wait_for_subscribers_s: 3\n"
                         "  gate:\n    namespaces: [uav1]\n    config: gate.yaml\n    plugin_budget_ms: 100\n"
+                        f"    isolation: {isolation}\n"
                         "  consumer:\n    namespace: uav1\n    deadline_s: 0.3\n")
             env = dict(os.environ, CONFGATE_PLUGIN_PATH=FIXTURES)
             r = subprocess.run([BINARY, "node", "--config", os.path.join(d, "node.yaml"), "-q"], env=env,
@@ -84,6 +85,15 @@ class PluginIsolation(unittest.TestCase):
         self.assertEqual(len(g["unhang_events"]), g["plugin_hangs"] - (1 if g["hung_at_exit"] else 0))
         self.assertEqual(u["safe_entries"], 0)  # the UGV always had a command within 0.3 s
         self.assertEqual(g["rejected"], 0)      # 18 frames per hang fit the queue; none dropped
+        self.assert_ugv_safe(u, g)
+
+    def test_inline_isolation_still_feeds_the_ugv_during_a_hang(self):
+        # Plugins on the DDS thread: the watchdog (status thread) still freezes commands.
+        g, u, _ = self.run_node(gate_yaml("    mode: hang\n    first: 30\n    every: 40\n    hang_ms: 600\n"), duration=5,
+                                isolation="inline")
+        self.assertGreaterEqual(g["plugin_hangs"], 3)
+        self.assertGreaterEqual(g["timeout_commands"], 3)
+        self.assertEqual(u["safe_entries"], 0)
         self.assert_ugv_safe(u, g)
 
     def test_proxy_that_never_returns(self):

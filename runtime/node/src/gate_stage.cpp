@@ -103,10 +103,13 @@ Gate::Gate(const GateStage& s, runtime::PluginLoader& loader, dds::Participant& 
     raw->command.stream_id(ns);
     raw->command.policy(raw->engine->policy_class());
     raw->watchdog_command = raw->command;
-    raw->worker = std::thread([this, raw] { work(*raw); });
+    const bool threaded = s.isolation == "thread";
+    if (threaded) raw->worker = std::thread([this, raw] { work(*raw); });
     st->detections = std::make_unique<dds::Reader<Detection, DetectionPubSubType>>(
-        p, dds::ros_topic(ns, "detections"), dds::QosKind::kSensor, sensor,
-        [this, raw](const Detection& d) { enqueue(*raw, d); });
+        p, dds::ros_topic(ns, "detections"), dds::QosKind::kSensor, sensor, [this, raw, threaded](const Detection& d) {
+          if (threaded) enqueue(*raw, d);
+          else gate_one(*raw, d);
+        });
     streams_.push_back(std::move(st));
   }
 }
@@ -160,16 +163,20 @@ void Gate::work(Stream& s) {
       s.head = (s.head + 1) % s.queue.size();
       --s.count;
     }
-    std::lock_guard lock(s.mutex);
-    s.busy_sequence = current.sequence_number();
-    s.busy_since_ns = now_ns();
-    try {
-      process(s, current);
-    } catch (...) {
-      s.last_error = "internal error while gating a detection";  // never expected; never fatal
-    }
-    s.busy_since_ns = 0;
+    gate_one(s, current);
   }
+}
+
+void Gate::gate_one(Stream& s, const Detection& d) noexcept {
+  std::lock_guard lock(s.mutex);
+  s.busy_sequence = d.sequence_number();
+  s.busy_since_ns = now_ns();
+  try {
+    process(s, d);
+  } catch (...) {
+    s.last_error = "internal error while gating a detection";  // never expected; never fatal
+  }
+  s.busy_since_ns = 0;
 }
 
 void Gate::process(Stream& s, const Detection& d) {

@@ -7,7 +7,10 @@
 // return within plugin_budget_ms is noticed by the status thread, which
 // reports health ERROR and keeps the UGV fed with freeze HOLDs (the last
 // command, failed_proxy "plugin_timeout") until the plugin returns. Other
-// namespaces and the node carry on.
+// namespaces and the node carry on. With isolation "inline" the plugins run
+// on the DDS thread instead (about 45 us less per detection on this machine;
+// the watchdog still feeds the UGV, but a hang also stalls the node's other
+// namespaces until the plugin returns).
 #pragma once
 
 #include <array>
@@ -54,6 +57,7 @@ class Gate {
   struct Stream;
   void enqueue(Stream& s, const confgate_msgs::msg::Detection& d) noexcept;
   void work(Stream& s);
+  void gate_one(Stream& s, const confgate_msgs::msg::Detection& d) noexcept;
   void process(Stream& s, const confgate_msgs::msg::Detection& d);
   void publish(Stream& s, const runtime::Decision& decision, const builtin_interfaces::msg::Time& stamp,
                std::uint64_t sequence, double prediction, const char* tag = nullptr);

@@ -147,7 +147,7 @@ NodeConfig read_node_config(const fs::path& file) {
     }
     if (const YAML::Node s = n["gate"]) {
       only(file, s, "node.gate", {"namespaces", "config", "predictor", "stale_timeout_s", "status_period_s", "plugin_budget_ms",
-                           "max_clock_skew_s"});
+                           "max_clock_skew_s", "isolation"});
       GateStage g;
       if (s["namespaces"]) {
         if (!s["namespaces"].IsSequence() || s["namespaces"].size() == 0)
@@ -171,6 +171,11 @@ NodeConfig read_node_config(const fs::path& file) {
       positive("max_clock_skew_s", g.max_clock_skew_s, "seconds");
       positive("stale_timeout_s", g.stale_timeout_s, "seconds");
       positive("status_period_s", g.status_period_s, "seconds");
+      if (s["isolation"]) {
+        g.isolation = get<std::string>(file, s["isolation"], "node.gate.isolation", "thread or inline");
+        if (g.isolation != "thread" && g.isolation != "inline")
+          throw InputError(file, yaml_line(s["isolation"]), "node.gate.isolation", "must be thread or inline");
+      }
       c.gate = g;
     }
     if (const YAML::Node s = n["consumer"]) {

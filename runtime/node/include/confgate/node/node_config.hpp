@@ -26,6 +26,7 @@
 //       status_period_s: 0.2
 //       plugin_budget_ms: 100       # a plugin call longer than this is a hang (freeze HOLDs, health ERROR)
 //       max_clock_skew_s: 0.5       # detections stamped further in the future are rejected
+//       isolation: thread           # thread: plugins off the DDS thread, one worker per namespace; inline
 //     consumer:                     # UGV side: heading commands in
 //       namespace: uav1
 //       deadline_s: 0.3             # no command for this long: safe behaviour
@@ -70,6 +71,9 @@ struct GateStage {
   double plugin_budget_ms = 100.0;
   // Detections stamped further ahead of this host's clock are rejected.
   double max_clock_skew_s = 0.5;
+  // thread: plugins run on a worker per namespace (a hang stalls only its
+  // namespace); inline: on the DDS thread (lower latency, weaker isolation).
+  std::string isolation = "thread";
 };
 
 struct ConsumerStage {
