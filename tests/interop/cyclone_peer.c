@@ -2,8 +2,12 @@
  * middlewares) from confgate's IDL with ROS 2 type names: it publishes
  * detections on rt/<ns>/detections as a ROS 2 camera node would, subscribes
  * to rt/<ns>/heading_command, and checks every command it gets back.
- * Usage: cyclone_peer DOMAIN NAMESPACE COUNT RATE_HZ
- * Prints one JSON line; exits 0 when >= 90% of the commands came back valid. */
+ * Usage: cyclone_peer DOMAIN NAMESPACE COUNT RATE_HZ [bad]
+ * With "bad", frame i with i % 10 == 5 carries one defect, in turn: NaN cx,
+ * area 0, area 2, cx 5, stamp 10 s ahead, stamp 2 s back, a repeated
+ * sequence number, aspect ratio -1 (the gate must reject each).
+ * Prints one JSON line; exits 0 when >= 90% of the good frames' commands came
+ * back and every command was valid. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -26,10 +30,12 @@ static int compare(const void* a, const void* b) {
 }
 
 int main(int argc, char** argv) {
-  if (argc != 5) {
-    fprintf(stderr, "usage: %s DOMAIN NAMESPACE COUNT RATE_HZ\n", argv[0]);
+  if (argc != 5 && !(argc == 6 && strcmp(argv[5], "bad") == 0)) {
+    fprintf(stderr, "usage: %s DOMAIN NAMESPACE COUNT RATE_HZ [bad]\n", argv[0]);
     return 2;
   }
+  const int bad_mode = argc == 6;
+  int bad_sent = 0, rejected_holds = 0;
   const dds_domainid_t domain = (dds_domainid_t)atoi(argv[1]);
   const char* ns = argv[2];
   const int count = atoi(argv[3]);
@@ -107,6 +113,20 @@ int main(int argc, char** argv) {
       d.image_height = 640;
       d.prediction = 90.0 + 2.0 * sin(i / 40.0);
       d.ground_truth = d.prediction;
+      if (bad_mode && i % 10 == 5) {
+        const double ahead = now + 10.0, back = now - 2.0;
+        switch ((i / 10) % 8) {
+          case 0: d.cx = NAN; break;
+          case 1: d.area = 0.0; break;
+          case 2: d.area = 2.0; break;
+          case 3: d.cx = 5.0; break;
+          case 4: d.header.stamp.sec = (int32_t)floor(ahead); break;
+          case 5: d.header.stamp.sec = (int32_t)floor(back); break;
+          case 6: d.sequence_number = (uint64_t)i; break; /* the previous frame's */
+          default: d.aspect_ratio = -1.0; break;
+        }
+        ++bad_sent;
+      }
       dds_write(writer, &d);
     }
     samples[0] = NULL;
@@ -121,7 +141,11 @@ int main(int argc, char** argv) {
         ++invalid;
         continue;
       }
-      if (strcmp(c->failed_proxy, "stale") == 0) continue; /* the gate's HOLDs after the stream ends */
+      /* HOLDs that answer no new detection repeat the last sequence number. */
+      if (strcmp(c->failed_proxy, "rejected") == 0) ++rejected_holds;
+      if (strcmp(c->failed_proxy, "stale") == 0 || strcmp(c->failed_proxy, "rejected") == 0 ||
+          strcmp(c->failed_proxy, "plugin_timeout") == 0)
+        continue;
       if (!seen[c->sequence_number]) {
         seen[c->sequence_number] = 1;
         ++received;
@@ -135,9 +159,10 @@ int main(int argc, char** argv) {
     if (sleep > 0) dds_sleepfor((dds_duration_t)(sleep * 1e9));
   }
   qsort(latency, (size_t)latencies, sizeof(double), compare);
-  printf("{\"sent\": %d, \"received\": %d, \"invalid\": %d, \"latency_ms_p50\": %.4f, \"latency_ms_p99\": %.4f}\n", count,
-         received, invalid, latencies ? latency[latencies / 2] : -1.0,
+  printf("{\"sent\": %d, \"bad_sent\": %d, \"received\": %d, \"invalid\": %d, \"rejected_holds\": %d, "
+         "\"latency_ms_p50\": %.4f, \"latency_ms_p99\": %.4f}\n",
+         count, bad_sent, received, invalid, rejected_holds, latencies ? latency[latencies / 2] : -1.0,
          latencies ? latency[(int)(0.99 * (latencies - 1))] : -1.0);
   dds_delete(participant);
-  return (invalid == 0 && received >= 0.9 * count) ? 0 : 1;
+  return (invalid == 0 && received >= 0.9 * (count - bad_sent)) ? 0 : 1;
 }

@@ -19,7 +19,7 @@ CYCLONE_LOOPBACK = ('<CycloneDDS><Domain id="any"><General><Interfaces>'
 
 
 class CyclonePeer(unittest.TestCase):
-    def test_cyclone_detections_in_commands_out(self):
+    def run_peer(self, *extra):
         with tempfile.TemporaryDirectory() as d:
             cfg = os.path.join(d, "gate.yaml")
             with open(cfg, "w") as f:
@@ -29,19 +29,41 @@ class CyclonePeer(unittest.TestCase):
                                     stderr=subprocess.STDOUT, text=True)
             time.sleep(1.0)
             env = dict(os.environ, CYCLONEDDS_URI=CYCLONE_LOOPBACK)
-            peer = subprocess.run([PEER, str(DOMAIN), "peer1", "150", "30"], capture_output=True, text=True,
+            peer = subprocess.run([PEER, str(DOMAIN), "peer1", "150", "30", *extra], capture_output=True, text=True,
                                   timeout=60, env=env)
             gate_out, _ = gate.communicate(timeout=60)
             self.assertEqual(gate.returncode, 0, gate_out)
             result = json.loads(peer.stdout.strip().splitlines()[-1])
             self.assertEqual(peer.returncode, 0, peer.stdout + peer.stderr)
-            self.assertEqual(result["invalid"], 0)
-            self.assertGreaterEqual(result["received"], 135)
+            self.assertEqual(result["invalid"], 0)  # every command finite, in [-180, 180), well formed
             with open(os.path.join(d, "gate.json")) as f:
                 g = json.load(f)["gate"][0]
-            self.assertGreaterEqual(g["received"], 135)
-            self.assertEqual(g["rejected"], 0)
             print(f"cyclone peer: {result}")
+            return result, g
+
+    def test_cyclone_detections_in_commands_out(self):
+        result, g = self.run_peer()
+        self.assertGreaterEqual(result["received"], 135)
+        self.assertGreaterEqual(g["received"], 135)
+        self.assertEqual(g["rejected"], 0)
+
+    def test_bad_samples_from_a_foreign_peer_are_rejected_by_reason(self):
+        # 15 bad frames (i % 10 == 5 of 150), defects in turn (see cyclone_peer.c).
+        result, g = self.run_peer("bad")
+        self.assertEqual(result["bad_sent"], 15)
+        by = g["rejected_by_reason"]
+        self.assertEqual(by["non_finite_or_bad_box"], 3)  # NaN cx twice, aspect ratio -1 once
+        self.assertEqual(by["area_out_of_range"], 4)
+        self.assertEqual(by["centre_far_outside"], 2)
+        self.assertEqual(by["timestamp_from_future"], 2)
+        self.assertEqual(by["timestamp_backwards"], 2)
+        self.assertEqual(by["sequence_repeated_or_back"], 2)
+        self.assertEqual(g["rejected"], 15)
+        self.assertEqual(g["skipped_sequences"], 15)  # each rejected frame leaves a gap in the accepted numbers
+        # Each rejection made the gate HOLD, and the peer got that HOLD.
+        self.assertEqual(g["rejected_commands"], 15)
+        self.assertEqual(result["rejected_holds"], 15)
+        self.assertGreaterEqual(result["received"], 135 - 15)
 
 
 if __name__ == "__main__":
