@@ -16,6 +16,7 @@ Consumer::Consumer(const ConsumerStage& s, dds::Participant& p)
               {std::max(0.5, s.deadline_s * 2), 1.0, kCommandHistory},
               [this](const HeadingCommand& c) { on_command(c); }) {
   latencies_.reserve(1 << 20);
+  if (!s.command_log.empty()) log_.reserve(1 << 20);  // never grows on the DDS thread
 }
 
 void Consumer::on_command(const HeadingCommand& c) {
@@ -28,6 +29,12 @@ void Consumer::on_command(const HeadingCommand& c) {
     if (!have_sequence_ || c.sequence_number() > last_sequence_) last_sequence_ = c.sequence_number();
     have_sequence_ = true;
     if (latencies_.size() < latencies_.capacity()) latencies_.push_back((wall_now() - seconds(c.header().stamp())) * 1e3);
+  }
+  if (log_.size() < log_.capacity()) {
+    const std::string& f = c.failed_proxy();
+    const char tag = f == kStaleTag ? 's' : f == kRejectedTag ? 'r' : f == kTimeoutTag ? 't' : 'f';
+    log_.push_back({wall_now(), c.heading(), (wall_now() - seconds(c.header().stamp())) * 1e3, yaw_, c.sequence_number(),
+                    c.hold_count(), c.action(), tag});
   }
   if (std::isfinite(c.heading())) heading_ = c.heading();
   else ++non_finite_;  // never applied; a confgate gate never sends one
@@ -59,6 +66,20 @@ void Consumer::tick() {
   }
   tracking_error_sum_ += std::fabs(sdk::wrap_deg(heading_ - yaw_));
   ++tracking_samples_;
+}
+
+void Consumer::write_command_log() {
+  if (stage_.command_log.empty()) return;
+  std::lock_guard lock(mutex_);
+  runtime::AtomicFileWriter w(stage_.command_log);
+  w.stream() << "wall_time,sequence,heading,action,hold_count,source,latency_ms,yaw\n";
+  for (const auto& c : log_) {
+    const char* source = c.tag == 's' ? "stale" : c.tag == 'r' ? "rejected" : c.tag == 't' ? "plugin_timeout" : "detection";
+    w.stream() << runtime::format_double(c.wall_time) << "," << c.sequence << "," << num(c.heading) << ","
+               << (c.action == 0 ? "EXECUTE" : "HOLD") << "," << c.hold_count << "," << source << ","
+               << num(c.latency_ms) << "," << num(c.yaw) << "\n";
+  }
+  w.commit();
 }
 
 std::string Consumer::report() {

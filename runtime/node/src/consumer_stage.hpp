@@ -20,8 +20,18 @@ class Consumer {
   /// Deadline check and one step of the simulated vehicle.
   void tick();
   std::string report();
+  /// Writes node.consumer.command_log, when set.
+  void write_command_log();
 
  private:
+  struct LoggedCommand {
+    double wall_time, heading, latency_ms, yaw;
+    std::uint64_t sequence;
+    std::uint32_t hold_count;
+    std::uint8_t action;
+    char tag;  // f fresh, s stale, r rejected, t plugin_timeout
+  };
+  std::vector<LoggedCommand> log_;
   ConsumerStage stage_;
   std::mutex mutex_;
   dds::Reader<confgate_msgs::msg::HeadingCommand, confgate_msgs::msg::HeadingCommandPubSubType> reader_;

@@ -58,6 +58,7 @@ std::string run_node(const NodeConfig& config, const std::atomic<bool>& stop) {
       << ", \"reordered\": " << c->reordered << "}";
   o << "}";
   const std::string report = o.str();
+  if (consumer) consumer->write_command_log();
   if (!config.report.empty()) {
     runtime::AtomicFileWriter w(config.report);
     w.stream() << report << "\n";

@@ -179,12 +179,16 @@ NodeConfig read_node_config(const fs::path& file) {
       c.gate = g;
     }
     if (const YAML::Node s = n["consumer"]) {
-      only(file, s, "node.consumer", {"namespace", "deadline_s", "max_yaw_rate_deg_s"});
+      only(file, s, "node.consumer", {"namespace", "deadline_s", "max_yaw_rate_deg_s", "command_log"});
       ConsumerStage k;
       if (s["namespace"]) k.ns = get<std::string>(file, s["namespace"], "node.consumer.namespace", "a namespace");
       if (s["deadline_s"]) k.deadline_s = get<double>(file, s["deadline_s"], "node.consumer.deadline_s", "seconds");
       if (s["max_yaw_rate_deg_s"])
         k.max_yaw_rate_deg_s = get<double>(file, s["max_yaw_rate_deg_s"], "node.consumer.max_yaw_rate_deg_s", "deg/s");
+      if (s["command_log"]) {
+        k.command_log = get<std::string>(file, s["command_log"], "node.consumer.command_log", "a file name");
+        if (k.command_log.is_relative()) k.command_log = file.parent_path() / k.command_log;
+      }
       c.consumer = k;
     }
     if (!c.camera && !c.gate && !c.consumer)

@@ -31,6 +31,7 @@
 //       namespace: uav1
 //       deadline_s: 0.3             # no command for this long: safe behaviour
 //       max_yaw_rate_deg_s: 90      # the simulated vehicle turns towards the command this fast
+//       command_log: commands.csv   # optional: every command received, for plots
 #pragma once
 
 #include <filesystem>
@@ -80,6 +81,7 @@ struct ConsumerStage {
   std::string ns = "uav1";
   double deadline_s = 0.3;
   double max_yaw_rate_deg_s = 90.0;  // the simulated vehicle's yaw follows commands at most this fast
+  std::filesystem::path command_log;  // CSV of every command received (written at the end); empty: none
 };
 
 struct NodeConfig {
