@@ -6,6 +6,7 @@ time the frame HOLDs, the fault is reported, the commands stay finite, the
 UGV is never left without commands, and the node runs to its end.
 One process per case: camera, gate and consumer stages together.
 Usage: test_plugin_isolation.py CONFGATE_BINARY FIXTURE_DIR"""
+import csv
 import json
 import os
 import subprocess
@@ -35,13 +36,15 @@ class PluginIsolation(unittest.TestCase):
                         "    predictor: {name: pinhole}\n    wait_for_subscribers_s: 3\n"
                         "  gate:\n    namespaces: [uav1]\n    config: gate.yaml\n    plugin_budget_ms: 100\n"
                         f"    isolation: {isolation}\n"
-                        "  consumer:\n    namespace: uav1\n    deadline_s: 0.3\n")
+                        "  consumer:\n    namespace: uav1\n    deadline_s: 0.3\n    command_log: commands.csv\n")
             env = dict(os.environ, CONFGATE_PLUGIN_PATH=FIXTURES)
             r = subprocess.run([BINARY, "node", "--config", os.path.join(d, "node.yaml"), "-q"], env=env,
                                capture_output=True, text=True, timeout=duration + 30)
             self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
             with open(os.path.join(d, "report.json")) as f:
                 rep = json.load(f)
+            with open(os.path.join(d, "commands.csv")) as f:
+                self.commands = list(csv.DictReader(f))
         return rep["gate"][0], rep["consumer"], rep["camera"]
 
     def assert_ugv_safe(self, u, g):
@@ -86,6 +89,13 @@ class PluginIsolation(unittest.TestCase):
         self.assertEqual(u["safe_entries"], 0)  # the UGV always had a command within 0.3 s
         self.assertEqual(g["rejected"], 0)      # 18 frames per hang fit the queue; none dropped
         self.assert_ugv_safe(u, g)
+        # The UGV's command log: one row per command, the freeze HOLDs repeat the last heading.
+        self.assertEqual(len(self.commands), u["received"])
+        timeouts = [i for i, c in enumerate(self.commands) if c["source"] == "plugin_timeout"]
+        self.assertEqual(len(timeouts), g["timeout_commands"])
+        for i in timeouts:
+            self.assertEqual(self.commands[i]["action"], "HOLD")
+            self.assertEqual(float(self.commands[i]["heading"]), float(self.commands[i - 1]["heading"]))
 
     def test_inline_isolation_still_feeds_the_ugv_during_a_hang(self):
         # Plugins on the DDS thread: the watchdog (status thread) still freezes commands.
