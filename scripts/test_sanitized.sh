@@ -11,6 +11,8 @@ export CONFGATE_CMAKE_ARGS="-DCONFGATE_SANITIZE=address,undefined -DCONFGATE_BUI
 export ASAN_OPTIONS=detect_leaks=0:abort_on_error=1:strict_string_checks=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 bash scripts/bootstrap.sh
-# Unit tests and the CLI/plugin tests; the DDS process tests run in the plain build.
+# Unit tests, the CLI/plugin tests and plugin isolation in a live node; the
+# timing-bound DDS process tests (kill, lossy link, netns, peers, security)
+# run in the plain build.
 ctest --test-dir build-asan -j "${CONFGATE_JOBS:-$(nproc)}" --output-on-failure \
-  -E "^(cli\.node|cli\.bench|faults\.|net\.|interop\.|security\.)"
+  -E "^(cli\.node|cli\.bench|faults\.kill|faults\.lossy_link|net\.|interop\.|security\.)"
