@@ -214,7 +214,7 @@ struct LatencyOptions {
   int samples = 3000;
   double rate = 200.0;
   std::string transport = "default";
-  std::string isolation = "thread";
+  std::string isolation = "auto";
   std::string out = "bench-output";
 };
 
@@ -420,8 +420,8 @@ void add_bench_command(CLI::App& app) {
   lat->add_option("--samples", lo->samples, "detections per run")->capture_default_str();
   lat->add_option("--rate", lo->rate, "detections per second")->capture_default_str();
   lat->add_option("--transport", lo->transport, "default or udp")->check(CLI::IsMember({"default", "udp"}));
-  lat->add_option("--isolation", lo->isolation, "the gate's plugin isolation: thread or inline")
-      ->check(CLI::IsMember({"thread", "inline"}))
+  lat->add_option("--isolation", lo->isolation, "the gate's plugin isolation: auto (inline for its one namespace), thread or inline")
+      ->check(CLI::IsMember({"auto", "thread", "inline"}))
       ->capture_default_str();
   lat->add_option("--out", lo->out, "output directory")->capture_default_str();
   lat->callback([lo] { run_latency(*lo); });

@@ -103,7 +103,7 @@ Gate::Gate(const GateStage& s, runtime::PluginLoader& loader, dds::Participant& 
     raw->command.stream_id(ns);
     raw->command.policy(raw->engine->policy_class());
     raw->watchdog_command = raw->command;
-    const bool threaded = s.isolation == "thread";
+    const bool threaded = s.isolation == "thread" || (s.isolation == "auto" && s.namespaces.size() > 1);
     if (threaded) raw->worker = std::thread([this, raw] { work(*raw); });
     st->detections = std::make_unique<dds::Reader<Detection, DetectionPubSubType>>(
         p, dds::ros_topic(ns, "detections"), dds::QosKind::kSensor, sensor, [this, raw, threaded](const Detection& d) {

@@ -8,9 +8,10 @@
 // reports health ERROR and keeps the UGV fed with freeze HOLDs (the last
 // command, failed_proxy "plugin_timeout") until the plugin returns. Other
 // namespaces and the node carry on. With isolation "inline" the plugins run
-// on the DDS thread instead (about 45 us less per detection on this machine;
+// on the DDS thread instead (about 40 us less per detection on this machine;
 // the watchdog still feeds the UGV, but a hang also stalls the node's other
-// namespaces until the plugin returns).
+// namespaces until the plugin returns). "auto" (the default) is inline for a
+// gate with one namespace and thread for several.
 #pragma once
 
 #include <array>

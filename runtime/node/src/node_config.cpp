@@ -172,9 +172,9 @@ NodeConfig read_node_config(const fs::path& file) {
       positive("stale_timeout_s", g.stale_timeout_s, "seconds");
       positive("status_period_s", g.status_period_s, "seconds");
       if (s["isolation"]) {
-        g.isolation = get<std::string>(file, s["isolation"], "node.gate.isolation", "thread or inline");
-        if (g.isolation != "thread" && g.isolation != "inline")
-          throw InputError(file, yaml_line(s["isolation"]), "node.gate.isolation", "must be thread or inline");
+        g.isolation = get<std::string>(file, s["isolation"], "node.gate.isolation", "auto, thread or inline");
+        if (g.isolation != "auto" && g.isolation != "thread" && g.isolation != "inline")
+          throw InputError(file, yaml_line(s["isolation"]), "node.gate.isolation", "must be auto, thread or inline");
       }
       c.gate = g;
     }

@@ -26,7 +26,7 @@
 //       status_period_s: 0.2
 //       plugin_budget_ms: 100       # a plugin call longer than this is a hang (freeze HOLDs, health ERROR)
 //       max_clock_skew_s: 0.5       # detections stamped further in the future are rejected
-//       isolation: thread           # thread: plugins off the DDS thread, one worker per namespace; inline
+//       isolation: auto             # thread (a worker per namespace) | inline (DDS thread) | auto: inline for one namespace
 //     consumer:                     # UGV side: heading commands in
 //       namespace: uav1
 //       deadline_s: 0.3             # no command for this long: safe behaviour
@@ -73,8 +73,10 @@ struct GateStage {
   // Detections stamped further ahead of this host's clock are rejected.
   double max_clock_skew_s = 0.5;
   // thread: plugins run on a worker per namespace (a hang stalls only its
-  // namespace); inline: on the DDS thread (lower latency, weaker isolation).
-  std::string isolation = "thread";
+  // namespace); inline: on the DDS thread (about 40 us less per detection,
+  // but a hang also stalls the node's other namespaces); auto: inline for
+  // one namespace (nothing else to stall), thread for several.
+  std::string isolation = "auto";
 };
 
 struct ConsumerStage {
