@@ -106,6 +106,16 @@ class PluginIsolation(unittest.TestCase):
         self.assertEqual(u["safe_entries"], 0)
         self.assert_ugv_safe(u, g)
 
+    def test_proxy_that_never_returns_on_the_dds_thread(self):
+        # Isolation inline: DDS cannot be torn down under a running callback;
+        # the node still ends on time, with its report written.
+        g, u, _ = self.run_node(gate_yaml("    mode: hang\n    first: 20\n    every: 1000000\n    hang_ms: 100000000\n"),
+                                duration=4, isolation="inline")
+        self.assertTrue(g["hung_at_exit"])
+        self.assertGreaterEqual(g["timeout_commands"], 10)
+        self.assertEqual(u["safe_entries"], 0)
+        self.assertEqual(u["non_finite_commands"], 0)
+
     def test_proxy_that_never_returns(self):
         g, u, _ = self.run_node(gate_yaml("    mode: hang\n    first: 20\n    every: 1000000\n    hang_ms: 100000000\n"),
                                 duration=4)

@@ -79,7 +79,7 @@ struct Gate::Stream {
   std::unique_ptr<dds::Reader<Detection, DetectionPubSubType>> detections;
 };
 
-Gate::Gate(const GateStage& s, runtime::PluginLoader& loader, dds::Participant& p) : stage_(s) {
+Gate::Gate(const GateStage& s, runtime::PluginLoader& loader, dds::Participant& p, bool camera_in_process) : stage_(s) {
   const runtime::GateConfig config =
       s.config.empty() ? runtime::default_gate_config() : runtime::read_gate_config(s.config);
   // Offered (writer) deadlines must not exceed requested (reader) ones: the
@@ -103,7 +103,10 @@ Gate::Gate(const GateStage& s, runtime::PluginLoader& loader, dds::Participant& 
     raw->command.stream_id(ns);
     raw->command.policy(raw->engine->policy_class());
     raw->watchdog_command = raw->command;
-    const bool threaded = s.isolation == "thread" || (s.isolation == "auto" && s.namespaces.size() > 1);
+    // auto: inline only when nothing else can stall: one namespace, and no
+    // camera in this process (its writes would run the plugins on its thread).
+    const bool threaded =
+        s.isolation == "thread" || (s.isolation == "auto" && (s.namespaces.size() > 1 || camera_in_process));
     if (threaded) raw->worker = std::thread([this, raw] { work(*raw); });
     st->detections = std::make_unique<dds::Reader<Detection, DetectionPubSubType>>(
         p, dds::ros_topic(ns, "detections"), dds::QosKind::kSensor, sensor, [this, raw, threaded](const Detection& d) {
@@ -112,6 +115,16 @@ Gate::Gate(const GateStage& s, runtime::PluginLoader& loader, dds::Participant& 
         });
     streams_.push_back(std::move(st));
   }
+}
+
+bool Gate::stuck_on_dds_thread() {
+  for (auto& s : streams_) {
+    if (s->worker.joinable()) continue;  // thread isolation: the destructor copes
+    const auto deadline = Clock::now() + std::chrono::duration<double, std::milli>(stage_.plugin_budget_ms);
+    while (s->busy_since_ns.load() != 0 && Clock::now() < deadline) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    if (s->busy_since_ns.load() != 0) return true;
+  }
+  return false;
 }
 
 Gate::~Gate() {
@@ -124,8 +137,10 @@ Gate::~Gate() {
     s->queue_cv.notify_one();
   }
   for (auto& s : streams_) {
-    const std::int64_t busy = s->busy_since_ns.load();
-    if (busy != 0 && static_cast<double>(now_ns() - busy) * 1e-9 * 1e3 > stage_.plugin_budget_ms) {
+    // A frame in progress gets its budget to finish; past that it counts as hung.
+    const auto deadline = Clock::now() + std::chrono::duration<double, std::milli>(stage_.plugin_budget_ms);
+    while (s->busy_since_ns.load() != 0 && Clock::now() < deadline) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    if (s->busy_since_ns.load() != 0) {
       // Stuck in a plugin: joining would never return. Leave the thread and
       // its stream (leaked on purpose) to the end of the process.
       s->abandoned = true;

@@ -11,7 +11,7 @@
 // on the DDS thread instead (about 40 us less per detection on this machine;
 // the watchdog still feeds the UGV, but a hang also stalls the node's other
 // namespaces until the plugin returns). "auto" (the default) is inline for a
-// gate with one namespace and thread for several.
+// gate with one namespace and no camera in the same process, thread otherwise.
 #pragma once
 
 #include <array>
@@ -42,7 +42,8 @@ inline constexpr int kCommandHistory = 100;
 
 class Gate {
  public:
-  Gate(const GateStage& s, runtime::PluginLoader& loader, dds::Participant& p);
+  /// camera_in_process: a camera stage shares this participant (auto isolation then uses threads).
+  Gate(const GateStage& s, runtime::PluginLoader& loader, dds::Participant& p, bool camera_in_process);
   ~Gate();
   Gate(const Gate&) = delete;
   Gate& operator=(const Gate&) = delete;
@@ -53,6 +54,10 @@ class Gate {
   /// At shutdown: give readers up to timeout_s to acknowledge the last commands.
   void drain(double timeout_s);
   std::string report();
+  /// Isolation inline: a plugin still running on a DDS thread after its
+  /// budget. Fast DDS cannot delete that reader (or the participant) while
+  /// the callback runs, so the node must end its process instead.
+  bool stuck_on_dds_thread();
 
  private:
   struct Stream;

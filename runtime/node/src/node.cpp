@@ -1,5 +1,7 @@
 #include "confgate/node/node.hpp"
 
+#include <cstdio>
+#include <cstdlib>
 #include <memory>
 #include <sstream>
 #include <thread>
@@ -21,7 +23,7 @@ std::string run_node(const NodeConfig& config, const std::atomic<bool>& stop) {
   std::unique_ptr<Gate> gate;
   std::unique_ptr<Consumer> consumer;
   std::unique_ptr<Camera> camera;
-  if (config.gate) gate = std::make_unique<Gate>(*config.gate, loader, participant);
+  if (config.gate) gate = std::make_unique<Gate>(*config.gate, loader, participant, config.camera.has_value());
   if (config.consumer) consumer = std::make_unique<Consumer>(*config.consumer, participant);
   if (config.camera) camera = std::make_unique<Camera>(*config.camera, loader, participant);
 
@@ -35,8 +37,12 @@ std::string run_node(const NodeConfig& config, const std::atomic<bool>& stop) {
     });
   const double tick = gate ? std::min(gate->status_period(), 0.05) : 0.05;
   auto next_status = Clock::now();
-  // A camera that waited for subscribers streams for its full duration after that.
-  while (!stop && (config.duration_s <= 0 || since(start) < config.duration_s || camera_running)) {
+  // A camera that waited for subscribers streams for its full duration after
+  // that (but a camera thread stuck in a write, e.g. inside a same-process
+  // gate's hung plugin, is not waited for beyond that).
+  const double camera_grace = camera ? config.camera->wait_for_subscribers_s + 1.0 : 0.0;
+  while (!stop && (config.duration_s <= 0 || since(start) < config.duration_s ||
+                   (camera_running && since(start) < config.duration_s + camera_grace))) {
     std::this_thread::sleep_for(std::chrono::duration<double>(tick));
     if (consumer) consumer->tick();
     if (gate && Clock::now() >= next_status) {
@@ -44,8 +50,14 @@ std::string run_node(const NodeConfig& config, const std::atomic<bool>& stop) {
       next_status += std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(gate->status_period()));
     }
   }
-  if (camera_thread.joinable()) camera_thread.join();
-  if (gate) gate->drain(1.0);
+  bool stuck = false;
+  if (camera_thread.joinable()) {
+    for (int i = 0; i < 100 && camera_running; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    stuck = camera_running;
+    if (stuck) camera_thread.detach();  // it cannot be joined; the process ends below
+    else camera_thread.join();
+  }
+  if (gate && !stuck) gate->drain(1.0);
 
   std::ostringstream o;
   o << "{\"node\": \"" << config.name << "\", \"seconds\": " << runtime::format_double(since(start));
@@ -63,6 +75,14 @@ std::string run_node(const NodeConfig& config, const std::atomic<bool>& stop) {
     runtime::AtomicFileWriter w(config.report);
     w.stream() << report << "\n";
     w.commit();
+  }
+  if (stuck || (gate && gate->stuck_on_dds_thread())) {
+    // A plugin never returned on a DDS thread (isolation inline): tearing
+    // down DDS would wait for it forever. The report is written; end here.
+    std::fprintf(stderr, "confgate node: a plugin is still running on a DDS thread; exiting without DDS teardown\n");
+    std::printf("%s\n", report.c_str());
+    std::fflush(nullptr);
+    std::_Exit(0);
   }
   return report;
 }

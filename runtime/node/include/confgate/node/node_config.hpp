@@ -75,7 +75,8 @@ struct GateStage {
   // thread: plugins run on a worker per namespace (a hang stalls only its
   // namespace); inline: on the DDS thread (about 40 us less per detection,
   // but a hang also stalls the node's other namespaces); auto: inline for
-  // one namespace (nothing else to stall), thread for several.
+  // one namespace and no camera stage in the node (nothing else to stall),
+  // thread otherwise.
   std::string isolation = "auto";
 };
 
