@@ -142,7 +142,11 @@ class Security(unittest.TestCase):
         control = self.report("plain-ugv")["consumer"]
         self.assertGreater(control["received"], 60)
         self.assertEqual(control["command_writers"], 1)  # the plain injector, nothing secure
-        forged = ugv["received"] - (gate["executed"] + gate["held"])
+        # Commands the real gate wrote before it had matched the UGV reach
+        # nobody (volatile topic): the first sequence number tells how many.
+        startup_gap = ugv["first_sequence"] - gate["first_sequence"]
+        self.assertLessEqual(startup_gap, 30)
+        forged = ugv["received"] - (gate["executed"] + gate["held"] - startup_gap)
         print(json.dumps({"gate_sent": gate["executed"] + gate["held"], "ugv_received": ugv["received"],
                           "forged_reaching_ugv": forged, "control_received": control["received"]}))
         self.assertEqual(forged, 0)

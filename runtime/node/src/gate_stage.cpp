@@ -74,6 +74,7 @@ struct Gate::Stream {
   std::uint64_t hangs = 0, timeout_commands = 0, faults_at_last_tick = 0;
   std::string hang_error;
   std::vector<double> hang_events, unhang_events;
+  Clock::time_point last_watchdog_hold;
   HeadingCommand watchdog_command;
   // Last: destroyed first, so no callback runs into a half-destroyed stream.
   std::unique_ptr<dds::Reader<Detection, DetectionPubSubType>> detections;
@@ -310,13 +311,9 @@ void Gate::watchdog_hold(Stream& s) {
   s.commands->write(c);
 }
 
-void Gate::tick() {
+void Gate::watch() {
   for (auto& sp : streams_) {
     Stream& s = *sp;
-    GateStatus st;
-    set_stamp(st.header().stamp(), wall_now());
-    st.header().frame_id(s.ns + "/gate");
-    st.stream_id(s.ns);
     const std::int64_t busy = s.busy_since_ns;
     const double busy_ms = busy ? static_cast<double>(now_ns() - busy) * 1e-6 : 0.0;
     if (busy && busy_ms > stage_.plugin_budget_ms) {
@@ -327,15 +324,32 @@ void Gate::tick() {
         s.hang_error = "a plugin did not return within node.gate.plugin_budget_ms = " +
                        runtime::format_double(stage_.plugin_budget_ms) + " ms on detection " +
                        std::to_string(s.busy_sequence.load()) + ": the gate repeats the last command until it returns";
+        s.last_watchdog_hold = Clock::now() - std::chrono::hours(1);
       }
-      watchdog_hold(s);
+      // The first freeze HOLD goes out at once, then one per status period.
+      if (since(s.last_watchdog_hold) >= stage_.status_period_s) {
+        watchdog_hold(s);
+        s.last_watchdog_hold = Clock::now();
+      }
+    } else if (s.hung && busy == 0) {
+      s.hung = false;
+      s.unhang_events.push_back(wall_now());
+    }
+  }
+}
+
+void Gate::tick() {
+  watch();
+  for (auto& sp : streams_) {
+    Stream& s = *sp;
+    GateStatus st;
+    set_stamp(st.header().stamp(), wall_now());
+    st.header().frame_id(s.ns + "/gate");
+    st.stream_id(s.ns);
+    if (s.hung) {
       st.health(kHealthError);
       st.last_error(s.hang_error);
     } else {
-      if (s.hung) {
-        s.hung = false;
-        s.unhang_events.push_back(wall_now());
-      }
       std::unique_lock lock(s.mutex, std::try_to_lock);
       if (lock.owns_lock()) {
         const bool stale_now = !s.seen || since(s.last_detection) > stage_.stale_timeout_s;

@@ -4,8 +4,8 @@
 // Isolation: the DDS thread only queues a detection; the stream's worker runs
 // the plugins. A plugin that throws or returns NaN is caught by the engine
 // (the frame HOLDs, the fault is counted and reported); one that does not
-// return within plugin_budget_ms is noticed by the status thread, which
-// reports health ERROR and keeps the UGV fed with freeze HOLDs (the last
+// return within plugin_budget_ms is noticed by the status thread within 50
+// ms more, which reports health ERROR and keeps the UGV fed with freeze HOLDs (the last
 // command, failed_proxy "plugin_timeout") until the plugin returns. Other
 // namespaces and the node carry on. With isolation "inline" the plugins run
 // on the DDS thread instead (about 40 us less per detection on this machine;
@@ -48,8 +48,11 @@ class Gate {
   Gate(const Gate&) = delete;
   Gate& operator=(const Gate&) = delete;
 
-  /// Status thread: staleness, hung plugins, GateStatus.
+  /// Status thread, every status period: staleness, GateStatus (and watch()).
   void tick();
+  /// Status thread, every loop tick (50 ms): a plugin past its budget gets
+  /// a freeze HOLD out at once, then one per status period.
+  void watch();
   double status_period() const { return stage_.status_period_s; }
   /// At shutdown: give readers up to timeout_s to acknowledge the last commands.
   void drain(double timeout_s);

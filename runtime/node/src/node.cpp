@@ -45,6 +45,7 @@ std::string run_node(const NodeConfig& config, const std::atomic<bool>& stop) {
                    (camera_running && since(start) < config.duration_s + camera_grace))) {
     std::this_thread::sleep_for(std::chrono::duration<double>(tick));
     if (consumer) consumer->tick();
+    if (gate) gate->watch();
     if (gate && Clock::now() >= next_status) {
       gate->tick();
       next_status += std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(gate->status_period()));
