@@ -6,8 +6,9 @@
 //   command from its policy (towards the last prediction) and reports
 //   health STALE in GateStatus; the first fresh detection resumes normal
 //   gating, no restart needed; a stale stream also accepts a sequence that
-//   starts over (its source restarted). Invalid detections are rejected and
-//   counted.
+//   starts over (its source restarted). Invalid detections are rejected,
+//   counted by reason and answered with a HOLD. Plugins that throw, return
+//   NaN or exceed plugin_budget_ms are isolated (see gate_stage.hpp).
 // - Consumer: a simulated vehicle whose yaw turns towards the commanded
 //   heading at up to max_yaw_rate. No command within deadline_s enters the
 //   safe behaviour: yaw rate zero (keep the current heading), entry counted;
