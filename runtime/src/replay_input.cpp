@@ -7,6 +7,7 @@
 #include <unordered_map>
 
 #include "confgate/runtime/csv.hpp"
+#include "confgate/runtime/features.hpp"
 #include "confgate/runtime/input_error.hpp"
 
 namespace confgate::runtime {
@@ -19,7 +20,6 @@ struct Columns {
   std::optional<std::size_t> theta_hat, theta_gt, stream, stamp, score;
 };
 
-constexpr double kCentreMargin = 0.5;  // box centres further outside the image are garbage
 constexpr std::size_t kKeptRejections = 20;
 
 }  // namespace
@@ -112,7 +112,7 @@ ReplayInput read_replay_input(const std::filesystem::path& file, const ReplayInp
       bad_sample(SampleRejection::kAspectRatio, "aspect_ratio",
                  std::string(fields[c.aspect_ratio]) + " is not positive: aspect_ratio is box height / width");
     for (const auto& [value, column] : {std::pair{obs.cx, c.cx}, std::pair{obs.cy, c.cy}})
-      if (std::isfinite(value) && (value < -kCentreMargin || value > 1.0 + kCentreMargin))
+      if (std::isfinite(value) && !centre_plausible(value, 0.5))
         bad_sample(SampleRejection::kCentre, column_name(column),
                    std::string(fields[column]) + " is far outside the image (box centres lie in [-0.5, 1.5])");
     obs.theta_hat = c.theta_hat ? number(*c.theta_hat) : kNaN;

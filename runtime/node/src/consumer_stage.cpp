@@ -22,18 +22,19 @@ Consumer::Consumer(const ConsumerStage& s, dds::Participant& p)
 void Consumer::on_command(const HeadingCommand& c) {
   std::lock_guard lock(mutex_);
   ++received_;
+  const double arrived = wall_now(), latency_ms = (arrived - seconds(c.header().stamp())) * 1e3;
   if (!repeats_sequence(c.failed_proxy())) {
     ++fresh_;
     if (have_sequence_ && c.sequence_number() > last_sequence_ + 1) lost_ += c.sequence_number() - last_sequence_ - 1;
     if (!have_sequence_) first_sequence_ = c.sequence_number();
     if (!have_sequence_ || c.sequence_number() > last_sequence_) last_sequence_ = c.sequence_number();
     have_sequence_ = true;
-    if (latencies_.size() < latencies_.capacity()) latencies_.push_back((wall_now() - seconds(c.header().stamp())) * 1e3);
+    if (latencies_.size() < latencies_.capacity()) latencies_.push_back(latency_ms);
   }
   if (log_.size() < log_.capacity()) {
     const std::string& f = c.failed_proxy();
     const char tag = f == kStaleTag ? 's' : f == kRejectedTag ? 'r' : f == kTimeoutTag ? 't' : 'f';
-    log_.push_back({wall_now(), c.heading(), (wall_now() - seconds(c.header().stamp())) * 1e3, yaw_, c.sequence_number(),
+    log_.push_back({arrived, c.heading(), latency_ms, yaw_, c.sequence_number(),
                     c.hold_count(), c.action(), tag});
   }
   if (std::isfinite(c.heading())) heading_ = c.heading();

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "confgate/runtime/features.hpp"
 #include "confgate/runtime/gate_builder.hpp"
 #include "confgate/runtime/gate_config.hpp"
 
@@ -18,9 +19,6 @@ using confgate_msgs::msg::HeadingCommandPubSubType;
 
 namespace {
 constexpr double kOfferedCommandDeadline = 0.5;  // [s]
-// A box centre may sit a little outside the image (a clipped box, a detector
-// that extrapolates); further out than this it is garbage.
-constexpr double kCentreMargin = 0.5;
 constexpr std::uint8_t kHealthOk = 0, kHealthStale = 1, kHealthError = 2;
 
 enum Reason : std::size_t {
@@ -118,12 +116,17 @@ Gate::Gate(const GateStage& s, runtime::PluginLoader& loader, dds::Participant& 
   }
 }
 
+// A frame in progress gets its budget to finish; past that it counts as hung.
+bool Gate::finishes_within_budget(Stream& s) const {
+  const auto deadline = Clock::now() + std::chrono::duration<double, std::milli>(stage_.plugin_budget_ms);
+  while (s.busy_since_ns.load() != 0 && Clock::now() < deadline) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  return s.busy_since_ns.load() == 0;
+}
+
 bool Gate::stuck_on_dds_thread() {
   for (auto& s : streams_) {
     if (s->worker.joinable()) continue;  // thread isolation: the destructor copes
-    const auto deadline = Clock::now() + std::chrono::duration<double, std::milli>(stage_.plugin_budget_ms);
-    while (s->busy_since_ns.load() != 0 && Clock::now() < deadline) std::this_thread::sleep_for(std::chrono::milliseconds(1));
-    if (s->busy_since_ns.load() != 0) return true;
+    if (!finishes_within_budget(*s)) return true;
   }
   return false;
 }
@@ -138,10 +141,7 @@ Gate::~Gate() {
     s->queue_cv.notify_one();
   }
   for (auto& s : streams_) {
-    // A frame in progress gets its budget to finish; past that it counts as hung.
-    const auto deadline = Clock::now() + std::chrono::duration<double, std::milli>(stage_.plugin_budget_ms);
-    while (s->busy_since_ns.load() != 0 && Clock::now() < deadline) std::this_thread::sleep_for(std::chrono::milliseconds(1));
-    if (s->busy_since_ns.load() != 0) {
+    if (!finishes_within_budget(*s)) {
       // Stuck in a plugin: joining would never return. Leave the thread and
       // its stream (leaked on purpose) to the end of the process.
       s->abandoned = true;
@@ -212,7 +212,7 @@ void Gate::process(Stream& s, const Detection& d) {
   if (!(std::isfinite(d.cx()) && std::isfinite(d.cy()) && std::isfinite(d.aspect_ratio()) && d.aspect_ratio() > 0))
     return reject(kNonFinite, "non-finite features or non-positive aspect ratio");
   if (!(d.area() > 0.0 && d.area() <= 1.0)) return reject(kArea, "area outside (0, 1]");
-  if (d.cx() < -kCentreMargin || d.cx() > 1 + kCentreMargin || d.cy() < -kCentreMargin || d.cy() > 1 + kCentreMargin)
+  if (!runtime::centre_plausible(d.cx(), d.cy()))
     return reject(kCentre, "box centre far outside the image (cx, cy must lie in [-0.5, 1.5])");
   const double stamp = seconds(d.header().stamp());
   if (stamp > wall_now() + stage_.max_clock_skew_s)

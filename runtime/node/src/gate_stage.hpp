@@ -71,6 +71,7 @@ class Gate {
   void publish(Stream& s, const runtime::Decision& decision, const builtin_interfaces::msg::Time& stamp,
                std::uint64_t sequence, double prediction, const char* tag = nullptr);
   void watchdog_hold(Stream& s);
+  bool finishes_within_budget(Stream& s) const;
 
   GateStage stage_;
   std::vector<std::unique_ptr<Stream>> streams_;

@@ -18,6 +18,14 @@ inline sdk::BoxFeatures features_of(const sdk::Detection& d) noexcept {
   return f;
 }
 
+/// A box centre may sit a little outside the image (a clipped box, a detector
+/// that extrapolates); further out than this margin it is garbage. Used by
+/// the replay reader and the gate node alike.
+inline constexpr double kCentreMargin = 0.5;
+inline bool centre_plausible(double cx, double cy) noexcept {
+  return cx >= -kCentreMargin && cx <= 1.0 + kCentreMargin && cy >= -kCentreMargin && cy <= 1.0 + kCentreMargin;
+}
+
 /// True when the box is usable: positive size inside a positive image.
 inline bool has_box(const sdk::Detection& d) noexcept {
   return d.detected && d.image_width > 0 && d.image_height > 0 && d.x2 > d.x1 && d.y2 > d.y1;
