@@ -6,19 +6,23 @@ add_library(confgate_runtime SHARED
   src/csv.cpp
   src/decision_engine.cpp
   src/dut_import.cpp
+  src/escalation.cpp
   src/eval_report.cpp
   src/evaluation.cpp
   src/experiment.cpp
   src/gate_builder.cpp
+  src/gate_core.cpp
   src/gate_config.cpp
   src/loader.cpp
   src/manifest.cpp
   src/metrics.cpp
+  src/output_file.cpp
   src/parameter_input.cpp
   src/paths.cpp
   src/predictor_runner.cpp
   src/replay.cpp
-  src/replay_input.cpp)
+  src/replay_input.cpp
+  src/sample_validation.cpp)
 add_library(confgate::runtime ALIAS confgate_runtime)
 set_target_properties(confgate_runtime PROPERTIES EXPORT_NAME runtime VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 target_include_directories(confgate_runtime PUBLIC

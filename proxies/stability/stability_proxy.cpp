@@ -53,7 +53,9 @@ class StabilityProxy final : public sdk::ReliabilityProxy {
     const double k = static_cast<double>(window_);
     const double mean = sum / k;
     const double variance = squares / k - mean * mean;
-    const double sigma = variance > 0.0 ? std::sqrt(variance) : 0.0;
+    // Rounding can make a zero variance slightly negative; a NaN (from a
+    // non-finite input) must stay NaN so that it fails, never read as 0.
+    const double sigma = std::sqrt(variance < 0.0 ? 0.0 : variance);
     return {sigma, true, sigma <= tau_sigma_};
   }
 

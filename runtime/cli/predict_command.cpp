@@ -37,7 +37,7 @@ void run(const PredictOptions& o) {
   // Copy every input column through, then theta_hat.
   runtime::CsvReader reader(o.input);
   const auto replaced = reader.column("theta_hat");
-  runtime::AtomicFileWriter writer(o.out);
+  runtime::OutputFile writer(o.out);
   auto& out = writer.stream();
   bool first = true;
   for (std::size_t i = 0; i < reader.header().size(); ++i) {

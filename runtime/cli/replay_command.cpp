@@ -9,6 +9,7 @@
 #include "confgate/runtime/gate_builder.hpp"
 #include "confgate/runtime/gate_config.hpp"
 #include "confgate/runtime/loader.hpp"
+#include "confgate/runtime/output_file.hpp"
 #include "confgate/runtime/paths.hpp"
 #include "confgate/runtime/predictor_runner.hpp"
 #include "confgate/runtime/replay.hpp"
@@ -17,7 +18,7 @@
 namespace confgate::cli {
 namespace {
 
-struct ReplayOptions {
+struct ReplayFlags {
   std::string input;
   std::string config;
   std::string gate;
@@ -30,11 +31,14 @@ struct ReplayOptions {
   std::string metrics_out;
   bool quiet = false;
   bool strict = false;
+  double prediction_limit_deg = 360.0;
+  std::optional<double> escalate_after_s;
+  std::uint32_t resume_frames = 5;
 };
 
 std::string text(double v) { return runtime::format_double(v); }
 
-void run(const ReplayOptions& o) {
+void run(const ReplayFlags& o) {
   using namespace confgate::runtime;
   GateConfig config = o.config.empty() ? default_gate_config() : read_gate_config(o.config);
   if (!o.gate.empty()) select_gate_variant(config, *parse_gate_variant(o.gate));
@@ -48,17 +52,26 @@ void run(const ReplayOptions& o) {
 
   PluginLoader loader(PluginLoader::default_search_path());
   const std::string file = o.input.empty() ? default_dataset().string() : o.input;
-  ReplayInput input =
-      read_replay_input(file, {.require_theta_hat = o.predictor.empty(), .reject_bad_samples = !o.strict});
+  // Refused before anything is read or written: an output that is an input or another output.
+  const NamedPath inputs[] = {{"the input", file}, {"--config", o.config}, {"--model", o.model}};
+  const NamedPath outputs[] = {{"--out", o.decisions_out}, {"--metrics", o.metrics_out}};
+  check_distinct_paths(inputs, outputs);
+  runtime::ReplayOptions replay;
+  replay.limits.prediction_limit_deg = o.prediction_limit_deg;
+  if (o.escalate_after_s) replay.escalation = {*o.escalate_after_s, true, o.resume_frames};
+  ReplayInput input = read_replay_input(
+      file, {.require_theta_hat = o.predictor.empty(), .validate_samples = o.strict, .limits = replay.limits});
   if (!o.predictor.empty()) {
     auto predictor = load_predictor(loader, o.predictor, o.model, o.predictor_params);
     predict_into(*predictor, input);
   }
-  const ReplayOutcome outcome = run_replay(input, loader, config);
+  const ReplayOutcome outcome = run_replay(input, loader, config, replay);
   // Outputs are written only after the whole run succeeded.
   if (!o.decisions_out.empty()) write_decisions_csv(o.decisions_out, input, outcome);
   if (!o.metrics_out.empty()) write_metrics_json(o.metrics_out, outcome.metrics);
-  if (!o.quiet) {
+  // A table on stdout would corrupt an output written there.
+  const bool stdout_taken = o.decisions_out == "-" || o.metrics_out == "-";
+  if (!o.quiet && !stdout_taken) {
     std::printf("confgate replay: %s (%zu stream%s, %zu frames)\ngate:\n%s\n%s", file.c_str(),
                 input.streams.size(), input.streams.size() == 1 ? "" : "s", input.rows.size(),
                 describe_gate(loader, config).c_str(), format_metrics_table(input, outcome).c_str());
@@ -68,7 +81,7 @@ void run(const ReplayOptions& o) {
 }  // namespace
 
 void add_replay_command(CLI::App& app) {
-  auto options = std::make_shared<ReplayOptions>();
+  auto options = std::make_shared<ReplayFlags>();
   CLI::App* cmd = app.add_subcommand("replay", "Replay a recorded sequence (CSV) through a gate and report metrics");
   cmd->add_option("input", options->input,
                   "CSV with frame,cx,cy,area,aspect_ratio,theta_hat[,theta_gt,stream,...]; "
@@ -87,8 +100,16 @@ void add_replay_command(CLI::App& app) {
   cmd->add_option("--predictor", options->predictor, "predict theta_hat from the features: ann, onnx, pinhole or a class");
   cmd->add_option("--model", options->model, "model file of the predictor");
   cmd->add_option("--param", options->predictor_params, "key=value for the predictor plugin");
-  cmd->add_option("--out", options->decisions_out, "write per-frame decisions (CSV)");
-  cmd->add_option("--metrics", options->metrics_out, "write metrics (JSON)");
+  cmd->add_option("--out", options->decisions_out, "write per-frame decisions (CSV; - for standard output)");
+  cmd->add_option("--metrics", options->metrics_out, "write metrics (JSON; - for standard output)");
+  cmd->add_option("--prediction-limit", options->prediction_limit_deg,
+                  "reject predictions with |theta_hat| above this [deg] instead of wrapping them")
+      ->check(CLI::Range(0.0, 1e6));
+  cmd->add_option("--escalate-after", options->escalate_after_s,
+                  "a HOLD period longer than this (by the stamp column) becomes SAFE, as in a gate node [s]")
+      ->check(CLI::Range(0.0, 1e9));
+  cmd->add_option("--resume-frames", options->resume_frames, "consecutive EXECUTE frames that end SAFE")
+      ->check(CLI::Range(1, 1000000));
   cmd->add_flag("-q,--quiet", options->quiet, "print nothing on success");
   cmd->add_flag("--strict", options->strict,
                 "stop at the first bad sample (NaN/Inf, area outside (0,1], centre far outside, frame or stamp going "

@@ -141,7 +141,7 @@ void run(const SimOptions& o) {
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
-  runtime::AtomicFileWriter writer(o.out);
+  runtime::OutputFile writer(o.out);
   auto& out = writer.stream();
   out << "frame,stamp,cx,cy,area,aspect_ratio,score" << (has_truth ? ",theta_gt" : "") << (predictor ? ",theta_hat" : "")
       << "\n";

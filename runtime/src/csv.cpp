@@ -10,11 +10,38 @@
 
 namespace confgate::runtime {
 
-CsvReader::CsvReader(const std::filesystem::path& file) : file_(file), in_(file) {
+std::string quote_field(std::string_view text, std::size_t max_chars) {
+  if (text.size() <= max_chars) return "'" + std::string(text) + "'";
+  return "'" + std::string(text.substr(0, max_chars)) + "...' (" + std::to_string(text.size()) + " bytes)";
+}
+
+bool CsvReader::read_line() {
+  buffer_.clear();
+  std::streambuf* in = in_.rdbuf();
+  for (;;) {
+    const int c = in->sbumpc();
+    if (c == std::char_traits<char>::eof()) {
+      if (buffer_.empty()) return false;
+      ++line_;
+      return true;
+    }
+    if (c == '\n') {
+      ++line_;
+      return true;
+    }
+    if (buffer_.size() >= kMaxCsvLineBytes)
+      throw InputError(file_, line_ + 1, "",
+                       "line is longer than " + std::to_string(kMaxCsvLineBytes) +
+                           " bytes (1 MiB): not a CSV file of detections?");
+    buffer_.push_back(static_cast<char>(c));
+  }
+}
+
+CsvReader::CsvReader(const std::filesystem::path& file) : file_(file), in_(file, std::ios::binary) {
   if (!in_) throw InputError(file, 0, "", "cannot open for reading (does it exist?)");
+  if (std::filesystem::is_directory(file)) throw InputError(file, 0, "", "is a directory, not a CSV file");
   std::vector<std::string_view> fields;
-  while (std::getline(in_, buffer_)) {
-    ++line_;
+  while (read_line()) {
     if (!buffer_.empty() && buffer_.back() == '\r') buffer_.pop_back();
     if (line_ == 1 && buffer_.size() >= 3 && buffer_.compare(0, 3, "\xEF\xBB\xBF") == 0) buffer_.erase(0, 3);
     if (buffer_.find_first_not_of(" \t") == std::string::npos) continue;
@@ -24,6 +51,12 @@ CsvReader::CsvReader(const std::filesystem::path& file) : file_(file), in_(file)
       const auto e = f.find_last_not_of(" \t");
       header_.emplace_back(b == std::string_view::npos ? std::string_view() : f.substr(b, e - b + 1));
     }
+    for (std::size_t i = 0; i < header_.size(); ++i)
+      for (std::size_t j = 0; j < i; ++j)
+        if (!header_[i].empty() && header_[i] == header_[j])
+          throw InputError(file, line_, header_[i],
+                           "appears twice in the header (columns " + std::to_string(j + 1) + " and " +
+                               std::to_string(i + 1) + "): which one is meant is ambiguous");
     return;
   }
   throw InputError(file, 0, "", "is empty: expected a header line naming the columns");
@@ -79,8 +112,7 @@ void CsvReader::split(std::vector<std::string_view>& fields) {
 }
 
 bool CsvReader::next(std::vector<std::string_view>& fields) {
-  while (std::getline(in_, buffer_)) {
-    ++line_;
+  while (read_line()) {
     if (!buffer_.empty() && buffer_.back() == '\r') buffer_.pop_back();
     if (buffer_.find_first_not_of(" \t") == std::string::npos) continue;
     split(fields);
@@ -110,30 +142,6 @@ std::string format_double(double value) {
   std::array<char, 32> buffer{};
   const auto [ptr, ec] = std::to_chars(buffer.data(), buffer.data() + buffer.size(), value);
   return std::string(buffer.data(), ec == std::errc() ? ptr : buffer.data());
-}
-
-AtomicFileWriter::AtomicFileWriter(std::filesystem::path target) : target_(std::move(target)) {
-  temporary_ = target_;
-  temporary_ += ".tmp." + std::to_string(::getpid());
-  out_.open(temporary_, std::ios::out | std::ios::trunc);
-  if (!out_) throw std::runtime_error("cannot write " + target_.string() + " (is the directory writable?)");
-  out_.precision(17);
-}
-
-AtomicFileWriter::~AtomicFileWriter() {
-  if (!committed_) {
-    out_.close();
-    std::error_code ec;
-    std::filesystem::remove(temporary_, ec);
-  }
-}
-
-void AtomicFileWriter::commit() {
-  out_.flush();
-  if (!out_) throw std::runtime_error("writing " + target_.string() + " failed (disk full?)");
-  out_.close();
-  std::filesystem::rename(temporary_, target_);
-  committed_ = true;
 }
 
 }  // namespace confgate::runtime

@@ -1,6 +1,7 @@
 #include "confgate/runtime/decision_engine.hpp"
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "confgate/sdk/angles.hpp"
@@ -20,7 +21,6 @@ DecisionEngine::DecisionEngine(std::vector<ProxySlot> proxies, PluginPtr<sdk::Ho
   }
   verdicts_.resize(proxies_.size());
   chunk_verdicts_.resize(proxies_.size() * kChunk);
-  all_proxies_mask_ = proxies_.size() == kMaxProxies ? ~0u : (1u << proxies_.size()) - 1u;
 }
 
 const char* plugin_fault_name(PluginFault fault) noexcept {
@@ -30,13 +30,15 @@ const char* plugin_fault_name(PluginFault fault) noexcept {
     case PluginFault::kProxyNonFinite: return "proxy returned a non-finite value";
     case PluginFault::kPolicyThrew: return "hold policy threw";
     case PluginFault::kPolicyNonFinite: return "hold policy returned a non-finite heading";
+    case PluginFault::kPredictorFailed: return "predictor threw or returned no usable heading";
   }
   return "?";
 }
 
 std::string DecisionEngine::last_fault() const {
   switch (faults_.last) {
-    case PluginFault::kNone: return "";
+    case PluginFault::kNone:
+    case PluginFault::kPredictorFailed: return "";
     case PluginFault::kProxyThrew:
     case PluginFault::kProxyNonFinite:
       return "proxy '" + proxies_[faults_.last_proxy].id + "' (" + proxies_[faults_.last_proxy].class_name + ") " +
@@ -59,7 +61,7 @@ void DecisionEngine::isolate_throw(std::size_t i) noexcept {
 void DecisionEngine::reset() noexcept {
   for (auto* proxy : raw_proxies_) proxy->reset();
   policy_->reset();
-  previous_command_ = 0.0;
+  previous_command_ = std::numeric_limits<double>::quiet_NaN();
   hold_count_ = 0;
   has_command_ = false;
 }

@@ -111,7 +111,7 @@ std::vector<DutClipSummary> import_dut(const fs::path& dut_dir, const fs::path& 
     std::stable_sort(rows.begin(), rows.end(), [](const Row& a, const Row& b) {
       return std::tie(a.id, a.frame) < std::tie(b.id, b.frame);
     });
-    AtomicFileWriter out(out_dir / (s.clip + ".csv"));
+    OutputFile out(out_dir / (s.clip + ".csv"));
     out.stream() << "stream,frame,stamp,cx,cy,area,aspect_ratio,theta_gt\n";
     std::set<std::string> vehicles;
     const Row* previous = nullptr;

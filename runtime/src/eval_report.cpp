@@ -126,7 +126,7 @@ void write_experiment(const ExperimentResult& r, const ExperimentConfig& cfg, co
                                          &row.mean_jerk, &row.mae_pred,  &row.rmse_pred};
   };
   {
-    AtomicFileWriter w(dir / "results.csv");
+    OutputFile w(dir / "results.csv");
     auto& out = w.stream();
     out << "condition,level,gate,policy,trials";
     for (const char* m : metric_names) out << "," << m;
@@ -141,7 +141,7 @@ void write_experiment(const ExperimentResult& r, const ExperimentConfig& cfg, co
     w.commit();
   }
   {
-    AtomicFileWriter w(dir / "results.json");
+    OutputFile w(dir / "results.json");
     auto& out = w.stream();
     out << "{\n  \"data\": \"" << r.data << "\",\n  \"calibration_frames\": " << r.calibration_frames
         << ",\n  \"test_frames\": " << r.test_frames << ",\n  \"tau_area\": " << format_double(r.calibration.tau_area)
@@ -161,7 +161,7 @@ void write_experiment(const ExperimentResult& r, const ExperimentConfig& cfg, co
     w.commit();
   }
   {
-    AtomicFileWriter w(dir / "calibration.csv");
+    OutputFile w(dir / "calibration.csv");
     auto& out = w.stream();
     out << "tau_area,tau_sigma,exec_frac,mae_exec,mean_jerk,pareto,chosen\n";
     for (const auto& p : r.calibration.grid)
@@ -171,7 +171,7 @@ void write_experiment(const ExperimentResult& r, const ExperimentConfig& cfg, co
     w.commit();
   }
   {
-    AtomicFileWriter w(dir / "timeseries.csv");
+    OutputFile w(dir / "timeseries.csv");
     auto& out = w.stream();
     out << "condition,level,frame,theta_gt,theta_hat,hold";
     for (const auto& p : r.policies) out << ",u_" << p;
@@ -212,12 +212,12 @@ void write_experiment(const ExperimentResult& r, const ExperimentConfig& cfg, co
     tables << "\n";
   }
   {
-    AtomicFileWriter w(dir / "tables.md");
+    OutputFile w(dir / "tables.md");
     w.stream() << tables.str();
     w.commit();
   }
   {
-    AtomicFileWriter w(dir / "report.md");
+    OutputFile w(dir / "report.md");
     auto& out = w.stream();
     char b[512];
     out << "# confgate evaluation report\n\n";

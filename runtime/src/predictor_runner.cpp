@@ -1,6 +1,7 @@
 #include "confgate/runtime/predictor_runner.hpp"
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "confgate/runtime/input_error.hpp"
@@ -45,8 +46,9 @@ void predict_into(sdk::HeadingPredictor& predictor, ReplayInput& input) {
     throw InputError(input.file, 0, "", std::string("the predictor threw while predicting the rows: ") + e.what());
   }
   for (std::size_t i = 0; i < headings.size(); ++i) {
-    const bool rejected = !input.rejection_of_row.empty() && input.rejection_of_row[i] != SampleRejection::kNone;
-    if (rejected) continue;  // stays NaN: held, not judged
+    // A row the gate will reject anyway keeps its NaN: garbage in gives no verdict on the predictor.
+    if (!check_sample_content(sample_of_row(input, i), SampleLimits{}, std::numeric_limits<double>::quiet_NaN()).ok())
+      continue;
     if (!std::isfinite(headings[i]))
       throw InputError(input.file, input.line_of_row[i], "", "the predictor returned no finite heading for this row");
     input.rows[i].theta_hat = headings[i];

@@ -9,45 +9,57 @@
 
 namespace confgate::runtime {
 
-ReplayOutcome run_replay(const ReplayInput& input, PluginLoader& loader, const GateConfig& config) {
-  std::vector<DecisionEngine> engines;
-  engines.reserve(input.streams.size());
-  for (std::size_t s = 0; s < input.streams.size(); ++s) engines.push_back(build_engine(loader, config));
+ReplayOutcome run_replay(const ReplayInput& input, PluginLoader& loader, const GateConfig& config,
+                         const ReplayOptions& options) {
+  GateCoreOptions core_options;
+  core_options.limits = options.limits;
+  core_options.limits.ground_truth_required = input.has_ground_truth;
+  core_options.naming = FieldNaming::kReplayCsv;
+  core_options.prediction_required = true;
 
   ReplayOutcome out;
-  const std::size_t proxies = engines.front().proxy_count();
-  for (std::size_t i = 0; i < proxies; ++i) {
-    out.proxy_ids.push_back(engines.front().proxy(i).id);
-    out.proxy_classes.push_back(engines.front().proxy(i).class_name);
-  }
-  out.policy_class = engines.front().policy_class();
   out.decisions.resize(input.rows.size());
-  out.proxy_values.resize(input.rows.size() * proxies);
-
-  // Gather each stream's rows so its engine sees them as one contiguous batch.
+  out.rejection_of_row.assign(input.rows.size(), SampleRejection::kNone);
+  // Gather each stream's rows: each stream has its own gate, fed in order.
   std::vector<std::vector<std::size_t>> rows_of_stream(input.streams.size());
   for (std::size_t r = 0; r < input.rows.size(); ++r) rows_of_stream[input.stream_of_row[r]].push_back(r);
 
   std::vector<MetricsAccumulator> accumulators(input.streams.size());
-  std::vector<sdk::Observation> observations;
-  std::vector<Decision> decisions;
-  std::vector<sdk::ProxyVerdict> verdicts;
+  std::size_t proxies = 0;
   for (std::size_t s = 0; s < input.streams.size(); ++s) {
-    const auto& rows = rows_of_stream[s];
-    observations.clear();
-    for (std::size_t r : rows) observations.push_back(input.rows[r]);
-    decisions.resize(rows.size());
-    verdicts.resize(rows.size() * proxies);
-    engines[s].step_batch(observations, decisions, verdicts);
-    for (std::size_t j = 0; j < rows.size(); ++j) {
-      const std::size_t r = rows[j];
-      const Decision& d = decisions[j];
-      out.decisions[r] = d;
-      for (std::size_t i = 0; i < proxies; ++i) out.proxy_values[r * proxies + i] = verdicts[j * proxies + i].value;
-      // A rejected sample is not a frame of the experiment: its HOLD is issued, not scored.
-      if (input.rejection_of_row.empty() || input.rejection_of_row[r] == SampleRejection::kNone)
-        accumulators[s].add(input.rows[r].theta_hat, input.theta_gt[r], d.command, d.action == Action::kExecute);
+    GateCore core(build_engine(loader, config), nullptr, core_options);
+    Escalator escalator(options.escalation);
+    if (s == 0) {
+      const DecisionEngine& engine = core.engine();
+      proxies = engine.proxy_count();
+      for (std::size_t i = 0; i < proxies; ++i) {
+        out.proxy_ids.push_back(engine.proxy(i).id);
+        out.proxy_classes.push_back(engine.proxy(i).class_name);
+      }
+      out.policy_class = engine.policy_class();
+      out.proxy_values.assign(input.rows.size() * proxies, std::numeric_limits<double>::quiet_NaN());
     }
+    for (std::size_t r : rows_of_stream[s]) {
+      const Sample sample = sample_of_row(input, r);
+      // Replay's only clock is the capture stamp (staleness never applies).
+      GateOutput o = core.on_sample(sample, {sample.stamp, std::numeric_limits<double>::quiet_NaN()});
+      escalator.apply(o, sample.stamp);
+      out.decisions[r] = o.decision;
+      if (o.judged) {
+        const auto verdicts = core.engine().verdicts();
+        for (std::size_t i = 0; i < proxies; ++i) out.proxy_values[r * proxies + i] = verdicts[i].value;
+      }
+      if (!o.rejection.ok()) {
+        out.rejection_of_row[r] = o.rejection.reason;
+        ++out.rejected;
+        if (out.first_rejections.size() < 20)
+          out.first_rejections.push_back({input.line_of_row[r], o.rejection.reason, core.last_error()});
+      }
+      // Rejected samples and rows without a command are issued, not scored.
+      if (o.judged && o.decision.has_command)
+        accumulators[s].add(o.prediction, input.theta_gt[r], o.decision.command, o.decision.action == Action::kExecute);
+    }
+    out.skipped_frames += core.counters().skipped_sequences;
   }
   MetricsAccumulator pooled;
   for (const auto& a : accumulators) {
@@ -75,9 +87,9 @@ void write_decisions_csv(const std::filesystem::path& file, const ReplayInput& i
   for (std::size_t i = 0; i < proxies; ++i)
     if (outcome.proxy_classes[i] == kStabilityProxyClass) { sigma_index = i; break; }
 
-  AtomicFileWriter writer(file);
+  OutputFile writer(file);
   std::ostream& out = writer.stream();
-  out << "frame,theta_hat,theta_gt,area,sigma,action,hold_count,u,stream,failed";
+  out << "frame,theta_hat,theta_gt,area,sigma,action,hold_count,u,stream,failed,reason,rejection";
   for (const auto& id : outcome.proxy_ids) out << "," << csv_field("proxy." + id);
   out << "\n";
   std::string line;
@@ -92,17 +104,15 @@ void write_decisions_csv(const std::filesystem::path& file, const ReplayInput& i
     line += format_double(obs.area) + ",";
     line += (sigma_index < proxies ? number_or_empty(values[sigma_index]) : std::string()) + ",";
     line += action_name(d.action);
-    line += "," + std::to_string(d.hold_count) + "," + format_double(d.command) + ",";
+    line += "," + std::to_string(d.hold_count) + "," + (d.has_command ? format_double(d.command) : std::string()) + ",";
     line += csv_field(input.streams[input.stream_of_row[r]]) + ",";
     std::string failed;
-    const SampleRejection rejection = input.rejection_of_row.empty() ? SampleRejection::kNone : input.rejection_of_row[r];
-    if (rejection != SampleRejection::kNone) {
-      failed = std::string("rejected:") + sample_rejection_key(rejection);
-    } else {
-      for (std::size_t i = 0; i < proxies; ++i)
-        if (d.failed_mask & (1u << i)) failed += (failed.empty() ? "" : "|") + outcome.proxy_ids[i];
-    }
+    for (std::size_t i = 0; i < proxies; ++i)
+      if (d.failed_mask & (1u << i)) failed += (failed.empty() ? "" : "|") + outcome.proxy_ids[i];
     line += csv_field(failed);
+    line += std::string(",") + reason_name(d.reason) + ",";
+    const SampleRejection rejection = outcome.rejection_of_row[r];
+    if (rejection != SampleRejection::kNone) line += sample_rejection_key(rejection);
     for (std::size_t i = 0; i < proxies; ++i) line += "," + number_or_empty(values[i]);
     out << line << "\n";
   }
@@ -120,7 +130,7 @@ std::string metrics_json(const Metrics& m) {
 }
 
 void write_metrics_json(const std::filesystem::path& file, const Metrics& metrics) {
-  AtomicFileWriter writer(file);
+  OutputFile writer(file);
   writer.stream() << metrics_json(metrics) << "\n";
   writer.commit();
 }
@@ -148,18 +158,19 @@ std::string format_metrics_table(const ReplayInput& input, const ReplayOutcome& 
       outcome.metrics);
   out << "(angles in deg; mean_jerk in deg/step^2" << (input.has_ground_truth ? "" : "; no theta_gt column: error metrics n/a")
       << ")\n";
-  if (input.rejected > 0) {
+  if (outcome.rejected > 0) {
     std::size_t by[static_cast<std::size_t>(SampleRejection::kCount)] = {};
-    for (SampleRejection r : input.rejection_of_row) ++by[static_cast<std::size_t>(r)];
-    out << "rejected samples: " << input.rejected << " (held, not scored):";
+    for (SampleRejection r : outcome.rejection_of_row) ++by[static_cast<std::size_t>(r)];
+    out << "rejected samples: " << outcome.rejected << " (held, not scored):";
     for (std::size_t k = 1; k < static_cast<std::size_t>(SampleRejection::kCount); ++k)
       if (by[k]) out << " " << sample_rejection_key(static_cast<SampleRejection>(k)) << "=" << by[k];
     out << "\n";
-    for (const auto& r : input.first_rejections) out << "  " << input.file.string() << ":" << r.line << ": " << r.detail << "\n";
-    if (input.rejected > input.first_rejections.size())
-      out << "  ... and " << input.rejected - input.first_rejections.size() << " more (see the decisions CSV, failed = rejected:*)\n";
+    for (const auto& r : outcome.first_rejections) out << "  " << input.file.string() << ":" << r.line << ": " << r.detail << "\n";
+    if (outcome.rejected > outcome.first_rejections.size())
+      out << "  ... and " << outcome.rejected - outcome.first_rejections.size()
+          << " more (see the decisions CSV: reason REJECTED_INPUT, column rejection)\n";
   }
-  if (input.skipped_frames > 0) out << "skipped frame numbers: " << input.skipped_frames << " (gaps within streams)\n";
+  if (outcome.skipped_frames > 0) out << "skipped frame numbers: " << outcome.skipped_frames << " (gaps within streams)\n";
   return out.str();
 }
 

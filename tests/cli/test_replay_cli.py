@@ -114,14 +114,17 @@ class ReplayCli(unittest.TestCase):
         out, met = os.path.join(self.dir, "d.csv"), os.path.join(self.dir, "m.json")
         r = run("replay", src, "--out", out, "--metrics", met, "--gate", "area", "--policy", "freeze")
         self.assertEqual(r.returncode, 0, r.stderr)
-        self.assertIn("rejected samples: 3 (held, not scored): non_finite=1 area_out_of_range=1 frame_repeated_or_back=1",
+        self.assertIn("rejected samples: 3 (held, not scored): non_finite=1 area_out_of_range=1 sequence_repeated_or_back=1",
                       r.stdout)
         self.assertIn("bad.csv:4: area: 1.5 is outside (0, 1]", r.stdout)
-        self.assertIn("bad.csv:7: frame: 2 does not increase (previous frame was 5)", r.stdout)
+        self.assertIn("bad.csv:7: frame: 2 does not increase (the previous one was 5)", r.stdout)
         with open(out) as f:
             rows = list(csv.DictReader(f))
-        self.assertEqual([row["failed"] for row in rows],
-                         ["", "", "rejected:area_out_of_range", "rejected:non_finite", "", "rejected:frame_repeated_or_back"])
+        self.assertEqual([row["failed"] for row in rows], [""] * 6)  # proxy ids only: no proxy judged a rejected row
+        self.assertEqual([row["reason"] for row in rows],
+                         ["EXECUTED", "EXECUTED", "REJECTED_INPUT", "REJECTED_INPUT", "EXECUTED", "REJECTED_INPUT"])
+        self.assertEqual([row["rejection"] for row in rows],
+                         ["", "", "area_out_of_range", "non_finite", "", "sequence_repeated_or_back"])
         self.assertEqual([row["action"] for row in rows], ["EXECUTE", "EXECUTE", "HOLD", "HOLD", "EXECUTE", "HOLD"])
         self.assertEqual({row["u"] for row in rows}, {"10"})  # finite, and frozen at the last command
         with open(met) as f:
@@ -146,6 +149,54 @@ class ReplayCli(unittest.TestCase):
                 self.assertFalse(os.path.exists(out))
                 self.assertFalse(os.path.exists(met))
                 self.assertEqual(os.listdir(self.dir), ["bad.csv"])
+
+    # Issue 9, finding 6: outputs that destroyed data.
+    def test_output_equal_to_an_input_or_another_output_is_refused(self):
+        src = self.write("in.csv", SEQUENCE)
+        link = os.path.join(self.dir, "link.csv")
+        os.symlink(src, link)
+        for args, expect in [(["--out", src], "the output of --out is the same file as the input"),
+                             (["--out", link], "the output of --out is the same file as the input"),
+                             (["--metrics", os.path.join(self.dir, "..", os.path.basename(self.dir), "in.csv")],
+                              "the output of --metrics is the same file as the input"),
+                             (["--out", os.path.join(self.dir, "x"), "--metrics", os.path.join(self.dir, "x")],
+                              "the output of --metrics is the same file as that of --out")]:
+            with self.subTest(args):
+                r = run("replay", src, *args)
+                self.assertNotEqual(r.returncode, 0)
+                self.assertIn(expect, r.stderr)
+                with open(src) as f:
+                    self.assertEqual(f.read(), SEQUENCE)  # untouched
+                self.assertFalse(os.path.exists(os.path.join(self.dir, "x")))
+
+    def test_devices_fifos_and_stdout_are_written_in_place(self):
+        src = self.write("in.csv", SEQUENCE)
+        r = run("replay", src, "--out", "-")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertTrue(r.stdout.startswith("frame,theta_hat,theta_gt,area,sigma,action"), r.stdout)
+        self.assertEqual(len(r.stdout.splitlines()), 8)  # the table is not mixed into it
+        r = run("replay", src, "--metrics", "/dev/stdout", "-q")
+        self.assertEqual(json.loads(r.stdout)["frames"], 7)
+        # A character device stays one (as root the old temp-and-rename replaced it with a file).
+        dev = os.path.join(self.dir, "null")
+        os.mknod(dev, 0o666 | __import__("stat").S_IFCHR, os.makedev(1, 3))
+        self.assertEqual(run("replay", src, "--out", dev, "-q").returncode, 0)
+        self.assertTrue(__import__("stat").S_ISCHR(os.stat(dev).st_mode))
+        fifo = os.path.join(self.dir, "fifo")
+        os.mkfifo(fifo)
+        p = subprocess.Popen([BINARY, "replay", src, "--out", fifo, "-q"], stderr=subprocess.PIPE, text=True)
+        with open(fifo) as f:
+            lines = f.read().splitlines()
+        self.assertEqual(p.wait(timeout=30), 0, p.stderr.read())
+        self.assertEqual(len(lines), 8)
+        self.assertTrue(__import__("stat").S_ISFIFO(os.stat(fifo).st_mode))
+
+    # Issue 9, finding 7: a stream without newlines ate memory, then said "is empty".
+    def test_dev_zero_fails_fast_with_the_right_message(self):
+        r = subprocess.run([BINARY, "replay", "/dev/zero"], capture_output=True, text=True, timeout=20)
+        self.assertNotEqual(r.returncode, 0)
+        self.assertIn("/dev/zero:1: line is longer than 1048576 bytes", r.stderr)
+        self.assertLess(len(r.stderr), 400)
 
     def test_flag_for_unused_plugin_is_an_error(self):
         src = self.write("in.csv", SEQUENCE)

@@ -62,17 +62,17 @@ TEST(FormatDouble, RoundTripsExactly) {
   EXPECT_EQ(format_double(0.1), "0.1");
 }
 
-TEST(AtomicFileWriter, NothingAppearsWithoutCommit) {
+TEST(OutputFile, NothingAppearsWithoutCommit) {
   confgate::test::TempDir dir;
   const auto target = dir.path() / "out.csv";
   {
-    AtomicFileWriter w(target);
+    OutputFile w(target);
     w.stream() << "partial";
   }
   EXPECT_FALSE(std::filesystem::exists(target));
   EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
   {
-    AtomicFileWriter w(target);
+    OutputFile w(target);
     w.stream() << "done";
     w.commit();
   }

@@ -3,6 +3,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "confgate/runtime/csv.hpp"
 #include "confgate/runtime/input_error.hpp"
 #include "test_support.hpp"
 
@@ -47,7 +48,7 @@ TEST(ReplayInput, NonNumberNamesLineAndColumn) {
 }
 
 TEST(ReplayInput, NonFiniteRejected) {
-  EXPECT_THAT(error_of("1,0.5,0.5,0.1,1,nan,10\n"), HasSubstr("in.csv:2: column 'theta_hat': 'nan' is not finite"));
+  EXPECT_THAT(error_of("1,0.5,0.5,0.1,1,nan,10\n"), HasSubstr("in.csv:2: column 'theta_hat': nan is not finite"));
   EXPECT_THAT(error_of("1,0.5,0.5,0.1,1,10,inf\n"), HasSubstr("column 'theta_gt'"));
 }
 
@@ -60,7 +61,7 @@ TEST(ReplayInput, AreaOutsideUnitInterval) {
 
 TEST(ReplayInput, FramesMustIncreaseWithinStream) {
   EXPECT_THAT(error_of("2,0.5,0.5,0.1,1,10,10\n2,0.5,0.5,0.1,1,10,10\n"),
-              HasSubstr("in.csv:3: column 'frame': 2 does not increase (previous frame was 2)"));
+              HasSubstr("in.csv:3: column 'frame': 2 does not increase (the previous one was 2)"));
   EXPECT_THAT(error_of("1.5,0.5,0.5,0.1,1,10,10\n"), HasSubstr("not an integer"));
 }
 
@@ -79,36 +80,50 @@ TEST(ReplayInput, StampGoingBackWithinAStream) {
   EXPECT_THAT(msg, HasSubstr("in.csv:3: column 'stamp': 1.5 is earlier than the stream's previous stamp 2"));
 }
 
-// Reject mode: each bad sample is kept as a row with theta_hat NaN, counted
-// with its reason; good rows around it are untouched; gaps are counted.
-TEST(ReplayInput, RejectModeCountsEachBadSampleWithItsReason) {
+// Lenient mode reads bad samples as they are (the gate rejects them, see
+// test_replay.cpp); a file that is not readable still stops.
+TEST(ReplayInput, LenientModeKeepsBadSamplesAsRead) {
   confgate::test::TempDir dir;
-  const auto file = dir.write("in.csv",
-                              "frame,cx,cy,area,aspect_ratio,theta_hat,theta_gt\n"
-                              "1,0.5,0.5,0.1,1,10,10\n"   // ok
-                              "2,0.5,0.5,0,1,10,10\n"     // area 0
-                              "3,0.5,0.5,0.1,1,inf,10\n"  // theta_hat Inf
-                              "3,0.5,0.5,0.1,1,12,10\n"   // ok (frame 3 was rejected, so this one increases)
-                              "3,0.5,0.5,0.1,1,12,10\n"   // frame repeated
-                              "4,2.0,0.5,0.1,1,12,10\n"   // cx far outside
-                              "5,0.5,0.5,0.1,0,12,10\n"   // zero-height box
-                              "9,0.5,0.5,0.1,1,13,10\n");  // ok; frames 4..8 never accepted: 5 skipped
+  const auto file = dir.write("in.csv", std::string(kHeader) + "1,0.5,0.5,0.1,1,10,10\n2,0.5,0.5,0,1,inf,10\n2,0.5,0.5,0.1,1,12,10\n");
   ReplayInputOptions o;
-  o.reject_bad_samples = true;
+  o.validate_samples = false;
   const auto in = read_replay_input(file, o);
-  using R = SampleRejection;
-  EXPECT_EQ(in.rejection_of_row, (std::vector<R>{R::kNone, R::kArea, R::kNonFinite, R::kNone, R::kFrameOrder, R::kCentre,
-                                                 R::kAspectRatio, R::kNone}));
-  EXPECT_EQ(in.rejected, 5u);
-  EXPECT_EQ(in.skipped_frames, 1u + 5u);  // 1 -> 3 and 3 -> 9
-  for (std::size_t r = 0; r < in.rows.size(); ++r)
-    EXPECT_EQ(std::isnan(in.rows[r].theta_hat), in.rejection_of_row[r] != R::kNone) << r;
-  ASSERT_EQ(in.first_rejections.size(), 5u);
-  EXPECT_EQ(in.first_rejections[0].line, 3u);
-  EXPECT_THAT(in.first_rejections[0].detail, HasSubstr("area: 0 is outside (0, 1]"));
-  // A file that is not readable still stops, in either mode.
+  ASSERT_EQ(in.rows.size(), 3u);
+  EXPECT_EQ(in.rows[1].area, 0.0);
+  EXPECT_TRUE(std::isinf(in.rows[1].theta_hat));
+  EXPECT_EQ(in.rows[2].frame, 2);
   const auto broken = dir.write("broken.csv", "frame,cx,cy,area,aspect_ratio,theta_hat\n1,x,0.5,0.1,1,10\n");
   EXPECT_THAT(confgate::test::message_of<InputError>([&] { read_replay_input(broken, o); }), HasSubstr("is not a number"));
+}
+
+TEST(ReplayInput, PredictionBeyondTheLimitIsNotAHeading) {
+  EXPECT_THAT(error_of("1,0.5,0.5,0.1,1,1e308,10\n"), HasSubstr("column 'theta_hat': 1e+308 deg is beyond +-360 deg"));
+  EXPECT_THAT(error_of("1,0.5,0.5,0.1,1,-361,10\n"), HasSubstr("beyond +-360"));
+  confgate::test::TempDir dir;
+  EXPECT_NO_THROW(read_replay_input(dir.write("ok.csv", std::string(kHeader) + "1,0.5,0.5,0.1,1,-360,10\n")));
+}
+
+// Finding 5 (issue 9): the same column twice used to take the first silently.
+TEST(ReplayInput, RepeatedColumnIsAnError) {
+  EXPECT_THAT(error_of("1,0.5,0.5,0.1,1,10,10,11\n", "frame,cx,cy,area,aspect_ratio,theta_hat,theta_gt,theta_hat\n"),
+              HasSubstr("in.csv:1: column 'theta_hat': appears twice in the header (columns 6 and 8)"));
+}
+
+// Finding 7 (issue 9): unbounded lines; a long bad field quoted whole.
+TEST(ReplayInput, OverlongLineAndLongFieldsAreBounded) {
+  const std::string huge(kMaxCsvLineBytes + 10, 'x');
+  EXPECT_THAT(error_of(huge + "\n"), HasSubstr("in.csv:2: line is longer than 1048576 bytes"));
+  const std::string field(100000, '7');
+  const auto msg = error_of("1,0.5,0.5,0.1,1,10,10\n2,0.5," + field + "z,0.1,1,10,10\n");
+  EXPECT_THAT(msg, HasSubstr("in.csv:3: column 'cy': '7777"));
+  EXPECT_THAT(msg, HasSubstr("...' (100001 bytes) is not a number"));
+  EXPECT_LT(msg.size(), 300u);
+}
+
+TEST(ReplayInput, DevZeroFailsFastWithTheRightMessage) {
+  // No newline ever: the header line hits the bound instead of the memory.
+  EXPECT_THAT(confgate::test::message_of<InputError>([] { read_replay_input("/dev/zero"); }),
+              HasSubstr("/dev/zero:1: line is longer than 1048576 bytes"));
 }
 
 TEST(ReplayInput, HeaderOnlyIsAnError) { EXPECT_THAT(error_of(""), HasSubstr("no rows")); }

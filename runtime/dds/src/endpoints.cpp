@@ -16,6 +16,7 @@ void apply(Qos& q, QosKind kind, const QosTiming& t) {
   q.deadline().period = duration(t.deadline_s);
   q.liveliness().kind = AUTOMATIC_LIVELINESS_QOS;
   q.liveliness().lease_duration = duration(t.liveliness_lease_s);
+  q.ownership().kind = t.exclusive_ownership ? EXCLUSIVE_OWNERSHIP_QOS : SHARED_OWNERSHIP_QOS;
 }
 }  // namespace
 
@@ -28,6 +29,7 @@ DataWriterQos writer_qos(QosKind kind, const QosTiming& timing) {
   if (kind == QosKind::kReliable) q.reliable_writer_qos().times.heartbeatPeriod = duration(0.05);
   // Unbounded strings keep data sharing off by itself; say so explicitly.
   q.data_sharing().off();
+  q.ownership_strength().value = static_cast<std::uint32_t>(timing.ownership_strength);
   return q;
 }
 

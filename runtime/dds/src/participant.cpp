@@ -1,6 +1,10 @@
 #include "duration.hpp"
 #include "confgate/dds/participant.hpp"
 
+#include <arpa/inet.h>
+#include <ifaddrs.h>
+#include <netinet/in.h>
+
 #include <stdexcept>
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
@@ -14,6 +18,46 @@
 #include <fastrtps/utils/IPLocator.h>
 
 namespace confgate::dds {
+
+std::string ros_namespace_problem(const std::string& ns) {
+  if (ns.empty()) return "is empty";
+  if (ns.size() > 200) return "is longer than 200 characters";
+  if (ns.front() == '/' || ns.back() == '/') return "must not start or end with '/' (confgate namespaces are relative)";
+  std::size_t token_start = 0;
+  for (std::size_t i = 0; i <= ns.size(); ++i) {
+    if (i == ns.size() || ns[i] == '/') {
+      if (i == token_start) return "has an empty token ('//')";
+      if (ns[token_start] >= '0' && ns[token_start] <= '9') return "has a token starting with a digit";
+      token_start = i + 1;
+      continue;
+    }
+    const char c = ns[i];
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_';
+    if (!ok) return std::string("contains '") + c + "': ROS 2 names take letters, digits, '_' and '/'";
+    if (c == '_' && i > 0 && ns[i - 1] == '_') return "contains '__' (repeated underscores are reserved in ROS 2 names)";
+  }
+  return "";
+}
+
+std::string local_interface_problem(const std::string& address) {
+  in_addr wanted{};
+  if (::inet_pton(AF_INET, address.c_str(), &wanted) != 1) return "is not an IPv4 address";
+  ifaddrs* list = nullptr;
+  if (::getifaddrs(&list) != 0) return "";  // cannot tell: let DDS decide
+  std::string present;
+  bool found = false;
+  for (ifaddrs* i = list; i; i = i->ifa_next) {
+    if (!i->ifa_addr || i->ifa_addr->sa_family != AF_INET) continue;
+    const in_addr a = reinterpret_cast<const sockaddr_in*>(i->ifa_addr)->sin_addr;
+    char text[INET_ADDRSTRLEN] = {};
+    ::inet_ntop(AF_INET, &a, text, sizeof text);
+    present += (present.empty() ? "" : ", ") + std::string(text) + " (" + i->ifa_name + ")";
+    found |= a.s_addr == wanted.s_addr;
+  }
+  ::freeifaddrs(list);
+  return found ? "" : "is not an address of this host (it has: " + present + ")";
+}
+
 using namespace eprosima::fastdds::dds;
 
 namespace {

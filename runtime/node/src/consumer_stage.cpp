@@ -5,60 +5,94 @@
 
 #include "confgate/sdk/angles.hpp"
 #include "gate_stage.hpp"
+#include "wire_constants.hpp"
 
 namespace confgate::node {
 using namespace detail;
 using confgate_msgs::msg::HeadingCommand;
+using runtime::Action;
+using runtime::Reason;
+
+namespace {
+dds::QosTiming command_timing(const ConsumerStage& s) {
+  dds::QosTiming t{std::max(0.5, s.deadline_s * 2), 1.0, kCommandHistory};
+  t.exclusive_ownership = s.exclusive_ownership;
+  return t;
+}
+}  // namespace
 
 Consumer::Consumer(const ConsumerStage& s, dds::Participant& p)
     : stage_(s),
-      reader_(p, dds::ros_topic(s.ns, "heading_command"), dds::QosKind::kReliable,
-              {std::max(0.5, s.deadline_s * 2), 1.0, kCommandHistory},
+      reader_(p, dds::ros_topic(s.ns, "heading_command"), dds::QosKind::kReliable, command_timing(s),
               [this](const HeadingCommand& c) { on_command(c); }) {
   latencies_.reserve(1 << 20);
+  safe_events_.reserve(1024);
+  recovery_events_.reserve(1024);
   if (!s.command_log.empty()) log_.reserve(1 << 20);  // never grows on the DDS thread
+}
+
+void Consumer::enter_safe(SafeCause cause) {
+  if (safe_) return;
+  safe_ = true;  // keep_heading: yaw rate zero; stop: speed zero as well
+  ++safe_entries_;
+  ++safe_entries_by_cause_[static_cast<std::size_t>(cause)];
+  if (safe_events_.size() < safe_events_.capacity()) safe_events_.push_back(wall_now());
 }
 
 void Consumer::on_command(const HeadingCommand& c) {
   std::lock_guard lock(mutex_);
   ++received_;
   const double arrived = wall_now(), latency_ms = (arrived - seconds(c.header().stamp())) * 1e3;
-  if (!repeats_sequence(c.failed_proxy())) {
+  const double h = c.heading();
+  const bool has_heading = std::isfinite(h) && h >= -180.0 && h < 180.0;
+  const bool known = wire::known_action(c.action()) && wire::known_reason(c.reason());
+  const Action action = wire::to_action(c.action());
+  const Reason reason = wire::to_reason(c.reason());
+  // A heading is required except where the gate says there is none to apply.
+  const bool valid = known && (has_heading || (std::isnan(h) && (action == Action::kSafe || reason == Reason::kNoCommandYet)));
+  const bool new_sample = !have_sequence_ || c.sequence_number() > last_sequence_;
+  if (valid && new_sample) {
     ++fresh_;
     if (have_sequence_ && c.sequence_number() > last_sequence_ + 1) lost_ += c.sequence_number() - last_sequence_ - 1;
     if (!have_sequence_) first_sequence_ = c.sequence_number();
-    if (!have_sequence_ || c.sequence_number() > last_sequence_) last_sequence_ = c.sequence_number();
+    last_sequence_ = c.sequence_number();
     have_sequence_ = true;
     if (latencies_.size() < latencies_.capacity()) latencies_.push_back(latency_ms);
   }
-  if (log_.size() < log_.capacity()) {
-    const std::string& f = c.failed_proxy();
-    const char tag = f == kStaleTag ? 's' : f == kRejectedTag ? 'r' : f == kTimeoutTag ? 't' : 'f';
-    log_.push_back({arrived, c.heading(), latency_ms, yaw_, c.sequence_number(),
-                    c.hold_count(), c.action(), tag});
+  if (!valid) {
+    ++invalid_;  // never applied, never resets the deadline
+  } else {
+    ++by_reason_[static_cast<std::size_t>(reason)];
+    if (action == Action::kSafe) {
+      ++safe_commands_;
+      enter_safe(SafeCause::kGateSafe);
+    } else if (has_heading && runtime::built_on_fresh_perception(action, reason)) {
+      heading_ = h;
+      last_fresh_ = Clock::now();
+      fresh_seen_ = true;
+      if (safe_) {
+        safe_ = false;
+        ++recoveries_;
+        if (recovery_events_.size() < recovery_events_.capacity()) recovery_events_.push_back(arrived);
+      }
+    } else if (has_heading && !safe_) {
+      heading_ = h;  // a freeze hold repeats the last command: harmless, and never a revival
+    }
   }
-  if (std::isfinite(c.heading())) heading_ = c.heading();
-  else ++non_finite_;  // never applied; a confgate gate never sends one
-  last_command_ = Clock::now();
-  if (safe_) {
-    safe_ = false;
-    ++recoveries_;
-    recovery_events_.push_back(wall_now());
-  }
+  if (log_.size() < log_.capacity())
+    log_.push_back({arrived, h, latency_ms, yaw_, c.sequence_number(), c.hold_count(), c.action(), c.reason(),
+                    new_sample, valid, safe_});
 }
 
 void Consumer::tick() {
   std::lock_guard lock(mutex_);
-  if (received_ > 0 && !safe_ && since(last_command_) > stage_.deadline_s) {
-    safe_ = true;  // safe behaviour: keep the last heading, yaw rate zero
-    ++safe_entries_;
-    safe_events_.push_back(wall_now());
-  }
+  if (fresh_seen_ && !safe_ && since(last_fresh_) > stage_.deadline_s) enter_safe(SafeCause::kDeadline);
   // The simulated vehicle: yaw turns towards the commanded heading at up to
   // max_yaw_rate, along the shorter arc; in safe mode it does not turn.
   const auto now = Clock::now();
   const double dt = std::chrono::duration<double>(now - last_tick_).count();
   last_tick_ = now;
+  if (safe_) safe_seconds_ += dt;
   if (!std::isfinite(heading_)) return;
   if (!std::isfinite(yaw_)) yaw_ = heading_;
   if (!safe_) {
@@ -72,13 +106,21 @@ void Consumer::tick() {
 void Consumer::write_command_log() {
   if (stage_.command_log.empty()) return;
   std::lock_guard lock(mutex_);
-  runtime::AtomicFileWriter w(stage_.command_log);
-  w.stream() << "wall_time,sequence,heading,action,hold_count,source,latency_ms,yaw\n";
+  runtime::OutputFile w(stage_.command_log);
+  w.stream() << "wall_time,sequence,heading,action,reason,hold_count,source,latency_ms,yaw,valid,safe\n";
   for (const auto& c : log_) {
-    const char* source = c.tag == 's' ? "stale" : c.tag == 'r' ? "rejected" : c.tag == 't' ? "plugin_timeout" : "detection";
+    const bool known = wire::known_action(c.action) && wire::known_reason(c.reason);
+    const Reason r = wire::to_reason(c.reason);
+    // source: what the command answers (a new detection, or nothing new).
+    const char* source = !c.new_sample ? (r == Reason::kStale ? "stale"
+                                          : r == Reason::kRejectedInput ? "rejected"
+                                          : r == Reason::kPluginTimeout ? "plugin_timeout"
+                                                                        : "repeat")
+                                       : "detection";
     w.stream() << runtime::format_double(c.wall_time) << "," << c.sequence << "," << num(c.heading) << ","
-               << (c.action == 0 ? "EXECUTE" : "HOLD") << "," << c.hold_count << "," << source << ","
-               << num(c.latency_ms) << "," << num(c.yaw) << "\n";
+               << (known ? runtime::action_name(wire::to_action(c.action)) : "UNKNOWN") << ","
+               << (known ? runtime::reason_name(r) : "UNKNOWN") << "," << c.hold_count << "," << source << ","
+               << num(c.latency_ms) << "," << num(c.yaw) << "," << (c.valid ? 1 : 0) << "," << (c.safe ? 1 : 0) << "\n";
   }
   w.commit();
 }
@@ -94,10 +136,18 @@ std::string Consumer::report() {
   o << "{\"namespace\": \"" << escaped(stage_.ns) << "\", \"received\": " << received_ << ", \"fresh\": " << fresh_
     << ", \"lost\": " << lost_ << ", \"first_sequence\": " << first_sequence_ << ", \"latency_ms\": {\"p50\": "
     << num(pct(0.5)) << ", \"p99\": " << num(pct(0.99)) << ", \"max\": " << num(l.empty() ? kNaN : l.back())
-    << "}, \"safe_entries\": " << safe_entries_ << ", \"recoveries\": " << recoveries_
-    << ", \"deadline_misses\": " << reader_.deadline_misses() << ", \"command_writers\": " << reader_.distinct_writers()
-    << ", \"lost_on_topic\": " << reader_.sequence_gaps() << ", \"non_finite_commands\": " << non_finite_
-    << ", \"last_heading\": " << num(heading_) << ", \"yaw\": " << num(yaw_) << ", \"mean_yaw_tracking_error\": "
+    << "}, \"safe_behaviour\": \"" << (stage_.stop_when_safe ? "stop" : "keep_heading") << "\", \"safe_entries\": "
+    << safe_entries_ << ", \"safe_entries_by_cause\": {\"deadline\": " << safe_entries_by_cause_[0]
+    << ", \"gate_safe\": " << safe_entries_by_cause_[1] << "}, \"safe_at_exit\": " << (safe_ ? "true" : "false")
+    << ", \"safe_seconds\": " << num(safe_seconds_) << ", \"safe_commands\": " << safe_commands_
+    << ", \"recoveries\": " << recoveries_ << ", \"deadline_misses\": " << reader_.deadline_misses()
+    << ", \"command_writers\": " << reader_.distinct_writers()
+    << ", \"matched_command_writers\": " << reader_.matched_writer_count()
+    << ", \"lost_on_topic\": " << reader_.sequence_gaps() << ", \"invalid_commands\": " << invalid_
+    << ", \"commands_by_reason\": {";
+  for (std::size_t r = 0; r < by_reason_.size(); ++r)
+    o << (r ? ", " : "") << "\"" << runtime::reason_name(static_cast<Reason>(r)) << "\": " << by_reason_[r];
+  o << "}, \"last_heading\": " << num(heading_) << ", \"yaw\": " << num(yaw_) << ", \"mean_yaw_tracking_error\": "
     << num(tracking_samples_ ? tracking_error_sum_ / static_cast<double>(tracking_samples_) : kNaN)
     << ", \"safe_events\": " << list(safe_events_) << ", \"recovery_events\": " << list(recovery_events_) << "}";
   return o.str();

@@ -2,11 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 
-#include "confgate/runtime/features.hpp"
 #include "confgate/runtime/gate_builder.hpp"
 #include "confgate/runtime/gate_config.hpp"
+#include "wire_constants.hpp"
 
 namespace confgate::node {
 using namespace detail;
@@ -16,47 +17,39 @@ using confgate_msgs::msg::GateStatus;
 using confgate_msgs::msg::GateStatusPubSubType;
 using confgate_msgs::msg::HeadingCommand;
 using confgate_msgs::msg::HeadingCommandPubSubType;
+namespace status_health = confgate_msgs::msg::GateStatus_Constants;
 
 namespace {
 constexpr double kOfferedCommandDeadline = 0.5;  // [s]
-constexpr std::uint8_t kHealthOk = 0, kHealthStale = 1, kHealthError = 2;
-
-enum Reason : std::size_t {
-  kNonFinite, kArea, kCentre, kFuture, kSequence, kBackwards, kNoPrediction, kBusy, kReasonCount
-};
-constexpr const char* kReasonKeys[kReasonCount] = {"non_finite_or_bad_box", "area_out_of_range", "centre_far_outside",
-                                                   "timestamp_from_future", "sequence_repeated_or_back",
-                                                   "timestamp_backwards", "no_prediction", "gate_busy"};
+constexpr std::size_t kReasons = static_cast<std::size_t>(runtime::Reason::kCount);
+constexpr std::size_t kRejections = static_cast<std::size_t>(runtime::SampleRejection::kCount);
 
 std::int64_t now_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count();
 }
+double steady_now() { return std::chrono::duration<double>(Clock::now().time_since_epoch()).count(); }
+runtime::GateClock clock_now() { return {steady_now(), wall_now()}; }
 }  // namespace
 
 struct Gate::Stream {
   std::string ns;
-  // Engine side: the worker, and the status thread when it gets the lock.
-  std::mutex mutex;
-  std::optional<runtime::DecisionEngine> engine;
-  runtime::PluginPtr<sdk::HeadingPredictor> predictor;
+  // Decision side: the worker (or DDS thread), and the status thread when it gets the lock.
+  std::mutex core_mutex;
+  std::optional<runtime::GateCore> core;
+  runtime::MetricsAccumulator metrics;  // against the simulator's ground truth, when sent
+  // Publish side: every command of this stream goes out under this lock.
+  std::mutex publish_mutex;
+  runtime::Escalator escalator;
+  HeadingCommand command;
+  std::array<std::uint64_t, kReasons> published_by_reason{};
   std::unique_ptr<dds::Writer<HeadingCommand, HeadingCommandPubSubType>> commands;
   std::unique_ptr<dds::Writer<GateStatus, GateStatusPubSubType>> status;
-  Clock::time_point last_detection = Clock::now();
-  bool seen = false, has_command = false;
-  std::atomic<bool> stale{true};
-  double last_prediction = kNaN, last_stamp = 0.0;
-  std::uint64_t received = 0, stale_commands = 0, restarts = 0, first_sequence = 0, skipped = 0;
-  std::uint64_t predictor_faults = 0, fault_frames = 0, rejected_commands = 0;
-  std::array<std::uint64_t, kReasonCount> rejected_by{};
-  std::vector<double> stale_events, resume_events;
-  std::string last_error, predictor_error;
-  runtime::MetricsAccumulator metrics;  // against the simulator's ground truth, when sent
-  HeadingCommand command;
-  // Read by the status thread even while the worker is stuck in a plugin.
-  std::atomic<std::uint64_t> executed{0}, held{0}, rejected{0}, stale_periods{0}, last_sequence{0};
+  // Readable without any lock, e.g. by the status thread while a plugin hangs.
+  std::atomic<std::uint64_t> executed{0}, held{0}, safe_commands{0}, rejected{0}, stale_periods{0};
   std::atomic<std::uint64_t> faults_seen{0}, busy_rejected{0};  // fault frames + predictor faults, for health
-  std::atomic<double> last_command{kNaN};
-  std::atomic<std::uint32_t> last_hold_count{0};
+  std::atomic<std::uint8_t> last_reason{0};
+  std::atomic<bool> safe{false}, escalated{false};
+  std::atomic<std::uint64_t> escalations{0};
   // DDS thread -> worker.
   std::mutex queue_mutex;
   std::condition_variable queue_cv;
@@ -70,10 +63,11 @@ struct Gate::Stream {
   // Status thread only.
   bool hung = false;
   std::uint64_t hangs = 0, timeout_commands = 0, faults_at_last_tick = 0;
-  std::string hang_error;
+  std::string hang_error, writer_warning;
   std::vector<double> hang_events, unhang_events;
+  std::vector<std::string> extra_writer_guids;  // every GUID ever seen beyond the first writer
+  std::size_t input_writers = 0, max_input_writers = 0;
   Clock::time_point last_watchdog_hold;
-  HeadingCommand watchdog_command;
   // Last: destroyed first, so no callback runs into a half-destroyed stream.
   std::unique_ptr<dds::Reader<Detection, DetectionPubSubType>> detections;
 };
@@ -84,24 +78,37 @@ Gate::Gate(const GateStage& s, runtime::PluginLoader& loader, dds::Participant& 
   // Offered (writer) deadlines must not exceed requested (reader) ones: the
   // gate writes commands at least every status period even when the stream
   // is stale, so it can offer 0.5 s; every confgate reader requests >= 0.5 s.
-  const dds::QosTiming sensor{std::max(0.5, s.stale_timeout_s), 1.0}, reliable{kOfferedCommandDeadline, 1.0, kCommandHistory};
+  const dds::QosTiming sensor{std::max(0.5, s.stale_timeout_s), 1.0};
+  dds::QosTiming reliable{kOfferedCommandDeadline, 1.0, kCommandHistory};
+  dds::QosTiming command_qos = reliable;
+  command_qos.exclusive_ownership = s.exclusive_ownership;
+  command_qos.ownership_strength = s.ownership_strength;
   if (s.status_period_s > kOfferedCommandDeadline)
     throw std::invalid_argument("node.gate.status_period_s must be <= 0.5 s (the command deadline the gate offers)");
+  runtime::GateCoreOptions options;
+  options.limits.prediction_limit_deg = s.prediction_limit_deg;
+  options.limits.max_clock_skew_s = s.max_clock_skew_s;
+  options.stale_timeout_s = s.stale_timeout_s;
+  options.naming = runtime::FieldNaming::kDetectionMessage;
   for (const auto& ns : s.namespaces) {
     auto st = std::make_unique<Stream>();
     st->ns = ns;
-    st->engine.emplace(runtime::build_engine(loader, config));
-    if (s.predictor) st->predictor = make_predictor(loader, *s.predictor);
+    st->core.emplace(runtime::build_engine(loader, config), s.predictor ? make_predictor(loader, *s.predictor) : nullptr,
+                     options);
+    st->escalator = runtime::Escalator(s.escalation);
     st->commands = std::make_unique<dds::Writer<HeadingCommand, HeadingCommandPubSubType>>(
-        p, dds::ros_topic(ns, "heading_command"), dds::QosKind::kReliable, reliable);
+        p, dds::ros_topic(ns, "heading_command"), dds::QosKind::kReliable, command_qos);
     st->status = std::make_unique<dds::Writer<GateStatus, GateStatusPubSubType>>(
         p, dds::ros_topic(ns, "gate_status"), dds::QosKind::kReliable, reliable);
     Stream* raw = st.get();
-    for (std::size_t i = 0; i < raw->engine->proxy_count(); ++i)
-      raw->command.proxy_names().push_back(raw->engine->proxy(i).id);
+    const runtime::DecisionEngine& engine = raw->core->engine();
+    for (std::size_t i = 0; i < engine.proxy_count(); ++i) raw->command.proxy_names().push_back(engine.proxy(i).id);
+    raw->command.proxy_values().assign(engine.proxy_count(), kNaN);
     raw->command.stream_id(ns);
-    raw->command.policy(raw->engine->policy_class());
-    raw->watchdog_command = raw->command;
+    raw->command.policy(engine.policy_class());
+    raw->command.header().frame_id(ns + "/base_link");
+    raw->hang_events.reserve(64);
+    raw->unhang_events.reserve(64);
     // auto: inline only when nothing else can stall: one namespace, and no
     // camera in this process (its writes would run the plugins on its thread).
     const bool threaded =
@@ -141,14 +148,15 @@ Gate::~Gate() {
     s->queue_cv.notify_one();
   }
   for (auto& s : streams_) {
-    if (!finishes_within_budget(*s)) {
+    if (!s->worker.joinable()) continue;  // inline isolation: no worker
+    if (finishes_within_budget(*s)) {
+      s->worker.join();
+    } else {
       // Stuck in a plugin: joining would never return. Leave the thread and
       // its stream (leaked on purpose) to the end of the process.
       s->abandoned = true;
       s->worker.detach();
       (void)s.release();
-    } else if (s->worker.joinable()) {
-      s->worker.join();
     }
   }
 }
@@ -168,7 +176,7 @@ void Gate::enqueue(Stream& s, const Detection& d) noexcept {
   s.queue_cv.notify_one();
 }
 
-void Gate::work(Stream& s) {
+void Gate::work(Stream& s) noexcept {
   Detection current;
   for (;;) {
     {
@@ -184,131 +192,79 @@ void Gate::work(Stream& s) {
 }
 
 void Gate::gate_one(Stream& s, const Detection& d) noexcept {
-  std::lock_guard lock(s.mutex);
+  std::lock_guard core_lock(s.core_mutex);
   s.busy_sequence = d.sequence_number();
   s.busy_since_ns = now_ns();
-  try {
-    process(s, d);
-  } catch (...) {
-    s.last_error = "internal error while gating a detection";  // never expected; never fatal
-  }
-  s.busy_since_ns = 0;
+  runtime::Sample sample;
+  sample.sequence = d.sequence_number();
+  sample.stamp = seconds(d.header().stamp());
+  sample.cx = d.cx();
+  sample.cy = d.cy();
+  sample.area = d.area();
+  sample.aspect_ratio = d.aspect_ratio();
+  sample.score = d.score();
+  sample.prediction = d.prediction();
+  sample.ground_truth = d.ground_truth();
+  runtime::GateCore& core = *s.core;
+  const runtime::GateClock now = clock_now();
+  runtime::GateOutput out = core.on_sample(sample, now);  // the plugins run here
+  s.rejected = core.counters().rejected + s.busy_rejected.load();
+  if (out.decision.fault != runtime::PluginFault::kNone) ++s.faults_seen;
+  if (out.judged && out.decision.has_command)
+    s.metrics.add(out.prediction, sample.ground_truth, out.decision.command,
+                  out.decision.action == runtime::Action::kExecute);
+  // Proxy values of this frame while the engine is still ours.
+  const auto verdicts = core.engine().verdicts();
+  std::lock_guard publish_lock(s.publish_mutex);
+  auto& values = s.command.proxy_values();
+  for (std::size_t i = 0; i < values.size(); ++i) values[i] = out.judged ? verdicts[i].value : kNaN;
+  publish(s, out, now.steady);
+  s.busy_since_ns = 0;  // under the publish lock: the watchdog sees this frame either busy or published
 }
 
-void Gate::process(Stream& s, const Detection& d) {
-  ++s.received;
-  const auto reject = [&](Reason reason, std::string why) {
-    ++s.rejected;
-    ++s.rejected_by[reason];
-    s.last_error = std::move(why);
-    // The gate HOLDs: the UGV gets the policy's command towards the last good prediction.
-    if (s.has_command && std::isfinite(s.last_prediction)) {
-      builtin_interfaces::msg::Time now;
-      set_stamp(now, wall_now());
-      publish(s, s.engine->hold(s.last_prediction), now, s.last_sequence, s.last_prediction, kRejectedTag);
-      ++s.rejected_commands;
-    }
-  };
-  if (!(std::isfinite(d.cx()) && std::isfinite(d.cy()) && std::isfinite(d.aspect_ratio()) && d.aspect_ratio() > 0))
-    return reject(kNonFinite, "non-finite features or non-positive aspect ratio");
-  if (!(d.area() > 0.0 && d.area() <= 1.0)) return reject(kArea, "area outside (0, 1]");
-  if (!runtime::centre_plausible(d.cx(), d.cy()))
-    return reject(kCentre, "box centre far outside the image (cx, cy must lie in [-0.5, 1.5])");
-  const double stamp = seconds(d.header().stamp());
-  if (stamp > wall_now() + stage_.max_clock_skew_s)
-    return reject(kFuture, "timestamp from the future (more than node.gate.max_clock_skew_s ahead: clocks out of sync?)");
-  // A stale stream accepts any sequence number and stamp: its source may have
-  // restarted (counting from 1 again), and that must resume without a restart here.
-  const bool stale = !s.seen || since(s.last_detection) > stage_.stale_timeout_s;
-  const std::uint64_t last = s.last_sequence;
-  if (s.seen && !stale && d.sequence_number() <= last) return reject(kSequence, "sequence number repeated or going back");
-  if (s.seen && !stale && stamp < s.last_stamp) return reject(kBackwards, "timestamp going backwards");
-  if (s.seen && stale && d.sequence_number() <= last) ++s.restarts;
-  if (s.seen && !stale && d.sequence_number() > last + 1) s.skipped += d.sequence_number() - last - 1;
-  double prediction = d.prediction();
-  if (!std::isfinite(prediction)) {
-    if (!s.predictor) return reject(kNoPrediction, "detection carries no prediction and the gate has no predictor");
-    prediction = guarded_predict(*s.predictor, {d.cx(), d.cy(), d.area(), d.aspect_ratio()}, &s.predictor_error);
-    if (!std::isfinite(prediction)) {
-      ++s.predictor_faults;
-      ++s.faults_seen;
-      s.last_error = s.predictor_error.empty() ? "predictor returned no finite heading: frame held" : s.predictor_error;
-    }
-  }
-  sdk::Observation o;
-  o.frame = static_cast<std::int64_t>(d.sequence_number());
-  o.cx = d.cx();
-  o.cy = d.cy();
-  o.area = d.area();
-  o.aspect_ratio = d.aspect_ratio();
-  o.theta_hat = prediction;
-  o.stamp = stamp;
-  o.score = d.score();
-  if (s.seen && s.stale) s.resume_events.push_back(wall_now());
-  if (!s.seen) s.first_sequence = d.sequence_number();
-  s.seen = true;
-  s.stale = false;
-  s.last_detection = Clock::now();
-  s.last_sequence = d.sequence_number();
-  s.last_stamp = stamp;
-  // No prediction and no command yet: nothing to hold, so nothing to issue.
-  if (!std::isfinite(prediction) && !s.has_command) return;
-  const runtime::Decision decision = s.engine->step(o);  // a NaN prediction holds the last command
-  if (decision.fault != runtime::PluginFault::kNone) {
-    ++s.fault_frames;
-    ++s.faults_seen;
-    s.last_error = s.engine->last_fault();
-  }
-  if (std::isfinite(prediction)) s.last_prediction = prediction;
-  publish(s, decision, d.header().stamp(), d.sequence_number(), std::isfinite(prediction) ? prediction : s.last_prediction);
-  if (std::isfinite(prediction))
-    s.metrics.add(prediction, d.ground_truth(), decision.command, decision.action == runtime::Action::kExecute);
-}
-
-void Gate::publish(Stream& s, const runtime::Decision& decision, const builtin_interfaces::msg::Time& stamp,
-                   std::uint64_t sequence, double prediction, const char* tag) {
+void Gate::publish(Stream& s, runtime::GateOutput& out, double steady) noexcept {
   if (s.abandoned) return;  // shutdown went on without this worker: its writers are gone
+  s.escalator.apply(out, steady);
+  const runtime::Decision& d = out.decision;
   HeadingCommand& c = s.command;
-  c.header().stamp(stamp);
-  c.header().frame_id(s.ns + "/base_link");
-  c.sequence_number(sequence);
-  c.heading(decision.command);
-  c.prediction(prediction);
-  c.action(decision.action == runtime::Action::kExecute ? 0 : 1);
-  c.hold_count(decision.hold_count);
-  c.proxy_values().resize(s.engine->proxy_count());
-  std::string failed;
-  const auto verdicts = s.engine->verdicts();
-  for (std::size_t i = 0; i < s.engine->proxy_count(); ++i) {
-    c.proxy_values()[i] = verdicts[i].value;
-    if (decision.failed_mask & (1u << i)) failed += (failed.empty() ? "" : "|") + s.engine->proxy(i).id;
-  }
-  if (tag) failed = tag;
-  c.failed_proxy(failed);
-  (decision.action == runtime::Action::kExecute ? s.executed : s.held) += 1;
-  s.has_command = true;
-  s.last_command = decision.command;
-  s.last_hold_count = decision.hold_count;
+  set_stamp(c.header().stamp(), std::isfinite(out.stamp) ? out.stamp : wall_now());
+  c.sequence_number(out.sequence);
+  c.heading(d.has_command ? d.command : kNaN);
+  c.prediction(out.prediction);
+  c.action(wire::action(d.action));
+  c.reason(wire::reason(d.reason));
+  c.hold_count(d.hold_count);
+  if (!out.judged)
+    for (auto& v : c.proxy_values()) v = kNaN;
+  std::string& failed = c.failed_proxy();
+  failed.clear();  // keeps its capacity: no allocation once the ids have been written once
+  const runtime::DecisionEngine& engine = s.core->engine();  // ids only: immutable after construction
+  for (std::size_t i = 0; i < c.proxy_names().size(); ++i)
+    if (d.failed_mask & (1u << i)) {
+      if (!failed.empty()) failed += '|';
+      failed += engine.proxy(i).id;
+    }
+  ++s.published_by_reason[static_cast<std::size_t>(d.reason)];
+  (d.action == runtime::Action::kExecute ? s.executed : d.action == runtime::Action::kHold ? s.held : s.safe_commands) += 1;
+  s.last_reason = c.reason();
+  s.safe = s.escalator.safe();
+  s.escalated = s.escalator.escalated();
+  s.escalations = s.escalator.escalations();
   s.commands->write(c);
 }
 
 // Status thread, while the worker is stuck in a plugin: repeat the last
 // command (freeze) so the UGV is neither left without commands nor steered.
-void Gate::watchdog_hold(Stream& s) {
-  const double command = s.last_command;
-  if (!std::isfinite(command)) return;
-  HeadingCommand& c = s.watchdog_command;
-  set_stamp(c.header().stamp(), wall_now());
-  c.header().frame_id(s.ns + "/base_link");
-  c.sequence_number(s.last_sequence);
-  c.heading(command);
-  c.prediction(command);
-  c.action(1);
-  c.hold_count(s.last_hold_count + static_cast<std::uint32_t>(++s.timeout_commands));
-  c.proxy_values().clear();
-  c.failed_proxy(kTimeoutTag);
-  ++s.held;
-  s.commands->write(c);
+void Gate::watchdog_hold(Stream& s) noexcept {
+  std::lock_guard publish_lock(s.publish_mutex);
+  const std::int64_t busy = s.busy_since_ns;
+  if (busy == 0) return;  // the frame was published meanwhile: nothing to cover for
+  const double now = steady_now();
+  const double since_s = now - static_cast<double>(now_ns() - busy) * 1e-9;
+  std::optional<runtime::GateOutput> out = s.escalator.timeout_hold(now, since_s);
+  if (!out) return;  // nothing published yet: no command to repeat
+  ++s.timeout_commands;
+  publish(s, *out, now);
 }
 
 void Gate::watch() {
@@ -338,43 +294,70 @@ void Gate::watch() {
   }
 }
 
+// A second writer on the input: a second camera, a replayed bag, or an intruder.
+void Gate::check_input_writers(Stream& s) {
+  const std::vector<std::string> guids = s.detections->matched_writer_guids();
+  s.input_writers = guids.size();
+  s.max_input_writers = std::max(s.max_input_writers, guids.size());
+  for (std::size_t i = 1; i < guids.size(); ++i) {
+    if (std::find(s.extra_writer_guids.begin(), s.extra_writer_guids.end(), guids[i]) != s.extra_writer_guids.end())
+      continue;
+    s.extra_writer_guids.push_back(guids[i]);
+    std::fprintf(stderr, "confgate node: WARN: %zu writers on %s (first %s, now also %s): detections from all are gated as one stream\n",
+                 guids.size(), dds::ros_topic(s.ns, "detections").c_str(), guids[0].c_str(), guids[i].c_str());
+  }
+  s.writer_warning = guids.size() > 1 ? std::to_string(guids.size()) + " writers on " + dds::ros_topic(s.ns, "detections") +
+                                             ", e.g. " + guids.back()
+                                       : std::string();
+}
+
 void Gate::tick() {
   watch();
   for (auto& sp : streams_) {
     Stream& s = *sp;
+    check_input_writers(s);
     GateStatus st;
     set_stamp(st.header().stamp(), wall_now());
     st.header().frame_id(s.ns + "/gate");
     st.stream_id(s.ns);
+    std::string error;
+    bool stale = false;
     if (s.hung) {
-      st.health(kHealthError);
-      st.last_error(s.hang_error);
+      error = s.hang_error;
     } else {
-      std::unique_lock lock(s.mutex, std::try_to_lock);
-      if (lock.owns_lock()) {
-        const bool stale_now = !s.seen || since(s.last_detection) > stage_.stale_timeout_s;
-        if (stale_now) {
-          if (s.seen && !s.stale) s.stale_events.push_back(wall_now());
-          s.stale = true;
+      std::unique_lock core_lock(s.core_mutex, std::try_to_lock);
+      if (core_lock.owns_lock()) {
+        runtime::GateCore& core = *s.core;
+        const runtime::GateClock now = clock_now();
+        std::optional<runtime::GateOutput> out = core.on_idle(now);
+        if (out) {
           ++s.stale_periods;
-          if (s.has_command && std::isfinite(s.last_prediction)) {
-            const runtime::Decision d = s.engine->hold(s.last_prediction);
-            builtin_interfaces::msg::Time now;
-            set_stamp(now, wall_now());
-            publish(s, d, now, s.last_sequence, s.last_prediction, kStaleTag);
-            ++s.stale_commands;
-          }
+          std::lock_guard publish_lock(s.publish_mutex);
+          publish(s, *out, now.steady);
         }
-        st.last_error(s.last_error);
+        stale = core.marked_stale() || !core.counters().accepted;
+        error = core.last_error();
       }
-      const std::uint64_t faults = s.faults_seen;
-      st.health(faults != s.faults_at_last_tick ? kHealthError : (s.stale ? kHealthStale : kHealthOk));
-      s.faults_at_last_tick = faults;
     }
+    const std::uint64_t faults = s.faults_seen;
+    // Escalation with action "warn" publishes no SAFE: the status says it instead.
+    const bool warn = s.input_writers > 1 || (!stage_.escalation.publish_safe && s.escalated);
+    std::uint8_t health = status_health::OK;
+    if (s.hung || faults != s.faults_at_last_tick) health = status_health::ERROR;
+    else if (stale) health = status_health::STALE;
+    else if (warn) health = status_health::WARN;
+    s.faults_at_last_tick = faults;
+    if (!s.hung && !s.writer_warning.empty()) error = s.writer_warning;
+    st.health(health);
+    st.last_error(error);
     st.executed(s.executed);
-    st.held(s.held);
+    st.held(s.held + s.safe_commands);
     st.rejected(s.rejected);
     st.stale(s.stale_periods);
+    st.last_reason(s.last_reason);
+    st.safe(s.safe);
+    st.escalations(s.escalations);
+    st.input_writers(static_cast<std::uint32_t>(s.input_writers));
     s.status->write(st);
   }
 }
@@ -389,36 +372,63 @@ void Gate::drain(double timeout_s) {
 }
 
 std::string Gate::report() {
+  const double steady_to_wall = wall_now() - steady_now();
+  const auto wall_list = [&](const std::vector<double>& steady) {
+    std::vector<double> w;
+    for (double t : steady) w.push_back(t + steady_to_wall);
+    return list(w);
+  };
   std::ostringstream o;
   o << "[";
   for (std::size_t i = 0; i < streams_.size(); ++i) {
     Stream& s = *streams_[i];
     // A worker stuck in a plugin holds the stream: wait a little, then report
     // what is readable without the lock.
-    std::unique_lock lock(s.mutex, std::defer_lock);
+    std::unique_lock lock(s.core_mutex, std::defer_lock);
     for (int tries = 0; tries < 50 && !lock.try_lock(); ++tries) std::this_thread::sleep_for(std::chrono::milliseconds(10));
     o << (i ? ", " : "") << "{\"namespace\": \"" << escaped(s.ns) << "\", \"executed\": " << s.executed
-      << ", \"held\": " << s.held << ", \"rejected\": " << s.rejected << ", \"stale_periods\": " << s.stale_periods
-      << ", \"plugin_hangs\": " << s.hangs << ", \"timeout_commands\": " << s.timeout_commands
-      << ", \"hang_events\": " << list(s.hang_events) << ", \"unhang_events\": " << list(s.unhang_events)
-      << ", \"hung_at_exit\": " << (lock.owns_lock() ? "false" : "true");
+      << ", \"held\": " << s.held << ", \"safe_commands\": " << s.safe_commands << ", \"rejected\": " << s.rejected
+      << ", \"stale_periods\": " << s.stale_periods << ", \"plugin_hangs\": " << s.hangs
+      << ", \"timeout_commands\": " << s.timeout_commands << ", \"hang_events\": " << list(s.hang_events)
+      << ", \"unhang_events\": " << list(s.unhang_events) << ", \"hung_at_exit\": " << (lock.owns_lock() ? "false" : "true")
+      << ", \"input_writers\": " << s.input_writers << ", \"max_input_writers\": " << s.max_input_writers
+      << ", \"extra_input_writer_guids\": [";
+    for (std::size_t g = 0; g < s.extra_writer_guids.size(); ++g)
+      o << (g ? ", " : "") << "\"" << escaped(s.extra_writer_guids[g]) << "\"";
+    o << "]";
+    {
+      std::lock_guard publish_lock(s.publish_mutex);
+      o << ", \"commands_by_reason\": {";
+      for (std::size_t r = 0; r < kReasons; ++r)
+        o << (r ? ", " : "") << "\"" << runtime::reason_name(static_cast<runtime::Reason>(r)) << "\": "
+          << s.published_by_reason[r];
+      o << "}, \"escalation\": {\"after_s\": " << num(stage_.escalation.after_s)
+        << ", \"action\": \"" << (stage_.escalation.publish_safe ? "safe" : "warn")
+        << "\", \"resume_frames\": " << stage_.escalation.resume_frames
+        << ", \"escalations\": " << s.escalator.escalations() << ", \"recoveries\": " << s.escalator.recoveries()
+        << ", \"escalation_events\": " << wall_list(s.escalator.escalation_times())
+        << ", \"recovery_events\": " << wall_list(s.escalator.recovery_times())
+        << ", \"safe_at_exit\": " << (s.escalator.safe() ? "true" : "false") << "}";
+    }
     if (lock.owns_lock()) {
+      const runtime::GateCore& core = *s.core;
+      const runtime::GateCounters& c = core.counters();
       const auto m = s.metrics.result();
-      const runtime::FaultCounts& f = s.engine->faults();
-      o << ", \"received\": " << s.received << ", \"rejected_by_reason\": {";
-      for (std::size_t r = 0; r < kReasonCount; ++r)
-        o << (r ? ", " : "") << "\"" << kReasonKeys[r] << "\": "
-          << (r == kBusy ? s.busy_rejected.load() : s.rejected_by[r]);
-      o << "}, \"rejected_commands\": " << s.rejected_commands << ", \"skipped_sequences\": " << s.skipped
-        << ", \"plugin_faults\": {\"proxy_threw\": " << f.proxy_threw << ", \"proxy_non_finite\": "
-        << f.proxy_non_finite << ", \"policy_threw\": " << f.policy_threw << ", \"policy_non_finite\": "
-        << f.policy_non_finite << ", \"predictor\": " << s.predictor_faults << ", \"frames\": " << s.fault_frames
-        << "}, \"stale_commands\": " << s.stale_commands << ", \"source_restarts\": " << s.restarts
-        << ", \"first_sequence\": " << s.first_sequence << ", \"stale_events\": " << list(s.stale_events)
-        << ", \"resume_events\": " << list(s.resume_events)
+      const runtime::FaultCounts& f = core.engine().faults();
+      o << ", \"received\": " << c.received << ", \"rejected_by_reason\": {";
+      for (std::size_t r = 1; r < kRejections; ++r)
+        o << (r > 1 ? ", " : "") << "\"" << runtime::sample_rejection_key(static_cast<runtime::SampleRejection>(r))
+          << "\": " << c.rejected_by[r];
+      o << ", \"gate_busy\": " << s.busy_rejected.load();
+      o << "}, \"skipped_sequences\": " << c.skipped_sequences << ", \"plugin_faults\": {\"proxy_threw\": "
+        << f.proxy_threw << ", \"proxy_non_finite\": " << f.proxy_non_finite << ", \"policy_threw\": " << f.policy_threw
+        << ", \"policy_non_finite\": " << f.policy_non_finite << ", \"predictor\": " << c.predictor_faults
+        << ", \"frames\": " << c.fault_frames << "}, \"stale_commands\": " << c.stale_outputs
+        << ", \"source_restarts\": " << c.source_restarts << ", \"first_sequence\": " << c.first_sequence
+        << ", \"stale_events\": " << list(core.stale_events()) << ", \"resume_events\": " << list(core.resume_events())
         << ", \"exec_frac\": " << num(m.exec_frac.value_or(kNaN)) << ", \"mae_issued\": "
         << num(m.mae_issued.value_or(kNaN)) << ", \"mae_pred\": " << num(m.mae_pred.value_or(kNaN))
-        << ", \"last_error\": \"" << escaped(s.last_error) << "\"";
+        << ", \"last_error\": \"" << escaped(core.last_error()) << "\"";
     }
     o << "}";
   }

@@ -1,17 +1,23 @@
-// The gate of a node: detections in, proxies + gate + HOLD policy, commands
-// and status out; one engine and one worker thread per namespace.
+// The gate of a node: the DDS adapter around runtime::GateCore (one per
+// namespace). Detections in; commands and status out.
 //
-// Isolation: the DDS thread only queues a detection; the stream's worker runs
-// the plugins. A plugin that throws or returns NaN is caught by the engine
-// (the frame HOLDs, the fault is counted and reported); one that does not
-// return within plugin_budget_ms is noticed by the status thread within 50
-// ms more, which reports health ERROR and keeps the UGV fed with freeze HOLDs (the last
-// command, failed_proxy "plugin_timeout") until the plugin returns. Other
-// namespaces and the node carry on. With isolation "inline" the plugins run
-// on the DDS thread instead (about 40 us less per detection on this machine;
-// the watchdog still feeds the UGV, but a hang also stalls the node's other
-// namespaces until the plugin returns). "auto" (the default) is inline for a
-// gate with one namespace and no camera in the same process, thread otherwise.
+// Threads and locks, per stream:
+// - The DDS thread only queues a detection; the stream's worker runs
+//   GateCore (the plugins) under the core lock. With isolation "inline" the
+//   DDS thread runs it instead (about 40 us less per detection; a hang then
+//   also stalls the node's other namespaces). "auto" (the default) is inline
+//   for one namespace and no camera in the process, thread otherwise.
+// - Every command of a stream is published under its publish lock, where the
+//   escalation rule is applied and the last command, hold count and reason
+//   are recorded as one unit. The worker takes it (inside the core lock) for
+//   each output and marks itself idle before releasing it; the watchdog and
+//   the status thread take it to publish PLUGIN_TIMEOUT and STALE holds. So a
+//   watchdog hold is never published after the fresh command of the frame it
+//   covered for.
+// - The watchdog (status thread, every 50 ms loop tick) notices a plugin call
+//   longer than plugin_budget_ms: health ERROR, and freeze HOLDs (reason
+//   PLUGIN_TIMEOUT, escalating to SAFE like any HOLD) once per status period
+//   until the plugin returns.
 #pragma once
 
 #include <array>
@@ -26,7 +32,8 @@
 
 #include "confgate/dds/endpoints.hpp"
 #include "confgate/node/node_config.hpp"
-#include "confgate/runtime/decision_engine.hpp"
+#include "confgate/runtime/escalation.hpp"
+#include "confgate/runtime/gate_core.hpp"
 #include "confgate/runtime/loader.hpp"
 #include "confgate/runtime/metrics.hpp"
 #include "confgate_msgs/msg/DetectionPubSubTypes.h"
@@ -65,12 +72,12 @@ class Gate {
  private:
   struct Stream;
   void enqueue(Stream& s, const confgate_msgs::msg::Detection& d) noexcept;
-  void work(Stream& s);
+  void work(Stream& s) noexcept;
   void gate_one(Stream& s, const confgate_msgs::msg::Detection& d) noexcept;
-  void process(Stream& s, const confgate_msgs::msg::Detection& d);
-  void publish(Stream& s, const runtime::Decision& decision, const builtin_interfaces::msg::Time& stamp,
-               std::uint64_t sequence, double prediction, const char* tag = nullptr);
-  void watchdog_hold(Stream& s);
+  // Caller holds s.publish_mutex.
+  void publish(Stream& s, runtime::GateOutput& out, double steady_now) noexcept;
+  void watchdog_hold(Stream& s) noexcept;
+  void check_input_writers(Stream& s);
   bool finishes_within_budget(Stream& s) const;
 
   GateStage stage_;

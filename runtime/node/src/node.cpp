@@ -73,7 +73,7 @@ std::string run_node(const NodeConfig& config, const std::atomic<bool>& stop) {
   const std::string report = o.str();
   if (consumer) consumer->write_command_log();
   if (!config.report.empty()) {
-    runtime::AtomicFileWriter w(config.report);
+    runtime::OutputFile w(config.report);
     w.stream() << report << "\n";
     w.commit();
   }

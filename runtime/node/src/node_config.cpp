@@ -2,9 +2,13 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
+#include <limits>
 #include <set>
 
 #include "confgate/runtime/input_error.hpp"
+#include "confgate/dds/participant.hpp"
+#include "confgate/runtime/output_file.hpp"
 #include "confgate/runtime/yaml_file.hpp"
 
 namespace confgate::node {
@@ -12,7 +16,9 @@ namespace fs = std::filesystem;
 using runtime::InputError;
 using runtime::load_yaml_file;
 using runtime::with_yaml_errors;
+using runtime::yaml_integer;
 using runtime::yaml_line;
+using runtime::yaml_number;
 
 namespace {
 
@@ -36,6 +42,21 @@ T get(const fs::path& f, const YAML::Node& n, const std::string& key, const char
   } catch (const YAML::Exception&) {
     throw InputError(f, yaml_line(n), key, std::string("expected ") + what);
   }
+}
+
+std::string ros_namespace(const fs::path& f, const YAML::Node& n, const std::string& key) {
+  const std::string ns = get<std::string>(f, n, key, "a ROS 2 namespace, e.g. uav1");
+  const std::string problem = dds::ros_namespace_problem(ns);
+  if (!problem.empty()) throw InputError(f, yaml_line(n), key, "'" + ns + "' " + problem);
+  return ns;
+}
+
+std::string one_of(const fs::path& f, const YAML::Node& n, const std::string& key, const std::set<std::string>& values) {
+  std::string list;
+  for (const auto& v : values) list += (list.empty() ? "" : ", ") + v;
+  const std::string v = get<std::string>(f, n, key, list.c_str());
+  if (!values.count(v)) throw InputError(f, yaml_line(n), key, "is '" + v + "'; must be one of: " + list);
+  return v;
 }
 
 PredictorSpec predictor(const fs::path& f, const YAML::Node& n, const std::string& where) {
@@ -67,15 +88,19 @@ NodeConfig read_node_config(const fs::path& file) {
           "duration_s", "report", "impairment", "security", "camera", "gate", "consumer"});
     NodeConfig c;
     if (n["name"]) c.name = get<std::string>(file, n["name"], "node.name", "a name");
-    if (n["domain"]) c.dds.domain = get<int>(file, n["domain"], "node.domain", "a domain id (0-232)");
-    if (c.dds.domain < 0 || c.dds.domain > 232) throw InputError(file, yaml_line(n["domain"]), "node.domain", "must be 0-232");
+    if (n["domain"]) c.dds.domain = static_cast<int>(yaml_integer(file, n["domain"], "node.domain", 0, 232));
     if (n["transport"]) c.dds.transport = get<std::string>(file, n["transport"], "node.transport", "default or udp");
     if (c.dds.transport != "default" && c.dds.transport != "udp")
       throw InputError(file, yaml_line(n["transport"]), "node.transport", "must be default or udp");
     if (n["discovery_server"]) c.dds.discovery_server = get<std::string>(file, n["discovery_server"], "node.discovery_server", "IP:PORT");
     if (const YAML::Node i = n["interfaces"]) {
       if (!i.IsSequence()) throw InputError(file, yaml_line(i), "node.interfaces", "expected a list of addresses, e.g. [127.0.0.1]");
-      for (const auto& a : i) c.dds.interfaces.push_back(get<std::string>(file, a, "node.interfaces", "an IPv4 address"));
+      for (const auto& a : i) {
+        const std::string address = get<std::string>(file, a, "node.interfaces", "an IPv4 address");
+        const std::string problem = dds::local_interface_problem(address);
+        if (!problem.empty()) throw InputError(file, yaml_line(a), "node.interfaces", address + " " + problem);
+        c.dds.interfaces.push_back(address);
+      }
     }
     if (n["profiles"]) {
       fs::path xml = get<std::string>(file, n["profiles"], "node.profiles", "a Fast DDS XML file");
@@ -89,13 +114,9 @@ NodeConfig read_node_config(const fs::path& file) {
     if (const YAML::Node i = n["impairment"]) {
       only(file, i, "node.impairment", {"loss_percent", "reorder_percent", "seed"});
       auto& m = c.dds.impairment;
-      if (i["loss_percent"]) m.loss_percent = get<double>(file, i["loss_percent"], "node.impairment.loss_percent", "a percentage");
-      if (!(m.loss_percent >= 0 && m.loss_percent < 100))
-        throw InputError(file, yaml_line(i["loss_percent"]), "node.impairment.loss_percent", "must be in [0, 100)");
+      if (i["loss_percent"]) m.loss_percent = yaml_number(file, i["loss_percent"], "node.impairment.loss_percent", 0, 99.999, false, "%");
       if (i["reorder_percent"])
-        m.reorder_percent = get<double>(file, i["reorder_percent"], "node.impairment.reorder_percent", "a percentage");
-      if (!(m.reorder_percent >= 0 && m.reorder_percent <= 100))
-        throw InputError(file, yaml_line(i["reorder_percent"]), "node.impairment.reorder_percent", "must be in [0, 100]");
+        m.reorder_percent = yaml_number(file, i["reorder_percent"], "node.impairment.reorder_percent", 0, 100, false, "%");
       if (i["seed"]) m.seed = get<std::uint64_t>(file, i["seed"], "node.impairment.seed", "an unsigned integer");
     }
     if (const YAML::Node sec = n["security"]) {
@@ -116,7 +137,7 @@ NodeConfig read_node_config(const fs::path& file) {
                              "; add it with `confgate security init " + ks.string() + " --participant " +
                              c.dds.security.identity + ":ROLE`");
     }
-    if (n["duration_s"]) c.duration_s = get<double>(file, n["duration_s"], "node.duration_s", "seconds");
+    if (n["duration_s"]) c.duration_s = yaml_number(file, n["duration_s"], "node.duration_s", 0, 1e7, false, "s (0 = until stopped)");
     if (n["report"]) {
       c.report = get<std::string>(file, n["report"], "node.report", "a file name");
       if (c.report.is_relative()) c.report = file.parent_path() / c.report;
@@ -124,9 +145,8 @@ NodeConfig read_node_config(const fs::path& file) {
     if (const YAML::Node s = n["camera"]) {
       only(file, s, "node.camera", {"namespace", "rate_hz", "source", "predictor", "wait_for_subscribers_s"});
       CameraStage cam;
-      if (s["namespace"]) cam.ns = get<std::string>(file, s["namespace"], "node.camera.namespace", "a namespace");
-      if (s["rate_hz"]) cam.rate_hz = get<double>(file, s["rate_hz"], "node.camera.rate_hz", "a rate in Hz");
-      if (!(cam.rate_hz > 0 && cam.rate_hz <= 10000)) throw InputError(file, yaml_line(s["rate_hz"]), "node.camera.rate_hz", "must be in (0, 10000]");
+      if (s["namespace"]) cam.ns = ros_namespace(file, s["namespace"], "node.camera.namespace");
+      if (s["rate_hz"]) cam.rate_hz = yaml_number(file, s["rate_hz"], "node.camera.rate_hz", 0, 10000, true, "Hz");
       if (const YAML::Node src = s["source"]) {
         if (!src.IsMap()) throw InputError(file, yaml_line(src), "node.camera.source", "expected {plugin: ..., params}");
         for (const auto& kv : src) {
@@ -137,40 +157,64 @@ NodeConfig read_node_config(const fs::path& file) {
         }
       }
       if (s["predictor"]) cam.predictor = predictor(file, s["predictor"], "node.camera.predictor");
-      if (s["wait_for_subscribers_s"]) {
+      if (s["wait_for_subscribers_s"])
         cam.wait_for_subscribers_s =
-            get<double>(file, s["wait_for_subscribers_s"], "node.camera.wait_for_subscribers_s", "seconds");
-        if (!(cam.wait_for_subscribers_s >= 0 && cam.wait_for_subscribers_s <= 3600))
-          throw InputError(file, yaml_line(s["wait_for_subscribers_s"]), "node.camera.wait_for_subscribers_s", "must be in [0, 3600]");
-      }
+            yaml_number(file, s["wait_for_subscribers_s"], "node.camera.wait_for_subscribers_s", 0, 3600, false, "s");
       c.camera = cam;
     }
     if (const YAML::Node s = n["gate"]) {
       only(file, s, "node.gate", {"namespaces", "config", "predictor", "stale_timeout_s", "status_period_s", "plugin_budget_ms",
-                           "max_clock_skew_s", "isolation"});
+                           "max_clock_skew_s", "isolation", "prediction_limit_deg", "escalation", "command_ownership",
+                           "ownership_strength"});
       GateStage g;
       if (s["namespaces"]) {
         if (!s["namespaces"].IsSequence() || s["namespaces"].size() == 0)
           throw InputError(file, yaml_line(s["namespaces"]), "node.gate.namespaces", "expected a non-empty list");
         g.namespaces.clear();
-        for (const auto& v : s["namespaces"]) g.namespaces.push_back(get<std::string>(file, v, "node.gate.namespaces", "a namespace"));
+        for (const auto& v : s["namespaces"]) {
+          const std::string ns = ros_namespace(file, v, "node.gate.namespaces");
+          // Two engines on one topic would each publish commands for the same vehicle.
+          if (std::find(g.namespaces.begin(), g.namespaces.end(), ns) != g.namespaces.end())
+            throw InputError(file, yaml_line(v), "node.gate.namespaces", "'" + ns + "' is listed twice");
+          g.namespaces.push_back(ns);
+        }
       }
       if (s["config"]) {
         g.config = get<std::string>(file, s["config"], "node.gate.config", "a file name");
         if (g.config.is_relative()) g.config = file.parent_path() / g.config;
       }
       if (s["predictor"]) g.predictor = predictor(file, s["predictor"], "node.gate.predictor");
-      if (s["stale_timeout_s"]) g.stale_timeout_s = get<double>(file, s["stale_timeout_s"], "node.gate.stale_timeout_s", "seconds");
-      if (s["status_period_s"]) g.status_period_s = get<double>(file, s["status_period_s"], "node.gate.status_period_s", "seconds");
-      const auto positive = [&](const char* key, double& value, const char* unit) {
-        if (!s[key]) return;
-        value = get<double>(file, s[key], std::string("node.gate.") + key, unit);
-        if (!(value > 0 && value < 1e6)) throw InputError(file, yaml_line(s[key]), std::string("node.gate.") + key, "must be positive");
+      const auto number = [&](const char* key, double& value, double lo, double hi, const char* unit) {
+        if (s[key]) value = yaml_number(file, s[key], std::string("node.gate.") + key, lo, hi, true, unit);
       };
-      positive("plugin_budget_ms", g.plugin_budget_ms, "milliseconds");
-      positive("max_clock_skew_s", g.max_clock_skew_s, "seconds");
-      positive("stale_timeout_s", g.stale_timeout_s, "seconds");
-      positive("status_period_s", g.status_period_s, "seconds");
+      number("plugin_budget_ms", g.plugin_budget_ms, 0, 60000, "ms");
+      number("max_clock_skew_s", g.max_clock_skew_s, 0, 3600, "s");
+      number("stale_timeout_s", g.stale_timeout_s, 0, 3600, "s");
+      // The gate offers a 0.5 s command deadline and publishes at least once per status period.
+      number("status_period_s", g.status_period_s, 0, 0.5, "s");
+      if (s["prediction_limit_deg"])
+        g.prediction_limit_deg = yaml_number(file, s["prediction_limit_deg"], "node.gate.prediction_limit_deg", 180, 1e6, false, "deg");
+      if (const YAML::Node e = s["escalation"]) {
+        only(file, e, "node.gate.escalation", {"after_s", "action", "resume_frames"});
+        if (e["after_s"]) g.escalation.after_s = yaml_number(file, e["after_s"], "node.gate.escalation.after_s", 0, 3600, true, "s");
+        if (e["action"]) {
+          const std::string a = one_of(file, e["action"], "node.gate.escalation.action", {"safe", "warn", "off"});
+          g.escalation.publish_safe = a == "safe";
+          if (a == "off") g.escalation.after_s = std::numeric_limits<double>::infinity();
+        }
+        if (e["resume_frames"])
+          g.escalation.resume_frames =
+              static_cast<std::uint32_t>(yaml_integer(file, e["resume_frames"], "node.gate.escalation.resume_frames", 1, 1000000));
+      }
+      if (s["command_ownership"])
+        g.exclusive_ownership = one_of(file, s["command_ownership"], "node.gate.command_ownership", {"shared", "exclusive"}) == "exclusive";
+      if (s["ownership_strength"]) {
+        if (!g.exclusive_ownership)
+          throw InputError(file, yaml_line(s["ownership_strength"]), "node.gate.ownership_strength",
+                           "only means something with command_ownership: exclusive");
+        g.ownership_strength =
+            static_cast<std::int32_t>(yaml_integer(file, s["ownership_strength"], "node.gate.ownership_strength", 0, 2147483647));
+      }
       if (s["isolation"]) {
         g.isolation = get<std::string>(file, s["isolation"], "node.gate.isolation", "auto, thread or inline");
         if (g.isolation != "auto" && g.isolation != "thread" && g.isolation != "inline")
@@ -179,12 +223,19 @@ NodeConfig read_node_config(const fs::path& file) {
       c.gate = g;
     }
     if (const YAML::Node s = n["consumer"]) {
-      only(file, s, "node.consumer", {"namespace", "deadline_s", "max_yaw_rate_deg_s", "command_log"});
+      only(file, s, "node.consumer", {"namespace", "deadline_s", "max_yaw_rate_deg_s", "command_log", "safe_behaviour",
+                               "command_ownership"});
       ConsumerStage k;
-      if (s["namespace"]) k.ns = get<std::string>(file, s["namespace"], "node.consumer.namespace", "a namespace");
-      if (s["deadline_s"]) k.deadline_s = get<double>(file, s["deadline_s"], "node.consumer.deadline_s", "seconds");
+      if (s["namespace"]) k.ns = ros_namespace(file, s["namespace"], "node.consumer.namespace");
+      // A deadline that never expires would switch the safe behaviour off.
+      if (s["deadline_s"]) k.deadline_s = yaml_number(file, s["deadline_s"], "node.consumer.deadline_s", 0, 60, true, "s");
       if (s["max_yaw_rate_deg_s"])
-        k.max_yaw_rate_deg_s = get<double>(file, s["max_yaw_rate_deg_s"], "node.consumer.max_yaw_rate_deg_s", "deg/s");
+        k.max_yaw_rate_deg_s = yaml_number(file, s["max_yaw_rate_deg_s"], "node.consumer.max_yaw_rate_deg_s", 0, 10000, true, "deg/s");
+      if (s["safe_behaviour"])
+        k.stop_when_safe = one_of(file, s["safe_behaviour"], "node.consumer.safe_behaviour", {"keep_heading", "stop"}) == "stop";
+      if (s["command_ownership"])
+        k.exclusive_ownership =
+            one_of(file, s["command_ownership"], "node.consumer.command_ownership", {"shared", "exclusive"}) == "exclusive";
       if (s["command_log"]) {
         k.command_log = get<std::string>(file, s["command_log"], "node.consumer.command_log", "a file name");
         if (k.command_log.is_relative()) k.command_log = file.parent_path() / k.command_log;
@@ -193,6 +244,12 @@ NodeConfig read_node_config(const fs::path& file) {
     }
     if (!c.camera && !c.gate && !c.consumer)
       throw InputError(file, yaml_line(n), "node", "runs nothing: add a camera, gate or consumer section");
+    const runtime::NamedPath inputs[] = {{"the node config", file},
+                                         {"node.gate.config", c.gate ? c.gate->config : fs::path()},
+                                         {"node.profiles", c.dds.profiles_file}};
+    const runtime::NamedPath outputs[] = {{"node.report", c.report},
+                                          {"node.consumer.command_log", c.consumer ? c.consumer->command_log : fs::path()}};
+    runtime::check_distinct_paths(inputs, outputs);
     return c;
   });
 }

@@ -12,6 +12,7 @@
 #include "builtin_interfaces/msg/Time.h"
 #include "confgate/node/node_config.hpp"
 #include "confgate/runtime/csv.hpp"
+#include "confgate/runtime/gate_core.hpp"
 #include "confgate/runtime/loader.hpp"
 #include "confgate/runtime/paths.hpp"
 #include "confgate/runtime/predictor_runner.hpp"
@@ -21,15 +22,6 @@ namespace confgate::node::detail {
 
 using Clock = std::chrono::steady_clock;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-// failed_proxy of commands that answer no new detection; they repeat the
-// last sequence number on purpose, so consumers skip them in gap counting.
-inline constexpr const char* kStaleTag = "stale";              // no fresh detection
-inline constexpr const char* kTimeoutTag = "plugin_timeout";   // a plugin exceeded its budget
-inline constexpr const char* kRejectedTag = "rejected";        // the detection was invalid
-inline bool repeats_sequence(const std::string& failed_proxy) {
-  return failed_proxy == kStaleTag || failed_proxy == kTimeoutTag || failed_proxy == kRejectedTag;
-}
 
 inline double wall_now() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
@@ -64,23 +56,6 @@ inline runtime::PluginPtr<sdk::HeadingPredictor> make_predictor(runtime::PluginL
   return runtime::load_predictor(loader, p.name, model, p.params);
 }
 
-/// A predictor that throws is treated as one that returned NaN; the reason
-/// goes to *error (only then, so the call allocates only on a fault).
-inline double guarded_predict(sdk::HeadingPredictor& predictor, const sdk::BoxFeatures& f, std::string* error) noexcept {
-  try {
-    return predictor.predict(f);
-  } catch (const std::exception& e) {
-    try {
-      *error = std::string("predictor threw: ") + e.what();
-    } catch (...) {
-    }
-  } catch (...) {
-    try {
-      *error = "predictor threw a non-standard exception";
-    } catch (...) {
-    }
-  }
-  return kNaN;
-}
+using runtime::guarded_predict;
 
 }  // namespace confgate::node::detail

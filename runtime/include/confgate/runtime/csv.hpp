@@ -5,6 +5,8 @@
 #include <cstddef>
 #include <filesystem>
 #include <fstream>
+
+#include "confgate/runtime/output_file.hpp"
 #include <optional>
 #include <string>
 #include <string_view>
@@ -12,9 +14,17 @@
 
 namespace confgate::runtime {
 
+/// Lines longer than this are an error (a CSV row is a few hundred bytes;
+/// a file without newlines, such as /dev/zero, must not eat the memory).
+inline constexpr std::size_t kMaxCsvLineBytes = std::size_t{1} << 20;
+
+/// 'text' for messages, cut to a short prefix (with the full length) when long.
+std::string quote_field(std::string_view text, std::size_t max_chars = 40);
+
 class CsvReader {
  public:
-  /// Opens the file and reads the header; throws InputError.
+  /// Opens the file and reads the header; throws InputError (also for a
+  /// header naming one column twice, and a line over kMaxCsvLineBytes).
   explicit CsvReader(const std::filesystem::path& file);
 
   const std::filesystem::path& file() const noexcept { return file_; }
@@ -31,6 +41,7 @@ class CsvReader {
 
  private:
   void split(std::vector<std::string_view>& fields);
+  bool read_line();  // the next line into buffer_; false at end of file
   std::filesystem::path file_;
   std::ifstream in_;
   std::vector<std::string> header_;
@@ -45,21 +56,5 @@ std::optional<double> parse_double(std::string_view text) noexcept;
 
 /// Shortest text that reads back as the same double.
 std::string format_double(double value);
-
-/// Writes to a sibling temporary file and renames it into place on commit(),
-/// so a failed run never leaves a half-written output.
-class AtomicFileWriter {
- public:
-  explicit AtomicFileWriter(std::filesystem::path target);
-  ~AtomicFileWriter();
-  std::ofstream& stream() noexcept { return out_; }
-  void commit();  // throws std::runtime_error if writing failed
-
- private:
-  std::filesystem::path target_;
-  std::filesystem::path temporary_;
-  std::ofstream out_;
-  bool committed_ = false;
-};
 
 }  // namespace confgate::runtime

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <string>
 #include <vector>
@@ -11,6 +12,7 @@
 #include <cmath>
 
 #include "confgate/runtime/loader.hpp"
+#include "confgate/runtime/reason.hpp"
 #include "confgate/sdk/angles.hpp"
 #include "confgate/sdk/hold_policy.hpp"
 #include "confgate/sdk/observation.hpp"
@@ -18,12 +20,8 @@
 
 namespace confgate::runtime {
 
-enum class Action : std::uint8_t { kExecute, kHold };
-
-inline const char* action_name(Action action) noexcept { return action == Action::kExecute ? "EXECUTE" : "HOLD"; }
-
 /// A plugin that misbehaved on this frame (the engine isolated it).
-enum class PluginFault : std::uint8_t { kNone, kProxyThrew, kProxyNonFinite, kPolicyThrew, kPolicyNonFinite };
+enum class PluginFault : std::uint8_t { kNone, kProxyThrew, kProxyNonFinite, kPolicyThrew, kPolicyNonFinite, kPredictorFailed };
 const char* plugin_fault_name(PluginFault fault) noexcept;
 
 /// Faults isolated so far, for reports and GateStatus.
@@ -36,11 +34,14 @@ struct FaultCounts {
 
 struct Decision {
   Action action = Action::kHold;
-  PluginFault fault = PluginFault::kNone;  // fits in the padding: Decision stays 24 bytes
-  std::uint32_t hold_count = 0;   // consecutive HOLD frames including this one; 0 on EXECUTE
-  double command = 0.0;           // issued heading u_t [deg], in [-180, 180)
-  std::uint32_t failed_mask = 0;  // bit i set when proxy i failed (or was not ready)
+  PluginFault fault = PluginFault::kNone;  // these four fit in one word: Decision stays 24 bytes
+  Reason reason = Reason::kNoCommandYet;
+  bool has_command = false;       // false only before the stream's first valid prediction
+  std::uint32_t hold_count = 0;   // consecutive non-EXECUTE frames including this one; 0 on EXECUTE
+  double command = std::numeric_limits<double>::quiet_NaN();  // issued heading u_t [deg] in [-180, 180); NaN iff !has_command
+  std::uint32_t failed_mask = 0;  // bit i set when proxy i failed or was not ready; nothing else
 };
+static_assert(sizeof(Decision) == 24);
 
 struct ProxySlot {
   std::string id;          // the config's name for this proxy, e.g. "stability"
@@ -57,8 +58,11 @@ class DecisionEngine {
 
   /// Gate: EXECUTE iff every proxy passes (no proxy: always execute). Every
   /// proxy sees every frame, so windowed proxies stay current during HOLD.
-  /// u_1 = p_1; afterwards EXECUTE issues p_t and HOLD asks the policy.
-  /// A non-finite prediction is held without consulting proxies or policy.
+  /// The prediction is wrapped to [-180, 180) before any proxy or policy
+  /// sees it, so no difference of predictions can overflow. u_1 = p_1 for
+  /// the first valid prediction; afterwards EXECUTE issues p_t and HOLD asks
+  /// the policy. A non-finite prediction is never judged: it is
+  /// hold_without_prediction(kRejectedInput).
   Decision step(const sdk::Observation& observation) noexcept;
 
   /// step() over consecutive frames of this stream, with identical results:
@@ -71,14 +75,16 @@ class DecisionEngine {
   /// The HOLD/EXECUTE logic alone, on failure masks computed elsewhere (0 =
   /// every proxy passed): what an evaluation uses to run several policies on
   /// identical gate decisions without judging each frame again. The engine's
-  /// own proxies are not consulted.
+  /// own proxies are not consulted; a failed frame's reason is PROXY_FAILED
+  /// (readiness is not known here).
   void issue_batch(std::span<const sdk::Observation> in, std::span<const std::uint32_t> failed_masks,
                    std::span<Decision> out) noexcept;
 
-  /// A HOLD decided outside the proxies, e.g. because the detection stream
-  /// went stale: the policy moves the command towards `prediction` (the last
-  /// one seen). Before any command exists, it issues the prediction.
-  Decision hold(double prediction) noexcept { return decide(prediction, all_proxies_mask_ | (1u << 31)); }
+  /// A HOLD without a new prediction to judge (stale stream, rejected
+  /// sample, predictor fault, plugin timeout): the last command is repeated
+  /// and the hold count goes on. Before any command exists there is nothing
+  /// to repeat: reason NO_COMMAND_YET, no command.
+  Decision hold_without_prediction(Reason reason) noexcept;
 
   /// Verdicts of the last step(), one per proxy in configuration order.
   std::span<const sdk::ProxyVerdict> verdicts() const noexcept { return verdicts_; }
@@ -98,16 +104,16 @@ class DecisionEngine {
   PluginPtr<sdk::HoldPolicy> policy_;
   std::string policy_class_;
   std::vector<sdk::ProxyVerdict> verdicts_;
-  double previous_command_ = 0.0;
+  double previous_command_ = std::numeric_limits<double>::quiet_NaN();
   std::uint32_t hold_count_ = 0;
   bool has_command_ = false;
-  std::uint32_t all_proxies_mask_ = 0;
   static constexpr std::size_t kChunk = 256;
   std::vector<sdk::ProxyVerdict> chunk_verdicts_;  // kChunk per proxy, proxy-major
   FaultCounts faults_;
   PluginFault frame_fault_ = PluginFault::kNone;  // of the frame being decided
 
-  Decision decide(double prediction, std::uint32_t failed) noexcept;
+  // prediction is finite and wrapped; not_ready marks proxies without a ready verdict.
+  Decision decide(double prediction, std::uint32_t failed, std::uint32_t not_ready) noexcept;
   // Isolation: a throw or a ready non-finite value fails the proxy for the frame.
   sdk::ProxyVerdict guarded_evaluate(std::size_t i, const sdk::Observation& o) noexcept;
   void guarded_evaluate_batch(std::size_t i, std::span<const sdk::Observation> in, std::span<sdk::ProxyVerdict> out) noexcept;
@@ -125,26 +131,40 @@ class DecisionEngine {
 // Defined inline: the per-frame path is a few virtual calls, and letting the
 // caller inline the rest keeps the plugin overhead small.
 inline Decision DecisionEngine::step(const sdk::Observation& observation) noexcept {
-  Decision decision;
-  const double prediction = observation.theta_hat;
-  if (!std::isfinite(prediction)) {
-    // Nothing trustworthy to judge or blend towards: hold the last command.
-    decision.failed_mask = all_proxies_mask_;
-    hold_count_ += 1;
-    decision.hold_count = hold_count_;
-    decision.command = previous_command_;
+  const double raw = observation.theta_hat;
+  if (!std::isfinite(raw)) [[unlikely]] {
     for (auto& v : verdicts_) v = sdk::ProxyVerdict{};
-    return decision;
+    return hold_without_prediction(Reason::kRejectedInput);
   }
-
-  std::uint32_t failed = 0;
+  const double prediction = sdk::wrap_deg(raw);
+  const sdk::Observation* judged = &observation;
+  sdk::Observation wrapped;
+  if (prediction != raw) [[unlikely]] {
+    wrapped = observation;
+    wrapped.theta_hat = prediction;
+    judged = &wrapped;
+  }
+  std::uint32_t failed = 0, not_ready = 0;
   const std::size_t n = raw_proxies_.size();
   for (std::size_t i = 0; i < n; ++i) {
-    const sdk::ProxyVerdict verdict = guarded_evaluate(i, observation);
+    const sdk::ProxyVerdict verdict = guarded_evaluate(i, *judged);
     verdicts_[i] = verdict;
     failed |= static_cast<std::uint32_t>(!(verdict.ready && verdict.pass)) << i;
+    not_ready |= static_cast<std::uint32_t>(!verdict.ready) << i;
   }
-  return decide(prediction, failed);
+  return decide(prediction, failed, not_ready);
+}
+
+inline Decision DecisionEngine::hold_without_prediction(Reason reason) noexcept {
+  Decision decision;
+  decision.action = Action::kHold;
+  decision.hold_count = ++hold_count_;
+  if (has_command_) {
+    decision.reason = reason;
+    decision.has_command = true;
+    decision.command = previous_command_;
+  }  // else: the defaults say NO_COMMAND_YET, no command
+  return decision;
 }
 
 inline void DecisionEngine::note_proxy_fault(std::size_t i, PluginFault fault) noexcept {
@@ -177,19 +197,21 @@ inline void DecisionEngine::guarded_evaluate_batch(std::size_t i, std::span<cons
   }
 }
 
-inline Decision DecisionEngine::decide(double prediction, std::uint32_t failed) noexcept {
+inline Decision DecisionEngine::decide(double prediction, std::uint32_t failed, std::uint32_t not_ready) noexcept {
   Decision decision;
   decision.failed_mask = failed;
   double command;
   if (failed == 0) {
     decision.action = Action::kExecute;
+    decision.reason = Reason::kExecuted;
     hold_count_ = 0;
-    command = sdk::wrap_deg(prediction);
+    command = prediction;
   } else {
     decision.action = Action::kHold;
+    decision.reason = (failed & ~not_ready) != 0 ? Reason::kProxyFailed : Reason::kNotReady;
     hold_count_ += 1;
     if (!has_command_) {
-      command = sdk::wrap_deg(prediction);  // u_1 = p_1: there is no earlier command to hold
+      command = prediction;  // u_1 = p_1: there is no earlier command to hold
     } else {
       try {
         command = sdk::wrap_deg(policy_->hold(previous_command_, prediction, hold_count_));
@@ -205,10 +227,12 @@ inline Decision DecisionEngine::decide(double prediction, std::uint32_t failed) 
       }
     }
   }
+  if (frame_fault_ != PluginFault::kNone) [[unlikely]] decision.reason = Reason::kPluginFault;
   decision.fault = frame_fault_;
   frame_fault_ = PluginFault::kNone;
   decision.hold_count = hold_count_;
   decision.command = command;
+  decision.has_command = true;
   previous_command_ = command;
   has_command_ = true;
   return decision;
@@ -217,12 +241,9 @@ inline Decision DecisionEngine::decide(double prediction, std::uint32_t failed) 
 inline void DecisionEngine::issue_batch(std::span<const sdk::Observation> in,
                                         std::span<const std::uint32_t> failed_masks, std::span<Decision> out) noexcept {
   for (std::size_t f = 0; f < in.size(); ++f) {
-    if (!std::isfinite(in[f].theta_hat)) {
-      hold_count_ += 1;
-      out[f] = Decision{Action::kHold, PluginFault::kNone, hold_count_, previous_command_, failed_masks[f] | 1u};
-      continue;
-    }
-    out[f] = decide(in[f].theta_hat, failed_masks[f]);
+    const double raw = in[f].theta_hat;
+    out[f] = std::isfinite(raw) ? decide(sdk::wrap_deg(raw), failed_masks[f], 0)
+                                : hold_without_prediction(Reason::kRejectedInput);
   }
 }
 
@@ -232,10 +253,10 @@ inline void DecisionEngine::step_batch(std::span<const sdk::Observation> in, std
   for (std::size_t start = 0; start < in.size(); start += kChunk) {
     const std::size_t count = std::min(kChunk, in.size() - start);
     const auto chunk = in.subspan(start, count);
-    bool all_finite = true;
-    for (const auto& o : chunk) all_finite &= std::isfinite(o.theta_hat);
-    if (!all_finite) {
-      // Rare: keep step()'s rule that proxies never see a non-finite prediction.
+    bool all_in_range = true;  // finite and already wrapped (false for NaN)
+    for (const auto& o : chunk) all_in_range &= (o.theta_hat >= -180.0) & (o.theta_hat < 180.0);
+    if (!all_in_range) {
+      // Rare: step() wraps and keeps non-finite predictions from the proxies.
       for (std::size_t f = 0; f < count; ++f) {
         out[start + f] = step(chunk[f]);
         if (!verdicts_out.empty())
@@ -251,15 +272,16 @@ inline void DecisionEngine::step_batch(std::span<const sdk::Observation> in, std
     }
     frame_fault_ = PluginFault::kNone;
     for (std::size_t f = 0; f < count; ++f) {
-      std::uint32_t failed = 0;
+      std::uint32_t failed = 0, not_ready = 0;
       for (std::size_t i = 0; i < n; ++i) {
         sdk::ProxyVerdict& v = chunk_verdicts_[i * kChunk + f];
         const bool finite = (v.value - v.value) == 0.0;  // false for NaN and +-Inf, without a branch
         failed |= static_cast<std::uint32_t>(!(v.ready && v.pass && finite)) << i;
+        not_ready |= static_cast<std::uint32_t>(!v.ready) << i;
         if (v.ready && !finite) [[unlikely]] check_verdict(i, v);
       }
       if (chunk_threw) frame_fault_ = PluginFault::kProxyThrew;
-      out[start + f] = decide(chunk[f].theta_hat, failed);
+      out[start + f] = decide(chunk[f].theta_hat, failed, not_ready);
     }
     if (!verdicts_out.empty())
       for (std::size_t f = 0; f < count; ++f)

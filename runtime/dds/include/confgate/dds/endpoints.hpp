@@ -2,10 +2,14 @@
 // defaults differ from ROS 2's).
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <functional>
+#include <mutex>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include <fastdds/dds/core/status/DeadlineMissedStatus.hpp>
 #include <fastdds/dds/core/status/SubscriptionMatchedStatus.hpp>
@@ -34,6 +38,11 @@ struct QosTiming {
   /// Keep-last depth; 0 = the kind's ROS 2 default (sensor 5, reliable 10).
   /// Depth is not matched between endpoints, so a deeper one stays ROS 2 compatible.
   int history_depth = 0;
+  /// OWNERSHIP EXCLUSIVE: a reader takes each topic from its strongest live
+  /// writer only (a standby takes over when the primary dies). Readers and
+  /// writers must agree, so stock ROS 2 endpoints (SHARED) cannot match it.
+  bool exclusive_ownership = false;
+  std::int32_t ownership_strength = 0;  // writers only
 };
 
 eprosima::fastdds::dds::DataWriterQos writer_qos(QosKind kind, const QosTiming& timing);
@@ -96,8 +105,33 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
   /// delivered (counted from the first sample seen of each writer).
   std::uint64_t sequence_gaps() const noexcept { return gaps_.load(); }
   std::uint64_t deadline_misses() const noexcept { return deadlines_.load(); }
+  /// GUIDs of the writers matched right now ("prefix|entity"), in match order.
+  std::vector<std::string> matched_writer_guids() const {
+    std::lock_guard lock(match_mutex_);
+    std::vector<std::string> out;
+    for (const auto& h : matched_) {
+      std::ostringstream o;
+      o << eprosima::fastrtps::rtps::iHandle2GUID(h);
+      out.push_back(o.str());
+    }
+    return out;
+  }
+  std::size_t matched_writer_count() const {
+    std::lock_guard lock(match_mutex_);
+    return matched_.size();
+  }
 
  private:
+  void on_subscription_matched(eprosima::fastdds::dds::DataReader*,
+                               const eprosima::fastdds::dds::SubscriptionMatchedStatus& status) override {
+    std::lock_guard lock(match_mutex_);
+    const auto at = std::find(matched_.begin(), matched_.end(), status.last_publication_handle);
+    try {
+      if (status.current_count_change > 0 && at == matched_.end()) matched_.push_back(status.last_publication_handle);
+    } catch (...) {  // out of memory: the count is then low, never a throw into DDS
+    }
+    if (status.current_count_change < 0 && at != matched_.end()) matched_.erase(at);
+  }
   void on_data_available(eprosima::fastdds::dds::DataReader* reader) override {
     eprosima::fastdds::dds::SampleInfo info;
     while (reader->take_next_sample(&sample_, &info) == ReturnCode_t::RETCODE_OK) {
@@ -143,6 +177,8 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
   T sample_;
   std::atomic<std::uint64_t> errors_{0}, deadlines_{0};
+  mutable std::mutex match_mutex_;
+  std::vector<eprosima::fastdds::dds::InstanceHandle_t> matched_;
 };
 
 }  // namespace confgate::dds

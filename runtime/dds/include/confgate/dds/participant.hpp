@@ -42,6 +42,15 @@ inline std::string ros_topic(const std::string& ns, const std::string& name) {
   return ns.empty() ? "rt/" + name : "rt/" + ns + "/" + name;
 }
 
+/// Empty when `ns` is a valid relative ROS 2 namespace ("uav1", "fleet/uav_2"):
+/// tokens of letters, digits and single underscores, not starting with a
+/// digit, joined by single '/'. Otherwise why not.
+std::string ros_namespace_problem(const std::string& ns);
+
+/// Empty when `address` is an IPv4 address assigned to an interface of this
+/// host; otherwise why not (with the addresses it has).
+std::string local_interface_problem(const std::string& address);
+
 class Participant {
  public:
   /// Throws std::runtime_error if Fast DDS refuses the configuration.

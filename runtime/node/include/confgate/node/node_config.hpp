@@ -27,11 +27,17 @@
 //       plugin_budget_ms: 100       # a plugin call longer than this is a hang (freeze HOLDs, health ERROR)
 //       max_clock_skew_s: 0.5       # detections stamped further in the future are rejected
 //       isolation: auto             # thread (a worker per namespace) | inline (DDS thread) | auto: inline for one namespace
+//       prediction_limit_deg: 360   # |prediction| beyond this is rejected input (not wrapped)
+//       escalation: {after_s: 2.0, action: safe, resume_frames: 5}   # HOLD/stale longer than after_s -> SAFE
+//       command_ownership: shared   # shared (ROS 2 default) | exclusive: DDS OWNERSHIP EXCLUSIVE, with
+//       ownership_strength: 10      #   the strongest live gate owning the command topic (primary/standby)
 //     consumer:                     # UGV side: heading commands in
 //       namespace: uav1
 //       deadline_s: 0.3             # no command for this long: safe behaviour
 //       max_yaw_rate_deg_s: 90      # the simulated vehicle turns towards the command this fast
 //       command_log: commands.csv   # optional: every command received, for plots
+//       safe_behaviour: keep_heading  # keep_heading (yaw rate 0) | stop (speed 0 too), on a missed deadline or SAFE
+//       command_ownership: shared   # exclusive: take commands only from the strongest live gate
 #pragma once
 
 #include <filesystem>
@@ -40,6 +46,7 @@
 #include <vector>
 
 #include "confgate/dds/participant.hpp"
+#include "confgate/runtime/escalation.hpp"
 #include "confgate/runtime/parameter_input.hpp"
 
 namespace confgate::node {
@@ -78,6 +85,10 @@ struct GateStage {
   // one namespace and no camera stage in the node (nothing else to stall),
   // thread otherwise.
   std::string isolation = "auto";
+  double prediction_limit_deg = 360.0;
+  runtime::EscalationOptions escalation;
+  bool exclusive_ownership = false;  // command_ownership: exclusive
+  std::int32_t ownership_strength = 0;
 };
 
 struct ConsumerStage {
@@ -85,6 +96,8 @@ struct ConsumerStage {
   double deadline_s = 0.3;
   double max_yaw_rate_deg_s = 90.0;  // the simulated vehicle's yaw follows commands at most this fast
   std::filesystem::path command_log;  // CSV of every command received (written at the end); empty: none
+  bool stop_when_safe = false;        // safe_behaviour: stop (else keep_heading)
+  bool exclusive_ownership = false;   // command_ownership: exclusive
 };
 
 struct NodeConfig {
