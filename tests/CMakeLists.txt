@@ -20,15 +20,19 @@ add_executable(confgate_unit_tests
   runtime/test_calibration.cpp
   runtime/test_csv.cpp
   runtime/test_decision_engine.cpp
+  runtime/test_escalation.cpp
   runtime/test_experiment.cpp
   runtime/test_gate_config.cpp
+  runtime/test_gate_core.cpp
   runtime/test_loader.cpp
   runtime/test_manifest.cpp
   runtime/test_metrics.cpp
   runtime/test_normal_sampler.cpp
+  runtime/test_output_file.cpp
   runtime/test_parameter_input.cpp
   runtime/test_replay.cpp
   runtime/test_replay_input.cpp
+  runtime/test_sample_validation.cpp
   runtime/test_statistics.cpp)
 target_include_directories(confgate_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(confgate_unit_tests PRIVATE confgate_runtime confgate_vision confgate_ann_model GTest::gmock GTest::gtest GTest::gtest_main ${CMAKE_DL_LIBS})
@@ -154,3 +158,7 @@ add_test(NAME faults.plugin_isolation
   COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/faults/test_plugin_isolation.py $<TARGET_FILE:confgate>
           ${CONFGATE_FIXTURE_DIR}/misbehaving)
 set_tests_properties(faults.plugin_isolation PROPERTIES TIMEOUT 240 RUN_SERIAL TRUE ENVIRONMENT "${CONFGATE_DDS_TEST_ENV}")
+add_test(NAME faults.respawn
+  COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/faults/test_respawn.py $<TARGET_FILE:confgate>
+          ${CONFGATE_FIXTURE_DIR}/misbehaving)
+set_tests_properties(faults.respawn PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE)

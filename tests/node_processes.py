@@ -1,4 +1,6 @@
 """Shared by the Python tests that start `confgate node` processes."""
+import tempfile
+import unittest
 
 
 def finish_all(test, procs, timeout=60):
@@ -14,3 +16,20 @@ def finish_all(test, procs, timeout=60):
             if p.poll() is None:
                 p.kill()
                 p.wait()
+
+
+class ProcessTest(unittest.TestCase):
+    """A temporary folder per test, and every process a test starts (append
+    it to self.procs) killed at its end, passed or failed."""
+
+    def setUp(self):
+        self.tmp = tempfile.TemporaryDirectory()
+        self.dir = self.tmp.name
+        self.procs = []
+
+    def tearDown(self):
+        for p in self.procs:
+            if p.poll() is None:
+                p.kill()
+                p.wait()
+        self.tmp.cleanup()

@@ -32,6 +32,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "confgate/node/wire_constants.hpp"
 #include "confgate/dds/endpoints.hpp"
 #include "confgate/dds/keystore.hpp"
 #include "confgate/dds/participant.hpp"
@@ -140,7 +141,7 @@ class Pinger {
         in_(p_, dds::ros_topic(ns, "heading_command"), dds::QosKind::kReliable, kReliable,
             [this](const HeadingCommand& c) {
               std::lock_guard lock(m_);
-              if (c.failed_proxy() == "stale" || c.sequence_number() != waiting_) return;
+              if (node::wire::answers_no_new_detection(c.reason()) || c.sequence_number() != waiting_) return;
               got_ = true;
               cv_.notify_one();
             }),
@@ -341,7 +342,7 @@ void run_fleet(const FleetOptions& o) {
     pr->in = std::make_unique<dds::Reader<HeadingCommand, HeadingCommandPubSubType>>(
         p, dds::ros_topic(ns, "heading_command"), dds::QosKind::kReliable, kReliable, [raw](const HeadingCommand& c) {
           const auto now = Clock::now();
-          if (c.failed_proxy() == "stale") return;
+          if (node::wire::answers_no_new_detection(c.reason())) return;
           std::lock_guard lock(raw->m);
           ++raw->received;
           const auto it = raw->pending.find(c.sequence_number());

@@ -1,5 +1,7 @@
 // confgate dataset import-dut DUT_DIR --out OUT_DIR
 #include <cstdio>
+#include <filesystem>
+#include <stdexcept>
 #include <string>
 
 #include "commands.hpp"
@@ -18,6 +20,10 @@ void add_dataset_command(CLI::App& app) {
       ->check(CLI::ExistingDirectory);
   dut->add_option("--out", *out, "output folder")->required();
   dut->callback([dir, out] {
+    // Importing into the source folder would overwrite or mix with the DUT files.
+    std::error_code ec;
+    if (std::filesystem::weakly_canonical(*out, ec) == std::filesystem::weakly_canonical(*dir, ec))
+      throw std::invalid_argument("--out " + *out + " is the DUT folder itself: choose another output folder");
     const auto clips = runtime::import_dut(*dir, *out);
     std::size_t rows = 0;
     std::printf("%-18s %7s %9s %8s %8s\n", "clip", "rows", "vehicles", "corners", "skipped");

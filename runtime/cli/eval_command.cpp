@@ -8,6 +8,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "confgate/runtime/output_file.hpp"
 #include "confgate/runtime/csv.hpp"
 #include "confgate/runtime/eval_report.hpp"
 #include "confgate/runtime/evaluation.hpp"
@@ -60,6 +61,17 @@ void run(const EvalOptions& o) {
     config.tau_area = o.tau_area;
     config.tau_sigma = o.tau_sigma;
   }
+  // Every file the run writes into --out, against every file it reads.
+  const std::filesystem::path out(o.out);
+  const runtime::NamedPath inputs[] = {{"the data", config.data}, {"--config", o.config},
+                                       {"the predictor model", config.predictor_model}};
+  const runtime::NamedPath outputs[] = {{"--out (results.csv)", out / "results.csv"},
+                                        {"--out (results.json)", out / "results.json"},
+                                        {"--out (calibration.csv)", out / "calibration.csv"},
+                                        {"--out (timeseries.csv)", out / "timeseries.csv"},
+                                        {"--out (tables.md)", out / "tables.md"},
+                                        {"--out (report.md)", out / "report.md"}};
+  runtime::check_distinct_paths(inputs, outputs);
   runtime::PluginLoader loader(runtime::PluginLoader::default_search_path());
   Progress progress(!o.quiet);
   const runtime::ExperimentResult result =

@@ -1,32 +1,167 @@
-// confgate node --config node.yaml
+// confgate node --config node.yaml [--respawn]
+//
+// --respawn runs the node as a child process and restarts it when it dies
+// by a signal (a plugin that segfaults, an abort), with exponential backoff,
+// as ROS 2 launch's respawn does. The child gets the rest of node.duration_s;
+// the supervisor forwards SIGINT/SIGTERM and adds its restart count to the
+// node's report. State of a crashed child (its counters) is lost with it:
+// the report is the last child's, plus the supervisor's record.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
 #include <csignal>
+#include <cstring>
 #include <cstdio>
+#include <fstream>
+#include <optional>
+#include <sstream>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "commands.hpp"
 #include "confgate/node/node.hpp"
 #include "confgate/node/node_config.hpp"
+#include "confgate/runtime/csv.hpp"
 
 namespace confgate::cli {
 namespace {
 std::atomic<bool> g_stop{false};
-extern "C" void on_signal(int) { g_stop = true; }
+volatile sig_atomic_t g_child = 0;
+extern "C" void on_signal(int signal) {
+  g_stop = true;
+  if (g_child > 0) ::kill(g_child, signal);  // the supervisor passes it on
+}
+
+struct NodeFlags {
+  std::string file;
+  bool quiet = false, respawn = false;
+  int max_restarts = 10;
+  std::optional<double> duration_s;
+};
+
+struct Crash {
+  int signal;
+  double after_s;  // since the supervisor started
+};
+
+double seconds_since(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+// The report gains {"supervisor": ...}; a child that left none gets one written.
+void record_supervision(const node::NodeConfig& config, int restarts, int max_restarts, const std::vector<Crash>& crashes,
+                        const std::string& outcome) {
+  std::ostringstream s;
+  s << "\"supervisor\": {\"restarts\": " << restarts << ", \"max_restarts\": " << max_restarts << ", \"outcome\": \""
+    << outcome << "\", \"crashes\": [";
+  for (std::size_t i = 0; i < crashes.size(); ++i)
+    s << (i ? ", " : "") << "{\"signal\": " << crashes[i].signal << ", \"after_s\": " << runtime::format_double(crashes[i].after_s)
+      << "}";
+  s << "]}";
+  std::fprintf(stderr, "confgate node: supervisor: %s\n", s.str().c_str());
+  if (config.report.empty()) return;
+  std::string report;
+  {
+    std::ifstream in(config.report);
+    std::stringstream text;
+    text << in.rdbuf();
+    report = text.str();
+  }
+  while (!report.empty() && (report.back() == '\n' || report.back() == ' ')) report.pop_back();
+  if (report.size() >= 2 && report.back() == '}') report = report.substr(0, report.size() - 1) + ", " + s.str() + "}";
+  else report = "{\"node\": \"" + config.name + "\", " + s.str() + "}";
+  runtime::OutputFile out(config.report);
+  out.stream() << report << "\n";
+  out.commit();
+}
+
+int supervise(const NodeFlags& flags, const node::NodeConfig& config) {
+  char exe[4096];
+  const ssize_t n = ::readlink("/proc/self/exe", exe, sizeof exe - 1);
+  if (n <= 0) throw std::runtime_error("--respawn: cannot find this executable (/proc/self/exe)");
+  exe[n] = '\0';
+  const auto start = std::chrono::steady_clock::now();
+  const double duration = flags.duration_s.value_or(config.duration_s);
+  std::vector<Crash> crashes;
+  int restarts = 0;
+  double backoff = 0.5;
+  for (;;) {
+    std::vector<std::string> args = {exe, "node", "--config", flags.file};
+    if (flags.quiet) args.push_back("-q");
+    if (duration > 0) {
+      const double left = duration - seconds_since(start);
+      if (left <= 0.05) break;
+      args.insert(args.end(), {"--duration", runtime::format_double(left)});
+    }
+    const auto started = std::chrono::steady_clock::now();
+    const pid_t pid = ::fork();
+    if (pid < 0) throw std::runtime_error("--respawn: fork failed");
+    if (pid == 0) {
+      std::vector<char*> argv;
+      for (auto& a : args) argv.push_back(a.data());
+      argv.push_back(nullptr);
+      ::execv(exe, argv.data());
+      std::_Exit(127);
+    }
+    g_child = pid;
+    int status = 0;
+    while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    }
+    g_child = 0;
+    if (!WIFSIGNALED(status) || g_stop) {
+      const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 1;
+      record_supervision(config, restarts, flags.max_restarts, crashes, code == 0 ? "finished" : "exited with an error");
+      return code;
+    }
+    crashes.push_back({WTERMSIG(status), seconds_since(start)});
+    std::fprintf(stderr, "confgate node: the node died by signal %d (%s); ", WTERMSIG(status), strsignal(WTERMSIG(status)));
+    if (restarts >= flags.max_restarts) {
+      std::fprintf(stderr, "not restarting: --max-restarts %d reached\n", flags.max_restarts);
+      record_supervision(config, restarts, flags.max_restarts, crashes, "gave up");
+      return 3;
+    }
+    // A node that ran a while before dying starts again quickly; one that dies at once waits longer each time.
+    if (seconds_since(started) > 10.0) backoff = 0.5;
+    std::fprintf(stderr, "restarting in %.1f s\n", backoff);
+    for (double waited = 0; waited < backoff && !g_stop; waited += 0.05)
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    if (g_stop) break;
+    backoff = std::min(backoff * 2.0, 8.0);
+    ++restarts;
+  }
+  record_supervision(config, restarts, flags.max_restarts, crashes, "finished");
+  return 0;
+}
 }  // namespace
 
 void add_node_command(CLI::App& app) {
-  auto file = std::make_shared<std::string>();
-  auto quiet = std::make_shared<bool>(false);
+  auto flags = std::make_shared<NodeFlags>();
   CLI::App* cmd = app.add_subcommand("node", "Run one DDS node (camera, gate and/or consumer stages) from a YAML file");
-  cmd->add_option("--config", *file, "node YAML (see runtime/node/include/confgate/node/node_config.hpp)")
+  cmd->add_option("--config", flags->file, "node YAML (see runtime/node/include/confgate/node/node_config.hpp)")
       ->required()
       ->check(CLI::ExistingFile);
-  cmd->add_flag("-q,--quiet", *quiet, "do not print the report");
-  cmd->callback([file, quiet] {
-    const node::NodeConfig config = node::read_node_config(*file);
+  cmd->add_flag("-q,--quiet", flags->quiet, "do not print the report");
+  cmd->add_flag("--respawn", flags->respawn,
+                "run the node as a child and restart it when it dies by a signal (backoff 0.5 s doubling to 8 s)");
+  cmd->add_option("--max-restarts", flags->max_restarts, "with --respawn: give up after this many restarts")
+      ->check(CLI::Range(0, 1000000));
+  cmd->add_option("--duration", flags->duration_s, "run for this long instead of node.duration_s [s]")
+      ->check(CLI::Range(0.0, 1e7));
+  cmd->callback([flags] {
+    node::NodeConfig config = node::read_node_config(flags->file);
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
+    if (flags->respawn) {
+      const int code = supervise(*flags, config);
+      if (code != 0) std::exit(code);
+      return;
+    }
+    if (flags->duration_s) config.duration_s = *flags->duration_s;
     const std::string report = node::run_node(config, g_stop);
-    if (!*quiet) std::printf("%s\n", report.c_str());
+    if (!flags->quiet) std::printf("%s\n", report.c_str());
   });
 }
 

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "confgate/runtime/output_file.hpp"
 #include "confgate/runtime/csv.hpp"
 #include "confgate/runtime/loader.hpp"
 #include "confgate/runtime/predictor_runner.hpp"
@@ -29,6 +30,9 @@ std::string field(std::string_view text) {
 }
 
 void run(const PredictOptions& o) {
+  const runtime::NamedPath inputs[] = {{"the input", o.input}, {"--model", o.model}};
+  const runtime::NamedPath outputs[] = {{"--out", o.out}};
+  runtime::check_distinct_paths(inputs, outputs);
   runtime::ReplayInput input = runtime::read_replay_input(o.input, {.require_theta_hat = false});
   runtime::PluginLoader loader(runtime::PluginLoader::default_search_path());
   auto predictor = runtime::load_predictor(loader, o.predictor, o.model, o.params);

@@ -13,6 +13,7 @@
 #include <dlfcn.h>
 
 #include "commands.hpp"
+#include "confgate/runtime/output_file.hpp"
 #include "confgate/runtime/csv.hpp"
 #include "confgate/runtime/features.hpp"
 #include "confgate/runtime/gate_builder.hpp"
@@ -73,6 +74,9 @@ runtime::ParameterInputs source_parameters(const SimOptions& o) {
 }
 
 void run(const SimOptions& o) {
+  const runtime::NamedPath inputs[] = {{"--input", o.input}, {"--model", o.model}};
+  const runtime::NamedPath outputs[] = {{"--out", o.out}};
+  runtime::check_distinct_paths(inputs, outputs);
   runtime::PluginLoader loader(runtime::PluginLoader::default_search_path());
   const std::string source_class = o.input.empty() ? "confgate/SimulatedCamera" : "confgate/VideoDetector";
   runtime::PluginPtr<sdk::DetectionSource> source;

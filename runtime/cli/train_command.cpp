@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "confgate/runtime/output_file.hpp"
 #include "confgate/predictors/ann_model.hpp"
 #include "confgate/runtime/input_error.hpp"
 #include "confgate/runtime/replay_input.hpp"
@@ -25,6 +26,9 @@ struct TrainOptions {
 };
 
 void run(const TrainOptions& o) {
+  const runtime::NamedPath inputs[] = {{"the input", o.input}};
+  const runtime::NamedPath outputs[] = {{"--out", o.out}};
+  runtime::check_distinct_paths(inputs, outputs);
   runtime::ReplayInput input = runtime::read_replay_input(o.input, {.require_theta_hat = false});
   if (!input.has_ground_truth)
     throw runtime::InputError(o.input, 1, "theta_gt", "is required to train (the heading each box should map to)");

@@ -13,6 +13,17 @@ GateCore::GateCore(DecisionEngine engine, PluginPtr<sdk::HeadingPredictor> predi
   resume_events_.reserve(64);
 }
 
+void GateCore::reset() noexcept {
+  engine_.reset();
+  order_ = StreamOrder{};
+  last_accepted_steady_ = std::numeric_limits<double>::quiet_NaN();
+  stale_ = false;
+  counters_ = GateCounters{};
+  last_error_.clear();
+  stale_events_.clear();
+  resume_events_.clear();
+}
+
 bool GateCore::stale_at(double steady_now) const noexcept {
   return order_.seen && steady_now - last_accepted_steady_ > options_.stale_timeout_s;  // false for NaN times
 }

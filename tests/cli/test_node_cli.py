@@ -95,7 +95,12 @@ class Nodes(unittest.TestCase):
         # The camera stopped ~2 s before the gate: stale after 0.4 s, a HOLD every 0.2 s.
         self.assertGreaterEqual(g["stale_commands"], 5)
         self.assertGreaterEqual(u["received"], g["received"] + 5)
-        self.assertEqual(u["safe_entries"], 0)  # the stale HOLDs kept the UGV inside its 1 s deadline
+        self.assertEqual(u["commands_by_reason"]["STALE"], g["commands_by_reason"]["STALE"])
+        # Issue 9, finding 3: stale HOLDs used to reset the UGV's deadline and end its
+        # safe behaviour. They repeat the last command but never revive the vehicle.
+        self.assertEqual(u["safe_entries_by_cause"]["deadline"], 1)
+        self.assertEqual(u["recoveries"], 0)
+        self.assertTrue(u["safe_at_exit"])
 
     def test_discovery_server_instead_of_multicast(self):
         # A Fast DDS Discovery Server (fastdds-tools) as the only discovery path.
@@ -159,11 +164,51 @@ class Nodes(unittest.TestCase):
         self.assertGreaterEqual(g["received"], 0.9 * sent)
         self.assertGreaterEqual(self.report("ugv.json")["consumer"]["received"], g["received"])
 
+    def test_second_writer_on_the_input_is_reported(self):
+        # Two cameras on one namespace: the gate gates both as one stream and says so.
+        cam_body = ("  camera:\n    namespace: uav1\n    source: {plugin: confgate/SimulatedCamera, frames: 100000}\n"
+                    "    predictor: {name: pinhole}\n    wait_for_subscribers_s: 5\n")
+        gate = self.start("gate", node_yaml("gate", 5, "  gate:\n    namespaces: [uav1]\n", "gate.json"))
+        import time
+        time.sleep(0.8)
+        cams = [self.start(f"cam{i}", node_yaml(f"cam{i}", 2.5, cam_body, f"cam{i}.json")) for i in (1, 2)]
+        self.wait(*cams)
+        out, _ = gate.communicate(timeout=60)
+        self.assertEqual(gate.returncode, 0, out)
+        g = self.report("gate.json")["gate"][0]
+        self.assertEqual(g["max_input_writers"], 2)
+        self.assertEqual(len(g["extra_input_writer_guids"]), 1)
+        self.assertRegex(g["extra_input_writer_guids"][0], r"^[0-9a-f.]+\|[0-9a-f.]+$")
+        self.assertIn("WARN: 2 writers on rt/uav1/detections", out)
+        self.assertIn(g["extra_input_writer_guids"][0], out)
+
     def test_bad_node_config_is_named(self):
         path = os.path.join(self.dir, "bad.yaml")
         cases = [("node:\n  name: x\n  transport: carrier-pigeon\n  gate: {}\n", "bad.yaml:3", "node.transport"),
                  ("node:\n  name: x\n  camera:\n    wait_for_subscribers_s: -1\n", "bad.yaml:4",
-                  "node.camera.wait_for_subscribers_s")]
+                  "node.camera.wait_for_subscribers_s"),
+                 # Issue 9, finding 5: configs that switched safety off were accepted.
+                 ("node:\n  consumer:\n    deadline_s: .inf\n", "bad.yaml:3", "node.consumer.deadline_s"),
+                 ("node:\n  consumer:\n    deadline_s: .nan\n", "bad.yaml:3", "node.consumer.deadline_s"),
+                 ("node:\n  consumer:\n    deadline_s: 0\n", "bad.yaml:3", "node.consumer.deadline_s"),
+                 ("node:\n  consumer:\n    max_yaw_rate_deg_s: .nan\n", "bad.yaml:3", "node.consumer.max_yaw_rate_deg_s"),
+                 ("node:\n  duration_s: .nan\n  consumer: {}\n", "bad.yaml:2", "node.duration_s"),
+                 ("node:\n  duration_s: -1\n  consumer: {}\n", "bad.yaml:2", "node.duration_s"),
+                 ("node:\n  gate:\n    namespaces: [uav1, uav1]\n", "bad.yaml:3", "'uav1' is listed twice"),
+                 ("node:\n  gate:\n    namespaces: ['']\n", "bad.yaml:3", "node.gate.namespaces"),
+                 ("node:\n  gate:\n    namespaces: [uav-1]\n", "bad.yaml:3", "ROS 2 names take letters"),
+                 ("node:\n  gate:\n    namespaces: [1uav]\n", "bad.yaml:3", "starting with a digit"),
+                 ("node:\n  consumer:\n    namespace: a//b\n", "bad.yaml:3", "node.consumer.namespace"),
+                 ("node:\n  interfaces: [10.254.254.254]\n  consumer: {}\n", "bad.yaml:2",
+                  "is not an address of this host"),
+                 ("node:\n  gate:\n    stale_timeout_s: .inf\n", "bad.yaml:3", "node.gate.stale_timeout_s"),
+                 ("node:\n  gate:\n    escalation: {after_s: .nan}\n", "bad.yaml:3", "node.gate.escalation.after_s"),
+                 ("node:\n  gate:\n    escalation: {resume_frames: 0}\n", "bad.yaml:3", "node.gate.escalation.resume_frames"),
+                 ("node:\n  gate:\n    prediction_limit_deg: 90\n", "bad.yaml:3", "node.gate.prediction_limit_deg"),
+                 ("node:\n  name: x\n  name: y\n  consumer: {}\n", "bad.yaml:3", "node.name"),
+                 ("node:\n  consumer:\n    deadline_s: 0.3\n    deadline_s: 5\n", "bad.yaml:4", "appears twice"),
+                 ("node:\n  report: r.json\n  consumer:\n    command_log: r.json\n", "r.json",
+                  "is the same file as")]
         for text, where, key in cases:
             with open(path, "w") as f:
                 f.write(text)

@@ -3,7 +3,10 @@
 tests/fixtures/misbehaving): a proxy that throws, one that returns NaN, one
 that hangs for a while, one that never returns, a policy that throws. Each
 time the frame HOLDs, the fault is reported, the commands stay finite, the
-UGV is never left without commands, and the node runs to its end.
+UGV is never left without commands, and the node runs to its end. A hang
+longer than the UGV's deadline puts it in its safe behaviour (the watchdog's
+PLUGIN_TIMEOUT holds never revive it) until fresh commands return; a hang
+longer than escalation.after_s makes the gate publish SAFE.
 One process per case: camera, gate and consumer stages together.
 Usage: test_plugin_isolation.py CONFGATE_BINARY FIXTURE_DIR"""
 import csv
@@ -48,9 +51,16 @@ class PluginIsolation(unittest.TestCase):
         return rep["gate"][0], rep["consumer"], rep["camera"]
 
     def assert_ugv_safe(self, u, g):
-        self.assertEqual(u["non_finite_commands"], 0)
+        self.assertEqual(u["invalid_commands"], 0)
         self.assertEqual(u["lost_on_topic"], 0)
-        self.assertEqual(u["received"], g["executed"] + g["held"])  # every command the gate issued arrived
+        # every command the gate issued arrived
+        self.assertEqual(u["received"], g["executed"] + g["held"] + g["safe_commands"])
+
+    def assert_safe_through_each_hang(self, u, g):
+        # Each 600 ms hang outlasts the 0.3 s deadline: safe once per hang, back when it returns.
+        self.assertEqual(u["safe_entries_by_cause"]["deadline"], g["plugin_hangs"])
+        self.assertEqual(u["recoveries"], g["plugin_hangs"] - (1 if g["hung_at_exit"] else 0))
+        self.assertEqual(g["escalation"]["escalations"], 0)  # 0.6 s < after_s = 2 s
 
     def test_proxy_that_throws(self):
         g, u, cam = self.run_node(gate_yaml("    mode: throw\n    first: 10\n    every: 10\n"))
@@ -86,7 +96,7 @@ class PluginIsolation(unittest.TestCase):
         self.assertGreaterEqual(g["plugin_hangs"], 3)
         self.assertGreaterEqual(g["timeout_commands"], 3)  # freeze HOLDs while it hung
         self.assertEqual(len(g["unhang_events"]), g["plugin_hangs"] - (1 if g["hung_at_exit"] else 0))
-        self.assertEqual(u["safe_entries"], 0)  # the UGV always had a command within 0.3 s
+        self.assert_safe_through_each_hang(u, g)
         self.assertEqual(g["rejected"], 0)      # 18 frames per hang fit the queue; none dropped
         self.assert_ugv_safe(u, g)
         # The UGV's command log: one row per command, the freeze HOLDs repeat the last heading.
@@ -103,8 +113,21 @@ class PluginIsolation(unittest.TestCase):
                                 isolation="inline")
         self.assertGreaterEqual(g["plugin_hangs"], 3)
         self.assertGreaterEqual(g["timeout_commands"], 3)
-        self.assertEqual(u["safe_entries"], 0)
+        self.assert_safe_through_each_hang(u, g)
         self.assert_ugv_safe(u, g)
+
+    def assert_escalated_during_the_hang(self, g, u):
+        # Safe at the UGV's deadline, SAFE from the gate 2 s (after_s) into the hang, safe to the end.
+        self.assertEqual(u["safe_entries"], 1)
+        self.assertEqual(u["recoveries"], 0)
+        self.assertTrue(u["safe_at_exit"])
+        self.assertEqual(g["escalation"]["escalations"], 1)
+        self.assertGreater(g["commands_by_reason"]["ESCALATED"], 0)
+        hang_to_safe = g["escalation"]["escalation_events"][0] - g["hang_events"][0]
+        print(json.dumps({"hang_to_safe_s": hang_to_safe}))
+        # The hang is noticed budget (0.1 s) after it began; SAFE when the HOLD period passes 2 s.
+        self.assertGreater(hang_to_safe, 1.7)
+        self.assertLess(hang_to_safe, 2.4)
 
     def test_proxy_that_never_returns_on_the_dds_thread(self):
         # Isolation inline: DDS cannot be torn down under a running callback;
@@ -113,8 +136,8 @@ class PluginIsolation(unittest.TestCase):
                                 duration=4, isolation="inline")
         self.assertTrue(g["hung_at_exit"])
         self.assertGreaterEqual(g["timeout_commands"], 10)
-        self.assertEqual(u["safe_entries"], 0)
-        self.assertEqual(u["non_finite_commands"], 0)
+        self.assert_escalated_during_the_hang(g, u)
+        self.assertEqual(u["invalid_commands"], 0)
 
     def test_proxy_that_never_returns(self):
         g, u, _ = self.run_node(gate_yaml("    mode: hang\n    first: 20\n    every: 1000000\n    hang_ms: 100000000\n"),
@@ -123,7 +146,7 @@ class PluginIsolation(unittest.TestCase):
         self.assertTrue(g["hung_at_exit"])
         self.assertGreaterEqual(g["timeout_commands"], 10)  # ~3 s of freeze HOLDs every 0.2 s
         self.assertGreater(g["rejected"], 0)  # the queue filled up: further detections dropped and counted
-        self.assertEqual(u["safe_entries"], 0)
+        self.assert_escalated_during_the_hang(g, u)
         self.assert_ugv_safe(u, g)
 
 

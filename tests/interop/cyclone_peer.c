@@ -2,7 +2,10 @@
  * middlewares) from confgate's IDL with ROS 2 type names: it publishes
  * detections on rt/<ns>/detections as a ROS 2 camera node would, subscribes
  * to rt/<ns>/heading_command, and checks every command it gets back.
- * Usage: cyclone_peer DOMAIN NAMESPACE COUNT RATE_HZ [bad]
+ * Usage: cyclone_peer DOMAIN NAMESPACE COUNT RATE_HZ [bad|huge|first_bad]
+ *   bad: every 10th frame has one defect in turn (NaN, area, centre, stamps, sequence, aspect);
+ *   huge: predictions 10, 10, 10, then +-1e308 (issue 9, finding 1: these EXECUTEd);
+ *   first_bad: the first frame has a NaN centre (issue 9, finding 2: a heading out of nowhere).
  * With "bad", frame i with i % 10 == 5 carries one defect, in turn: NaN cx,
  * area 0, area 2, cx 5, stamp 10 s ahead, stamp 2 s back, a repeated
  * sequence number, aspect ratio -1 (the gate must reject each).
@@ -30,12 +33,14 @@ static int compare(const void* a, const void* b) {
 }
 
 int main(int argc, char** argv) {
-  if (argc != 5 && !(argc == 6 && strcmp(argv[5], "bad") == 0)) {
-    fprintf(stderr, "usage: %s DOMAIN NAMESPACE COUNT RATE_HZ [bad]\n", argv[0]);
+  const char* mode = argc == 6 ? argv[5] : "";
+  if (argc != 5 && !(argc == 6 && (strcmp(mode, "bad") == 0 || strcmp(mode, "huge") == 0 || strcmp(mode, "first_bad") == 0))) {
+    fprintf(stderr, "usage: %s DOMAIN NAMESPACE COUNT RATE_HZ [bad|huge|first_bad]\n", argv[0]);
     return 2;
   }
-  const int bad_mode = argc == 6;
-  int bad_sent = 0, rejected_holds = 0;
+  const int bad_mode = strcmp(mode, "bad") == 0, huge_mode = strcmp(mode, "huge") == 0,
+            first_bad_mode = strcmp(mode, "first_bad") == 0;
+  int bad_sent = 0, rejected_holds = 0, executes = 0, no_command = 0;
   const dds_domainid_t domain = (dds_domainid_t)atoi(argv[1]);
   const char* ns = argv[2];
   const int count = atoi(argv[3]);
@@ -113,6 +118,11 @@ int main(int argc, char** argv) {
       d.image_height = 640;
       d.prediction = 90.0 + 2.0 * sin(i / 40.0);
       d.ground_truth = d.prediction;
+      if (huge_mode && i >= 3) d.prediction = (i % 2) ? 1e308 : -1e308;
+      if (first_bad_mode && i == 0) {
+        d.cx = NAN;
+        ++bad_sent;
+      }
       if (bad_mode && i % 10 == 5) {
         const double ahead = now + 10.0, back = now - 2.0;
         switch ((i / 10) % 8) {
@@ -134,17 +144,27 @@ int main(int argc, char** argv) {
     for (int k = 0; k < n; ++k) {
       if (!infos[k].valid_data) continue;
       const confgate_msgs_msg_dds__HeadingCommand_* c = samples[k];
-      const int ok = isfinite(c->heading) && c->heading >= -180.0 && c->heading < 180.0 &&
-                     strcmp(c->stream_id, ns) == 0 && (c->action == 0 || c->action == 1) &&
-                     c->sequence_number >= 1 && c->sequence_number <= (uint64_t)count;
+      /* A command has a heading in [-180, 180), except when the gate says it has none to apply. */
+      const int no_heading = c->reason == confgate_msgs_msg_dds__HeadingCommand_Constants_REASON_NO_COMMAND_YET &&
+                             c->action == confgate_msgs_msg_dds__HeadingCommand_Constants_HOLD && isnan(c->heading);
+      const int ok = (no_heading || (isfinite(c->heading) && c->heading >= -180.0 && c->heading < 180.0)) &&
+                     strcmp(c->stream_id, ns) == 0 &&
+                     (c->action == confgate_msgs_msg_dds__HeadingCommand_Constants_EXECUTE ||
+                      c->action == confgate_msgs_msg_dds__HeadingCommand_Constants_HOLD ||
+                      c->action == confgate_msgs_msg_dds__HeadingCommand_Constants_SAFE) &&
+                     c->reason <= confgate_msgs_msg_dds__HeadingCommand_Constants_REASON_RECOVERING &&
+                     c->sequence_number <= (uint64_t)count;
       if (!ok) {
         ++invalid;
         continue;
       }
-      /* HOLDs that answer no new detection repeat the last sequence number. */
-      if (strcmp(c->failed_proxy, "rejected") == 0) ++rejected_holds;
-      if (strcmp(c->failed_proxy, "stale") == 0 || strcmp(c->failed_proxy, "rejected") == 0 ||
-          strcmp(c->failed_proxy, "plugin_timeout") == 0)
+      if (no_heading) ++no_command;
+      if (c->action == confgate_msgs_msg_dds__HeadingCommand_Constants_EXECUTE) ++executes;
+      /* Commands that answer no new detection repeat the last sequence number. */
+      if (c->reason == confgate_msgs_msg_dds__HeadingCommand_Constants_REASON_REJECTED_INPUT) ++rejected_holds;
+      if (c->reason == confgate_msgs_msg_dds__HeadingCommand_Constants_REASON_REJECTED_INPUT ||
+          c->reason == confgate_msgs_msg_dds__HeadingCommand_Constants_REASON_STALE ||
+          c->reason == confgate_msgs_msg_dds__HeadingCommand_Constants_REASON_PLUGIN_TIMEOUT || no_heading)
         continue;
       if (!seen[c->sequence_number]) {
         seen[c->sequence_number] = 1;
@@ -160,9 +180,9 @@ int main(int argc, char** argv) {
   }
   qsort(latency, (size_t)latencies, sizeof(double), compare);
   printf("{\"sent\": %d, \"bad_sent\": %d, \"received\": %d, \"invalid\": %d, \"rejected_holds\": %d, "
-         "\"latency_ms_p50\": %.4f, \"latency_ms_p99\": %.4f}\n",
-         count, bad_sent, received, invalid, rejected_holds, latencies ? latency[latencies / 2] : -1.0,
+         "\"executes\": %d, \"no_command\": %d, \"latency_ms_p50\": %.4f, \"latency_ms_p99\": %.4f}\n",
+         count, bad_sent, received, invalid, rejected_holds, executes, no_command, latencies ? latency[latencies / 2] : -1.0,
          latencies ? latency[(int)(0.99 * (latencies - 1))] : -1.0);
   dds_delete(participant);
-  return (invalid == 0 && received >= 0.9 * (count - bad_sent)) ? 0 : 1;
+  return (invalid == 0 && (huge_mode || received >= 0.9 * (count - bad_sent))) ? 0 : 1;
 }

@@ -52,7 +52,8 @@ class CyclonePeer(unittest.TestCase):
         result, g = self.run_peer("bad")
         self.assertEqual(result["bad_sent"], 15)
         by = g["rejected_by_reason"]
-        self.assertEqual(by["non_finite_or_bad_box"], 3)  # NaN cx twice, aspect ratio -1 once
+        self.assertEqual(by["non_finite"], 2)  # NaN cx twice
+        self.assertEqual(by["aspect_ratio_not_positive"], 1)
         self.assertEqual(by["area_out_of_range"], 4)
         self.assertEqual(by["centre_far_outside"], 2)
         self.assertEqual(by["timestamp_from_future"], 2)
@@ -60,10 +61,32 @@ class CyclonePeer(unittest.TestCase):
         self.assertEqual(by["sequence_repeated_or_back"], 2)
         self.assertEqual(g["rejected"], 15)
         self.assertEqual(g["skipped_sequences"], 15)  # each rejected frame leaves a gap in the accepted numbers
-        # Each rejection made the gate HOLD, and the peer got that HOLD.
-        self.assertEqual(g["rejected_commands"], 15)
+        # Each rejection made the gate HOLD, and the peer got that HOLD, by its typed reason.
+        self.assertEqual(g["commands_by_reason"]["REJECTED_INPUT"], 15)
         self.assertEqual(result["rejected_holds"], 15)
         self.assertGreaterEqual(result["received"], 135 - 15)
+
+    # Issue 9, finding 1 over DDS: 146 of 150 such frames used to EXECUTE.
+    def test_huge_predictions_never_execute(self):
+        result, g = self.run_peer("huge")
+        self.assertLessEqual(result["executes"], 3)  # only the first three frames (prediction 10) may
+        self.assertEqual(g["rejected_by_reason"]["prediction_out_of_range"], 147)
+        self.assertEqual(g["executed"], result["executes"])
+        # Rejected input HOLDs for escalation.after_s (2 s, 60 frames), then SAFE
+        # (for the rest of the stream, and the stale period after it).
+        by = g["commands_by_reason"]
+        self.assertEqual(by["EXECUTED"], result["executes"])
+        self.assertGreaterEqual(by["REJECTED_INPUT"], 50)
+        self.assertLessEqual(by["REJECTED_INPUT"], 66)
+        self.assertGreaterEqual(by["ESCALATED"], 147 - by["REJECTED_INPUT"])
+        self.assertEqual(g["escalation"]["escalations"], 1)
+
+    # Issue 9, finding 2 over DDS: before the first valid detection, no heading.
+    def test_first_sample_rejected_gives_no_heading(self):
+        result, g = self.run_peer("first_bad")
+        self.assertEqual(g["commands_by_reason"]["NO_COMMAND_YET"], 1)
+        self.assertEqual(result["no_command"], 1)
+        self.assertGreaterEqual(result["received"], 135)
 
 
 if __name__ == "__main__":

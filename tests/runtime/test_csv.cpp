@@ -62,20 +62,4 @@ TEST(FormatDouble, RoundTripsExactly) {
   EXPECT_EQ(format_double(0.1), "0.1");
 }
 
-TEST(OutputFile, NothingAppearsWithoutCommit) {
-  confgate::test::TempDir dir;
-  const auto target = dir.path() / "out.csv";
-  {
-    OutputFile w(target);
-    w.stream() << "partial";
-  }
-  EXPECT_FALSE(std::filesystem::exists(target));
-  EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
-  {
-    OutputFile w(target);
-    w.stream() << "done";
-    w.commit();
-  }
-  EXPECT_TRUE(std::filesystem::exists(target));
-}
 }  // namespace

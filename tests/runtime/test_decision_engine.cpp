@@ -143,6 +143,54 @@ TEST(DecisionEngine, NonFinitePredictionIsHeldNeverIssued) {
   EXPECT_DOUBLE_EQ(d[1].command, 5.0);
   EXPECT_EQ(d[2].hold_count, 3u);
   EXPECT_DOUBLE_EQ(d[2].command, 5.0);
+  EXPECT_EQ(d[1].reason, Reason::kRejectedInput);
+  EXPECT_EQ(d[1].failed_mask, 0u);  // no proxy judged it: no bit set, no sentinel
+  for (const auto& v : engine.verdicts()) EXPECT_FALSE(v.ready);
+}
+
+TEST(DecisionEngine, BeforeAnyValidPredictionThereIsNoCommand) {
+  auto engine = build_engine(confgate::test::builtin_loader(), default_gate_config());
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const auto d = run(engine, {{0.1, nan, 0}, {0.1, 7.0, 0}});
+  EXPECT_EQ(d[0].reason, Reason::kNoCommandYet);
+  EXPECT_FALSE(d[0].has_command);
+  EXPECT_TRUE(std::isnan(d[0].command));
+  EXPECT_EQ(d[0].hold_count, 1u);
+  EXPECT_TRUE(d[1].has_command);
+  EXPECT_DOUBLE_EQ(d[1].command, 7.0);  // u_1 = p_1 for the first valid prediction
+  EXPECT_EQ(d[1].reason, Reason::kNotReady);  // the stability window is not full yet
+}
+
+// Issue 9, finding 1 at the engine: 1e308 and -1e308 are wrapped before any
+// difference, so the stability proxy's value stays finite and the frame is
+// judged on a real spread instead of NaN read as "perfectly stable".
+TEST(DecisionEngine, HugePredictionsAreWrappedNeverOverflowIntoAPass) {
+  GateConfig c;
+  c.proxies = {plugin("stability", kStabilityProxyClass, {})};  // window 5, tau_sigma 0.256323
+  c.hold_policy = plugin("hold_policy", kFreezeHoldClass, {});
+  auto engine = build_engine(confgate::test::builtin_loader(), c);
+  const auto d = run(engine, {{0.1, 10, 0}, {0.1, 10, 0}, {0.1, 10, 0}, {0.1, 1e308, 0}, {0.1, -1e308, 0},
+                              {0.1, 1e308, 0}, {0.1, -1e308, 0}});
+  for (std::size_t t = 0; t < d.size(); ++t) {
+    EXPECT_EQ(d[t].action, Action::kHold) << t;
+    EXPECT_GE(d[t].command, -180.0) << t;
+    EXPECT_LT(d[t].command, 180.0) << t;
+  }
+  for (std::size_t t = 4; t < d.size(); ++t) EXPECT_EQ(d[t].reason, Reason::kProxyFailed) << t;
+  EXPECT_TRUE(std::isfinite(engine.verdicts()[0].value));
+  EXPECT_GT(engine.verdicts()[0].value, 1.0);  // a wide spread, honestly measured
+}
+
+TEST(DecisionEngine, ReasonsTellNotReadyFromFailed) {
+  auto engine = build_engine(confgate::test::builtin_loader(), full_gate(plugin("hold_policy", kFreezeHoldClass, {})));
+  // window 2: frame 1 is not ready (NOT_READY); frame 2 has a small box and
+  // a ready stability (PROXY_FAILED, mask area only); frame 3 passes.
+  const auto d = run(engine, {{0.05, 10.0, 0}, {0.01, 10.0, 0}, {0.05, 10.0, 0}});
+  EXPECT_EQ(d[0].reason, Reason::kNotReady);
+  EXPECT_EQ(d[0].failed_mask, 2u);
+  EXPECT_EQ(d[1].reason, Reason::kProxyFailed);
+  EXPECT_EQ(d[1].failed_mask, 1u);
+  EXPECT_EQ(d[2].reason, Reason::kExecuted);
 }
 
 TEST(DecisionEngine, ResetStartsANewStream) {
@@ -231,6 +279,7 @@ TEST(DecisionEngineIsolation, NonFiniteProxyValueFailsTheFrame) {
   const auto d = run(engine, steady(3));
   EXPECT_EQ(d[1].action, Action::kHold);  // the proxy said "pass" with value NaN: not believed
   EXPECT_EQ(d[1].fault, PluginFault::kProxyNonFinite);
+  EXPECT_EQ(d[1].reason, Reason::kPluginFault);
   EXPECT_EQ(d[2].action, Action::kExecute);
   EXPECT_EQ(engine.faults().proxy_non_finite, 1u);
 }

@@ -138,7 +138,7 @@ class Security(unittest.TestCase):
         gate, ugv = self.report("gate")["gate"][0], self.report("ugv1")["consumer"]
         for injector in ("plain-injector", "intruder"):
             g = self.report(injector)["gate"][0]
-            self.assertGreater(g["executed"] + g["held"], 60, injector)  # they did send
+            self.assertGreater(g["executed"] + g["held"] + g["safe_commands"], 60, injector)  # they did send
         control = self.report("plain-ugv")["consumer"]
         self.assertGreater(control["received"], 60)
         self.assertEqual(control["command_writers"], 1)  # the plain injector, nothing secure
@@ -146,8 +146,9 @@ class Security(unittest.TestCase):
         # nobody (volatile topic): the first sequence number tells how many.
         startup_gap = ugv["first_sequence"] - gate["first_sequence"]
         self.assertLessEqual(startup_gap, 30)
-        forged = ugv["received"] - (gate["executed"] + gate["held"] - startup_gap)
-        print(json.dumps({"gate_sent": gate["executed"] + gate["held"], "ugv_received": ugv["received"],
+        gate_sent = gate["executed"] + gate["held"] + gate["safe_commands"]
+        forged = ugv["received"] - (gate_sent - startup_gap)
+        print(json.dumps({"gate_sent": gate_sent, "ugv_received": ugv["received"],
                           "forged_reaching_ugv": forged, "control_received": control["received"]}))
         self.assertEqual(forged, 0)
         self.assertEqual(ugv["command_writers"], 1)

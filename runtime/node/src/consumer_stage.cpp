@@ -1,11 +1,12 @@
 #include "consumer_stage.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <sstream>
 
 #include "confgate/sdk/angles.hpp"
 #include "gate_stage.hpp"
-#include "wire_constants.hpp"
+#include "confgate/node/wire_constants.hpp"
 
 namespace confgate::node {
 using namespace detail;
@@ -84,7 +85,29 @@ void Consumer::on_command(const HeadingCommand& c) {
                     new_sample, valid, safe_});
 }
 
+// Two gates on one command topic both steer the vehicle (unless ownership is
+// exclusive): worth a WARN with the GUID, once per writer.
+void Consumer::check_command_writers() {
+  const std::size_t matched = reader_.matched_writer_count();
+  if (matched < 2) {  // the common case: no strings built
+    std::lock_guard lock(mutex_);
+    max_command_writers_ = std::max(max_command_writers_, matched);
+    return;
+  }
+  const std::vector<std::string> guids = reader_.matched_writer_guids();
+  std::lock_guard lock(mutex_);
+  max_command_writers_ = std::max(max_command_writers_, guids.size());
+  for (std::size_t i = 1; i < guids.size(); ++i) {
+    if (std::find(extra_writer_guids_.begin(), extra_writer_guids_.end(), guids[i]) != extra_writer_guids_.end()) continue;
+    extra_writer_guids_.push_back(guids[i]);
+    std::fprintf(stderr, "confgate node: WARN: %zu writers on %s (first %s, now also %s)%s\n", guids.size(),
+                 dds::ros_topic(stage_.ns, "heading_command").c_str(), guids[0].c_str(), guids[i].c_str(),
+                 stage_.exclusive_ownership ? ": the strongest live one owns the topic" : ": both steer this vehicle");
+  }
+}
+
 void Consumer::tick() {
+  check_command_writers();
   std::lock_guard lock(mutex_);
   if (fresh_seen_ && !safe_ && since(last_fresh_) > stage_.deadline_s) enter_safe(SafeCause::kDeadline);
   // The simulated vehicle: yaw turns towards the commanded heading at up to
@@ -143,6 +166,10 @@ std::string Consumer::report() {
     << ", \"recoveries\": " << recoveries_ << ", \"deadline_misses\": " << reader_.deadline_misses()
     << ", \"command_writers\": " << reader_.distinct_writers()
     << ", \"matched_command_writers\": " << reader_.matched_writer_count()
+    << ", \"max_command_writers\": " << max_command_writers_ << ", \"extra_command_writer_guids\": [";
+  for (std::size_t g = 0; g < extra_writer_guids_.size(); ++g)
+    o << (g ? ", " : "") << "\"" << escaped(extra_writer_guids_[g]) << "\"";
+  o << "]"
     << ", \"lost_on_topic\": " << reader_.sequence_gaps() << ", \"invalid_commands\": " << invalid_
     << ", \"commands_by_reason\": {";
   for (std::size_t r = 0; r < by_reason_.size(); ++r)

@@ -43,6 +43,7 @@ class Consumer {
     bool new_sample, valid, safe;
   };
   void enter_safe(SafeCause cause);
+  void check_command_writers();
 
   std::vector<LoggedCommand> log_;
   ConsumerStage stage_;
@@ -57,6 +58,8 @@ class Consumer {
   double heading_ = detail::kNaN, yaw_ = detail::kNaN;
   double tracking_error_sum_ = 0.0, safe_seconds_ = 0.0;
   std::vector<double> safe_events_, recovery_events_;
+  std::vector<std::string> extra_writer_guids_;  // every command writer seen beyond the first
+  std::size_t max_command_writers_ = 0;
   std::uint64_t tracking_samples_ = 0;
   detail::Clock::time_point last_fresh_ = detail::Clock::now(), last_tick_ = detail::Clock::now();
 };

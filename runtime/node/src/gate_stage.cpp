@@ -7,7 +7,7 @@
 
 #include "confgate/runtime/gate_builder.hpp"
 #include "confgate/runtime/gate_config.hpp"
-#include "wire_constants.hpp"
+#include "confgate/node/wire_constants.hpp"
 
 namespace confgate::node {
 using namespace detail;

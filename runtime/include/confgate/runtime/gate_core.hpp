@@ -70,6 +70,8 @@ class GateCore {
   /// first sample); nothing otherwise.
   std::optional<GateOutput> on_idle(const GateClock& now) noexcept;
   bool stale_at(double steady_now) const noexcept;
+  /// A new stream: engine history, ordering, staleness and counters forgotten.
+  void reset() noexcept;
   bool marked_stale() const noexcept { return stale_; }
 
   DecisionEngine& engine() noexcept { return engine_; }

@@ -41,4 +41,9 @@ constexpr Action to_action(std::uint8_t a) noexcept {
 }
 constexpr Reason to_reason(std::uint8_t r) noexcept { return static_cast<Reason>(r); }
 
+/// Commands that answer no new detection (they repeat the last sequence number).
+constexpr bool answers_no_new_detection(std::uint8_t r) noexcept {
+  return r == k::REASON_STALE || r == k::REASON_PLUGIN_TIMEOUT || r == k::REASON_REJECTED_INPUT;
+}
+
 }  // namespace confgate::node::wire
