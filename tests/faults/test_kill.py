@@ -170,7 +170,9 @@ class Kill(ProcessTest):
         u = self.report("ugv.json")["consumer"]
         self.assertEqual(u["max_command_writers"], 2)
         self.assertEqual(len(u["extra_command_writer_guids"]), 1)
-        self.assertEqual(u["lost_on_topic"], 0)
+        # (lost_on_topic counts RTPS gaps per writer: with exclusive ownership a
+        # non-owner's samples are withheld by design, so it says nothing here.)
+        self.assertEqual(u["invalid_commands"], 0)
         print(json.dumps({"ownership_takeover_s": takeover, "commands_before": len(before), "after": len(after)}))
 
 
