@@ -126,9 +126,12 @@ endforeach()
 add_executable(confgate_cyclone_peer interop/cyclone_peer.c ${peer_sources})
 target_include_directories(confgate_cyclone_peer PRIVATE ${ros_gen})
 target_link_libraries(confgate_cyclone_peer PRIVATE CycloneDDS::ddsc m)
+add_executable(confgate_cyclone_commander interop/cyclone_commander.c ${peer_sources})
+target_include_directories(confgate_cyclone_commander PRIVATE ${ros_gen})
+target_link_libraries(confgate_cyclone_commander PRIVATE CycloneDDS::ddsc m)
 add_test(NAME interop.cyclone_peer
   COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/interop/test_cyclone_peer.py $<TARGET_FILE:confgate>
-          $<TARGET_FILE:confgate_cyclone_peer>)
+          $<TARGET_FILE:confgate_cyclone_peer> $<TARGET_FILE:confgate_cyclone_commander>)
 set_tests_properties(interop.cyclone_peer PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE)
 
 add_test(NAME cli.bench

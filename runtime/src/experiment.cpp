@@ -25,11 +25,7 @@ T scalar(const fs::path& file, const YAML::Node& n, const std::string& key, cons
 std::vector<double> levels(const fs::path& file, const YAML::Node& n, const std::string& key) {
   if (!n.IsSequence()) throw InputError(file, yaml_line(n), key, "expected a list of noise levels, e.g. [0.01, 0.02]");
   std::vector<double> out;
-  for (const auto& v : n) {
-    const double x = scalar<double>(file, v, key, "a number");
-    if (!(x > 0.0)) throw InputError(file, yaml_line(v), key, "noise levels must be positive");
-    out.push_back(x);
-  }
+  for (const auto& v : n) out.push_back(yaml_number(file, v, key, 0.0, 1.0, true, "(a fraction of the image or of the area)"));
   return out;
 }
 
@@ -69,18 +65,18 @@ ExperimentConfig read_experiment_config(const fs::path& file) {
       c.data = scalar<std::string>(file, e["data"], "experiment.data", "a file name");
       if (c.data.is_relative()) c.data = file.parent_path() / c.data;
     }
-    if (e["calibration_fraction"])
-      c.calibration_fraction = scalar<double>(file, e["calibration_fraction"], "experiment.calibration_fraction", "a number in (0, 1)");
-    if (!(c.calibration_fraction > 0.0 && c.calibration_fraction < 1.0))
-      throw InputError(file, yaml_line(e["calibration_fraction"]), "experiment.calibration_fraction", "must be in (0, 1)");
+    if (e["calibration_fraction"]) {
+      c.calibration_fraction = yaml_number(file, e["calibration_fraction"], "experiment.calibration_fraction", 0.0, 1.0, true);
+      if (c.calibration_fraction == 1.0)
+        throw InputError(file, yaml_line(e["calibration_fraction"]), "experiment.calibration_fraction", "must be below 1 (no test part left)");
+    }
     if (e["seed"]) c.seed = scalar<std::uint64_t>(file, e["seed"], "experiment.seed", "a non-negative integer");
     if (e["trials"]) {
-      c.trials = scalar<int>(file, e["trials"], "experiment.trials", "a positive integer");
-      if (c.trials < 1) throw InputError(file, yaml_line(e["trials"]), "experiment.trials", "must be at least 1");
+      c.trials = static_cast<int>(yaml_integer(file, e["trials"], "experiment.trials", 1, 1000000));
     }
     if (e["centroid_levels"]) c.centroid_levels = levels(file, e["centroid_levels"], "experiment.centroid_levels");
     if (e["area_levels"]) c.area_levels = levels(file, e["area_levels"], "experiment.area_levels");
-    if (e["window"]) c.window = scalar<int>(file, e["window"], "experiment.window", "an integer >= 2");
+    if (e["window"]) c.window = static_cast<int>(yaml_integer(file, e["window"], "experiment.window", 2, 100000));
     if (const YAML::Node p = e["predictor"]) {
       if (p.IsScalar() && p.Scalar() == "none") {
         c.predictor.clear();
@@ -103,18 +99,20 @@ ExperimentConfig read_experiment_config(const fs::path& file) {
       if (!t.IsMap() || !t["tau_area"] || !t["tau_sigma"])
         throw InputError(file, yaml_line(t), "experiment.thresholds", "expected {tau_area: X, tau_sigma: Y}");
       only_keys(file, t, "experiment.thresholds.", {"tau_area", "tau_sigma"});
-      c.tau_area = scalar<double>(file, t["tau_area"], "experiment.thresholds.tau_area", "a number");
-      c.tau_sigma = scalar<double>(file, t["tau_sigma"], "experiment.thresholds.tau_sigma", "a number");
+      c.tau_area = yaml_number(file, t["tau_area"], "experiment.thresholds.tau_area", 0.0, 1.0);
+      c.tau_sigma = yaml_number(file, t["tau_sigma"], "experiment.thresholds.tau_sigma", 0.0, 360.0, false, "deg");
     }
     if (const YAML::Node cal = e["calibration"]) {
       if (!cal.IsMap()) throw InputError(file, yaml_line(cal), "experiment.calibration", "expected a mapping");
       only_keys(file, cal, "experiment.calibration.", {"area_quantiles", "sigma_quantiles", "policy", "rule", "mae_ratio"});
       auto& s = c.calibration;
-      if (cal["area_quantiles"]) s.area_quantiles = scalar<int>(file, cal["area_quantiles"], "experiment.calibration.area_quantiles", "an integer >= 2");
-      if (cal["sigma_quantiles"]) s.sigma_quantiles = scalar<int>(file, cal["sigma_quantiles"], "experiment.calibration.sigma_quantiles", "an integer >= 2");
+      if (cal["area_quantiles"])
+        s.area_quantiles = static_cast<int>(yaml_integer(file, cal["area_quantiles"], "experiment.calibration.area_quantiles", 2, 10000));
+      if (cal["sigma_quantiles"])
+        s.sigma_quantiles = static_cast<int>(yaml_integer(file, cal["sigma_quantiles"], "experiment.calibration.sigma_quantiles", 2, 10000));
       if (cal["policy"]) s.policy = scalar<std::string>(file, cal["policy"], "experiment.calibration.policy", "a policy id");
       if (cal["rule"]) s.rule = scalar<std::string>(file, cal["rule"], "experiment.calibration.rule", "max_exec or knee");
-      if (cal["mae_ratio"]) s.mae_ratio = scalar<double>(file, cal["mae_ratio"], "experiment.calibration.mae_ratio", "a number");
+      if (cal["mae_ratio"]) s.mae_ratio = yaml_number(file, cal["mae_ratio"], "experiment.calibration.mae_ratio", 0.0, 1e6, true);
       if (s.rule != "max_exec" && s.rule != "knee")
         throw InputError(file, yaml_line(cal["rule"]), "experiment.calibration.rule", "must be max_exec or knee");
       if (s.area_quantiles < 2 || s.sigma_quantiles < 2)

@@ -2,7 +2,9 @@
 """A confgate gate node (Fast DDS, UDP-only transport) serves a Cyclone DDS
 peer on the ROS 2 topic and type names: the peer publishes detections and
 checks the heading commands it gets back. Loopback only.
-Usage: test_cyclone_peer.py CONFGATE_BINARY CYCLONE_PEER"""
+A second Cyclone program plays a foreign gate publishing commands to a
+confgate consumer.
+Usage: test_cyclone_peer.py CONFGATE_BINARY CYCLONE_PEER CYCLONE_COMMANDER"""
 import json
 import os
 import subprocess
@@ -11,7 +13,7 @@ import tempfile
 import time
 import unittest
 
-BINARY, PEER = sys.argv[1], sys.argv[2]
+BINARY, PEER, COMMANDER = sys.argv[1], sys.argv[2], sys.argv[3]
 DOMAIN = 30 + os.getpid() % 100
 CYCLONE_LOOPBACK = ('<CycloneDDS><Domain id="any"><General><Interfaces>'
                     '<NetworkInterface address="127.0.0.1" multicast="true"/>'
@@ -87,6 +89,43 @@ class CyclonePeer(unittest.TestCase):
         self.assertEqual(g["commands_by_reason"]["NO_COMMAND_YET"], 1)
         self.assertEqual(result["no_command"], 1)
         self.assertGreaterEqual(result["received"], 135)
+
+
+    def run_consumer(self, *commander_args):
+        with tempfile.TemporaryDirectory() as d:
+            cfg = os.path.join(d, "ugv.yaml")
+            with open(cfg, "w") as f:
+                f.write(f"node:\n  name: ugv\n  domain: {DOMAIN}\n  transport: udp\n  interfaces: [127.0.0.1]\n"
+                        f"  duration_s: 6\n  report: ugv.json\n  consumer:\n    namespace: peer1\n    deadline_s: 0.3\n")
+            ugv = subprocess.Popen([BINARY, "node", "--config", cfg, "-q"], stdout=subprocess.PIPE,
+                                   stderr=subprocess.STDOUT, text=True)
+            time.sleep(1.0)
+            env = dict(os.environ, CYCLONEDDS_URI=CYCLONE_LOOPBACK)
+            peer = subprocess.run([COMMANDER, str(DOMAIN), "peer1", *commander_args], capture_output=True, text=True,
+                                  timeout=60, env=env)
+            self.assertEqual(peer.returncode, 0, peer.stdout + peer.stderr)
+            out, _ = ugv.communicate(timeout=60)
+            self.assertEqual(ugv.returncode, 0, out)
+            with open(os.path.join(d, "ugv.json")) as f:
+                return json.loads(peer.stdout.strip().splitlines()[-1]), json.load(f)["consumer"]
+
+    # Issue 9, finding 3: NaN and other non-fresh commands used to reset the
+    # consumer's deadline and end its safe behaviour.
+    def test_malformed_and_non_fresh_commands_never_keep_a_vehicle_alive(self):
+        sent, u = self.run_consumer("30", "2.0", "30")
+        print(f"commander: {sent}")
+        self.assertEqual(u["invalid_commands"], sent["malformed_sent"])  # counted, never applied
+        self.assertEqual(u["safe_entries_by_cause"]["deadline"], 1)      # 0.3 s after the last fresh one
+        self.assertEqual(u["recoveries"], 0)
+        self.assertTrue(u["safe_at_exit"])
+        self.assertEqual(u["last_heading"], 30.0)
+        self.assertEqual(u["commands_by_reason"]["EXECUTED"], 30)
+
+    def test_a_safe_command_enters_the_safe_behaviour_at_once(self):
+        sent, u = self.run_consumer("60", "0", "30", "safe")
+        self.assertEqual(sent["safe_sent"], 1)
+        self.assertEqual(u["safe_entries_by_cause"]["gate_safe"], 1)
+        self.assertEqual(u["safe_commands"], 1)
 
 
 if __name__ == "__main__":

@@ -49,8 +49,14 @@ TEST(Experiment, ErrorsNameFileLineAndKey) {
     return confgate::test::message_of<InputError>([&] { read_experiment_config(dir.write("e.yaml", yaml)); });
   };
   EXPECT_THAT(error("experiment:\n  trails: 5\n"), HasSubstr("e.yaml:2: column 'experiment.trails': unknown key"));
-  EXPECT_THAT(error("experiment:\n  trials: many\n"), HasSubstr("expected a positive integer, got 'many'"));
-  EXPECT_THAT(error("experiment:\n  centroid_levels: [0.01, -1]\n"), HasSubstr("must be positive"));
+  EXPECT_THAT(error("experiment:\n  trials: many\n"), HasSubstr("expected an integer in [1, 1000000]"));
+  EXPECT_THAT(error("experiment:\n  centroid_levels: [0.01, -1]\n"), HasSubstr("is -1, outside (0, 1]"));
+  // Issue 9, finding 5: non-finite values went through.
+  EXPECT_THAT(error("experiment:\n  area_levels: [.inf]\n"), HasSubstr("e.yaml:2: column 'experiment.area_levels': is .inf"));
+  EXPECT_THAT(error("experiment:\n  thresholds: {tau_area: .nan, tau_sigma: 0.2}\n"),
+              HasSubstr("column 'experiment.thresholds.tau_area': is .nan, outside [0, 1] (it must be finite)"));
+  EXPECT_THAT(error("experiment:\n  calibration_fraction: 1\n"), HasSubstr("must be below 1"));
+  EXPECT_THAT(error("experiment:\n  trials: 3\n  trials: 4\n"), HasSubstr("e.yaml:3: column 'experiment.trials': appears twice"));
   EXPECT_THAT(error("experiment:\n  calibration: {rule: best}\n"), HasSubstr("max_exec or knee"));
   EXPECT_THAT(error("experiment:\n  calibration: {policy: mine}\n"), HasSubstr("not one of the policies"));
 }
