@@ -164,4 +164,4 @@ set_tests_properties(faults.plugin_isolation PROPERTIES TIMEOUT 240 RUN_SERIAL T
 add_test(NAME faults.respawn
   COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/faults/test_respawn.py $<TARGET_FILE:confgate>
           ${CONFGATE_FIXTURE_DIR}/misbehaving)
-set_tests_properties(faults.respawn PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE)
+set_tests_properties(faults.respawn PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE ENVIRONMENT "${CONFGATE_DDS_TEST_ENV}")

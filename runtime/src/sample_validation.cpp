@@ -32,6 +32,8 @@ SampleCheck check_sample_content(const Sample& s, const SampleLimits& limits, do
   if (std::isfinite(receive_wall_time) && std::isfinite(s.stamp) &&
       s.stamp > receive_wall_time + limits.max_clock_skew_s)
     return reject(SampleRejection::kStampFuture, SampleField::kStamp);
+  if (std::isfinite(receive_wall_time) && std::isfinite(s.stamp) && s.stamp < receive_wall_time - limits.max_age_s)
+    return reject(SampleRejection::kStampTooOld, SampleField::kStamp);
   return {};
 }
 
@@ -61,6 +63,7 @@ const char* sample_rejection_key(SampleRejection r) noexcept {
     case SampleRejection::kScoreRange: return "score_out_of_range";
     case SampleRejection::kNoPrediction: return "no_prediction";
     case SampleRejection::kStampFuture: return "timestamp_from_future";
+    case SampleRejection::kStampTooOld: return "timestamp_too_old";
     case SampleRejection::kSequenceOrder: return "sequence_repeated_or_back";
     case SampleRejection::kStampBackwards: return "timestamp_backwards";
     case SampleRejection::kCount: break;
@@ -121,6 +124,9 @@ std::string describe_rejection(const SampleCheck& c, const Sample& s, const Stre
     case SampleRejection::kStampFuture:
       return v + " is more than " + format_double(limits.max_clock_skew_s) +
              " s ahead of this host's clock (clocks out of sync?)";
+    case SampleRejection::kStampTooOld:
+      return v + " is more than " + format_double(limits.max_age_s) +
+             " s behind this host's clock: stale perception (clocks out of sync, or a stamp left unset?)";
     case SampleRejection::kSequenceOrder:
       return csv ? std::to_string(frame_of_sequence(s.sequence)) + " does not increase (the previous one was " +
                        std::to_string(frame_of_sequence(order.last_sequence)) + ")"

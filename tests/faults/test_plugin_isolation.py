@@ -105,7 +105,16 @@ class PluginIsolation(unittest.TestCase):
         self.assertEqual(len(timeouts), g["timeout_commands"])
         for i in timeouts:
             self.assertEqual(self.commands[i]["action"], "HOLD")
+            self.assertEqual(self.commands[i]["reason"], "PLUGIN_TIMEOUT")
+            # The last published command, hold count and sequence as one unit (finding 8):
             self.assertEqual(float(self.commands[i]["heading"]), float(self.commands[i - 1]["heading"]))
+            self.assertEqual(self.commands[i]["sequence"], self.commands[i - 1]["sequence"])
+            self.assertEqual(int(self.commands[i]["hold_count"]), int(self.commands[i - 1]["hold_count"]) + 1)
+        # ...and never after the fresh command of the frame it covered for.
+        for i in timeouts:
+            later = [c for c in self.commands[i + 1:] if c["reason"] != "PLUGIN_TIMEOUT"]
+            if later:  # (none when the run ended inside a hang)
+                self.assertGreater(int(later[0]["sequence"]), int(self.commands[i]["sequence"]))
 
     def test_inline_isolation_still_feeds_the_ugv_during_a_hang(self):
         # Plugins on the DDS thread: the watchdog (status thread) still freezes commands.

@@ -7,7 +7,7 @@
  *   huge: predictions 10, 10, 10, then +-1e308 (issue 9, finding 1: these EXECUTEd);
  *   first_bad: the first frame has a NaN centre (issue 9, finding 2: a heading out of nowhere).
  * With "bad", frame i with i % 10 == 5 carries one defect, in turn: NaN cx,
- * area 0, area 2, cx 5, stamp 10 s ahead, stamp 2 s back, a repeated
+ * area 0, area 2, cx 5, stamp 10 s ahead, stamp 0.3 s back, a repeated
  * sequence number, aspect ratio -1 (the gate must reject each).
  * Prints one JSON line; exits 0 when >= 90% of the good frames' commands came
  * back and every command was valid. */
@@ -117,6 +117,7 @@ int main(int argc, char** argv) {
       d.image_width = 640;
       d.image_height = 640;
       d.prediction = 90.0 + 2.0 * sin(i / 40.0);
+      d.has_prediction = true;
       d.ground_truth = d.prediction;
       if (huge_mode && i >= 3) d.prediction = (i % 2) ? 1e308 : -1e308;
       if (first_bad_mode && i == 0) {
@@ -124,14 +125,17 @@ int main(int argc, char** argv) {
         ++bad_sent;
       }
       if (bad_mode && i % 10 == 5) {
-        const double ahead = now + 10.0, back = now - 2.0;
+        const double ahead = now + 10.0, back = now - 0.3; /* behind the last stamp, younger than the age limit */
         switch ((i / 10) % 8) {
           case 0: d.cx = NAN; break;
           case 1: d.area = 0.0; break;
           case 2: d.area = 2.0; break;
           case 3: d.cx = 5.0; break;
           case 4: d.header.stamp.sec = (int32_t)floor(ahead); break;
-          case 5: d.header.stamp.sec = (int32_t)floor(back); break;
+          case 5:
+            d.header.stamp.sec = (int32_t)floor(back);
+            d.header.stamp.nanosec = (uint32_t)((back - floor(back)) * 1e9);
+            break;
           case 6: d.sequence_number = (uint64_t)i; break; /* the previous frame's */
           default: d.aspect_ratio = -1.0; break;
         }

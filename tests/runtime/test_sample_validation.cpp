@@ -59,6 +59,19 @@ TEST(SampleValidation, FutureStampsOnlyWithAReceiveClock) {
   EXPECT_EQ(check_sample_content(s, limits, 10.0).reason, SampleRejection::kNonFinite);
 }
 
+TEST(SampleValidation, OldStampsAreStalePerception) {
+  SampleLimits limits;
+  limits.max_age_s = 1.0;
+  Sample s = good();
+  s.stamp = 9.0;  // exactly 1 s old: still accepted
+  EXPECT_TRUE(check_sample_content(s, limits, 10.0).ok());
+  s.stamp = 8.99;
+  EXPECT_EQ(check_sample_content(s, limits, 10.0).reason, SampleRejection::kStampTooOld);
+  s.stamp = 0.0;  // a stamp left unset by a stock ROS 2 publisher
+  EXPECT_EQ(check_sample_content(s, limits, 1.7e9).reason, SampleRejection::kStampTooOld);
+  EXPECT_TRUE(check_sample_content(s, limits, kNaN).ok());  // replay: no receive clock
+}
+
 TEST(SampleValidation, OrderWithinAStream) {
   StreamOrder order;
   Sample s = good();

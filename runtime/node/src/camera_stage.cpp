@@ -78,6 +78,7 @@ void Camera::run(const std::atomic<bool>& stop, double duration_s) {
       double prediction = predictor_ ? guarded_predict(*predictor_, f, &last_predictor_error_) : kNaN;
       if (predictor_ && !std::isfinite(prediction)) ++predictor_faults_;
       msg.prediction(prediction);
+      msg.has_prediction(std::isfinite(prediction));  // a failed UAV prediction: the gate may predict itself
       msg.ground_truth(d.theta_gt);
       if (writer_.write(msg)) ++published_;
     } else {

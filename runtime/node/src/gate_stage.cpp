@@ -88,6 +88,7 @@ Gate::Gate(const GateStage& s, runtime::PluginLoader& loader, dds::Participant& 
   runtime::GateCoreOptions options;
   options.limits.prediction_limit_deg = s.prediction_limit_deg;
   options.limits.max_clock_skew_s = s.max_clock_skew_s;
+  options.limits.max_age_s = s.max_sample_age_s;
   options.stale_timeout_s = s.stale_timeout_s;
   options.naming = runtime::FieldNaming::kDetectionMessage;
   for (const auto& ns : s.namespaces) {
@@ -203,7 +204,9 @@ void Gate::gate_one(Stream& s, const Detection& d) noexcept {
   sample.area = d.area();
   sample.aspect_ratio = d.aspect_ratio();
   sample.score = d.score();
-  sample.prediction = d.prediction();
+  // A stock ROS 2 publisher leaves prediction at 0.0 and has_prediction false:
+  // that is "predict it", never a heading of 0 deg.
+  sample.prediction = d.has_prediction() ? d.prediction() : kNaN;
   sample.ground_truth = d.ground_truth();
   runtime::GateCore& core = *s.core;
   const runtime::GateClock now = clock_now();

@@ -164,7 +164,7 @@ NodeConfig read_node_config(const fs::path& file) {
     }
     if (const YAML::Node s = n["gate"]) {
       only(file, s, "node.gate", {"namespaces", "config", "predictor", "stale_timeout_s", "status_period_s", "plugin_budget_ms",
-                           "max_clock_skew_s", "isolation", "prediction_limit_deg", "escalation", "command_ownership",
+                           "max_clock_skew_s", "max_sample_age_s", "isolation", "prediction_limit_deg", "escalation", "command_ownership",
                            "ownership_strength"});
       GateStage g;
       if (s["namespaces"]) {
@@ -189,6 +189,7 @@ NodeConfig read_node_config(const fs::path& file) {
       };
       number("plugin_budget_ms", g.plugin_budget_ms, 0, 60000, "ms");
       number("max_clock_skew_s", g.max_clock_skew_s, 0, 3600, "s");
+      number("max_sample_age_s", g.max_sample_age_s, 0, 3600, "s");
       number("stale_timeout_s", g.stale_timeout_s, 0, 3600, "s");
       // The gate offers a 0.5 s command deadline and publishes at least once per status period.
       number("status_period_s", g.status_period_s, 0, 0.5, "s");

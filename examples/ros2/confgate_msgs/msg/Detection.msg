@@ -9,5 +9,6 @@ float64 aspect_ratio       # box height / width
 float64 score              # detector confidence, NaN if unknown
 uint32 image_width
 uint32 image_height
-float64 prediction         # heading predicted on the UAV [deg], NaN if the gate predicts
+bool has_prediction        # prediction holds the UAV's heading; false (the default): the gate predicts
+float64 prediction         # heading predicted on the UAV [deg]; read only with has_prediction
 float64 ground_truth       # simulator ground truth [deg], NaN in the field

@@ -41,6 +41,7 @@ enum class SampleRejection : std::uint8_t {
   kScoreRange,       // score outside [0, 1]
   kNoPrediction,     // no prediction and no predictor to make one
   kStampFuture,      // stamp further ahead of the receive time than max_clock_skew_s
+  kStampTooOld,      // stamp further behind the receive time than max_age_s: stale perception
   kSequenceOrder,    // sequence number repeated or going back within the stream
   kStampBackwards,   // stamp going back within the stream
   kCount
@@ -56,6 +57,9 @@ enum class FieldNaming : std::uint8_t { kReplayCsv, kDetectionMessage };
 struct SampleLimits {
   double prediction_limit_deg = 360.0;  // |prediction| above this is garbage, not an angle to wrap
   double max_clock_skew_s = 0.5;        // stamps further ahead of the receive clock are rejected
+  /// Samples captured longer ago than this (by the receive clock) are stale
+  /// perception, however they got here (a replayed bag, a stamp left at 0).
+  double max_age_s = std::numeric_limits<double>::infinity();
   bool ground_truth_required = false;   // reject a non-finite ground truth (a replay file with theta_gt)
 };
 

@@ -26,6 +26,7 @@
 //       status_period_s: 0.2
 //       plugin_budget_ms: 100       # a plugin call longer than this is a hang (freeze HOLDs, health ERROR)
 //       max_clock_skew_s: 0.5       # detections stamped further in the future are rejected
+//       max_sample_age_s: 1.0       # detections captured longer ago are rejected (stale perception)
 //       isolation: auto             # thread (a worker per namespace) | inline (DDS thread) | auto: inline for one namespace
 //       prediction_limit_deg: 360   # |prediction| beyond this is rejected input (not wrapped)
 //       escalation: {after_s: 2.0, action: safe, resume_frames: 5}   # HOLD/stale longer than after_s -> SAFE
@@ -79,6 +80,8 @@ struct GateStage {
   double plugin_budget_ms = 100.0;
   // Detections stamped further ahead of this host's clock are rejected.
   double max_clock_skew_s = 0.5;
+  // Detections captured longer ago than this are stale perception: rejected.
+  double max_sample_age_s = 1.0;
   // thread: plugins run on a worker per namespace (a hang stalls only its
   // namespace); inline: on the DDS thread (about 40 us less per detection,
   // but a hang also stalls the node's other namespaces); auto: inline for
