@@ -157,6 +157,25 @@ TEST(GateCore, StaleAfterTheTimeoutThenARestartedSourceResumes) {
   EXPECT_EQ(core.counters().skipped_sequences, 2u);
 }
 
+// Issue 9, finding 4: reasons travelled as strings in failed_proxy, so a
+// proxy named "stale" failing looked like a stale stream.
+TEST(GateCore, AProxyNamedStaleIsNotAStaleStream) {
+  GateConfig c = area_gate_with(kFreezeHoldClass);
+  c.proxies[0].id = "stale";
+  GateCoreOptions o;
+  o.stale_timeout_s = 0.5;
+  GateCore core = core_of(c, o);
+  core.on_sample(sample(1, 10.0), {0.0, 100.0});
+  const GateOutput failed = core.on_sample(sample(2, 10.0, 0.001), {0.03, 100.03});
+  EXPECT_EQ(failed.decision.reason, Reason::kProxyFailed);
+  EXPECT_EQ(failed.decision.failed_mask, 1u);
+  EXPECT_EQ(core.engine().proxy(0).id, "stale");
+  const auto stale = core.on_idle({1.0, 101.0});
+  ASSERT_TRUE(stale);
+  EXPECT_EQ(stale->decision.reason, Reason::kStale);
+  EXPECT_EQ(stale->decision.failed_mask, 0u);  // no proxy is named for a stale hold
+}
+
 // A predictor under test control: returns `next`, or throws.
 class ScriptedPredictor final : public confgate::sdk::HeadingPredictor {
  public:

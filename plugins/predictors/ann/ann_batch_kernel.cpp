@@ -96,13 +96,22 @@ __attribute__((always_inline)) inline void dense(const T* __restrict in, std::si
 
 }  // namespace
 
-__attribute__((target_clones("arch=x86-64-v3", "default")))
+// ThreadSanitizer instruments the ifunc resolver that target_clones emits,
+// and that resolver runs during relocation, before TSan is initialised: the
+// process would crash at start. TSan builds get the portable kernel only.
+#if defined(__SANITIZE_THREAD__)
+#define CONFGATE_TARGET_CLONES
+#else
+#define CONFGATE_TARGET_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
+#endif
+
+CONFGATE_TARGET_CLONES
 void dense_layer(const double* in, std::size_t rows, std::size_t n_in, const double* weights, std::size_t n_out,
                  double alpha, double beta, double* out) {
   dense(in, rows, n_in, weights, n_out, alpha, beta, out);
 }
 
-__attribute__((target_clones("arch=x86-64-v3", "default")))
+CONFGATE_TARGET_CLONES
 void dense_layer_f(const float* in, std::size_t rows, std::size_t n_in, const float* weights, std::size_t n_out,
                    float alpha, float beta, float* out) {
   dense(in, rows, n_in, weights, n_out, alpha, beta, out);
