@@ -1,7 +1,11 @@
 // confgate train DATA.csv --out model.yml: the `ann` predictor, fitted on the
 // calibration part only.
+#include <unistd.h>
+
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -51,7 +55,22 @@ void run(const TrainOptions& o) {
     headings.push_back(input.theta_gt[r]);
   }
   const predictors::AnnModel model = predictors::AnnModel::train(features, headings, options);
-  model.save(o.out);
+  if (runtime::is_stream_target(o.out)) {
+    // OpenCV writes models by file name: write a temporary file, then copy it
+    // into the device, FIFO or standard output as it is.
+    const auto temporary = std::filesystem::temp_directory_path() / ("confgate_model_" + std::to_string(::getpid()) + ".yml");
+    model.save(temporary.string());
+    {
+      std::ifstream in(temporary, std::ios::binary);
+      runtime::OutputFile out(o.out);
+      out.stream() << in.rdbuf();
+      out.commit();
+    }
+    std::filesystem::remove(temporary);
+  } else {
+    model.save(o.out);
+  }
+  if (o.out == "-") return;  // the model is on standard output: no report mixed into it
   if (o.quiet) return;
   double err[2] = {0, 0}, sq[2] = {0, 0};
   double n[2] = {0, 0};

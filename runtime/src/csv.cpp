@@ -10,8 +10,8 @@
 
 namespace confgate::runtime {
 
-std::string quote_field(std::string_view text, std::size_t max_chars) {
-  if (text.size() <= max_chars) return "'" + std::string(text) + "'";
+std::string quote_field(std::string_view text, std::size_t max_chars, bool quotes) {
+  if (text.size() <= max_chars) return quotes ? "'" + std::string(text) + "'" : std::string(text);
   return "'" + std::string(text.substr(0, max_chars)) + "...' (" + std::to_string(text.size()) + " bytes)";
 }
 

@@ -1,5 +1,7 @@
 #include "confgate/runtime/experiment.hpp"
 
+#include "confgate/runtime/csv.hpp"
+
 #include <yaml-cpp/yaml.h>
 
 #include <set>
@@ -18,7 +20,7 @@ T scalar(const fs::path& file, const YAML::Node& n, const std::string& key, cons
   try {
     return n.as<T>();
   } catch (const YAML::Exception&) {
-    throw InputError(file, yaml_line(n), key, std::string("expected ") + expected + ", got '" + n.Scalar() + "'");
+    throw InputError(file, yaml_line(n), key, std::string("expected ") + expected + ", got " + quote_field(n.Scalar()));
   }
 }
 

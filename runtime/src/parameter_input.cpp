@@ -1,5 +1,7 @@
 #include "confgate/runtime/parameter_input.hpp"
 
+#include "confgate/runtime/csv.hpp"
+
 #include <charconv>
 #include <cmath>
 #include <set>
@@ -33,27 +35,27 @@ sdk::ParameterSet::Value parse_value(const std::string& class_name, const confga
   };
   const auto check_range = [&](double v) {
     if (v < spec.min_value || v > spec.max_value)
-      throw complain("is " + text + ", outside its range [" + format_bound(spec.min_value) + ", " +
+      throw complain("is " + quote_field(text) + ", outside its range [" + format_bound(spec.min_value) + ", " +
                      format_bound(spec.max_value) + "]" + (spec.unit && *spec.unit ? std::string(" ") + spec.unit : ""));
   };
   switch (spec.kind) {
     case CONFGATE_PARAM_NUMBER: {
       double v = 0.0;
       if (!parse_number(text, v) || !std::isfinite(v))
-        throw complain("expects a finite number, got '" + text + "'");
+        throw complain("expects a finite number, got " + quote_field(text));
       check_range(v);
       return v;
     }
     case CONFGATE_PARAM_INTEGER: {
       std::int64_t v = 0;
-      if (!parse_number(text, v)) throw complain("expects an integer, got '" + text + "'");
+      if (!parse_number(text, v)) throw complain("expects an integer, got " + quote_field(text));
       check_range(static_cast<double>(v));
       return v;
     }
     case CONFGATE_PARAM_BOOLEAN: {
       if (text == "true" || text == "True" || text == "1") return true;
       if (text == "false" || text == "False" || text == "0") return false;
-      throw complain("expects true or false, got '" + text + "'");
+      throw complain("expects true or false, got " + quote_field(text));
     }
     case CONFGATE_PARAM_STRING:
       return text;

@@ -18,8 +18,9 @@ namespace confgate::runtime {
 /// a file without newlines, such as /dev/zero, must not eat the memory).
 inline constexpr std::size_t kMaxCsvLineBytes = std::size_t{1} << 20;
 
-/// 'text' for messages, cut to a short prefix (with the full length) when long.
-std::string quote_field(std::string_view text, std::size_t max_chars = 40);
+/// 'text' for messages, cut to a short prefix (with the full length) when
+/// long; quotes=false leaves a short value bare (numbers read better so).
+std::string quote_field(std::string_view text, std::size_t max_chars = 40, bool quotes = true);
 
 class CsvReader {
  public:

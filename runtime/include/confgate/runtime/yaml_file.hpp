@@ -14,6 +14,7 @@
 #include <set>
 #include <string>
 
+#include "confgate/runtime/csv.hpp"
 #include "confgate/runtime/input_error.hpp"
 
 namespace confgate::runtime {
@@ -104,7 +105,7 @@ inline double yaml_number(const std::filesystem::path& file, const YAML::Node& n
   };
   if (!ok) throw InputError(file, yaml_line(n), key, "expected a number in " + range());
   if (!std::isfinite(v) || v > hi || v < lo || (lo_open && v == lo))
-    throw InputError(file, yaml_line(n), key, "is " + n.Scalar() + ", outside " + range() +
+    throw InputError(file, yaml_line(n), key, "is " + quote_field(n.Scalar(), 40, false) + ", outside " + range() +
                                                   (std::isfinite(v) ? "" : " (it must be finite)"));
   return v;
 }
@@ -123,7 +124,7 @@ inline std::int64_t yaml_integer(const std::filesystem::path& file, const YAML::
   }
   const std::string range = "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
   if (!ok) throw InputError(file, yaml_line(n), key, "expected an integer in " + range);
-  if (v < lo || v > hi) throw InputError(file, yaml_line(n), key, "is " + n.Scalar() + ", outside " + range);
+  if (v < lo || v > hi) throw InputError(file, yaml_line(n), key, "is " + quote_field(n.Scalar(), 40, false) + ", outside " + range);
   return v;
 }
 
