@@ -86,6 +86,10 @@ double pct(std::vector<double> v, double q) {
 }
 
 void fill_detection(Detection& d, const std::string& ns, std::uint64_t seq) {
+  // Capture time: a gate rejects detections older than max_sample_age_s (a stamp of 0 is decades old).
+  const double now = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+  d.header().stamp().sec(static_cast<std::int32_t>(std::floor(now)));
+  d.header().stamp().nanosec(static_cast<std::uint32_t>((now - std::floor(now)) * 1e9));
   d.stream_id(ns);
   d.header().frame_id(ns + "/camera");
   d.sequence_number(seq);
@@ -97,6 +101,7 @@ void fill_detection(Detection& d, const std::string& ns, std::uint64_t seq) {
   d.image_width(640);
   d.image_height(640);
   d.prediction(90.0 + std::sin(static_cast<double>(seq) / 30.0));
+  d.has_prediction(true);
   d.ground_truth(d.prediction());
 }
 
