@@ -50,7 +50,7 @@ void Escalator::apply(GateOutput& out, double now) noexcept {
   last_ = out;
 }
 
-std::optional<GateOutput> Escalator::timeout_hold(double, double busy_since) const noexcept {
+std::optional<GateOutput> Escalator::timeout_hold(double busy_since) const noexcept {
   if (!last_) return std::nullopt;
   GateOutput out = *last_;
   out.decision.action = Action::kHold;

@@ -35,7 +35,7 @@ void GateCore::note_error(std::string message) noexcept {
   }
 }
 
-GateOutput GateCore::reject(const SampleCheck& check, const Sample& sample, const GateClock&) noexcept {
+GateOutput GateCore::reject(const SampleCheck& check, const Sample& sample) noexcept {
   ++counters_.rejected;
   ++counters_.rejected_by[static_cast<std::size_t>(check.reason)];
   try {
@@ -61,7 +61,7 @@ GateOutput GateCore::on_sample(const Sample& sample, const GateClock& now) noexc
   if (check.ok() && predict && (options_.prediction_required || !predictor_))
     check = {options_.prediction_required ? SampleRejection::kNonFinite : SampleRejection::kNoPrediction,
              SampleField::kPrediction};
-  if (!check.ok()) return reject(check, sample, now);
+  if (!check.ok()) return reject(check, sample);
 
   if (!order_.seen) counters_.first_sequence = sample.sequence;
   if (order_.seen && was_stale && sample.sequence <= order_.last_sequence) ++counters_.source_restarts;

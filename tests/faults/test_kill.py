@@ -58,6 +58,13 @@ class Kill(ProcessTest):
         with open(os.path.join(self.dir, name)) as f:
             return json.load(f)
 
+    def kill9(self, p):
+        """kill -9 and the time it was sent."""
+        p.send_signal(signal.SIGKILL)
+        killed = time.time()
+        p.wait()
+        return killed
+
     def finish(self, *procs):
         for p in procs:
             out, _ = p.communicate(timeout=60)
@@ -75,9 +82,7 @@ class Kill(ProcessTest):
         time.sleep(1.0)
         cam = self.start("cam1", node_yaml("cam1", 0, CAMERA, "cam1.json", udp))
         time.sleep(2.0)
-        cam.send_signal(signal.SIGKILL)
-        killed = time.time()
-        cam.wait()
+        killed = self.kill9(cam)
         time.sleep(2.0)
         restarted = time.time()
         cam2 = self.start("cam2", node_yaml("cam2", 2.5, CAMERA, "cam2.json", udp))
@@ -120,9 +125,7 @@ class Kill(ProcessTest):
         time.sleep(1.0)
         cam = self.start("cam", node_yaml("cam", 8, CAMERA, "cam.json"))
         time.sleep(2.5)
-        gate.send_signal(signal.SIGKILL)
-        killed = time.time()
-        gate.wait()
+        killed = self.kill9(gate)
         leftovers = glob.glob("/dev/shm/fastrtps_*")
         time.sleep(1.0)
         restarted = time.time()
@@ -152,9 +155,7 @@ class Kill(ProcessTest):
         time.sleep(1.5)
         cam = self.start("cam", node_yaml("cam", 6.5, CAMERA, "cam.json"))
         time.sleep(3.5)
-        primary.send_signal(signal.SIGKILL)
-        killed = time.time()
-        primary.wait()
+        killed = self.kill9(primary)
         self.finish(cam, standby, ugv)
         with open(os.path.join(self.dir, "commands.csv")) as f:
             rows = list(csv.DictReader(f))

@@ -5,6 +5,7 @@ confgate's impaired UDP transport, which loses datagrams both ways and
 swaps received ones). Reliable heading commands must all arrive, in order:
 sequence numbers checked end to end, latency reported.
 Usage: test_lossy_link.py CONFGATE_BINARY"""
+import csv
 import json
 import os
 import subprocess
@@ -38,7 +39,8 @@ class LossyLink(unittest.TestCase):
                 return subprocess.Popen([BINARY, "node", "--config", path, "-q"], stdout=subprocess.PIPE,
                                         stderr=subprocess.STDOUT, text=True)
             procs = [start("gate", node_yaml("gate", 8, gate_impairment + "  gate:\n    namespaces: [uav1]\n")),
-                     start("ugv", node_yaml("ugv", 10, ugv_impairment + "  consumer:\n    namespace: uav1\n    deadline_s: 1.0\n"))]
+                     start("ugv", node_yaml("ugv", 10, ugv_impairment + "  consumer:\n    namespace: uav1\n    deadline_s: 1.0\n"
+                                        f"    command_log: {d}/commands.csv\n"))]
             time.sleep(3.0)  # discovery over the lossy link takes longer
             procs.append(start("cam", node_yaml("cam", 5, "  camera:\n    namespace: uav1\n    rate_hz: 30\n"
                                                 "    source: {plugin: confgate/SimulatedCamera, frames: 100000}\n"
@@ -48,6 +50,8 @@ class LossyLink(unittest.TestCase):
             for n in ("gate", "ugv", "cam"):
                 with open(os.path.join(d, n + ".json")) as f:
                     reports[n] = json.load(f)
+            with open(os.path.join(d, "commands.csv")) as f:
+                reports["commands"] = list(csv.DictReader(f))
             return reports
 
     def test_twenty_percent_loss_and_reordering_lose_no_command(self):
@@ -69,7 +73,14 @@ class LossyLink(unittest.TestCase):
         self.assertEqual(u["lost"], 0)           # detection sequence numbers carried by the commands: no gap
         self.assertEqual(u["fresh"], g["received"] - g["rejected"] - startup_gap)
         self.assertEqual(u["received"], g["executed"] + g["held"] - startup_gap)
-        self.assertLess(u["latency_ms"]["p50"], 100.0)
+        # Latency once discovery is done: commands written before the UGV's reader
+        # matched wait in the 100-deep history and arrive in one late burst
+        # (about 3 s when discovery over the lossy link is slow, with the cores busy).
+        rows = r["commands"]
+        first = float(rows[0]["wall_time"])
+        steady = sorted(float(c["latency_ms"]) for c in rows if float(c["wall_time"]) > first + 1.0)
+        self.assertGreater(len(steady), 60)
+        self.assertLess(steady[len(steady) // 2], 100.0)
 
     def test_best_effort_detections_do_lose_a_fifth_on_the_same_link(self):
         # The gate's own link impaired: sensor-data detections are best effort

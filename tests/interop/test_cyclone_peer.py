@@ -20,15 +20,20 @@ CYCLONE_LOOPBACK = ('<CycloneDDS><Domain id="any"><General><Interfaces>'
                     '</Interfaces></General></Domain></CycloneDDS>')
 
 
+def start_node(folder, name, duration, body):
+    """A confgate node on UDP (what a foreign DDS peer can reach), loopback only."""
+    cfg = os.path.join(folder, name + ".yaml")
+    with open(cfg, "w") as f:
+        f.write(f"node:\n  name: {name}\n  domain: {DOMAIN}\n  transport: udp\n  interfaces: [127.0.0.1]\n"
+                f"  duration_s: {duration}\n  report: {name}.json\n" + body)
+    return subprocess.Popen([BINARY, "node", "--config", cfg, "-q"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            text=True)
+
+
 class CyclonePeer(unittest.TestCase):
     def run_peer(self, *extra):
         with tempfile.TemporaryDirectory() as d:
-            cfg = os.path.join(d, "gate.yaml")
-            with open(cfg, "w") as f:
-                f.write(f"node:\n  name: gate\n  domain: {DOMAIN}\n  transport: udp\n  interfaces: [127.0.0.1]\n"
-                        f"  duration_s: 12\n  report: gate.json\n  gate:\n    namespaces: [peer1]\n")
-            gate = subprocess.Popen([BINARY, "node", "--config", cfg, "-q"], stdout=subprocess.PIPE,
-                                    stderr=subprocess.STDOUT, text=True)
+            gate = start_node(d, "gate", 12, "  gate:\n    namespaces: [peer1]\n")
             time.sleep(1.0)
             env = dict(os.environ, CYCLONEDDS_URI=CYCLONE_LOOPBACK)
             peer = subprocess.run([PEER, str(DOMAIN), "peer1", "150", "30", *extra], capture_output=True, text=True,
@@ -93,12 +98,7 @@ class CyclonePeer(unittest.TestCase):
 
     def run_consumer(self, *commander_args):
         with tempfile.TemporaryDirectory() as d:
-            cfg = os.path.join(d, "ugv.yaml")
-            with open(cfg, "w") as f:
-                f.write(f"node:\n  name: ugv\n  domain: {DOMAIN}\n  transport: udp\n  interfaces: [127.0.0.1]\n"
-                        f"  duration_s: 6\n  report: ugv.json\n  consumer:\n    namespace: peer1\n    deadline_s: 0.3\n")
-            ugv = subprocess.Popen([BINARY, "node", "--config", cfg, "-q"], stdout=subprocess.PIPE,
-                                   stderr=subprocess.STDOUT, text=True)
+            ugv = start_node(d, "ugv", 6, "  consumer:\n    namespace: peer1\n    deadline_s: 0.3\n")
             time.sleep(1.0)
             env = dict(os.environ, CYCLONEDDS_URI=CYCLONE_LOOPBACK)
             peer = subprocess.run([COMMANDER, str(DOMAIN), "peer1", *commander_args], capture_output=True, text=True,

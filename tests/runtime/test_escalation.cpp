@@ -120,11 +120,11 @@ TEST(Escalator, OffWithInfiniteAfterAndWithoutClock) {
 
 TEST(Escalator, TimeoutHoldRepeatsTheLastPublishedCommandAsOneUnit) {
   Escalator e({1.0, true, 1});
-  EXPECT_FALSE(e.timeout_hold(0.0, 0.0));  // nothing published: nothing to repeat
+  EXPECT_FALSE(e.timeout_hold(0.0));  // nothing published: nothing to repeat
   GateOutput o = hold(42, 4);
   o.sequence = 17;
   e.apply(o, 0.0);
-  auto t = e.timeout_hold(0.2, 0.05);
+  auto t = e.timeout_hold(0.05);
   ASSERT_TRUE(t);
   EXPECT_EQ(t->decision.action, Action::kHold);
   EXPECT_EQ(t->decision.reason, Reason::kPluginTimeout);
@@ -135,7 +135,7 @@ TEST(Escalator, TimeoutHoldRepeatsTheLastPublishedCommandAsOneUnit) {
   EXPECT_TRUE(std::isnan(t->prediction));
   // A hang that outlasts after_s escalates through apply() like any HOLD.
   e.apply(*t, 0.2);
-  auto later = e.timeout_hold(1.3, 0.05);
+  auto later = e.timeout_hold(0.05);
   e.apply(*later, 1.3);
   EXPECT_EQ(later->decision.action, Action::kSafe);
   EXPECT_EQ(e.last_published()->decision.action, Action::kSafe);

@@ -45,7 +45,8 @@ struct Gate::Stream {
   std::unique_ptr<dds::Writer<HeadingCommand, HeadingCommandPubSubType>> commands;
   std::unique_ptr<dds::Writer<GateStatus, GateStatusPubSubType>> status;
   // Readable without any lock, e.g. by the status thread while a plugin hangs.
-  std::atomic<std::uint64_t> executed{0}, held{0}, safe_commands{0}, rejected{0}, stale_periods{0};
+  std::atomic<std::uint64_t> executed{0}, held{0}, safe_commands{0}, stale_periods{0};
+  std::atomic<std::uint64_t> core_rejected{0};  // the core's count; + busy_rejected = all rejected
   std::atomic<std::uint64_t> faults_seen{0}, busy_rejected{0};  // fault frames + predictor faults, for health
   std::atomic<std::uint8_t> last_reason{0};
   std::atomic<bool> safe{false}, escalated{false};
@@ -167,8 +168,7 @@ void Gate::enqueue(Stream& s, const Detection& d) noexcept {
   {
     std::lock_guard lock(s.queue_mutex);
     if (s.count == s.queue.size()) {
-      ++s.rejected;  // the worker is far behind (a slow or hung plugin)
-      ++s.busy_rejected;
+      ++s.busy_rejected;  // the worker is far behind (a slow or hung plugin)
       return;
     }
     s.queue[(s.head + s.count) % s.queue.size()] = d;  // strings reuse their capacity
@@ -211,21 +211,18 @@ void Gate::gate_one(Stream& s, const Detection& d) noexcept {
   runtime::GateCore& core = *s.core;
   const runtime::GateClock now = clock_now();
   runtime::GateOutput out = core.on_sample(sample, now);  // the plugins run here
-  s.rejected = core.counters().rejected + s.busy_rejected.load();
+  s.core_rejected = core.counters().rejected;
   if (out.decision.fault != runtime::PluginFault::kNone) ++s.faults_seen;
   if (out.judged && out.decision.has_command)
     s.metrics.add(out.prediction, sample.ground_truth, out.decision.command,
                   out.decision.action == runtime::Action::kExecute);
-  // Proxy values of this frame while the engine is still ours.
-  const auto verdicts = core.engine().verdicts();
   std::lock_guard publish_lock(s.publish_mutex);
-  auto& values = s.command.proxy_values();
-  for (std::size_t i = 0; i < values.size(); ++i) values[i] = out.judged ? verdicts[i].value : kNaN;
-  publish(s, out, now.steady);
+  publish(s, out, now.steady, core.engine().verdicts());  // the engine is still ours: the verdicts are this frame's
   s.busy_since_ns = 0;  // under the publish lock: the watchdog sees this frame either busy or published
 }
 
-void Gate::publish(Stream& s, runtime::GateOutput& out, double steady) noexcept {
+void Gate::publish(Stream& s, runtime::GateOutput& out, double steady,
+                   std::span<const sdk::ProxyVerdict> verdicts) noexcept {
   if (s.abandoned) return;  // shutdown went on without this worker: its writers are gone
   s.escalator.apply(out, steady);
   const runtime::Decision& d = out.decision;
@@ -237,15 +234,15 @@ void Gate::publish(Stream& s, runtime::GateOutput& out, double steady) noexcept 
   c.action(wire::action(d.action));
   c.reason(wire::reason(d.reason));
   c.hold_count(d.hold_count);
-  if (!out.judged)
-    for (auto& v : c.proxy_values()) v = kNaN;
+  auto& values = c.proxy_values();
+  const bool judged = out.judged && verdicts.size() == values.size();
+  for (std::size_t i = 0; i < values.size(); ++i) values[i] = judged ? verdicts[i].value : kNaN;
   std::string& failed = c.failed_proxy();
   failed.clear();  // keeps its capacity: no allocation once the ids have been written once
-  const runtime::DecisionEngine& engine = s.core->engine();  // ids only: immutable after construction
   for (std::size_t i = 0; i < c.proxy_names().size(); ++i)
     if (d.failed_mask & (1u << i)) {
       if (!failed.empty()) failed += '|';
-      failed += engine.proxy(i).id;
+      failed += c.proxy_names()[i];
     }
   ++s.published_by_reason[static_cast<std::size_t>(d.reason)];
   (d.action == runtime::Action::kExecute ? s.executed : d.action == runtime::Action::kHold ? s.held : s.safe_commands) += 1;
@@ -264,7 +261,7 @@ void Gate::watchdog_hold(Stream& s) noexcept {
   if (busy == 0) return;  // the frame was published meanwhile: nothing to cover for
   const double now = steady_now();
   const double since_s = now - static_cast<double>(now_ns() - busy) * 1e-9;
-  std::optional<runtime::GateOutput> out = s.escalator.timeout_hold(now, since_s);
+  std::optional<runtime::GateOutput> out = s.escalator.timeout_hold(since_s);
   if (!out) return;  // nothing published yet: no command to repeat
   ++s.timeout_commands;
   publish(s, *out, now);
@@ -355,7 +352,7 @@ void Gate::tick() {
     st.last_error(error);
     st.executed(s.executed);
     st.held(s.held + s.safe_commands);
-    st.rejected(s.rejected);
+    st.rejected(s.core_rejected + s.busy_rejected);
     st.stale(s.stale_periods);
     st.last_reason(s.last_reason);
     st.safe(s.safe);
@@ -390,7 +387,7 @@ std::string Gate::report() {
     std::unique_lock lock(s.core_mutex, std::defer_lock);
     for (int tries = 0; tries < 50 && !lock.try_lock(); ++tries) std::this_thread::sleep_for(std::chrono::milliseconds(10));
     o << (i ? ", " : "") << "{\"namespace\": \"" << escaped(s.ns) << "\", \"executed\": " << s.executed
-      << ", \"held\": " << s.held << ", \"safe_commands\": " << s.safe_commands << ", \"rejected\": " << s.rejected
+      << ", \"held\": " << s.held << ", \"safe_commands\": " << s.safe_commands << ", \"rejected\": " << s.core_rejected + s.busy_rejected
       << ", \"stale_periods\": " << s.stale_periods << ", \"plugin_hangs\": " << s.hangs
       << ", \"timeout_commands\": " << s.timeout_commands << ", \"hang_events\": " << list(s.hang_events)
       << ", \"unhang_events\": " << list(s.unhang_events) << ", \"hung_at_exit\": " << (lock.owns_lock() ? "false" : "true")

@@ -26,6 +26,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <span>
 #include <string>
 #include <thread>
 #include <vector>
@@ -75,7 +76,8 @@ class Gate {
   void work(Stream& s) noexcept;
   void gate_one(Stream& s, const confgate_msgs::msg::Detection& d) noexcept;
   // Caller holds s.publish_mutex.
-  void publish(Stream& s, runtime::GateOutput& out, double steady_now) noexcept;
+  void publish(Stream& s, runtime::GateOutput& out, double steady_now,
+               std::span<const sdk::ProxyVerdict> verdicts = {}) noexcept;
   void watchdog_hold(Stream& s) noexcept;
   void check_input_writers(Stream& s);
   bool finishes_within_budget(Stream& s) const;

@@ -35,7 +35,7 @@ class Escalator {
   /// published command repeated with reason PLUGIN_TIMEOUT, to be published
   /// through apply() like any HOLD (so it escalates). Nothing before the
   /// first publication.
-  std::optional<GateOutput> timeout_hold(double now, double busy_since) const noexcept;
+  std::optional<GateOutput> timeout_hold(double busy_since) const noexcept;
 
   bool safe() const noexcept { return safe_; }
   /// The current HOLD period has outlasted after_s (whether or not SAFE is published).

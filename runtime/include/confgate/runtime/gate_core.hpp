@@ -85,7 +85,7 @@ class GateCore {
   const std::vector<double>& resume_events() const noexcept { return resume_events_; }
 
  private:
-  GateOutput reject(const SampleCheck& check, const Sample& sample, const GateClock& now) noexcept;
+  GateOutput reject(const SampleCheck& check, const Sample& sample) noexcept;
   void note_error(std::string message) noexcept;
 
   DecisionEngine engine_;
