@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(confgate VERSION 0.1.0 LANGUAGES CXX
+project(confgate VERSION 0.2.0 LANGUAGES CXX
         DESCRIPTION "Confidence-gated heading command issuance for UAV-UGV systems")
 
 set(CMAKE_CXX_STANDARD 20)

@@ -53,7 +53,8 @@ confgate_add_plugin(confgate_video_detector
 target_link_libraries(confgate_video_detector PRIVATE confgate_vision opencv_imgcodecs opencv_videoio)
 
 set(CONFGATE_BUILTIN_PLUGINS
-  confgate_area_proxy confgate_stability_proxy confgate_freeze_hold confgate_blend_hold
+  confgate_area_proxy confgate_stability_proxy confgate_score_proxy confgate_innovation_proxy
+  confgate_freeze_hold confgate_blend_hold confgate_shaping_policies
   confgate_ann_predictor confgate_onnx_predictor confgate_pinhole_predictor
   confgate_simulated_camera confgate_video_detector
   CACHE INTERNAL "every built-in plugin target")

@@ -7,3 +7,14 @@ confgate_add_plugin(confgate_stability_proxy
   SOURCES stability/stability_proxy.cpp
   MANIFEST stability/confgate_stability_proxy.xml
   INSTALL_DESTINATION ${CONFGATE_PLUGIN_SUBDIR})
+confgate_add_plugin(confgate_score_proxy
+  SOURCES score/score_proxy.cpp
+  MANIFEST score/confgate_score_proxy.xml
+  INSTALL_DESTINATION ${CONFGATE_PLUGIN_SUBDIR})
+# Eigen is header-only and private to the plugin: nothing of it crosses the ABI.
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+confgate_add_plugin(confgate_innovation_proxy
+  SOURCES innovation/innovation_proxy.cpp
+  MANIFEST innovation/confgate_innovation_proxy.xml
+  INSTALL_DESTINATION ${CONFGATE_PLUGIN_SUBDIR})
+target_link_libraries(confgate_innovation_proxy PRIVATE Eigen3::Eigen)

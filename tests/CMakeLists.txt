@@ -14,9 +14,13 @@ add_executable(confgate_unit_tests
   plugins/vision/test_camera_model.cpp
   plugins/vision/test_simulator.cpp
   proxies/test_area_proxy.cpp
+  proxies/test_innovation_proxy.cpp
+  proxies/test_score_proxy.cpp
   proxies/test_stability_proxy.cpp
   policies/test_freeze_hold.cpp
   policies/test_blend_hold.cpp
+  policies/test_low_pass_hold.cpp
+  policies/test_rate_limit_hold.cpp
   runtime/test_calibration.cpp
   runtime/test_csv.cpp
   runtime/test_decision_engine.cpp

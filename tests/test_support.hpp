@@ -38,6 +38,33 @@ std::string message_of(Fn&& fn) {
   return {};
 }
 
+/// The context of a HOLD frame after an earlier command, as the engine
+/// builds it (observation and verdicts left empty).
+inline sdk::PolicyContext hold_context(double previous, double prediction, std::uint32_t hold_count) {
+  sdk::PolicyContext c;
+  c.prediction = prediction;
+  c.previous_command = previous;
+  c.has_previous = true;
+  c.action = sdk::Action::kHold;
+  c.reason = sdk::Reason::kProxyFailed;
+  c.hold_count = hold_count;
+  return c;
+}
+
+/// An EXECUTE frame's context.
+inline sdk::PolicyContext execute_context(double previous, double prediction) {
+  sdk::PolicyContext c = hold_context(previous, prediction, 0);
+  c.action = sdk::Action::kExecute;
+  c.reason = sdk::Reason::kExecuted;
+  return c;
+}
+
+/// The same context with a time step.
+inline sdk::PolicyContext with_dt(sdk::PolicyContext c, double dt) {
+  c.dt = dt;
+  return c;
+}
+
 /// A loader that sees only the built-in plugins (no environment influence).
 inline runtime::PluginLoader& builtin_loader() {
   static runtime::PluginLoader loader({builtin_plugin_dir()});

@@ -1,4 +1,4 @@
-// Baseline freeze-HOLD: u_t = u_{t-1}.
+// Baseline freeze-HOLD: u_t = u_{t-1} on HOLD, u_t = p_t on EXECUTE.
 #include "confgate/sdk/export.hpp"
 #include "confgate/sdk/hold_policy.hpp"
 
@@ -7,7 +7,9 @@ namespace confgate::policies {
 class FreezeHold final : public sdk::HoldPolicy {
  public:
   void configure(const sdk::ParameterSet&) override {}
-  double hold(double previous_command, double, std::uint32_t) noexcept override { return previous_command; }
+  double issue(const sdk::PolicyContext& c) noexcept override {
+    return sdk::issues_prediction(c) ? c.prediction : c.previous_command;
+  }
 };
 
 }  // namespace confgate::policies

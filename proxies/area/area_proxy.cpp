@@ -28,7 +28,7 @@ const confgate_param_spec kParams[] = {
     {"tau_area", CONFGATE_PARAM_NUMBER, "0.025583", "fraction of image area",
      "Minimum normalised box area (box area / image area) for a frame to pass; the paper's "
      "calibrated value is the default.",
-     0.0, 1.0},
+     0.0, 1.0, CONFGATE_ROLE_THRESHOLD_PASS_AT_OR_ABOVE},
 };
 }  // namespace
 

@@ -72,11 +72,11 @@ const confgate_param_spec kParams[] = {
     {"window", CONFGATE_PARAM_INTEGER, "5", "frames",
      "Number k of most recent predictions in the rolling std (k >= 2); the first k-1 frames of a "
      "stream are not ready and fail. 5 frames is 1/6 s at 30 Hz.",
-     2.0, 100000.0},
+     2.0, 100000.0, CONFGATE_ROLE_PLAIN},
     {"tau_sigma", CONFGATE_PARAM_NUMBER, "0.256323", "deg",
      "Maximum rolling population std of the predicted heading for a frame to pass; the paper's "
      "calibrated value is the default.",
-     0.0, std::numeric_limits<double>::infinity()},
+     0.0, std::numeric_limits<double>::infinity(), CONFGATE_ROLE_THRESHOLD_PASS_AT_OR_BELOW},
 };
 }  // namespace
 

@@ -84,9 +84,12 @@ void run(const EvalOptions& o) {
     figures = "figures written";
   }
   if (o.quiet) return;
-  std::printf("confgate eval: %zu calibration + %zu test frames, tau_area=%s tau_sigma=%s (%s)\n",
-              result.calibration_frames, result.test_frames, runtime::format_double(result.calibration.tau_area).c_str(),
-              runtime::format_double(result.calibration.tau_sigma).c_str(), result.calibration.how.c_str());
+  std::string thresholds;
+  for (const auto& t : result.calibration.thresholds)
+    thresholds += " " + t.proxy + "." + t.parameter + "=" + runtime::format_double(t.value);
+  std::printf("confgate eval: %zu calibration + %zu test frames, %zu gates x %zu policies,%s (%s)\n",
+              result.calibration_frames, result.test_frames, result.gates.size(), result.policies.size(),
+              thresholds.c_str(), result.calibration.how.c_str());
   std::printf("  %zu result rows in %.1f s on %u threads; %s -> %s/report.md\n", result.rows.size(), result.seconds,
               result.threads, figures.c_str(), o.out.c_str());
   for (const auto& c : runtime::check_paper_claims(result))

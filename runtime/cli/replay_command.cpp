@@ -25,6 +25,7 @@ struct ReplayFlags {
   std::string policy;
   std::optional<double> tau_area, tau_sigma, alpha, rho;
   std::optional<long long> window, max_hold;
+  std::optional<std::uint32_t> debounce_frames;
   std::string predictor, model;
   std::vector<std::string> predictor_params;
   std::string decisions_out;
@@ -49,6 +50,7 @@ void run(const ReplayFlags& o) {
   if (o.alpha) override_parameter(config, kBlendHoldClass, "alpha", text(*o.alpha), "--alpha");
   if (o.rho) override_parameter(config, kBlendHoldClass, "rho", text(*o.rho), "--rho");
   if (o.max_hold) override_parameter(config, kBlendHoldClass, "max_hold", std::to_string(*o.max_hold), "--max-hold");
+  if (o.debounce_frames) config.debounce_frames = *o.debounce_frames;
 
   PluginLoader loader(PluginLoader::default_search_path());
   const std::string file = o.input.empty() ? default_dataset().string() : o.input;
@@ -94,6 +96,9 @@ void add_replay_command(CLI::App& app) {
   cmd->add_option("--tau-area", options->tau_area, "area threshold (fraction of image area)");
   cmd->add_option("--tau-sigma", options->tau_sigma, "stability threshold [deg]");
   cmd->add_option("--window", options->window, "stability window k [frames]");
+  cmd->add_option("--debounce-frames", options->debounce_frames,
+                  "passing frames in a row before EXECUTE resumes after a HOLD (default 1, or the config's)")
+      ->check(CLI::Range(1u, static_cast<std::uint32_t>(runtime::kMaxDebounceFrames)));
   cmd->add_option("--alpha", options->alpha, "blend factor for short holds");
   cmd->add_option("--rho", options->rho, "blend factor after max-hold held frames");
   cmd->add_option("--max-hold", options->max_hold, "held frames blended with alpha [frames]");

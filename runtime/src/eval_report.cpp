@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <algorithm>
 #include <map>
 #include <sstream>
 
@@ -43,11 +44,17 @@ std::string fixed(const std::optional<double>& v, int digits) {
   return b;
 }
 
-const char* mode_name(const std::string& gate) {
+// The paper's names for its four gates; any other gate by its id.
+std::string mode_name(const std::string& gate) {
   if (gate == "always") return "Always-execute";
   if (gate == "area") return "Area-only";
   if (gate == "stability") return "Stability-only";
-  return "Full gate";
+  if (gate == "full") return "Full gate";
+  return "`" + gate + "`";
+}
+
+bool has_gate(const ExperimentResult& r, const std::string& gate) {
+  return std::find(r.gates.begin(), r.gates.end(), gate) != r.gates.end();
 }
 
 std::string condition_table(const ExperimentResult& r, const std::string& condition, double level,
@@ -55,7 +62,7 @@ std::string condition_table(const ExperimentResult& r, const std::string& condit
   std::ostringstream out;
   out << "**" << title << "**\n\n| Mode | Execution Rate (%) | MAE Executed (deg) | MAE Issued (deg) | Mean Jerk (deg/step^2) |\n"
       << "|---|---|---|---|---|\n";
-  for (const auto& g : gate_names()) {
+  for (const auto& g : r.gates) {
     const ResultRow* row = find(r, condition, level, g, policy);
     if (!row) continue;
     out << "| " << mode_name(g) << " | "
@@ -87,7 +94,8 @@ std::vector<ClaimCheck> check_paper_claims(const ExperimentResult& r) {
                    "and blend",
                    same, same ? "equal in every row" : "differ in some row"});
   }
-  {  // gated variants execute a cleaner subset than always-execute (clean condition)
+  if (has_gate(r, "always") && has_gate(r, "area") && has_gate(r, "stability") && has_gate(r, "full")) {
+    // gated variants execute a cleaner subset than always-execute (clean condition)
     const ResultRow* always = find(r, "clean", 0, "always", "freeze");
     bool all = always && always->mae_exec.mean;
     std::string evidence = "clean: always " + fixed(always ? always->mae_exec.mean : std::nullopt, 4);
@@ -144,8 +152,13 @@ void write_experiment(const ExperimentResult& r, const ExperimentConfig& cfg, co
     OutputFile w(dir / "results.json");
     auto& out = w.stream();
     out << "{\n  \"data\": \"" << r.data << "\",\n  \"calibration_frames\": " << r.calibration_frames
-        << ",\n  \"test_frames\": " << r.test_frames << ",\n  \"tau_area\": " << format_double(r.calibration.tau_area)
-        << ",\n  \"tau_sigma\": " << format_double(r.calibration.tau_sigma) << ",\n  \"threshold_selection\": \""
+        << ",\n  \"test_frames\": " << r.test_frames << ",\n  \"thresholds\": {";
+    for (std::size_t i = 0; i < r.calibration.thresholds.size(); ++i) {
+      const auto& t = r.calibration.thresholds[i];
+      out << (i ? ", " : "") << "\"" << t.proxy << "\": {\"parameter\": \"" << t.parameter
+          << "\", \"value\": " << format_double(t.value) << ", \"calibrated\": " << (t.calibrated ? "true" : "false") << "}";
+    }
+    out << "},\n  \"calibration_gate\": \"" << r.calibration.gate << "\",\n  \"threshold_selection\": \""
         << r.calibration.how << "\",\n  \"seed\": " << cfg.seed << ",\n  \"rows\": [\n";
     for (std::size_t i = 0; i < r.rows.size(); ++i) {
       const auto& row = r.rows[i];
@@ -163,11 +176,22 @@ void write_experiment(const ExperimentResult& r, const ExperimentConfig& cfg, co
   {
     OutputFile w(dir / "calibration.csv");
     auto& out = w.stream();
-    out << "tau_area,tau_sigma,exec_frac,mae_exec,mean_jerk,pareto,chosen\n";
-    for (const auto& p : r.calibration.grid)
-      out << format_double(p.tau_area) << "," << format_double(p.tau_sigma) << "," << format_double(p.exec_frac) << ","
-          << num(p.mae_exec) << "," << num(p.mean_jerk) << "," << (p.pareto ? 1 : 0) << ","
-          << (p.tau_area == r.calibration.tau_area && p.tau_sigma == r.calibration.tau_sigma ? 1 : 0) << "\n";
+    // One column per swept threshold: its parameter's name, or proxy.parameter when two share it.
+    const auto& c = r.calibration;
+    std::vector<double> chosen;
+    for (std::size_t i : c.swept) {
+      const auto& t = c.thresholds[i];
+      bool shared = false;
+      for (std::size_t j : c.swept) shared |= j != i && c.thresholds[j].parameter == t.parameter;
+      out << (shared ? t.proxy + "." + t.parameter : t.parameter) << ",";
+      chosen.push_back(t.value);
+    }
+    out << "exec_frac,mae_exec,mean_jerk,pareto,chosen\n";
+    for (const auto& p : c.grid) {
+      for (double v : p.thresholds) out << format_double(v) << ",";
+      out << format_double(p.exec_frac) << "," << num(p.mae_exec) << "," << num(p.mean_jerk) << "," << (p.pareto ? 1 : 0)
+          << "," << (p.thresholds == chosen ? 1 : 0) << "\n";
+    }
     w.commit();
   }
   {
@@ -186,27 +210,36 @@ void write_experiment(const ExperimentResult& r, const ExperimentConfig& cfg, co
     w.commit();
   }
   std::ostringstream tables;
-  const bool both = r.policies.size() >= 2;
-  const std::string p0 = r.policies.front(), p1 = both ? r.policies[1] : p0;
-  tables << condition_table(r, "clean", 0, p0, "Clean sequence, " + p0 + " HOLD policy");
-  if (both) tables << condition_table(r, "clean", 0, p1, "Clean sequence, " + p1 + " HOLD policy");
   const double c = max_level(r, "centroid"), a = max_level(r, "area");
-  if (c > 0) tables << condition_table(r, "centroid", c, p0, p0 + " at the highest centroid noise (sigma_c = " + format_double(c) + ")");
-  if (a > 0) tables << condition_table(r, "area", a, p0, p0 + " at the highest area noise (sigma_a = " + format_double(a) + ")");
-  if (both && (c > 0 || a > 0)) {
-    tables << "**" << p0 << " vs " << p1 << " at the highest perturbation levels**\n\n"
-           << "| Condition | Mode | Execution Rate (%) | MAE Exec. Only (deg) | MAE Issued " << p0 << " (deg) | MAE Issued "
-           << p1 << " (deg) |\n|---|---|---|---|---|---|\n";
+  for (const auto& p : r.policies) tables << condition_table(r, "clean", 0, p, "Clean sequence, " + p + " HOLD policy");
+  for (const auto& p : r.policies) {
+    if (c > 0) tables << condition_table(r, "centroid", c, p, p + " at the highest centroid noise (sigma_c = " + format_double(c) + ")");
+    if (a > 0) tables << condition_table(r, "area", a, p, p + " at the highest area noise (sigma_a = " + format_double(a) + ")");
+  }
+  if (r.policies.size() >= 2 && (c > 0 || a > 0)) {
+    std::string versus;
+    for (const auto& p : r.policies) versus += (versus.empty() ? "" : " vs ") + p;
+    tables << "**" << versus << " at the highest perturbation levels**\n\n"
+           << "| Condition | Mode | Execution Rate (%) | MAE Exec. Only (deg) |";
+    for (const auto& p : r.policies) tables << " MAE Issued " << p << " (deg) |";
+    tables << "\n|---|---|---|---|";
+    for (std::size_t i = 0; i < r.policies.size(); ++i) tables << "---|";
+    tables << "\n";
     for (const auto& [cond, level, label] : {std::tuple{std::string("centroid"), c, std::string("sigma_c = ")},
                                              std::tuple{std::string("area"), a, std::string("sigma_a = ")}}) {
       if (level <= 0) continue;
-      for (const char* g : {"stability", "full"}) {
-        const ResultRow* f = find(r, cond, level, g, p0);
-        const ResultRow* bl = find(r, cond, level, g, p1);
-        if (!f || !bl) continue;
+      for (const auto& g : r.gates) {
+        if (g == "always") continue;  // nothing is held: every policy issues the same
+        const ResultRow* f = find(r, cond, level, g, r.policies.front());
+        if (!f) continue;
         tables << "| " << label << format_double(level) << " | " << mode_name(g) << " | "
                << (f->exec_frac.mean ? fixed(*f->exec_frac.mean * 100.0, 2) : "n/a") << " | " << fixed(f->mae_exec.mean, 4)
-               << " | " << fixed(f->mae_issued.mean, 4) << " | " << fixed(bl->mae_issued.mean, 4) << " |\n";
+               << " |";
+        for (const auto& p : r.policies) {
+          const ResultRow* row = find(r, cond, level, g, p);
+          tables << " " << fixed(row ? row->mae_issued.mean : std::nullopt, 4) << " |";
+        }
+        tables << "\n";
       }
     }
     tables << "\n";
@@ -227,23 +260,41 @@ void write_experiment(const ExperimentResult& r, const ExperimentConfig& cfg, co
     out << b;
     out << "- predictor: " << (cfg.predictor.empty() ? std::string("none (theta_hat from the data)") : cfg.predictor)
         << ", re-run on every perturbed frame\n";
-    out << "- thresholds: tau_area = " << format_double(r.calibration.tau_area) << ", tau_sigma = "
-        << format_double(r.calibration.tau_sigma) << " deg (" << r.calibration.how << "), window k = " << cfg.window
-        << "\n";
+    out << "- gates (every proxy must pass):";
+    for (const auto& g : cfg.gates) {
+      std::string list;
+      for (const auto& id : g.proxies) list += (list.empty() ? "" : " + ") + id;
+      out << (&g == &cfg.gates.front() ? " " : "; ") << mode_name(g.id) << " = " << (list.empty() ? "none" : list);
+      if (g.debounce_frames != 1) out << ", debounce " << g.debounce_frames << " frames";
+    }
+    out << "\n- proxies:";
+    for (const auto& p : cfg.proxies) out << (&p == &cfg.proxies.front() ? " " : "; ") << p.id << " = " << p.class_name;
+    out << "\n- policies:";
+    for (const auto& p : cfg.policies) out << (&p == &cfg.policies.front() ? " " : "; ") << p.id << " = " << p.class_name;
+    out << "\n- thresholds:";
+    for (const auto& t : r.calibration.thresholds)
+      out << (&t == &r.calibration.thresholds.front() ? " " : ", ") << t.proxy << "." << t.parameter << " = "
+          << format_double(t.value) << (t.calibrated ? " (calibrated)" : " (fixed)");
+    out << " -- " << r.calibration.how;
+    if (!r.calibration.gate.empty()) out << ", on gate " << mode_name(r.calibration.gate);
+    out << "\n";
     out << "- Monte Carlo: " << cfg.trials << " trials per noise level, seed " << cfg.seed << "; intervals are 95% "
         << "confidence intervals of the mean over trials (results.csv)\n";
     std::snprintf(b, sizeof b, "- run time: %.1f s on %u threads\n\n", r.seconds, r.threads);
     out << b;
     out << "## Tables\n\n" << tables.str();
     out << "## Figures\n\n";
-    for (const auto& [file, caption] : std::vector<std::pair<std::string, std::string>>{
-             {"calibration.png", "Calibration grid: executed fraction vs executed-only MAE, Pareto front, chosen point"},
-             {"centroid_freeze.png", "Centroid perturbation, freeze HOLD"},
-             {"centroid_blend.png", "Centroid perturbation, bounded-blend HOLD"},
-             {"area_freeze.png", "Area perturbation, freeze HOLD"},
-             {"area_blend.png", "Area perturbation, bounded-blend HOLD"},
-             {"timeseries.png", "Ground truth, prediction and issued command (full gate), HOLD shaded"}})
-      out << "### " << caption << "\n\n![" << caption << "](" << file << ")\n\n";
+    std::vector<std::pair<std::string, std::string>> figures;
+    if (!r.calibration.grid.empty())
+      figures.emplace_back("calibration.png", "Calibration grid: executed fraction vs executed-only MAE, Pareto front, chosen point");
+    for (const auto& [cond, level] : {std::pair{std::string("centroid"), c}, std::pair{std::string("area"), a}})
+      if (level > 0)
+        for (const auto& p : r.policies)
+          figures.emplace_back(cond + "_" + p + ".png", (cond == "centroid" ? "Centroid" : "Area") +
+                                                            std::string(" perturbation, ") + p + " HOLD policy");
+    figures.emplace_back("timeseries.png", "Ground truth, prediction and issued command (" + mode_name(r.series_gate) +
+                                               "), HOLD shaded");
+    for (const auto& [file, caption] : figures) out << "### " << caption << "\n\n![" << caption << "](" << file << ")\n\n";
     out << "## The paper's claims on this data\n\n| claim | holds | evidence |\n|---|---|---|\n";
     for (const auto& c2 : check_paper_claims(r))
       out << "| " << c2.claim << " | " << (c2.holds ? "yes" : "**no**") << " | " << c2.evidence << " |\n";

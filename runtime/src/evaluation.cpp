@@ -43,20 +43,26 @@ std::vector<Segment> segments(const ReplayInput& in, const std::vector<bool>& ma
   return out;
 }
 
-GateConfig gate_config(const std::string& gate, double tau_area, double tau_sigma, int window, const PluginConfig& policy) {
+const PluginConfig& proxy_config(const std::vector<PluginConfig>& proxies, const std::string& id) {
+  for (const auto& p : proxies)
+    if (p.id == id) return p;
+  throw std::invalid_argument("no proxy '" + id + "' in experiment.proxies");
+}
+
+/// The gate as replay and the node would build it, thresholds as chosen.
+GateConfig gate_config(const GateSpec& gate, const std::vector<PluginConfig>& proxies, const PluginConfig& policy) {
   GateConfig c;
-  if (gate == "area" || gate == "full")
-    c.proxies.push_back({"area", kAreaProxyClass, {{"tau_area", {format_double(tau_area), "calibration"}}}, "evaluation"});
-  if (gate == "stability" || gate == "full")
-    c.proxies.push_back({"stability", kStabilityProxyClass,
-                         {{"tau_sigma", {format_double(tau_sigma), "calibration"}},
-                          {"window", {std::to_string(window), "experiment.window"}}},
-                         "evaluation"});
+  for (const auto& id : gate.proxies) c.proxies.push_back(proxy_config(proxies, id));
   c.hold_policy = policy;
   c.hold_policy.id = "hold_policy";
+  c.debounce_frames = gate.debounce_frames;
   return c;
 }
 
+void set_threshold(std::vector<PluginConfig>& proxies, const ThresholdSetting& t, const char* where) {
+  for (auto& p : proxies)
+    if (p.id == t.proxy) p.parameters[t.parameter] = ParameterInput{format_double(t.value), where};
+}
 
 // Calibration: one engine over the clean segments, metrics pooled.
 Metrics run_segments(DecisionEngine& engine, const std::vector<Segment>& segs, std::vector<Decision>& scratch) {
@@ -85,50 +91,130 @@ std::vector<double> quantiles(std::vector<double> v, double from, double to, int
   return out;
 }
 
-CalibrationResult calibrate(const ExperimentConfig& cfg, PluginLoader& loader, const std::vector<Segment>& calib) {
+/// Each proxy's declared threshold, fixed where the config sets it.
+std::vector<ThresholdSetting> thresholds_of(PluginLoader& loader, const std::vector<PluginConfig>& proxies) {
+  std::vector<ThresholdSetting> out;
+  for (const auto& p : proxies) {
+    const ClassDescription d = loader.describe(p.class_name);
+    for (const auto& spec : d.parameters) {
+      if (spec.role != CONFGATE_ROLE_THRESHOLD_PASS_AT_OR_ABOVE && spec.role != CONFGATE_ROLE_THRESHOLD_PASS_AT_OR_BELOW)
+        continue;
+      ThresholdSetting t{p.id, spec.name, spec.role, 0.0, false};
+      const auto given = p.parameters.find(spec.name);
+      t.calibrated = given == p.parameters.end();
+      const std::string text = t.calibrated ? std::string(spec.default_value) : given->second.text;
+      t.value = std::strtod(text.c_str(), nullptr);  // validated by the loader when the proxy is built
+      out.push_back(t);
+      break;  // one threshold per proxy
+    }
+  }
+  return out;
+}
+
+CalibrationResult calibrate(const ExperimentConfig& cfg, PluginLoader& loader, std::vector<PluginConfig>& proxies,
+                            const std::vector<Segment>& calib) {
   CalibrationResult out;
   for (const auto& s : calib) out.frames += s.obs.size();
-  const PluginConfig* policy = nullptr;
-  for (const auto& p : cfg.policies)
-    if (p.id == cfg.calibration.policy) policy = &p;
-  if (cfg.tau_area && cfg.tau_sigma) {
-    out.tau_area = *cfg.tau_area;
-    out.tau_sigma = *cfg.tau_sigma;
+  out.thresholds = thresholds_of(loader, proxies);
+  const auto in_gate = [](const GateSpec& g, const std::string& id) {
+    return std::find(g.proxies.begin(), g.proxies.end(), id) != g.proxies.end();
+  };
+  // The calibration gate: as configured, else the one sweeping the most free thresholds.
+  const GateSpec* gate = nullptr;
+  std::size_t best = 0;
+  for (const auto& g : cfg.gates) {
+    std::size_t free = 0;
+    for (const auto& t : out.thresholds) free += t.calibrated && in_gate(g, t.proxy);
+    if (cfg.calibration.gate.empty() ? free > best : g.id == cfg.calibration.gate) {
+      gate = &g;
+      best = free;
+    }
+  }
+  bool any_free = false;
+  for (const auto& t : out.thresholds) any_free |= t.calibrated;
+  if (!any_free) {
     out.how = "given explicitly (no calibration)";
     return out;
   }
+  for (std::size_t i = 0; i < out.thresholds.size(); ++i) {
+    const auto& t = out.thresholds[i];
+    if (!t.calibrated) continue;
+    if (!gate || !in_gate(*gate, t.proxy))
+      throw std::invalid_argument("proxy '" + t.proxy + "' has a free threshold (" + t.parameter + ") that the calibration gate" +
+                                  (gate ? " '" + gate->id + "'" : "") +
+                                  " does not use: give it a value in experiment.proxies." + t.proxy +
+                                  ", or set experiment.calibration.gate to a gate with that proxy");
+  }
+  out.gate = gate->id;
+  for (const auto& id : gate->proxies)  // grid order: the gate's proxy order
+    for (std::size_t i = 0; i < out.thresholds.size(); ++i)
+      if (out.thresholds[i].proxy == id && out.thresholds[i].calibrated) out.swept.push_back(i);
+
+  const PluginConfig* policy = nullptr;
+  for (const auto& p : cfg.policies)
+    if (p.id == cfg.calibration.policy) policy = &p;
   if (!policy) throw std::invalid_argument("calibration policy '" + cfg.calibration.policy + "' is not configured");
   std::vector<Decision> scratch;
   {
-    auto always = build_engine(loader, gate_config("always", 0, 0, cfg.window, *policy));
+    auto always = build_engine(loader, gate_config(GateSpec{"always", {}, 1, ""}, proxies, *policy));
     out.always_mae_exec = run_segments(always, calib, scratch).mae_exec;
   }
-  // Grid axes from the calibration data itself: area quantiles 0..0.3 (gating
-  // away up to 30% of frames), sigma quantiles 0.5..1 of the ready windows.
-  std::vector<double> areas, sigmas;
-  auto stability = loader.create<sdk::ReliabilityProxy>(kStabilityProxyClass,
-                                                        {{"window", {std::to_string(cfg.window), "experiment.window"}}});
-  for (const auto& s : calib) {
-    stability->reset();
-    for (const auto& o : s.obs) {
-      areas.push_back(o.area);
-      const auto v = stability->evaluate(o);
-      if (v.ready) sigmas.push_back(v.value);
+  // Grid axes from the calibration data itself: quantiles of each proxy's
+  // ready values, by default the 30% of frames a pass-at-or-above threshold
+  // may gate away, or the upper half for pass-at-or-below.
+  std::vector<std::vector<double>> axes;
+  std::size_t grid_size = 1;
+  for (std::size_t i : out.swept) {
+    const ThresholdSetting& t = out.thresholds[i];
+    auto proxy = loader.create<sdk::ReliabilityProxy>(proxy_config(proxies, t.proxy).class_name,
+                                                      proxy_config(proxies, t.proxy).parameters);
+    std::vector<double> values;
+    for (const auto& s : calib) {
+      proxy->reset();
+      for (const auto& o : s.obs) {
+        const auto v = proxy->evaluate(o);
+        if (v.ready && std::isfinite(v.value)) values.push_back(v.value);
+      }
+    }
+    if (values.empty())
+      throw std::invalid_argument("proxy '" + t.proxy + "' gives no ready value on the calibration part (too short for its history?)");
+    const bool above = t.role == CONFGATE_ROLE_THRESHOLD_PASS_AT_OR_ABOVE;
+    const auto axis_it = cfg.calibration.grid.find(t.proxy);
+    const GridAxis axis = axis_it != cfg.calibration.grid.end() ? axis_it->second : GridAxis{};
+    axes.push_back(quantiles(values, axis.from.value_or(above ? 0.0 : 0.5), axis.to.value_or(above ? 0.3 : 1.0),
+                             axis.points.value_or(cfg.calibration.points)));
+    grid_size *= axes.back().size();
+    if (grid_size > 1000000)
+      throw std::invalid_argument("the calibration grid exceeds 10^6 points: lower experiment.calibration.points or fix thresholds");
+  }
+  // Every combination, the first swept proxy varying slowest.
+  std::vector<std::size_t> index(axes.size(), 0);
+  for (std::size_t k = 0; k < grid_size; ++k) {
+    GridPoint point;
+    std::vector<PluginConfig> trial = proxies;
+    for (std::size_t a = 0; a < axes.size(); ++a) {
+      ThresholdSetting t = out.thresholds[out.swept[a]];
+      t.value = axes[a][index[a]];
+      point.thresholds.push_back(t.value);
+      set_threshold(trial, t, "calibration grid");
+    }
+    auto engine = build_engine(loader, gate_config(*gate, trial, *policy));
+    const Metrics m = run_segments(engine, calib, scratch);
+    point.exec_frac = m.exec_frac.value_or(0.0);
+    point.mae_exec = m.mae_exec;
+    point.mean_jerk = m.mean_jerk;
+    out.grid.push_back(point);
+    for (std::size_t a = axes.size(); a-- > 0;) {
+      if (++index[a] < axes[a].size()) break;
+      index[a] = 0;
     }
   }
-  if (areas.empty() || sigmas.empty())
-    throw std::invalid_argument("the calibration part is too short for the stability window");
-  const auto grid_area = quantiles(areas, 0.0, 0.3, cfg.calibration.area_quantiles);
-  const auto grid_sigma = quantiles(sigmas, 0.5, 1.0, cfg.calibration.sigma_quantiles);
-  for (double a : grid_area)
-    for (double s : grid_sigma) {
-      auto engine = build_engine(loader, gate_config("full", a, s, cfg.window, *policy));
-      const Metrics m = run_segments(engine, calib, scratch);
-      out.grid.push_back({a, s, m.exec_frac.value_or(0.0), m.mae_exec, m.mean_jerk, false});
-    }
   const GridPoint& chosen = select_thresholds(out.grid, cfg.calibration, out.always_mae_exec, out.how);
-  out.tau_area = chosen.tau_area;
-  out.tau_sigma = chosen.tau_sigma;
+  for (std::size_t a = 0; a < out.swept.size(); ++a) {
+    ThresholdSetting& t = out.thresholds[out.swept[a]];
+    t.value = chosen.thresholds[a];
+    set_threshold(proxies, t, "calibration");
+  }
   return out;
 }
 
@@ -176,8 +262,12 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
   result.streams = input.streams.size();
   if (result.test_frames == 0 || result.calibration_frames == 0)
     throw std::invalid_argument("both the calibration and the test part need frames; check calibration_fraction");
-  result.calibration = calibrate(cfg, loader, calib);
+  std::vector<PluginConfig> proxies = resolved_proxies(cfg);
+  result.calibration = calibrate(cfg, loader, proxies, calib);
+  for (const auto& g : cfg.gates) result.gates.push_back(g.id);
   for (const auto& p : cfg.policies) result.policies.push_back(p.id);
+  if (result.gates.empty() || result.policies.empty()) throw std::invalid_argument("an experiment needs a gate and a policy");
+  result.series_gate = result.calibration.gate.empty() ? result.gates.back() : result.calibration.gate;
 
   std::vector<Task> tasks{{0, 0, 0.0, 0}};
   for (std::size_t l = 0; l < cfg.centroid_levels.size(); ++l)
@@ -185,11 +275,11 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
   for (std::size_t l = 0; l < cfg.area_levels.size(); ++l)
     for (int t = 0; t < cfg.trials; ++t) tasks.push_back({2, static_cast<int>(l), cfg.area_levels[l], t});
 
-  const auto& gates = gate_names();
+  const auto& gates = result.gates;
   const std::size_t G = gates.size(), P = cfg.policies.size();
   std::vector<Metrics> metrics(tasks.size() * G * P);  // [task][gate][policy]
 
-  // Time series: full gate, first test segment, clean and the noisiest centroid trial 0.
+  // Time series: the series gate, first test segment, clean and the noisiest centroid trial 0.
   const std::size_t series_len = std::min<std::size_t>(600, test.front().obs.size());
   const auto wants_series = [&](const Task& t) {
     return t.trial == 0 && (t.condition == 0 || (t.condition == 1 && t.level_index + 1 == static_cast<int>(cfg.centroid_levels.size())));
@@ -199,23 +289,28 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
   unsigned threads = std::max(1u, std::thread::hardware_concurrency());
   threads = static_cast<unsigned>(std::min<std::size_t>(threads, tasks.size()));
   result.threads = threads;
-  // Each worker judges every frame once per proxy (area, stability), combines
-  // the verdicts into the four gates' failure masks, and runs every policy on
-  // those same decisions (DecisionEngine::issue_batch).
+  // Each worker owns one engine per gate x policy, built like replay's: the
+  // same plugins and the same DecisionEngine, nothing re-implemented here.
+  // Each proxy judges a trial's frames once (DecisionEngine::judge_batch);
+  // every engine then decides on those verdicts (decide_batch).
   struct Worker {
     PluginPtr<sdk::HeadingPredictor> predictor;
-    PluginPtr<sdk::ReliabilityProxy> area, stability;
-    std::vector<DecisionEngine> policies;  // one per policy, no proxies of their own
+    std::vector<PluginPtr<sdk::ReliabilityProxy>> judges;  // one per configured proxy
+    std::vector<DecisionEngine> engines;                    // [gate][policy]
   };
+  std::vector<std::vector<std::size_t>> gate_columns;  // per gate: indices into judges
+  for (const auto& g : cfg.gates) {
+    gate_columns.emplace_back();
+    for (const auto& id : g.proxies)
+      for (std::size_t j = 0; j < proxies.size(); ++j)
+        if (proxies[j].id == id) gate_columns.back().push_back(j);
+  }
   std::vector<Worker> workers(threads);
   for (auto& w : workers) {  // plugins are created here, outside the threads
     if (perturb) w.predictor = load_predictor(loader, cfg.predictor, model, cfg.predictor_params);
-    w.area = loader.create<sdk::ReliabilityProxy>(kAreaProxyClass,
-                                                  {{"tau_area", {format_double(result.calibration.tau_area), "calibration"}}});
-    w.stability = loader.create<sdk::ReliabilityProxy>(
-        kStabilityProxyClass, {{"tau_sigma", {format_double(result.calibration.tau_sigma), "calibration"}},
-                               {"window", {std::to_string(cfg.window), "experiment.window"}}});
-    for (const auto& p : cfg.policies) w.policies.push_back(build_engine(loader, gate_config("always", 0, 0, cfg.window, p)));
+    for (const auto& p : proxies) w.judges.push_back(loader.create<sdk::ReliabilityProxy>(p.class_name, p.parameters));
+    for (const auto& g : cfg.gates)
+      for (const auto& p : cfg.policies) w.engines.push_back(build_engine(loader, gate_config(g, proxies, p)));
   }
 
   std::atomic<std::size_t> next{0}, done{0};
@@ -224,8 +319,8 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
     std::vector<sdk::BoxFeatures> features;
     std::vector<double> headings;
     std::vector<Decision> scratch;
-    std::vector<sdk::ProxyVerdict> area_v, stab_v;
-    std::vector<std::vector<std::uint32_t>> masks;
+    std::vector<std::vector<sdk::ProxyVerdict>> verdicts(w.judges.size());
+    std::vector<const sdk::ProxyVerdict*> columns;
     for (std::size_t k; (k = next.fetch_add(1)) < tasks.size();) {
       const Task& task = tasks[k];
       NormalSampler normal(task_seed(cfg.seed, static_cast<std::uint64_t>(task.condition),
@@ -259,33 +354,25 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
       for (std::size_t s = 0; s < test.size(); ++s) {
         const auto& obs = perturbed[s];
         const std::size_t n = obs.size();
-        area_v.resize(n);
-        stab_v.resize(n);
-        w.area->reset();
-        w.stability->reset();
-        w.area->evaluate_batch(obs, area_v);
-        w.stability->evaluate_batch(obs, stab_v);
-        masks.resize(G);
-        for (auto& m : masks) m.resize(n);
-        for (std::size_t i = 0; i < n; ++i) {
-          const std::uint32_t a = !(area_v[i].ready && area_v[i].pass), st = !(stab_v[i].ready && stab_v[i].pass);
-          masks[0][i] = 0;             // always
-          masks[1][i] = a;             // area
-          masks[2][i] = st << 1;       // stability
-          masks[3][i] = a | (st << 1); // full
-        }
         scratch.resize(n);
-        for (std::size_t g = 0; g < G; ++g)
+        for (std::size_t j = 0; j < w.judges.size(); ++j) {
+          verdicts[j].resize(n);
+          w.judges[j]->reset();
+          DecisionEngine::judge_batch(*w.judges[j], obs, verdicts[j]);
+        }
+        for (std::size_t g = 0; g < G; ++g) {
+          columns.clear();
+          for (std::size_t j : gate_columns[g]) columns.push_back(verdicts[j].data());
           for (std::size_t p = 0; p < P; ++p) {
-            DecisionEngine& engine = w.policies[p];
+            DecisionEngine& engine = w.engines[g * P + p];
             engine.reset();
-            engine.issue_batch(obs, masks[g], scratch);
+            engine.decide_batch(obs, columns, scratch);
             MetricsAccumulator& m = acc[g * P + p];
             MetricsAccumulator stream;
             for (std::size_t i = 0; i < n; ++i)
               stream.add(obs[i].theta_hat, test[s].truth[i], scratch[i].command, scratch[i].action == Action::kExecute);
             m.merge(stream);
-            if (!(series && s == 0 && gates[g] == "full")) continue;
+            if (!(series && s == 0 && gates[g] == result.series_gate)) continue;
             if (ts.frame.empty()) {
               ts.condition = task.condition == 0 ? "clean" : "centroid";
               ts.level = task.level;
@@ -299,6 +386,7 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
             ts.command.emplace_back();
             for (std::size_t i = 0; i < series_len; ++i) ts.command.back().push_back(scratch[i].command);
           }
+        }
       }
       for (std::size_t j = 0; j < G * P; ++j) metrics[k * G * P + j] = acc[j].result();
       if (series) {

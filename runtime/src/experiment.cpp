@@ -4,9 +4,11 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <set>
 
 #include "confgate/runtime/input_error.hpp"
+#include "confgate/runtime/plugin_config_yaml.hpp"
 #include "confgate/runtime/yaml_file.hpp"
 
 namespace confgate::runtime {
@@ -44,12 +46,41 @@ void only_keys(const fs::path& file, const YAML::Node& map, const std::string& w
 
 PluginConfig builtin(const char* id, const char* cls) { return PluginConfig{id, cls, {}, "built-in default"}; }
 
+GateSpec builtin_gate(const char* id, std::vector<std::string> proxies) {
+  return GateSpec{id, std::move(proxies), 1, "built-in default"};
+}
+
+std::string join(const std::vector<std::string>& v) {
+  std::string out;
+  for (const auto& x : v) out += (out.empty() ? "" : ", ") + x;
+  return out.empty() ? "none" : out;
+}
+
 }  // namespace
 
 ExperimentConfig default_experiment() {
   ExperimentConfig c;
+  c.proxies = {builtin("area", kAreaProxyClass), builtin("stability", kStabilityProxyClass)};
+  c.gates = {builtin_gate("always", {}), builtin_gate("area", {"area"}), builtin_gate("stability", {"stability"}),
+             builtin_gate("full", {"area", "stability"})};
   c.policies = {builtin("freeze", kFreezeHoldClass), builtin("blend", kBlendHoldClass)};
   return c;
+}
+
+std::vector<PluginConfig> resolved_proxies(const ExperimentConfig& config) {
+  std::vector<PluginConfig> out = config.proxies;
+  const auto set = [](PluginConfig& p, const char* key, const std::string& text, const char* where, bool keep) {
+    if (keep && p.parameters.count(key)) return;
+    p.parameters[key] = ParameterInput{text, where};
+  };
+  for (auto& p : out) {
+    if (p.class_name == kStabilityProxyClass) set(p, "window", std::to_string(config.window), "experiment.window", true);
+    if (p.class_name == kAreaProxyClass && config.tau_area)
+      set(p, "tau_area", format_double(*config.tau_area), "experiment.thresholds.tau_area", false);
+    if (p.class_name == kStabilityProxyClass && config.tau_sigma)
+      set(p, "tau_sigma", format_double(*config.tau_sigma), "experiment.thresholds.tau_sigma", false);
+  }
+  return out;
 }
 
 ExperimentConfig read_experiment_config(const fs::path& file) {
@@ -61,7 +92,7 @@ ExperimentConfig read_experiment_config(const fs::path& file) {
     const YAML::Node e = root["experiment"];
     only_keys(file, e, "experiment.",
               {"data", "calibration_fraction", "seed", "trials", "centroid_levels", "area_levels", "predictor", "window",
-               "thresholds", "calibration", "policies"});
+               "thresholds", "calibration", "proxies", "gates", "policies"});
     ExperimentConfig c = default_experiment();
     if (e["data"]) {
       c.data = scalar<std::string>(file, e["data"], "experiment.data", "a file name");
@@ -104,21 +135,105 @@ ExperimentConfig read_experiment_config(const fs::path& file) {
       c.tau_area = yaml_number(file, t["tau_area"], "experiment.thresholds.tau_area", 0.0, 1.0);
       c.tau_sigma = yaml_number(file, t["tau_sigma"], "experiment.thresholds.tau_sigma", 0.0, 360.0, false, "deg");
     }
+    if (const YAML::Node list = e["proxies"]) {
+      if (!list.IsMap() || list.size() == 0)
+        throw InputError(file, yaml_line(list), "experiment.proxies",
+                         "expected a mapping of proxy ids, e.g. {area: {plugin: confgate/AreaProxy}}");
+      c.proxies.clear();
+      for (const auto& item : list) {
+        const std::string id = item.first.as<std::string>();
+        c.proxies.push_back(read_plugin_config(file, id, "experiment.proxies." + id, item.second));
+      }
+    }
+    std::optional<int> legacy_area_points, legacy_sigma_points;
     if (const YAML::Node cal = e["calibration"]) {
       if (!cal.IsMap()) throw InputError(file, yaml_line(cal), "experiment.calibration", "expected a mapping");
-      only_keys(file, cal, "experiment.calibration.", {"area_quantiles", "sigma_quantiles", "policy", "rule", "mae_ratio"});
+      only_keys(file, cal, "experiment.calibration.",
+                {"gate", "points", "grid", "area_quantiles", "sigma_quantiles", "policy", "rule", "mae_ratio"});
       auto& s = c.calibration;
-      if (cal["area_quantiles"])
-        s.area_quantiles = static_cast<int>(yaml_integer(file, cal["area_quantiles"], "experiment.calibration.area_quantiles", 2, 10000));
-      if (cal["sigma_quantiles"])
-        s.sigma_quantiles = static_cast<int>(yaml_integer(file, cal["sigma_quantiles"], "experiment.calibration.sigma_quantiles", 2, 10000));
+      const auto points = [&](const YAML::Node& n, const std::string& key) {
+        return static_cast<int>(yaml_integer(file, n, key, 2, 10000));
+      };
+      if (cal["points"]) s.points = points(cal["points"], "experiment.calibration.points");
+      // The paper's two axes by their first names (StabilityProxy's sigma, AreaProxy's area).
+      if (cal["area_quantiles"]) legacy_area_points = points(cal["area_quantiles"], "experiment.calibration.area_quantiles");
+      if (cal["sigma_quantiles"]) legacy_sigma_points = points(cal["sigma_quantiles"], "experiment.calibration.sigma_quantiles");
+      if (const YAML::Node grid = cal["grid"]) {
+        if (!grid.IsMap()) throw InputError(file, yaml_line(grid), "experiment.calibration.grid", "expected {proxy id: {from, to, points}}");
+        for (const auto& item : grid) {
+          const std::string id = item.first.as<std::string>();
+          const std::string key = "experiment.calibration.grid." + id;
+          if (!item.second.IsMap()) throw InputError(file, yaml_line(item.second), key, "expected {from: Q, to: Q, points: N}");
+          only_keys(file, item.second, key + ".", {"from", "to", "points"});
+          GridAxis axis;
+          if (item.second["from"]) axis.from = yaml_number(file, item.second["from"], key + ".from", 0.0, 1.0, false, "(a quantile)");
+          if (item.second["to"]) axis.to = yaml_number(file, item.second["to"], key + ".to", 0.0, 1.0, false, "(a quantile)");
+          if (item.second["points"]) axis.points = points(item.second["points"], key + ".points");
+          if (axis.from && axis.to && *axis.from > *axis.to)
+            throw InputError(file, yaml_line(item.second), key, "from must not exceed to");
+          s.grid[id] = axis;
+        }
+      }
+      if (cal["gate"]) s.gate = scalar<std::string>(file, cal["gate"], "experiment.calibration.gate", "a gate id");
       if (cal["policy"]) s.policy = scalar<std::string>(file, cal["policy"], "experiment.calibration.policy", "a policy id");
       if (cal["rule"]) s.rule = scalar<std::string>(file, cal["rule"], "experiment.calibration.rule", "max_exec or knee");
       if (cal["mae_ratio"]) s.mae_ratio = yaml_number(file, cal["mae_ratio"], "experiment.calibration.mae_ratio", 0.0, 1e6, true);
       if (s.rule != "max_exec" && s.rule != "knee")
         throw InputError(file, yaml_line(cal["rule"]), "experiment.calibration.rule", "must be max_exec or knee");
-      if (s.area_quantiles < 2 || s.sigma_quantiles < 2)
-        throw InputError(file, yaml_line(cal), "experiment.calibration", "grids need at least 2 points per axis");
+    }
+    std::vector<std::string> proxy_ids;
+    for (const auto& p : c.proxies) proxy_ids.push_back(p.id);
+    for (const auto& p : c.proxies) {
+      if (p.class_name == kAreaProxyClass && legacy_area_points && !c.calibration.grid[p.id].points)
+        c.calibration.grid[p.id].points = legacy_area_points;
+      if (p.class_name == kStabilityProxyClass && legacy_sigma_points && !c.calibration.grid[p.id].points)
+        c.calibration.grid[p.id].points = legacy_sigma_points;
+    }
+    for (const auto& [id, axis] : c.calibration.grid)
+      if (std::find(proxy_ids.begin(), proxy_ids.end(), id) == proxy_ids.end())
+        throw InputError(file, 0, "experiment.calibration.grid." + id, "is not a proxy id (proxies: " + join(proxy_ids) + ")");
+    if (const YAML::Node list = e["gates"]) {
+      if (!list.IsSequence() || list.size() == 0)
+        throw InputError(file, yaml_line(list), "experiment.gates",
+                         "expected a non-empty list of {id, proxies: [...], debounce_frames}");
+      c.gates.clear();
+      std::set<std::string> ids;
+      for (const auto& g : list) {
+        if (!g.IsMap() || !g["id"] || !g["proxies"])
+          throw InputError(file, yaml_line(g), "experiment.gates", "each entry needs id and proxies, e.g. {id: full, proxies: [area, stability]}");
+        only_keys(file, g, "experiment.gates.", {"id", "proxies", "debounce_frames"});
+        GateSpec gate;
+        gate.id = scalar<std::string>(file, g["id"], "experiment.gates.id", "a name");
+        gate.where = file.string() + ":" + std::to_string(yaml_line(g));
+        if (!ids.insert(gate.id).second) throw InputError(file, yaml_line(g), "experiment.gates", "gate id '" + gate.id + "' twice");
+        const std::string key = "experiment.gates." + gate.id;
+        if (!g["proxies"].IsSequence()) throw InputError(file, yaml_line(g["proxies"]), key + ".proxies", "expected a list of proxy ids");
+        for (const auto& id : g["proxies"]) {
+          const std::string name = scalar<std::string>(file, id, key + ".proxies", "a proxy id");
+          if (std::find(proxy_ids.begin(), proxy_ids.end(), name) == proxy_ids.end())
+            throw InputError(file, yaml_line(id), key + ".proxies",
+                             "'" + name + "' is not in experiment.proxies (" + join(proxy_ids) + ")");
+          if (std::find(gate.proxies.begin(), gate.proxies.end(), name) != gate.proxies.end())
+            throw InputError(file, yaml_line(id), key + ".proxies", "'" + name + "' is listed twice");
+          gate.proxies.push_back(name);
+        }
+        if (g["debounce_frames"])
+          gate.debounce_frames = static_cast<std::uint32_t>(
+              yaml_integer(file, g["debounce_frames"], key + ".debounce_frames", 1, kMaxDebounceFrames));
+        c.gates.push_back(gate);
+      }
+    } else if (e["proxies"]) {
+      // Own proxies, no gates listed: always-execute and every proxy together.
+      c.gates = {builtin_gate("always", {}), builtin_gate("all", proxy_ids)};
+    }
+    for (const auto& g : c.gates)
+      for (const auto& id : g.proxies)
+        if (std::find(proxy_ids.begin(), proxy_ids.end(), id) == proxy_ids.end())
+          throw InputError(file, 0, "experiment.gates." + g.id, "uses proxy '" + id + "', which experiment.proxies does not define");
+    if (!c.calibration.gate.empty()) {
+      bool known = false;
+      for (const auto& g : c.gates) known |= g.id == c.calibration.gate;
+      if (!known) throw InputError(file, 0, "experiment.calibration.gate", "'" + c.calibration.gate + "' is not one of the gates' ids");
     }
     if (const YAML::Node list = e["policies"]) {
       if (!list.IsSequence() || list.size() == 0)

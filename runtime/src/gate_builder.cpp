@@ -21,7 +21,8 @@ DecisionEngine build_engine(PluginLoader& loader, const GateConfig& config) {
     }
     current = &config.hold_policy;
     auto policy = loader.create<sdk::HoldPolicy>(config.hold_policy.class_name, config.hold_policy.parameters);
-    return DecisionEngine(std::move(slots), std::move(policy), config.hold_policy.class_name);
+    return DecisionEngine(std::move(slots), std::move(policy), config.hold_policy.class_name,
+                          EngineOptions{config.debounce_frames});
   } catch (const PluginError& e) {
     throw GateConfigError(context(*current) + e.what());
   } catch (const std::invalid_argument& e) {
@@ -52,7 +53,9 @@ std::string describe_gate(PluginLoader& loader, const GateConfig& config) {
   };
   std::string out = config.proxies.empty() ? "  (no proxy: always execute)\n" : "";
   for (const auto& p : config.proxies) out += line(p);
-  return out + line(config.hold_policy);
+  out += line(config.hold_policy);
+  if (config.debounce_frames != 1) out += "  debounce_frames: " + std::to_string(config.debounce_frames) + "\n";
+  return out;
 }
 
 }  // namespace confgate::runtime

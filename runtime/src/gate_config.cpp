@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "confgate/runtime/input_error.hpp"
+#include "confgate/runtime/plugin_config_yaml.hpp"
 #include "confgate/runtime/yaml_file.hpp"
 
 namespace confgate::runtime {
@@ -18,8 +19,10 @@ PluginConfig builtin(const char* id, const char* class_name) {
   return PluginConfig{id, class_name, {}, "built-in default"};
 }
 
-PluginConfig read_plugin(const fs::path& file, const std::string& id, const std::string& key_path,
-                         const YAML::Node& node) {
+}  // namespace
+
+PluginConfig read_plugin_config(const fs::path& file, const std::string& id, const std::string& key_path,
+                                const YAML::Node& node) {
   if (!node.IsMap())
     throw InputError(file, yaml_line(node), key_path,
                      "expected a mapping with 'plugin: <class name>' and the plugin's parameters");
@@ -44,8 +47,6 @@ PluginConfig read_plugin(const fs::path& file, const std::string& id, const std:
                      "is missing: name the plugin class, e.g. plugin: confgate/AreaProxy (see `confgate plugins list`)");
   return plugin;
 }
-
-}  // namespace
 
 std::optional<GateVariant> parse_gate_variant(std::string_view name) noexcept {
   if (name == "always") return GateVariant::kAlways;
@@ -86,7 +87,7 @@ GateConfig read_gate_config(const fs::path& file) {
         if (!id.IsScalar()) throw InputError(file, yaml_line(id), "gate.proxies", "each entry must be a proxy id");
         if (std::find(ids.begin(), ids.end(), id.Scalar()) != ids.end())
           throw InputError(file, yaml_line(id), "gate.proxies", "proxy id '" + id.Scalar() + "' is listed twice");
-        if (id.Scalar() == "proxies" || id.Scalar() == "hold_policy")
+        if (id.Scalar() == "proxies" || id.Scalar() == "hold_policy" || id.Scalar() == "debounce_frames")
           throw InputError(file, yaml_line(id), "gate.proxies", "'" + id.Scalar() + "' is reserved and cannot be a proxy id");
         ids.push_back(id.Scalar());
       }
@@ -98,8 +99,13 @@ GateConfig read_gate_config(const fs::path& file) {
     for (const auto& item : gate) {
       const std::string key = item.first.as<std::string>();
       if (key == "proxies") continue;
+      if (key == "debounce_frames") {
+        config.debounce_frames =
+            static_cast<std::uint32_t>(yaml_integer(file, item.second, "gate.debounce_frames", 1, kMaxDebounceFrames));
+        continue;
+      }
       if (key == "hold_policy") {
-        config.hold_policy = read_plugin(file, "hold_policy", "gate.hold_policy", item.second);
+        config.hold_policy = read_plugin_config(file, "hold_policy", "gate.hold_policy", item.second);
         continue;
       }
       if (std::find(ids.begin(), ids.end(), key) == ids.end()) {
@@ -107,7 +113,7 @@ GateConfig read_gate_config(const fs::path& file) {
         for (const auto& id : ids) listed += (listed.empty() ? "" : ", ") + id;
         throw InputError(file, yaml_line(item.first), "gate." + key,
                          "is not a proxy id listed in gate.proxies (listed: " + (listed.empty() ? "none" : listed) +
-                             ") nor 'hold_policy'");
+                             ") nor 'hold_policy' or 'debounce_frames'");
       }
       defined.insert(key);
     }
@@ -120,7 +126,7 @@ GateConfig read_gate_config(const fs::path& file) {
                          "is listed in gate.proxies but not defined; add a section 'gate." + id +
                              ": {plugin: <class name>, ...}'");
       }
-      config.proxies.push_back(read_plugin(file, id, "gate." + id, gate[id]));
+      config.proxies.push_back(read_plugin_config(file, id, "gate." + id, gate[id]));
     }
     return config;
   });

@@ -4,6 +4,8 @@
 
 #include <dlfcn.h>
 
+#include "confgate/sdk/toolchain.hpp"
+
 #include <algorithm>
 #include <array>
 #include <cstdlib>
@@ -21,10 +23,35 @@ std::string join_paths(const std::vector<fs::path>& paths, const char* separator
   return out;
 }
 
+// "compiler;stdlib;sdk-N": the fields after the compiler must agree (the
+// compiler families share the Itanium C++ ABI; the standard library types
+// inside ParameterSet and the SDK's vtables do not survive a mismatch).
+std::string binary_part(const std::string& tag) {
+  const auto first = tag.find(';');
+  return first == std::string::npos ? tag : tag.substr(first + 1);
+}
+
 }  // namespace
 
-PluginLibrary::PluginLibrary(fs::path file, void* handle, const confgate_plugin_descriptor* descriptor)
+PluginLibrary::PluginLibrary(fs::path file, void* handle, const confgate_library_descriptor* descriptor)
     : file_(std::move(file)), handle_(handle), descriptor_(descriptor) {}
+
+const confgate_class_descriptor* PluginLibrary::find_class(const std::string& class_name) const noexcept {
+  for (std::uint32_t i = 0; i < descriptor_->class_count; ++i) {
+    const confgate_class_descriptor& c = descriptor_->classes[i];
+    if (c.class_name != nullptr && class_name == c.class_name) return &c;
+  }
+  return nullptr;
+}
+
+std::string PluginLibrary::class_names() const {
+  std::string out;
+  for (std::uint32_t i = 0; i < descriptor_->class_count; ++i) {
+    const char* name = descriptor_->classes[i].class_name;
+    out += (out.empty() ? "" : ", ") + std::string(name ? name : "(unnamed)");
+  }
+  return out.empty() ? "none" : out;
+}
 
 PluginLibrary::~PluginLibrary() {
   if (handle_ != nullptr) dlclose(handle_);
@@ -58,12 +85,14 @@ PluginLoader::PluginLoader(std::vector<fs::path> search_path) : search_path_(std
     std::sort(manifests.begin(), manifests.end());
     for (const fs::path& file : manifests) {
       try {
-        Manifest manifest = read_manifest(file);
-        auto [it, inserted] = entries_.try_emplace(manifest.entry.name, Entry{manifest, {}});
-        if (!inserted) {
-          it->second.duplicates.push_back(file);
-          diagnostics_.push_back("duplicate class name '" + manifest.entry.name + "' in " + file.string() +
-                                 " (first declared in " + it->second.manifest.file.string() + ")");
+        const Manifest manifest = read_manifest(file);
+        for (const ManifestClass& cls : manifest.classes) {
+          auto [it, inserted] = entries_.try_emplace(cls.name, Entry{cls, manifest, {}});
+          if (!inserted) {
+            it->second.duplicates.push_back(file);
+            diagnostics_.push_back("duplicate class name '" + cls.name + "' in " + file.string() +
+                                   " (first declared in " + it->second.manifest.file.string() + ")");
+          }
         }
       } catch (const ManifestError& e) {
         diagnostics_.emplace_back(e.what());
@@ -75,7 +104,7 @@ PluginLoader::PluginLoader(std::vector<fs::path> search_path) : search_path_(std
 
 std::vector<ClassInfo> PluginLoader::classes() const {
   std::vector<ClassInfo> out;
-  for (const auto& [name, entry] : entries_) out.push_back(ClassInfo{entry.manifest});
+  for (const auto& [name, entry] : entries_) out.push_back(ClassInfo{entry.cls, entry.manifest});
   return out;
 }
 
@@ -115,7 +144,7 @@ std::shared_ptr<PluginLibrary> PluginLoader::load(const Entry& entry) {
     }
   }
   if (file.empty())
-    throw LibraryNotFoundError("library of plugin class '" + manifest.entry.name + "' not found; manifest " +
+    throw LibraryNotFoundError("library of plugin class '" + entry.cls.name + "' not found; manifest " +
                                manifest.file.string() + " says path=\"" + manifest.library +
                                "\". Tried: " + join_paths(candidates) +
                                ". Fix: build/install the plugin library next to its manifest, or correct the "
@@ -128,7 +157,7 @@ std::shared_ptr<PluginLibrary> PluginLoader::load(const Entry& entry) {
   void* handle = dlopen(file.c_str(), RTLD_NOW | RTLD_LOCAL);
   if (handle == nullptr) {
     const char* why = dlerror();
-    throw LibraryLoadError("cannot load plugin library " + file.string() + " (class '" + manifest.entry.name +
+    throw LibraryLoadError("cannot load plugin library " + file.string() + " (class '" + entry.cls.name +
                            "'): " + (why ? why : "unknown dlopen error") +
                            ". Fix: check its dependencies with `ldd " + file.string() +
                            "` and that it was built for this machine and this confgate version");
@@ -141,10 +170,10 @@ std::shared_ptr<PluginLibrary> PluginLoader::load(const Entry& entry) {
   if (symbol == nullptr)
     close_and_throw(MissingEntryPointError(
         "plugin library " + file.string() + " does not export the entry point '" CONFGATE_PLUGIN_ENTRY_SYMBOL
-        "'. Fix: add CONFGATE_EXPORT_PLUGIN(Class, Interface, \"" + manifest.entry.name +
+        "'. Fix: add CONFGATE_EXPORT_PLUGIN(Class, Interface, \"" + entry.cls.name +
         "\", ...) to one source file and build the library with confgate_add_plugin()"));
   const auto entry_fn = reinterpret_cast<confgate_plugin_entry_fn>(symbol);
-  const confgate_plugin_descriptor* descriptor = entry_fn();
+  const confgate_library_descriptor* descriptor = entry_fn();
   if (descriptor == nullptr)
     close_and_throw(MissingEntryPointError("plugin library " + file.string() +
                                            " returned no descriptor from " CONFGATE_PLUGIN_ENTRY_SYMBOL
@@ -155,33 +184,47 @@ std::shared_ptr<PluginLibrary> PluginLoader::load(const Entry& entry) {
         std::to_string(descriptor->abi_version) + ", this runtime expects version " +
         std::to_string(CONFGATE_PLUGIN_ABI_VERSION) +
         ". Fix: rebuild the plugin against this confgate SDK (find_package(confgate))"));
-  const std::string descriptor_name = descriptor->class_name ? descriptor->class_name : "";
-  if (descriptor_name != manifest.entry.name)
-    close_and_throw(DescriptorMismatchError(
-        "manifest " + manifest.file.string() + ":" + std::to_string(manifest.entry.line) + " declares class '" +
-        manifest.entry.name + "' but " + file.string() + " exports '" + descriptor_name +
-        "'. Fix: make the manifest's name attribute and the CONFGATE_EXPORT_PLUGIN name agree"));
-  const std::string descriptor_base = descriptor->base_class_type ? descriptor->base_class_type : "";
-  if (descriptor_base != manifest.entry.base_class_type)
-    close_and_throw(DescriptorMismatchError(
-        "manifest " + manifest.file.string() + ":" + std::to_string(manifest.entry.line) + " says '" +
-        manifest.entry.name + "' implements " + manifest.entry.base_class_type + " but the library implements " +
-        descriptor_base + ". Fix: correct base_class_type in the manifest"));
-  if (descriptor->create == nullptr || descriptor->configure == nullptr || descriptor->destroy == nullptr)
+  const std::string theirs = descriptor->toolchain ? descriptor->toolchain : "(none)";
+  const std::string ours = CONFGATE_TOOLCHAIN_TAG;
+  if (binary_part(theirs) != binary_part(ours))
+    close_and_throw(ToolchainMismatchError(
+        "plugin library " + file.string() + " was built with toolchain '" + theirs + "', this runtime with '" + ours +
+        "' (compiler;standard library/dual ABI;SDK): their standard library types and vtables are not "
+        "compatible. Fix: rebuild the plugin with the runtime's standard library and "
+        "_GLIBCXX_USE_CXX11_ABI setting against this SDK (find_package(confgate))"));
+  if (descriptor->class_count == 0 || descriptor->classes == nullptr)
     close_and_throw(MissingEntryPointError("plugin library " + file.string() +
-                                           " has an incomplete descriptor (create/configure/destroy missing). "
-                                           "Fix: use CONFGATE_EXPORT_PLUGIN to define the entry point"));
+                                           " exports an empty class table. Fix: use CONFGATE_EXPORT_PLUGIN(S)"));
   auto library = std::make_shared<PluginLibrary>(file, handle, descriptor);
   libraries_[file] = library;
   return library;
 }
 
+const confgate_class_descriptor& PluginLoader::class_of(const Entry& entry, const PluginLibrary& library) const {
+  const std::string where = "manifest " + entry.manifest.file.string() + ":" + std::to_string(entry.cls.line);
+  const confgate_class_descriptor* d = library.find_class(entry.cls.name);
+  if (d == nullptr)
+    throw DescriptorMismatchError(where + " declares class '" + entry.cls.name + "' but " + library.file().string() +
+                                  " exports " + library.class_names() +
+                                  ". Fix: make the manifest's name attribute and the CONFGATE_EXPORT_PLUGIN name agree");
+  const std::string base = d->base_class_type ? d->base_class_type : "";
+  if (base != entry.cls.base_class_type)
+    throw DescriptorMismatchError(where + " says '" + entry.cls.name + "' implements " + entry.cls.base_class_type +
+                                  " but the library implements " + base +
+                                  ". Fix: correct base_class_type in the manifest");
+  if (d->create == nullptr || d->configure == nullptr || d->destroy == nullptr)
+    throw MissingEntryPointError("plugin library " + library.file().string() + " has an incomplete descriptor for '" +
+                                 entry.cls.name + "' (create/configure/destroy missing). "
+                                 "Fix: use CONFGATE_EXPORT_PLUGIN to define the entry point");
+  return *d;
+}
+
 ClassDescription PluginLoader::describe(const std::string& class_name) {
   const Entry& entry = find(class_name);
   ClassDescription out;
-  out.info = ClassInfo{entry.manifest};
+  out.info = ClassInfo{entry.cls, entry.manifest};
   out.library = load(entry);
-  const confgate_plugin_descriptor& d = out.library->descriptor();
+  const confgate_class_descriptor& d = class_of(entry, *out.library);
   out.library_file = out.library->file();
   out.family = d.family;
   out.description = d.description ? d.description : "";
@@ -189,24 +232,22 @@ ClassDescription PluginLoader::describe(const std::string& class_name) {
   return out;
 }
 
-std::pair<void*, std::shared_ptr<PluginLibrary>> PluginLoader::create_raw(const std::string& class_name,
-                                                                         std::uint32_t family,
-                                                                         const char* base_class_type,
-                                                                         const ParameterInputs& parameters) {
+PluginLoader::Created PluginLoader::create_raw(const std::string& class_name, std::uint32_t family,
+                                              const char* base_class_type, const ParameterInputs& parameters) {
   const Entry& entry = find(class_name);
   const auto wrong_family = [&](const std::string& actual) {
     std::string same_family;
     for (const auto& [name, other] : entries_)
-      if (other.manifest.entry.base_class_type == base_class_type)
+      if (other.cls.base_class_type == base_class_type)
         same_family += (same_family.empty() ? "" : ", ") + name;
     return WrongFamilyError("plugin class '" + class_name + "' implements " + actual + ", but a " +
                             sdk::family_label(family) + " (" + base_class_type + ") was requested. Fix: use one of: " +
                             (same_family.empty() ? "none found" : same_family));
   };
-  if (entry.manifest.entry.base_class_type != base_class_type) throw wrong_family(entry.manifest.entry.base_class_type);
+  if (entry.cls.base_class_type != base_class_type) throw wrong_family(entry.cls.base_class_type);
 
   std::shared_ptr<PluginLibrary> library = load(entry);
-  const confgate_plugin_descriptor& d = library->descriptor();
+  const confgate_class_descriptor& d = class_of(entry, *library);
   if (d.family != family) throw wrong_family(sdk::family_label(d.family));
 
   const sdk::ParameterSet set = build_parameter_set(class_name, d.params, d.param_count, parameters);
@@ -220,7 +261,7 @@ std::pair<void*, std::shared_ptr<PluginLibrary>> PluginLoader::create_raw(const 
     throw ParameterError("plugin class '" + class_name + "' rejected its parameters: " + std::string(error.data()) +
                          ". Fix: see `confgate plugins describe " + class_name + "`");
   }
-  return {instance, std::move(library)};
+  return {instance, std::move(library), d.destroy};
 }
 
 }  // namespace confgate::runtime

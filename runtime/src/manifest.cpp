@@ -13,7 +13,7 @@ namespace {
   throw ManifestError("malformed plugin manifest " + file.string() + ":" + std::to_string(line) + ": " + what +
                       ". Fix: a manifest is <library path=\"LIB\"><class name=\"pkg/Class\" type=\"C++ type\" "
                       "base_class_type=\"confgate::sdk::Interface\"><description>...</description></class>"
-                      "</library> (schema: share/confgate/plugin_manifest.xsd)");
+                      "(one <class> per exported class)</library> (schema: share/confgate/plugin_manifest.xsd)");
 }
 
 std::string required_attribute(const tinyxml2::XMLElement& element, const char* name,
@@ -45,21 +45,26 @@ Manifest read_manifest(const std::filesystem::path& file) {
   manifest.file = file;
   manifest.library = required_attribute(*library, "path", file);
 
-  const tinyxml2::XMLElement* element = library->FirstChildElement("class");
-  if (element == nullptr) fail(file, library->GetLineNum(), "<library> declares no <class>");
-  if (const auto* second = element->NextSiblingElement("class"))
-    fail(file, second->GetLineNum(), "a second <class>: a confgate plugin library exports exactly one class");
+  if (library->FirstChildElement("class") == nullptr) fail(file, library->GetLineNum(), "<library> declares no <class>");
   for (const auto* child = library->FirstChildElement(); child != nullptr; child = child->NextSiblingElement())
     if (std::string_view(child->Name()) != "class")
       fail(file, child->GetLineNum(), std::string("unexpected element <") + child->Name() + "> in <library>");
 
-  ManifestClass& entry = manifest.entry;
-  entry.name = required_attribute(*element, "name", file);
-  entry.type = required_attribute(*element, "type", file);
-  entry.base_class_type = required_attribute(*element, "base_class_type", file);
-  entry.line = element->GetLineNum();
-  if (const auto* description = element->FirstChildElement("description"); description && description->GetText())
-    entry.description = description->GetText();
+  for (const auto* element = library->FirstChildElement("class"); element != nullptr;
+       element = element->NextSiblingElement("class")) {
+    ManifestClass entry;
+    entry.name = required_attribute(*element, "name", file);
+    entry.type = required_attribute(*element, "type", file);
+    entry.base_class_type = required_attribute(*element, "base_class_type", file);
+    entry.line = element->GetLineNum();
+    if (const auto* description = element->FirstChildElement("description"); description && description->GetText())
+      entry.description = description->GetText();
+    for (const auto& earlier : manifest.classes)
+      if (earlier.name == entry.name)
+        fail(file, entry.line, "class '" + entry.name + "' is declared twice (first on line " +
+                                   std::to_string(earlier.line) + ")");
+    manifest.classes.push_back(std::move(entry));
+  }
   return manifest;
 }
 

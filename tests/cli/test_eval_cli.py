@@ -75,13 +75,69 @@ class Eval(unittest.TestCase):
         self.assertEqual(read(a), read(b))
         self.assertNotEqual(read(a), read(c))
 
+    def test_default_composition_is_bit_identical_to_the_hand_combined_evaluation(self):
+        golden = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "data", "eval_golden")
+        spelled = os.path.join(self.tmp.name, "spelled.yaml")
+        with open(spelled, "w") as f:
+            f.write("experiment:\n  trials: 3\n"
+                    "  proxies:\n    area: {plugin: confgate/AreaProxy}\n"
+                    "    stability: {plugin: confgate/StabilityProxy, window: 5}\n"
+                    "  gates:\n    - {id: always, proxies: []}\n    - {id: area, proxies: [area]}\n"
+                    "    - {id: stability, proxies: [stability]}\n"
+                    "    - {id: full, proxies: [area, stability], debounce_frames: 1}\n"
+                    "  calibration: {gate: full, points: 16}\n")
+        for name, args in [("default", ["--trials", 3]), ("spelled", ["--config", spelled])]:
+            out = os.path.join(self.tmp.name, "golden-" + name)
+            r = run(*args, "--out", out, "--no-figures")
+            self.assertEqual(r.returncode, 0, r.stderr)
+            for f in ["results.csv", "calibration.csv", "timeseries.csv"]:
+                with open(os.path.join(out, f)) as a, open(os.path.join(golden, f)) as b:
+                    self.assertEqual(a.read(), b.read(), f"{name}: {f}")
+
+    def test_plugins_beyond_the_paper_are_calibrated_and_reported(self):
+        cfg = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "examples", "beyond_the_paper.yaml")
+        out = os.path.join(self.tmp.name, "beyond")
+        r = run("--config", cfg, "--trials", 2, "--out", out, "--no-figures")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        with open(os.path.join(out, "results.json")) as f:
+            j = json.load(f)
+        self.assertEqual(j["calibration_gate"], "all")
+        self.assertFalse(j["thresholds"]["area"]["calibrated"])
+        self.assertTrue(j["thresholds"]["score"]["calibrated"])
+        self.assertEqual(j["thresholds"]["innovation"]["parameter"], "max_nis")
+        self.assertTrue(j["thresholds"]["innovation"]["calibrated"])
+        gates = ["always", "full", "full_debounce3", "score", "innovation", "all"]
+        policies = ["freeze", "blend", "rate_limit", "low_pass"]
+        got = {(r["gate"], r["policy"]) for r in rows(os.path.join(out, "results.csv"))}
+        self.assertEqual(got, {(g, p) for g in gates for p in policies})
+        with open(os.path.join(out, "calibration.csv")) as f:
+            self.assertTrue(f.readline().startswith("min_score,max_nis,exec_frac"))
+        with open(os.path.join(out, "tables.md")) as f:
+            tables = f.read()
+        with open(os.path.join(out, "report.md")) as f:
+            report = f.read()
+        for p in policies:
+            self.assertIn(f"Clean sequence, {p} HOLD policy", tables)
+            self.assertIn(f"centroid_{p}.png", report)
+        for g in ["full_debounce3", "score", "innovation", "all"]:
+            self.assertIn(f"`{g}`", tables)
+        self.assertIn("debounce 3 frames", report)
+        # Debounce can only hold more: never a larger executed fraction than the plain full gate.
+        clean = {(r["gate"], r["policy"]): r for r in rows(os.path.join(out, "results.csv")) if r["condition"] == "clean"}
+        self.assertLessEqual(float(clean[("full_debounce3", "freeze")]["exec_frac"]),
+                             float(clean[("full", "freeze")]["exec_frac"]))
+        # Policies shape commands, never the gate's decisions: equal exec_frac per gate.
+        for g in gates:
+            self.assertEqual(clean[(g, "freeze")]["exec_frac"], clean[(g, "rate_limit")]["exec_frac"], g)
+
     def test_explicit_thresholds_skip_calibration(self):
         out = os.path.join(self.tmp.name, "paper")
         r = run("--tau-area", 0.025583, "--tau-sigma", 0.256323, "--trials", 2, "--out", out, "--no-figures")
         self.assertEqual(r.returncode, 0, r.stderr)
         with open(os.path.join(out, "results.json")) as f:
             j = json.load(f)
-        self.assertEqual(j["tau_area"], 0.025583)
+        self.assertEqual(j["thresholds"]["area"], {"parameter": "tau_area", "value": 0.025583, "calibrated": False})
+        self.assertEqual(j["thresholds"]["stability"]["value"], 0.256323)
         self.assertIn("explicitly", j["threshold_selection"])
         # Clean, full gate, blend equals what `confgate replay --gate full` gives on the test half.
         clean = [r for r in rows(os.path.join(out, "results.csv")) if r["condition"] == "clean"]

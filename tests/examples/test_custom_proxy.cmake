@@ -1,6 +1,8 @@
 # Installs confgate into a temporary prefix, builds examples/custom_proxy
-# against it with find_package(confgate), and replays with the plugin loaded
-# by name from examples/custom_proxy/gate.yaml.
+# (a proxy and a v2 policy in one library) against it with
+# find_package(confgate), replays with the proxy loaded by name from
+# examples/custom_proxy/gate.yaml, and evaluates both through
+# examples/custom_proxy/experiment.yaml.
 # Invoked as: cmake -DBUILD_DIR=... -DSOURCE_DIR=... -DWORK_DIR=... -P this
 file(REMOVE_RECURSE ${WORK_DIR})
 set(PREFIX ${WORK_DIR}/prefix)
@@ -42,4 +44,34 @@ if(held_by_jump EQUAL 0)
   message(FATAL_ERROR "the centroid-jump proxy never failed a frame")
 endif()
 message(STATUS "custom proxy held ${held_by_jump} frames")
+
+# The example's policy and proxy under `confgate eval`: in every output.
+run(${PREFIX}/bin/confgate plugins describe example/SlewLimitHold)
+if(NOT LAST_OUTPUT MATCHES "max_rate_deg_s")
+  message(FATAL_ERROR "describe does not show max_rate_deg_s:\n${LAST_OUTPUT}")
+endif()
+run(${PREFIX}/bin/confgate eval --config ${SOURCE_DIR}/examples/custom_proxy/experiment.yaml
+    --out ${WORK_DIR}/eval --no-figures)
+message(STATUS "${LAST_OUTPUT}")
+file(READ ${WORK_DIR}/eval/tables.md tables)
+file(READ ${WORK_DIR}/eval/report.md report)
+file(READ ${WORK_DIR}/eval/results.csv results)
+file(READ ${WORK_DIR}/eval/calibration.csv calibration)
+foreach(needle "Clean sequence, slew HOLD policy" "`full_jump`" "MAE Issued slew")
+  if(NOT tables MATCHES "${needle}")
+    message(FATAL_ERROR "tables.md lacks '${needle}':\n${tables}")
+  endif()
+endforeach()
+foreach(needle "slew = example/SlewLimitHold" "jump = example/CentroidJumpProxy" "jump.max_jump = [0-9.e-]+ \\(calibrated\\)"
+        "full_jump` = area \\+ stability \\+ jump, debounce 3 frames" "centroid_slew.png")
+  if(NOT report MATCHES "${needle}")
+    message(FATAL_ERROR "report.md lacks '${needle}':\n${report}")
+  endif()
+endforeach()
+if(NOT results MATCHES "\nclean,0,full_jump,slew,")
+  message(FATAL_ERROR "results.csv has no clean full_jump x slew row")
+endif()
+if(NOT calibration MATCHES "^tau_area,tau_sigma,max_jump,exec_frac")
+  message(FATAL_ERROR "calibration.csv does not sweep the three thresholds:\n${calibration}")
+endif()
 file(REMOVE_RECURSE ${WORK_DIR})

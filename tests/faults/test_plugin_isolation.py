@@ -87,7 +87,7 @@ class PluginIsolation(unittest.TestCase):
                                           "plugin: fixture/MisbehavingPolicy\n    mode: throw\n    every: 1"))
         self.assertGreater(g["held"], 40)
         self.assertEqual(g["plugin_faults"]["policy_threw"], g["held"])
-        self.assertIn("threw: the previous command was repeated", g["last_error"])
+        self.assertIn("threw: the previous command was held", g["last_error"])
         self.assert_ugv_safe(u, g)
 
     def test_proxy_that_hangs_for_a_while(self):

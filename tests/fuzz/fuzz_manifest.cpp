@@ -10,8 +10,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const auto file = confgate::fuzz::write_input(data, size, ".xml");
   try {
     const auto m = confgate::runtime::read_manifest(file);
-    if (m.library.empty() || m.entry.name.empty() || m.entry.type.empty() || m.entry.base_class_type.empty())
-      std::abort();
+    if (m.library.empty() || m.classes.empty()) std::abort();
+    for (const auto& c : m.classes)
+      if (c.name.empty() || c.type.empty() || c.base_class_type.empty()) std::abort();
     (void)confgate::runtime::library_candidates(m);
   } catch (const confgate::runtime::ManifestError&) {
   }

@@ -329,3 +329,214 @@ TEST(DecisionEngineIsolation, PolicyThatThrowsOrReturnsNaNFreezes) {
 }
 
 }  // namespace isolation
+
+namespace {
+// Debounce on kSequence (window 2, freeze): t1-t4 HOLD as before; after the
+// HOLD at t4, t5 is the first passing frame in a row (DEBOUNCING, frozen),
+// t6 the second: EXECUTE resumes there.
+TEST(DecisionEngine, DebounceHoldsUntilEnoughPassingFramesInARow) {
+  GateConfig config = full_gate(plugin("hold_policy", kFreezeHoldClass, {}));
+  config.debounce_frames = 2;
+  auto engine = build_engine(confgate::test::builtin_loader(), config);
+  const auto d = run(engine, kSequence);
+  const std::vector<Action> actions = {Action::kHold, Action::kHold, Action::kHold, Action::kHold,
+                                       Action::kHold, Action::kExecute, Action::kExecute};
+  const std::vector<Reason> reasons = {Reason::kNotReady,   Reason::kProxyFailed, Reason::kProxyFailed, Reason::kProxyFailed,
+                                       Reason::kDebouncing, Reason::kExecuted,    Reason::kExecuted};
+  const std::vector<std::uint32_t> holds = {1, 2, 3, 4, 5, 0, 0};
+  const std::vector<double> u = {10.0, 10.0, 10.0, 10.0, 10.0, 10.1, 10.2};
+  for (std::size_t t = 0; t < d.size(); ++t) {
+    EXPECT_EQ(d[t].action, actions[t]) << t;
+    EXPECT_EQ(d[t].reason, reasons[t]) << t;
+    EXPECT_EQ(d[t].hold_count, holds[t]) << t;
+    EXPECT_EQ(d[t].command, u[t]) << t;
+    EXPECT_EQ(d[t].failed_mask, t == 4 ? 0u : d[t].failed_mask) << t;  // a debounce hold fails no proxy
+  }
+  // A failure inside the debounce starts the count again; a rejected sample too.
+  engine.reset();
+  std::vector<Frame> seq(kSequence.begin(), kSequence.end());
+  seq.push_back({0.01, 10.2, 10.0});  // t8 fails area
+  seq.push_back({0.05, 10.2, 10.0});  // t9: first passing again
+  seq.push_back({0.05, 10.2, 10.0});  // t10: EXECUTE
+  const auto e = run(engine, seq);
+  EXPECT_EQ(e[7].reason, Reason::kProxyFailed);
+  EXPECT_EQ(e[8].reason, Reason::kDebouncing);
+  EXPECT_EQ(e[9].action, Action::kExecute);
+  EXPECT_EQ(engine.hold_without_prediction(Reason::kRejectedInput).hold_count, 1u);
+  confgate::sdk::Observation o;
+  o.area = 0.05;
+  o.theta_hat = 10.2;
+  EXPECT_EQ(engine.step(o).reason, Reason::kDebouncing);  // the rejected sample broke the run
+  EXPECT_EQ(engine.step(o).action, Action::kExecute);
+}
+
+TEST(DecisionEngine, DebounceOneIsThePaperAndBatchEqualsStep) {
+  for (std::uint32_t debounce : {1u, 3u}) {
+    GateConfig config = full_gate(plugin("hold_policy", kBlendHoldClass, {}));
+    config.debounce_frames = debounce;
+    auto a = build_engine(confgate::test::builtin_loader(), config);
+    auto b = build_engine(confgate::test::builtin_loader(), config);
+    std::vector<confgate::sdk::Observation> in;
+    for (int i = 0; i < 700; ++i) {  // spans chunks; every 7th frame fails area
+      confgate::sdk::Observation o;
+      o.frame = i;
+      o.area = i % 7 == 3 ? 0.01 : 0.05;
+      o.theta_hat = 10.0 + 0.01 * (i % 5);
+      in.push_back(o);
+    }
+    std::vector<Decision> batch(in.size());
+    b.step_batch(in, batch);
+    std::size_t debouncing = 0;
+    for (std::size_t i = 0; i < in.size(); ++i) {
+      const Decision d = a.step(in[i]);
+      EXPECT_EQ(d.action, batch[i].action) << i;
+      EXPECT_EQ(d.reason, batch[i].reason) << i;
+      EXPECT_EQ(d.command, batch[i].command) << i;
+      debouncing += d.reason == Reason::kDebouncing;
+    }
+    EXPECT_EQ(debouncing > 0, debounce > 1);
+  }
+  GateConfig zero = full_gate(plugin("hold_policy", kFreezeHoldClass, {}));
+  zero.debounce_frames = 0;
+  EXPECT_THROW(build_engine(confgate::test::builtin_loader(), zero), GateConfigError);
+}
+
+/// Records what the engine hands a policy; returns NaN on one chosen call.
+class RecordingPolicy final : public confgate::sdk::HoldPolicy {
+ public:
+  struct Seen {
+    double dt, prediction, previous;
+    bool has_previous;
+    Action action;
+    Reason reason;
+    std::uint32_t hold_count;
+    std::vector<std::string> ids;
+    std::vector<double> values;
+    std::int64_t frame;
+  };
+  std::vector<Seen> seen;
+  std::size_t fail_on_call = 0;  // 1-based; 0: never
+  void configure(const confgate::sdk::ParameterSet&) override {}
+  double issue(const confgate::sdk::PolicyContext& c) override {
+    Seen s{c.dt, c.prediction, c.previous_command, c.has_previous, c.action, c.reason, c.hold_count, {}, {}, c.observation->frame};
+    for (const auto& v : c.verdicts) {
+      s.ids.emplace_back(v.id);
+      s.values.push_back(v.value);
+    }
+    seen.push_back(s);
+    if (seen.size() == fail_on_call) return std::numeric_limits<double>::quiet_NaN();
+    return confgate::sdk::issues_prediction(c) ? c.prediction : c.previous_command;
+  }
+};
+
+DecisionEngine engine_with(RecordingPolicy& policy) {
+  std::vector<ProxySlot> slots;
+  slots.push_back({"area", kAreaProxyClass, confgate::test::builtin_loader().create<confgate::sdk::ReliabilityProxy>(kAreaProxyClass)});
+  // Not owned: the deleter has no library and no destroy function.
+  return DecisionEngine(std::move(slots), PluginPtr<confgate::sdk::HoldPolicy>(&policy), "test/Recording");
+}
+
+TEST(DecisionEngine, PolicySeesEveryFrameWithItsContext) {
+  RecordingPolicy policy;
+  auto engine = engine_with(policy);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double stamps[] = {0.0, 0.1, 0.25, nan, 0.5, 0.6};
+  const double areas[] = {0.05, 0.01, 0.05, 0.05, 0.05, 0.05};
+  const double theta[] = {1.0, 2.0, 370.0, 4.0, nan, 6.0};  // 370 wraps to 10; NaN is rejected
+  for (int i = 0; i < 6; ++i) {
+    confgate::sdk::Observation o;
+    o.frame = i;
+    o.stamp = stamps[i];
+    o.area = areas[i];
+    o.theta_hat = theta[i];
+    engine.step(o);
+  }
+  ASSERT_EQ(policy.seen.size(), 5u);  // not on the rejected frame 4
+  const auto& s = policy.seen;
+  EXPECT_TRUE(std::isnan(s[0].dt));
+  EXPECT_FALSE(s[0].has_previous);
+  EXPECT_EQ(s[0].action, Action::kExecute);
+  EXPECT_NEAR(s[1].dt, 0.1, 1e-15);
+  EXPECT_EQ(s[1].action, Action::kHold);
+  EXPECT_EQ(s[1].reason, Reason::kProxyFailed);
+  EXPECT_EQ(s[1].hold_count, 1u);
+  EXPECT_EQ(s[1].previous, 1.0);
+  EXPECT_EQ(s[1].ids, (std::vector<std::string>{"area"}));
+  EXPECT_EQ(s[1].values, (std::vector<double>{0.01}));
+  EXPECT_NEAR(s[2].dt, 0.15, 1e-15);
+  EXPECT_EQ(s[2].prediction, 10.0);  // wrapped before the policy sees it
+  EXPECT_EQ(s[2].hold_count, 0u);
+  EXPECT_TRUE(std::isnan(s[3].dt));  // frame 3 has no stamp
+  EXPECT_TRUE(std::isnan(s[4].dt));  // frame 5 follows an unstamped frame
+  EXPECT_EQ(s[4].frame, 5);
+}
+
+TEST(DecisionEngine, PolicyFaultOnAnExecuteFrameHoldsThePreviousCommand) {
+  RecordingPolicy policy;
+  policy.fail_on_call = 2;
+  auto engine = engine_with(policy);
+  confgate::sdk::Observation o;
+  o.area = 0.05;
+  o.theta_hat = 5.0;
+  EXPECT_EQ(engine.step(o).command, 5.0);
+  o.theta_hat = 6.0;
+  const Decision d = engine.step(o);  // every proxy passed, but the policy returned NaN
+  EXPECT_EQ(d.action, Action::kHold);
+  EXPECT_EQ(d.reason, Reason::kPluginFault);
+  EXPECT_EQ(d.fault, PluginFault::kPolicyNonFinite);
+  EXPECT_EQ(d.command, 5.0);
+  EXPECT_EQ(d.hold_count, 1u);
+  EXPECT_EQ(engine.faults().policy_non_finite, 1u);
+  EXPECT_EQ(engine.step(o).action, Action::kExecute);
+  // Before any command: nothing to hold, no NaN issued as a heading.
+  RecordingPolicy first;
+  first.fail_on_call = 1;
+  auto fresh = engine_with(first);
+  const Decision none = fresh.step(o);
+  EXPECT_FALSE(none.has_command);
+  EXPECT_TRUE(std::isnan(none.command));
+  EXPECT_EQ(none.reason, Reason::kNoCommandYet);
+  EXPECT_EQ(none.fault, PluginFault::kPolicyNonFinite);
+}
+}  // namespace
+
+namespace {
+// The evaluation's fast path against step_batch: proxies judged once, then
+// decided by the engine; wrapping, NaN frames and debounce included.
+TEST(DecisionEngine, DecideBatchOnSharedVerdictsEqualsStepBatch) {
+  auto& loader = confgate::test::builtin_loader();
+  GateConfig config = full_gate(plugin("hold_policy", kBlendHoldClass, {}));
+  config.debounce_frames = 2;
+  auto reference = build_engine(loader, config);
+  auto fast = build_engine(loader, config);
+  std::vector<confgate::sdk::Observation> in;
+  for (int i = 0; i < 600; ++i) {
+    confgate::sdk::Observation o;
+    o.frame = i;
+    o.area = i % 11 == 5 ? 0.01 : 0.05;
+    o.theta_hat = i % 97 == 50 ? std::numeric_limits<double>::quiet_NaN() : i % 89 == 7 ? 370.0 : 10.0 + 0.05 * (i % 4);
+    in.push_back(o);
+  }
+  std::vector<Decision> expected(in.size()), got(in.size());
+  reference.step_batch(in, expected);
+  std::vector<std::vector<confgate::sdk::ProxyVerdict>> columns(2, std::vector<confgate::sdk::ProxyVerdict>(in.size()));
+  auto area = loader.create<confgate::sdk::ReliabilityProxy>(kAreaProxyClass);
+  auto stability = loader.create<confgate::sdk::ReliabilityProxy>(kStabilityProxyClass, {{"window", {"2", ""}}});
+  EXPECT_EQ(DecisionEngine::judge_batch(*area, in, columns[0]), 0u);
+  EXPECT_EQ(DecisionEngine::judge_batch(*stability, in, columns[1]), 0u);
+  const confgate::sdk::ProxyVerdict* pointers[] = {columns[0].data(), columns[1].data()};
+  fast.decide_batch(in, pointers, got);
+  std::size_t rejected = 0, debouncing = 0;
+  for (std::size_t i = 0; i < in.size(); ++i) {
+    EXPECT_EQ(got[i].action, expected[i].action) << i;
+    EXPECT_EQ(got[i].reason, expected[i].reason) << i;
+    EXPECT_EQ(got[i].failed_mask, expected[i].failed_mask) << i;
+    EXPECT_EQ(got[i].hold_count, expected[i].hold_count) << i;
+    EXPECT_TRUE(got[i].command == expected[i].command || (std::isnan(got[i].command) && std::isnan(expected[i].command))) << i;
+    rejected += got[i].reason == Reason::kRejectedInput;
+    debouncing += got[i].reason == Reason::kDebouncing;
+  }
+  EXPECT_EQ(rejected, 6u);  // i = 50, 147, ..., 535
+  EXPECT_GT(debouncing, 0u);
+}
+}  // namespace

@@ -43,6 +43,67 @@ TEST(Experiment, ReadsAConfig) {
   EXPECT_EQ(c.policies[1].parameters.at("alpha").text, "0.5");
 }
 
+TEST(Experiment, DefaultGatesAreThePapersFour) {
+  const auto c = default_experiment();
+  ASSERT_EQ(c.gates.size(), 4u);
+  EXPECT_EQ(c.gates[3].id, "full");
+  EXPECT_EQ(c.gates[3].proxies, (std::vector<std::string>{"area", "stability"}));
+  ASSERT_EQ(c.proxies.size(), 2u);
+  // experiment.window reaches StabilityProxy proxies that set none; thresholds fix the paper's two.
+  auto e = c;
+  e.window = 9;
+  e.tau_area = 0.03;
+  const auto resolved = resolved_proxies(e);
+  EXPECT_EQ(resolved[0].parameters.at("tau_area").text, "0.03");
+  EXPECT_EQ(resolved[1].parameters.at("window").text, "9");
+  EXPECT_EQ(resolved[1].parameters.count("tau_sigma"), 0u);
+}
+
+TEST(Experiment, ReadsProxiesGatesAndGrid) {
+  confgate::test::TempDir dir;
+  const auto c = read_experiment_config(dir.write("e.yaml",
+                                                  "experiment:\n"
+                                                  "  proxies:\n"
+                                                  "    area: {plugin: confgate/AreaProxy}\n"
+                                                  "    score: {plugin: confgate/ScoreProxy, min_score: 0.6}\n"
+                                                  "  gates:\n"
+                                                  "    - {id: always, proxies: []}\n"
+                                                  "    - {id: mine, proxies: [area, score], debounce_frames: 3}\n"
+                                                  "  calibration: {gate: mine, points: 8, grid: {area: {from: 0, to: 0.1}}}\n"));
+  ASSERT_EQ(c.proxies.size(), 2u);
+  EXPECT_EQ(c.proxies[1].class_name, "confgate/ScoreProxy");
+  EXPECT_EQ(c.proxies[1].parameters.at("min_score").text, "0.6");
+  ASSERT_EQ(c.gates.size(), 2u);
+  EXPECT_EQ(c.gates[1].proxies, (std::vector<std::string>{"area", "score"}));
+  EXPECT_EQ(c.gates[1].debounce_frames, 3u);
+  EXPECT_EQ(c.calibration.gate, "mine");
+  EXPECT_EQ(c.calibration.points, 8);
+  EXPECT_DOUBLE_EQ(*c.calibration.grid.at("area").to, 0.1);
+  // Own proxies without gates: always-execute and all of them.
+  const auto d = read_experiment_config(dir.write("d.yaml", "experiment:\n  proxies:\n    s: {plugin: confgate/ScoreProxy}\n"));
+  ASSERT_EQ(d.gates.size(), 2u);
+  EXPECT_EQ(d.gates[1].id, "all");
+  EXPECT_EQ(d.gates[1].proxies, (std::vector<std::string>{"s"}));
+}
+
+TEST(Experiment, CompositionErrorsNameTheKey) {
+  confgate::test::TempDir dir;
+  const auto error = [&](const std::string& yaml) {
+    return confgate::test::message_of<InputError>([&] { read_experiment_config(dir.write("e.yaml", yaml)); });
+  };
+  EXPECT_THAT(error("experiment:\n  gates:\n    - {id: g, proxies: [nope]}\n"),
+              HasSubstr("e.yaml:3: column 'experiment.gates.g.proxies': 'nope' is not in experiment.proxies (area, stability)"));
+  EXPECT_THAT(error("experiment:\n  gates:\n    - {id: g, proxies: [area, area]}\n"), HasSubstr("listed twice"));
+  EXPECT_THAT(error("experiment:\n  gates:\n    - {id: g, proxies: []}\n    - {id: g, proxies: [area]}\n"),
+              HasSubstr("gate id 'g' twice"));
+  EXPECT_THAT(error("experiment:\n  gates:\n    - {id: g, proxies: [], debounce_frames: 0}\n"),
+              HasSubstr("experiment.gates.g.debounce_frames"));
+  EXPECT_THAT(error("experiment:\n  proxies:\n    a: {tau_area: 0.1}\n"), HasSubstr("experiment.proxies.a.plugin"));
+  EXPECT_THAT(error("experiment:\n  calibration: {gate: nope}\n"), HasSubstr("'nope' is not one of the gates' ids"));
+  EXPECT_THAT(error("experiment:\n  calibration: {grid: {nope: {points: 4}}}\n"), HasSubstr("not a proxy id"));
+  EXPECT_THAT(error("experiment:\n  calibration: {grid: {area: {from: 0.5, to: 0.2}}}\n"), HasSubstr("from must not exceed to"));
+}
+
 TEST(Experiment, ErrorsNameFileLineAndKey) {
   confgate::test::TempDir dir;
   const auto error = [&](const std::string& yaml) {

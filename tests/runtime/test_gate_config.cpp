@@ -41,6 +41,16 @@ TEST(GateConfig, ReadsNav2StyleConfig) {
   EXPECT_NO_THROW(build_engine(confgate::test::builtin_loader(), c));
 }
 
+TEST(GateConfig, DebounceFramesIsAGateKey) {
+  confgate::test::TempDir dir;
+  EXPECT_EQ(read_gate_config(dir.write("g.yaml", "gate:\n  proxies: [area]\n")).debounce_frames, 1u);  // the paper
+  const GateConfig c = read_gate_config(dir.write("g.yaml", "gate:\n  proxies: [area]\n  debounce_frames: 4\n"));
+  EXPECT_EQ(c.debounce_frames, 4u);
+  EXPECT_EQ(build_engine(confgate::test::builtin_loader(), c).options().debounce_frames, 4u);
+  EXPECT_THAT(error_of("gate:\n  debounce_frames: 0\n"), HasSubstr("g.yaml:2: column 'gate.debounce_frames'"));
+  EXPECT_THAT(error_of("gate:\n  proxies: [debounce_frames]\n"), HasSubstr("reserved"));
+}
+
 TEST(GateConfig, EmptyProxyListIsTheAlwaysGate) {
   confgate::test::TempDir dir;
   const GateConfig c = read_gate_config(dir.write("g.yaml", "gate:\n  proxies: []\n"));

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "confgate/sdk/hold_policy.hpp"
+#include "confgate/sdk/toolchain.hpp"
 #include "confgate/sdk/reliability_proxy.hpp"
 #include "test_support.hpp"
 
@@ -23,11 +24,12 @@ using ::testing::HasSubstr;
 TEST(PluginLoader, FindsBuiltinsInTheBuildTree) {
   PluginLoader loader({confgate::test::builtin_plugin_dir()});
   std::vector<std::string> names;
-  for (const auto& c : loader.classes()) names.push_back(c.manifest.entry.name);
+  for (const auto& c : loader.classes()) names.push_back(c.entry.name);
   EXPECT_EQ(names, (std::vector<std::string>{"confgate/AnnPredictor", "confgate/AreaProxy", "confgate/BoundedBlendHold",
-                                             "confgate/FreezeHold", "confgate/OnnxPredictor", "confgate/PinholePredictor",
-                                             "confgate/SimulatedCamera", "confgate/StabilityProxy",
-                                             "confgate/VideoDetector"}));
+                                             "confgate/FreezeHold", "confgate/InnovationProxy", "confgate/LowPassHold",
+                                             "confgate/OnnxPredictor", "confgate/PinholePredictor",
+                                             "confgate/RateLimitHold", "confgate/ScoreProxy", "confgate/SimulatedCamera",
+                                             "confgate/StabilityProxy", "confgate/VideoDetector"}));
   EXPECT_TRUE(loader.diagnostics().empty());
 }
 
@@ -77,6 +79,39 @@ TEST(PluginLoader, AbiMismatchSaysExpectedAndFound) {
   const auto msg = message_of<AbiMismatchError>([&] { loader.create<ReliabilityProxy>("fixture/FutureAbi"); });
   EXPECT_THAT(msg, HasSubstr("ABI version 999"));
   EXPECT_THAT(msg, HasSubstr("expects version " + std::to_string(CONFGATE_PLUGIN_ABI_VERSION)));
+}
+
+TEST(PluginLoader, ToolchainMismatchNamesBothSides) {
+  PluginLoader loader({fixture_dir("toolchain_mismatch")});
+  const auto msg = message_of<ToolchainMismatchError>([&] { loader.create<ReliabilityProxy>("fixture/OldAbiProxy"); });
+  EXPECT_THAT(msg, HasSubstr("libfixture_old_abi_proxy.so"));
+  EXPECT_THAT(msg, HasSubstr("libstdc++/old-abi;sdk-" CONFGATE_SDK_VERSION "'"));       // theirs
+  EXPECT_THAT(msg, HasSubstr("this runtime with '" CONFGATE_TOOLCHAIN_TAG "'"));         // ours
+  EXPECT_THAT(msg, HasSubstr("_GLIBCXX_USE_CXX11_ABI"));
+}
+
+TEST(PluginLoader, OneLibraryServesSeveralClassesOfSeveralFamilies) {
+  const auto file = fixture_dir("multi_class") / "libfixture_multi_class.so";
+  PluginLoader loader({fixture_dir("multi_class")});
+  auto proxy = loader.create<ReliabilityProxy>("fixture/EvenFrameProxy");
+  auto policy = loader.create<HoldPolicy>("fixture/OffsetPolicy", {{"offset", {"2.5", "test"}}});
+  confgate::sdk::Observation o;
+  o.frame = 4;
+  EXPECT_TRUE(proxy->evaluate(o).pass);
+  o.frame = 5;
+  EXPECT_FALSE(proxy->evaluate(o).pass);
+  EXPECT_DOUBLE_EQ(policy->issue(confgate::test::hold_context(0.0, 10.0, 1)), 12.5);
+  EXPECT_EQ(loader.describe("fixture/OffsetPolicy").parameters.size(), 1u);
+  // The class the manifest declares but the library lacks: the error lists what it has.
+  const auto msg = message_of<DescriptorMismatchError>([&] { loader.create<HoldPolicy>("fixture/NotInTheLibrary"); });
+  EXPECT_THAT(msg, HasSubstr("multi_class.xml:4"));
+  EXPECT_THAT(msg, HasSubstr("exports fixture/EvenFrameProxy, fixture/OffsetPolicy"));
+  // One handle for both classes, held until the last instance of either goes.
+  proxy.reset();
+  void* still = dlopen(file.c_str(), RTLD_NOW | RTLD_NOLOAD);
+  ASSERT_NE(still, nullptr) << "library unloaded while the policy lives";
+  dlclose(still);
+  EXPECT_DOUBLE_EQ(policy->issue(confgate::test::hold_context(0.0, -1.0, 1)), 1.5);
 }
 
 TEST(PluginLoader, WrongFamilyNamesBothInterfacesAndAlternatives) {
@@ -149,7 +184,7 @@ TEST(PluginLoader, InstanceKeepsLibraryLoadedAfterLoaderIsGone) {
   void* still = dlopen(file.c_str(), RTLD_NOW | RTLD_NOLOAD);
   ASSERT_NE(still, nullptr) << "library unloaded while an instance lives";
   dlclose(still);
-  EXPECT_EQ(policy->hold(7.0, 1.0, 1), 7.0);  // code still mapped
+  EXPECT_EQ(policy->issue(confgate::test::hold_context(7.0, 1.0, 1)), 7.0);  // code still mapped
   policy.reset();
   EXPECT_EQ(dlopen(file.c_str(), RTLD_NOW | RTLD_NOLOAD), nullptr) << "library not unloaded after last instance";
 }

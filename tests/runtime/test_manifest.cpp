@@ -27,11 +27,12 @@ TEST(Manifest, ReadsPluginlibStyleManifest) {
                               "</library>\n");
   const Manifest m = read_manifest(file);
   EXPECT_EQ(m.library, "my_proxy");
-  EXPECT_EQ(m.entry.name, "lab/MyProxy");
-  EXPECT_EQ(m.entry.type, "lab::MyProxy");
-  EXPECT_EQ(m.entry.base_class_type, "confgate::sdk::ReliabilityProxy");
-  EXPECT_EQ(m.entry.description, "Judges frames.");
-  EXPECT_EQ(m.entry.line, 2);
+  ASSERT_EQ(m.classes.size(), 1u);
+  EXPECT_EQ(m.classes.at(0).name, "lab/MyProxy");
+  EXPECT_EQ(m.classes.at(0).type, "lab::MyProxy");
+  EXPECT_EQ(m.classes.at(0).base_class_type, "confgate::sdk::ReliabilityProxy");
+  EXPECT_EQ(m.classes.at(0).description, "Judges frames.");
+  EXPECT_EQ(m.classes.at(0).line, 2);
   const auto candidates = library_candidates(m);
   ASSERT_EQ(candidates.size(), 3u);
   EXPECT_EQ(candidates[0], dir.path() / "libmy_proxy.so");
@@ -59,8 +60,26 @@ TEST(Manifest, MissingAttributeNamesElementAndLine) {
 TEST(Manifest, WrongRootAndMissingClass) {
   EXPECT_THAT(error_of("<plugin/>"), HasSubstr("expected <library>"));
   EXPECT_THAT(error_of("<library path=\"x\"/>"), HasSubstr("declares no <class>"));
-  EXPECT_THAT(error_of("<library path=\"x\"><class name=\"a\" type=\"t\" base_class_type=\"b\"/>"
-                       "<class name=\"b\" type=\"t\" base_class_type=\"b\"/></library>"),
-              HasSubstr("exactly one class"));
+  EXPECT_THAT(error_of("<library path=\"x\"><class name=\"a\" type=\"t\" base_class_type=\"b\"/>\n"
+                       "<class name=\"a\" type=\"u\" base_class_type=\"b\"/></library>"),
+              HasSubstr("m.xml:2: class 'a' is declared twice (first on line 1)"));
+}
+
+TEST(Manifest, ListsEveryClassOfAMultiClassLibrary) {
+  confgate::test::TempDir dir;
+  const auto file = dir.write("m.xml",
+                              "<library path=\"lab_plugins\">\n"
+                              "  <class name=\"lab/A\" type=\"lab::A\" base_class_type=\"confgate::sdk::ReliabilityProxy\"/>\n"
+                              "  <class name=\"lab/B\" type=\"lab::B\" base_class_type=\"confgate::sdk::HoldPolicy\">\n"
+                              "    <description>Issues.</description>\n"
+                              "  </class>\n"
+                              "</library>\n");
+  const Manifest m = read_manifest(file);
+  ASSERT_EQ(m.classes.size(), 2u);
+  EXPECT_EQ(m.classes[0].name, "lab/A");
+  EXPECT_EQ(m.classes[0].line, 2);
+  EXPECT_EQ(m.classes[1].name, "lab/B");
+  EXPECT_EQ(m.classes[1].base_class_type, "confgate::sdk::HoldPolicy");
+  EXPECT_EQ(m.classes[1].description, "Issues.");
 }
 }  // namespace

@@ -14,10 +14,10 @@ using ::testing::HasSubstr;
 
 const double kInf = std::numeric_limits<double>::infinity();
 const confgate_param_spec kSpecs[] = {
-    {"gain", CONFGATE_PARAM_NUMBER, "0.5", "", "", 0.0, 1.0},
-    {"count", CONFGATE_PARAM_INTEGER, "3", "frames", "", 1.0, kInf},
-    {"on", CONFGATE_PARAM_BOOLEAN, "true", "", "", -kInf, kInf},
-    {"label", CONFGATE_PARAM_STRING, "x", "", "", -kInf, kInf},
+    {"gain", CONFGATE_PARAM_NUMBER, "0.5", "", "", 0.0, 1.0, CONFGATE_ROLE_PLAIN},
+    {"count", CONFGATE_PARAM_INTEGER, "3", "frames", "", 1.0, kInf, CONFGATE_ROLE_PLAIN},
+    {"on", CONFGATE_PARAM_BOOLEAN, "true", "", "", -kInf, kInf, CONFGATE_ROLE_PLAIN},
+    {"label", CONFGATE_PARAM_STRING, "x", "", "", -kInf, kInf, CONFGATE_ROLE_PLAIN},
 };
 
 std::string error_of(const ParameterInputs& in) {

@@ -97,7 +97,7 @@ class OnnxPredictor final : public sdk::HeadingPredictor {
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 const confgate_param_spec kParams[] = {
-    {"model", CONFGATE_PARAM_STRING, "", "", "ONNX file: input [N, 4] float features, output [N, 1] heading in degrees", -kInf, kInf},
+    {"model", CONFGATE_PARAM_STRING, "", "", "ONNX file: input [N, 4] float features, output [N, 1] heading in degrees", -kInf, kInf, CONFGATE_ROLE_PLAIN},
 };
 }  // namespace
 

@@ -118,14 +118,14 @@ class VideoDetector final : public sdk::DetectionSource {
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 const confgate_param_spec kParams[] = {
-    {"input", CONFGATE_PARAM_STRING, "", "", "Video file, image folder (sorted by name) or pattern such as frames/%05d.png", -kInf, kInf},
-    {"detector", CONFGATE_PARAM_STRING, "color", "", "color (HSV threshold) or background (MOG2, static camera)", -kInf, kInf},
-    {"fps", CONFGATE_PARAM_NUMBER, "0", "Hz", "Frame rate for stamps; 0 = the video's own, else 30", 0, 1000},
-    {"hue_center", CONFGATE_PARAM_NUMBER, "0", "OpenCV hue (0-180)", "Colour of the UGV (0 = red)", 0, 180},
-    {"hue_width", CONFGATE_PARAM_NUMBER, "12", "OpenCV hue (0-180)", "Accepted hue distance from hue_center", 0, 90},
-    {"min_saturation", CONFGATE_PARAM_NUMBER, "90", "0-255", "Minimum saturation of UGV pixels", 0, 255},
-    {"min_value", CONFGATE_PARAM_NUMBER, "50", "0-255", "Minimum brightness of UGV pixels", 0, 255},
-    {"min_area_px", CONFGATE_PARAM_NUMBER, "40", "px^2", "Smaller blobs are ignored", 0, 1e9},
+    {"input", CONFGATE_PARAM_STRING, "", "", "Video file, image folder (sorted by name) or pattern such as frames/%05d.png", -kInf, kInf, CONFGATE_ROLE_PLAIN},
+    {"detector", CONFGATE_PARAM_STRING, "color", "", "color (HSV threshold) or background (MOG2, static camera)", -kInf, kInf, CONFGATE_ROLE_PLAIN},
+    {"fps", CONFGATE_PARAM_NUMBER, "0", "Hz", "Frame rate for stamps; 0 = the video's own, else 30", 0, 1000, CONFGATE_ROLE_PLAIN},
+    {"hue_center", CONFGATE_PARAM_NUMBER, "0", "OpenCV hue (0-180)", "Colour of the UGV (0 = red)", 0, 180, CONFGATE_ROLE_PLAIN},
+    {"hue_width", CONFGATE_PARAM_NUMBER, "12", "OpenCV hue (0-180)", "Accepted hue distance from hue_center", 0, 90, CONFGATE_ROLE_PLAIN},
+    {"min_saturation", CONFGATE_PARAM_NUMBER, "90", "0-255", "Minimum saturation of UGV pixels", 0, 255, CONFGATE_ROLE_PLAIN},
+    {"min_value", CONFGATE_PARAM_NUMBER, "50", "0-255", "Minimum brightness of UGV pixels", 0, 255, CONFGATE_ROLE_PLAIN},
+    {"min_area_px", CONFGATE_PARAM_NUMBER, "40", "px^2", "Smaller blobs are ignored", 0, 1e9, CONFGATE_ROLE_PLAIN},
 };
 }  // namespace
 

@@ -74,8 +74,8 @@ struct Gate::Stream {
 };
 
 Gate::Gate(const GateStage& s, runtime::PluginLoader& loader, dds::Participant& p, bool camera_in_process) : stage_(s) {
-  const runtime::GateConfig config =
-      s.config.empty() ? runtime::default_gate_config() : runtime::read_gate_config(s.config);
+  runtime::GateConfig config = s.config.empty() ? runtime::default_gate_config() : runtime::read_gate_config(s.config);
+  if (s.debounce_frames) config.debounce_frames = *s.debounce_frames;
   // Offered (writer) deadlines must not exceed requested (reader) ones: the
   // gate writes commands at least every status period even when the stream
   // is stale, so it can offer 0.5 s; every confgate reader requests >= 0.5 s.

@@ -6,6 +6,7 @@
 #include <limits>
 #include <set>
 
+#include "confgate/runtime/gate_config.hpp"
 #include "confgate/runtime/input_error.hpp"
 #include "confgate/dds/participant.hpp"
 #include "confgate/runtime/output_file.hpp"
@@ -163,7 +164,7 @@ NodeConfig read_node_config(const fs::path& file) {
       c.camera = cam;
     }
     if (const YAML::Node s = n["gate"]) {
-      only(file, s, "node.gate", {"namespaces", "config", "predictor", "stale_timeout_s", "status_period_s", "plugin_budget_ms",
+      only(file, s, "node.gate", {"namespaces", "config", "debounce_frames", "predictor", "stale_timeout_s", "status_period_s", "plugin_budget_ms",
                            "max_clock_skew_s", "max_sample_age_s", "isolation", "prediction_limit_deg", "escalation", "command_ownership",
                            "ownership_strength"});
       GateStage g;
@@ -184,6 +185,9 @@ NodeConfig read_node_config(const fs::path& file) {
         if (g.config.is_relative()) g.config = file.parent_path() / g.config;
       }
       if (s["predictor"]) g.predictor = predictor(file, s["predictor"], "node.gate.predictor");
+      if (s["debounce_frames"])
+        g.debounce_frames = static_cast<std::uint32_t>(
+            yaml_integer(file, s["debounce_frames"], "node.gate.debounce_frames", 1, runtime::kMaxDebounceFrames));
       const auto number = [&](const char* key, double& value, double lo, double hi, const char* unit) {
         if (s[key]) value = yaml_number(file, s[key], std::string("node.gate.") + key, lo, hi, true, unit);
       };

@@ -1,5 +1,5 @@
-// Threshold calibration: the Pareto front of a (tau_area, tau_sigma) grid and
-// the rule that picks one point from it.
+// Threshold calibration: the Pareto front of a grid over the free
+// thresholds of a gate's proxies, and the rule that picks one point from it.
 #pragma once
 
 #include <optional>
@@ -12,7 +12,7 @@ namespace confgate::runtime {
 
 /// One grid point scored on the calibration part.
 struct GridPoint {
-  double tau_area = 0, tau_sigma = 0;
+  std::vector<double> thresholds;  // one per swept threshold, in the gate's proxy order
   double exec_frac = 0;
   std::optional<double> mae_exec, mean_jerk;  // null when nothing executed
   bool pareto = false;

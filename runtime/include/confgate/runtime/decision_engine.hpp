@@ -1,5 +1,5 @@
-// The paper's decision layer for one stream: proxies -> EXECUTE/HOLD ->
-// issued command. step() is the hot path: no exception, no allocation.
+// The decision layer for one stream: proxies -> EXECUTE/HOLD (with
+// debounce) -> the policy's command. step() is the hot path: no exception, no allocation.
 #pragma once
 
 #include <cstdint>
@@ -49,20 +49,29 @@ struct ProxySlot {
   PluginPtr<sdk::ReliabilityProxy> proxy;
 };
 
+/// How the verdicts become EXECUTE/HOLD, beyond "every proxy passes".
+struct EngineOptions {
+  /// After a HOLD, EXECUTE resumes only on the debounce_frames-th passing
+  /// frame in a row (earlier ones HOLD as DEBOUNCING). 1 = the paper.
+  std::uint32_t debounce_frames = 1;
+};
+
 class DecisionEngine {
  public:
   static constexpr std::size_t kMaxProxies = 32;  // failed_mask width
 
-  /// Throws std::invalid_argument for more than kMaxProxies proxies or no policy.
-  DecisionEngine(std::vector<ProxySlot> proxies, PluginPtr<sdk::HoldPolicy> policy, std::string policy_class);
+  /// Throws std::invalid_argument for more than kMaxProxies proxies, no
+  /// policy or debounce_frames 0.
+  DecisionEngine(std::vector<ProxySlot> proxies, PluginPtr<sdk::HoldPolicy> policy, std::string policy_class,
+                 EngineOptions options = {});
 
-  /// Gate: EXECUTE iff every proxy passes (no proxy: always execute). Every
-  /// proxy sees every frame, so windowed proxies stay current during HOLD.
-  /// The prediction is wrapped to [-180, 180) before any proxy or policy
-  /// sees it, so no difference of predictions can overflow. u_1 = p_1 for
-  /// the first valid prediction; afterwards EXECUTE issues p_t and HOLD asks
-  /// the policy. A non-finite prediction is never judged: it is
-  /// hold_without_prediction(kRejectedInput).
+  /// Gate: EXECUTE iff every proxy passes (no proxy: always execute) and the
+  /// debounce is satisfied. Every proxy sees every frame, so windowed
+  /// proxies stay current during HOLD. The prediction is wrapped to
+  /// [-180, 180) before any proxy or policy sees it, so no difference of
+  /// predictions can overflow. The policy then issues the command from the
+  /// frame's context (every frame with a prediction). A non-finite
+  /// prediction is never judged: it is hold_without_prediction(kRejectedInput).
   Decision step(const sdk::Observation& observation) noexcept;
 
   /// step() over consecutive frames of this stream, with identical results:
@@ -72,18 +81,27 @@ class DecisionEngine {
   void step_batch(std::span<const sdk::Observation> in, std::span<Decision> out,
                   std::span<sdk::ProxyVerdict> verdicts_out = {}) noexcept;
 
-  /// The HOLD/EXECUTE logic alone, on failure masks computed elsewhere (0 =
-  /// every proxy passed): what an evaluation uses to run several policies on
-  /// identical gate decisions without judging each frame again. The engine's
-  /// own proxies are not consulted; a failed frame's reason is PROXY_FAILED
-  /// (readiness is not known here).
-  void issue_batch(std::span<const sdk::Observation> in, std::span<const std::uint32_t> failed_masks,
-                   std::span<Decision> out) noexcept;
+  /// The fast path for running many gates on the same frames (the
+  /// evaluation): step_batch() with each proxy's verdicts judged once,
+  /// elsewhere, by judge_batch() on an instance configured like the
+  /// engine's proxy i; columns[i] points at its in.size() verdicts. The
+  /// engine's own proxies are not consulted; the gate logic, debounce,
+  /// policy and fault handling are step_batch()'s, so the results are too
+  /// (except that a proxy's throw is reported by judge_batch, not here).
+  void decide_batch(std::span<const sdk::Observation> in, std::span<const sdk::ProxyVerdict* const> columns,
+                    std::span<Decision> out) noexcept;
+
+  /// One proxy's verdicts on consecutive frames of a stream, as step() would
+  /// obtain them: non-finite predictions are not shown to it (a default,
+  /// failing verdict), others are wrapped first; a throw fails the chunk
+  /// and resets the proxy. Returns the number of throws.
+  static std::size_t judge_batch(sdk::ReliabilityProxy& proxy, std::span<const sdk::Observation> in,
+                                 std::span<sdk::ProxyVerdict> out) noexcept;
 
   /// A HOLD without a new prediction to judge (stale stream, rejected
   /// sample, predictor fault, plugin timeout): the last command is repeated
-  /// and the hold count goes on. Before any command exists there is nothing
-  /// to repeat: reason NO_COMMAND_YET, no command.
+  /// and the hold count goes on; the policy is not asked. Before any
+  /// command exists there is nothing to repeat: reason NO_COMMAND_YET, no command.
   Decision hold_without_prediction(Reason reason) noexcept;
 
   /// Verdicts of the last step(), one per proxy in configuration order.
@@ -91,6 +109,7 @@ class DecisionEngine {
   std::size_t proxy_count() const noexcept { return proxies_.size(); }
   const ProxySlot& proxy(std::size_t i) const noexcept { return proxies_[i]; }
   const std::string& policy_class() const noexcept { return policy_class_; }
+  const EngineOptions& options() const noexcept { return options_; }
   const FaultCounts& faults() const noexcept { return faults_; }
   /// "proxy 'area' threw" etc.; empty before any fault. Not for the hot path.
   std::string last_fault() const;
@@ -103,23 +122,35 @@ class DecisionEngine {
   std::vector<sdk::ReliabilityProxy*> raw_proxies_;  // hot-path view of proxies_
   PluginPtr<sdk::HoldPolicy> policy_;
   std::string policy_class_;
+  EngineOptions options_;
   std::vector<sdk::ProxyVerdict> verdicts_;
+  std::vector<sdk::ProxyReading> readings_;  // the policy's view of the frame's verdicts
   double previous_command_ = std::numeric_limits<double>::quiet_NaN();
+  double previous_stamp_ = std::numeric_limits<double>::quiet_NaN();  // of the last frame given to the policy
   std::uint32_t hold_count_ = 0;
+  std::uint32_t passing_run_ = 0;  // consecutive frames every proxy passed
   bool has_command_ = false;
   static constexpr std::size_t kChunk = 256;
   std::vector<sdk::ProxyVerdict> chunk_verdicts_;  // kChunk per proxy, proxy-major
   FaultCounts faults_;
   PluginFault frame_fault_ = PluginFault::kNone;  // of the frame being decided
 
-  // prediction is finite and wrapped; not_ready marks proxies without a ready verdict.
-  Decision decide(double prediction, std::uint32_t failed, std::uint32_t not_ready) noexcept;
+  // prediction is finite and wrapped; readings_ hold the frame's verdicts;
+  // not_ready marks proxies without a ready verdict.
+  Decision decide(const sdk::Observation& observation, double prediction, std::uint32_t failed,
+                  std::uint32_t not_ready) noexcept;
+  void set_reading(std::size_t i, const sdk::ProxyVerdict& v) noexcept {
+    readings_[i].value = v.value;
+    readings_[i].ready = v.ready;
+    readings_[i].pass = v.pass;
+  }
   // Isolation: a throw or a ready non-finite value fails the proxy for the frame.
   sdk::ProxyVerdict guarded_evaluate(std::size_t i, const sdk::Observation& o) noexcept;
   void guarded_evaluate_batch(std::size_t i, std::span<const sdk::Observation> in, std::span<sdk::ProxyVerdict> out) noexcept;
   void note_proxy_fault(std::size_t i, PluginFault fault) noexcept;
   // Out of line and cold: the catch blocks stay small in the hot loops.
   [[gnu::cold, gnu::noinline]] void isolate_throw(std::size_t i) noexcept;
+  [[gnu::cold, gnu::noinline]] void note_policy_fault(PluginFault fault) noexcept;
   bool check_verdict(std::size_t i, sdk::ProxyVerdict& v) noexcept {
     if (!v.ready || std::isfinite(v.value)) return true;
     v.pass = false;
@@ -149,16 +180,18 @@ inline Decision DecisionEngine::step(const sdk::Observation& observation) noexce
   for (std::size_t i = 0; i < n; ++i) {
     const sdk::ProxyVerdict verdict = guarded_evaluate(i, *judged);
     verdicts_[i] = verdict;
+    set_reading(i, verdict);
     failed |= static_cast<std::uint32_t>(!(verdict.ready && verdict.pass)) << i;
     not_ready |= static_cast<std::uint32_t>(!verdict.ready) << i;
   }
-  return decide(prediction, failed, not_ready);
+  return decide(*judged, prediction, failed, not_ready);
 }
 
 inline Decision DecisionEngine::hold_without_prediction(Reason reason) noexcept {
   Decision decision;
   decision.action = Action::kHold;
   decision.hold_count = ++hold_count_;
+  passing_run_ = 0;
   if (has_command_) {
     decision.reason = reason;
     decision.has_command = true;
@@ -197,54 +230,61 @@ inline void DecisionEngine::guarded_evaluate_batch(std::size_t i, std::span<cons
   }
 }
 
-inline Decision DecisionEngine::decide(double prediction, std::uint32_t failed, std::uint32_t not_ready) noexcept {
+inline Decision DecisionEngine::decide(const sdk::Observation& observation, double prediction, std::uint32_t failed,
+                                       std::uint32_t not_ready) noexcept {
   Decision decision;
   decision.failed_mask = failed;
-  double command;
+  sdk::PolicyContext context;
+  context.observation = &observation;
+  context.prediction = prediction;
+  context.previous_command = previous_command_;
+  context.has_previous = has_command_;
+  context.verdicts = readings_;
+  const double stamp = observation.stamp;
+  context.dt = stamp - previous_stamp_;  // NaN when either is unknown
+  previous_stamp_ = stamp;
   if (failed == 0) {
-    decision.action = Action::kExecute;
-    decision.reason = Reason::kExecuted;
-    hold_count_ = 0;
-    command = prediction;
+    ++passing_run_;
+    const bool resumed = hold_count_ == 0 || passing_run_ >= options_.debounce_frames;
+    context.action = resumed ? Action::kExecute : Action::kHold;
+    context.reason = resumed ? Reason::kExecuted : Reason::kDebouncing;
   } else {
-    decision.action = Action::kHold;
-    decision.reason = (failed & ~not_ready) != 0 ? Reason::kProxyFailed : Reason::kNotReady;
-    hold_count_ += 1;
-    if (!has_command_) {
-      command = prediction;  // u_1 = p_1: there is no earlier command to hold
-    } else {
-      try {
-        command = sdk::wrap_deg(policy_->hold(previous_command_, prediction, hold_count_));
-        if (!std::isfinite(command)) {  // a misbehaving policy never yields NaN: freeze instead
-          command = previous_command_;
-          ++faults_.policy_non_finite;
-          faults_.last = frame_fault_ = PluginFault::kPolicyNonFinite;
-        }
-      } catch (...) {
-        command = previous_command_;
-        ++faults_.policy_threw;
-        faults_.last = frame_fault_ = PluginFault::kPolicyThrew;
-      }
-    }
+    passing_run_ = 0;
+    context.action = Action::kHold;
+    context.reason = (failed & ~not_ready) != 0 ? Reason::kProxyFailed : Reason::kNotReady;
   }
+  context.hold_count = context.action == Action::kExecute ? 0 : hold_count_ + 1;
+
+  double command;
+  bool threw = false;
+  try {
+    command = sdk::wrap_deg(policy_->issue(context));
+  } catch (...) {
+    command = std::numeric_limits<double>::quiet_NaN();
+    threw = true;
+  }
+  decision.action = context.action;
+  decision.reason = context.reason;
+  if (!std::isfinite(command)) [[unlikely]] {
+    // A misbehaving policy never yields NaN: HOLD on the previous command.
+    note_policy_fault(threw ? PluginFault::kPolicyThrew : PluginFault::kPolicyNonFinite);
+    decision.action = Action::kHold;
+    command = previous_command_;
+  }
+  hold_count_ = decision.action == Action::kExecute ? 0 : hold_count_ + 1;
   if (frame_fault_ != PluginFault::kNone) [[unlikely]] decision.reason = Reason::kPluginFault;
   decision.fault = frame_fault_;
   frame_fault_ = PluginFault::kNone;
   decision.hold_count = hold_count_;
-  decision.command = command;
-  decision.has_command = true;
-  previous_command_ = command;
-  has_command_ = true;
-  return decision;
-}
-
-inline void DecisionEngine::issue_batch(std::span<const sdk::Observation> in,
-                                        std::span<const std::uint32_t> failed_masks, std::span<Decision> out) noexcept {
-  for (std::size_t f = 0; f < in.size(); ++f) {
-    const double raw = in[f].theta_hat;
-    out[f] = std::isfinite(raw) ? decide(sdk::wrap_deg(raw), failed_masks[f], 0)
-                                : hold_without_prediction(Reason::kRejectedInput);
+  if (std::isfinite(command)) {
+    decision.command = command;
+    decision.has_command = true;
+    previous_command_ = command;
+    has_command_ = true;
+  } else {
+    decision.reason = Reason::kNoCommandYet;  // the policy failed before any command existed
   }
+  return decision;
 }
 
 inline void DecisionEngine::step_batch(std::span<const sdk::Observation> in, std::span<Decision> out,
@@ -279,14 +319,45 @@ inline void DecisionEngine::step_batch(std::span<const sdk::Observation> in, std
         failed |= static_cast<std::uint32_t>(!(v.ready && v.pass && finite)) << i;
         not_ready |= static_cast<std::uint32_t>(!v.ready) << i;
         if (v.ready && !finite) [[unlikely]] check_verdict(i, v);
+        set_reading(i, v);
       }
       if (chunk_threw) frame_fault_ = PluginFault::kProxyThrew;
-      out[start + f] = decide(chunk[f].theta_hat, failed, not_ready);
+      out[start + f] = decide(chunk[f], chunk[f].theta_hat, failed, not_ready);
     }
     if (!verdicts_out.empty())
       for (std::size_t f = 0; f < count; ++f)
         for (std::size_t i = 0; i < n; ++i) verdicts_out[(start + f) * n + i] = chunk_verdicts_[i * kChunk + f];
     for (std::size_t i = 0; i < n; ++i) verdicts_[i] = chunk_verdicts_[i * kChunk + count - 1];
+  }
+}
+
+inline void DecisionEngine::decide_batch(std::span<const sdk::Observation> in,
+                                         std::span<const sdk::ProxyVerdict* const> columns,
+                                         std::span<Decision> out) noexcept {
+  const std::size_t n = std::min(columns.size(), raw_proxies_.size());
+  for (std::size_t f = 0; f < in.size(); ++f) {
+    const double raw = in[f].theta_hat;
+    if (!std::isfinite(raw)) [[unlikely]] {
+      out[f] = hold_without_prediction(Reason::kRejectedInput);
+      continue;
+    }
+    std::uint32_t failed = 0, not_ready = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      sdk::ProxyVerdict v = columns[i][f];
+      const bool finite = (v.value - v.value) == 0.0;
+      failed |= static_cast<std::uint32_t>(!(v.ready && v.pass && finite)) << i;
+      not_ready |= static_cast<std::uint32_t>(!v.ready) << i;
+      if (v.ready && !finite) [[unlikely]] check_verdict(i, v);
+      set_reading(i, v);
+    }
+    const double prediction = sdk::wrap_deg(raw);
+    if (prediction != raw) [[unlikely]] {
+      sdk::Observation wrapped = in[f];
+      wrapped.theta_hat = prediction;
+      out[f] = decide(wrapped, prediction, failed, not_ready);
+    } else {
+      out[f] = decide(in[f], prediction, failed, not_ready);
+    }
   }
 }
 

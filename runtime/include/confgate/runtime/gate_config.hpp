@@ -4,8 +4,10 @@
 //     area:      {plugin: confgate/AreaProxy, tau_area: 0.025583}
 //     stability: {plugin: confgate/StabilityProxy, window: 5, tau_sigma: 0.256323}
 //     hold_policy: {plugin: confgate/BoundedBlendHold, alpha: 0.1, rho: 0.3, max_hold: 15}
+//     debounce_frames: 1                  # passing frames in a row before EXECUTE resumes after a HOLD
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -31,7 +33,11 @@ struct PluginConfig {
 struct GateConfig {
   std::vector<PluginConfig> proxies;
   PluginConfig hold_policy;
+  std::uint32_t debounce_frames = 1;  // 1 = the paper: the first passing frame executes
 };
+
+/// Largest debounce_frames accepted in configs (a day at 30 Hz; beyond, a typo).
+inline constexpr std::int64_t kMaxDebounceFrames = 2592000;
 
 /// The paper's four gates.
 enum class GateVariant { kAlways, kArea, kStability, kFull };

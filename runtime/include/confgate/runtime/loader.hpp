@@ -21,18 +21,22 @@ namespace confgate::runtime {
 /// A dlopen()ed plugin library; closed when the last owner lets go.
 class PluginLibrary {
  public:
-  PluginLibrary(std::filesystem::path file, void* handle, const confgate_plugin_descriptor* descriptor);
+  PluginLibrary(std::filesystem::path file, void* handle, const confgate_library_descriptor* descriptor);
   ~PluginLibrary();
   PluginLibrary(const PluginLibrary&) = delete;
   PluginLibrary& operator=(const PluginLibrary&) = delete;
 
   const std::filesystem::path& file() const noexcept { return file_; }
-  const confgate_plugin_descriptor& descriptor() const noexcept { return *descriptor_; }
+  const confgate_library_descriptor& descriptor() const noexcept { return *descriptor_; }
+  /// The class's descriptor in the library's table, or nullptr.
+  const confgate_class_descriptor* find_class(const std::string& class_name) const noexcept;
+  /// "a, b" for messages.
+  std::string class_names() const;
 
  private:
   std::filesystem::path file_;
   void* handle_;
-  const confgate_plugin_descriptor* descriptor_;
+  const confgate_library_descriptor* descriptor_;
 };
 
 /// Deleter that destroys the instance inside its own library, then releases
@@ -41,8 +45,9 @@ struct PluginDeleter {
   // mutable: unique_ptr::reset() keeps its deleter, and the library must be
   // released together with the instance, not when the handle object dies.
   mutable std::shared_ptr<PluginLibrary> library;
+  void (*destroy)(void*) = nullptr;  // the class's thunk, inside `library`
   void operator()(void* instance) const noexcept {
-    if (instance != nullptr && library) library->descriptor().destroy(instance);
+    if (instance != nullptr && destroy != nullptr) destroy(instance);
     library.reset();
   }
 };
@@ -57,7 +62,8 @@ using PluginPtr = std::unique_ptr<T, TypedPluginDeleter<T>>;
 
 /// What `plugins list` shows per class.
 struct ClassInfo {
-  Manifest manifest;
+  ManifestClass entry;  // this class
+  Manifest manifest;    // its library's manifest (every class of it)
 };
 
 /// Descriptor contents once a library is loaded (`plugins describe`).
@@ -92,24 +98,32 @@ class PluginLoader {
 
   template <typename Base>
   PluginPtr<Base> create(const std::string& class_name, const ParameterInputs& parameters = {}) {
-    auto [instance, library] =
+    auto [instance, library, destroy] =
         create_raw(class_name, sdk::FamilyTraits<Base>::family, sdk::FamilyTraits<Base>::base_class_type, parameters);
     TypedPluginDeleter<Base> deleter;
     deleter.library = std::move(library);
+    deleter.destroy = destroy;
     return PluginPtr<Base>(static_cast<Base*>(instance), std::move(deleter));
   }
 
  private:
   struct Entry {
+    ManifestClass cls;
     Manifest manifest;
     std::vector<std::filesystem::path> duplicates;  // other manifests declaring the same name
+  };
+  struct Created {
+    void* instance;
+    std::shared_ptr<PluginLibrary> library;
+    void (*destroy)(void*);
   };
 
   const Entry& find(const std::string& class_name) const;
   std::shared_ptr<PluginLibrary> load(const Entry& entry);
-  std::pair<void*, std::shared_ptr<PluginLibrary>> create_raw(const std::string& class_name, std::uint32_t family,
-                                                              const char* base_class_type,
-                                                              const ParameterInputs& parameters);
+  // The entry's class in its library, checked against the manifest.
+  const confgate_class_descriptor& class_of(const Entry& entry, const PluginLibrary& library) const;
+  Created create_raw(const std::string& class_name, std::uint32_t family, const char* base_class_type,
+                     const ParameterInputs& parameters);
 
   std::vector<std::filesystem::path> search_path_;
   std::map<std::string, Entry> entries_;

@@ -20,6 +20,8 @@ class LibraryLoadError : public PluginError { using PluginError::PluginError; };
 class MissingEntryPointError : public PluginError { using PluginError::PluginError; };
 /// Built against another plugin ABI (expected vs found).
 class AbiMismatchError : public PluginError { using PluginError::PluginError; };
+/// Built with another standard library, dual-ABI setting or SDK (both tags named).
+class ToolchainMismatchError : public PluginError { using PluginError::PluginError; };
 /// The class exists but implements another interface than requested.
 class WrongFamilyError : public PluginError { using PluginError::PluginError; };
 /// No manifest on the search path declares the name (lists those that exist).

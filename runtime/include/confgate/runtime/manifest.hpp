@@ -1,4 +1,5 @@
-// Plugin manifests: one XML file per plugin library, pluginlib style.
+// Plugin manifests: one XML file per plugin library, pluginlib style, one
+// <class> per class the library exports.
 //   <library path="confgate_area_proxy">
 //     <class name="confgate/AreaProxy" type="..." base_class_type="...">
 //       <description>...</description>
@@ -23,7 +24,7 @@ struct ManifestClass {
 struct Manifest {
   std::filesystem::path file;
   std::string library;          // the path attribute as written
-  ManifestClass entry;          // exactly one class per library
+  std::vector<ManifestClass> classes;  // at least one, names distinct
 };
 
 /// Parses one manifest; throws ManifestError naming file and line.

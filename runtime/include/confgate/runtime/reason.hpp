@@ -1,59 +1,24 @@
 // Why the gate issued what it issued: one typed code per command, from the
 // engine to the wire (HeadingCommand.reason, the decisions CSV, reports).
-// The numeric values are the wire constants of confgate_msgs/HeadingCommand
-// (REASON_*); the DDS layer asserts that they agree.
+// The codes are the SDK's (policies see them); their numeric values are the
+// wire constants of confgate_msgs/HeadingCommand (REASON_*), which the DDS
+// layer asserts.
 #pragma once
 
-#include <cstdint>
+#include "confgate/sdk/decision.hpp"
 
 namespace confgate::runtime {
 
-enum class Action : std::uint8_t {
-  kExecute = 0,  // the prediction is issued
-  kHold = 1,     // the command comes from the HOLD policy, or repeats the last one
-  kSafe = 2,     // escalated: the vehicle is to run its safe behaviour
-};
-
-enum class Reason : std::uint8_t {
-  kExecuted = 0,       // every proxy passed
-  kProxyFailed = 1,    // a ready proxy failed (failed_mask says which)
-  kNotReady = 2,       // only proxies without enough history failed
-  kRejectedInput = 3,  // the sample was invalid (non-finite, out of range, out of order): last command repeated
-  kStale = 4,          // no fresh detection within the stale timeout: last command repeated
-  kPluginFault = 5,    // a plugin threw or returned a non-finite value on this frame
-  kPluginTimeout = 6,  // a plugin did not return within its budget: last command repeated
-  kEscalated = 7,      // SAFE: a HOLD or stale period outlasted the escalation limit
-  kNoCommandYet = 8,   // HOLD before the stream's first valid prediction: no heading to apply
-  kRecovering = 9,     // SAFE: fresh passing frames, but fewer in a row than needed to leave SAFE
-  kCount
-};
-
-inline constexpr const char* action_name(Action action) noexcept {
-  return action == Action::kExecute ? "EXECUTE" : action == Action::kHold ? "HOLD" : "SAFE";
-}
-
-inline constexpr const char* reason_name(Reason reason) noexcept {
-  switch (reason) {
-    case Reason::kExecuted: return "EXECUTED";
-    case Reason::kProxyFailed: return "PROXY_FAILED";
-    case Reason::kNotReady: return "NOT_READY";
-    case Reason::kRejectedInput: return "REJECTED_INPUT";
-    case Reason::kStale: return "STALE";
-    case Reason::kPluginFault: return "PLUGIN_FAULT";
-    case Reason::kPluginTimeout: return "PLUGIN_TIMEOUT";
-    case Reason::kEscalated: return "ESCALATED";
-    case Reason::kNoCommandYet: return "NO_COMMAND_YET";
-    case Reason::kRecovering: return "RECOVERING";
-    case Reason::kCount: break;
-  }
-  return "UNKNOWN";
-}
+using sdk::Action;
+using sdk::action_name;
+using sdk::Reason;
+using sdk::reason_name;
 
 /// Built on a fresh detection that the proxies judged: the only commands
 /// that may reset a vehicle's command deadline or end its safe behaviour.
 inline constexpr bool built_on_fresh_perception(Action action, Reason reason) noexcept {
-  return action != Action::kSafe &&
-         (reason == Reason::kExecuted || reason == Reason::kProxyFailed || reason == Reason::kNotReady);
+  return action != Action::kSafe && (reason == Reason::kExecuted || reason == Reason::kProxyFailed ||
+                                     reason == Reason::kNotReady || reason == Reason::kDebouncing);
 }
 
 }  // namespace confgate::runtime

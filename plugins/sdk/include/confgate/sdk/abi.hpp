@@ -1,5 +1,5 @@
-// The binary contract between the runtime and a plugin library: one C
-// descriptor per library, reached through one exported C function.
+// The binary contract between the runtime and a plugin library: one C table
+// of classes per library, reached through one exported C function.
 #pragma once
 
 #include <cstddef>
@@ -7,10 +7,11 @@
 
 extern "C" {
 
-/// Bumped whenever the descriptor layout or an interface's vtable changes.
-/// abi_version is the descriptor's first field so a mismatch is detectable
-/// before any other field is read.
-#define CONFGATE_PLUGIN_ABI_VERSION 1u
+/// Bumped whenever a descriptor's layout or an interface's vtable changes.
+/// abi_version is the library descriptor's first field so a mismatch is
+/// detectable before any other field is read (version 1 returned a single
+/// class descriptor whose first field was also the version).
+#define CONFGATE_PLUGIN_ABI_VERSION 2u
 
 /// Name of the single exported entry point of every plugin library.
 #define CONFGATE_PLUGIN_ENTRY_SYMBOL "confgate_plugin_entry"
@@ -29,6 +30,15 @@ enum confgate_param_kind : std::uint32_t {
   CONFGATE_PARAM_STRING = 3,
 };
 
+/// What a parameter is to the evaluation harness. A proxy declares at most
+/// one threshold: the parameter a calibration may sweep, and in which
+/// direction its verdict value passes.
+enum confgate_param_role : std::uint32_t {
+  CONFGATE_ROLE_PLAIN = 0,
+  CONFGATE_ROLE_THRESHOLD_PASS_AT_OR_ABOVE = 1,  // pass iff value >= threshold (e.g. box area)
+  CONFGATE_ROLE_THRESHOLD_PASS_AT_OR_BELOW = 2,  // pass iff value <= threshold (e.g. rolling std)
+};
+
 /// One declared parameter; the runtime validates user input against it
 /// before the plugin's configure() runs.
 struct confgate_param_spec {
@@ -39,10 +49,11 @@ struct confgate_param_spec {
   const char* description;
   double min_value;            // inclusive bounds for number/integer;
   double max_value;            // +-infinity when unbounded
+  std::uint32_t role;          // confgate_param_role; 0 (plain) when omitted
 };
 
-struct confgate_plugin_descriptor {
-  std::uint32_t abi_version;   // must stay first
+/// One class a library provides.
+struct confgate_class_descriptor {
   std::uint32_t family;        // confgate_plugin_family
   const char* class_name;      // lookup name, e.g. "confgate/AreaProxy"
   const char* base_class_type; // e.g. "confgate::sdk::ReliabilityProxy"
@@ -58,6 +69,14 @@ struct confgate_plugin_descriptor {
   void (*destroy)(void* instance);
 };
 
-typedef const confgate_plugin_descriptor* (*confgate_plugin_entry_fn)(void);
+/// What the entry point returns: every class of the library.
+struct confgate_library_descriptor {
+  std::uint32_t abi_version;   // must stay first
+  std::uint32_t class_count;
+  const char* toolchain;       // CONFGATE_TOOLCHAIN_TAG of the library's build
+  const confgate_class_descriptor* classes;
+};
+
+typedef const confgate_library_descriptor* (*confgate_plugin_entry_fn)(void);
 
 }  // extern "C"

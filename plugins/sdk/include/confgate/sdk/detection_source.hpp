@@ -27,10 +27,12 @@ struct ImageView {
 
 enum class SourceStatus : std::uint8_t { kFrame, kEnd, kError };
 
-/// configure() opens the source (may throw ConfigError). next() produces the
-/// next frame; on failure it returns kError with the reason in
-/// error_message(). A next() that throws is caught by the runtime and ends
-/// the stream with the exception's message as the error.
+/// configure() opens the source (may throw ConfigError).
+///
+/// Hot-path contract (the same for every family): next() does not throw,
+/// and reports failure in-band: kError, with the reason in error_message().
+/// A throw is handled as that kError (the stream ends with the exception's
+/// message as the error).
 class DetectionSource {
  public:
   virtual ~DetectionSource() = default;

@@ -1,6 +1,12 @@
-// CONFGATE_EXPORT_PLUGIN: the one line a plugin library adds to become
-// loadable. It emits the library's single exported C entry point and the
-// thunks that keep every C++ exception inside the plugin.
+// The one line a plugin library adds to become loadable:
+//   CONFGATE_EXPORT_PLUGIN(Class, Interface, "lab/Name", "what it does", kParams)
+// or, for a library of several classes,
+//   CONFGATE_EXPORT_PLUGINS(
+//       CONFGATE_PLUGIN_CLASS(ProxyA, confgate::sdk::ReliabilityProxy, "lab/A", "...", kParamsA),
+//       CONFGATE_PLUGIN_CLASS(PolicyB, confgate::sdk::HoldPolicy, "lab/B", "...", kParamsB))
+// Either emits the library's single exported C entry point (its descriptor
+// table, with the ABI version and the toolchain tag) and the thunks that
+// keep every C++ exception inside the plugin. Use one of them once per library.
 #pragma once
 
 #include <cstddef>
@@ -11,6 +17,7 @@
 #include "confgate/sdk/abi.hpp"
 #include "confgate/sdk/family.hpp"
 #include "confgate/sdk/parameters.hpp"
+#include "confgate/sdk/toolchain.hpp"
 
 namespace confgate::sdk::detail {
 
@@ -52,11 +59,10 @@ void destroy_thunk(void* instance) noexcept {
 }
 
 template <typename Class, typename Base>
-confgate_plugin_descriptor make_descriptor(const char* class_name, const char* description,
-                                           std::span<const confgate_param_spec> params) noexcept {
+constexpr confgate_class_descriptor make_class(const char* class_name, const char* description,
+                                               std::span<const confgate_param_spec> params) noexcept {
   static_assert(std::is_base_of_v<Base, Class>, "plugin class must derive from its interface");
-  return confgate_plugin_descriptor{
-      CONFGATE_PLUGIN_ABI_VERSION,
+  return confgate_class_descriptor{
       FamilyTraits<Base>::family,
       class_name,
       FamilyTraits<Base>::base_class_type,
@@ -72,19 +78,24 @@ confgate_plugin_descriptor make_descriptor(const char* class_name, const char* d
 }  // namespace confgate::sdk::detail
 
 namespace confgate::sdk {
-/// PARAMS argument of CONFGATE_EXPORT_PLUGIN for a plugin without parameters.
+/// PARAMS argument for a plugin class without parameters.
 inline constexpr std::span<const confgate_param_spec> no_parameters{};
 }  // namespace confgate::sdk
 
-/// CONFGATE_EXPORT_PLUGIN(MyProxy, confgate::sdk::ReliabilityProxy,
-///                        "mylab/MyProxy", "What it judges", kMyParams)
-/// PARAMS is an array of confgate_param_spec, or confgate::sdk::no_parameters. Use once per
-/// library.
-#define CONFGATE_EXPORT_PLUGIN(CLASS, BASE, CLASS_NAME, DESCRIPTION, PARAMS)                        \
-  extern "C" __attribute__((visibility("default"))) const confgate_plugin_descriptor*              \
-  confgate_plugin_entry(void) {                                                                    \
-    static const confgate_plugin_descriptor descriptor =                                           \
-        ::confgate::sdk::detail::make_descriptor<CLASS, BASE>(CLASS_NAME, DESCRIPTION,             \
-                                                               std::span<const confgate_param_spec>(PARAMS)); \
-    return &descriptor;                                                                            \
+/// One entry of CONFGATE_EXPORT_PLUGINS. PARAMS is an array of
+/// confgate_param_spec, or confgate::sdk::no_parameters.
+#define CONFGATE_PLUGIN_CLASS(CLASS, BASE, CLASS_NAME, DESCRIPTION, PARAMS) \
+  ::confgate::sdk::detail::make_class<CLASS, BASE>(CLASS_NAME, DESCRIPTION, std::span<const confgate_param_spec>(PARAMS))
+
+#define CONFGATE_EXPORT_PLUGINS(...)                                                                      \
+  extern "C" __attribute__((visibility("default"))) const confgate_library_descriptor*                   \
+  confgate_plugin_entry(void) {                                                                          \
+    static const confgate_class_descriptor classes[] = {__VA_ARGS__};                                    \
+    static const confgate_library_descriptor library{                                                    \
+        CONFGATE_PLUGIN_ABI_VERSION, static_cast<std::uint32_t>(sizeof(classes) / sizeof(classes[0])),   \
+        CONFGATE_TOOLCHAIN_TAG, classes};                                                                \
+    return &library;                                                                                     \
   }
+
+#define CONFGATE_EXPORT_PLUGIN(CLASS, BASE, CLASS_NAME, DESCRIPTION, PARAMS) \
+  CONFGATE_EXPORT_PLUGINS(CONFGATE_PLUGIN_CLASS(CLASS, BASE, CLASS_NAME, DESCRIPTION, PARAMS))

@@ -16,11 +16,13 @@ struct BoxFeatures {
   double aspect_ratio = 0.0;
 };
 
-/// configure() loads the model (may throw ConfigError naming the file);
-/// predict() returns the heading in degrees, or NaN when it cannot. It
-/// should not throw (wrapped runtimes such as OpenCV DNN might): the runtime
-/// treats a throw like NaN for that frame (HOLD) and counts the fault. The
-/// heading need not be wrapped; consumers wrap it.
+/// configure() loads the model (may throw ConfigError naming the file).
+///
+/// Hot-path contract (the same for every family): predict() neither throws
+/// nor allocates, and reports "cannot predict" in-band by returning NaN. A
+/// throw (wrapped runtimes such as OpenCV DNN might) is a fault: counted,
+/// and handled like NaN for that frame (HOLD, PLUGIN_FAULT). The heading
+/// need not be wrapped; the engine wraps it.
 class HeadingPredictor {
  public:
   virtual ~HeadingPredictor() = default;

@@ -1,25 +1,62 @@
-// Plugin family: what to issue while the gate HOLDs.
+// Plugin family: what command to issue, given the gate's decision.
 #pragma once
 
 #include <cstdint>
+#include <limits>
+#include <span>
 
+#include "confgate/sdk/decision.hpp"
+#include "confgate/sdk/observation.hpp"
 #include "confgate/sdk/parameters.hpp"
 
 namespace confgate::sdk {
 
-/// Called only on HOLD frames after the first frame of a stream. Angles in
-/// degrees; the result is wrapped to [-180, 180) by the engine.
-/// hold_count is the number of consecutive HOLD frames including this one
-/// (>= 1). configure() may throw ConfigError; hold() should neither throw nor
-/// allocate. The engine isolates a policy that throws or returns a
-/// non-finite heading: it repeats the previous command (freeze) for that
-/// frame and counts the fault.
+/// One proxy's verdict on this frame, under the gate config's id for it.
+struct ProxyReading {
+  const char* id = "";  // e.g. "stability"; valid for the engine's lifetime
+  double value = std::numeric_limits<double>::quiet_NaN();
+  bool ready = false;
+  bool pass = false;
+};
+
+/// Everything a policy may base the command on. Angles in degrees, wrapped
+/// to [-180, 180); times in seconds.
+struct PolicyContext {
+  const Observation* observation = nullptr;  // this frame (stamp, frame, features, score)
+  double dt = std::numeric_limits<double>::quiet_NaN();  // since the previous frame given to the policy; NaN if unknown
+  double prediction = 0.0;                   // p_t, finite
+  double previous_command = std::numeric_limits<double>::quiet_NaN();  // u_{t-1}; NaN iff !has_previous
+  bool has_previous = false;                 // false on a stream's first frame with a prediction
+  Action action = Action::kHold;             // the gate's decision: kExecute or kHold
+  Reason reason = Reason::kExecuted;         // kExecuted, kProxyFailed, kNotReady or kDebouncing
+  std::uint32_t hold_count = 0;              // consecutive non-EXECUTE frames including this one; 0 on EXECUTE
+  std::span<const ProxyReading> verdicts;    // one per configured proxy, in gate order
+};
+
+/// Called on every frame that has a prediction (EXECUTE and HOLD alike),
+/// after the proxies; returns the command u_t, which the engine wraps. The
+/// paper's semantics are one possible policy: u_t = p_t on EXECUTE and on a
+/// stream's first frame, a HOLD rule otherwise. Frames without a prediction
+/// (stale, rejected input) repeat the last command without a call.
+///
+/// Hot-path contract (the same for every family): issue() neither throws
+/// nor allocates, and reports "no usable command" in-band by returning a
+/// non-finite value. Either way, a throw or a non-finite result, the engine
+/// counts a fault and HOLDs on the previous command for that frame.
+/// configure() runs off the hot path and may throw ConfigError.
 class HoldPolicy {
  public:
   virtual ~HoldPolicy() = default;
   virtual void configure(const ParameterSet& parameters) = 0;
+  /// Forget the stream: called before a new stream and after a fault.
   virtual void reset() noexcept {}
-  virtual double hold(double previous_command, double prediction, std::uint32_t hold_count) = 0;
+  virtual double issue(const PolicyContext& context) = 0;
 };
+
+/// The paper's rule for frames the policy does not shape: the prediction on
+/// EXECUTE and on a stream's first frame (u_1 = p_1).
+inline bool issues_prediction(const PolicyContext& context) noexcept {
+  return context.action == Action::kExecute || !context.has_previous;
+}
 
 }  // namespace confgate::sdk

@@ -18,11 +18,14 @@ struct ProxyVerdict {
 
 /// One instance serves one stream: per-stream state (e.g. a window) lives in
 /// the instance. configure() runs once, off the hot path, and may throw
-/// ConfigError; evaluate() is the hot path and should neither throw nor
-/// allocate. The engine isolates a proxy that throws anyway or returns a
-/// ready verdict with a non-finite value: the frame fails that proxy (so the
-/// gate HOLDs), a thrower is reset(), and the fault is counted and reported.
-/// Declare your override noexcept when it cannot throw.
+/// ConfigError.
+///
+/// Hot-path contract (the same for every family): evaluate() neither throws
+/// nor allocates, and reports "cannot judge" in-band: a verdict that is not
+/// ready, or that fails. A throw, or a ready verdict with a non-finite
+/// value, is a fault: the engine counts it, fails the proxy for that frame
+/// (the gate HOLDs) and reset()s a thrower. Declare the override noexcept
+/// when it cannot throw.
 class ReliabilityProxy {
  public:
   virtual ~ReliabilityProxy() = default;

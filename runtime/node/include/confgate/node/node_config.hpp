@@ -72,6 +72,7 @@ struct CameraStage {
 struct GateStage {
   std::vector<std::string> namespaces{"uav1"};
   std::filesystem::path config;  // empty: default gate
+  std::optional<std::uint32_t> debounce_frames;  // overrides the gate config's
   std::optional<PredictorSpec> predictor;
   double stale_timeout_s = 0.5;
   double status_period_s = 0.2;

@@ -1,11 +1,12 @@
-// Example plugin: a centroid-jump proxy. A box centre that moves more than
+// Example proxy: a centroid jump. A box centre that moves more than
 // max_jump (in normalised image units) between consecutive frames suggests a
 // detector glitch or a switch to another object, so the heading predicted
 // from it should not be executed.
+#pragma once
+
 #include <cmath>
 #include <limits>
 
-#include <confgate/sdk/export.hpp>
 #include <confgate/sdk/reliability_proxy.hpp>
 
 namespace example {
@@ -42,16 +43,4 @@ class CentroidJumpProxy final : public confgate::sdk::ReliabilityProxy {
   bool has_previous_ = false;
 };
 
-namespace {
-const confgate_param_spec kParams[] = {
-    {"max_jump", CONFGATE_PARAM_NUMBER, "0.05", "image widths",
-     "Largest centroid displacement between consecutive frames that still passes.", 0.0,
-     std::numeric_limits<double>::infinity()},
-};
-}  // namespace
-
 }  // namespace example
-
-CONFGATE_EXPORT_PLUGIN(example::CentroidJumpProxy, confgate::sdk::ReliabilityProxy, "example/CentroidJumpProxy",
-                       "Fails frames whose centroid jumped more than max_jump since the previous frame.",
-                       example::kParams)
