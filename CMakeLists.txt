@@ -37,6 +37,9 @@ find_package(CLI11 REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio video calib3d ml dnn)
 find_package(fastrtps 2.9 REQUIRED)
 find_package(fastcdr REQUIRED)
+find_package(Threads REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
 include(cmake/ConfgatePlugin.cmake)
 
@@ -45,6 +48,9 @@ add_subdirectory(plugins)
 add_subdirectory(proxies)
 add_subdirectory(policies)
 add_subdirectory(runtime)
+
+# Measurement commands (confgate-bench), apart from the product CLI.
+add_subdirectory(bench/commands)
 
 if(CONFGATE_BUILD_TESTS)
   enable_testing()

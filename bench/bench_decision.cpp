@@ -16,9 +16,9 @@
 #include <random>
 #include <vector>
 
-#include "confgate/runtime/gate_builder.hpp"
-#include "confgate/runtime/gate_config.hpp"
-#include "confgate/runtime/loader.hpp"
+#include "confgate/core/gate_builder.hpp"
+#include "confgate/core/gate_config.hpp"
+#include "confgate/core/loader.hpp"
 #include "confgate/sdk/angles.hpp"
 
 namespace {

@@ -29,7 +29,8 @@ peer = subprocess.run(["/usr/bin/python3", os.path.join(here, "eval_numpy_peer.p
                       check=True, capture_output=True, text=True).stdout
 theirs = time.perf_counter() - t0
 print(f"protocol: {trials} trials x 11 noise levels + clean, 4 gates x 2 policies, ANN re-run, 16x16 calibration grid")
-print(f"confgate eval:      {ours:8.2f} s   (tau_area={j['tau_area']:.6g}, tau_sigma={j['tau_sigma']:.6g}; "
+print(f"confgate eval:      {ours:8.2f} s   (tau_area={j['thresholds']['area']['value']:.6g}, "
+      f"tau_sigma={j['thresholds']['stability']['value']:.6g}; "
       f"clean full blend exec_frac={row['exec_frac']:.6f} mae_issued={row['mae_issued']:.6f})")
 print(f"NumPy/pandas peer:  {theirs:8.2f} s   ({' '.join(peer.split()[:2])}; {peer.splitlines()[1]})")
 print(f"ratio: confgate is {theirs / ours:.1f}x faster (target >= 50x)")

@@ -12,7 +12,6 @@ confgate_add_plugin(confgate_score_proxy
   MANIFEST score/confgate_score_proxy.xml
   INSTALL_DESTINATION ${CONFGATE_PLUGIN_SUBDIR})
 # Eigen is header-only and private to the plugin: nothing of it crosses the ABI.
-find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 confgate_add_plugin(confgate_innovation_proxy
   SOURCES innovation/innovation_proxy.cpp
   MANIFEST innovation/confgate_innovation_proxy.xml

@@ -15,4 +15,4 @@ bash scripts/bootstrap.sh
 # timing-bound DDS process tests (kill, lossy link, netns, peers, security)
 # run in the plain build.
 ctest --test-dir build-asan -j "${CONFGATE_JOBS:-$(nproc)}" --output-on-failure \
-  -E "^(cli\.node|cli\.bench|faults\.kill|faults\.lossy_link|net\.|interop\.|security\.)"
+  -E "^(cli\.node|bench\.|faults\.kill|faults\.lossy_link|net\.|interop\.|security\.)"

@@ -17,29 +17,29 @@ add_executable(confgate_unit_tests
   proxies/test_innovation_proxy.cpp
   proxies/test_score_proxy.cpp
   proxies/test_stability_proxy.cpp
-  policies/test_freeze_hold.cpp
   policies/test_blend_hold.cpp
+  policies/test_freeze_hold.cpp
   policies/test_low_pass_hold.cpp
   policies/test_rate_limit_hold.cpp
-  runtime/test_calibration.cpp
-  runtime/test_csv.cpp
-  runtime/test_decision_engine.cpp
-  runtime/test_escalation.cpp
-  runtime/test_experiment.cpp
-  runtime/test_gate_config.cpp
-  runtime/test_gate_core.cpp
-  runtime/test_loader.cpp
-  runtime/test_manifest.cpp
-  runtime/test_metrics.cpp
-  runtime/test_normal_sampler.cpp
-  runtime/test_output_file.cpp
-  runtime/test_parameter_input.cpp
-  runtime/test_replay.cpp
-  runtime/test_replay_input.cpp
-  runtime/test_sample_validation.cpp
-  runtime/test_statistics.cpp)
+  core/test_decision_engine.cpp
+  core/test_escalation.cpp
+  core/test_gate_config.cpp
+  core/test_gate_core.cpp
+  core/test_loader.cpp
+  core/test_manifest.cpp
+  core/test_metrics.cpp
+  core/test_parameter_input.cpp
+  core/test_sample_validation.cpp
+  io/test_csv.cpp
+  io/test_output_file.cpp
+  io/test_replay.cpp
+  io/test_replay_input.cpp
+  evaluation/test_calibration.cpp
+  evaluation/test_experiment.cpp
+  evaluation/test_normal_sampler.cpp
+  evaluation/test_statistics.cpp)
 target_include_directories(confgate_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(confgate_unit_tests PRIVATE confgate_runtime confgate_vision confgate_ann_model GTest::gmock GTest::gtest GTest::gtest_main ${CMAKE_DL_LIBS})
+target_link_libraries(confgate_unit_tests PRIVATE confgate_evaluation nlohmann_json::nlohmann_json confgate_vision confgate_ann_model GTest::gmock GTest::gtest GTest::gtest_main ${CMAKE_DL_LIBS})
 target_compile_definitions(confgate_unit_tests PRIVATE
   CONFGATE_TEST_PLUGIN_DIR="${CONFGATE_BUILD_PLUGIN_DIR}"
   CONFGATE_TEST_FIXTURE_DIR="${CONFGATE_FIXTURE_DIR}"
@@ -50,9 +50,9 @@ gtest_discover_tests(confgate_unit_tests DISCOVERY_TIMEOUT 30)
 
 # The DDS layer: keystore documents, security properties, the impaired link.
 add_executable(confgate_dds_tests
-  runtime/dds/test_impaired_transport.cpp
-  runtime/dds/test_keystore.cpp
-  runtime/dds/test_security.cpp)
+  dds/test_impaired_transport.cpp
+  dds/test_keystore.cpp
+  dds/test_security.cpp)
 target_link_libraries(confgate_dds_tests PRIVATE confgate_dds GTest::gtest GTest::gtest_main)
 confgate_set_warnings(confgate_dds_tests)
 # Fast DDS 2.9 itself deletes its StatisticsReaderImpl through a base of
@@ -138,9 +138,9 @@ add_test(NAME interop.cyclone_peer
           $<TARGET_FILE:confgate_cyclone_peer> $<TARGET_FILE:confgate_cyclone_commander>)
 set_tests_properties(interop.cyclone_peer PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE)
 
-add_test(NAME cli.bench
-  COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_bench_cli.py $<TARGET_FILE:confgate>)
-set_tests_properties(cli.bench PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+add_test(NAME bench.dds_commands
+  COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/bench/test_dds_bench.py $<TARGET_FILE:confgate-bench>)
+set_tests_properties(bench.dds_commands PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
 add_test(NAME faults.kill
   COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/faults/test_kill.py $<TARGET_FILE:confgate>)
 set_tests_properties(faults.kill PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE)
@@ -159,7 +159,8 @@ add_test(NAME faults.lossy_link
   COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/faults/test_lossy_link.py $<TARGET_FILE:confgate>)
 set_tests_properties(faults.lossy_link PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE)
 add_test(NAME security.dds_security
-  COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/security/test_dds_security.py $<TARGET_FILE:confgate>)
+  COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/security/test_dds_security.py $<TARGET_FILE:confgate>
+          $<TARGET_FILE:confgate-bench>)
 set_tests_properties(security.dds_security PROPERTIES TIMEOUT 240 RUN_SERIAL TRUE)
 add_test(NAME faults.plugin_isolation
   COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/faults/test_plugin_isolation.py $<TARGET_FILE:confgate>

@@ -10,7 +10,7 @@
 
 #include <gtest/gtest.h>
 
-#include "confgate/runtime/loader.hpp"
+#include "confgate/core/loader.hpp"
 #include "confgate/sdk/hold_policy.hpp"
 #include "confgate/sdk/reliability_proxy.hpp"
 

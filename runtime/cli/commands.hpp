@@ -14,7 +14,6 @@ void add_dataset_command(CLI::App& app);
 void add_eval_command(CLI::App& app);
 void add_node_command(CLI::App& app);
 void add_demo_command(CLI::App& app);
-void add_bench_command(CLI::App& app);
 void add_security_command(CLI::App& app);
 
 }  // namespace confgate::cli

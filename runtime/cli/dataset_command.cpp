@@ -5,7 +5,7 @@
 #include <string>
 
 #include "commands.hpp"
-#include "confgate/runtime/dut_import.hpp"
+#include "confgate/io/dut_import.hpp"
 
 namespace confgate::cli {
 

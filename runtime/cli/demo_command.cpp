@@ -15,9 +15,11 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "commands.hpp"
 #include "confgate/dds/keystore.hpp"
-#include "confgate/runtime/csv.hpp"
+#include "confgate/io/csv.hpp"
 
 extern char** environ;
 
@@ -54,13 +56,15 @@ pid_t spawn(const std::string& self, const fs::path& config, const fs::path& log
   return pid;
 }
 
-// Minimal number lookup in our own flat report JSON: "key": value.
-double field(const std::string& json, const std::string& key) {
-  const auto at = json.find("\"" + key + "\": ");
-  if (at == std::string::npos) return std::nan("");
-  const auto value = runtime::parse_double(std::string_view(json).substr(at + key.size() + 4, 24).substr(
-      0, json.substr(at + key.size() + 4, 24).find_first_of(",}")));
-  return value ? *value : std::nan("");
+// A number from a node report (JSON), NaN when absent or null.
+double field(const nlohmann::json& report, const nlohmann::json::json_pointer& where) {
+  return report.contains(where) && report.at(where).is_number() ? report.at(where).get<double>() : std::nan("");
+}
+
+nlohmann::json read_report(const fs::path& file) {
+  std::ifstream in(file);
+  nlohmann::json report = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+  return report.is_discarded() ? nlohmann::json() : report;
 }
 
 void run(const DemoOptions& o) {
@@ -105,17 +109,14 @@ void run(const DemoOptions& o) {
     waitpid(pid, &status, 0);
     failures += !(WIFEXITED(status) && WEXITSTATUS(status) == 0);
   }
-  const auto slurp = [&](const char* name) {
-    std::ifstream in(out / name);
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
-  };
-  const std::string uav_r = slurp("uav_report.json"), gate_r = slurp("gate_report.json"), ugv_r = slurp("ugv_report.json");
-  if (failures || uav_r.empty() || gate_r.empty() || ugv_r.empty())
+  const nlohmann::json uav_r = read_report(out / "uav_report.json"), gate_r = read_report(out / "gate_report.json"),
+                       ugv_r = read_report(out / "ugv_report.json");
+  if (failures || uav_r.is_null() || gate_r.is_null() || ugv_r.is_null())
     throw std::runtime_error("a node failed; see " + out.string() + "/{uav,gate,ugv}.log");
-  const double published = field(uav_r, "published"), received = field(gate_r, "received"),
-               commands = field(ugv_r, "received"), lost = field(ugv_r, "lost");
+  using ptr = nlohmann::json::json_pointer;
+  const ptr gate0("/gate/0");
+  const double published = field(uav_r, ptr("/camera/published")), received = field(gate_r, gate0 / "received"),
+               commands = field(ugv_r, ptr("/consumer/received")), lost = field(ugv_r, ptr("/consumer/lost"));
   std::ostringstream report;
   char line[256];
   report << "# confgate demo report\n\n";
@@ -125,21 +126,20 @@ void run(const DemoOptions& o) {
   std::snprintf(line, sizeof line, "| commands received (UGV) | %.0f (lost on the reliable topic: %.0f) |\n", commands, lost);
   report << line;
   std::snprintf(line, sizeof line, "| executed fraction | %.4f |\n| issued MAE vs ground truth | %.4f deg |\n",
-                field(gate_r, "exec_frac"), field(gate_r, "mae_issued"));
+                field(gate_r, gate0 / "exec_frac"), field(gate_r, gate0 / "mae_issued"));
   report << line;
   std::snprintf(line, sizeof line, "| prediction MAE | %.4f deg |\n| end-to-end latency p50 / p99 | %.3f / %.3f ms |\n",
-                field(gate_r, "mae_pred"), field(ugv_r, "p50"), field(ugv_r, "p99"));
+                field(gate_r, gate0 / "mae_pred"), field(ugv_r, ptr("/consumer/latency_ms/p50")),
+                field(ugv_r, ptr("/consumer/latency_ms/p99")));
   report << line;
-  std::snprintf(line, sizeof line, "| UGV safe-behaviour entries | %.0f |\n", field(ugv_r, "safe_entries"));
+  std::snprintf(line, sizeof line, "| UGV safe-behaviour entries | %.0f |\n", field(ugv_r, ptr("/consumer/safe_entries")));
   report << line
          << "\nThe UGV enters its safe behaviour (keep the last heading) when no command arrives for 0.3 s: "
             "expect one entry when the camera stops (the gate turns the stream STALE after 0.5 s and then "
             "HOLDs every 0.2 s, which ends it) and one when the gate stops.\n"
          << "\nRaw reports: uav_report.json, gate_report.json, ugv_report.json; logs: *.log\n";
   write(out / "demo_report.md", report.str());
-  write(out / "demo_report.json", "{\"uav\": " + uav_r.substr(0, uav_r.find_last_not_of("\n") + 1) + ", \"gate\": " +
-                                      gate_r.substr(0, gate_r.find_last_not_of("\n") + 1) + ", \"ugv\": " +
-                                      ugv_r.substr(0, ugv_r.find_last_not_of("\n") + 1) + "}\n");
+  write(out / "demo_report.json", nlohmann::json{{"uav", uav_r}, {"gate", gate_r}, {"ugv", ugv_r}}.dump(2) + "\n");
   std::printf("%s", report.str().c_str());
   std::printf("-> %s/demo_report.md\n", out.c_str());
 }

@@ -8,12 +8,12 @@
 #include <string>
 
 #include "commands.hpp"
-#include "confgate/runtime/output_file.hpp"
-#include "confgate/runtime/csv.hpp"
-#include "confgate/runtime/eval_report.hpp"
-#include "confgate/runtime/evaluation.hpp"
-#include "confgate/runtime/experiment.hpp"
-#include "confgate/runtime/loader.hpp"
+#include "confgate/io/output_file.hpp"
+#include "confgate/io/csv.hpp"
+#include "confgate/evaluation/eval_report.hpp"
+#include "confgate/evaluation/evaluation.hpp"
+#include "confgate/evaluation/experiment.hpp"
+#include "confgate/core/loader.hpp"
 
 namespace confgate::cli {
 namespace {

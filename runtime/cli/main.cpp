@@ -19,7 +19,6 @@ int main(int argc, char** argv) {
   confgate::cli::add_eval_command(app);
   confgate::cli::add_node_command(app);
   confgate::cli::add_demo_command(app);
-  confgate::cli::add_bench_command(app);
   confgate::cli::add_security_command(app);
   try {
     app.parse(argc, argv);

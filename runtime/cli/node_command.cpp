@@ -21,10 +21,12 @@
 #include <thread>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "commands.hpp"
 #include "confgate/node/node.hpp"
 #include "confgate/node/node_config.hpp"
-#include "confgate/runtime/csv.hpp"
+#include "confgate/io/csv.hpp"
 
 namespace confgate::cli {
 namespace {
@@ -54,27 +56,21 @@ double seconds_since(std::chrono::steady_clock::time_point t) {
 // The report gains {"supervisor": ...}; a child that left none gets one written.
 void record_supervision(const node::NodeConfig& config, int restarts, int max_restarts, const std::vector<Crash>& crashes,
                         const std::string& outcome) {
-  std::ostringstream s;
-  s << "\"supervisor\": {\"restarts\": " << restarts << ", \"max_restarts\": " << max_restarts << ", \"outcome\": \""
-    << outcome << "\", \"crashes\": [";
-  for (std::size_t i = 0; i < crashes.size(); ++i)
-    s << (i ? ", " : "") << "{\"signal\": " << crashes[i].signal << ", \"after_s\": " << runtime::format_double(crashes[i].after_s)
-      << "}";
-  s << "]}";
-  std::fprintf(stderr, "confgate node: supervisor: %s\n", s.str().c_str());
+  nlohmann::ordered_json supervisor{{"restarts", restarts}, {"max_restarts", max_restarts}, {"outcome", outcome},
+                                    {"crashes", nlohmann::ordered_json::array()}};
+  for (const Crash& c : crashes) supervisor["crashes"].push_back({{"signal", c.signal}, {"after_s", c.after_s}});
+  std::fprintf(stderr, "confgate node: supervisor: %s\n", supervisor.dump().c_str());
   if (config.report.empty()) return;
-  std::string report;
+  nlohmann::ordered_json report;
   {
     std::ifstream in(config.report);
-    std::stringstream text;
-    text << in.rdbuf();
-    report = text.str();
+    report = nlohmann::ordered_json::parse(in, nullptr, /*allow_exceptions=*/false);
   }
-  while (!report.empty() && (report.back() == '\n' || report.back() == ' ')) report.pop_back();
-  if (report.size() >= 2 && report.back() == '}') report = report.substr(0, report.size() - 1) + ", " + s.str() + "}";
-  else report = "{\"node\": \"" + config.name + "\", " + s.str() + "}";
+  // A child that crashed before writing leaves no (or half a) report: start one.
+  if (report.is_discarded() || !report.is_object()) report = {{"node", config.name}};
+  report["supervisor"] = supervisor;
   runtime::OutputFile out(config.report);
-  out.stream() << report << "\n";
+  out.stream() << report.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace) << "\n";
   out.commit();
 }
 

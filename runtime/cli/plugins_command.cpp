@@ -4,8 +4,8 @@
 #include <string>
 
 #include "commands.hpp"
-#include "confgate/runtime/csv.hpp"
-#include "confgate/runtime/loader.hpp"
+#include "confgate/io/csv.hpp"
+#include "confgate/core/loader.hpp"
 #include "confgate/sdk/family.hpp"
 
 namespace confgate::cli {

@@ -6,11 +6,11 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "confgate/runtime/output_file.hpp"
-#include "confgate/runtime/csv.hpp"
-#include "confgate/runtime/loader.hpp"
-#include "confgate/runtime/predictor_runner.hpp"
-#include "confgate/runtime/replay_input.hpp"
+#include "confgate/io/output_file.hpp"
+#include "confgate/io/csv.hpp"
+#include "confgate/core/loader.hpp"
+#include "confgate/io/predictor_runner.hpp"
+#include "confgate/io/replay_input.hpp"
 #include "confgate/sdk/angles.hpp"
 
 namespace confgate::cli {

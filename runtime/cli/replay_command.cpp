@@ -5,15 +5,15 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "confgate/runtime/csv.hpp"
-#include "confgate/runtime/gate_builder.hpp"
-#include "confgate/runtime/gate_config.hpp"
-#include "confgate/runtime/loader.hpp"
-#include "confgate/runtime/output_file.hpp"
-#include "confgate/runtime/paths.hpp"
-#include "confgate/runtime/predictor_runner.hpp"
-#include "confgate/runtime/replay.hpp"
-#include "confgate/runtime/replay_input.hpp"
+#include "confgate/io/csv.hpp"
+#include "confgate/core/gate_builder.hpp"
+#include "confgate/core/gate_config.hpp"
+#include "confgate/core/loader.hpp"
+#include "confgate/io/output_file.hpp"
+#include "confgate/core/paths.hpp"
+#include "confgate/io/predictor_runner.hpp"
+#include "confgate/io/replay.hpp"
+#include "confgate/io/replay_input.hpp"
 
 namespace confgate::cli {
 namespace {

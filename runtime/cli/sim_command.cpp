@@ -13,14 +13,14 @@
 #include <dlfcn.h>
 
 #include "commands.hpp"
-#include "confgate/runtime/output_file.hpp"
-#include "confgate/runtime/csv.hpp"
-#include "confgate/runtime/features.hpp"
-#include "confgate/runtime/gate_builder.hpp"
-#include "confgate/runtime/loader.hpp"
-#include "confgate/runtime/paths.hpp"
+#include "confgate/io/output_file.hpp"
+#include "confgate/io/csv.hpp"
+#include "confgate/core/features.hpp"
+#include "confgate/core/gate_builder.hpp"
+#include "confgate/core/loader.hpp"
+#include "confgate/core/paths.hpp"
 #include "frame_renderer.hpp"
-#include "confgate/runtime/predictor_runner.hpp"
+#include "confgate/io/predictor_runner.hpp"
 #include "confgate/sdk/angles.hpp"
 #include "confgate/sdk/detection_source.hpp"
 

@@ -11,11 +11,11 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "confgate/runtime/output_file.hpp"
+#include "confgate/io/output_file.hpp"
 #include "confgate/predictors/ann_model.hpp"
-#include "confgate/runtime/input_error.hpp"
-#include "confgate/runtime/replay_input.hpp"
-#include "confgate/runtime/split.hpp"
+#include "confgate/core/input_error.hpp"
+#include "confgate/io/replay_input.hpp"
+#include "confgate/evaluation/split.hpp"
 #include "confgate/sdk/angles.hpp"
 
 namespace confgate::cli {

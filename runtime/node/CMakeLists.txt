@@ -4,5 +4,5 @@ add_library(confgate_node STATIC src/node.cpp src/node_config.cpp src/camera_sta
   src/consumer_stage.cpp)
 set_target_properties(confgate_node PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(confgate_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(confgate_node PUBLIC confgate_runtime confgate_dds PRIVATE yaml-cpp Threads::Threads)
+target_link_libraries(confgate_node PUBLIC confgate_io confgate_dds PRIVATE confgate_yaml_support nlohmann_json::nlohmann_json Threads::Threads)
 confgate_set_warnings(confgate_node)

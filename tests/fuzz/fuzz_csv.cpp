@@ -3,8 +3,8 @@
 #include <cmath>
 #include <cstdlib>
 
-#include "confgate/runtime/input_error.hpp"
-#include "confgate/runtime/replay_input.hpp"
+#include "confgate/core/input_error.hpp"
+#include "confgate/io/replay_input.hpp"
 #include "fuzz_support.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

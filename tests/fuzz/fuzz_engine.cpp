@@ -6,15 +6,19 @@
 //   no ready verdict with a non-finite value passes;
 // - commands: finite and in [-180, 180) exactly when there is one, NaN
 //   otherwise; hold counts 0 on EXECUTE and previous + 1 otherwise;
-// - the engine's batch path agrees with step() frame by frame.
+// - the engine's batch path, and the evaluation's judge-once path, agree
+//   with step() frame by frame.
+// Three gates: the paper's full gate with blend and with freeze, and one of
+// the plugins beyond the paper (score, innovation; debounce 3; rate limit).
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <vector>
 
-#include "confgate/runtime/gate_builder.hpp"
-#include "confgate/runtime/gate_core.hpp"
-#include "confgate/runtime/loader.hpp"
+#include "confgate/core/gate_builder.hpp"
+#include "confgate/core/gate_core.hpp"
+#include "confgate/core/loader.hpp"
+#include "confgate/sdk/reliability_proxy.hpp"
 
 namespace {
 using namespace confgate;
@@ -68,17 +72,33 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   // because libFuzzer keeps touching the coverage counters of every module it saw.
   struct Gate {
     runtime::GateCore core;
-    runtime::DecisionEngine single, batch;
+    runtime::DecisionEngine single, batch, judged;
+    std::vector<runtime::PluginPtr<sdk::ReliabilityProxy>> judges;
+    bool paper;
   };
   static std::vector<Gate> gates = [] {
-    std::vector<Gate> g;
+    std::vector<runtime::GateConfig> configs;
     for (const char* policy : {runtime::kBlendHoldClass, runtime::kFreezeHoldClass}) {
       runtime::GateConfig config = runtime::default_gate_config();
       runtime::select_hold_policy(config, policy);
+      configs.push_back(config);
+    }
+    runtime::GateConfig beyond;
+    beyond.proxies = {{"score", "confgate/ScoreProxy", {{"unknown_score", {"1", "fuzz"}}}, "fuzz"},
+                      {"innovation", "confgate/InnovationProxy", {}, "fuzz"},
+                      {"area", runtime::kAreaProxyClass, {}, "fuzz"}};
+    beyond.hold_policy = {"hold_policy", "confgate/RateLimitHold", {{"hold", {"blend", "fuzz"}}}, "fuzz"};
+    beyond.debounce_frames = 3;
+    configs.push_back(beyond);
+    std::vector<Gate> g;
+    for (const auto& config : configs) {
       runtime::GateCoreOptions options;  // the gate as replay runs it
       options.prediction_required = true;
+      std::vector<runtime::PluginPtr<sdk::ReliabilityProxy>> judges;
+      for (const auto& p : config.proxies) judges.push_back(loader().create<sdk::ReliabilityProxy>(p.class_name, p.parameters));
       g.push_back({runtime::GateCore(runtime::build_engine(loader(), config), nullptr, options),
-                   runtime::build_engine(loader(), config), runtime::build_engine(loader(), config)});
+                   runtime::build_engine(loader(), config), runtime::build_engine(loader(), config),
+                   runtime::build_engine(loader(), config), std::move(judges), config.debounce_frames == 1});
     }
     return g;
   }();
@@ -92,9 +112,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       if (d.action == runtime::Action::kExecute) {
         check(plainly_valid(s));
         check(out.judged);
-        const auto v = core.engine().verdicts();  // area, stability
-        check(std::isfinite(v[0].value) && v[0].value >= 0.025583);
-        check(std::isfinite(v[1].value) && v[1].value <= 0.256323);
+        const auto v = core.engine().verdicts();
+        for (const auto& x : v) check(x.ready && x.pass && std::isfinite(x.value));
+        if (g.paper) {  // area, stability
+          check(v[0].value >= 0.025583);
+          check(v[1].value <= 0.256323);
+        }
         check(d.hold_count == 0);
       } else {
         check(d.hold_count == previous_hold + 1);
@@ -116,12 +139,25 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
     g.single.reset();
     g.batch.reset();
-    std::vector<runtime::Decision> batch(frames.size());
+    g.judged.reset();
+    std::vector<runtime::Decision> batch(frames.size()), judged(frames.size());
     g.batch.step_batch(frames, batch);
+    std::vector<std::vector<sdk::ProxyVerdict>> columns(g.judges.size(), std::vector<sdk::ProxyVerdict>(frames.size()));
+    std::vector<const sdk::ProxyVerdict*> pointers;
+    for (std::size_t j = 0; j < g.judges.size(); ++j) {
+      g.judges[j]->reset();
+      runtime::DecisionEngine::judge_batch(*g.judges[j], frames, columns[j]);
+      pointers.push_back(columns[j].data());
+    }
+    g.judged.decide_batch(frames, pointers, judged);
+    const auto same = [](const runtime::Decision& a, const runtime::Decision& b) {
+      return a.reason == b.reason && a.action == b.action && a.hold_count == b.hold_count &&
+             (a.command == b.command || (std::isnan(a.command) && std::isnan(b.command)));
+    };
     for (std::size_t i = 0; i < frames.size(); ++i) {
       const runtime::Decision d = g.single.step(frames[i]);
-      check(d.reason == batch[i].reason && d.action == batch[i].action && d.hold_count == batch[i].hold_count);
-      check(d.command == batch[i].command || (std::isnan(d.command) && std::isnan(batch[i].command)));
+      check(same(d, batch[i]));
+      check(same(d, judged[i]));
       if (d.action == runtime::Action::kExecute) check(std::isfinite(frames[i].theta_hat));
     }
   }

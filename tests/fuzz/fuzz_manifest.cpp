@@ -2,8 +2,8 @@
 // with every required attribute, never a crash.
 #include <cstdlib>
 
-#include "confgate/runtime/loader_errors.hpp"
-#include "confgate/runtime/manifest.hpp"
+#include "confgate/core/loader_errors.hpp"
+#include "confgate/core/manifest.hpp"
 #include "fuzz_support.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -1,6 +1,6 @@
 #include <gtest/gtest.h>
 
-#include "confgate/runtime/loader.hpp"
+#include "confgate/core/loader.hpp"
 #include "test_support.hpp"
 
 namespace {

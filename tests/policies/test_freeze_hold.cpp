@@ -2,7 +2,7 @@
 
 #include <limits>
 
-#include "confgate/runtime/loader.hpp"
+#include "confgate/core/loader.hpp"
 #include "test_support.hpp"
 
 TEST(FreezeHold, RepeatsThePreviousCommand) {

@@ -5,7 +5,7 @@
 #include <limits>
 #include <optional>
 
-#include "confgate/runtime/loader.hpp"
+#include "confgate/core/loader.hpp"
 #include "test_support.hpp"
 
 namespace {

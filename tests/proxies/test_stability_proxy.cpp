@@ -3,7 +3,7 @@
 #include <cmath>
 #include <vector>
 
-#include "confgate/runtime/loader.hpp"
+#include "confgate/core/loader.hpp"
 #include "test_support.hpp"
 
 namespace {

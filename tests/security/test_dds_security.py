@@ -9,7 +9,7 @@
   unsecured control consumer does receive them (so the injection is real);
 - the latency cost of the secure profile against the plain one.
 Real processes on loopback, each test on its own domain. Usage:
-test_dds_security.py CONFGATE_BINARY"""
+test_dds_security.py CONFGATE_BINARY CONFGATE_BENCH_BINARY"""
 import json
 import os
 import re
@@ -23,6 +23,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 from node_processes import finish_all  # noqa: E402
 
 BINARY = sys.argv[1]
+BENCH = sys.argv[2]
 BASE_DOMAIN = 20 + (os.getpid() % 40) * 5
 
 CAMERA = ("  camera:\n    namespace: uav1\n    rate_hz: 30\n    source: {plugin: confgate/SimulatedCamera, frames: 100000}\n"
@@ -179,7 +180,7 @@ class Security(unittest.TestCase):
         self.assertIn("unknown role 'pilot'", r.stderr)
 
     def test_latency_cost_of_the_secure_profile(self):
-        r = subprocess.run([BINARY, "bench", "security", "--samples", "300", "--out", self.run_dir],
+        r = subprocess.run([BENCH, "security", "--samples", "300", "--out", self.run_dir],
                            capture_output=True, text=True, timeout=120)
         self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
         print(r.stdout)

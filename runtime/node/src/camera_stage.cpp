@@ -5,7 +5,7 @@
 #include <sstream>
 #include <thread>
 
-#include "confgate/runtime/features.hpp"
+#include "confgate/core/features.hpp"
 #include "stage_support.hpp"
 
 namespace confgate::node {
@@ -89,13 +89,14 @@ void Camera::run(const std::atomic<bool>& stop, double duration_s) {
   }
 }
 
-std::string Camera::report() const {
-  std::ostringstream o;
-  o << "{\"namespace\": \"" << escaped(stage_.ns) << "\", \"published\": " << published_ << ", \"no_box\": " << no_box_
-    << ", \"predictor_faults\": " << predictor_faults_ << ", \"last_predictor_error\": \""
-    << escaped(last_predictor_error_) << "\", \"waited_for_subscribers_s\": " << runtime::format_double(waited_s_)
-    << ", \"error\": \"" << escaped(error_) << "\"}";
-  return o.str();
+nlohmann::ordered_json Camera::report() const {
+  return {{"namespace", stage_.ns},
+          {"published", published_},
+          {"no_box", no_box_},
+          {"predictor_faults", predictor_faults_},
+          {"last_predictor_error", last_predictor_error_},
+          {"waited_for_subscribers_s", waited_s_},
+          {"error", error_}};
 }
 
 }  // namespace confgate::node

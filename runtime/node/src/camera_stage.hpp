@@ -2,12 +2,14 @@
 // rt/<ns>/detections at a fixed rate.
 #pragma once
 
+#include <nlohmann/json.hpp>
+
 #include <atomic>
 #include <string>
 
 #include "confgate/dds/endpoints.hpp"
 #include "confgate/node/node_config.hpp"
-#include "confgate/runtime/loader.hpp"
+#include "confgate/core/loader.hpp"
 #include "confgate/sdk/detection_source.hpp"
 #include "confgate/sdk/heading_predictor.hpp"
 #include "confgate_msgs/msg/DetectionPubSubTypes.h"
@@ -20,7 +22,7 @@ class Camera {
   /// Until the source ends or fails, stop is set, or duration_s has passed
   /// (counted from the first frame, after the subscriber wait).
   void run(const std::atomic<bool>& stop, double duration_s);
-  std::string report() const;
+  nlohmann::ordered_json report() const;
 
  private:
   void wait_for_subscribers(const std::atomic<bool>& stop);

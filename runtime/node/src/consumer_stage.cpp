@@ -148,36 +148,43 @@ void Consumer::write_command_log() {
   w.commit();
 }
 
-std::string Consumer::report() {
+nlohmann::ordered_json Consumer::report() {
   std::lock_guard lock(mutex_);
   std::vector<double> l = latencies_;
   std::sort(l.begin(), l.end());
   const auto pct = [&](double q) {
     return l.empty() ? kNaN : l[std::min(l.size() - 1, static_cast<std::size_t>(q * static_cast<double>(l.size())))];
   };
-  std::ostringstream o;
-  o << "{\"namespace\": \"" << escaped(stage_.ns) << "\", \"received\": " << received_ << ", \"fresh\": " << fresh_
-    << ", \"lost\": " << lost_ << ", \"first_sequence\": " << first_sequence_ << ", \"latency_ms\": {\"p50\": "
-    << num(pct(0.5)) << ", \"p99\": " << num(pct(0.99)) << ", \"max\": " << num(l.empty() ? kNaN : l.back())
-    << "}, \"safe_behaviour\": \"" << (stage_.stop_when_safe ? "stop" : "keep_heading") << "\", \"safe_entries\": "
-    << safe_entries_ << ", \"safe_entries_by_cause\": {\"deadline\": " << safe_entries_by_cause_[0]
-    << ", \"gate_safe\": " << safe_entries_by_cause_[1] << "}, \"safe_at_exit\": " << (safe_ ? "true" : "false")
-    << ", \"safe_seconds\": " << num(safe_seconds_) << ", \"safe_commands\": " << safe_commands_
-    << ", \"recoveries\": " << recoveries_ << ", \"deadline_misses\": " << reader_.deadline_misses()
-    << ", \"command_writers\": " << reader_.distinct_writers()
-    << ", \"matched_command_writers\": " << reader_.matched_writer_count()
-    << ", \"max_command_writers\": " << max_command_writers_ << ", \"extra_command_writer_guids\": [";
-  for (std::size_t g = 0; g < extra_writer_guids_.size(); ++g)
-    o << (g ? ", " : "") << "\"" << escaped(extra_writer_guids_[g]) << "\"";
-  o << "]"
-    << ", \"lost_on_topic\": " << reader_.sequence_gaps() << ", \"invalid_commands\": " << invalid_
-    << ", \"commands_by_reason\": {";
-  for (std::size_t r = 0; r < by_reason_.size(); ++r)
-    o << (r ? ", " : "") << "\"" << runtime::reason_name(static_cast<Reason>(r)) << "\": " << by_reason_[r];
-  o << "}, \"last_heading\": " << num(heading_) << ", \"yaw\": " << num(yaw_) << ", \"mean_yaw_tracking_error\": "
-    << num(tracking_samples_ ? tracking_error_sum_ / static_cast<double>(tracking_samples_) : kNaN)
-    << ", \"safe_events\": " << list(safe_events_) << ", \"recovery_events\": " << list(recovery_events_) << "}";
-  return o.str();
+  nlohmann::ordered_json by_reason = nlohmann::ordered_json::object();
+  for (std::size_t r = 0; r < by_reason_.size(); ++r) by_reason[runtime::reason_name(static_cast<Reason>(r))] = by_reason_[r];
+  nlohmann::ordered_json o;
+  o["namespace"] = stage_.ns;
+  o["received"] = received_;
+  o["fresh"] = fresh_;
+  o["lost"] = lost_;
+  o["first_sequence"] = first_sequence_;
+  o["latency_ms"] = {{"p50", num(pct(0.5))}, {"p99", num(pct(0.99))}, {"max", num(l.empty() ? kNaN : l.back())}};
+  o["safe_behaviour"] = stage_.stop_when_safe ? "stop" : "keep_heading";
+  o["safe_entries"] = safe_entries_;
+  o["safe_entries_by_cause"] = {{"deadline", safe_entries_by_cause_[0]}, {"gate_safe", safe_entries_by_cause_[1]}};
+  o["safe_at_exit"] = safe_;
+  o["safe_seconds"] = num(safe_seconds_);
+  o["safe_commands"] = safe_commands_;
+  o["recoveries"] = recoveries_;
+  o["deadline_misses"] = reader_.deadline_misses();
+  o["command_writers"] = reader_.distinct_writers();
+  o["matched_command_writers"] = reader_.matched_writer_count();
+  o["max_command_writers"] = max_command_writers_;
+  o["extra_command_writer_guids"] = extra_writer_guids_;
+  o["lost_on_topic"] = reader_.sequence_gaps();
+  o["invalid_commands"] = invalid_;
+  o["commands_by_reason"] = by_reason;
+  o["last_heading"] = num(heading_);
+  o["yaw"] = num(yaw_);
+  o["mean_yaw_tracking_error"] = num(tracking_samples_ ? tracking_error_sum_ / static_cast<double>(tracking_samples_) : kNaN);
+  o["safe_events"] = list(safe_events_);
+  o["recovery_events"] = list(recovery_events_);
+  return o;
 }
 
 }  // namespace confgate::node

@@ -10,6 +10,8 @@
 // heading) are counted and never applied.
 #pragma once
 
+#include <nlohmann/json.hpp>
+
 #include <array>
 #include <mutex>
 #include <string>
@@ -17,7 +19,7 @@
 
 #include "confgate/dds/endpoints.hpp"
 #include "confgate/node/node_config.hpp"
-#include "confgate/runtime/reason.hpp"
+#include "confgate/core/reason.hpp"
 #include "confgate_msgs/msg/HeadingCommandPubSubTypes.h"
 #include "stage_support.hpp"
 
@@ -29,7 +31,7 @@ class Consumer {
   void on_command(const confgate_msgs::msg::HeadingCommand& c);
   /// Deadline check and one step of the simulated vehicle.
   void tick();
-  std::string report();
+  nlohmann::ordered_json report();
   /// Writes node.consumer.command_log, when set.
   void write_command_log();
 

@@ -5,8 +5,8 @@
 #include <cstdio>
 #include <sstream>
 
-#include "confgate/runtime/gate_builder.hpp"
-#include "confgate/runtime/gate_config.hpp"
+#include "confgate/core/gate_builder.hpp"
+#include "confgate/core/gate_config.hpp"
 #include "confgate/node/wire_constants.hpp"
 
 namespace confgate::node {
@@ -371,68 +371,78 @@ void Gate::drain(double timeout_s) {
   }
 }
 
-std::string Gate::report() {
+nlohmann::ordered_json Gate::report() {
   const double steady_to_wall = wall_now() - steady_now();
   const auto wall_list = [&](const std::vector<double>& steady) {
     std::vector<double> w;
     for (double t : steady) w.push_back(t + steady_to_wall);
     return list(w);
   };
-  std::ostringstream o;
-  o << "[";
-  for (std::size_t i = 0; i < streams_.size(); ++i) {
-    Stream& s = *streams_[i];
+  nlohmann::ordered_json out = nlohmann::ordered_json::array();
+  for (auto& stream : streams_) {
+    Stream& s = *stream;
     // A worker stuck in a plugin holds the stream: wait a little, then report
     // what is readable without the lock.
     std::unique_lock lock(s.core_mutex, std::defer_lock);
     for (int tries = 0; tries < 50 && !lock.try_lock(); ++tries) std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    o << (i ? ", " : "") << "{\"namespace\": \"" << escaped(s.ns) << "\", \"executed\": " << s.executed
-      << ", \"held\": " << s.held << ", \"safe_commands\": " << s.safe_commands << ", \"rejected\": " << s.core_rejected + s.busy_rejected
-      << ", \"stale_periods\": " << s.stale_periods << ", \"plugin_hangs\": " << s.hangs
-      << ", \"timeout_commands\": " << s.timeout_commands << ", \"hang_events\": " << list(s.hang_events)
-      << ", \"unhang_events\": " << list(s.unhang_events) << ", \"hung_at_exit\": " << (lock.owns_lock() ? "false" : "true")
-      << ", \"input_writers\": " << s.input_writers << ", \"max_input_writers\": " << s.max_input_writers
-      << ", \"extra_input_writer_guids\": [";
-    for (std::size_t g = 0; g < s.extra_writer_guids.size(); ++g)
-      o << (g ? ", " : "") << "\"" << escaped(s.extra_writer_guids[g]) << "\"";
-    o << "]";
+    nlohmann::ordered_json o;
+    o["namespace"] = s.ns;
+    o["executed"] = s.executed.load();
+    o["held"] = s.held.load();
+    o["safe_commands"] = s.safe_commands.load();
+    o["rejected"] = s.core_rejected + s.busy_rejected;
+    o["stale_periods"] = s.stale_periods.load();
+    o["plugin_hangs"] = s.hangs;
+    o["timeout_commands"] = s.timeout_commands;
+    o["hang_events"] = list(s.hang_events);
+    o["unhang_events"] = list(s.unhang_events);
+    o["hung_at_exit"] = !lock.owns_lock();
+    o["input_writers"] = s.input_writers;
+    o["max_input_writers"] = s.max_input_writers;
+    o["extra_input_writer_guids"] = s.extra_writer_guids;
     {
       std::lock_guard publish_lock(s.publish_mutex);
-      o << ", \"commands_by_reason\": {";
+      nlohmann::ordered_json by_reason = nlohmann::ordered_json::object();
       for (std::size_t r = 0; r < kReasons; ++r)
-        o << (r ? ", " : "") << "\"" << runtime::reason_name(static_cast<runtime::Reason>(r)) << "\": "
-          << s.published_by_reason[r];
-      o << "}, \"escalation\": {\"after_s\": " << num(stage_.escalation.after_s)
-        << ", \"action\": \"" << (stage_.escalation.publish_safe ? "safe" : "warn")
-        << "\", \"resume_frames\": " << stage_.escalation.resume_frames
-        << ", \"escalations\": " << s.escalator.escalations() << ", \"recoveries\": " << s.escalator.recoveries()
-        << ", \"escalation_events\": " << wall_list(s.escalator.escalation_times())
-        << ", \"recovery_events\": " << wall_list(s.escalator.recovery_times())
-        << ", \"safe_at_exit\": " << (s.escalator.safe() ? "true" : "false") << "}";
+        by_reason[runtime::reason_name(static_cast<runtime::Reason>(r))] = s.published_by_reason[r];
+      o["commands_by_reason"] = by_reason;
+      o["escalation"] = {{"after_s", num(stage_.escalation.after_s)},
+                         {"action", stage_.escalation.publish_safe ? "safe" : "warn"},
+                         {"resume_frames", stage_.escalation.resume_frames},
+                         {"escalations", s.escalator.escalations()},
+                         {"recoveries", s.escalator.recoveries()},
+                         {"escalation_events", wall_list(s.escalator.escalation_times())},
+                         {"recovery_events", wall_list(s.escalator.recovery_times())},
+                         {"safe_at_exit", s.escalator.safe()}};
     }
     if (lock.owns_lock()) {
       const runtime::GateCore& core = *s.core;
       const runtime::GateCounters& c = core.counters();
       const auto m = s.metrics.result();
       const runtime::FaultCounts& f = core.engine().faults();
-      o << ", \"received\": " << c.received << ", \"rejected_by_reason\": {";
+      o["received"] = c.received;
+      nlohmann::ordered_json rejected = nlohmann::ordered_json::object();
       for (std::size_t r = 1; r < kRejections; ++r)
-        o << (r > 1 ? ", " : "") << "\"" << runtime::sample_rejection_key(static_cast<runtime::SampleRejection>(r))
-          << "\": " << c.rejected_by[r];
-      o << ", \"gate_busy\": " << s.busy_rejected.load();
-      o << "}, \"skipped_sequences\": " << c.skipped_sequences << ", \"plugin_faults\": {\"proxy_threw\": "
-        << f.proxy_threw << ", \"proxy_non_finite\": " << f.proxy_non_finite << ", \"policy_threw\": " << f.policy_threw
-        << ", \"policy_non_finite\": " << f.policy_non_finite << ", \"predictor\": " << c.predictor_faults
-        << ", \"frames\": " << c.fault_frames << "}, \"stale_commands\": " << c.stale_outputs
-        << ", \"source_restarts\": " << c.source_restarts << ", \"first_sequence\": " << c.first_sequence
-        << ", \"stale_events\": " << list(core.stale_events()) << ", \"resume_events\": " << list(core.resume_events())
-        << ", \"exec_frac\": " << num(m.exec_frac.value_or(kNaN)) << ", \"mae_issued\": "
-        << num(m.mae_issued.value_or(kNaN)) << ", \"mae_pred\": " << num(m.mae_pred.value_or(kNaN))
-        << ", \"last_error\": \"" << escaped(core.last_error()) << "\"";
+        rejected[runtime::sample_rejection_key(static_cast<runtime::SampleRejection>(r))] = c.rejected_by[r];
+      rejected["gate_busy"] = s.busy_rejected.load();
+      o["rejected_by_reason"] = rejected;
+      o["skipped_sequences"] = c.skipped_sequences;
+      o["plugin_faults"] = {{"proxy_threw", f.proxy_threw},         {"proxy_non_finite", f.proxy_non_finite},
+                            {"policy_threw", f.policy_threw},       {"policy_non_finite", f.policy_non_finite},
+                            {"predictor", c.predictor_faults},      {"frames", c.fault_frames}};
+      o["stale_commands"] = c.stale_outputs;
+      o["source_restarts"] = c.source_restarts;
+      o["first_sequence"] = c.first_sequence;
+      o["stale_events"] = list(core.stale_events());
+      o["resume_events"] = list(core.resume_events());
+      o["exec_frac"] = num(m.exec_frac.value_or(kNaN));
+      o["mae_issued"] = num(m.mae_issued.value_or(kNaN));
+      o["mae_pred"] = num(m.mae_pred.value_or(kNaN));
+      o["last_error"] = core.last_error();
     }
-    o << "}";
+    out.push_back(std::move(o));
   }
-  return o.str() + "]";
+  return out;
 }
 
 }  // namespace confgate::node

@@ -20,6 +20,8 @@
 //   until the plugin returns.
 #pragma once
 
+#include <nlohmann/json.hpp>
+
 #include <array>
 #include <atomic>
 #include <condition_variable>
@@ -33,10 +35,10 @@
 
 #include "confgate/dds/endpoints.hpp"
 #include "confgate/node/node_config.hpp"
-#include "confgate/runtime/escalation.hpp"
-#include "confgate/runtime/gate_core.hpp"
-#include "confgate/runtime/loader.hpp"
-#include "confgate/runtime/metrics.hpp"
+#include "confgate/core/escalation.hpp"
+#include "confgate/core/gate_core.hpp"
+#include "confgate/core/loader.hpp"
+#include "confgate/core/metrics.hpp"
 #include "confgate_msgs/msg/DetectionPubSubTypes.h"
 #include "confgate_msgs/msg/GateStatusPubSubTypes.h"
 #include "confgate_msgs/msg/HeadingCommandPubSubTypes.h"
@@ -64,7 +66,7 @@ class Gate {
   double status_period() const { return stage_.status_period_s; }
   /// At shutdown: give readers up to timeout_s to acknowledge the last commands.
   void drain(double timeout_s);
-  std::string report();
+  nlohmann::ordered_json report();
   /// Isolation inline: a plugin still running on a DDS thread after its
   /// budget. Fast DDS cannot delete that reader (or the participant) while
   /// the callback runs, so the node must end its process instead.

@@ -1,5 +1,7 @@
 #include "confgate/node/node.hpp"
 
+#include <nlohmann/json.hpp>
+
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
@@ -8,8 +10,8 @@
 
 #include "camera_stage.hpp"
 #include "confgate/dds/participant.hpp"
-#include "confgate/runtime/csv.hpp"
-#include "confgate/runtime/loader.hpp"
+#include "confgate/io/csv.hpp"
+#include "confgate/core/loader.hpp"
 #include "consumer_stage.hpp"
 #include "gate_stage.hpp"
 #include "stage_support.hpp"
@@ -60,17 +62,20 @@ std::string run_node(const NodeConfig& config, const std::atomic<bool>& stop) {
   }
   if (gate && !stuck) gate->drain(1.0);
 
-  std::ostringstream o;
-  o << "{\"node\": \"" << config.name << "\", \"seconds\": " << runtime::format_double(since(start));
-  if (camera) o << ", \"camera\": " << camera->report();
-  if (gate) o << ", \"gate\": " << gate->report();
-  if (consumer) o << ", \"consumer\": " << consumer->report();
+  nlohmann::ordered_json o;
+  o["node"] = config.name;
+  o["seconds"] = since(start);
+  if (camera) o["camera"] = camera->report();
+  if (gate) o["gate"] = gate->report();
+  if (consumer) o["consumer"] = consumer->report();
   if (const dds::ImpairmentCounters* c = participant.impairment_counters())
-    o << ", \"impairment\": {\"sent\": " << c->sent << ", \"send_dropped\": " << c->send_dropped
-      << ", \"received\": " << c->received << ", \"receive_dropped\": " << c->receive_dropped
-      << ", \"reordered\": " << c->reordered << "}";
-  o << "}";
-  const std::string report = o.str();
+    o["impairment"] = {{"sent", c->sent.load()},
+                       {"send_dropped", c->send_dropped.load()},
+                       {"received", c->received.load()},
+                       {"receive_dropped", c->receive_dropped.load()},
+                       {"reordered", c->reordered.load()}};
+  // Non-ASCII bytes that are not UTF-8 (a namespace, a plugin's message) are replaced, never thrown on.
+  const std::string report = o.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace);
   if (consumer) consumer->write_command_log();
   if (!config.report.empty()) {
     runtime::OutputFile w(config.report);

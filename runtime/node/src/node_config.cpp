@@ -6,11 +6,11 @@
 #include <limits>
 #include <set>
 
-#include "confgate/runtime/gate_config.hpp"
-#include "confgate/runtime/input_error.hpp"
+#include "confgate/core/gate_config.hpp"
+#include "confgate/core/input_error.hpp"
 #include "confgate/dds/participant.hpp"
-#include "confgate/runtime/output_file.hpp"
-#include "confgate/runtime/yaml_file.hpp"
+#include "confgate/io/output_file.hpp"
+#include "confgate/core/yaml_file.hpp"
 
 namespace confgate::node {
 namespace fs = std::filesystem;

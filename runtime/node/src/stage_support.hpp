@@ -3,6 +3,8 @@
 #pragma once
 
 #include <chrono>
+
+#include <nlohmann/json.hpp>
 #include <cmath>
 #include <exception>
 #include <limits>
@@ -11,11 +13,11 @@
 
 #include "builtin_interfaces/msg/Time.h"
 #include "confgate/node/node_config.hpp"
-#include "confgate/runtime/csv.hpp"
-#include "confgate/runtime/gate_core.hpp"
-#include "confgate/runtime/loader.hpp"
-#include "confgate/runtime/paths.hpp"
-#include "confgate/runtime/predictor_runner.hpp"
+#include "confgate/io/csv.hpp"
+#include "confgate/core/gate_core.hpp"
+#include "confgate/core/loader.hpp"
+#include "confgate/core/paths.hpp"
+#include "confgate/io/predictor_runner.hpp"
 #include "confgate/sdk/heading_predictor.hpp"
 
 namespace confgate::node::detail {
@@ -33,20 +35,11 @@ inline void set_stamp(builtin_interfaces::msg::Time& t, double s) {
   t.nanosec(static_cast<std::uint32_t>((s - whole) * 1e9));
 }
 inline double seconds(const builtin_interfaces::msg::Time& t) { return t.sec() + t.nanosec() * 1e-9; }
-inline std::string num(double v) { return std::isfinite(v) ? runtime::format_double(v) : std::string("null"); }
-inline std::string list(const std::vector<double>& v) {
-  std::string out = "[";
-  for (std::size_t i = 0; i < v.size(); ++i) out += (i ? ", " : "") + num(v[i]);
-  return out + "]";
-}
-/// JSON string contents: quotes, backslashes and control characters escaped.
-inline std::string escaped(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    if (static_cast<unsigned char>(c) < 0x20) c = ' ';
-    out += c;
-  }
+/// A report value: finite numbers as numbers, NaN/Inf as null.
+inline nlohmann::ordered_json num(double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(); }
+inline nlohmann::ordered_json list(const std::vector<double>& v) {
+  nlohmann::ordered_json out = nlohmann::ordered_json::array();
+  for (double x : v) out.push_back(num(x));
   return out;
 }
 

@@ -47,8 +47,8 @@
 #include <vector>
 
 #include "confgate/dds/participant.hpp"
-#include "confgate/runtime/escalation.hpp"
-#include "confgate/runtime/parameter_input.hpp"
+#include "confgate/core/escalation.hpp"
+#include "confgate/core/parameter_input.hpp"
 
 namespace confgate::node {
 

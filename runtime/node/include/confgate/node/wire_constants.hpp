@@ -5,7 +5,7 @@
 
 #include <cstdint>
 
-#include "confgate/runtime/reason.hpp"
+#include "confgate/core/reason.hpp"
 #include "confgate_msgs/msg/HeadingCommand.h"
 
 namespace confgate::node::wire {

@@ -1,0 +1,65 @@
+// Which plugins make up a gate, Nav2 style:
+//   gate:
+//     proxies: [area, stability]          # ids, evaluated in this order
+//     area:      {plugin: confgate/AreaProxy, tau_area: 0.025583}
+//     stability: {plugin: confgate/StabilityProxy, window: 5, tau_sigma: 0.256323}
+//     hold_policy: {plugin: confgate/BoundedBlendHold, alpha: 0.1, rho: 0.3, max_hold: 15}
+//     debounce_frames: 1                  # passing frames in a row before EXECUTE resumes after a HOLD
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "confgate/core/parameter_input.hpp"
+
+namespace confgate::runtime {
+
+inline constexpr const char* kAreaProxyClass = "confgate/AreaProxy";
+inline constexpr const char* kStabilityProxyClass = "confgate/StabilityProxy";
+inline constexpr const char* kFreezeHoldClass = "confgate/FreezeHold";
+inline constexpr const char* kBlendHoldClass = "confgate/BoundedBlendHold";
+
+struct PluginConfig {
+  std::string id;          // proxy id ("hold_policy" for the policy)
+  std::string class_name;  // plugin: value
+  ParameterInputs parameters;
+  std::string where;       // "file:line" of its definition, or "built-in default"
+};
+
+struct GateConfig {
+  std::vector<PluginConfig> proxies;
+  PluginConfig hold_policy;
+  std::uint32_t debounce_frames = 1;  // 1 = the paper: the first passing frame executes
+};
+
+/// Largest debounce_frames accepted in configs (a day at 30 Hz; beyond, a typo).
+inline constexpr std::int64_t kMaxDebounceFrames = 2592000;
+
+/// The paper's four gates.
+enum class GateVariant { kAlways, kArea, kStability, kFull };
+std::optional<GateVariant> parse_gate_variant(std::string_view name) noexcept;
+
+/// Full gate (area + stability) with the plugins' defaults (the paper's
+/// thresholds) and bounded blend.
+GateConfig default_gate_config();
+
+/// Reads the YAML file; throws InputError naming file, line and key.
+GateConfig read_gate_config(const std::filesystem::path& file);
+
+/// Replaces the proxy list by the variant's built-in proxies, keeping the
+/// parameters of any built-in proxy already configured.
+void select_gate_variant(GateConfig& config, GateVariant variant);
+
+/// Replaces the hold policy (parameters kept when the class is unchanged).
+void select_hold_policy(GateConfig& config, const std::string& class_name);
+
+/// Sets a parameter on every configured plugin of class_name. Throws
+/// std::invalid_argument naming `flag` when the gate has no such plugin.
+void override_parameter(GateConfig& config, const std::string& class_name, const std::string& key,
+                        const std::string& value, const std::string& flag);
+
+}  // namespace confgate::runtime

@@ -1,0 +1,106 @@
+// The gate of one stream without any transport: validation, ordering,
+// staleness, prediction, the decision engine and the typed reason. A sample
+// and the time go in; the command to publish comes out. `confgate replay`
+// and the DDS gate node run this same code (the node adds threads, a
+// watchdog and writers around it; see escalation.hpp for the rule applied
+// where commands are published).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "confgate/core/decision_engine.hpp"
+#include "confgate/core/loader.hpp"
+#include "confgate/core/reason.hpp"
+#include "confgate/core/sample_validation.hpp"
+#include "confgate/sdk/heading_predictor.hpp"
+
+namespace confgate::runtime {
+
+/// Seconds on two clocks: steady for liveness, wall (system) for comparing
+/// with capture stamps. NaN: not known (replay has no receive clock).
+struct GateClock {
+  double steady = std::numeric_limits<double>::quiet_NaN();
+  double wall = std::numeric_limits<double>::quiet_NaN();
+};
+
+struct GateCoreOptions {
+  SampleLimits limits{};
+  /// No accepted sample for this long (steady clock): the stream is stale.
+  double stale_timeout_s = std::numeric_limits<double>::infinity();
+  FieldNaming naming = FieldNaming::kDetectionMessage;  // field names in messages
+  /// Every sample carries its prediction (replay): a NaN one is a
+  /// non-finite field, not a request to predict.
+  bool prediction_required = false;
+};
+
+/// What the gate publishes for one event.
+struct GateOutput {
+  Decision decision;
+  std::uint64_t sequence = 0;  // the sample's; the last accepted one's when it answers no new sample
+  double stamp = std::numeric_limits<double>::quiet_NaN();       // capture time; NaN: stamp it when published
+  double prediction = std::numeric_limits<double>::quiet_NaN();  // wrapped prediction decided on; NaN if none
+  /// Steady time at which the condition behind a HOLD began (stale: the
+  /// last sample's arrival); NaN: the moment it is published.
+  double condition_since = std::numeric_limits<double>::quiet_NaN();
+  SampleCheck rejection;    // why the sample was rejected, when it was
+  bool judged = false;      // the proxies judged this frame: engine().verdicts() are its verdicts
+  bool new_sample = false;  // answers a newly accepted sample (false: stale, rejected, timeout)
+};
+
+struct GateCounters {
+  std::uint64_t received = 0, accepted = 0, rejected = 0, skipped_sequences = 0, source_restarts = 0;
+  std::uint64_t predictor_faults = 0, fault_frames = 0, stale_outputs = 0;
+  std::array<std::uint64_t, static_cast<std::size_t>(SampleRejection::kCount)> rejected_by{};
+  std::uint64_t first_sequence = 0;
+};
+
+class GateCore {
+ public:
+  /// predictor may be null: then every sample must carry its prediction.
+  GateCore(DecisionEngine engine, PluginPtr<sdk::HeadingPredictor> predictor, GateCoreOptions options);
+
+  /// A sample arrived at `now`. Never throws.
+  GateOutput on_sample(const Sample& sample, const GateClock& now) noexcept;
+  /// No sample: a STALE hold when the stream is stale at `now` (after its
+  /// first sample); nothing otherwise.
+  std::optional<GateOutput> on_idle(const GateClock& now) noexcept;
+  bool stale_at(double steady_now) const noexcept;
+  /// A new stream: engine history, ordering, staleness and counters forgotten.
+  void reset() noexcept;
+  bool marked_stale() const noexcept { return stale_; }
+
+  DecisionEngine& engine() noexcept { return engine_; }
+  const DecisionEngine& engine() const noexcept { return engine_; }
+  const GateCounters& counters() const noexcept { return counters_; }
+  const GateCoreOptions& options() const noexcept { return options_; }
+  /// The last rejection or fault, for status and reports; empty before any.
+  const std::string& last_error() const noexcept { return last_error_; }
+  /// Wall times at which the stream went stale and resumed.
+  const std::vector<double>& stale_events() const noexcept { return stale_events_; }
+  const std::vector<double>& resume_events() const noexcept { return resume_events_; }
+
+ private:
+  GateOutput reject(const SampleCheck& check, const Sample& sample) noexcept;
+  void note_error(std::string message) noexcept;
+
+  DecisionEngine engine_;
+  PluginPtr<sdk::HeadingPredictor> predictor_;
+  GateCoreOptions options_;
+  StreamOrder order_;
+  double last_accepted_steady_ = std::numeric_limits<double>::quiet_NaN();
+  bool stale_ = false;
+  GateCounters counters_;
+  std::string last_error_;
+  std::vector<double> stale_events_, resume_events_;
+};
+
+/// A predictor that throws is treated as one that returned NaN; the reason
+/// goes to *error (only then, so the call allocates only on a fault).
+double guarded_predict(sdk::HeadingPredictor& predictor, const sdk::BoxFeatures& features, std::string* error) noexcept;
+
+}  // namespace confgate::runtime

@@ -1,0 +1,23 @@
+// Text for messages and outputs: round-trip number formatting and parsing,
+// and short quoting of user values in error messages.
+#pragma once
+
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <string_view>
+
+namespace confgate::runtime {
+
+/// 'text' for messages, cut to a short prefix (with the full length) when
+/// long; quotes=false leaves a short value bare (numbers read better so).
+std::string quote_field(std::string_view text, std::size_t max_chars = 40, bool quotes = true);
+
+/// Parses a whole field as a double (surrounding blanks allowed); nullopt if
+/// it is not a number. "nan"/"inf" parse (callers reject non-finite values).
+std::optional<double> parse_double(std::string_view text) noexcept;
+
+/// Shortest text that reads back as the same double.
+std::string format_double(double value);
+
+}  // namespace confgate::runtime

@@ -1,0 +1,160 @@
+#include "confgate/core/gate_core.hpp"
+
+#include <cmath>
+#include <exception>
+
+#include "confgate/core/text.hpp"
+
+namespace confgate::runtime {
+
+GateCore::GateCore(DecisionEngine engine, PluginPtr<sdk::HeadingPredictor> predictor, GateCoreOptions options)
+    : engine_(std::move(engine)), predictor_(std::move(predictor)), options_(options) {
+  stale_events_.reserve(64);
+  resume_events_.reserve(64);
+}
+
+void GateCore::reset() noexcept {
+  engine_.reset();
+  order_ = StreamOrder{};
+  last_accepted_steady_ = std::numeric_limits<double>::quiet_NaN();
+  stale_ = false;
+  counters_ = GateCounters{};
+  last_error_.clear();
+  stale_events_.clear();
+  resume_events_.clear();
+}
+
+bool GateCore::stale_at(double steady_now) const noexcept {
+  return order_.seen && steady_now - last_accepted_steady_ > options_.stale_timeout_s;  // false for NaN times
+}
+
+void GateCore::note_error(std::string message) noexcept {
+  try {
+    last_error_ = std::move(message);
+  } catch (...) {  // out of memory for a message: the counters still tell
+  }
+}
+
+GateOutput GateCore::reject(const SampleCheck& check, const Sample& sample) noexcept {
+  ++counters_.rejected;
+  ++counters_.rejected_by[static_cast<std::size_t>(check.reason)];
+  try {
+    note_error(std::string(sample_field_name(check.field, options_.naming)) + ": " +
+               describe_rejection(check, sample, order_, options_.limits, options_.naming));
+  } catch (...) {
+  }
+  GateOutput out;
+  out.decision = engine_.hold_without_prediction(Reason::kRejectedInput);
+  out.sequence = order_.last_sequence;
+  out.rejection = check;
+  return out;
+}
+
+GateOutput GateCore::on_sample(const Sample& sample, const GateClock& now) noexcept {
+  ++counters_.received;
+  SampleCheck check = check_sample_content(sample, options_.limits, now.wall);
+  // A stale stream accepts any sequence number and stamp: its source may have
+  // restarted (counting from 1 again), and that must resume without a restart here.
+  const bool was_stale = stale_at(now.steady);
+  if (check.ok() && !was_stale) check = check_order(sample, order_);
+  const bool predict = std::isnan(sample.prediction);
+  if (check.ok() && predict && (options_.prediction_required || !predictor_))
+    check = {options_.prediction_required ? SampleRejection::kNonFinite : SampleRejection::kNoPrediction,
+             SampleField::kPrediction};
+  if (!check.ok()) return reject(check, sample);
+
+  if (!order_.seen) counters_.first_sequence = sample.sequence;
+  if (order_.seen && was_stale && sample.sequence <= order_.last_sequence) ++counters_.source_restarts;
+  if (order_.seen && !was_stale && sample.sequence > order_.last_sequence + 1)
+    counters_.skipped_sequences += sample.sequence - order_.last_sequence - 1;
+  if (stale_) {
+    stale_ = false;
+    try {
+      resume_events_.push_back(now.wall);
+    } catch (...) {
+    }
+  }
+  order_.advance(sample);
+  last_accepted_steady_ = now.steady;
+  ++counters_.accepted;
+
+  GateOutput out;
+  out.sequence = sample.sequence;
+  out.stamp = sample.stamp;
+  out.new_sample = true;
+  double prediction = sample.prediction;
+  if (predict) {
+    std::string error;
+    prediction = guarded_predict(*predictor_, {sample.cx, sample.cy, sample.area, sample.aspect_ratio}, &error);
+    if (!check_prediction(prediction, options_.limits).ok()) {
+      ++counters_.predictor_faults;
+      try {
+        note_error(error.empty() ? "predictor returned " + format_double(prediction) +
+                                       ", not a heading within +-" + format_double(options_.limits.prediction_limit_deg) +
+                                       " deg: frame held"
+                                 : error);
+      } catch (...) {
+      }
+      out.decision = engine_.hold_without_prediction(Reason::kPluginFault);
+      out.decision.fault = PluginFault::kPredictorFailed;
+      return out;
+    }
+  }
+  sdk::Observation o;
+  o.frame = options_.naming == FieldNaming::kReplayCsv ? frame_of_sequence(sample.sequence)
+                                                       : static_cast<std::int64_t>(sample.sequence);
+  o.cx = sample.cx;
+  o.cy = sample.cy;
+  o.area = sample.area;
+  o.aspect_ratio = sample.aspect_ratio;
+  o.theta_hat = prediction;
+  o.stamp = sample.stamp;
+  o.score = sample.score;
+  out.decision = engine_.step(o);
+  out.prediction = sdk::wrap_deg(prediction);
+  out.judged = true;
+  if (out.decision.fault != PluginFault::kNone) [[unlikely]] {
+    ++counters_.fault_frames;
+    try {
+      note_error(engine_.last_fault());
+    } catch (...) {
+    }
+  }
+  return out;
+}
+
+std::optional<GateOutput> GateCore::on_idle(const GateClock& now) noexcept {
+  if (!stale_at(now.steady)) return std::nullopt;
+  if (!stale_) {
+    stale_ = true;
+    try {
+      stale_events_.push_back(now.wall);
+    } catch (...) {
+    }
+  }
+  ++counters_.stale_outputs;
+  GateOutput out;
+  out.decision = engine_.hold_without_prediction(Reason::kStale);
+  out.sequence = order_.last_sequence;
+  out.condition_since = last_accepted_steady_;
+  return out;
+}
+
+double guarded_predict(sdk::HeadingPredictor& predictor, const sdk::BoxFeatures& f, std::string* error) noexcept {
+  try {
+    return predictor.predict(f);
+  } catch (const std::exception& e) {
+    try {
+      *error = std::string("predictor threw: ") + e.what();
+    } catch (...) {
+    }
+  } catch (...) {
+    try {
+      *error = "predictor threw a non-standard exception";
+    } catch (...) {
+    }
+  }
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
+}  // namespace confgate::runtime

@@ -1,0 +1,142 @@
+#include "confgate/core/sample_validation.hpp"
+
+#include <cmath>
+
+#include "confgate/core/text.hpp"
+#include "confgate/core/features.hpp"
+
+namespace confgate::runtime {
+namespace {
+constexpr SampleCheck reject(SampleRejection r, SampleField f) noexcept { return {r, f}; }
+}  // namespace
+
+SampleCheck check_sample_content(const Sample& s, const SampleLimits& limits, double receive_wall_time) noexcept {
+  // Finite first: every comparison below is then meaningful.
+  if (!std::isfinite(s.cx)) return reject(SampleRejection::kNonFinite, SampleField::kCx);
+  if (!std::isfinite(s.cy)) return reject(SampleRejection::kNonFinite, SampleField::kCy);
+  if (!std::isfinite(s.area)) return reject(SampleRejection::kNonFinite, SampleField::kArea);
+  if (!std::isfinite(s.aspect_ratio)) return reject(SampleRejection::kNonFinite, SampleField::kAspectRatio);
+  if (std::isinf(s.stamp)) return reject(SampleRejection::kNonFinite, SampleField::kStamp);
+  if (std::isinf(s.score)) return reject(SampleRejection::kNonFinite, SampleField::kScore);
+  if (std::isinf(s.prediction)) return reject(SampleRejection::kNonFinite, SampleField::kPrediction);
+  if (std::isinf(s.ground_truth) || (limits.ground_truth_required && std::isnan(s.ground_truth)))
+    return reject(SampleRejection::kNonFinite, SampleField::kGroundTruth);
+  if (!(s.area > 0.0 && s.area <= 1.0)) return reject(SampleRejection::kArea, SampleField::kArea);
+  if (!(s.aspect_ratio > 0.0)) return reject(SampleRejection::kAspectRatio, SampleField::kAspectRatio);
+  if (!centre_plausible(s.cx, 0.5)) return reject(SampleRejection::kCentre, SampleField::kCx);
+  if (!centre_plausible(0.5, s.cy)) return reject(SampleRejection::kCentre, SampleField::kCy);
+  if (!std::isnan(s.score) && !(s.score >= 0.0 && s.score <= 1.0))
+    return reject(SampleRejection::kScoreRange, SampleField::kScore);
+  if (!std::isnan(s.prediction) && !(std::fabs(s.prediction) <= limits.prediction_limit_deg))
+    return reject(SampleRejection::kPredictionRange, SampleField::kPrediction);
+  if (std::isfinite(receive_wall_time) && std::isfinite(s.stamp) &&
+      s.stamp > receive_wall_time + limits.max_clock_skew_s)
+    return reject(SampleRejection::kStampFuture, SampleField::kStamp);
+  if (std::isfinite(receive_wall_time) && std::isfinite(s.stamp) && s.stamp < receive_wall_time - limits.max_age_s)
+    return reject(SampleRejection::kStampTooOld, SampleField::kStamp);
+  return {};
+}
+
+SampleCheck check_prediction(double prediction, const SampleLimits& limits) noexcept {
+  if (!std::isfinite(prediction)) return reject(SampleRejection::kNonFinite, SampleField::kPrediction);
+  if (!(std::fabs(prediction) <= limits.prediction_limit_deg))
+    return reject(SampleRejection::kPredictionRange, SampleField::kPrediction);
+  return {};
+}
+
+SampleCheck check_order(const Sample& s, const StreamOrder& order) noexcept {
+  if (!order.seen) return {};
+  if (s.sequence <= order.last_sequence) return reject(SampleRejection::kSequenceOrder, SampleField::kSequence);
+  if (std::isfinite(s.stamp) && std::isfinite(order.last_stamp) && s.stamp < order.last_stamp)
+    return reject(SampleRejection::kStampBackwards, SampleField::kStamp);
+  return {};
+}
+
+const char* sample_rejection_key(SampleRejection r) noexcept {
+  switch (r) {
+    case SampleRejection::kNone: return "none";
+    case SampleRejection::kNonFinite: return "non_finite";
+    case SampleRejection::kArea: return "area_out_of_range";
+    case SampleRejection::kAspectRatio: return "aspect_ratio_not_positive";
+    case SampleRejection::kCentre: return "centre_far_outside";
+    case SampleRejection::kPredictionRange: return "prediction_out_of_range";
+    case SampleRejection::kScoreRange: return "score_out_of_range";
+    case SampleRejection::kNoPrediction: return "no_prediction";
+    case SampleRejection::kStampFuture: return "timestamp_from_future";
+    case SampleRejection::kStampTooOld: return "timestamp_too_old";
+    case SampleRejection::kSequenceOrder: return "sequence_repeated_or_back";
+    case SampleRejection::kStampBackwards: return "timestamp_backwards";
+    case SampleRejection::kCount: break;
+  }
+  return "?";
+}
+
+const char* sample_field_name(SampleField f, FieldNaming naming) noexcept {
+  const bool csv = naming == FieldNaming::kReplayCsv;
+  switch (f) {
+    case SampleField::kNone: return "";
+    case SampleField::kSequence: return csv ? "frame" : "sequence_number";
+    case SampleField::kStamp: return csv ? "stamp" : "header.stamp";
+    case SampleField::kCx: return "cx";
+    case SampleField::kCy: return "cy";
+    case SampleField::kArea: return "area";
+    case SampleField::kAspectRatio: return "aspect_ratio";
+    case SampleField::kScore: return "score";
+    case SampleField::kPrediction: return csv ? "theta_hat" : "prediction";
+    case SampleField::kGroundTruth: return csv ? "theta_gt" : "ground_truth";
+    case SampleField::kCount: break;
+  }
+  return "?";
+}
+
+std::string describe_rejection(const SampleCheck& c, const Sample& s, const StreamOrder& order,
+                               const SampleLimits& limits, FieldNaming naming) {
+  const bool csv = naming == FieldNaming::kReplayCsv;
+  const auto value = [&]() -> double {
+    switch (c.field) {
+      case SampleField::kStamp: return s.stamp;
+      case SampleField::kCx: return s.cx;
+      case SampleField::kCy: return s.cy;
+      case SampleField::kArea: return s.area;
+      case SampleField::kAspectRatio: return s.aspect_ratio;
+      case SampleField::kScore: return s.score;
+      case SampleField::kPrediction: return s.prediction;
+      case SampleField::kGroundTruth: return s.ground_truth;
+      default: return 0.0;
+    }
+  };
+  const std::string v = format_double(value());
+  switch (c.reason) {
+    case SampleRejection::kNone: return "";
+    case SampleRejection::kNonFinite: return v + " is not finite";
+    case SampleRejection::kArea:
+      return v + " is outside (0, 1]: area is the box area divided by the image area";
+    case SampleRejection::kAspectRatio: return v + " is not positive: aspect_ratio is box height / width";
+    case SampleRejection::kCentre:
+      return v + " is far outside the image (box centres lie in [-0.5, 1.5])";
+    case SampleRejection::kPredictionRange:
+      return v + " deg is beyond +-" + format_double(limits.prediction_limit_deg) +
+             " deg: not a heading (a predictor fault upstream?)";
+    case SampleRejection::kScoreRange: return v + " is outside [0, 1]";
+    case SampleRejection::kNoPrediction:
+      return csv ? "no prediction (name a --predictor)"
+                 : "detection carries no prediction and the gate has no predictor";
+    case SampleRejection::kStampFuture:
+      return v + " is more than " + format_double(limits.max_clock_skew_s) +
+             " s ahead of this host's clock (clocks out of sync?)";
+    case SampleRejection::kStampTooOld:
+      return v + " is more than " + format_double(limits.max_age_s) +
+             " s behind this host's clock: stale perception (clocks out of sync, or a stamp left unset?)";
+    case SampleRejection::kSequenceOrder:
+      return csv ? std::to_string(frame_of_sequence(s.sequence)) + " does not increase (the previous one was " +
+                       std::to_string(frame_of_sequence(order.last_sequence)) + ")"
+                 : std::to_string(s.sequence) + " does not increase (the previous one was " +
+                       std::to_string(order.last_sequence) + ")";
+    case SampleRejection::kStampBackwards:
+      return v + " is earlier than the stream's previous stamp " + format_double(order.last_stamp);
+    case SampleRejection::kCount: break;
+  }
+  return "?";
+}
+
+}  // namespace confgate::runtime

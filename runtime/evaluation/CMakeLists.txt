@@ -1,0 +1,13 @@
+# The paper's evaluation protocol for any gate composition: experiment
+# configs, calibration, the Monte Carlo sweeps, reports and figures.
+add_library(confgate_evaluation STATIC
+  src/calibration.cpp
+  src/eval_report.cpp
+  src/evaluation.cpp
+  src/experiment.cpp)
+set_target_properties(confgate_evaluation PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_include_directories(confgate_evaluation PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(confgate_evaluation
+  PUBLIC confgate_io
+  PRIVATE confgate_yaml_support nlohmann_json::nlohmann_json Threads::Threads)
+confgate_set_warnings(confgate_evaluation)

@@ -1,0 +1,81 @@
+// Runs the protocol for any composition: split, calibrate the free
+// thresholds (grid + Pareto front + rule), then every test condition x noise
+// level x trial through every gate x policy, each a DecisionEngine built
+// from the plugins exactly as replay and the node build it, with the
+// predictor re-run on perturbed features. Work is spread over threads; each
+// trial's noise comes from its own seed, so results do not depend on the
+// thread count.
+#pragma once
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "confgate/evaluation/calibration.hpp"
+#include "confgate/evaluation/experiment.hpp"
+#include "confgate/core/loader.hpp"
+#include "confgate/core/metrics.hpp"
+#include "confgate/io/replay_input.hpp"
+#include "confgate/evaluation/statistics.hpp"
+
+namespace confgate::runtime {
+
+/// A proxy's threshold as the evaluation ran it.
+struct ThresholdSetting {
+  std::string proxy, parameter;  // e.g. "area", "tau_area"
+  std::uint32_t role = 0;        // confgate_param_role: which way the value passes
+  double value = 0;
+  bool calibrated = false;       // swept on the grid; else fixed by the config
+};
+
+struct CalibrationResult {
+  std::vector<GridPoint> grid;        // GridPoint::thresholds follow `swept`
+  std::vector<ThresholdSetting> thresholds;  // every proxy with a threshold, config order
+  std::vector<std::size_t> swept;     // indices into thresholds, in grid order
+  std::string gate;                   // the gate whose thresholds were swept ("" when none)
+  std::string how;                    // "given explicitly", or the rule and its outcome
+  /// The threshold of `proxy`, if it has one.
+  std::optional<double> value(const std::string& proxy) const {
+    for (const auto& t : thresholds)
+      if (t.proxy == proxy) return t.value;
+    return std::nullopt;
+  }
+  std::optional<double> always_mae_exec;  // always-execute on the calibration part
+  std::size_t frames = 0;
+};
+
+struct ResultRow {
+  std::string condition;  // clean, centroid, area
+  double level = 0;
+  std::string gate, policy;
+  int trials = 0;
+  Summary exec_frac, mae_exec, mae_issued, mean_jerk, mae_pred, rmse_pred;
+};
+
+struct TimeSeries {
+  std::string condition;
+  double level = 0;
+  std::vector<std::int64_t> frame;
+  std::vector<double> theta_gt, theta_hat;
+  std::vector<std::vector<double>> command;  // per policy
+  std::vector<int> hold;                     // 1 on HOLD (the series gate)
+};
+
+struct ExperimentResult {
+  std::string data;
+  std::size_t calibration_frames = 0, test_frames = 0, streams = 0;
+  CalibrationResult calibration;
+  std::vector<std::string> gates, policies;
+  std::string series_gate;  // the gate of the time series: the calibration gate, else the last
+  std::vector<ResultRow> rows;
+  std::vector<TimeSeries> series;
+  double seconds = 0;
+  unsigned threads = 1;
+};
+
+/// progress(done, total) is called from worker threads.
+ExperimentResult run_experiment(const ExperimentConfig& config, PluginLoader& loader,
+                                const std::function<void(std::size_t, std::size_t)>& progress = {});
+
+}  // namespace confgate::runtime

@@ -1,0 +1,103 @@
+// The paper's evaluation protocol, for any gate, as a configuration
+// (`confgate eval --config`).
+//
+//   experiment:
+//     data: my.csv                    # default: the embedded default dataset
+//     calibration_fraction: 0.5       # ordered split, per stream
+//     seed: 2026
+//     trials: 50                      # Monte Carlo trials per noise level
+//     centroid_levels: [0.001, 0.002, 0.005, 0.01, 0.015, 0.02]
+//     area_levels: [0.02, 0.04, 0.06, 0.08, 0.10]
+//     predictor: {name: ann, model: model.yml}   # re-run on perturbed features
+//     proxies:                        # id -> plugin and parameters, as in gate.yaml
+//       area: {plugin: confgate/AreaProxy}
+//       stability: {plugin: confgate/StabilityProxy, window: 5}
+//       score: {plugin: confgate/ScoreProxy, min_score: 0.6}   # a threshold given here stays fixed
+//     gates:                          # default: the paper's four (own proxies: always and all)
+//       - {id: always, proxies: []}
+//       - {id: full, proxies: [area, stability]}
+//       - {id: mine, proxies: [area, stability, score], debounce_frames: 3}
+//     window: 5                       # stability window k of StabilityProxy proxies that set none
+//     thresholds: {tau_area: 0.025583, tau_sigma: 0.256323}  # fix the paper's two thresholds
+//     calibration:
+//       gate: full                    # whose free thresholds are swept; default: the gate with most of them
+//       points: 16                    # grid points per free threshold
+//       grid: {area: {from: 0.0, to: 0.3, points: 16}}   # quantile range of the proxy's values, per proxy
+//       policy: freeze                # policy whose jerk scores the grid
+//       rule: max_exec                # or knee
+//       mae_ratio: 0.95               # max_exec: mae_exec <= mae_ratio x always-execute's
+//     policies:                       # HOLD policies, each run on every gate
+//       - {id: freeze, plugin: confgate/FreezeHold}
+//       - {id: blend, plugin: confgate/BoundedBlendHold, alpha: 0.1, rho: 0.3, max_hold: 15}
+//
+// A proxy's threshold is the parameter its spec marks as one
+// (CONFGATE_ROLE_THRESHOLD_*): the grid spans quantiles of the proxy's
+// values on the calibration part, [0, 0.3] for a pass-at-or-above
+// threshold, [0.5, 1] for pass-at-or-below, unless calibration.grid says.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "confgate/core/gate_config.hpp"
+
+namespace confgate::runtime {
+
+/// Quantile range of one proxy's calibration values that its grid spans.
+struct GridAxis {
+  std::optional<double> from, to;  // unset: by the threshold's direction
+  std::optional<int> points;       // unset: CalibrationSettings::points
+};
+
+/// One gate under evaluation: proxies (ids from ExperimentConfig::proxies)
+/// that must all pass, and the debounce.
+struct GateSpec {
+  std::string id;
+  std::vector<std::string> proxies;
+  std::uint32_t debounce_frames = 1;
+  std::string where;  // file:line or "built-in default"
+};
+
+struct CalibrationSettings {
+  int points = 16;                      // per free threshold
+  std::map<std::string, GridAxis> grid;  // by proxy id
+  std::string gate;                     // empty: the gate with the most free thresholds
+  std::string policy = "freeze";  // id from policies
+  std::string rule = "max_exec";  // max_exec | knee
+  double mae_ratio = 0.95;
+};
+
+struct ExperimentConfig {
+  std::filesystem::path data;  // empty: embedded default
+  double calibration_fraction = 0.5;
+  std::uint64_t seed = 2026;
+  int trials = 50;
+  std::vector<double> centroid_levels{0.001, 0.002, 0.005, 0.01, 0.015, 0.02};
+  std::vector<double> area_levels{0.02, 0.04, 0.06, 0.08, 0.10};
+  std::string predictor = "ann";  // empty: use the data's theta_hat (clean condition only)
+  std::string predictor_model;    // empty with ann and the default data: the embedded model
+  std::vector<std::string> predictor_params;
+  int window = 5;                              // of StabilityProxy proxies that set none
+  std::optional<double> tau_area, tau_sigma;  // fix the thresholds of AreaProxy / StabilityProxy proxies
+  CalibrationSettings calibration;
+  std::vector<PluginConfig> proxies;   // id -> plugin; default: area, stability
+  std::vector<GateSpec> gates;         // default: always, area, stability, full
+  std::vector<PluginConfig> policies;  // id = column name in the results
+};
+
+/// Every configured proxy with the experiment-wide settings applied: window
+/// on StabilityProxy proxies that set none, thresholds (tau_area, tau_sigma)
+/// on AreaProxy / StabilityProxy proxies.
+std::vector<PluginConfig> resolved_proxies(const ExperimentConfig& config);
+
+/// Defaults: the paper's protocol on the embedded dataset: its four gates, freeze and blend.
+ExperimentConfig default_experiment();
+
+/// Reads the YAML; unknown keys and wrong types stop with file:line.
+ExperimentConfig read_experiment_config(const std::filesystem::path& file);
+
+}  // namespace confgate::runtime

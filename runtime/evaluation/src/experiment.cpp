@@ -1,0 +1,269 @@
+#include "confgate/evaluation/experiment.hpp"
+
+#include "confgate/io/csv.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <set>
+
+#include "confgate/core/input_error.hpp"
+#include "confgate/core/plugin_config_yaml.hpp"
+#include "confgate/core/yaml_file.hpp"
+
+namespace confgate::runtime {
+namespace fs = std::filesystem;
+
+namespace {
+
+template <typename T>
+T scalar(const fs::path& file, const YAML::Node& n, const std::string& key, const char* expected) {
+  if (!n.IsScalar()) throw InputError(file, yaml_line(n), key, std::string("expected ") + expected);
+  try {
+    return n.as<T>();
+  } catch (const YAML::Exception&) {
+    throw InputError(file, yaml_line(n), key, std::string("expected ") + expected + ", got " + quote_field(n.Scalar()));
+  }
+}
+
+std::vector<double> levels(const fs::path& file, const YAML::Node& n, const std::string& key) {
+  if (!n.IsSequence()) throw InputError(file, yaml_line(n), key, "expected a list of noise levels, e.g. [0.01, 0.02]");
+  std::vector<double> out;
+  for (const auto& v : n) out.push_back(yaml_number(file, v, key, 0.0, 1.0, true, "(a fraction of the image or of the area)"));
+  return out;
+}
+
+void only_keys(const fs::path& file, const YAML::Node& map, const std::string& where, const std::set<std::string>& keys) {
+  for (const auto& item : map) {
+    const std::string k = item.first.as<std::string>();
+    if (keys.count(k) == 0) {
+      std::string list;
+      for (const auto& x : keys) list += (list.empty() ? "" : ", ") + x;
+      throw InputError(file, yaml_line(item.first), where + k, "unknown key; expected one of: " + list);
+    }
+  }
+}
+
+PluginConfig builtin(const char* id, const char* cls) { return PluginConfig{id, cls, {}, "built-in default"}; }
+
+GateSpec builtin_gate(const char* id, std::vector<std::string> proxies) {
+  return GateSpec{id, std::move(proxies), 1, "built-in default"};
+}
+
+std::string join(const std::vector<std::string>& v) {
+  std::string out;
+  for (const auto& x : v) out += (out.empty() ? "" : ", ") + x;
+  return out.empty() ? "none" : out;
+}
+
+}  // namespace
+
+ExperimentConfig default_experiment() {
+  ExperimentConfig c;
+  c.proxies = {builtin("area", kAreaProxyClass), builtin("stability", kStabilityProxyClass)};
+  c.gates = {builtin_gate("always", {}), builtin_gate("area", {"area"}), builtin_gate("stability", {"stability"}),
+             builtin_gate("full", {"area", "stability"})};
+  c.policies = {builtin("freeze", kFreezeHoldClass), builtin("blend", kBlendHoldClass)};
+  return c;
+}
+
+std::vector<PluginConfig> resolved_proxies(const ExperimentConfig& config) {
+  std::vector<PluginConfig> out = config.proxies;
+  const auto set = [](PluginConfig& p, const char* key, const std::string& text, const char* where, bool keep) {
+    if (keep && p.parameters.count(key)) return;
+    p.parameters[key] = ParameterInput{text, where};
+  };
+  for (auto& p : out) {
+    if (p.class_name == kStabilityProxyClass) set(p, "window", std::to_string(config.window), "experiment.window", true);
+    if (p.class_name == kAreaProxyClass && config.tau_area)
+      set(p, "tau_area", format_double(*config.tau_area), "experiment.thresholds.tau_area", false);
+    if (p.class_name == kStabilityProxyClass && config.tau_sigma)
+      set(p, "tau_sigma", format_double(*config.tau_sigma), "experiment.thresholds.tau_sigma", false);
+  }
+  return out;
+}
+
+ExperimentConfig read_experiment_config(const fs::path& file) {
+  return with_yaml_errors(file, [&]() -> ExperimentConfig {
+    const YAML::Node root = load_yaml_file(file);
+    if (!root.IsMap() || !root["experiment"] || !root["experiment"].IsMap())
+      throw InputError(file, 1, "experiment", "expected a top-level mapping 'experiment:'");
+    only_keys(file, root, "", {"experiment"});
+    const YAML::Node e = root["experiment"];
+    only_keys(file, e, "experiment.",
+              {"data", "calibration_fraction", "seed", "trials", "centroid_levels", "area_levels", "predictor", "window",
+               "thresholds", "calibration", "proxies", "gates", "policies"});
+    ExperimentConfig c = default_experiment();
+    if (e["data"]) {
+      c.data = scalar<std::string>(file, e["data"], "experiment.data", "a file name");
+      if (c.data.is_relative()) c.data = file.parent_path() / c.data;
+    }
+    if (e["calibration_fraction"]) {
+      c.calibration_fraction = yaml_number(file, e["calibration_fraction"], "experiment.calibration_fraction", 0.0, 1.0, true);
+      if (c.calibration_fraction == 1.0)
+        throw InputError(file, yaml_line(e["calibration_fraction"]), "experiment.calibration_fraction", "must be below 1 (no test part left)");
+    }
+    if (e["seed"]) c.seed = scalar<std::uint64_t>(file, e["seed"], "experiment.seed", "a non-negative integer");
+    if (e["trials"]) {
+      c.trials = static_cast<int>(yaml_integer(file, e["trials"], "experiment.trials", 1, 1000000));
+    }
+    if (e["centroid_levels"]) c.centroid_levels = levels(file, e["centroid_levels"], "experiment.centroid_levels");
+    if (e["area_levels"]) c.area_levels = levels(file, e["area_levels"], "experiment.area_levels");
+    if (e["window"]) c.window = static_cast<int>(yaml_integer(file, e["window"], "experiment.window", 2, 100000));
+    if (const YAML::Node p = e["predictor"]) {
+      if (p.IsScalar() && p.Scalar() == "none") {
+        c.predictor.clear();
+      } else {
+        if (!p.IsMap()) throw InputError(file, yaml_line(p), "experiment.predictor", "expected {name: ann, model: FILE} or none");
+        only_keys(file, p, "experiment.predictor.", {"name", "model", "params"});
+        if (p["name"]) c.predictor = scalar<std::string>(file, p["name"], "experiment.predictor.name", "a predictor name");
+        if (p["model"]) {
+          fs::path m = scalar<std::string>(file, p["model"], "experiment.predictor.model", "a file name");
+          c.predictor_model = (m.is_relative() ? file.parent_path() / m : m).string();
+        }
+        if (const YAML::Node params = p["params"]) {
+          if (!params.IsMap()) throw InputError(file, yaml_line(params), "experiment.predictor.params", "expected a mapping");
+          for (const auto& kv : params)
+            c.predictor_params.push_back(kv.first.as<std::string>() + "=" + kv.second.as<std::string>());
+        }
+      }
+    }
+    if (const YAML::Node t = e["thresholds"]) {
+      if (!t.IsMap() || !t["tau_area"] || !t["tau_sigma"])
+        throw InputError(file, yaml_line(t), "experiment.thresholds", "expected {tau_area: X, tau_sigma: Y}");
+      only_keys(file, t, "experiment.thresholds.", {"tau_area", "tau_sigma"});
+      c.tau_area = yaml_number(file, t["tau_area"], "experiment.thresholds.tau_area", 0.0, 1.0);
+      c.tau_sigma = yaml_number(file, t["tau_sigma"], "experiment.thresholds.tau_sigma", 0.0, 360.0, false, "deg");
+    }
+    if (const YAML::Node list = e["proxies"]) {
+      if (!list.IsMap() || list.size() == 0)
+        throw InputError(file, yaml_line(list), "experiment.proxies",
+                         "expected a mapping of proxy ids, e.g. {area: {plugin: confgate/AreaProxy}}");
+      c.proxies.clear();
+      for (const auto& item : list) {
+        const std::string id = item.first.as<std::string>();
+        c.proxies.push_back(read_plugin_config(file, id, "experiment.proxies." + id, item.second));
+      }
+    }
+    std::optional<int> legacy_area_points, legacy_sigma_points;
+    if (const YAML::Node cal = e["calibration"]) {
+      if (!cal.IsMap()) throw InputError(file, yaml_line(cal), "experiment.calibration", "expected a mapping");
+      only_keys(file, cal, "experiment.calibration.",
+                {"gate", "points", "grid", "area_quantiles", "sigma_quantiles", "policy", "rule", "mae_ratio"});
+      auto& s = c.calibration;
+      const auto points = [&](const YAML::Node& n, const std::string& key) {
+        return static_cast<int>(yaml_integer(file, n, key, 2, 10000));
+      };
+      if (cal["points"]) s.points = points(cal["points"], "experiment.calibration.points");
+      // The paper's two axes by their first names (StabilityProxy's sigma, AreaProxy's area).
+      if (cal["area_quantiles"]) legacy_area_points = points(cal["area_quantiles"], "experiment.calibration.area_quantiles");
+      if (cal["sigma_quantiles"]) legacy_sigma_points = points(cal["sigma_quantiles"], "experiment.calibration.sigma_quantiles");
+      if (const YAML::Node grid = cal["grid"]) {
+        if (!grid.IsMap()) throw InputError(file, yaml_line(grid), "experiment.calibration.grid", "expected {proxy id: {from, to, points}}");
+        for (const auto& item : grid) {
+          const std::string id = item.first.as<std::string>();
+          const std::string key = "experiment.calibration.grid." + id;
+          if (!item.second.IsMap()) throw InputError(file, yaml_line(item.second), key, "expected {from: Q, to: Q, points: N}");
+          only_keys(file, item.second, key + ".", {"from", "to", "points"});
+          GridAxis axis;
+          if (item.second["from"]) axis.from = yaml_number(file, item.second["from"], key + ".from", 0.0, 1.0, false, "(a quantile)");
+          if (item.second["to"]) axis.to = yaml_number(file, item.second["to"], key + ".to", 0.0, 1.0, false, "(a quantile)");
+          if (item.second["points"]) axis.points = points(item.second["points"], key + ".points");
+          if (axis.from && axis.to && *axis.from > *axis.to)
+            throw InputError(file, yaml_line(item.second), key, "from must not exceed to");
+          s.grid[id] = axis;
+        }
+      }
+      if (cal["gate"]) s.gate = scalar<std::string>(file, cal["gate"], "experiment.calibration.gate", "a gate id");
+      if (cal["policy"]) s.policy = scalar<std::string>(file, cal["policy"], "experiment.calibration.policy", "a policy id");
+      if (cal["rule"]) s.rule = scalar<std::string>(file, cal["rule"], "experiment.calibration.rule", "max_exec or knee");
+      if (cal["mae_ratio"]) s.mae_ratio = yaml_number(file, cal["mae_ratio"], "experiment.calibration.mae_ratio", 0.0, 1e6, true);
+      if (s.rule != "max_exec" && s.rule != "knee")
+        throw InputError(file, yaml_line(cal["rule"]), "experiment.calibration.rule", "must be max_exec or knee");
+    }
+    std::vector<std::string> proxy_ids;
+    for (const auto& p : c.proxies) proxy_ids.push_back(p.id);
+    for (const auto& p : c.proxies) {
+      if (p.class_name == kAreaProxyClass && legacy_area_points && !c.calibration.grid[p.id].points)
+        c.calibration.grid[p.id].points = legacy_area_points;
+      if (p.class_name == kStabilityProxyClass && legacy_sigma_points && !c.calibration.grid[p.id].points)
+        c.calibration.grid[p.id].points = legacy_sigma_points;
+    }
+    for (const auto& [id, axis] : c.calibration.grid)
+      if (std::find(proxy_ids.begin(), proxy_ids.end(), id) == proxy_ids.end())
+        throw InputError(file, 0, "experiment.calibration.grid." + id, "is not a proxy id (proxies: " + join(proxy_ids) + ")");
+    if (const YAML::Node list = e["gates"]) {
+      if (!list.IsSequence() || list.size() == 0)
+        throw InputError(file, yaml_line(list), "experiment.gates",
+                         "expected a non-empty list of {id, proxies: [...], debounce_frames}");
+      c.gates.clear();
+      std::set<std::string> ids;
+      for (const auto& g : list) {
+        if (!g.IsMap() || !g["id"] || !g["proxies"])
+          throw InputError(file, yaml_line(g), "experiment.gates", "each entry needs id and proxies, e.g. {id: full, proxies: [area, stability]}");
+        only_keys(file, g, "experiment.gates.", {"id", "proxies", "debounce_frames"});
+        GateSpec gate;
+        gate.id = scalar<std::string>(file, g["id"], "experiment.gates.id", "a name");
+        gate.where = file.string() + ":" + std::to_string(yaml_line(g));
+        if (!ids.insert(gate.id).second) throw InputError(file, yaml_line(g), "experiment.gates", "gate id '" + gate.id + "' twice");
+        const std::string key = "experiment.gates." + gate.id;
+        if (!g["proxies"].IsSequence()) throw InputError(file, yaml_line(g["proxies"]), key + ".proxies", "expected a list of proxy ids");
+        for (const auto& id : g["proxies"]) {
+          const std::string name = scalar<std::string>(file, id, key + ".proxies", "a proxy id");
+          if (std::find(proxy_ids.begin(), proxy_ids.end(), name) == proxy_ids.end())
+            throw InputError(file, yaml_line(id), key + ".proxies",
+                             "'" + name + "' is not in experiment.proxies (" + join(proxy_ids) + ")");
+          if (std::find(gate.proxies.begin(), gate.proxies.end(), name) != gate.proxies.end())
+            throw InputError(file, yaml_line(id), key + ".proxies", "'" + name + "' is listed twice");
+          gate.proxies.push_back(name);
+        }
+        if (g["debounce_frames"])
+          gate.debounce_frames = static_cast<std::uint32_t>(
+              yaml_integer(file, g["debounce_frames"], key + ".debounce_frames", 1, kMaxDebounceFrames));
+        c.gates.push_back(gate);
+      }
+    } else if (e["proxies"]) {
+      // Own proxies, no gates listed: always-execute and every proxy together.
+      c.gates = {builtin_gate("always", {}), builtin_gate("all", proxy_ids)};
+    }
+    for (const auto& g : c.gates)
+      for (const auto& id : g.proxies)
+        if (std::find(proxy_ids.begin(), proxy_ids.end(), id) == proxy_ids.end())
+          throw InputError(file, 0, "experiment.gates." + g.id, "uses proxy '" + id + "', which experiment.proxies does not define");
+    if (!c.calibration.gate.empty()) {
+      bool known = false;
+      for (const auto& g : c.gates) known |= g.id == c.calibration.gate;
+      if (!known) throw InputError(file, 0, "experiment.calibration.gate", "'" + c.calibration.gate + "' is not one of the gates' ids");
+    }
+    if (const YAML::Node list = e["policies"]) {
+      if (!list.IsSequence() || list.size() == 0)
+        throw InputError(file, yaml_line(list), "experiment.policies", "expected a non-empty list of {id, plugin, ...}");
+      c.policies.clear();
+      std::set<std::string> ids;
+      for (const auto& p : list) {
+        if (!p.IsMap() || !p["id"] || !p["plugin"])
+          throw InputError(file, yaml_line(p), "experiment.policies", "each entry needs id and plugin, e.g. {id: blend, plugin: confgate/BoundedBlendHold}");
+        PluginConfig pc;
+        pc.id = scalar<std::string>(file, p["id"], "experiment.policies.id", "a name");
+        pc.class_name = scalar<std::string>(file, p["plugin"], "experiment.policies.plugin", "a class name");
+        pc.where = file.string() + ":" + std::to_string(yaml_line(p));
+        if (!ids.insert(pc.id).second) throw InputError(file, yaml_line(p), "experiment.policies", "policy id '" + pc.id + "' twice");
+        for (const auto& kv : p) {
+          const std::string k = kv.first.as<std::string>();
+          if (k == "id" || k == "plugin") continue;
+          if (!kv.second.IsScalar()) throw InputError(file, yaml_line(kv.second), "experiment.policies." + k, "expected a single value");
+          pc.parameters[k] = ParameterInput{kv.second.Scalar(),
+                                            file.string() + ":" + std::to_string(yaml_line(kv.second)) + " (policies." + pc.id + "." + k + ")"};
+        }
+        c.policies.push_back(pc);
+      }
+    }
+    bool found = false;
+    for (const auto& p : c.policies) found |= p.id == c.calibration.policy;
+    if (!found && !(c.tau_area && c.tau_sigma))
+      throw InputError(file, 0, "experiment.calibration.policy", "'" + c.calibration.policy + "' is not one of the policies' ids");
+    return c;
+  });
+}
+
+}  // namespace confgate::runtime

@@ -1,0 +1,52 @@
+// Minimal RFC 4180 reading (quoted fields without embedded newlines); the
+// number formatting it and the outputs use is confgate/core/text.hpp.
+#pragma once
+
+#include <cstddef>
+#include <filesystem>
+#include <fstream>
+
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "confgate/core/text.hpp"
+#include "confgate/io/output_file.hpp"
+
+namespace confgate::runtime {
+
+/// Lines longer than this are an error (a CSV row is a few hundred bytes;
+/// a file without newlines, such as /dev/zero, must not eat the memory).
+inline constexpr std::size_t kMaxCsvLineBytes = std::size_t{1} << 20;
+
+class CsvReader {
+ public:
+  /// Opens the file and reads the header; throws InputError (also for a
+  /// header naming one column twice, and a line over kMaxCsvLineBytes).
+  explicit CsvReader(const std::filesystem::path& file);
+
+  const std::filesystem::path& file() const noexcept { return file_; }
+  const std::vector<std::string>& header() const noexcept { return header_; }
+  /// Index of a header column, if present.
+  std::optional<std::size_t> column(std::string_view name) const;
+
+  /// Reads the next non-empty row into fields (views valid until the next
+  /// call). Returns false at end of file; throws InputError on a row whose
+  /// field count differs from the header's.
+  bool next(std::vector<std::string_view>& fields);
+  /// 1-based line number of the row last returned.
+  std::size_t line() const noexcept { return line_; }
+
+ private:
+  void split(std::vector<std::string_view>& fields);
+  bool read_line();  // the next line into buffer_; false at end of file
+  std::filesystem::path file_;
+  std::ifstream in_;
+  std::vector<std::string> header_;
+  std::string buffer_;
+  std::string unquoted_;
+  std::size_t line_ = 0;
+};
+
+}  // namespace confgate::runtime

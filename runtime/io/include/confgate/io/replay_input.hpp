@@ -1,0 +1,49 @@
+// The replay CSV: one row per frame. Parse errors always stop reading; bad
+// samples (sample_validation.hpp) stop it in strict mode and are otherwise
+// left to the gate, which rejects them exactly as a gate node would.
+//   required: frame,cx,cy,area,aspect_ratio,theta_hat
+//   optional: theta_gt, stream, stamp, score (extra columns are ignored)
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "confgate/core/sample_validation.hpp"
+#include "confgate/sdk/observation.hpp"
+
+namespace confgate::runtime {
+
+struct ReplayInput {
+  std::filesystem::path file;
+  std::vector<std::string> streams;          // names in order of first appearance ("" if no stream column)
+  std::vector<std::uint32_t> stream_of_row;  // index into streams
+  std::vector<sdk::Observation> rows;
+  std::vector<double> theta_gt;              // NaN when the file has no theta_gt column
+  std::vector<std::size_t> line_of_row;      // source line, for messages
+  bool has_ground_truth = false;
+  bool has_theta_hat = false;
+  bool has_stamp = false;
+};
+
+/// Row r as the gate sees it.
+Sample sample_of_row(const ReplayInput& input, std::size_t r) noexcept;
+
+struct ReplayInputOptions {
+  /// When false, theta_hat is not required (a predictor fills it in later).
+  bool require_theta_hat = true;
+  /// true (strict): a bad sample stops reading with an InputError
+  /// (evaluations need clean data). false: bad samples are read as they are
+  /// and the gate rejects them.
+  bool validate_samples = true;
+  SampleLimits limits{};
+};
+
+/// Throws InputError naming file, line and column for a missing or repeated
+/// column, a non-number, an over-long line or a file without rows; and, when
+/// validate_samples, for the first bad sample (check_sample_content and
+/// check_order per stream).
+ReplayInput read_replay_input(const std::filesystem::path& file, const ReplayInputOptions& options = {});
+
+}  // namespace confgate::runtime

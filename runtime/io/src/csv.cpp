@@ -1,0 +1,122 @@
+#include "confgate/io/csv.hpp"
+
+#include <unistd.h>
+
+#include <system_error>
+
+#include "confgate/core/input_error.hpp"
+
+namespace confgate::runtime {
+
+bool CsvReader::read_line() {
+  buffer_.clear();
+  std::streambuf* in = in_.rdbuf();
+  for (;;) {
+    const int c = in->sbumpc();
+    if (c == std::char_traits<char>::eof()) {
+      if (buffer_.empty()) return false;
+      ++line_;
+      return true;
+    }
+    if (c == '\n') {
+      ++line_;
+      return true;
+    }
+    if (buffer_.size() >= kMaxCsvLineBytes)
+      throw InputError(file_, line_ + 1, "",
+                       "line is longer than " + std::to_string(kMaxCsvLineBytes) +
+                           " bytes (1 MiB): not a CSV file of detections?");
+    buffer_.push_back(static_cast<char>(c));
+  }
+}
+
+CsvReader::CsvReader(const std::filesystem::path& file) : file_(file), in_(file, std::ios::binary) {
+  if (!in_) throw InputError(file, 0, "", "cannot open for reading (does it exist?)");
+  if (std::filesystem::is_directory(file)) throw InputError(file, 0, "", "is a directory, not a CSV file");
+  std::vector<std::string_view> fields;
+  while (read_line()) {
+    if (!buffer_.empty() && buffer_.back() == '\r') buffer_.pop_back();
+    if (line_ == 1 && buffer_.size() >= 3 && buffer_.compare(0, 3, "\xEF\xBB\xBF") == 0) buffer_.erase(0, 3);
+    if (buffer_.find_first_not_of(" \t") == std::string::npos) continue;
+    split(fields);
+    for (auto f : fields) {
+      const auto b = f.find_first_not_of(" \t");
+      const auto e = f.find_last_not_of(" \t");
+      header_.emplace_back(b == std::string_view::npos ? std::string_view() : f.substr(b, e - b + 1));
+    }
+    for (std::size_t i = 0; i < header_.size(); ++i)
+      for (std::size_t j = 0; j < i; ++j)
+        if (!header_[i].empty() && header_[i] == header_[j])
+          throw InputError(file, line_, header_[i],
+                           "appears twice in the header (columns " + std::to_string(j + 1) + " and " +
+                               std::to_string(i + 1) + "): which one is meant is ambiguous");
+    return;
+  }
+  throw InputError(file, 0, "", "is empty: expected a header line naming the columns");
+}
+
+std::optional<std::size_t> CsvReader::column(std::string_view name) const {
+  for (std::size_t i = 0; i < header_.size(); ++i)
+    if (header_[i] == name) return i;
+  return std::nullopt;
+}
+
+void CsvReader::split(std::vector<std::string_view>& fields) {
+  fields.clear();
+  if (buffer_.find('"') == std::string::npos) {
+    std::string_view rest(buffer_);
+    for (;;) {
+      const auto comma = rest.find(',');
+      fields.push_back(rest.substr(0, comma));
+      if (comma == std::string_view::npos) break;
+      rest.remove_prefix(comma + 1);
+    }
+    return;
+  }
+  // Quoted fields: unquote into a side buffer, then take views into it.
+  unquoted_.clear();
+  unquoted_.reserve(buffer_.size());
+  std::vector<std::pair<std::size_t, std::size_t>> spans;
+  std::size_t start = 0;
+  bool quoted = false;
+  for (std::size_t i = 0; i < buffer_.size(); ++i) {
+    const char c = buffer_[i];
+    if (quoted) {
+      if (c == '"' && i + 1 < buffer_.size() && buffer_[i + 1] == '"') {
+        unquoted_.push_back('"');
+        ++i;
+      } else if (c == '"') {
+        quoted = false;
+      } else {
+        unquoted_.push_back(c);
+      }
+    } else if (c == '"') {
+      quoted = true;
+    } else if (c == ',') {
+      spans.emplace_back(start, unquoted_.size() - start);
+      start = unquoted_.size();
+    } else {
+      unquoted_.push_back(c);
+    }
+  }
+  if (quoted) throw InputError(file_, line_, "", "unterminated quoted field");
+  spans.emplace_back(start, unquoted_.size() - start);
+  for (auto [b, n] : spans) fields.emplace_back(unquoted_.data() + b, n);
+}
+
+bool CsvReader::next(std::vector<std::string_view>& fields) {
+  while (read_line()) {
+    if (!buffer_.empty() && buffer_.back() == '\r') buffer_.pop_back();
+    if (buffer_.find_first_not_of(" \t") == std::string::npos) continue;
+    split(fields);
+    if (fields.size() != header_.size())
+      throw InputError(file_, line_, "",
+                       "has " + std::to_string(fields.size()) + " fields, the header has " +
+                           std::to_string(header_.size()));
+    return true;
+  }
+  if (in_.bad()) throw InputError(file_, line_, "", "read error");
+  return false;
+}
+
+}  // namespace confgate::runtime

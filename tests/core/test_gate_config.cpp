@@ -1,0 +1,110 @@
+#include "confgate/core/gate_config.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "confgate/core/gate_builder.hpp"
+#include "confgate/core/input_error.hpp"
+#include "test_support.hpp"
+
+namespace {
+using namespace confgate::runtime;
+using ::testing::HasSubstr;
+
+std::string error_of(const std::string& yaml) {
+  confgate::test::TempDir dir;
+  const auto file = dir.write("g.yaml", yaml);
+  return confgate::test::message_of<InputError>([&] { read_gate_config(file); });
+}
+
+TEST(GateConfig, ReadsNav2StyleConfig) {
+  confgate::test::TempDir dir;
+  const auto file = dir.write("g.yaml",
+                              "gate:\n"
+                              "  proxies: [visibility, jitter]\n"
+                              "  visibility:\n"
+                              "    plugin: confgate/AreaProxy\n"
+                              "    tau_area: 0.03\n"
+                              "  jitter:\n"
+                              "    plugin: confgate/StabilityProxy\n"
+                              "    window: 7\n"
+                              "  hold_policy:\n"
+                              "    plugin: confgate/FreezeHold\n");
+  const GateConfig c = read_gate_config(file);
+  ASSERT_EQ(c.proxies.size(), 2u);
+  EXPECT_EQ(c.proxies[0].id, "visibility");
+  EXPECT_EQ(c.proxies[0].class_name, "confgate/AreaProxy");
+  EXPECT_EQ(c.proxies[0].parameters.at("tau_area").text, "0.03");
+  EXPECT_THAT(c.proxies[0].parameters.at("tau_area").where, HasSubstr("g.yaml:5"));
+  EXPECT_EQ(c.proxies[1].parameters.at("window").text, "7");
+  EXPECT_EQ(c.hold_policy.class_name, "confgate/FreezeHold");
+  EXPECT_NO_THROW(build_engine(confgate::test::builtin_loader(), c));
+}
+
+TEST(GateConfig, DebounceFramesIsAGateKey) {
+  confgate::test::TempDir dir;
+  EXPECT_EQ(read_gate_config(dir.write("g.yaml", "gate:\n  proxies: [area]\n")).debounce_frames, 1u);  // the paper
+  const GateConfig c = read_gate_config(dir.write("g.yaml", "gate:\n  proxies: [area]\n  debounce_frames: 4\n"));
+  EXPECT_EQ(c.debounce_frames, 4u);
+  EXPECT_EQ(build_engine(confgate::test::builtin_loader(), c).options().debounce_frames, 4u);
+  EXPECT_THAT(error_of("gate:\n  debounce_frames: 0\n"), HasSubstr("g.yaml:2: column 'gate.debounce_frames'"));
+  EXPECT_THAT(error_of("gate:\n  proxies: [debounce_frames]\n"), HasSubstr("reserved"));
+}
+
+TEST(GateConfig, EmptyProxyListIsTheAlwaysGate) {
+  confgate::test::TempDir dir;
+  const GateConfig c = read_gate_config(dir.write("g.yaml", "gate:\n  proxies: []\n"));
+  EXPECT_TRUE(c.proxies.empty());
+  EXPECT_EQ(c.hold_policy.class_name, kBlendHoldClass);
+}
+
+TEST(GateConfig, ErrorsNameFileLineAndKey) {
+  EXPECT_THAT(error_of("gate:\n  proxies: [a]\n  a:\n    tau: 1\n"), HasSubstr("g.yaml:4: column 'gate.a.plugin'"));
+  EXPECT_THAT(error_of("gate:\n  proxies: [a]\n  b:\n    plugin: x\n"), HasSubstr("g.yaml:3: column 'gate.b'"));
+  EXPECT_THAT(error_of("gates:\n  proxies: []\n"), HasSubstr("unknown top-level key"));
+  EXPECT_THAT(error_of("gate:\n  proxies: [a, a]\n"), HasSubstr("listed twice"));
+  EXPECT_THAT(error_of("gate: [\n"), HasSubstr("YAML syntax error"));
+  EXPECT_THAT(error_of("gate:\n  proxies: [lab]\n"), HasSubstr("listed in gate.proxies but not defined"));
+  EXPECT_THAT(error_of("gate:\n  proxies: [a]\n  a:\n    plugin: confgate/AreaProxy\n    tau_area: [1, 2]\n"),
+              HasSubstr("g.yaml:5: column 'gate.a.tau_area': expected a single value"));
+}
+
+TEST(GateConfig, BadParameterValueNamesFileAndLineAtBuildTime) {
+  confgate::test::TempDir dir;
+  const GateConfig c =
+      read_gate_config(dir.write("g.yaml", "gate:\n  proxies: [s]\n  s:\n    plugin: confgate/StabilityProxy\n"
+                                           "    window: many\n"));
+  try {
+    build_engine(confgate::test::builtin_loader(), c);
+    FAIL();
+  } catch (const GateConfigError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("g.yaml:5 (gate.s.window)"));
+    EXPECT_THAT(e.what(), HasSubstr("expects an integer, got 'many'"));
+  }
+}
+
+TEST(GateConfig, VariantsAndOverrides) {
+  GateConfig c = default_gate_config();
+  override_parameter(c, kAreaProxyClass, "tau_area", "0.1", "--tau-area");
+  select_gate_variant(c, GateVariant::kStability);
+  ASSERT_EQ(c.proxies.size(), 1u);
+  EXPECT_EQ(c.proxies[0].class_name, kStabilityProxyClass);
+  EXPECT_THROW(override_parameter(c, kAreaProxyClass, "tau_area", "0.1", "--tau-area"), std::invalid_argument);
+  select_gate_variant(c, GateVariant::kFull);
+  EXPECT_EQ(c.proxies.size(), 2u);
+  select_gate_variant(c, GateVariant::kAlways);
+  EXPECT_TRUE(c.proxies.empty());
+  select_hold_policy(c, kFreezeHoldClass);
+  EXPECT_THROW(override_parameter(c, kBlendHoldClass, "alpha", "0.2", "--alpha"), std::invalid_argument);
+  EXPECT_EQ(parse_gate_variant("full"), GateVariant::kFull);
+  EXPECT_FALSE(parse_gate_variant("most"));
+}
+}  // namespace
+
+namespace {
+TEST(GateConfig, NonScalarKeysAreInputErrors) {
+  // Found by fuzz_config: a mapping key that is a list.
+  EXPECT_THAT(error_of("gate:\n  ? [a, b]\n  : 1\n"), HasSubstr("g.yaml:"));
+  EXPECT_THAT(error_of("? {x: 1}\n: 2\n"), HasSubstr("keys must be plain names"));
+}
+}  // namespace

@@ -1,0 +1,215 @@
+// GateCore on hand-worked cases: what one stream's gate publishes for each
+// sample and idle tick, without any transport.
+#include "confgate/core/gate_core.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "confgate/core/gate_builder.hpp"
+#include "confgate/core/gate_config.hpp"
+#include "test_support.hpp"
+
+namespace {
+using namespace confgate::runtime;
+using ::testing::HasSubstr;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+GateConfig area_gate_with(const char* policy) {
+  GateConfig c = default_gate_config();
+  select_gate_variant(c, GateVariant::kArea);
+  select_hold_policy(c, policy);
+  return c;
+}
+
+GateCore core_of(const GateConfig& config, GateCoreOptions options = {},
+                 PluginPtr<confgate::sdk::HeadingPredictor> predictor = nullptr) {
+  return GateCore(build_engine(confgate::test::builtin_loader(), config), std::move(predictor), options);
+}
+
+Sample sample(std::uint64_t sequence, double prediction, double area = 0.1, double stamp = 100.0) {
+  Sample s;
+  s.sequence = sequence;
+  s.stamp = stamp;
+  s.cx = 0.5;
+  s.cy = 0.5;
+  s.area = area;
+  s.aspect_ratio = 1.0;
+  s.prediction = prediction;
+  return s;
+}
+
+TEST(GateCore, ExecutesHoldsAndRejectsByHand) {
+  GateCoreOptions o;
+  o.stale_timeout_s = 0.5;
+  GateCore core = core_of(area_gate_with(kBlendHoldClass), o);
+  // tau_area = 0.025583 (the paper's default)
+  GateOutput a = core.on_sample(sample(1, 10.0), {0.0, 100.0});
+  EXPECT_EQ(a.decision.action, Action::kExecute);
+  EXPECT_EQ(a.decision.reason, Reason::kExecuted);
+  EXPECT_DOUBLE_EQ(a.decision.command, 10.0);
+  EXPECT_TRUE(a.judged);
+  EXPECT_TRUE(a.new_sample);
+  // Small box: HOLD, blend 10 + 0.1 * (30 - 10) = 12.
+  GateOutput b = core.on_sample(sample(2, 30.0, 0.01), {0.033, 100.033});
+  EXPECT_EQ(b.decision.action, Action::kHold);
+  EXPECT_EQ(b.decision.reason, Reason::kProxyFailed);
+  EXPECT_EQ(b.decision.failed_mask, 1u);
+  EXPECT_DOUBLE_EQ(b.decision.command, 12.0);
+  // Repeated sequence number: rejected, the last command repeated, never judged.
+  GateOutput c = core.on_sample(sample(2, 50.0), {0.066, 100.066});
+  EXPECT_EQ(c.decision.action, Action::kHold);
+  EXPECT_EQ(c.decision.reason, Reason::kRejectedInput);
+  EXPECT_EQ(c.rejection.reason, SampleRejection::kSequenceOrder);
+  EXPECT_DOUBLE_EQ(c.decision.command, 12.0);
+  EXPECT_EQ(c.decision.hold_count, 2u);
+  EXPECT_EQ(c.decision.failed_mask, 0u);  // failed_mask names proxies only
+  EXPECT_FALSE(c.judged);
+  EXPECT_FALSE(c.new_sample);
+  EXPECT_EQ(c.sequence, 2u);  // the last accepted one
+  EXPECT_THAT(core.last_error(), HasSubstr("sequence_number: 2 does not increase (the previous one was 2)"));
+  // A huge prediction is not a heading: rejected, not wrapped.
+  GateOutput d = core.on_sample(sample(3, 1e308), {0.1, 100.1});
+  EXPECT_EQ(d.rejection.reason, SampleRejection::kPredictionRange);
+  EXPECT_DOUBLE_EQ(d.decision.command, 12.0);
+  // -360 is within the limit: wrapped to 0 before anything uses it.
+  GateOutput e = core.on_sample(sample(4, -360.0), {0.13, 100.13});
+  EXPECT_EQ(e.decision.action, Action::kExecute);
+  EXPECT_DOUBLE_EQ(e.decision.command, 0.0);
+  EXPECT_DOUBLE_EQ(e.prediction, 0.0);
+  EXPECT_EQ(core.counters().rejected, 2u);
+  EXPECT_EQ(core.counters().rejected_by[static_cast<std::size_t>(SampleRejection::kSequenceOrder)], 1u);
+  EXPECT_EQ(core.counters().rejected_by[static_cast<std::size_t>(SampleRejection::kPredictionRange)], 1u);
+  EXPECT_EQ(core.counters().skipped_sequences, 1u);  // 3 was rejected: 2 -> 4 skips it
+}
+
+TEST(GateCore, EveryContentRejectionHasItsReasonAndField) {
+  GateCore core = core_of(area_gate_with(kFreezeHoldClass));
+  struct Case {
+    Sample s;
+    SampleRejection reason;
+    SampleField field;
+  };
+  Sample nan_cx = sample(1, 10), big_area = sample(1, 10), flat = sample(1, 10), far = sample(1, 10),
+         future = sample(1, 10), score = sample(1, 10), inf_truth = sample(1, 10);
+  nan_cx.cx = kNaN;
+  big_area.area = 1.5;
+  flat.aspect_ratio = 0.0;
+  far.cy = -0.7;
+  future.stamp = 100.0 + 0.6;  // max_clock_skew_s = 0.5
+  score.score = 1.5;
+  inf_truth.ground_truth = std::numeric_limits<double>::infinity();
+  const Case cases[] = {{nan_cx, SampleRejection::kNonFinite, SampleField::kCx},
+                        {big_area, SampleRejection::kArea, SampleField::kArea},
+                        {flat, SampleRejection::kAspectRatio, SampleField::kAspectRatio},
+                        {far, SampleRejection::kCentre, SampleField::kCy},
+                        {future, SampleRejection::kStampFuture, SampleField::kStamp},
+                        {score, SampleRejection::kScoreRange, SampleField::kScore},
+                        {inf_truth, SampleRejection::kNonFinite, SampleField::kGroundTruth}};
+  for (const Case& c : cases) {
+    const GateOutput out = core.on_sample(c.s, {0.0, 100.0});
+    EXPECT_EQ(out.rejection.reason, c.reason) << sample_rejection_key(c.reason);
+    EXPECT_EQ(out.rejection.field, c.field) << sample_rejection_key(c.reason);
+    // Nothing valid yet: no heading to apply.
+    EXPECT_EQ(out.decision.reason, Reason::kNoCommandYet);
+    EXPECT_FALSE(out.decision.has_command);
+    EXPECT_TRUE(std::isnan(out.decision.command));
+  }
+  // No predictor and no prediction: a rejection of its own.
+  const GateOutput none = core.on_sample(sample(1, kNaN), {0.0, 100.0});
+  EXPECT_EQ(none.rejection.reason, SampleRejection::kNoPrediction);
+  // The first valid one initialises the command (u_1 = p_1).
+  const GateOutput first = core.on_sample(sample(1, 33.0), {0.0, 100.0});
+  EXPECT_EQ(first.decision.action, Action::kExecute);
+  EXPECT_DOUBLE_EQ(first.decision.command, 33.0);
+}
+
+TEST(GateCore, StaleAfterTheTimeoutThenARestartedSourceResumes) {
+  GateCoreOptions o;
+  o.stale_timeout_s = 0.5;
+  GateCore core = core_of(area_gate_with(kBlendHoldClass), o);
+  EXPECT_FALSE(core.on_idle({5.0, 100.0}));  // never seen a sample: nothing to hold
+  core.on_sample(sample(40, 20.0), {10.0, 110.0});
+  EXPECT_FALSE(core.on_idle({10.4, 110.4}));
+  const auto stale = core.on_idle({10.6, 110.6});
+  ASSERT_TRUE(stale);
+  EXPECT_EQ(stale->decision.action, Action::kHold);
+  EXPECT_EQ(stale->decision.reason, Reason::kStale);
+  EXPECT_DOUBLE_EQ(stale->decision.command, 20.0);  // frozen: no new prediction to blend towards
+  EXPECT_EQ(stale->decision.hold_count, 1u);
+  EXPECT_DOUBLE_EQ(stale->condition_since, 10.0);
+  EXPECT_EQ(stale->sequence, 40u);
+  EXPECT_TRUE(core.marked_stale());
+  EXPECT_EQ(core.on_idle({10.8, 110.8})->decision.hold_count, 2u);
+  // The camera restarted: it counts from 1 again, with an earlier stamp.
+  const GateOutput back = core.on_sample(sample(1, 25.0, 0.1, 50.0), {11.0, 111.0});
+  EXPECT_TRUE(back.rejection.ok());
+  EXPECT_EQ(back.decision.action, Action::kExecute);
+  EXPECT_EQ(core.counters().source_restarts, 1u);
+  EXPECT_FALSE(core.marked_stale());
+  EXPECT_EQ(core.stale_events().size(), 1u);
+  EXPECT_EQ(core.resume_events().size(), 1u);
+  // A skipped sequence number is counted, not rejected.
+  core.on_sample(sample(4, 25.0, 0.1, 50.1), {11.1, 111.1});
+  EXPECT_EQ(core.counters().skipped_sequences, 2u);
+}
+
+// Issue 9, finding 4: reasons travelled as strings in failed_proxy, so a
+// proxy named "stale" failing looked like a stale stream.
+TEST(GateCore, AProxyNamedStaleIsNotAStaleStream) {
+  GateConfig c = area_gate_with(kFreezeHoldClass);
+  c.proxies[0].id = "stale";
+  GateCoreOptions o;
+  o.stale_timeout_s = 0.5;
+  GateCore core = core_of(c, o);
+  core.on_sample(sample(1, 10.0), {0.0, 100.0});
+  const GateOutput failed = core.on_sample(sample(2, 10.0, 0.001), {0.03, 100.03});
+  EXPECT_EQ(failed.decision.reason, Reason::kProxyFailed);
+  EXPECT_EQ(failed.decision.failed_mask, 1u);
+  EXPECT_EQ(core.engine().proxy(0).id, "stale");
+  const auto stale = core.on_idle({1.0, 101.0});
+  ASSERT_TRUE(stale);
+  EXPECT_EQ(stale->decision.reason, Reason::kStale);
+  EXPECT_EQ(stale->decision.failed_mask, 0u);  // no proxy is named for a stale hold
+}
+
+// A predictor under test control: returns `next`, or throws.
+class ScriptedPredictor final : public confgate::sdk::HeadingPredictor {
+ public:
+  void configure(const confgate::sdk::ParameterSet&) override {}
+  double predict(const confgate::sdk::BoxFeatures&) override {
+    if (throws) throw std::runtime_error("scripted failure");
+    return next;
+  }
+  double next = 0.0;
+  bool throws = false;
+};
+
+TEST(GateCore, PredictorFaultsHoldWithTheirOwnReason) {
+  ScriptedPredictor predictor;
+  // Non-owning: the deleter has no library, so it leaves the object alone.
+  PluginPtr<confgate::sdk::HeadingPredictor> handle(&predictor);
+  GateCore core = core_of(area_gate_with(kFreezeHoldClass), {}, std::move(handle));
+  predictor.next = 15.0;
+  EXPECT_DOUBLE_EQ(core.on_sample(sample(1, kNaN), {0.0, 100.0}).decision.command, 15.0);
+  for (const double bad : {kNaN, 1e308}) {
+    predictor.next = bad;
+    const GateOutput out = core.on_sample(sample(2 + (bad == bad), kNaN), {0.1, 100.1});
+    EXPECT_EQ(out.decision.reason, Reason::kPluginFault);
+    EXPECT_EQ(out.decision.fault, PluginFault::kPredictorFailed);
+    EXPECT_DOUBLE_EQ(out.decision.command, 15.0);
+    EXPECT_TRUE(out.new_sample);  // the sample itself was fine
+    EXPECT_FALSE(out.judged);
+  }
+  predictor.throws = true;
+  EXPECT_EQ(core.on_sample(sample(9, kNaN), {0.2, 100.2}).decision.reason, Reason::kPluginFault);
+  EXPECT_THAT(core.last_error(), HasSubstr("predictor threw: scripted failure"));
+  EXPECT_EQ(core.counters().predictor_faults, 3u);
+  // A prediction the detection carries is used as is; the predictor is not asked.
+  EXPECT_DOUBLE_EQ(core.on_sample(sample(10, -20.0), {0.3, 100.3}).decision.command, -20.0);
+}
+
+}  // namespace

@@ -1,0 +1,124 @@
+#include "confgate/evaluation/experiment.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "confgate/core/input_error.hpp"
+#include "test_support.hpp"
+
+namespace {
+using namespace confgate::runtime;
+using ::testing::HasSubstr;
+
+TEST(Experiment, DefaultsAreThePapersProtocol) {
+  const auto c = default_experiment();
+  EXPECT_EQ(c.trials, 50);
+  EXPECT_EQ(c.centroid_levels, (std::vector<double>{0.001, 0.002, 0.005, 0.01, 0.015, 0.02}));
+  EXPECT_EQ(c.area_levels, (std::vector<double>{0.02, 0.04, 0.06, 0.08, 0.10}));
+  ASSERT_EQ(c.policies.size(), 2u);
+  EXPECT_EQ(c.policies[0].class_name, kFreezeHoldClass);
+  EXPECT_EQ(c.policies[1].class_name, kBlendHoldClass);
+  EXPECT_FALSE(c.tau_area);
+}
+
+TEST(Experiment, ReadsAConfig) {
+  confgate::test::TempDir dir;
+  const auto c = read_experiment_config(dir.write("e.yaml",
+                                                  "experiment:\n"
+                                                  "  data: boxes.csv\n"
+                                                  "  trials: 7\n"
+                                                  "  area_levels: []\n"
+                                                  "  thresholds: {tau_area: 0.025583, tau_sigma: 0.256323}\n"
+                                                  "  predictor: {name: pinhole}\n"
+                                                  "  policies:\n"
+                                                  "    - {id: freeze, plugin: confgate/FreezeHold}\n"
+                                                  "    - {id: fast, plugin: confgate/BoundedBlendHold, alpha: 0.5}\n"));
+  EXPECT_EQ(c.data, dir.path() / "boxes.csv");  // relative to the config file
+  EXPECT_EQ(c.trials, 7);
+  EXPECT_TRUE(c.area_levels.empty());
+  EXPECT_DOUBLE_EQ(*c.tau_area, 0.025583);
+  EXPECT_EQ(c.predictor, "pinhole");
+  ASSERT_EQ(c.policies.size(), 2u);
+  EXPECT_EQ(c.policies[1].id, "fast");
+  EXPECT_EQ(c.policies[1].parameters.at("alpha").text, "0.5");
+}
+
+TEST(Experiment, DefaultGatesAreThePapersFour) {
+  const auto c = default_experiment();
+  ASSERT_EQ(c.gates.size(), 4u);
+  EXPECT_EQ(c.gates[3].id, "full");
+  EXPECT_EQ(c.gates[3].proxies, (std::vector<std::string>{"area", "stability"}));
+  ASSERT_EQ(c.proxies.size(), 2u);
+  // experiment.window reaches StabilityProxy proxies that set none; thresholds fix the paper's two.
+  auto e = c;
+  e.window = 9;
+  e.tau_area = 0.03;
+  const auto resolved = resolved_proxies(e);
+  EXPECT_EQ(resolved[0].parameters.at("tau_area").text, "0.03");
+  EXPECT_EQ(resolved[1].parameters.at("window").text, "9");
+  EXPECT_EQ(resolved[1].parameters.count("tau_sigma"), 0u);
+}
+
+TEST(Experiment, ReadsProxiesGatesAndGrid) {
+  confgate::test::TempDir dir;
+  const auto c = read_experiment_config(dir.write("e.yaml",
+                                                  "experiment:\n"
+                                                  "  proxies:\n"
+                                                  "    area: {plugin: confgate/AreaProxy}\n"
+                                                  "    score: {plugin: confgate/ScoreProxy, min_score: 0.6}\n"
+                                                  "  gates:\n"
+                                                  "    - {id: always, proxies: []}\n"
+                                                  "    - {id: mine, proxies: [area, score], debounce_frames: 3}\n"
+                                                  "  calibration: {gate: mine, points: 8, grid: {area: {from: 0, to: 0.1}}}\n"));
+  ASSERT_EQ(c.proxies.size(), 2u);
+  EXPECT_EQ(c.proxies[1].class_name, "confgate/ScoreProxy");
+  EXPECT_EQ(c.proxies[1].parameters.at("min_score").text, "0.6");
+  ASSERT_EQ(c.gates.size(), 2u);
+  EXPECT_EQ(c.gates[1].proxies, (std::vector<std::string>{"area", "score"}));
+  EXPECT_EQ(c.gates[1].debounce_frames, 3u);
+  EXPECT_EQ(c.calibration.gate, "mine");
+  EXPECT_EQ(c.calibration.points, 8);
+  EXPECT_DOUBLE_EQ(*c.calibration.grid.at("area").to, 0.1);
+  // Own proxies without gates: always-execute and all of them.
+  const auto d = read_experiment_config(dir.write("d.yaml", "experiment:\n  proxies:\n    s: {plugin: confgate/ScoreProxy}\n"));
+  ASSERT_EQ(d.gates.size(), 2u);
+  EXPECT_EQ(d.gates[1].id, "all");
+  EXPECT_EQ(d.gates[1].proxies, (std::vector<std::string>{"s"}));
+}
+
+TEST(Experiment, CompositionErrorsNameTheKey) {
+  confgate::test::TempDir dir;
+  const auto error = [&](const std::string& yaml) {
+    return confgate::test::message_of<InputError>([&] { read_experiment_config(dir.write("e.yaml", yaml)); });
+  };
+  EXPECT_THAT(error("experiment:\n  gates:\n    - {id: g, proxies: [nope]}\n"),
+              HasSubstr("e.yaml:3: column 'experiment.gates.g.proxies': 'nope' is not in experiment.proxies (area, stability)"));
+  EXPECT_THAT(error("experiment:\n  gates:\n    - {id: g, proxies: [area, area]}\n"), HasSubstr("listed twice"));
+  EXPECT_THAT(error("experiment:\n  gates:\n    - {id: g, proxies: []}\n    - {id: g, proxies: [area]}\n"),
+              HasSubstr("gate id 'g' twice"));
+  EXPECT_THAT(error("experiment:\n  gates:\n    - {id: g, proxies: [], debounce_frames: 0}\n"),
+              HasSubstr("experiment.gates.g.debounce_frames"));
+  EXPECT_THAT(error("experiment:\n  proxies:\n    a: {tau_area: 0.1}\n"), HasSubstr("experiment.proxies.a.plugin"));
+  EXPECT_THAT(error("experiment:\n  calibration: {gate: nope}\n"), HasSubstr("'nope' is not one of the gates' ids"));
+  EXPECT_THAT(error("experiment:\n  calibration: {grid: {nope: {points: 4}}}\n"), HasSubstr("not a proxy id"));
+  EXPECT_THAT(error("experiment:\n  calibration: {grid: {area: {from: 0.5, to: 0.2}}}\n"), HasSubstr("from must not exceed to"));
+}
+
+TEST(Experiment, ErrorsNameFileLineAndKey) {
+  confgate::test::TempDir dir;
+  const auto error = [&](const std::string& yaml) {
+    return confgate::test::message_of<InputError>([&] { read_experiment_config(dir.write("e.yaml", yaml)); });
+  };
+  EXPECT_THAT(error("experiment:\n  trails: 5\n"), HasSubstr("e.yaml:2: column 'experiment.trails': unknown key"));
+  EXPECT_THAT(error("experiment:\n  trials: many\n"), HasSubstr("expected an integer in [1, 1000000]"));
+  EXPECT_THAT(error("experiment:\n  centroid_levels: [0.01, -1]\n"), HasSubstr("is -1, outside (0, 1]"));
+  // Issue 9, finding 5: non-finite values went through.
+  EXPECT_THAT(error("experiment:\n  area_levels: [.inf]\n"), HasSubstr("e.yaml:2: column 'experiment.area_levels': is .inf"));
+  EXPECT_THAT(error("experiment:\n  thresholds: {tau_area: .nan, tau_sigma: 0.2}\n"),
+              HasSubstr("column 'experiment.thresholds.tau_area': is .nan, outside [0, 1] (it must be finite)"));
+  EXPECT_THAT(error("experiment:\n  calibration_fraction: 1\n"), HasSubstr("must be below 1"));
+  EXPECT_THAT(error("experiment:\n  trials: 3\n  trials: 4\n"), HasSubstr("e.yaml:3: column 'experiment.trials': appears twice"));
+  EXPECT_THAT(error("experiment:\n  calibration: {rule: best}\n"), HasSubstr("max_exec or knee"));
+  EXPECT_THAT(error("experiment:\n  calibration: {policy: mine}\n"), HasSubstr("not one of the policies"));
+}
+}  // namespace

@@ -1,0 +1,130 @@
+#include "confgate/io/replay_input.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "confgate/io/csv.hpp"
+#include "confgate/core/input_error.hpp"
+#include "test_support.hpp"
+
+namespace {
+using namespace confgate::runtime;
+using ::testing::HasSubstr;
+
+const char* kHeader = "frame,cx,cy,area,aspect_ratio,theta_hat,theta_gt\n";
+
+std::string error_of(const std::string& body, const char* header = kHeader) {
+  confgate::test::TempDir dir;
+  const auto file = dir.write("in.csv", std::string(header) + body);
+  return confgate::test::message_of<InputError>([&] { read_replay_input(file); });
+}
+
+TEST(ReplayInput, ReadsStreamsAndOptionalColumns) {
+  confgate::test::TempDir dir;
+  const auto file = dir.write("in.csv",
+                              "stream,frame,cx,cy,area,aspect_ratio,theta_hat,extra,stamp\n"
+                              "ugv1,1,0.5,0.5,0.1,1.2,10,zzz,0.0\n"
+                              "ugv2,1,0.4,0.5,0.2,1.0,20,zzz,\n"
+                              "ugv1,2,0.5,0.5,0.1,1.2,11,zzz,0.033\n");
+  const auto in = read_replay_input(file);
+  EXPECT_EQ(in.streams, (std::vector<std::string>{"ugv1", "ugv2"}));
+  EXPECT_EQ(in.stream_of_row, (std::vector<std::uint32_t>{0, 1, 0}));
+  EXPECT_FALSE(in.has_ground_truth);
+  EXPECT_TRUE(std::isnan(in.theta_gt[0]));
+  EXPECT_DOUBLE_EQ(in.rows[2].theta_hat, 11.0);
+  EXPECT_DOUBLE_EQ(in.rows[2].stamp, 0.033);
+  EXPECT_TRUE(std::isnan(in.rows[1].stamp));
+  EXPECT_EQ(in.line_of_row[2], 4u);
+}
+
+TEST(ReplayInput, MissingColumn) {
+  const auto msg = error_of("1,0.5,0.5,0.1,1\n", "frame,cx,cy,area,aspect_ratio\n");
+  EXPECT_THAT(msg, HasSubstr("in.csv:1: column 'theta_hat'"));
+  EXPECT_THAT(msg, HasSubstr("required column is missing"));
+}
+
+TEST(ReplayInput, NonNumberNamesLineAndColumn) {
+  EXPECT_THAT(error_of("1,0.5,0.5,0.1,1,10,10\n2,0.5,abc,0.1,1,10,10\n"), HasSubstr("in.csv:3: column 'cy': 'abc' is not a number"));
+}
+
+TEST(ReplayInput, NonFiniteRejected) {
+  EXPECT_THAT(error_of("1,0.5,0.5,0.1,1,nan,10\n"), HasSubstr("in.csv:2: column 'theta_hat': nan is not finite"));
+  EXPECT_THAT(error_of("1,0.5,0.5,0.1,1,10,inf\n"), HasSubstr("column 'theta_gt'"));
+}
+
+TEST(ReplayInput, AreaOutsideUnitInterval) {
+  EXPECT_THAT(error_of("1,0.5,0.5,0,1,10,10\n"), HasSubstr("column 'area': 0 is outside (0, 1]"));
+  EXPECT_THAT(error_of("1,0.5,0.5,1.2,1,10,10\n"), HasSubstr("outside (0, 1]"));
+  confgate::test::TempDir dir;
+  EXPECT_NO_THROW(read_replay_input(dir.write("ok.csv", std::string(kHeader) + "1,0.5,0.5,1,1,10,10\n")));
+}
+
+TEST(ReplayInput, FramesMustIncreaseWithinStream) {
+  EXPECT_THAT(error_of("2,0.5,0.5,0.1,1,10,10\n2,0.5,0.5,0.1,1,10,10\n"),
+              HasSubstr("in.csv:3: column 'frame': 2 does not increase (the previous one was 2)"));
+  EXPECT_THAT(error_of("1.5,0.5,0.5,0.1,1,10,10\n"), HasSubstr("not an integer"));
+}
+
+TEST(ReplayInput, NonPositiveAspectRatio) {
+  EXPECT_THAT(error_of("1,0.5,0.5,0.1,0,10,10\n"), HasSubstr("column 'aspect_ratio'"));
+}
+
+TEST(ReplayInput, CentreFarOutsideTheImage) {
+  EXPECT_THAT(error_of("1,1.6,0.5,0.1,1,10,10\n"), HasSubstr("in.csv:2: column 'cx': 1.6 is far outside the image"));
+  EXPECT_THAT(error_of("1,0.5,-0.7,0.1,1,10,10\n"), HasSubstr("column 'cy'"));
+}
+
+TEST(ReplayInput, StampGoingBackWithinAStream) {
+  const auto msg = error_of("1,0.5,0.5,0.1,1,10,10,2.0\n2,0.5,0.5,0.1,1,10,10,1.5\n",
+                            "frame,cx,cy,area,aspect_ratio,theta_hat,theta_gt,stamp\n");
+  EXPECT_THAT(msg, HasSubstr("in.csv:3: column 'stamp': 1.5 is earlier than the stream's previous stamp 2"));
+}
+
+// Lenient mode reads bad samples as they are (the gate rejects them, see
+// test_replay.cpp); a file that is not readable still stops.
+TEST(ReplayInput, LenientModeKeepsBadSamplesAsRead) {
+  confgate::test::TempDir dir;
+  const auto file = dir.write("in.csv", std::string(kHeader) + "1,0.5,0.5,0.1,1,10,10\n2,0.5,0.5,0,1,inf,10\n2,0.5,0.5,0.1,1,12,10\n");
+  ReplayInputOptions o;
+  o.validate_samples = false;
+  const auto in = read_replay_input(file, o);
+  ASSERT_EQ(in.rows.size(), 3u);
+  EXPECT_EQ(in.rows[1].area, 0.0);
+  EXPECT_TRUE(std::isinf(in.rows[1].theta_hat));
+  EXPECT_EQ(in.rows[2].frame, 2);
+  const auto broken = dir.write("broken.csv", "frame,cx,cy,area,aspect_ratio,theta_hat\n1,x,0.5,0.1,1,10\n");
+  EXPECT_THAT(confgate::test::message_of<InputError>([&] { read_replay_input(broken, o); }), HasSubstr("is not a number"));
+}
+
+TEST(ReplayInput, PredictionBeyondTheLimitIsNotAHeading) {
+  EXPECT_THAT(error_of("1,0.5,0.5,0.1,1,1e308,10\n"), HasSubstr("column 'theta_hat': 1e+308 deg is beyond +-360 deg"));
+  EXPECT_THAT(error_of("1,0.5,0.5,0.1,1,-361,10\n"), HasSubstr("beyond +-360"));
+  confgate::test::TempDir dir;
+  EXPECT_NO_THROW(read_replay_input(dir.write("ok.csv", std::string(kHeader) + "1,0.5,0.5,0.1,1,-360,10\n")));
+}
+
+// Finding 5 (issue 9): the same column twice used to take the first silently.
+TEST(ReplayInput, RepeatedColumnIsAnError) {
+  EXPECT_THAT(error_of("1,0.5,0.5,0.1,1,10,10,11\n", "frame,cx,cy,area,aspect_ratio,theta_hat,theta_gt,theta_hat\n"),
+              HasSubstr("in.csv:1: column 'theta_hat': appears twice in the header (columns 6 and 8)"));
+}
+
+// Finding 7 (issue 9): unbounded lines; a long bad field quoted whole.
+TEST(ReplayInput, OverlongLineAndLongFieldsAreBounded) {
+  const std::string huge(kMaxCsvLineBytes + 10, 'x');
+  EXPECT_THAT(error_of(huge + "\n"), HasSubstr("in.csv:2: line is longer than 1048576 bytes"));
+  const std::string field(100000, '7');
+  const auto msg = error_of("1,0.5,0.5,0.1,1,10,10\n2,0.5," + field + "z,0.1,1,10,10\n");
+  EXPECT_THAT(msg, HasSubstr("in.csv:3: column 'cy': '7777"));
+  EXPECT_THAT(msg, HasSubstr("...' (100001 bytes) is not a number"));
+  EXPECT_LT(msg.size(), 300u);
+}
+
+TEST(ReplayInput, DevZeroFailsFastWithTheRightMessage) {
+  // No newline ever: the header line hits the bound instead of the memory.
+  EXPECT_THAT(confgate::test::message_of<InputError>([] { read_replay_input("/dev/zero"); }),
+              HasSubstr("/dev/zero:1: line is longer than 1048576 bytes"));
+}
+
+TEST(ReplayInput, HeaderOnlyIsAnError) { EXPECT_THAT(error_of(""), HasSubstr("no rows")); }
+}  // namespace
