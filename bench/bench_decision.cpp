@@ -12,8 +12,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <map>
-#include <string>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "confgate/core/gate_builder.hpp"
@@ -177,8 +177,7 @@ class RatioReporter : public benchmark::ConsoleReporter {
     const auto base = seconds_per_iteration_.find("BM_FusedHandWrittenLoop");
     if (base == seconds_per_iteration_.end()) return;
     std::printf("\nratio to BM_FusedHandWrittenLoop (time per frame; target <= 1.5 through plugins):\n");
-    for (const auto& [name, t] : seconds_per_iteration_)
-      std::printf("  %-34s %.2fx\n", name.c_str(), t / base->second);
+    for (const auto& [name, t] : seconds_per_iteration_) std::printf("  %-34s %.2fx\n", name.c_str(), t / base->second);
   }
 
  private:

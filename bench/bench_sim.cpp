@@ -51,14 +51,16 @@ class Reporter : public benchmark::ConsoleReporter {
   Reporter() : ConsoleReporter(isatty(STDOUT_FILENO) ? OO_Defaults : OO_Tabular) {}
   void ReportRuns(const std::vector<Run>& runs) override {
     for (const auto& r : runs)
-      if (r.run_type == Run::RT_Iteration) seconds_[r.run_name.function_name] = r.real_accumulated_time / static_cast<double>(r.iterations);
+      if (r.run_type == Run::RT_Iteration)
+        seconds_[r.run_name.function_name] = r.real_accumulated_time / static_cast<double>(r.iterations);
     ConsoleReporter::ReportRuns(runs);
   }
   void Finalize() override {
     ConsoleReporter::Finalize();
     if (auto it = seconds_.find("BM_VisionRenderAndDetect"); it != seconds_.end())
-      std::printf("\nvision frame: %.2f ms rendered + detected on one thread, %.1fx faster than the prior work's 31 ms\n",
-                  it->second * 1e3, 0.031 / it->second);
+      std::printf(
+          "\nvision frame: %.2f ms rendered + detected on one thread, %.1fx faster than the prior work's 31 ms\n",
+          it->second * 1e3, 0.031 / it->second);
   }
 
  private:

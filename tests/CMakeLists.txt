@@ -170,3 +170,7 @@ add_test(NAME faults.respawn
   COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/faults/test_respawn.py $<TARGET_FILE:confgate>
           ${CONFGATE_FIXTURE_DIR}/misbehaving)
 set_tests_properties(faults.respawn PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE ENVIRONMENT "${CONFGATE_DDS_TEST_ENV}")
+
+# The sources are formatted with the project's .clang-format.
+add_test(NAME style.clang_format COMMAND ${PROJECT_SOURCE_DIR}/scripts/check_format.sh)
+set_tests_properties(style.clang_format PROPERTIES SKIP_RETURN_CODE 2)

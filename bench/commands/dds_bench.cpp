@@ -17,8 +17,8 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
-#include <condition_variable>
 #include <cmath>
+#include <condition_variable>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
@@ -34,14 +34,14 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
-#include "confgate/node/wire_constants.hpp"
+#include "confgate/core/text.hpp"
 #include "confgate/dds/endpoints.hpp"
 #include "confgate/dds/keystore.hpp"
 #include "confgate/dds/participant.hpp"
-#include "confgate/core/text.hpp"
-#include "dds_bench.hpp"
+#include "confgate/node/wire_constants.hpp"
 #include "confgate_msgs/msg/DetectionPubSubTypes.h"
 #include "confgate_msgs/msg/HeadingCommandPubSubTypes.h"
+#include "dds_bench.hpp"
 
 extern char** environ;
 
@@ -128,15 +128,15 @@ void run_echo(int domain, const std::string& transport, const std::string& ns) {
   c.proxy_values({0.05, 0.1});
   c.policy("confgate/BoundedBlendHold");
   std::mutex m;
-  dds::Reader<Detection, DetectionPubSubType> in(
-      p, dds::ros_topic(ns, "detections"), dds::QosKind::kSensor, kSensor, [&](const Detection& d) {
-        std::lock_guard lock(m);
-        c.header().stamp(d.header().stamp());
-        c.sequence_number(d.sequence_number());
-        c.heading(d.prediction());
-        c.prediction(d.prediction());
-        out.write(c);
-      });
+  dds::Reader<Detection, DetectionPubSubType> in(p, dds::ros_topic(ns, "detections"), dds::QosKind::kSensor, kSensor,
+                                                 [&](const Detection& d) {
+                                                   std::lock_guard lock(m);
+                                                   c.header().stamp(d.header().stamp());
+                                                   c.sequence_number(d.sequence_number());
+                                                   c.heading(d.prediction());
+                                                   c.prediction(d.prediction());
+                                                   out.write(c);
+                                                 });
   while (!g_stop) std::this_thread::sleep_for(std::chrono::milliseconds(20));
 }
 
@@ -198,9 +198,10 @@ struct AbResult {
 AbResult ab_round_trips(const dds::DdsSettings& side_a, const dds::DdsSettings& side_b, int samples, double rate) {
   AbResult r;
   Pinger a(side_a, "bench"), b(side_b, "bench");
-  for (int i = 0; i < 400 && !(a.matched() && b.matched()); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(25));
+  for (int i = 0; i < 400 && !(a.matched() && b.matched()); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(25));
   std::this_thread::sleep_for(std::chrono::milliseconds(800));  // reliable readers matched too
-  for (int i = 1; i <= 50; ++i) {  // warm-up, not measured
+  for (int i = 1; i <= 50; ++i) {                               // warm-up, not measured
     a.once(static_cast<std::uint64_t>(i));
     b.once(static_cast<std::uint64_t>(i));
   }
@@ -241,8 +242,10 @@ void run_latency(const LatencyOptions& o) {
   std::ofstream(config) << "node:\n  name: bench-gate\n  domain: " << gate_domain << "\n  transport: " << o.transport
                         << "\n  interfaces: [127.0.0.1]\n  duration_s: 0\n  gate:\n    namespaces: [bench]\n"
                         << "    status_period_s: 0.5\n    stale_timeout_s: 10\n    isolation: " << o.isolation << "\n";
-  const pid_t gate = spawn({confgate_cli(), "node", "--config", config.string(), "--quiet"}, fs::path(o.out) / "gate.log");
-  const AbResult r = ab_round_trips(loopback(raw_domain, o.transport), loopback(gate_domain, o.transport), o.samples, o.rate);
+  const pid_t gate =
+      spawn({confgate_cli(), "node", "--config", config.string(), "--quiet"}, fs::path(o.out) / "gate.log");
+  const AbResult r =
+      ab_round_trips(loopback(raw_domain, o.transport), loopback(gate_domain, o.transport), o.samples, o.rate);
   const auto& raw = r.a;
   const auto& gated = r.b;
   const std::size_t raw_lost = r.a_lost, gate_lost = r.b_lost;
@@ -257,8 +260,8 @@ void run_latency(const LatencyOptions& o) {
                 "| raw Fast DDS echo (same payload and QoS) | %.4f | %.4f | %zu / %d |\n"
                 "| confgate gate node (isolation %s) | %.4f | %.4f | %zu / %d |\n"
                 "| gate adds | %+.1f%% (%+.1f us) | %+.1f%% | |\n",
-                r50, r99, raw.size(), o.samples, o.isolation.c_str(), g50, g99, gated.size(), o.samples, 100.0 * (g50 / r50 - 1.0),
-                1e3 * (g50 - r50), 100.0 * (g99 / r99 - 1.0));
+                r50, r99, raw.size(), o.samples, o.isolation.c_str(), g50, g99, gated.size(), o.samples,
+                100.0 * (g50 / r50 - 1.0), 1e3 * (g50 - r50), 100.0 * (g99 / r99 - 1.0));
   std::printf("%s(target: the gate adds <= 15%% to the raw round trip; no reply within 200 ms: raw %zu, gate %zu)\n", b,
               raw_lost, gate_lost);
   std::ofstream(fs::path(o.out) / "latency.md") << b;
@@ -274,10 +277,12 @@ struct SecurityBenchOptions {
 void run_security_bench(const SecurityBenchOptions& o) {
   fs::create_directories(o.out);
   const fs::path keystore = fs::absolute(fs::path(o.out) / "keystore");
-  dds::create_keystore(keystore, {{"gate", {dds::Role::kGate}}, {"bench-pinger", {dds::Role::kCamera, dds::Role::kConsumer}}}, {});
+  dds::create_keystore(
+      keystore, {{"gate", {dds::Role::kGate}}, {"bench-pinger", {dds::Role::kCamera, dds::Role::kConsumer}}}, {});
   const int plain_domain = static_cast<int>(getpid() % 100) + 20, secure_domain = plain_domain + 1;
-  std::printf("confgate-bench security: %d alternating round trips through a plain and a secure gate node, loopback UDP\n",
-              o.samples);
+  std::printf(
+      "confgate-bench security: %d alternating round trips through a plain and a secure gate node, loopback UDP\n",
+      o.samples);
   std::fflush(stdout);
   // UDP on both sides: the comparison is about security, not shared memory.
   std::vector<pid_t> gates;
@@ -330,10 +335,11 @@ void run_fleet(const FleetOptions& o) {
     for (int i = 0; i < o.pairs; ++i) f << (i ? ", " : "") << names[i];
     f << "]\n";
   }
-  std::printf("confgate-bench fleet: %d UAV-UGV pairs at %.0f Hz for %.0f s through one gate process\n", o.pairs, o.rate,
-              o.seconds);
+  std::printf("confgate-bench fleet: %d UAV-UGV pairs at %.0f Hz for %.0f s through one gate process\n", o.pairs,
+              o.rate, o.seconds);
   std::fflush(stdout);
-  const pid_t gate = spawn({confgate_cli(), "node", "--config", config.string(), "--quiet"}, fs::path(o.out) / "fleet_gate.log");
+  const pid_t gate =
+      spawn({confgate_cli(), "node", "--config", config.string(), "--quiet"}, fs::path(o.out) / "fleet_gate.log");
   dds::Participant p("fleet", loopback(domain, o.transport));
   struct Pair {
     std::unique_ptr<dds::Writer<Detection, DetectionPubSubType>> out;
@@ -348,7 +354,7 @@ void run_fleet(const FleetOptions& o) {
     auto pr = std::make_unique<Pair>();
     Pair* raw = pr.get();
     pr->out = std::make_unique<dds::Writer<Detection, DetectionPubSubType>>(p, dds::ros_topic(ns, "detections"),
-                                                                             dds::QosKind::kSensor, kSensor);
+                                                                            dds::QosKind::kSensor, kSensor);
     pr->in = std::make_unique<dds::Reader<HeadingCommand, HeadingCommandPubSubType>>(
         p, dds::ros_topic(ns, "heading_command"), dds::QosKind::kReliable, kReliable, [raw](const HeadingCommand& c) {
           const auto now = Clock::now();
@@ -391,7 +397,9 @@ void run_fleet(const FleetOptions& o) {
   waitpid(gate, &status, 0);
   rusage after{};
   getrusage(RUSAGE_CHILDREN, &after);
-  const auto secs = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
+  const auto secs = [](const timeval& t) {
+    return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec);
+  };
   const double cpu = secs(after.ru_utime) - secs(before.ru_utime) + secs(after.ru_stime) - secs(before.ru_stime);
   // Commands lost on the reliable topic = detections the gate handled minus commands that arrived.
   std::ifstream report(fs::path(o.out) / "fleet_gate.json");
@@ -406,14 +414,16 @@ void run_fleet(const FleetOptions& o) {
     all.insert(all.end(), pr->rtt.begin(), pr->rtt.end());
   }
   char b[1024];
-  std::snprintf(b, sizeof b,
-                "| fleet | value |\n|---|---|\n| pairs x rate | %d x %.0f Hz for %.0f s |\n| detections sent / handled by the gate | %llu / %llu |\n"
-                "| commands received | %llu |\n| commands lost on the reliable topic | %lld |\n"
-                "| round trip p50 / p99 | %.3f / %.3f ms |\n| gate process CPU | %.1f%% of one core (%.2f s over %.1f s) |\n",
-                o.pairs, o.rate, o.seconds, static_cast<unsigned long long>(sent),
-                static_cast<unsigned long long>(gate_received), static_cast<unsigned long long>(fleet_received),
-                static_cast<long long>(gate_received) - static_cast<long long>(fleet_received), pct(all, 0.5),
-                pct(all, 0.99), 100.0 * cpu / (o.seconds + 4.0), cpu, o.seconds + 4.0);
+  std::snprintf(
+      b, sizeof b,
+      "| fleet | value |\n|---|---|\n| pairs x rate | %d x %.0f Hz for %.0f s |\n| detections sent / handled by the "
+      "gate | %llu / %llu |\n"
+      "| commands received | %llu |\n| commands lost on the reliable topic | %lld |\n"
+      "| round trip p50 / p99 | %.3f / %.3f ms |\n| gate process CPU | %.1f%% of one core (%.2f s over %.1f s) |\n",
+      o.pairs, o.rate, o.seconds, static_cast<unsigned long long>(sent), static_cast<unsigned long long>(gate_received),
+      static_cast<unsigned long long>(fleet_received),
+      static_cast<long long>(gate_received) - static_cast<long long>(fleet_received), pct(all, 0.5), pct(all, 0.99),
+      100.0 * cpu / (o.seconds + 4.0), cpu, o.seconds + 4.0);
   std::printf("%s", b);
   std::ofstream(fs::path(o.out) / "fleet.md") << b;
 }
@@ -428,7 +438,8 @@ void add_dds_bench_commands(CLI::App& app) {
   lat->add_option("--samples", lo->samples, "detections per run")->capture_default_str();
   lat->add_option("--rate", lo->rate, "detections per second")->capture_default_str();
   lat->add_option("--transport", lo->transport, "default or udp")->check(CLI::IsMember({"default", "udp"}));
-  lat->add_option("--isolation", lo->isolation, "the gate's plugin isolation: auto (inline for its one namespace), thread or inline")
+  lat->add_option("--isolation", lo->isolation,
+                  "the gate's plugin isolation: auto (inline for its one namespace), thread or inline")
       ->check(CLI::IsMember({"auto", "thread", "inline"}))
       ->capture_default_str();
   lat->add_option("--out", lo->out, "output directory")->capture_default_str();

@@ -14,9 +14,7 @@ namespace example {
 class CentroidJumpProxy final : public confgate::sdk::ReliabilityProxy {
  public:
   // Off the hot path: read the already validated parameters.
-  void configure(const confgate::sdk::ParameterSet& parameters) override {
-    max_jump_ = parameters.number("max_jump");
-  }
+  void configure(const confgate::sdk::ParameterSet& parameters) override { max_jump_ = parameters.number("max_jump"); }
 
   void reset() noexcept override { has_previous_ = false; }
 

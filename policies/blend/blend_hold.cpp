@@ -39,14 +39,13 @@ const confgate_param_spec kParams[] = {
      "command stale.",
      0.0, 1.0, CONFGATE_ROLE_PLAIN},
     {"max_hold", CONFGATE_PARAM_INTEGER, "15", "frames",
-     "Held frames blended with alpha before switching to rho (15 frames = 0.5 s at 30 Hz).", 0.0,
-     4294967295.0, CONFGATE_ROLE_PLAIN},
+     "Held frames blended with alpha before switching to rho (15 frames = 0.5 s at 30 Hz).", 0.0, 4294967295.0,
+     CONFGATE_ROLE_PLAIN},
 };
 }  // namespace
 
 }  // namespace confgate::policies
 
-CONFGATE_EXPORT_PLUGIN(confgate::policies::BoundedBlendHold, confgate::sdk::HoldPolicy,
-                       "confgate/BoundedBlendHold",
+CONFGATE_EXPORT_PLUGIN(confgate::policies::BoundedBlendHold, confgate::sdk::HoldPolicy, "confgate/BoundedBlendHold",
                        "Blends towards the prediction during HOLD: alpha for short holds, rho after max_hold.",
                        confgate::policies::kParams)

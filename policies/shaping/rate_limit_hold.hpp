@@ -19,8 +19,7 @@ class RateLimitHold final : public sdk::HoldPolicy {
   void configure(const sdk::ParameterSet& p) override {
     max_rate_ = p.number("max_rate_deg_s");
     const std::string& hold = p.string("hold");
-    if (hold != "freeze" && hold != "blend")
-      throw sdk::ConfigError("hold must be freeze or blend, got '" + hold + "'");
+    if (hold != "freeze" && hold != "blend") throw sdk::ConfigError("hold must be freeze or blend, got '" + hold + "'");
     blend_ = hold == "blend";
     alpha_ = p.number("alpha");
     rho_ = p.number("rho");

@@ -139,8 +139,7 @@ const confgate_param_spec kParams[] = {
 
 }  // namespace confgate::proxies
 
-CONFGATE_EXPORT_PLUGIN(confgate::proxies::InnovationProxy, confgate::sdk::ReliabilityProxy,
-                       "confgate/InnovationProxy",
+CONFGATE_EXPORT_PLUGIN(confgate::proxies::InnovationProxy, confgate::sdk::ReliabilityProxy, "confgate/InnovationProxy",
                        "Consistency proxy: passes iff a constant-turn-rate Kalman filter's normalised innovation "
                        "squared of the prediction is <= max_nis.",
                        confgate::proxies::kParams)

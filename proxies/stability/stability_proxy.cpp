@@ -82,7 +82,6 @@ const confgate_param_spec kParams[] = {
 
 }  // namespace confgate::proxies
 
-CONFGATE_EXPORT_PLUGIN(confgate::proxies::StabilityProxy, confgate::sdk::ReliabilityProxy,
-                       "confgate/StabilityProxy",
+CONFGATE_EXPORT_PLUGIN(confgate::proxies::StabilityProxy, confgate::sdk::ReliabilityProxy, "confgate/StabilityProxy",
                        "Stability proxy: passes iff the rolling std of the last k predictions is <= tau_sigma.",
                        confgate::proxies::kParams)

@@ -14,7 +14,8 @@ void add_dataset_command(CLI::App& app) {
   cmd->require_subcommand(1);
   auto dir = std::make_shared<std::string>();
   auto out = std::make_shared<std::string>();
-  CLI::App* dut = cmd->add_subcommand("import-dut", "DUT drone-view vehicle tracks: one CSV per clip, one stream per vehicle");
+  CLI::App* dut =
+      cmd->add_subcommand("import-dut", "DUT drone-view vehicle tracks: one CSV per clip, one stream per vehicle");
   dut->add_option("dut_dir", *dir, "folder with frames.csv, trajectories/ and trajectories_filtered/")
       ->required()
       ->check(CLI::ExistingDirectory);

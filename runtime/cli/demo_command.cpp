@@ -7,10 +7,10 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <random>
-#include <cstring>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -36,9 +36,7 @@ struct DemoOptions {
   bool secure = false;  // DDS Security on, with a keystore made in OUT/keystore
 };
 
-void write(const fs::path& file, const std::string& text) {
-  std::ofstream(file) << text;
-}
+void write(const fs::path& file, const std::string& text) { std::ofstream(file) << text; }
 
 pid_t spawn(const std::string& self, const fs::path& config, const fs::path& log) {
   posix_spawn_file_actions_t actions;
@@ -74,25 +72,31 @@ void run(const DemoOptions& o) {
   const double tail = 2.0;  // gate and UGV outlive the camera (which may wait 1 s for them) to receive its last frames
   const int frames = static_cast<int>(o.duration * 30.0) + 60;
   // Loopback only: the demo's traffic never leaves this machine.
-  std::string common = "  domain: " + std::to_string(domain) + "\n  transport: " + o.transport +
-                       "\n  interfaces: [127.0.0.1]\n";
+  std::string common =
+      "  domain: " + std::to_string(domain) + "\n  transport: " + o.transport + "\n  interfaces: [127.0.0.1]\n";
   if (o.secure) {
     // Identities named like the nodes, so each node's identity defaults to its name.
     const fs::path keystore = out / "keystore";
     if (!fs::is_directory(keystore / "enclaves" / "gate"))
-      dds::create_keystore(keystore, {{"uav1-camera", {dds::Role::kCamera}}, {"gate", {dds::Role::kGate}}, {"ugv1", {dds::Role::kConsumer}}}, {});
+      dds::create_keystore(
+          keystore,
+          {{"uav1-camera", {dds::Role::kCamera}}, {"gate", {dds::Role::kGate}}, {"ugv1", {dds::Role::kConsumer}}}, {});
     common += "  security: {keystore: " + keystore.string() + "}\n";
   }
-  write(out / "ugv.yaml", "node:\n  name: ugv1\n" + common + "  duration_s: " + runtime::format_double(o.duration + 2 * tail) +
+  write(out / "ugv.yaml", "node:\n  name: ugv1\n" + common +
+                              "  duration_s: " + runtime::format_double(o.duration + 2 * tail) +
                               "\n  report: ugv_report.json\n  consumer:\n    namespace: uav1\n    deadline_s: 0.3\n");
-  write(out / "gate.yaml", "node:\n  name: gate\n" + common + "  duration_s: " + runtime::format_double(o.duration + tail) +
-                               "\n  report: gate_report.json\n  gate:\n    namespaces: [uav1]\n" +
-                               (o.gate_config.empty() ? "" : "    config: " + fs::absolute(o.gate_config).string() + "\n") +
-                               "    stale_timeout_s: 0.5\n    status_period_s: 0.2\n");
-  write(out / "uav.yaml", "node:\n  name: uav1-camera\n" + common + "  duration_s: " + runtime::format_double(o.duration) +
+  write(out / "gate.yaml",
+        "node:\n  name: gate\n" + common + "  duration_s: " + runtime::format_double(o.duration + tail) +
+            "\n  report: gate_report.json\n  gate:\n    namespaces: [uav1]\n" +
+            (o.gate_config.empty() ? "" : "    config: " + fs::absolute(o.gate_config).string() + "\n") +
+            "    stale_timeout_s: 0.5\n    status_period_s: 0.2\n");
+  write(out / "uav.yaml", "node:\n  name: uav1-camera\n" + common +
+                              "  duration_s: " + runtime::format_double(o.duration) +
                               "\n  report: uav_report.json\n  camera:\n    namespace: uav1\n    rate_hz: 30\n"
                               "    source: {plugin: confgate/SimulatedCamera, scenario: tour, frames: " +
-                              std::to_string(frames) + ", seed: 2026}\n    predictor: {name: ann, model: default}\n"
+                              std::to_string(frames) +
+                              ", seed: 2026}\n    predictor: {name: ann, model: default}\n"
                               "    wait_for_subscribers_s: 1.0\n");
   for (const char* r : {"ugv_report.json", "gate_report.json", "uav_report.json"}) fs::remove(out / r);
   const std::string self = fs::read_symlink("/proc/self/exe").string();
@@ -121,9 +125,11 @@ void run(const DemoOptions& o) {
   char line[256];
   report << "# confgate demo report\n\n";
   if (o.secure) report << "DDS Security on: PKI-DH authentication, access control, AES-GCM encryption (keystore/).\n\n";
-  std::snprintf(line, sizeof line, "| frames published (UAV) | %.0f |\n| detections received (gate) | %.0f |\n", published, received);
+  std::snprintf(line, sizeof line, "| frames published (UAV) | %.0f |\n| detections received (gate) | %.0f |\n",
+                published, received);
   report << "| what | value |\n|---|---|\n" << line;
-  std::snprintf(line, sizeof line, "| commands received (UGV) | %.0f (lost on the reliable topic: %.0f) |\n", commands, lost);
+  std::snprintf(line, sizeof line, "| commands received (UGV) | %.0f (lost on the reliable topic: %.0f) |\n", commands,
+                lost);
   report << line;
   std::snprintf(line, sizeof line, "| executed fraction | %.4f |\n| issued MAE vs ground truth | %.4f deg |\n",
                 field(gate_r, gate0 / "exec_frac"), field(gate_r, gate0 / "mae_issued"));
@@ -132,7 +138,8 @@ void run(const DemoOptions& o) {
                 field(gate_r, gate0 / "mae_pred"), field(ugv_r, ptr("/consumer/latency_ms/p50")),
                 field(ugv_r, ptr("/consumer/latency_ms/p99")));
   report << line;
-  std::snprintf(line, sizeof line, "| UGV safe-behaviour entries | %.0f |\n", field(ugv_r, ptr("/consumer/safe_entries")));
+  std::snprintf(line, sizeof line, "| UGV safe-behaviour entries | %.0f |\n",
+                field(ugv_r, ptr("/consumer/safe_entries")));
   report << line
          << "\nThe UGV enters its safe behaviour (keep the last heading) when no command arrives for 0.3 s: "
             "expect one entry when the camera stops (the gate turns the stream STALE after 0.5 s and then "
@@ -150,12 +157,15 @@ void add_demo_command(CLI::App& app) {
   auto o = std::make_shared<DemoOptions>();
   CLI::App* cmd = app.add_subcommand("demo", "UGV, UAV camera and gate as separate processes over DDS, then a report");
   cmd->add_option("--out", o->out, "output directory")->capture_default_str();
-  cmd->add_option("--duration", o->duration, "seconds of camera frames")->capture_default_str()->check(CLI::PositiveNumber);
+  cmd->add_option("--duration", o->duration, "seconds of camera frames")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--domain", o->domain, "DDS domain id (default: derived from the process id)");
   cmd->add_option("--transport", o->transport, "default (UDP + shared memory) or udp")
       ->check(CLI::IsMember({"default", "udp"}));
   cmd->add_option("--gate-config", o->gate_config, "gate YAML for the gate node")->check(CLI::ExistingFile);
-  cmd->add_flag("--secure", o->secure, "DDS Security: authenticated, access-controlled, encrypted (keystore in OUT/keystore)");
+  cmd->add_flag("--secure", o->secure,
+                "DDS Security: authenticated, access-controlled, encrypted (keystore in OUT/keystore)");
   cmd->callback([o] { run(*o); });
 }
 

@@ -8,12 +8,12 @@
 #include <string>
 
 #include "commands.hpp"
-#include "confgate/io/output_file.hpp"
-#include "confgate/io/csv.hpp"
+#include "confgate/core/loader.hpp"
 #include "confgate/evaluation/eval_report.hpp"
 #include "confgate/evaluation/evaluation.hpp"
 #include "confgate/evaluation/experiment.hpp"
-#include "confgate/core/loader.hpp"
+#include "confgate/io/csv.hpp"
+#include "confgate/io/output_file.hpp"
 
 namespace confgate::cli {
 namespace {
@@ -52,8 +52,9 @@ void run(const EvalOptions& o) {
   if (!o.data.empty()) {
     config.data = o.data;
     if (config.predictor == "ann" && config.predictor_model.empty())
-      throw std::invalid_argument("--data with the ann predictor needs its model: set experiment.predictor.model in "
-                                  "a --config file (train one with `confgate train`)");
+      throw std::invalid_argument(
+          "--data with the ann predictor needs its model: set experiment.predictor.model in "
+          "a --config file (train one with `confgate train`)");
   }
   if (o.trials) config.trials = *o.trials;
   if (o.tau_area || o.tau_sigma) {
@@ -63,8 +64,8 @@ void run(const EvalOptions& o) {
   }
   // Every file the run writes into --out, against every file it reads.
   const std::filesystem::path out(o.out);
-  const runtime::NamedPath inputs[] = {{"the data", config.data}, {"--config", o.config},
-                                       {"the predictor model", config.predictor_model}};
+  const runtime::NamedPath inputs[] = {
+      {"the data", config.data}, {"--config", o.config}, {"the predictor model", config.predictor_model}};
   const runtime::NamedPath outputs[] = {{"--out (results.csv)", out / "results.csv"},
                                         {"--out (results.json)", out / "results.json"},
                                         {"--out (calibration.csv)", out / "calibration.csv"},
@@ -100,8 +101,9 @@ void run(const EvalOptions& o) {
 
 void add_eval_command(CLI::App& app) {
   auto o = std::make_shared<EvalOptions>();
-  CLI::App* cmd = app.add_subcommand("eval", "Run the paper's experiments: calibration, clean and perturbed sweeps, "
-                                             "every gate x policy, tables and figures");
+  CLI::App* cmd = app.add_subcommand("eval",
+                                     "Run the paper's experiments: calibration, clean and perturbed sweeps, "
+                                     "every gate x policy, tables and figures");
   cmd->add_option("--config", o->config, "experiment YAML (see docs in README)")->check(CLI::ExistingFile);
   cmd->add_option("--data", o->data, "CSV with features and theta_gt; default: the embedded default dataset")
       ->check(CLI::ExistingFile);

@@ -12,8 +12,8 @@
 
 #include <chrono>
 #include <csignal>
-#include <cstring>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <optional>
 #include <sstream>
@@ -24,9 +24,9 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "confgate/io/csv.hpp"
 #include "confgate/node/node.hpp"
 #include "confgate/node/node_config.hpp"
-#include "confgate/io/csv.hpp"
 
 namespace confgate::cli {
 namespace {
@@ -54,9 +54,11 @@ double seconds_since(std::chrono::steady_clock::time_point t) {
 }
 
 // The report gains {"supervisor": ...}; a child that left none gets one written.
-void record_supervision(const node::NodeConfig& config, int restarts, int max_restarts, const std::vector<Crash>& crashes,
-                        const std::string& outcome) {
-  nlohmann::ordered_json supervisor{{"restarts", restarts}, {"max_restarts", max_restarts}, {"outcome", outcome},
+void record_supervision(const node::NodeConfig& config, int restarts, int max_restarts,
+                        const std::vector<Crash>& crashes, const std::string& outcome) {
+  nlohmann::ordered_json supervisor{{"restarts", restarts},
+                                    {"max_restarts", max_restarts},
+                                    {"outcome", outcome},
                                     {"crashes", nlohmann::ordered_json::array()}};
   for (const Crash& c : crashes) supervisor["crashes"].push_back({{"signal", c.signal}, {"after_s", c.after_s}});
   std::fprintf(stderr, "confgate node: supervisor: %s\n", supervisor.dump().c_str());
@@ -114,11 +116,13 @@ int supervise(const NodeFlags& flags, const node::NodeConfig& config) {
     g_child = 0;
     if (!WIFSIGNALED(status) || g_stop) {
       const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 1;
-      record_supervision(config, restarts, flags.max_restarts, crashes, code == 0 ? "finished" : "exited with an error");
+      record_supervision(config, restarts, flags.max_restarts, crashes,
+                         code == 0 ? "finished" : "exited with an error");
       return code;
     }
     crashes.push_back({WTERMSIG(status), seconds_since(start)});
-    std::fprintf(stderr, "confgate node: the node died by signal %d (%s); ", WTERMSIG(status), strsignal(WTERMSIG(status)));
+    std::fprintf(stderr, "confgate node: the node died by signal %d (%s); ", WTERMSIG(status),
+                 strsignal(WTERMSIG(status)));
     if (restarts >= flags.max_restarts) {
       std::fprintf(stderr, "not restarting: --max-restarts %d reached\n", flags.max_restarts);
       record_supervision(config, restarts, flags.max_restarts, crashes, "gave up");

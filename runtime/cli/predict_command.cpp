@@ -6,9 +6,9 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "confgate/io/output_file.hpp"
-#include "confgate/io/csv.hpp"
 #include "confgate/core/loader.hpp"
+#include "confgate/io/csv.hpp"
+#include "confgate/io/output_file.hpp"
 #include "confgate/io/predictor_runner.hpp"
 #include "confgate/io/replay_input.hpp"
 #include "confgate/sdk/angles.hpp"
@@ -63,8 +63,8 @@ void run(const PredictOptions& o) {
   }
   writer.commit();
   if (o.quiet) return;
-  std::printf("confgate predict: %zu frames with %s -> %s\n", input.rows.size(), runtime::predictor_class(o.predictor).c_str(),
-              o.out.c_str());
+  std::printf("confgate predict: %zu frames with %s -> %s\n", input.rows.size(),
+              runtime::predictor_class(o.predictor).c_str(), o.out.c_str());
   if (input.has_ground_truth) {
     double e = 0, s = 0;
     for (std::size_t r = 0; r < input.rows.size(); ++r) {
@@ -82,7 +82,9 @@ void run(const PredictOptions& o) {
 void add_predict_command(CLI::App& app) {
   auto o = std::make_shared<PredictOptions>();
   CLI::App* cmd = app.add_subcommand("predict", "Add a theta_hat column predicted from the box features");
-  cmd->add_option("input", o->input, "CSV with cx,cy,area,aspect_ratio (frame, ...)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("input", o->input, "CSV with cx,cy,area,aspect_ratio (frame, ...)")
+      ->required()
+      ->check(CLI::ExistingFile);
   cmd->add_option("--predictor", o->predictor, "ann, onnx, pinhole or a plugin class name")->required();
   cmd->add_option("--model", o->model, "model file (ann: from `confgate train`; onnx: .onnx)");
   cmd->add_option("--param", o->params, "key=value for the predictor plugin");

@@ -5,12 +5,12 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "confgate/io/csv.hpp"
 #include "confgate/core/gate_builder.hpp"
 #include "confgate/core/gate_config.hpp"
 #include "confgate/core/loader.hpp"
-#include "confgate/io/output_file.hpp"
 #include "confgate/core/paths.hpp"
+#include "confgate/io/csv.hpp"
+#include "confgate/io/output_file.hpp"
 #include "confgate/io/predictor_runner.hpp"
 #include "confgate/io/replay.hpp"
 #include "confgate/io/replay_input.hpp"
@@ -74,9 +74,9 @@ void run(const ReplayFlags& o) {
   // A table on stdout would corrupt an output written there.
   const bool stdout_taken = o.decisions_out == "-" || o.metrics_out == "-";
   if (!o.quiet && !stdout_taken) {
-    std::printf("confgate replay: %s (%zu stream%s, %zu frames)\ngate:\n%s\n%s", file.c_str(),
-                input.streams.size(), input.streams.size() == 1 ? "" : "s", input.rows.size(),
-                describe_gate(loader, config).c_str(), format_metrics_table(input, outcome).c_str());
+    std::printf("confgate replay: %s (%zu stream%s, %zu frames)\ngate:\n%s\n%s", file.c_str(), input.streams.size(),
+                input.streams.size() == 1 ? "" : "s", input.rows.size(), describe_gate(loader, config).c_str(),
+                format_metrics_table(input, outcome).c_str());
   }
 }
 
@@ -89,7 +89,8 @@ void add_replay_command(CLI::App& app) {
                   "CSV with frame,cx,cy,area,aspect_ratio,theta_hat[,theta_gt,stream,...]; "
                   "default: the embedded default dataset")
       ->check(CLI::ExistingFile);
-  cmd->add_option("--config", options->config, "gate YAML (proxies and hold policy as plugins)")->check(CLI::ExistingFile);
+  cmd->add_option("--config", options->config, "gate YAML (proxies and hold policy as plugins)")
+      ->check(CLI::ExistingFile);
   cmd->add_option("--gate", options->gate, "paper gate variant (replaces the config's proxies)")
       ->check(CLI::IsMember({"always", "area", "stability", "full"}));
   cmd->add_option("--policy", options->policy, "HOLD policy")->check(CLI::IsMember({"freeze", "blend"}));
@@ -102,7 +103,8 @@ void add_replay_command(CLI::App& app) {
   cmd->add_option("--alpha", options->alpha, "blend factor for short holds");
   cmd->add_option("--rho", options->rho, "blend factor after max-hold held frames");
   cmd->add_option("--max-hold", options->max_hold, "held frames blended with alpha [frames]");
-  cmd->add_option("--predictor", options->predictor, "predict theta_hat from the features: ann, onnx, pinhole or a class");
+  cmd->add_option("--predictor", options->predictor,
+                  "predict theta_hat from the features: ann, onnx, pinhole or a class");
   cmd->add_option("--model", options->model, "model file of the predictor");
   cmd->add_option("--param", options->predictor_params, "key=value for the predictor plugin");
   cmd->add_option("--out", options->decisions_out, "write per-frame decisions (CSV; - for standard output)");

@@ -33,25 +33,31 @@ void init(const SecurityOptions& o) {
   for (const auto& id : ids)
     std::printf("  enclaves/%-20s role %-8s  node YAML: security: {keystore: %s, identity: %s}\n", id.name.c_str(),
                 dds::roles_name(id.roles).c_str(), o.dir.c_str(), id.name.c_str());
-  std::printf("  confgate_secure_profiles.xml: Fast DDS profiles confgate_secure_<name> for other programs\n"
-              "Keep private/ca.key.pem off the vehicles: it signs new identities.\n");
+  std::printf(
+      "  confgate_secure_profiles.xml: Fast DDS profiles confgate_secure_<name> for other programs\n"
+      "Keep private/ca.key.pem off the vehicles: it signs new identities.\n");
 }
 
 }  // namespace
 
 void add_security_command(CLI::App& app) {
   auto o = std::make_shared<SecurityOptions>();
-  CLI::App* cmd = app.add_subcommand("security", "DDS Security: keystores for authenticated, access-controlled, encrypted nodes");
+  CLI::App* cmd =
+      app.add_subcommand("security", "DDS Security: keystores for authenticated, access-controlled, encrypted nodes");
   cmd->require_subcommand(1);
-  CLI::App* in = cmd->add_subcommand(
-      "init", "Create a CA, identities, governance and per-participant permissions (signed) with openssl; "
-              "re-running on an existing DIR keeps its CA and adds or replaces the named identities");
+  CLI::App* in =
+      cmd->add_subcommand("init",
+                          "Create a CA, identities, governance and per-participant permissions (signed) with openssl; "
+                          "re-running on an existing DIR keeps its CA and adds or replaces the named identities");
   in->add_option("DIR", o->dir, "keystore directory")->required();
-  in->add_option("--participant", o->participants,
-                 "NAME:ROLE[+ROLE], repeatable; roles: camera (publishes detections), gate (reads detections, publishes "
-                 "heading_command and gate_status), consumer (reads heading_command and gate_status), monitor (reads all)")
+  in->add_option(
+        "--participant", o->participants,
+        "NAME:ROLE[+ROLE], repeatable; roles: camera (publishes detections), gate (reads detections, publishes "
+        "heading_command and gate_status), consumer (reads heading_command and gate_status), monitor (reads all)")
       ->capture_default_str();
-  in->add_option("--days", o->days, "validity of certificates and permissions")->capture_default_str()->check(CLI::PositiveNumber);
+  in->add_option("--days", o->days, "validity of certificates and permissions")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   in->add_option("--domains", o->domains, "DDS domain ids the permissions allow: ID or MIN-MAX")->capture_default_str();
   in->callback([o] { init(*o); });
 }

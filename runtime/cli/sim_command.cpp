@@ -13,16 +13,16 @@
 #include <dlfcn.h>
 
 #include "commands.hpp"
-#include "confgate/io/output_file.hpp"
-#include "confgate/io/csv.hpp"
 #include "confgate/core/features.hpp"
 #include "confgate/core/gate_builder.hpp"
 #include "confgate/core/loader.hpp"
 #include "confgate/core/paths.hpp"
-#include "frame_renderer.hpp"
+#include "confgate/io/csv.hpp"
+#include "confgate/io/output_file.hpp"
 #include "confgate/io/predictor_runner.hpp"
 #include "confgate/sdk/angles.hpp"
 #include "confgate/sdk/detection_source.hpp"
+#include "frame_renderer.hpp"
 
 namespace confgate::cli {
 namespace {
@@ -55,7 +55,9 @@ confgate_render_fn load_renderer() {
 
 runtime::ParameterInputs source_parameters(const SimOptions& o) {
   runtime::ParameterInputs p;
-  const auto set = [&](const char* k, const std::string& v, const char* flag) { p[k] = runtime::ParameterInput{v, flag}; };
+  const auto set = [&](const char* k, const std::string& v, const char* flag) {
+    p[k] = runtime::ParameterInput{v, flag};
+  };
   if (o.input.empty()) {
     set("scenario", o.scenario, "--scenario");
     set("frames", std::to_string(o.frames), "--frames");
@@ -67,7 +69,8 @@ runtime::ParameterInputs source_parameters(const SimOptions& o) {
   }
   for (const auto& s : o.source_params) {
     const auto eq = s.find('=');
-    if (eq == std::string::npos || eq == 0) throw std::invalid_argument("--source-param expects key=value, got '" + s + "'");
+    if (eq == std::string::npos || eq == 0)
+      throw std::invalid_argument("--source-param expects key=value, got '" + s + "'");
     p[s.substr(0, eq)] = runtime::ParameterInput{s.substr(eq + 1), "--source-param " + s};
   }
   return p;
@@ -147,8 +150,8 @@ void run(const SimOptions& o) {
 
   runtime::OutputFile writer(o.out);
   auto& out = writer.stream();
-  out << "frame,stamp,cx,cy,area,aspect_ratio,score" << (has_truth ? ",theta_gt" : "") << (predictor ? ",theta_hat" : "")
-      << "\n";
+  out << "frame,stamp,cx,cy,area,aspect_ratio,score" << (has_truth ? ",theta_gt" : "")
+      << (predictor ? ",theta_hat" : "") << "\n";
   const auto num = [](double v) { return std::isfinite(v) ? runtime::format_double(v) : std::string(); };
   for (const Row& r : rows) {
     out << r.d.frame << "," << num(r.d.stamp) << "," << runtime::format_double(r.f.cx) << ","
@@ -161,8 +164,8 @@ void run(const SimOptions& o) {
   writer.commit();
   if (!o.quiet)
     std::printf("confgate sim: %lld frames (%lld without a box, not written), %.0f frames/s -> %s\n",
-                static_cast<long long>(frames), static_cast<long long>(missed), static_cast<double>(frames) / std::max(seconds, 1e-9),
-                o.out.c_str());
+                static_cast<long long>(frames), static_cast<long long>(missed),
+                static_cast<double>(frames) / std::max(seconds, 1e-9), o.out.c_str());
 }
 
 }  // namespace
@@ -171,14 +174,16 @@ void add_sim_command(CLI::App& app) {
   auto o = std::make_shared<SimOptions>();
   CLI::App* cmd = app.add_subcommand(
       "sim", "Simulate a UAV camera watching a UGV (or detect it in your footage) and write a replay CSV");
-  cmd->add_option("--scenario", o->scenario, "loop, figure8, stop_and_go, approach_retreat, tour")->capture_default_str();
+  cmd->add_option("--scenario", o->scenario, "loop, figure8, stop_and_go, approach_retreat, tour")
+      ->capture_default_str();
   cmd->add_option("--frames", o->frames, "number of frames")->capture_default_str();
   cmd->add_option("--seed", o->seed, "seed (same seed, same sequence)")->capture_default_str();
   cmd->add_option("--mode", o->mode, "geometric (projected box + noise model) or vision (rendered + detected)")
       ->check(CLI::IsMember({"geometric", "vision"}))
       ->capture_default_str();
   cmd->add_option("--input", o->input, "your footage instead of the simulator: video file, image folder or pattern");
-  cmd->add_option("--detector", o->detector, "pixel detector for --input")->check(CLI::IsMember({"color", "background"}));
+  cmd->add_option("--detector", o->detector, "pixel detector for --input")
+      ->check(CLI::IsMember({"color", "background"}));
   cmd->add_option("--source-param", o->source_params, "key=value for the source plugin (see plugins describe)");
   cmd->add_option("--predictor", o->predictor, "add theta_hat: ann, onnx, pinhole or a class name");
   cmd->add_option("--model", o->model, "model file of the predictor");

@@ -11,11 +11,11 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "confgate/io/output_file.hpp"
-#include "confgate/predictors/ann_model.hpp"
 #include "confgate/core/input_error.hpp"
-#include "confgate/io/replay_input.hpp"
 #include "confgate/evaluation/split.hpp"
+#include "confgate/io/output_file.hpp"
+#include "confgate/io/replay_input.hpp"
+#include "confgate/predictors/ann_model.hpp"
 #include "confgate/sdk/angles.hpp"
 
 namespace confgate::cli {
@@ -58,7 +58,8 @@ void run(const TrainOptions& o) {
   if (runtime::is_stream_target(o.out)) {
     // OpenCV writes models by file name: write a temporary file, then copy it
     // into the device, FIFO or standard output as it is.
-    const auto temporary = std::filesystem::temp_directory_path() / ("confgate_model_" + std::to_string(::getpid()) + ".yml");
+    const auto temporary =
+        std::filesystem::temp_directory_path() / ("confgate_model_" + std::to_string(::getpid()) + ".yml");
     model.save(temporary.string());
     {
       std::ifstream in(temporary, std::ios::binary);
@@ -100,7 +101,8 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("input", o->input, "CSV with cx,cy,area,aspect_ratio,theta_gt")->required()->check(CLI::ExistingFile);
   cmd->add_option("--out", o->out, "model file (OpenCV FileStorage YAML)")->required();
   cmd->add_option("--calibration-fraction", o->calibration_fraction,
-                  "leading fraction of each stream used for training")->capture_default_str();
+                  "leading fraction of each stream used for training")
+      ->capture_default_str();
   cmd->add_option("--hidden", o->hidden, "hidden layer sizes, comma-separated")->capture_default_str();
   cmd->add_option("--iterations", o->iterations, "RPROP iterations at most")->capture_default_str();
   cmd->add_option("--seed", o->seed, "weight initialisation seed")->capture_default_str();

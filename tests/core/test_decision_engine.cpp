@@ -53,7 +53,7 @@ TEST(DecisionEngine, FullGateWithBlendByHand) {
   const auto d = run(engine, kSequence, &acc);
   // t1 not ready: HOLD, u1 = p1. t2,t3: sigma 0.5 > tau: HOLD, blend alpha 0.1.
   // t4: area 0.01 < tau_area: HOLD. t5..t7: EXECUTE.
-  const std::vector<Action> actions = {Action::kHold, Action::kHold, Action::kHold, Action::kHold,
+  const std::vector<Action> actions = {Action::kHold,    Action::kHold,    Action::kHold,   Action::kHold,
                                        Action::kExecute, Action::kExecute, Action::kExecute};
   const std::vector<std::uint32_t> holds = {1, 2, 3, 4, 0, 0, 0};
   const std::vector<double> u = {10.0, 10.1, 10.09, 10.091, 10.2, 10.1, 10.2};
@@ -157,7 +157,7 @@ TEST(DecisionEngine, BeforeAnyValidPredictionThereIsNoCommand) {
   EXPECT_TRUE(std::isnan(d[0].command));
   EXPECT_EQ(d[0].hold_count, 1u);
   EXPECT_TRUE(d[1].has_command);
-  EXPECT_DOUBLE_EQ(d[1].command, 7.0);  // u_1 = p_1 for the first valid prediction
+  EXPECT_DOUBLE_EQ(d[1].command, 7.0);        // u_1 = p_1 for the first valid prediction
   EXPECT_EQ(d[1].reason, Reason::kNotReady);  // the stability window is not full yet
 }
 
@@ -169,8 +169,9 @@ TEST(DecisionEngine, HugePredictionsAreWrappedNeverOverflowIntoAPass) {
   c.proxies = {plugin("stability", kStabilityProxyClass, {})};  // window 5, tau_sigma 0.256323
   c.hold_policy = plugin("hold_policy", kFreezeHoldClass, {});
   auto engine = build_engine(confgate::test::builtin_loader(), c);
-  const auto d = run(engine, {{0.1, 10, 0}, {0.1, 10, 0}, {0.1, 10, 0}, {0.1, 1e308, 0}, {0.1, -1e308, 0},
-                              {0.1, 1e308, 0}, {0.1, -1e308, 0}});
+  const auto d = run(
+      engine,
+      {{0.1, 10, 0}, {0.1, 10, 0}, {0.1, 10, 0}, {0.1, 1e308, 0}, {0.1, -1e308, 0}, {0.1, 1e308, 0}, {0.1, -1e308, 0}});
   for (std::size_t t = 0; t < d.size(); ++t) {
     EXPECT_EQ(d[t].action, Action::kHold) << t;
     EXPECT_GE(d[t].command, -180.0) << t;
@@ -288,8 +289,10 @@ TEST(DecisionEngineIsolation, BatchPathIsolatesLikeStep) {
   // The batch path cannot tell which frame of a chunk threw: the chunk fails
   // the proxy. Here every frame throws, so both paths agree frame by frame.
   const ParameterInputs always{{"mode", {"throw", ""}}, {"first", {"1", ""}}, {"every", {"1", ""}}};
-  auto a = build_engine(loader_with_misbehaving(), gate_with_proxy(always, plugin("hold_policy", kFreezeHoldClass, {})));
-  auto b = build_engine(loader_with_misbehaving(), gate_with_proxy(always, plugin("hold_policy", kFreezeHoldClass, {})));
+  auto a =
+      build_engine(loader_with_misbehaving(), gate_with_proxy(always, plugin("hold_policy", kFreezeHoldClass, {})));
+  auto b =
+      build_engine(loader_with_misbehaving(), gate_with_proxy(always, plugin("hold_policy", kFreezeHoldClass, {})));
   std::vector<confgate::sdk::Observation> in(600);
   for (std::size_t i = 0; i < in.size(); ++i) {
     in[i].area = 0.05;
@@ -306,7 +309,7 @@ TEST(DecisionEngineIsolation, BatchPathIsolatesLikeStep) {
     EXPECT_EQ(out[i].fault, PluginFault::kProxyThrew);
   }
   EXPECT_EQ(a.faults().proxy_threw, 600u);
-  EXPECT_EQ(b.faults().proxy_threw, 3u);  // one per chunk of 256: 256 + 256 + 88
+  EXPECT_EQ(b.faults().proxy_threw, 3u);       // one per chunk of 256: 256 + 256 + 88
   EXPECT_DOUBLE_EQ(out.back().command, 30.0);  // u1 = p1 = 30, frozen since
 }
 
@@ -339,10 +342,11 @@ TEST(DecisionEngine, DebounceHoldsUntilEnoughPassingFramesInARow) {
   config.debounce_frames = 2;
   auto engine = build_engine(confgate::test::builtin_loader(), config);
   const auto d = run(engine, kSequence);
-  const std::vector<Action> actions = {Action::kHold, Action::kHold, Action::kHold, Action::kHold,
+  const std::vector<Action> actions = {Action::kHold, Action::kHold,    Action::kHold,   Action::kHold,
                                        Action::kHold, Action::kExecute, Action::kExecute};
-  const std::vector<Reason> reasons = {Reason::kNotReady,   Reason::kProxyFailed, Reason::kProxyFailed, Reason::kProxyFailed,
-                                       Reason::kDebouncing, Reason::kExecuted,    Reason::kExecuted};
+  const std::vector<Reason> reasons = {Reason::kNotReady,    Reason::kProxyFailed, Reason::kProxyFailed,
+                                       Reason::kProxyFailed, Reason::kDebouncing,  Reason::kExecuted,
+                                       Reason::kExecuted};
   const std::vector<std::uint32_t> holds = {1, 2, 3, 4, 5, 0, 0};
   const std::vector<double> u = {10.0, 10.0, 10.0, 10.0, 10.0, 10.1, 10.2};
   for (std::size_t t = 0; t < d.size(); ++t) {
@@ -418,7 +422,8 @@ class RecordingPolicy final : public confgate::sdk::HoldPolicy {
   std::size_t fail_on_call = 0;  // 1-based; 0: never
   void configure(const confgate::sdk::ParameterSet&) override {}
   double issue(const confgate::sdk::PolicyContext& c) override {
-    Seen s{c.dt, c.prediction, c.previous_command, c.has_previous, c.action, c.reason, c.hold_count, {}, {}, c.observation->frame};
+    Seen s{c.dt, c.prediction, c.previous_command,  c.has_previous, c.action, c.reason, c.hold_count,
+           {},   {},           c.observation->frame};
     for (const auto& v : c.verdicts) {
       s.ids.emplace_back(v.id);
       s.values.push_back(v.value);
@@ -431,7 +436,8 @@ class RecordingPolicy final : public confgate::sdk::HoldPolicy {
 
 DecisionEngine engine_with(RecordingPolicy& policy) {
   std::vector<ProxySlot> slots;
-  slots.push_back({"area", kAreaProxyClass, confgate::test::builtin_loader().create<confgate::sdk::ReliabilityProxy>(kAreaProxyClass)});
+  slots.push_back({"area", kAreaProxyClass,
+                   confgate::test::builtin_loader().create<confgate::sdk::ReliabilityProxy>(kAreaProxyClass)});
   // Not owned: the deleter has no library and no destroy function.
   return DecisionEngine(std::move(slots), PluginPtr<confgate::sdk::HoldPolicy>(&policy), "test/Recording");
 }
@@ -532,7 +538,9 @@ TEST(DecisionEngine, DecideBatchOnSharedVerdictsEqualsStepBatch) {
     EXPECT_EQ(got[i].reason, expected[i].reason) << i;
     EXPECT_EQ(got[i].failed_mask, expected[i].failed_mask) << i;
     EXPECT_EQ(got[i].hold_count, expected[i].hold_count) << i;
-    EXPECT_TRUE(got[i].command == expected[i].command || (std::isnan(got[i].command) && std::isnan(expected[i].command))) << i;
+    EXPECT_TRUE(got[i].command == expected[i].command ||
+                (std::isnan(got[i].command) && std::isnan(expected[i].command)))
+        << i;
     rejected += got[i].reason == Reason::kRejectedInput;
     debouncing += got[i].reason == Reason::kDebouncing;
   }

@@ -71,9 +71,9 @@ TEST(GateConfig, ErrorsNameFileLineAndKey) {
 
 TEST(GateConfig, BadParameterValueNamesFileAndLineAtBuildTime) {
   confgate::test::TempDir dir;
-  const GateConfig c =
-      read_gate_config(dir.write("g.yaml", "gate:\n  proxies: [s]\n  s:\n    plugin: confgate/StabilityProxy\n"
-                                           "    window: many\n"));
+  const GateConfig c = read_gate_config(dir.write("g.yaml",
+                                                  "gate:\n  proxies: [s]\n  s:\n    plugin: confgate/StabilityProxy\n"
+                                                  "    window: many\n"));
   try {
     build_engine(confgate::test::builtin_loader(), c);
     FAIL();

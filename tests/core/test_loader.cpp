@@ -8,8 +8,8 @@
 #include <string>
 
 #include "confgate/sdk/hold_policy.hpp"
-#include "confgate/sdk/toolchain.hpp"
 #include "confgate/sdk/reliability_proxy.hpp"
+#include "confgate/sdk/toolchain.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -25,11 +25,12 @@ TEST(PluginLoader, FindsBuiltinsInTheBuildTree) {
   PluginLoader loader({confgate::test::builtin_plugin_dir()});
   std::vector<std::string> names;
   for (const auto& c : loader.classes()) names.push_back(c.entry.name);
-  EXPECT_EQ(names, (std::vector<std::string>{"confgate/AnnPredictor", "confgate/AreaProxy", "confgate/BoundedBlendHold",
-                                             "confgate/FreezeHold", "confgate/InnovationProxy", "confgate/LowPassHold",
-                                             "confgate/OnnxPredictor", "confgate/PinholePredictor",
-                                             "confgate/RateLimitHold", "confgate/ScoreProxy", "confgate/SimulatedCamera",
-                                             "confgate/StabilityProxy", "confgate/VideoDetector"}));
+  EXPECT_EQ(names,
+            (std::vector<std::string>{"confgate/AnnPredictor", "confgate/AreaProxy", "confgate/BoundedBlendHold",
+                                      "confgate/FreezeHold", "confgate/InnovationProxy", "confgate/LowPassHold",
+                                      "confgate/OnnxPredictor", "confgate/PinholePredictor", "confgate/RateLimitHold",
+                                      "confgate/ScoreProxy", "confgate/SimulatedCamera", "confgate/StabilityProxy",
+                                      "confgate/VideoDetector"}));
   EXPECT_TRUE(loader.diagnostics().empty());
 }
 
@@ -85,8 +86,8 @@ TEST(PluginLoader, ToolchainMismatchNamesBothSides) {
   PluginLoader loader({fixture_dir("toolchain_mismatch")});
   const auto msg = message_of<ToolchainMismatchError>([&] { loader.create<ReliabilityProxy>("fixture/OldAbiProxy"); });
   EXPECT_THAT(msg, HasSubstr("libfixture_old_abi_proxy.so"));
-  EXPECT_THAT(msg, HasSubstr("libstdc++/old-abi;sdk-" CONFGATE_SDK_VERSION "'"));       // theirs
-  EXPECT_THAT(msg, HasSubstr("this runtime with '" CONFGATE_TOOLCHAIN_TAG "'"));         // ours
+  EXPECT_THAT(msg, HasSubstr("libstdc++/old-abi;sdk-" CONFGATE_SDK_VERSION "'"));  // theirs
+  EXPECT_THAT(msg, HasSubstr("this runtime with '" CONFGATE_TOOLCHAIN_TAG "'"));   // ours
   EXPECT_THAT(msg, HasSubstr("_GLIBCXX_USE_CXX11_ABI"));
 }
 
@@ -139,8 +140,9 @@ TEST(PluginLoader, FactoryThrewCarriesTheMessage) {
 
 TEST(PluginLoader, ConfigureRejectionIsAParameterError) {
   PluginLoader loader({fixture_dir("configure_rejects")});
-  const auto msg = message_of<ParameterError>(
-      [&] { loader.create<HoldPolicy>("fixture/Picky", {{"lower", {"5", "x.yaml:3"}}, {"upper", {"4", "x.yaml:4"}}}); });
+  const auto msg = message_of<ParameterError>([&] {
+    loader.create<HoldPolicy>("fixture/Picky", {{"lower", {"5", "x.yaml:3"}}, {"upper", {"4", "x.yaml:4"}}});
+  });
   EXPECT_THAT(msg, HasSubstr("lower must be below upper"));
   EXPECT_NO_THROW(loader.create<HoldPolicy>("fixture/Picky", {{"lower", {"3", ""}}, {"upper", {"4", ""}}}));
 }

@@ -67,13 +67,14 @@ TEST(Manifest, WrongRootAndMissingClass) {
 
 TEST(Manifest, ListsEveryClassOfAMultiClassLibrary) {
   confgate::test::TempDir dir;
-  const auto file = dir.write("m.xml",
-                              "<library path=\"lab_plugins\">\n"
-                              "  <class name=\"lab/A\" type=\"lab::A\" base_class_type=\"confgate::sdk::ReliabilityProxy\"/>\n"
-                              "  <class name=\"lab/B\" type=\"lab::B\" base_class_type=\"confgate::sdk::HoldPolicy\">\n"
-                              "    <description>Issues.</description>\n"
-                              "  </class>\n"
-                              "</library>\n");
+  const auto file =
+      dir.write("m.xml",
+                "<library path=\"lab_plugins\">\n"
+                "  <class name=\"lab/A\" type=\"lab::A\" base_class_type=\"confgate::sdk::ReliabilityProxy\"/>\n"
+                "  <class name=\"lab/B\" type=\"lab::B\" base_class_type=\"confgate::sdk::HoldPolicy\">\n"
+                "    <description>Issues.</description>\n"
+                "  </class>\n"
+                "</library>\n");
   const Manifest m = read_manifest(file);
   ASSERT_EQ(m.classes.size(), 2u);
   EXPECT_EQ(m.classes[0].name, "lab/A");

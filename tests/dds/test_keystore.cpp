@@ -24,9 +24,9 @@ TEST(Keystore, ParsesNameAndRoles) {
 }
 
 TEST(Keystore, RejectsBadIdentities) {
-  EXPECT_THROW(parse_identity("gate"), std::invalid_argument);         // no role
-  EXPECT_THROW(parse_identity("gate:pilot"), std::invalid_argument);   // unknown role
-  EXPECT_THROW(parse_identity("../x:gate"), std::invalid_argument);    // not a directory name
+  EXPECT_THROW(parse_identity("gate"), std::invalid_argument);        // no role
+  EXPECT_THROW(parse_identity("gate:pilot"), std::invalid_argument);  // unknown role
+  EXPECT_THROW(parse_identity("../x:gate"), std::invalid_argument);   // not a directory name
   EXPECT_THROW(parse_identity(":gate"), std::invalid_argument);
   try {
     parse_role("pilot");
@@ -55,7 +55,8 @@ TEST(Keystore, ConsumerPublishesNothingAndRolesUnite) {
   const std::string consumer = permissions_xml({"ugv", {Role::kConsumer}}, {}, 1'800'000'000);
   EXPECT_EQ(section(consumer, "publish"), "");
   EXPECT_NE(section(consumer, "subscribe").find("rt/*/heading_command"), std::string::npos);
-  const std::string both = permissions_xml({"pinger", {Role::kCamera, Role::kConsumer, Role::kMonitor}}, {}, 1'800'000'000);
+  const std::string both =
+      permissions_xml({"pinger", {Role::kCamera, Role::kConsumer, Role::kMonitor}}, {}, 1'800'000'000);
   EXPECT_NE(section(both, "publish").find("rt/*/detections"), std::string::npos);
   const std::string sub = section(both, "subscribe");
   // heading_command comes from consumer and monitor; listed once.
@@ -69,7 +70,8 @@ TEST(Keystore, GovernanceRefusesStrangersAndEncrypts) {
   o.domain_max = 7;
   const std::string g = governance_xml(o);
   EXPECT_NE(g.find("<min>3</min><max>7</max>"), std::string::npos);
-  EXPECT_NE(g.find("<allow_unauthenticated_participants>false</allow_unauthenticated_participants>"), std::string::npos);
+  EXPECT_NE(g.find("<allow_unauthenticated_participants>false</allow_unauthenticated_participants>"),
+            std::string::npos);
   EXPECT_NE(g.find("<enable_join_access_control>true</enable_join_access_control>"), std::string::npos);
   EXPECT_NE(g.find("<data_protection_kind>ENCRYPT</data_protection_kind>"), std::string::npos);
   EXPECT_NE(g.find("<enable_write_access_control>true</enable_write_access_control>"), std::string::npos);

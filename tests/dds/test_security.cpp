@@ -15,7 +15,8 @@ TEST(Security, PropertiesPointAtTheEnclave) {
   const fs::path ks = fs::temp_directory_path() / "confgate_test_security_ks";
   const fs::path e = ks / "enclaves" / "gate";
   fs::create_directories(e);
-  for (const char* f : {"identity_ca.cert.pem", "cert.pem", "key.pem", "permissions_ca.cert.pem", "governance.p7s", "permissions.p7s"})
+  for (const char* f :
+       {"identity_ca.cert.pem", "cert.pem", "key.pem", "permissions_ca.cert.pem", "governance.p7s", "permissions.p7s"})
     std::ofstream(e / f) << "x";
   const auto policy = security_properties({ks, "gate"});
   std::map<std::string, std::string> p;

@@ -9,10 +9,10 @@ GridPoint pt(double a, double s, double exec, double mae, double jerk) { return 
 
 // Hand-made grid: B dominates D (more exec, less mae, less jerk); E executes nothing.
 std::vector<GridPoint> grid() {
-  return {pt(0, 0, 1.00, 0.50, 0.20),   // A: always-like
-          pt(1, 0, 0.90, 0.40, 0.15),   // B
-          pt(2, 0, 0.70, 0.30, 0.10),   // C
-          pt(3, 0, 0.80, 0.45, 0.18),   // D: dominated by B
+  return {pt(0, 0, 1.00, 0.50, 0.20),                         // A: always-like
+          pt(1, 0, 0.90, 0.40, 0.15),                         // B
+          pt(2, 0, 0.70, 0.30, 0.10),                         // C
+          pt(3, 0, 0.80, 0.45, 0.18),                         // D: dominated by B
           {{4, 0}, 0.0, std::nullopt, std::nullopt, false}};  // E
 }
 

@@ -61,15 +61,16 @@ TEST(Experiment, DefaultGatesAreThePapersFour) {
 
 TEST(Experiment, ReadsProxiesGatesAndGrid) {
   confgate::test::TempDir dir;
-  const auto c = read_experiment_config(dir.write("e.yaml",
-                                                  "experiment:\n"
-                                                  "  proxies:\n"
-                                                  "    area: {plugin: confgate/AreaProxy}\n"
-                                                  "    score: {plugin: confgate/ScoreProxy, min_score: 0.6}\n"
-                                                  "  gates:\n"
-                                                  "    - {id: always, proxies: []}\n"
-                                                  "    - {id: mine, proxies: [area, score], debounce_frames: 3}\n"
-                                                  "  calibration: {gate: mine, points: 8, grid: {area: {from: 0, to: 0.1}}}\n"));
+  const auto c =
+      read_experiment_config(dir.write("e.yaml",
+                                       "experiment:\n"
+                                       "  proxies:\n"
+                                       "    area: {plugin: confgate/AreaProxy}\n"
+                                       "    score: {plugin: confgate/ScoreProxy, min_score: 0.6}\n"
+                                       "  gates:\n"
+                                       "    - {id: always, proxies: []}\n"
+                                       "    - {id: mine, proxies: [area, score], debounce_frames: 3}\n"
+                                       "  calibration: {gate: mine, points: 8, grid: {area: {from: 0, to: 0.1}}}\n"));
   ASSERT_EQ(c.proxies.size(), 2u);
   EXPECT_EQ(c.proxies[1].class_name, "confgate/ScoreProxy");
   EXPECT_EQ(c.proxies[1].parameters.at("min_score").text, "0.6");
@@ -80,7 +81,8 @@ TEST(Experiment, ReadsProxiesGatesAndGrid) {
   EXPECT_EQ(c.calibration.points, 8);
   EXPECT_DOUBLE_EQ(*c.calibration.grid.at("area").to, 0.1);
   // Own proxies without gates: always-execute and all of them.
-  const auto d = read_experiment_config(dir.write("d.yaml", "experiment:\n  proxies:\n    s: {plugin: confgate/ScoreProxy}\n"));
+  const auto d =
+      read_experiment_config(dir.write("d.yaml", "experiment:\n  proxies:\n    s: {plugin: confgate/ScoreProxy}\n"));
   ASSERT_EQ(d.gates.size(), 2u);
   EXPECT_EQ(d.gates[1].id, "all");
   EXPECT_EQ(d.gates[1].proxies, (std::vector<std::string>{"s"}));
@@ -91,8 +93,10 @@ TEST(Experiment, CompositionErrorsNameTheKey) {
   const auto error = [&](const std::string& yaml) {
     return confgate::test::message_of<InputError>([&] { read_experiment_config(dir.write("e.yaml", yaml)); });
   };
-  EXPECT_THAT(error("experiment:\n  gates:\n    - {id: g, proxies: [nope]}\n"),
-              HasSubstr("e.yaml:3: column 'experiment.gates.g.proxies': 'nope' is not in experiment.proxies (area, stability)"));
+  EXPECT_THAT(
+      error("experiment:\n  gates:\n    - {id: g, proxies: [nope]}\n"),
+      HasSubstr(
+          "e.yaml:3: column 'experiment.gates.g.proxies': 'nope' is not in experiment.proxies (area, stability)"));
   EXPECT_THAT(error("experiment:\n  gates:\n    - {id: g, proxies: [area, area]}\n"), HasSubstr("listed twice"));
   EXPECT_THAT(error("experiment:\n  gates:\n    - {id: g, proxies: []}\n    - {id: g, proxies: [area]}\n"),
               HasSubstr("gate id 'g' twice"));
@@ -101,7 +105,8 @@ TEST(Experiment, CompositionErrorsNameTheKey) {
   EXPECT_THAT(error("experiment:\n  proxies:\n    a: {tau_area: 0.1}\n"), HasSubstr("experiment.proxies.a.plugin"));
   EXPECT_THAT(error("experiment:\n  calibration: {gate: nope}\n"), HasSubstr("'nope' is not one of the gates' ids"));
   EXPECT_THAT(error("experiment:\n  calibration: {grid: {nope: {points: 4}}}\n"), HasSubstr("not a proxy id"));
-  EXPECT_THAT(error("experiment:\n  calibration: {grid: {area: {from: 0.5, to: 0.2}}}\n"), HasSubstr("from must not exceed to"));
+  EXPECT_THAT(error("experiment:\n  calibration: {grid: {area: {from: 0.5, to: 0.2}}}\n"),
+              HasSubstr("from must not exceed to"));
 }
 
 TEST(Experiment, ErrorsNameFileLineAndKey) {
@@ -113,11 +118,13 @@ TEST(Experiment, ErrorsNameFileLineAndKey) {
   EXPECT_THAT(error("experiment:\n  trials: many\n"), HasSubstr("expected an integer in [1, 1000000]"));
   EXPECT_THAT(error("experiment:\n  centroid_levels: [0.01, -1]\n"), HasSubstr("is -1, outside (0, 1]"));
   // Issue 9, finding 5: non-finite values went through.
-  EXPECT_THAT(error("experiment:\n  area_levels: [.inf]\n"), HasSubstr("e.yaml:2: column 'experiment.area_levels': is .inf"));
+  EXPECT_THAT(error("experiment:\n  area_levels: [.inf]\n"),
+              HasSubstr("e.yaml:2: column 'experiment.area_levels': is .inf"));
   EXPECT_THAT(error("experiment:\n  thresholds: {tau_area: .nan, tau_sigma: 0.2}\n"),
               HasSubstr("column 'experiment.thresholds.tau_area': is .nan, outside [0, 1] (it must be finite)"));
   EXPECT_THAT(error("experiment:\n  calibration_fraction: 1\n"), HasSubstr("must be below 1"));
-  EXPECT_THAT(error("experiment:\n  trials: 3\n  trials: 4\n"), HasSubstr("e.yaml:3: column 'experiment.trials': appears twice"));
+  EXPECT_THAT(error("experiment:\n  trials: 3\n  trials: 4\n"),
+              HasSubstr("e.yaml:3: column 'experiment.trials': appears twice"));
   EXPECT_THAT(error("experiment:\n  calibration: {rule: best}\n"), HasSubstr("max_exec or knee"));
   EXPECT_THAT(error("experiment:\n  calibration: {policy: mine}\n"), HasSubstr("not one of the policies"));
 }

@@ -1,9 +1,9 @@
 // The three YAML readers (gate, experiment, node) on arbitrary bytes: a clear
 // InputError (or a plugin-parameter error later), never a crash.
-#include "confgate/node/node_config.hpp"
-#include "confgate/evaluation/experiment.hpp"
 #include "confgate/core/gate_config.hpp"
 #include "confgate/core/input_error.hpp"
+#include "confgate/evaluation/experiment.hpp"
+#include "confgate/node/node_config.hpp"
 #include "fuzz_support.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -95,7 +95,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       runtime::GateCoreOptions options;  // the gate as replay runs it
       options.prediction_required = true;
       std::vector<runtime::PluginPtr<sdk::ReliabilityProxy>> judges;
-      for (const auto& p : config.proxies) judges.push_back(loader().create<sdk::ReliabilityProxy>(p.class_name, p.parameters));
+      for (const auto& p : config.proxies)
+        judges.push_back(loader().create<sdk::ReliabilityProxy>(p.class_name, p.parameters));
       g.push_back({runtime::GateCore(runtime::build_engine(loader(), config), nullptr, options),
                    runtime::build_engine(loader(), config), runtime::build_engine(loader(), config),
                    runtime::build_engine(loader(), config), std::move(judges), config.debounce_frames == 1});

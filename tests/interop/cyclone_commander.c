@@ -75,21 +75,45 @@ int main(int argc, char** argv) {
     } else {
       if (hold_until == 0.0) hold_until = now + hold_s;
       if (now >= hold_until) break;
-      c.sequence_number = (uint64_t)(fresh + 1 + (i - fresh));  /* new numbers: only the content is wrong */
+      c.sequence_number = (uint64_t)(fresh + 1 + (i - fresh)); /* new numbers: only the content is wrong */
       switch ((i - fresh) % 8) {
-        case 0: c.heading = NAN; ++malformed; break;
-        case 1: c.heading = 400.0; ++malformed; break;
-        case 2: c.action = 7; ++malformed; break;
-        case 3: c.reason = 99; ++malformed; break;
-        case 4: c.action = confgate_msgs_msg_dds__HeadingCommand_Constants_HOLD;
-                c.reason = confgate_msgs_msg_dds__HeadingCommand_Constants_REASON_STALE; ++non_fresh; break;
-        case 5: c.action = confgate_msgs_msg_dds__HeadingCommand_Constants_HOLD;
-                c.reason = confgate_msgs_msg_dds__HeadingCommand_Constants_REASON_REJECTED_INPUT; ++non_fresh; break;
-        case 6: c.action = confgate_msgs_msg_dds__HeadingCommand_Constants_HOLD;
-                c.reason = confgate_msgs_msg_dds__HeadingCommand_Constants_REASON_PLUGIN_TIMEOUT; ++non_fresh; break;
-        default: c.action = confgate_msgs_msg_dds__HeadingCommand_Constants_HOLD;
-                 c.reason = confgate_msgs_msg_dds__HeadingCommand_Constants_REASON_NO_COMMAND_YET;
-                 c.heading = NAN; ++non_fresh; break;
+        case 0:
+          c.heading = NAN;
+          ++malformed;
+          break;
+        case 1:
+          c.heading = 400.0;
+          ++malformed;
+          break;
+        case 2:
+          c.action = 7;
+          ++malformed;
+          break;
+        case 3:
+          c.reason = 99;
+          ++malformed;
+          break;
+        case 4:
+          c.action = confgate_msgs_msg_dds__HeadingCommand_Constants_HOLD;
+          c.reason = confgate_msgs_msg_dds__HeadingCommand_Constants_REASON_STALE;
+          ++non_fresh;
+          break;
+        case 5:
+          c.action = confgate_msgs_msg_dds__HeadingCommand_Constants_HOLD;
+          c.reason = confgate_msgs_msg_dds__HeadingCommand_Constants_REASON_REJECTED_INPUT;
+          ++non_fresh;
+          break;
+        case 6:
+          c.action = confgate_msgs_msg_dds__HeadingCommand_Constants_HOLD;
+          c.reason = confgate_msgs_msg_dds__HeadingCommand_Constants_REASON_PLUGIN_TIMEOUT;
+          ++non_fresh;
+          break;
+        default:
+          c.action = confgate_msgs_msg_dds__HeadingCommand_Constants_HOLD;
+          c.reason = confgate_msgs_msg_dds__HeadingCommand_Constants_REASON_NO_COMMAND_YET;
+          c.heading = NAN;
+          ++non_fresh;
+          break;
       }
     }
     dds_write(writer, &c);
@@ -105,7 +129,7 @@ int main(int argc, char** argv) {
     dds_write(writer, &c);
     ++safe_sent;
   }
-  dds_sleepfor(DDS_MSECS(300));  /* let reliable delivery finish */
+  dds_sleepfor(DDS_MSECS(300)); /* let reliable delivery finish */
   printf("{\"fresh_sent\": %d, \"malformed_sent\": %d, \"non_fresh_sent\": %d, \"safe_sent\": %d}\n", fresh_sent,
          malformed, non_fresh, safe_sent);
   dds_delete(participant);

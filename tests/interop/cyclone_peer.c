@@ -34,7 +34,8 @@ static int compare(const void* a, const void* b) {
 
 int main(int argc, char** argv) {
   const char* mode = argc == 6 ? argv[5] : "";
-  if (argc != 5 && !(argc == 6 && (strcmp(mode, "bad") == 0 || strcmp(mode, "huge") == 0 || strcmp(mode, "first_bad") == 0))) {
+  if (argc != 5 &&
+      !(argc == 6 && (strcmp(mode, "bad") == 0 || strcmp(mode, "huge") == 0 || strcmp(mode, "first_bad") == 0))) {
     fprintf(stderr, "usage: %s DOMAIN NAMESPACE COUNT RATE_HZ [bad|huge|first_bad]\n", argv[0]);
     return 2;
   }
@@ -127,17 +128,31 @@ int main(int argc, char** argv) {
       if (bad_mode && i % 10 == 5) {
         const double ahead = now + 10.0, back = now - 0.3; /* behind the last stamp, younger than the age limit */
         switch ((i / 10) % 8) {
-          case 0: d.cx = NAN; break;
-          case 1: d.area = 0.0; break;
-          case 2: d.area = 2.0; break;
-          case 3: d.cx = 5.0; break;
-          case 4: d.header.stamp.sec = (int32_t)floor(ahead); break;
+          case 0:
+            d.cx = NAN;
+            break;
+          case 1:
+            d.area = 0.0;
+            break;
+          case 2:
+            d.area = 2.0;
+            break;
+          case 3:
+            d.cx = 5.0;
+            break;
+          case 4:
+            d.header.stamp.sec = (int32_t)floor(ahead);
+            break;
           case 5:
             d.header.stamp.sec = (int32_t)floor(back);
             d.header.stamp.nanosec = (uint32_t)((back - floor(back)) * 1e9);
             break;
-          case 6: d.sequence_number = (uint64_t)i; break; /* the previous frame's */
-          default: d.aspect_ratio = -1.0; break;
+          case 6:
+            d.sequence_number = (uint64_t)i;
+            break; /* the previous frame's */
+          default:
+            d.aspect_ratio = -1.0;
+            break;
         }
         ++bad_sent;
       }
@@ -183,10 +198,11 @@ int main(int argc, char** argv) {
     if (sleep > 0) dds_sleepfor((dds_duration_t)(sleep * 1e9));
   }
   qsort(latency, (size_t)latencies, sizeof(double), compare);
-  printf("{\"sent\": %d, \"bad_sent\": %d, \"received\": %d, \"invalid\": %d, \"rejected_holds\": %d, "
-         "\"executes\": %d, \"no_command\": %d, \"latency_ms_p50\": %.4f, \"latency_ms_p99\": %.4f}\n",
-         count, bad_sent, received, invalid, rejected_holds, executes, no_command, latencies ? latency[latencies / 2] : -1.0,
-         latencies ? latency[(int)(0.99 * (latencies - 1))] : -1.0);
+  printf(
+      "{\"sent\": %d, \"bad_sent\": %d, \"received\": %d, \"invalid\": %d, \"rejected_holds\": %d, "
+      "\"executes\": %d, \"no_command\": %d, \"latency_ms_p50\": %.4f, \"latency_ms_p99\": %.4f}\n",
+      count, bad_sent, received, invalid, rejected_holds, executes, no_command,
+      latencies ? latency[latencies / 2] : -1.0, latencies ? latency[(int)(0.99 * (latencies - 1))] : -1.0);
   dds_delete(participant);
   return (invalid == 0 && (huge_mode || received >= 0.9 * (count - bad_sent))) ? 0 : 1;
 }

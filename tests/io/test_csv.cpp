@@ -13,7 +13,9 @@ using namespace confgate::runtime;
 
 TEST(CsvReader, ReadsHeaderRowsAndQuotedFields) {
   confgate::test::TempDir dir;
-  const auto file = dir.write("a.csv", "\xEF\xBB\xBF" "a, b ,c\r\n1,\"x,y\",\"say \"\"hi\"\"\"\n\n2,,3\n");
+  const auto file = dir.write("a.csv",
+                              "\xEF\xBB\xBF"
+                              "a, b ,c\r\n1,\"x,y\",\"say \"\"hi\"\"\"\n\n2,,3\n");
   CsvReader r(file);
   EXPECT_EQ(r.header(), (std::vector<std::string>{"a", "b", "c"}));
   EXPECT_EQ(r.column("c"), 2u);

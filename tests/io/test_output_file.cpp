@@ -1,8 +1,8 @@
 #include "confgate/io/output_file.hpp"
 
+#include <fcntl.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -51,7 +51,7 @@ TEST(OutputFile, AFifoIsWrittenInPlaceNeverReplaced) {
     received.assign(buffer, n > 0 ? static_cast<std::size_t>(n) : 0);
   }
   EXPECT_EQ(received, "row\n");
-  struct stat st{};
+  struct stat st {};
   ASSERT_EQ(::stat(fifo.c_str(), &st), 0);
   EXPECT_TRUE(S_ISFIFO(st.st_mode));
   EXPECT_TRUE(is_stream_target(fifo));
@@ -71,13 +71,15 @@ TEST(CheckDistinctPaths, RefusesAnOutputThatIsAnInputOrAnotherOutput) {
   for (const fs::path& same : {fs::path(input), hard, dotted}) {
     const NamedPath outputs[] = {{"--out", same}};
     EXPECT_THAT(confgate::test::message_of<InputError>([&] { check_distinct_paths(inputs, outputs); }),
-                HasSubstr("the output of --out is the same file as the input")) << same;
+                HasSubstr("the output of --out is the same file as the input"))
+        << same;
   }
   const NamedPath two[] = {{"--out", dir.path() / "a.csv"}, {"--metrics", dir.path() / "sub" / ".." / "a.csv"}};
   EXPECT_THAT(confgate::test::message_of<InputError>([&] { check_distinct_paths(inputs, two); }),
               HasSubstr("the output of --metrics is the same file as that of --out"));
   // Devices, "-" and unset outputs may repeat.
-  const NamedPath streams[] = {{"--out", "/dev/null"}, {"--metrics", "/dev/null"}, {"--log", "-"}, {"--x", ""}, {"--y", ""}};
+  const NamedPath streams[] = {
+      {"--out", "/dev/null"}, {"--metrics", "/dev/null"}, {"--log", "-"}, {"--x", ""}, {"--y", ""}};
   EXPECT_NO_THROW(check_distinct_paths(inputs, streams));
 }
 

@@ -47,7 +47,8 @@ TEST(Replay, StreamsKeepSeparateState) {
   write_decisions_csv(decisions, input, out);
   const std::string text = slurp(decisions);
   EXPECT_EQ(text.substr(0, text.find('\n')),
-            "frame,theta_hat,theta_gt,area,sigma,action,hold_count,u,stream,failed,reason,rejection,proxy.area,proxy.stability");
+            "frame,theta_hat,theta_gt,area,sigma,action,hold_count,u,stream,failed,reason,rejection,proxy.area,proxy."
+            "stability");
   EXPECT_NE(text.find("\n1,10,10,0.1,,HOLD,1,10,a,stability,NOT_READY,,0.1,\n"), std::string::npos) << text;
   EXPECT_NE(text.find("\n2,-90,-90,0.1,0,EXECUTE,0,-90,b,,EXECUTED,,0.1,0\n"), std::string::npos) << text;
 }
@@ -128,13 +129,13 @@ TEST(Replay, BadSamplesAreRejectedByReasonAndTheStreamGoesOn) {
   confgate::test::TempDir dir;
   const auto input = lenient(dir.write("in.csv",
                                        "frame,cx,cy,area,aspect_ratio,theta_hat,theta_gt\n"
-                                       "1,0.5,0.5,0.1,1,10,10\n"   // ok
-                                       "2,0.5,0.5,0,1,10,10\n"     // area 0
-                                       "3,0.5,0.5,0.1,1,inf,10\n"  // theta_hat Inf
-                                       "3,0.5,0.5,0.1,1,12,10\n"   // ok (frame 3 was rejected, so this one increases)
-                                       "3,0.5,0.5,0.1,1,12,10\n"   // frame repeated
-                                       "4,2.0,0.5,0.1,1,12,10\n"   // cx far outside
-                                       "5,0.5,0.5,0.1,0,12,10\n"   // zero-height box
+                                       "1,0.5,0.5,0.1,1,10,10\n"     // ok
+                                       "2,0.5,0.5,0,1,10,10\n"       // area 0
+                                       "3,0.5,0.5,0.1,1,inf,10\n"    // theta_hat Inf
+                                       "3,0.5,0.5,0.1,1,12,10\n"     // ok (frame 3 was rejected, so this one increases)
+                                       "3,0.5,0.5,0.1,1,12,10\n"     // frame repeated
+                                       "4,2.0,0.5,0.1,1,12,10\n"     // cx far outside
+                                       "5,0.5,0.5,0.1,0,12,10\n"     // zero-height box
                                        "9,0.5,0.5,0.1,1,13,10\n"));  // ok; frames 4..8 never accepted: 5 skipped
   const auto out = run_replay(input, confgate::test::builtin_loader(), default_gate_config());
   using R = SampleRejection;
@@ -147,11 +148,13 @@ TEST(Replay, BadSamplesAreRejectedByReasonAndTheStreamGoesOn) {
   for (std::size_t r = 0; r < 8; ++r) {
     EXPECT_NEAR(out.decisions[r].command, expected[r], 1e-12) << r;
     EXPECT_EQ(out.decisions[r].hold_count, r + 1) << r;
-    EXPECT_EQ(out.decisions[r].reason, out.rejection_of_row[r] == R::kNone ? Reason::kNotReady : Reason::kRejectedInput) << r;
+    EXPECT_EQ(out.decisions[r].reason, out.rejection_of_row[r] == R::kNone ? Reason::kNotReady : Reason::kRejectedInput)
+        << r;
   }
   ASSERT_EQ(out.first_rejections.size(), 5u);
   EXPECT_EQ(out.first_rejections[0].line, 3u);
-  EXPECT_EQ(out.first_rejections[0].detail, "area: 0 is outside (0, 1]: area is the box area divided by the image area");
+  EXPECT_EQ(out.first_rejections[0].detail,
+            "area: 0 is outside (0, 1]: area is the box area divided by the image area");
 }
 
 TEST(Replay, MetricsJsonHasThePromisedKeysAndNulls) {
@@ -162,7 +165,8 @@ TEST(Replay, MetricsJsonHasThePromisedKeysAndNulls) {
   EXPECT_EQ(j.size(), 7u);
   EXPECT_EQ(j.at("frames"), 3);
   EXPECT_EQ(j.at("exec_frac"), 0.0);
-  for (const char* key : {"mae_exec", "mae_issued", "mean_jerk", "mae_pred", "rmse_pred"}) EXPECT_TRUE(j.at(key).is_null()) << key;
+  for (const char* key : {"mae_exec", "mae_issued", "mean_jerk", "mae_pred", "rmse_pred"})
+    EXPECT_TRUE(j.at(key).is_null()) << key;
   m.mae_exec = 0.1;
   EXPECT_EQ(nlohmann::json::parse(metrics_json(m)).at("mae_exec"), 0.1);  // round trip of the double
 }

@@ -3,8 +3,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "confgate/io/csv.hpp"
 #include "confgate/core/input_error.hpp"
+#include "confgate/io/csv.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -44,7 +44,8 @@ TEST(ReplayInput, MissingColumn) {
 }
 
 TEST(ReplayInput, NonNumberNamesLineAndColumn) {
-  EXPECT_THAT(error_of("1,0.5,0.5,0.1,1,10,10\n2,0.5,abc,0.1,1,10,10\n"), HasSubstr("in.csv:3: column 'cy': 'abc' is not a number"));
+  EXPECT_THAT(error_of("1,0.5,0.5,0.1,1,10,10\n2,0.5,abc,0.1,1,10,10\n"),
+              HasSubstr("in.csv:3: column 'cy': 'abc' is not a number"));
 }
 
 TEST(ReplayInput, NonFiniteRejected) {
@@ -84,7 +85,8 @@ TEST(ReplayInput, StampGoingBackWithinAStream) {
 // test_replay.cpp); a file that is not readable still stops.
 TEST(ReplayInput, LenientModeKeepsBadSamplesAsRead) {
   confgate::test::TempDir dir;
-  const auto file = dir.write("in.csv", std::string(kHeader) + "1,0.5,0.5,0.1,1,10,10\n2,0.5,0.5,0,1,inf,10\n2,0.5,0.5,0.1,1,12,10\n");
+  const auto file = dir.write(
+      "in.csv", std::string(kHeader) + "1,0.5,0.5,0.1,1,10,10\n2,0.5,0.5,0,1,inf,10\n2,0.5,0.5,0.1,1,12,10\n");
   ReplayInputOptions o;
   o.validate_samples = false;
   const auto in = read_replay_input(file, o);
@@ -93,7 +95,8 @@ TEST(ReplayInput, LenientModeKeepsBadSamplesAsRead) {
   EXPECT_TRUE(std::isinf(in.rows[1].theta_hat));
   EXPECT_EQ(in.rows[2].frame, 2);
   const auto broken = dir.write("broken.csv", "frame,cx,cy,area,aspect_ratio,theta_hat\n1,x,0.5,0.1,1,10\n");
-  EXPECT_THAT(confgate::test::message_of<InputError>([&] { read_replay_input(broken, o); }), HasSubstr("is not a number"));
+  EXPECT_THAT(confgate::test::message_of<InputError>([&] { read_replay_input(broken, o); }),
+              HasSubstr("is not a number"));
 }
 
 TEST(ReplayInput, PredictionBeyondTheLimitIsNotAHeading) {

@@ -12,9 +12,9 @@ confgate::runtime::PluginPtr<confgate::sdk::HoldPolicy> make(const char* alpha, 
 
 TEST(BoundedBlendHold, AlphaUpToMaxHoldThenRho) {
   auto policy = make("0.5", "0.25", "2");
-  EXPECT_DOUBLE_EQ(policy->issue(confgate::test::hold_context(10.0, 20.0, 1)), 15.0);   // h=1 <= 2: alpha
-  EXPECT_DOUBLE_EQ(policy->issue(confgate::test::hold_context(10.0, 20.0, 2)), 15.0);   // h=2 <= 2: alpha
-  EXPECT_DOUBLE_EQ(policy->issue(confgate::test::hold_context(10.0, 20.0, 3)), 12.5);   // h=3 > 2: rho
+  EXPECT_DOUBLE_EQ(policy->issue(confgate::test::hold_context(10.0, 20.0, 1)), 15.0);  // h=1 <= 2: alpha
+  EXPECT_DOUBLE_EQ(policy->issue(confgate::test::hold_context(10.0, 20.0, 2)), 15.0);  // h=2 <= 2: alpha
+  EXPECT_DOUBLE_EQ(policy->issue(confgate::test::hold_context(10.0, 20.0, 3)), 12.5);  // h=3 > 2: rho
 }
 
 TEST(BoundedBlendHold, BlendsAlongTheShorterArc) {
@@ -25,7 +25,8 @@ TEST(BoundedBlendHold, BlendsAlongTheShorterArc) {
   EXPECT_DOUBLE_EQ(policy->issue(confgate::test::hold_context(-180.0, -170.0, 3)), -177.5);
   // -175 -> 175 is -10 across the seam; alpha 0.5 -> 180 -> -180
   EXPECT_DOUBLE_EQ(policy->issue(confgate::test::hold_context(-175.0, 175.0, 1)), -180.0);
-  EXPECT_DOUBLE_EQ(policy->issue(confgate::test::hold_context(-175.0, 176.0, 1)), -179.5);  // -175 + 0.5 * wrap(351) = -175 - 4.5
+  EXPECT_DOUBLE_EQ(policy->issue(confgate::test::hold_context(-175.0, 176.0, 1)),
+                   -179.5);  // -175 + 0.5 * wrap(351) = -175 - 4.5
 }
 
 TEST(BoundedBlendHold, DefaultsAreDocumentedValues) {

@@ -21,6 +21,6 @@ TEST(FreezeHold, IssuesThePredictionOnExecuteAndOnTheFirstFrame) {
 
 TEST(FreezeHold, HasNoParameters) {
   EXPECT_THROW(confgate::test::builtin_loader().create<confgate::sdk::HoldPolicy>("confgate/FreezeHold",
-                                                                                 {{"alpha", {"0.1", "test"}}}),
+                                                                                  {{"alpha", {"0.1", "test"}}}),
                confgate::runtime::ParameterError);
 }

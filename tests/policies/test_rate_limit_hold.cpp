@@ -27,11 +27,13 @@ TEST(RateLimitHold, LimitsExecutedCommandsToTheRateTimesDt) {
 TEST(RateLimitHold, FreezesOrBlendsWhileHolding) {
   auto freeze = make();
   EXPECT_DOUBLE_EQ(freeze->issue(with_dt(hold_context(5.0, 30.0, 1), 0.1)), 5.0);
-  auto blend = make({{"hold", {"blend", "test"}}, {"alpha", {"0.5", "test"}}, {"rho", {"0.25", "test"}},
+  auto blend = make({{"hold", {"blend", "test"}},
+                     {"alpha", {"0.5", "test"}},
+                     {"rho", {"0.25", "test"}},
                      {"max_hold", {"2", "test"}}});
-  EXPECT_DOUBLE_EQ(blend->issue(with_dt(hold_context(0.0, 40.0, 1), 0.1)), 9.0);   // blend target 20, limited
-  EXPECT_DOUBLE_EQ(blend->issue(with_dt(hold_context(0.0, 10.0, 1), 0.1)), 5.0);   // target 5, within
-  EXPECT_DOUBLE_EQ(blend->issue(with_dt(hold_context(0.0, 10.0, 3), 0.1)), 2.5);   // h > max_hold: rho
+  EXPECT_DOUBLE_EQ(blend->issue(with_dt(hold_context(0.0, 40.0, 1), 0.1)), 9.0);  // blend target 20, limited
+  EXPECT_DOUBLE_EQ(blend->issue(with_dt(hold_context(0.0, 10.0, 1), 0.1)), 5.0);  // target 5, within
+  EXPECT_DOUBLE_EQ(blend->issue(with_dt(hold_context(0.0, 10.0, 3), 0.1)), 2.5);  // h > max_hold: rho
 }
 
 TEST(RateLimitHold, UsesTheNominalIntervalWithoutStampsAndIssuesP1First) {

@@ -16,7 +16,7 @@ Observation with_area(double area) {
 
 TEST(AreaProxy, PassesIffAreaAtLeastThreshold) {
   auto proxy = confgate::test::builtin_loader().create<ReliabilityProxy>("confgate/AreaProxy",
-                                                                        {{"tau_area", {"0.025583", "test"}}});
+                                                                         {{"tau_area", {"0.025583", "test"}}});
   const auto at = proxy->evaluate(with_area(0.025583));
   EXPECT_TRUE(at.ready);
   EXPECT_TRUE(at.pass);  // >= : the threshold itself passes

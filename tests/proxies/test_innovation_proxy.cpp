@@ -71,7 +71,7 @@ TEST(InnovationProxy, AGapRestartsTheTrackAndMissingStampsUseTheNominalInterval)
   at(*proxy, 1.0, 1.0);
   EXPECT_TRUE(at(*proxy, 2.0, 2.0).ready);
   EXPECT_FALSE(at(*proxy, 5.0, 90.0).ready);  // 3 s gap: a new track at 90 deg
-  EXPECT_FALSE(at(*proxy, 6.0, 90.5).ready);   // warming up again
+  EXPECT_FALSE(at(*proxy, 6.0, 90.5).ready);  // warming up again
   EXPECT_TRUE(at(*proxy, 7.0, 91.0).pass);
   // Without stamps, dt = nominal_dt_s; a long run of them never trips the gap.
   auto unstamped = make({{"nominal_dt_s", {"1", "test"}}});
@@ -88,7 +88,7 @@ TEST(InnovationProxy, RestartsAfterMaxRejectionsSoARealManoeuvreIsAccepted) {
   at(*proxy, 2.0, 0.0);
   EXPECT_FALSE(at(*proxy, 3.0, 90.0).pass);
   EXPECT_FALSE(at(*proxy, 4.0, 90.0).pass);
-  EXPECT_FALSE(at(*proxy, 5.0, 90.0).pass);  // third rejection: the track restarts at 90
+  EXPECT_FALSE(at(*proxy, 5.0, 90.0).pass);   // third rejection: the track restarts at 90
   EXPECT_FALSE(at(*proxy, 6.0, 90.0).ready);  // warming up on the new track
   EXPECT_TRUE(at(*proxy, 7.0, 90.0).pass);
   proxy->reset();

@@ -88,7 +88,5 @@ TEST(StabilityProxy, MatchesPlainRollingStdOnLongSequence) {
   }
 }
 
-TEST(StabilityProxy, RejectsWindowBelowTwo) {
-  EXPECT_THROW(make(1, 1.0), confgate::runtime::ParameterError);
-}
+TEST(StabilityProxy, RejectsWindowBelowTwo) { EXPECT_THROW(make(1, 1.0), confgate::runtime::ParameterError); }
 }  // namespace

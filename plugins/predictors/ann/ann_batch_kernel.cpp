@@ -40,9 +40,10 @@ __attribute__((always_inline)) inline void store(T* p, const typename Vec<T>::ty
 }
 
 template <typename T>
-__attribute__((always_inline)) inline void dense_generic(const T* __restrict in, std::size_t r0, std::size_t r1, std::size_t n_in,
-                          const T* __restrict weights, std::size_t n_out, std::size_t k0, std::size_t k1,
-                          T* __restrict out) {
+__attribute__((always_inline)) inline void dense_generic(const T* __restrict in, std::size_t r0, std::size_t r1,
+                                                         std::size_t n_in, const T* __restrict weights,
+                                                         std::size_t n_out, std::size_t k0, std::size_t k1,
+                                                         T* __restrict out) {
   const T* bias = weights + n_in * n_out;
   for (std::size_t r = r0; r < r1; ++r)
     for (std::size_t k = k0; k < k1; ++k) {
@@ -53,8 +54,9 @@ __attribute__((always_inline)) inline void dense_generic(const T* __restrict in,
 }
 
 template <typename T>
-__attribute__((always_inline)) inline void dense(const T* __restrict in, std::size_t rows, std::size_t n_in, const T* __restrict weights,
-                  std::size_t n_out, T alpha, T beta, T* __restrict out) {
+__attribute__((always_inline)) inline void dense(const T* __restrict in, std::size_t rows, std::size_t n_in,
+                                                 const T* __restrict weights, std::size_t n_out, T alpha, T beta,
+                                                 T* __restrict out) {
   using V = typename Vec<T>::type;
   constexpr std::size_t L = sizeof(V) / sizeof(T);  // lanes
   constexpr std::size_t R = 4, K = 2 * L;
@@ -82,7 +84,7 @@ __attribute__((always_inline)) inline void dense(const T* __restrict in, std::si
       }
     }
   dense_generic(in, 0, rows_blocked, n_in, weights, n_out, cols_blocked, n_out, out);  // column tail
-  dense_generic(in, rows_blocked, rows, n_in, weights, n_out, 0, n_out, out);         // row tail
+  dense_generic(in, rows_blocked, rows, n_in, weights, n_out, 0, n_out, out);          // row tail
   // Symmetric sigmoid beta (1 - e^{-alpha s}) / (1 + e^{-alpha s}); |alpha s| is
   // clamped at 40, where it is +-beta to working precision, so exp never overflows.
   const std::size_t n = rows * n_out;

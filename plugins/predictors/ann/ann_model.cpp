@@ -71,11 +71,11 @@ AnnModel AnnModel::train(const std::vector<double>& features, const std::vector<
   ann->setTermCriteria({cv::TermCriteria::COUNT + cv::TermCriteria::EPS, options.max_iterations, options.epsilon});
   if (!ann->train(cv::ml::TrainData::create(x, cv::ml::ROW_SAMPLE, y)))
     throw std::invalid_argument("cv::ml::ANN_MLP did not train (degenerate data?)");
-  extract(ann, model.layers_, model.weights_, model.in_scale_, model.in_shift_,
-          model.out_scale_, model.out_shift_);
+  extract(ann, model.layers_, model.weights_, model.in_scale_, model.in_shift_, model.out_scale_, model.out_shift_);
   model.size_scratch();
   cv::FileStorage fs(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
-  fs << "ann" << "{";
+  fs << "ann"
+     << "{";
   ann->write(fs);
   fs << "}";
   model.opencv_node_ = fs.releaseAndGetString();
@@ -86,12 +86,19 @@ void AnnModel::save(const std::filesystem::path& file) const {
   cv::FileStorage fs(file.string(), cv::FileStorage::WRITE);
   if (!fs.isOpened()) throw std::runtime_error("cannot write model file " + file.string());
   fs << "kind" << kKind << "format_version" << kFormatVersion;
-  fs << "features" << "[" << "cx" << "cy" << "area" << "aspect_ratio" << "]";
+  fs << "features"
+     << "["
+     << "cx"
+     << "cy"
+     << "area"
+     << "aspect_ratio"
+     << "]";
   fs << "centre_deg" << centre_deg_ << "activation_alpha" << alpha_ << "activation_beta" << beta_;
   cv::FileStorage in(opencv_node_, cv::FileStorage::READ | cv::FileStorage::MEMORY);
   auto ann = cv::ml::ANN_MLP::create();
   ann->read(in["ann"]);
-  fs << "ann" << "{";
+  fs << "ann"
+     << "{";
   ann->write(fs);
   fs << "}";
 }
@@ -124,8 +131,7 @@ AnnModel AnnModel::load(const std::filesystem::path& file) {
   }
   if (ann->getLayerSizes().empty())
     throw std::runtime_error("model file " + name + " has no trained network under 'ann'");
-  extract(ann, model.layers_, model.weights_, model.in_scale_, model.in_shift_,
-          model.out_scale_, model.out_shift_);
+  extract(ann, model.layers_, model.weights_, model.in_scale_, model.in_shift_, model.out_scale_, model.out_shift_);
   if (model.layers_.front() != 4 || model.layers_.back() != 1)
     throw std::runtime_error("model file " + name + " has " + std::to_string(model.layers_.front()) + " inputs and " +
                              std::to_string(model.layers_.back()) +
@@ -136,7 +142,8 @@ AnnModel AnnModel::load(const std::filesystem::path& file) {
                                " do not match the layer sizes");
   model.size_scratch();
   cv::FileStorage out(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
-  out << "ann" << "{";
+  out << "ann"
+      << "{";
   ann->write(out);
   out << "}";
   model.opencv_node_ = out.releaseAndGetString();
@@ -166,8 +173,8 @@ void AnnModel::predict_batch(const double* features, std::size_t n, double* out,
           in[r * 4 + j] = static_cast<float>(features[(start + r) * 4 + j] * in_scale_[j] + in_shift_[j]);
       for (std::size_t l = 1; l < layers_.size(); ++l) {
         detail::dense_layer_f(in, rows, static_cast<std::size_t>(layers_[l - 1]), weights_f_[l - 1].data(),
-                              static_cast<std::size_t>(layers_[l]), static_cast<float>(alpha_), static_cast<float>(beta_),
-                              next);
+                              static_cast<std::size_t>(layers_[l]), static_cast<float>(alpha_),
+                              static_cast<float>(beta_), next);
         std::swap(in, next);
       }
       for (std::size_t r = 0; r < rows; ++r)
@@ -186,7 +193,8 @@ void AnnModel::predict_batch(const double* features, std::size_t n, double* out,
                           static_cast<std::size_t>(layers_[l]), alpha_, beta_, next);
       std::swap(in, next);
     }
-    for (std::size_t r = 0; r < rows; ++r) out[start + r] = sdk::wrap_deg(in[r] * out_scale_ + out_shift_ + centre_deg_);
+    for (std::size_t r = 0; r < rows; ++r)
+      out[start + r] = sdk::wrap_deg(in[r] * out_scale_ + out_shift_ + centre_deg_);
   }
 }
 

@@ -40,7 +40,8 @@ class AnnPredictor final : public sdk::HeadingPredictor {
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 const confgate_param_spec kParams[] = {
-    {"model", CONFGATE_PARAM_STRING, "", "", "Model file written by `confgate train` (OpenCV FileStorage YAML)", -kInf, kInf, CONFGATE_ROLE_PLAIN},
+    {"model", CONFGATE_PARAM_STRING, "", "", "Model file written by `confgate train` (OpenCV FileStorage YAML)", -kInf,
+     kInf, CONFGATE_ROLE_PLAIN},
     {"precision", CONFGATE_PARAM_STRING, "single", "",
      "Arithmetic of batch prediction: single (float32, twice as fast, within ~1e-4 deg of double) or double; "
      "frame-by-frame prediction is always double",

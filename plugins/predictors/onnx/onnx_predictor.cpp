@@ -41,7 +41,8 @@ class OnnxPredictor final : public sdk::HeadingPredictor {
       net_.setInput(probe);
       out = net_.forward();
     } catch (const cv::Exception& e) {
-      throw sdk::ConfigError("ONNX model " + file + " does not accept a 1x4 input [cx, cy, area, aspect_ratio]: " + e.err);
+      throw sdk::ConfigError("ONNX model " + file +
+                             " does not accept a 1x4 input [cx, cy, area, aspect_ratio]: " + e.err);
     }
     if (out.total() != 1)
       throw sdk::ConfigError("ONNX model " + file + " returns " + std::to_string(out.total()) +
@@ -97,7 +98,8 @@ class OnnxPredictor final : public sdk::HeadingPredictor {
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 const confgate_param_spec kParams[] = {
-    {"model", CONFGATE_PARAM_STRING, "", "", "ONNX file: input [N, 4] float features, output [N, 1] heading in degrees", -kInf, kInf, CONFGATE_ROLE_PLAIN},
+    {"model", CONFGATE_PARAM_STRING, "", "", "ONNX file: input [N, 4] float features, output [N, 1] heading in degrees",
+     -kInf, kInf, CONFGATE_ROLE_PLAIN},
 };
 }  // namespace
 

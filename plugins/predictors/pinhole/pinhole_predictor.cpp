@@ -33,12 +33,17 @@ namespace {
 const confgate_param_spec kParams[] = {
     {"fx", CONFGATE_PARAM_NUMBER, "500", "px", "Focal length along x", 1, 1e6, CONFGATE_ROLE_PLAIN},
     {"fy", CONFGATE_PARAM_NUMBER, "500", "px", "Focal length along y", 1, 1e6, CONFGATE_ROLE_PLAIN},
-    {"width", CONFGATE_PARAM_INTEGER, "640", "px", "Image width (features are normalised by it)", 1, 1e6, CONFGATE_ROLE_PLAIN},
+    {"width", CONFGATE_PARAM_INTEGER, "640", "px", "Image width (features are normalised by it)", 1, 1e6,
+     CONFGATE_ROLE_PLAIN},
     {"height", CONFGATE_PARAM_INTEGER, "640", "px", "Image height", 1, 1e6, CONFGATE_ROLE_PLAIN},
-    {"principal_x", CONFGATE_PARAM_NUMBER, "-1", "px", "Principal point x; negative = width / 2", -1, 1e6, CONFGATE_ROLE_PLAIN},
-    {"principal_y", CONFGATE_PARAM_NUMBER, "-1", "px", "Principal point y; negative = height / 2", -1, 1e6, CONFGATE_ROLE_PLAIN},
-    {"camera_yaw_deg", CONFGATE_PARAM_NUMBER, "90", "deg", "World heading of the optical axis", -360, 360, CONFGATE_ROLE_PLAIN},
-    {"camera_pitch_deg", CONFGATE_PARAM_NUMBER, "25", "deg", "Downward tilt of the optical axis", -89, 89, CONFGATE_ROLE_PLAIN},
+    {"principal_x", CONFGATE_PARAM_NUMBER, "-1", "px", "Principal point x; negative = width / 2", -1, 1e6,
+     CONFGATE_ROLE_PLAIN},
+    {"principal_y", CONFGATE_PARAM_NUMBER, "-1", "px", "Principal point y; negative = height / 2", -1, 1e6,
+     CONFGATE_ROLE_PLAIN},
+    {"camera_yaw_deg", CONFGATE_PARAM_NUMBER, "90", "deg", "World heading of the optical axis", -360, 360,
+     CONFGATE_ROLE_PLAIN},
+    {"camera_pitch_deg", CONFGATE_PARAM_NUMBER, "25", "deg", "Downward tilt of the optical axis", -89, 89,
+     CONFGATE_ROLE_PLAIN},
 };
 }  // namespace
 

@@ -20,7 +20,9 @@ class VideoDetector final : public sdk::DetectionSource {
  public:
   void configure(const sdk::ParameterSet& p) override {
     const std::string input = p.string("input");
-    if (input.empty()) throw sdk::ConfigError("parameter 'input' is empty: give a video file, an image folder or a pattern like frames/%05d.png");
+    if (input.empty())
+      throw sdk::ConfigError(
+          "parameter 'input' is empty: give a video file, an image folder or a pattern like frames/%05d.png");
     fps_ = p.number("fps");
     const std::string& method = p.string("detector");
     vision::ColorDetectorConfig colour;
@@ -29,16 +31,20 @@ class VideoDetector final : public sdk::DetectionSource {
     colour.min_saturation = p.number("min_saturation");
     colour.min_value = p.number("min_value");
     colour.min_area_px = p.number("min_area_px");
-    if (method == "color") colour_ = std::make_unique<vision::ColorBlobDetector>(colour);
-    else if (method == "background") background_ = std::make_unique<vision::BackgroundDetector>(colour.min_area_px);
-    else throw sdk::ConfigError("detector must be 'color' or 'background', got '" + method + "'");
+    if (method == "color")
+      colour_ = std::make_unique<vision::ColorBlobDetector>(colour);
+    else if (method == "background")
+      background_ = std::make_unique<vision::BackgroundDetector>(colour.min_area_px);
+    else
+      throw sdk::ConfigError("detector must be 'color' or 'background', got '" + method + "'");
 
     std::error_code ec;
     if (fs::is_directory(input, ec)) {
       for (const auto& e : fs::directory_iterator(input, ec)) {
         std::string ext = e.path().extension().string();
         std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
-        if (e.is_regular_file() && (ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".bmp" || ext == ".tif" || ext == ".tiff"))
+        if (e.is_regular_file() &&
+            (ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".bmp" || ext == ".tif" || ext == ".tiff"))
           files_.push_back(e.path());
       }
       std::sort(files_.begin(), files_.end());
@@ -118,13 +124,20 @@ class VideoDetector final : public sdk::DetectionSource {
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 const confgate_param_spec kParams[] = {
-    {"input", CONFGATE_PARAM_STRING, "", "", "Video file, image folder (sorted by name) or pattern such as frames/%05d.png", -kInf, kInf, CONFGATE_ROLE_PLAIN},
-    {"detector", CONFGATE_PARAM_STRING, "color", "", "color (HSV threshold) or background (MOG2, static camera)", -kInf, kInf, CONFGATE_ROLE_PLAIN},
-    {"fps", CONFGATE_PARAM_NUMBER, "0", "Hz", "Frame rate for stamps; 0 = the video's own, else 30", 0, 1000, CONFGATE_ROLE_PLAIN},
-    {"hue_center", CONFGATE_PARAM_NUMBER, "0", "OpenCV hue (0-180)", "Colour of the UGV (0 = red)", 0, 180, CONFGATE_ROLE_PLAIN},
-    {"hue_width", CONFGATE_PARAM_NUMBER, "12", "OpenCV hue (0-180)", "Accepted hue distance from hue_center", 0, 90, CONFGATE_ROLE_PLAIN},
-    {"min_saturation", CONFGATE_PARAM_NUMBER, "90", "0-255", "Minimum saturation of UGV pixels", 0, 255, CONFGATE_ROLE_PLAIN},
-    {"min_value", CONFGATE_PARAM_NUMBER, "50", "0-255", "Minimum brightness of UGV pixels", 0, 255, CONFGATE_ROLE_PLAIN},
+    {"input", CONFGATE_PARAM_STRING, "", "",
+     "Video file, image folder (sorted by name) or pattern such as frames/%05d.png", -kInf, kInf, CONFGATE_ROLE_PLAIN},
+    {"detector", CONFGATE_PARAM_STRING, "color", "", "color (HSV threshold) or background (MOG2, static camera)", -kInf,
+     kInf, CONFGATE_ROLE_PLAIN},
+    {"fps", CONFGATE_PARAM_NUMBER, "0", "Hz", "Frame rate for stamps; 0 = the video's own, else 30", 0, 1000,
+     CONFGATE_ROLE_PLAIN},
+    {"hue_center", CONFGATE_PARAM_NUMBER, "0", "OpenCV hue (0-180)", "Colour of the UGV (0 = red)", 0, 180,
+     CONFGATE_ROLE_PLAIN},
+    {"hue_width", CONFGATE_PARAM_NUMBER, "12", "OpenCV hue (0-180)", "Accepted hue distance from hue_center", 0, 90,
+     CONFGATE_ROLE_PLAIN},
+    {"min_saturation", CONFGATE_PARAM_NUMBER, "90", "0-255", "Minimum saturation of UGV pixels", 0, 255,
+     CONFGATE_ROLE_PLAIN},
+    {"min_value", CONFGATE_PARAM_NUMBER, "50", "0-255", "Minimum brightness of UGV pixels", 0, 255,
+     CONFGATE_ROLE_PLAIN},
     {"min_area_px", CONFGATE_PARAM_NUMBER, "40", "px^2", "Smaller blobs are ignored", 0, 1e9, CONFGATE_ROLE_PLAIN},
 };
 }  // namespace

@@ -85,7 +85,10 @@ const cv::Mat& Renderer::render(const SimFrame& frame) {
         {3, 0, 4, 7},  // left
     }};
     const auto corners = ugv_corners(frame.ugv, ugv_);
-    struct Face { double depth; int index; };
+    struct Face {
+      double depth;
+      int index;
+    };
     std::array<Face, 5> order{};
     const cv::Vec3d cam = camera.position;
     for (int i = 0; i < 5; ++i) {
@@ -109,10 +112,18 @@ const cv::Mat& Renderer::render(const SimFrame& frame) {
       const double w = b.width(), h = b.height(), f = frame.occlusion;
       cv::Rect2d r;
       switch (frame.occlusion_side) {
-        case 0: r = {b.x1 - 2, b.y1 - 2, f * w + 2, h + 4}; break;
-        case 1: r = {b.x2 - f * w, b.y1 - 2, f * w + 2, h + 4}; break;
-        case 2: r = {b.x1 - 2, b.y1 - 2, w + 4, f * h + 2}; break;
-        default: r = {b.x1 - 2, b.y2 - f * h, w + 4, f * h + 2}; break;
+        case 0:
+          r = {b.x1 - 2, b.y1 - 2, f * w + 2, h + 4};
+          break;
+        case 1:
+          r = {b.x2 - f * w, b.y1 - 2, f * w + 2, h + 4};
+          break;
+        case 2:
+          r = {b.x1 - 2, b.y1 - 2, w + 4, f * h + 2};
+          break;
+        default:
+          r = {b.x1 - 2, b.y2 - f * h, w + 4, f * h + 2};
+          break;
       }
       cv::rectangle(image_, cv::Rect(r), cv::Scalar(110, 115, 120), cv::FILLED);
     }

@@ -56,10 +56,14 @@ UgvPose Scenario::pattern(int which, double t) const {
         const double span = 2.0, move = span / speed_, stop = 4.0, period = 2.0 * (move + stop);
         const double phase = std::fmod(s, period);
         double x;
-        if (phase < move) x = -1.0 + speed_ * phase;
-        else if (phase < move + stop) x = 1.0;
-        else if (phase < 2 * move + stop) x = 1.0 - speed_ * (phase - move - stop);
-        else x = -1.0;
+        if (phase < move)
+          x = -1.0 + speed_ * phase;
+        else if (phase < move + stop)
+          x = 1.0;
+        else if (phase < 2 * move + stop)
+          x = 1.0 - speed_ * (phase - move - stop);
+        else
+          x = -1.0;
         return {x, 0.3 * std::sin(2.0 * M_PI * s / period)};
       }
       default: {  // approach/retreat: depth 1.8 m .. 5.0 m with a slow lateral weave

@@ -14,7 +14,8 @@ Simulator::Simulator(SimConfig config)
       scenario_(config_.scenario, config_.camera, config_.fps, config_.ugv_speed),
       rng_(config_.seed) {
   if (config_.frames < 0) throw std::invalid_argument("frames must be >= 0");
-  if (config_.camera.width <= 0 || config_.camera.height <= 0) throw std::invalid_argument("image size must be positive");
+  if (config_.camera.width <= 0 || config_.camera.height <= 0)
+    throw std::invalid_argument("image size must be positive");
   for (double& phase : drift_phase_) phase = 2.0 * M_PI * unit_uniform_(rng_);
   if (!config_.degradations) return;
   // Episodes are drawn up front so the schedule does not depend on how the
@@ -96,10 +97,18 @@ bool Simulator::next(SimFrame& out) {
   if (out.occlusion > 0.0) {
     const double w = box.width(), h = box.height(), f = out.occlusion;
     switch (out.occlusion_side) {
-      case 0: box.x1 += f * w; break;
-      case 1: box.x2 -= f * w; break;
-      case 2: box.y1 += f * h; break;
-      default: box.y2 -= f * h; break;
+      case 0:
+        box.x1 += f * w;
+        break;
+      case 1:
+        box.x2 -= f * w;
+        break;
+      case 2:
+        box.y1 += f * h;
+        break;
+      default:
+        box.y2 -= f * h;
+        break;
     }
   }
   const double sigma = out.jitter ? config_.jitter_noise_px : config_.edge_noise_px;

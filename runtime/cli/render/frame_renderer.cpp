@@ -38,7 +38,7 @@ void draw_overlay(cv::Mat& img, const confgate_render_request& r) {
 }  // namespace
 
 extern "C" __attribute__((visibility("default"))) int confgate_render_frame(const confgate_render_request* r,
-                                                                          char* error, std::size_t error_size) {
+                                                                            char* error, std::size_t error_size) {
   try {
     cv::Mat img;
     if (r->image && r->image->data) {

@@ -14,12 +14,12 @@ extern "C" {
 struct confgate_render_request {
   const confgate::sdk::ImageView* image;  // null: a grey canvas of the detection's image size
   const confgate::sdk::Detection* detection;
-  double theta_hat;        // NaN if none
-  int has_decision;        // 0 / 1
-  int executed;            // 1 EXECUTE, 0 HOLD
+  double theta_hat;  // NaN if none
+  int has_decision;  // 0 / 1
+  int executed;      // 1 EXECUTE, 0 HOLD
   std::uint32_t hold_count;
-  double command;          // issued heading when has_decision
-  const char* file;        // PNG to write
+  double command;    // issued heading when has_decision
+  const char* file;  // PNG to write
 };
 
 /// 0 on success; otherwise a message in error.

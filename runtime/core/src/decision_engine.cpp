@@ -10,7 +10,10 @@ namespace confgate::runtime {
 
 DecisionEngine::DecisionEngine(std::vector<ProxySlot> proxies, PluginPtr<sdk::HoldPolicy> policy,
                                std::string policy_class, EngineOptions options)
-    : proxies_(std::move(proxies)), policy_(std::move(policy)), policy_class_(std::move(policy_class)), options_(options) {
+    : proxies_(std::move(proxies)),
+      policy_(std::move(policy)),
+      policy_class_(std::move(policy_class)),
+      options_(options) {
   if (options_.debounce_frames == 0) throw std::invalid_argument("debounce_frames must be at least 1");
   if (proxies_.size() > kMaxProxies)
     throw std::invalid_argument("a gate takes at most " + std::to_string(kMaxProxies) + " proxies, got " +
@@ -27,12 +30,18 @@ DecisionEngine::DecisionEngine(std::vector<ProxySlot> proxies, PluginPtr<sdk::Ho
 
 const char* plugin_fault_name(PluginFault fault) noexcept {
   switch (fault) {
-    case PluginFault::kNone: return "none";
-    case PluginFault::kProxyThrew: return "proxy threw";
-    case PluginFault::kProxyNonFinite: return "proxy returned a non-finite value";
-    case PluginFault::kPolicyThrew: return "hold policy threw";
-    case PluginFault::kPolicyNonFinite: return "hold policy returned a non-finite heading";
-    case PluginFault::kPredictorFailed: return "predictor threw or returned no usable heading";
+    case PluginFault::kNone:
+      return "none";
+    case PluginFault::kProxyThrew:
+      return "proxy threw";
+    case PluginFault::kProxyNonFinite:
+      return "proxy returned a non-finite value";
+    case PluginFault::kPolicyThrew:
+      return "hold policy threw";
+    case PluginFault::kPolicyNonFinite:
+      return "hold policy returned a non-finite heading";
+    case PluginFault::kPredictorFailed:
+      return "predictor threw or returned no usable heading";
   }
   return "?";
 }
@@ -40,7 +49,8 @@ const char* plugin_fault_name(PluginFault fault) noexcept {
 std::string DecisionEngine::last_fault() const {
   switch (faults_.last) {
     case PluginFault::kNone:
-    case PluginFault::kPredictorFailed: return "";
+    case PluginFault::kPredictorFailed:
+      return "";
     case PluginFault::kProxyThrew:
     case PluginFault::kProxyNonFinite:
       return "proxy '" + proxies_[faults_.last_proxy].id + "' (" + proxies_[faults_.last_proxy].class_name + ") " +

@@ -42,7 +42,8 @@ void Escalator::apply(GateOutput& out, double now) noexcept {
       if (options_.publish_safe && !safe_) {
         safe_ = true;
         const GateOutput& before = last_ ? *last_ : out;
-        safe_heading_ = before.decision.has_command ? before.decision.command : std::numeric_limits<double>::quiet_NaN();
+        safe_heading_ =
+            before.decision.has_command ? before.decision.command : std::numeric_limits<double>::quiet_NaN();
       }
     }
     if (safe_) to_safe(out, Reason::kEscalated);

@@ -30,8 +30,7 @@ DecisionEngine build_engine(PluginLoader& loader, const GateConfig& config) {
   }
 }
 
-std::vector<std::pair<std::string, std::string>> resolved_parameters(PluginLoader& loader,
-                                                                     const PluginConfig& plugin) {
+std::vector<std::pair<std::string, std::string>> resolved_parameters(PluginLoader& loader, const PluginConfig& plugin) {
   std::vector<std::pair<std::string, std::string>> out;
   try {
     const ClassDescription d = loader.describe(plugin.class_name);

@@ -43,8 +43,9 @@ PluginConfig read_plugin_config(const fs::path& file, const std::string& id, con
     }
   }
   if (plugin.class_name.empty())
-    throw InputError(file, yaml_line(node), key_path + ".plugin",
-                     "is missing: name the plugin class, e.g. plugin: confgate/AreaProxy (see `confgate plugins list`)");
+    throw InputError(
+        file, yaml_line(node), key_path + ".plugin",
+        "is missing: name the plugin class, e.g. plugin: confgate/AreaProxy (see `confgate plugins list`)");
   return plugin;
 }
 
@@ -69,13 +70,12 @@ GateConfig read_gate_config(const fs::path& file) {
     if (!root.IsMap()) throw InputError(file, 1, "", "expected a mapping with a top-level 'gate' key");
     for (const auto& item : root) {
       const std::string key = item.first.as<std::string>();
-      if (key != "gate")
-        throw InputError(file, yaml_line(item.first), key, "unknown top-level key; expected 'gate'");
+      if (key != "gate") throw InputError(file, yaml_line(item.first), key, "unknown top-level key; expected 'gate'");
     }
     const YAML::Node gate = root["gate"];
     if (!gate) throw InputError(file, 1, "gate", "is missing");
     if (!gate.IsMap()) throw InputError(file, yaml_line(gate), "gate", "expected a mapping");
-  
+
     GateConfig config;
     config.hold_policy = builtin("hold_policy", kBlendHoldClass);
     std::vector<std::string> ids;
@@ -88,13 +88,14 @@ GateConfig read_gate_config(const fs::path& file) {
         if (std::find(ids.begin(), ids.end(), id.Scalar()) != ids.end())
           throw InputError(file, yaml_line(id), "gate.proxies", "proxy id '" + id.Scalar() + "' is listed twice");
         if (id.Scalar() == "proxies" || id.Scalar() == "hold_policy" || id.Scalar() == "debounce_frames")
-          throw InputError(file, yaml_line(id), "gate.proxies", "'" + id.Scalar() + "' is reserved and cannot be a proxy id");
+          throw InputError(file, yaml_line(id), "gate.proxies",
+                           "'" + id.Scalar() + "' is reserved and cannot be a proxy id");
         ids.push_back(id.Scalar());
       }
     } else {
       ids = {"area", "stability"};
     }
-  
+
     std::set<std::string> defined;
     for (const auto& item : gate) {
       const std::string key = item.first.as<std::string>();
@@ -120,11 +121,17 @@ GateConfig read_gate_config(const fs::path& file) {
     for (const auto& id : ids) {
       if (defined.count(id) == 0) {
         // Listing a built-in name without a section means its defaults.
-        if (id == "area") { config.proxies.push_back(builtin("area", kAreaProxyClass)); continue; }
-        if (id == "stability") { config.proxies.push_back(builtin("stability", kStabilityProxyClass)); continue; }
-        throw InputError(file, yaml_line(list), "gate." + id,
-                         "is listed in gate.proxies but not defined; add a section 'gate." + id +
-                             ": {plugin: <class name>, ...}'");
+        if (id == "area") {
+          config.proxies.push_back(builtin("area", kAreaProxyClass));
+          continue;
+        }
+        if (id == "stability") {
+          config.proxies.push_back(builtin("stability", kStabilityProxyClass));
+          continue;
+        }
+        throw InputError(
+            file, yaml_line(list), "gate." + id,
+            "is listed in gate.proxies but not defined; add a section 'gate." + id + ": {plugin: <class name>, ...}'");
       }
       config.proxies.push_back(read_plugin_config(file, id, "gate." + id, gate[id]));
     }

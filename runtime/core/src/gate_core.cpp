@@ -89,9 +89,8 @@ GateOutput GateCore::on_sample(const Sample& sample, const GateClock& now) noexc
     if (!check_prediction(prediction, options_.limits).ok()) {
       ++counters_.predictor_faults;
       try {
-        note_error(error.empty() ? "predictor returned " + format_double(prediction) +
-                                       ", not a heading within +-" + format_double(options_.limits.prediction_limit_deg) +
-                                       " deg: frame held"
+        note_error(error.empty() ? "predictor returned " + format_double(prediction) + ", not a heading within +-" +
+                                       format_double(options_.limits.prediction_limit_deg) + " deg: frame held"
                                  : error);
       } catch (...) {
       }

@@ -112,10 +112,10 @@ const PluginLoader::Entry& PluginLoader::find(const std::string& class_name) con
   const auto it = entries_.find(class_name);
   if (it == entries_.end()) {
     std::string available;
-    for (const auto& [name, entry] : entries_)
-      available += (available.empty() ? "" : ", ") + name;
-    std::string message = "unknown plugin class '" + class_name + "'. Available: " +
-                           (available.empty() ? "none" : available) + ". Searched: " + join_paths(search_path_) + ".";
+    for (const auto& [name, entry] : entries_) available += (available.empty() ? "" : ", ") + name;
+    std::string message = "unknown plugin class '" + class_name +
+                          "'. Available: " + (available.empty() ? "none" : available) +
+                          ". Searched: " + join_paths(search_path_) + ".";
     if (!broken_manifests_.empty())
       message += " Malformed manifests skipped (one may declare it): " + join_paths(broken_manifests_) + ".";
     message += " Fix: check the spelling, or add the directory holding the plugin's manifest to CONFGATE_PLUGIN_PATH";
@@ -158,9 +158,8 @@ std::shared_ptr<PluginLibrary> PluginLoader::load(const Entry& entry) {
   if (handle == nullptr) {
     const char* why = dlerror();
     throw LibraryLoadError("cannot load plugin library " + file.string() + " (class '" + entry.cls.name +
-                           "'): " + (why ? why : "unknown dlopen error") +
-                           ". Fix: check its dependencies with `ldd " + file.string() +
-                           "` and that it was built for this machine and this confgate version");
+                           "'): " + (why ? why : "unknown dlopen error") + ". Fix: check its dependencies with `ldd " +
+                           file.string() + "` and that it was built for this machine and this confgate version");
   }
   const auto close_and_throw = [&](auto error) {
     dlclose(handle);
@@ -169,9 +168,10 @@ std::shared_ptr<PluginLibrary> PluginLoader::load(const Entry& entry) {
   void* symbol = dlsym(handle, CONFGATE_PLUGIN_ENTRY_SYMBOL);
   if (symbol == nullptr)
     close_and_throw(MissingEntryPointError(
-        "plugin library " + file.string() + " does not export the entry point '" CONFGATE_PLUGIN_ENTRY_SYMBOL
-        "'. Fix: add CONFGATE_EXPORT_PLUGIN(Class, Interface, \"" + entry.cls.name +
-        "\", ...) to one source file and build the library with confgate_add_plugin()"));
+        "plugin library " + file.string() +
+        " does not export the entry point '" CONFGATE_PLUGIN_ENTRY_SYMBOL
+        "'. Fix: add CONFGATE_EXPORT_PLUGIN(Class, Interface, \"" +
+        entry.cls.name + "\", ...) to one source file and build the library with confgate_add_plugin()"));
   const auto entry_fn = reinterpret_cast<confgate_plugin_entry_fn>(symbol);
   const confgate_library_descriptor* descriptor = entry_fn();
   if (descriptor == nullptr)
@@ -179,11 +179,10 @@ std::shared_ptr<PluginLibrary> PluginLoader::load(const Entry& entry) {
                                            " returned no descriptor from " CONFGATE_PLUGIN_ENTRY_SYMBOL
                                            ". Fix: use CONFGATE_EXPORT_PLUGIN to define the entry point"));
   if (descriptor->abi_version != CONFGATE_PLUGIN_ABI_VERSION)
-    close_and_throw(AbiMismatchError(
-        "plugin library " + file.string() + " was built for plugin ABI version " +
-        std::to_string(descriptor->abi_version) + ", this runtime expects version " +
-        std::to_string(CONFGATE_PLUGIN_ABI_VERSION) +
-        ". Fix: rebuild the plugin against this confgate SDK (find_package(confgate))"));
+    close_and_throw(AbiMismatchError("plugin library " + file.string() + " was built for plugin ABI version " +
+                                     std::to_string(descriptor->abi_version) + ", this runtime expects version " +
+                                     std::to_string(CONFGATE_PLUGIN_ABI_VERSION) +
+                                     ". Fix: rebuild the plugin against this confgate SDK (find_package(confgate))"));
   const std::string theirs = descriptor->toolchain ? descriptor->toolchain : "(none)";
   const std::string ours = CONFGATE_TOOLCHAIN_TAG;
   if (binary_part(theirs) != binary_part(ours))
@@ -204,9 +203,9 @@ const confgate_class_descriptor& PluginLoader::class_of(const Entry& entry, cons
   const std::string where = "manifest " + entry.manifest.file.string() + ":" + std::to_string(entry.cls.line);
   const confgate_class_descriptor* d = library.find_class(entry.cls.name);
   if (d == nullptr)
-    throw DescriptorMismatchError(where + " declares class '" + entry.cls.name + "' but " + library.file().string() +
-                                  " exports " + library.class_names() +
-                                  ". Fix: make the manifest's name attribute and the CONFGATE_EXPORT_PLUGIN name agree");
+    throw DescriptorMismatchError(
+        where + " declares class '" + entry.cls.name + "' but " + library.file().string() + " exports " +
+        library.class_names() + ". Fix: make the manifest's name attribute and the CONFGATE_EXPORT_PLUGIN name agree");
   const std::string base = d->base_class_type ? d->base_class_type : "";
   if (base != entry.cls.base_class_type)
     throw DescriptorMismatchError(where + " says '" + entry.cls.name + "' implements " + entry.cls.base_class_type +
@@ -214,7 +213,8 @@ const confgate_class_descriptor& PluginLoader::class_of(const Entry& entry, cons
                                   ". Fix: correct base_class_type in the manifest");
   if (d->create == nullptr || d->configure == nullptr || d->destroy == nullptr)
     throw MissingEntryPointError("plugin library " + library.file().string() + " has an incomplete descriptor for '" +
-                                 entry.cls.name + "' (create/configure/destroy missing). "
+                                 entry.cls.name +
+                                 "' (create/configure/destroy missing). "
                                  "Fix: use CONFGATE_EXPORT_PLUGIN to define the entry point");
   return *d;
 }
@@ -233,16 +233,15 @@ ClassDescription PluginLoader::describe(const std::string& class_name) {
 }
 
 PluginLoader::Created PluginLoader::create_raw(const std::string& class_name, std::uint32_t family,
-                                              const char* base_class_type, const ParameterInputs& parameters) {
+                                               const char* base_class_type, const ParameterInputs& parameters) {
   const Entry& entry = find(class_name);
   const auto wrong_family = [&](const std::string& actual) {
     std::string same_family;
     for (const auto& [name, other] : entries_)
-      if (other.cls.base_class_type == base_class_type)
-        same_family += (same_family.empty() ? "" : ", ") + name;
+      if (other.cls.base_class_type == base_class_type) same_family += (same_family.empty() ? "" : ", ") + name;
     return WrongFamilyError("plugin class '" + class_name + "' implements " + actual + ", but a " +
-                            sdk::family_label(family) + " (" + base_class_type + ") was requested. Fix: use one of: " +
-                            (same_family.empty() ? "none found" : same_family));
+                            sdk::family_label(family) + " (" + base_class_type +
+                            ") was requested. Fix: use one of: " + (same_family.empty() ? "none found" : same_family));
   };
   if (entry.cls.base_class_type != base_class_type) throw wrong_family(entry.cls.base_class_type);
 

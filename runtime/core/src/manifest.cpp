@@ -20,8 +20,7 @@ std::string required_attribute(const tinyxml2::XMLElement& element, const char* 
                                const std::filesystem::path& file) {
   const char* value = element.Attribute(name);
   if (value == nullptr || std::string_view(value).empty())
-    fail(file, element.GetLineNum(),
-         std::string("<") + element.Name() + "> has no '" + name + "' attribute");
+    fail(file, element.GetLineNum(), std::string("<") + element.Name() + "> has no '" + name + "' attribute");
   return value;
 }
 
@@ -45,7 +44,8 @@ Manifest read_manifest(const std::filesystem::path& file) {
   manifest.file = file;
   manifest.library = required_attribute(*library, "path", file);
 
-  if (library->FirstChildElement("class") == nullptr) fail(file, library->GetLineNum(), "<library> declares no <class>");
+  if (library->FirstChildElement("class") == nullptr)
+    fail(file, library->GetLineNum(), "<library> declares no <class>");
   for (const auto* child = library->FirstChildElement(); child != nullptr; child = child->NextSiblingElement())
     if (std::string_view(child->Name()) != "class")
       fail(file, child->GetLineNum(), std::string("unexpected element <") + child->Name() + "> in <library>");
@@ -61,8 +61,8 @@ Manifest read_manifest(const std::filesystem::path& file) {
       entry.description = description->GetText();
     for (const auto& earlier : manifest.classes)
       if (earlier.name == entry.name)
-        fail(file, entry.line, "class '" + entry.name + "' is declared twice (first on line " +
-                                   std::to_string(earlier.line) + ")");
+        fail(file, entry.line,
+             "class '" + entry.name + "' is declared twice (first on line " + std::to_string(earlier.line) + ")");
     manifest.classes.push_back(std::move(entry));
   }
   return manifest;

@@ -36,7 +36,8 @@ sdk::ParameterSet::Value parse_value(const std::string& class_name, const confga
   const auto check_range = [&](double v) {
     if (v < spec.min_value || v > spec.max_value)
       throw complain("is " + quote_field(text) + ", outside its range [" + format_bound(spec.min_value) + ", " +
-                     format_bound(spec.max_value) + "]" + (spec.unit && *spec.unit ? std::string(" ") + spec.unit : ""));
+                     format_bound(spec.max_value) + "]" +
+                     (spec.unit && *spec.unit ? std::string(" ") + spec.unit : ""));
   };
   switch (spec.kind) {
     case CONFGATE_PARAM_NUMBER: {
@@ -68,11 +69,16 @@ sdk::ParameterSet::Value parse_value(const std::string& class_name, const confga
 
 const char* parameter_kind_name(std::uint32_t kind) noexcept {
   switch (kind) {
-    case CONFGATE_PARAM_NUMBER: return "number";
-    case CONFGATE_PARAM_INTEGER: return "integer";
-    case CONFGATE_PARAM_BOOLEAN: return "boolean";
-    case CONFGATE_PARAM_STRING: return "string";
-    default: return "unknown";
+    case CONFGATE_PARAM_NUMBER:
+      return "number";
+    case CONFGATE_PARAM_INTEGER:
+      return "integer";
+    case CONFGATE_PARAM_BOOLEAN:
+      return "boolean";
+    case CONFGATE_PARAM_STRING:
+      return "string";
+    default:
+      return "unknown";
   }
 }
 
@@ -95,8 +101,8 @@ sdk::ParameterSet build_parameter_set(const std::string& class_name, const confg
     if (it != inputs.end()) {
       set.set(spec.name, parse_value(class_name, spec, it->second.text, it->second.where));
     } else {
-      set.set(spec.name, parse_value(class_name, spec, spec.default_value ? spec.default_value : "",
-                                     "default of " + class_name));
+      set.set(spec.name,
+              parse_value(class_name, spec, spec.default_value ? spec.default_value : "", "default of " + class_name));
     }
   }
   return set;

@@ -33,8 +33,9 @@ fs::path default_dataset() {
   const fs::path file = dir / "datasets" / "default.csv";
   std::error_code ec;
   if (dir.empty() || !fs::is_regular_file(file, ec))
-    throw std::runtime_error("the embedded default dataset is missing (expected share/confgate/datasets/default.csv "
-                             "beside the runtime library); rebuild, or name an input CSV");
+    throw std::runtime_error(
+        "the embedded default dataset is missing (expected share/confgate/datasets/default.csv "
+        "beside the runtime library); rebuild, or name an input CSV");
   return file;
 }
 

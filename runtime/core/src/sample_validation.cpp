@@ -2,8 +2,8 @@
 
 #include <cmath>
 
-#include "confgate/core/text.hpp"
 #include "confgate/core/features.hpp"
+#include "confgate/core/text.hpp"
 
 namespace confgate::runtime {
 namespace {
@@ -54,19 +54,32 @@ SampleCheck check_order(const Sample& s, const StreamOrder& order) noexcept {
 
 const char* sample_rejection_key(SampleRejection r) noexcept {
   switch (r) {
-    case SampleRejection::kNone: return "none";
-    case SampleRejection::kNonFinite: return "non_finite";
-    case SampleRejection::kArea: return "area_out_of_range";
-    case SampleRejection::kAspectRatio: return "aspect_ratio_not_positive";
-    case SampleRejection::kCentre: return "centre_far_outside";
-    case SampleRejection::kPredictionRange: return "prediction_out_of_range";
-    case SampleRejection::kScoreRange: return "score_out_of_range";
-    case SampleRejection::kNoPrediction: return "no_prediction";
-    case SampleRejection::kStampFuture: return "timestamp_from_future";
-    case SampleRejection::kStampTooOld: return "timestamp_too_old";
-    case SampleRejection::kSequenceOrder: return "sequence_repeated_or_back";
-    case SampleRejection::kStampBackwards: return "timestamp_backwards";
-    case SampleRejection::kCount: break;
+    case SampleRejection::kNone:
+      return "none";
+    case SampleRejection::kNonFinite:
+      return "non_finite";
+    case SampleRejection::kArea:
+      return "area_out_of_range";
+    case SampleRejection::kAspectRatio:
+      return "aspect_ratio_not_positive";
+    case SampleRejection::kCentre:
+      return "centre_far_outside";
+    case SampleRejection::kPredictionRange:
+      return "prediction_out_of_range";
+    case SampleRejection::kScoreRange:
+      return "score_out_of_range";
+    case SampleRejection::kNoPrediction:
+      return "no_prediction";
+    case SampleRejection::kStampFuture:
+      return "timestamp_from_future";
+    case SampleRejection::kStampTooOld:
+      return "timestamp_too_old";
+    case SampleRejection::kSequenceOrder:
+      return "sequence_repeated_or_back";
+    case SampleRejection::kStampBackwards:
+      return "timestamp_backwards";
+    case SampleRejection::kCount:
+      break;
   }
   return "?";
 }
@@ -74,17 +87,28 @@ const char* sample_rejection_key(SampleRejection r) noexcept {
 const char* sample_field_name(SampleField f, FieldNaming naming) noexcept {
   const bool csv = naming == FieldNaming::kReplayCsv;
   switch (f) {
-    case SampleField::kNone: return "";
-    case SampleField::kSequence: return csv ? "frame" : "sequence_number";
-    case SampleField::kStamp: return csv ? "stamp" : "header.stamp";
-    case SampleField::kCx: return "cx";
-    case SampleField::kCy: return "cy";
-    case SampleField::kArea: return "area";
-    case SampleField::kAspectRatio: return "aspect_ratio";
-    case SampleField::kScore: return "score";
-    case SampleField::kPrediction: return csv ? "theta_hat" : "prediction";
-    case SampleField::kGroundTruth: return csv ? "theta_gt" : "ground_truth";
-    case SampleField::kCount: break;
+    case SampleField::kNone:
+      return "";
+    case SampleField::kSequence:
+      return csv ? "frame" : "sequence_number";
+    case SampleField::kStamp:
+      return csv ? "stamp" : "header.stamp";
+    case SampleField::kCx:
+      return "cx";
+    case SampleField::kCy:
+      return "cy";
+    case SampleField::kArea:
+      return "area";
+    case SampleField::kAspectRatio:
+      return "aspect_ratio";
+    case SampleField::kScore:
+      return "score";
+    case SampleField::kPrediction:
+      return csv ? "theta_hat" : "prediction";
+    case SampleField::kGroundTruth:
+      return csv ? "theta_gt" : "ground_truth";
+    case SampleField::kCount:
+      break;
   }
   return "?";
 }
@@ -94,30 +118,43 @@ std::string describe_rejection(const SampleCheck& c, const Sample& s, const Stre
   const bool csv = naming == FieldNaming::kReplayCsv;
   const auto value = [&]() -> double {
     switch (c.field) {
-      case SampleField::kStamp: return s.stamp;
-      case SampleField::kCx: return s.cx;
-      case SampleField::kCy: return s.cy;
-      case SampleField::kArea: return s.area;
-      case SampleField::kAspectRatio: return s.aspect_ratio;
-      case SampleField::kScore: return s.score;
-      case SampleField::kPrediction: return s.prediction;
-      case SampleField::kGroundTruth: return s.ground_truth;
-      default: return 0.0;
+      case SampleField::kStamp:
+        return s.stamp;
+      case SampleField::kCx:
+        return s.cx;
+      case SampleField::kCy:
+        return s.cy;
+      case SampleField::kArea:
+        return s.area;
+      case SampleField::kAspectRatio:
+        return s.aspect_ratio;
+      case SampleField::kScore:
+        return s.score;
+      case SampleField::kPrediction:
+        return s.prediction;
+      case SampleField::kGroundTruth:
+        return s.ground_truth;
+      default:
+        return 0.0;
     }
   };
   const std::string v = format_double(value());
   switch (c.reason) {
-    case SampleRejection::kNone: return "";
-    case SampleRejection::kNonFinite: return v + " is not finite";
+    case SampleRejection::kNone:
+      return "";
+    case SampleRejection::kNonFinite:
+      return v + " is not finite";
     case SampleRejection::kArea:
       return v + " is outside (0, 1]: area is the box area divided by the image area";
-    case SampleRejection::kAspectRatio: return v + " is not positive: aspect_ratio is box height / width";
+    case SampleRejection::kAspectRatio:
+      return v + " is not positive: aspect_ratio is box height / width";
     case SampleRejection::kCentre:
       return v + " is far outside the image (box centres lie in [-0.5, 1.5])";
     case SampleRejection::kPredictionRange:
       return v + " deg is beyond +-" + format_double(limits.prediction_limit_deg) +
              " deg: not a heading (a predictor fault upstream?)";
-    case SampleRejection::kScoreRange: return v + " is outside [0, 1]";
+    case SampleRejection::kScoreRange:
+      return v + " is outside [0, 1]";
     case SampleRejection::kNoPrediction:
       return csv ? "no prediction (name a --predictor)"
                  : "detection carries no prediction and the gate has no predictor";
@@ -134,7 +171,8 @@ std::string describe_rejection(const SampleCheck& c, const Sample& s, const Stre
                        std::to_string(order.last_sequence) + ")";
     case SampleRejection::kStampBackwards:
       return v + " is earlier than the stream's previous stamp " + format_double(order.last_stamp);
-    case SampleRejection::kCount: break;
+    case SampleRejection::kCount:
+      break;
   }
   return "?";
 }

@@ -1,5 +1,5 @@
-#include "duration.hpp"
 #include "confgate/dds/endpoints.hpp"
+#include "duration.hpp"
 
 namespace confgate::dds {
 using namespace eprosima::fastdds::dds;

@@ -93,8 +93,6 @@ ImpairedTransportDescriptor::ImpairedTransportDescriptor(std::shared_ptr<rtps::U
                                                          const LinkImpairment& i)
     : rtps::ChainingTransportDescriptor(std::move(udp)), impairment(i) {}
 
-rtps::TransportInterface* ImpairedTransportDescriptor::create_transport() const {
-  return new ImpairedTransport(*this);
-}
+rtps::TransportInterface* ImpairedTransportDescriptor::create_transport() const { return new ImpairedTransport(*this); }
 
 }  // namespace confgate::dds

@@ -25,10 +25,14 @@ struct RoleTopics {
 
 RoleTopics topics_of(Role r) {
   switch (r) {
-    case Role::kCamera: return {{"detections"}, {}};
-    case Role::kGate: return {{"heading_command", "gate_status"}, {"detections"}};
-    case Role::kConsumer: return {{}, {"heading_command", "gate_status"}};
-    case Role::kMonitor: return {{}, {"detections", "heading_command", "gate_status"}};
+    case Role::kCamera:
+      return {{"detections"}, {}};
+    case Role::kGate:
+      return {{"heading_command", "gate_status"}, {"detections"}};
+    case Role::kConsumer:
+      return {{}, {"heading_command", "gate_status"}};
+    case Role::kMonitor:
+      return {{}, {"detections", "heading_command", "gate_status"}};
   }
   return {};
 }
@@ -110,7 +114,8 @@ std::string profiles_xml(const fs::path& dir) {
     const auto prop = [](const std::string& name, const std::string& value) {
       return "          <property><name>" + name + "</name><value>" + value + "</value></property>\n";
     };
-    xml += "  <participant profile_name=\"confgate_secure_" + e.filename().string() + "\">\n    <rtps>\n"
+    xml += "  <participant profile_name=\"confgate_secure_" + e.filename().string() +
+           "\">\n    <rtps>\n"
            "      <propertiesPolicy>\n        <properties>\n" +
            prop("dds.sec.auth.plugin", "builtin.PKI-DH") +
            prop("dds.sec.auth.builtin.PKI-DH.identity_ca", f + "identity_ca.cert.pem") +
@@ -145,10 +150,14 @@ Role parse_role(const std::string& t) {
 
 const char* role_name(Role r) {
   switch (r) {
-    case Role::kCamera: return "camera";
-    case Role::kGate: return "gate";
-    case Role::kConsumer: return "consumer";
-    case Role::kMonitor: return "monitor";
+    case Role::kCamera:
+      return "camera";
+    case Role::kGate:
+      return "gate";
+    case Role::kConsumer:
+      return "consumer";
+    case Role::kMonitor:
+      return "monitor";
   }
   return "?";
 }
@@ -179,7 +188,8 @@ KeystoreIdentity parse_identity(const std::string& t) {
 std::string governance_xml(const KeystoreOptions& o) {
   return "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
          "<dds xmlns:xsi=\"http://www.w3.org/2001/XMLSchema-instance\" "
-         "xsi:noNamespaceSchemaLocation=\"http://www.omg.org/spec/DDS-SECURITY/20170901/omg_shared_ca_governance.xsd\">\n"
+         "xsi:noNamespaceSchemaLocation=\"http://www.omg.org/spec/DDS-SECURITY/20170901/"
+         "omg_shared_ca_governance.xsd\">\n"
          "  <domain_access_rules>\n    <domain_rule>\n" +
          domains_xml(o, "      ") +
          "      <allow_unauthenticated_participants>false</allow_unauthenticated_participants>\n"
@@ -203,7 +213,8 @@ std::string permissions_xml(const KeystoreIdentity& id, const KeystoreOptions& o
   RoleTopics t;
   const auto add = [](std::vector<const char*>& to, const std::vector<const char*>& from) {
     for (const char* n : from)
-      if (std::find_if(to.begin(), to.end(), [&](const char* x) { return std::strcmp(x, n) == 0; }) == to.end()) to.push_back(n);
+      if (std::find_if(to.begin(), to.end(), [&](const char* x) { return std::strcmp(x, n) == 0; }) == to.end())
+        to.push_back(n);
   };
   for (Role r : id.roles) {
     const RoleTopics rt = topics_of(r);
@@ -221,17 +232,26 @@ std::string permissions_xml(const KeystoreIdentity& id, const KeystoreOptions& o
       "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
       "<dds xmlns:xsi=\"http://www.w3.org/2001/XMLSchema-instance\" "
       "xsi:noNamespaceSchemaLocation=\"http://www.omg.org/spec/DDS-SECURITY/20170901/omg_shared_ca_permissions.xsd\">\n"
-      "  <permissions>\n    <grant name=\"" + id.name + "\">\n"
-      "      <subject_name>CN=" + id.name + "</subject_name>\n"
-      "      <validity>\n        <not_before>" + iso_utc(now - 86400) + "</not_before>\n"
-      "        <not_after>" + iso_utc(now + static_cast<std::time_t>(o.validity_days) * 86400) + "</not_after>\n"
+      "  <permissions>\n    <grant name=\"" +
+      id.name +
+      "\">\n"
+      "      <subject_name>CN=" +
+      id.name +
+      "</subject_name>\n"
+      "      <validity>\n        <not_before>" +
+      iso_utc(now - 86400) +
+      "</not_before>\n"
+      "        <not_after>" +
+      iso_utc(now + static_cast<std::time_t>(o.validity_days) * 86400) +
+      "</not_after>\n"
       "      </validity>\n";
   // A role with nothing to allow still needs a rule for the schema; DENY does the rest.
   if (!rules.empty()) grant += "      <allow_rule>\n" + domains_xml(o, "        ") + rules + "      </allow_rule>\n";
   return grant + "      <default>DENY</default>\n    </grant>\n  </permissions>\n</dds>\n";
 }
 
-void create_keystore(const fs::path& dir_in, const std::vector<KeystoreIdentity>& identities, const KeystoreOptions& o) {
+void create_keystore(const fs::path& dir_in, const std::vector<KeystoreIdentity>& identities,
+                     const KeystoreOptions& o) {
   if (o.validity_days < 1) throw std::invalid_argument("validity must be at least 1 day");
   if (!(0 <= o.domain_min && o.domain_min <= o.domain_max && o.domain_max <= 232))
     throw std::invalid_argument("domains must satisfy 0 <= min <= max <= 232");
@@ -251,13 +271,15 @@ void create_keystore(const fs::path& dir_in, const std::vector<KeystoreIdentity>
   sign(ca_cert, ca_key, dir / "governance.xml", dir / "governance.p7s");
   const std::time_t now = std::time(nullptr);
   for (const auto& id : identities) {
-    if (!valid_name(id.name)) throw std::invalid_argument("participant name '" + id.name + "' is not a valid enclave name");
+    if (!valid_name(id.name))
+      throw std::invalid_argument("participant name '" + id.name + "' is not a valid enclave name");
     if (id.roles.empty()) throw std::invalid_argument("participant '" + id.name + "' has no role");
     const fs::path e = dir / "enclaves" / id.name;
     fs::remove_all(e);
     fs::create_directories(e);
     new_key(e / "key.pem");
-    openssl({"req", "-new", "-key", (e / "key.pem").string(), "-subj", "/CN=" + id.name, "-out", (e / "cert.csr").string()});
+    openssl({"req", "-new", "-key", (e / "key.pem").string(), "-subj", "/CN=" + id.name, "-out",
+             (e / "cert.csr").string()});
     openssl({"x509", "-req", "-in", (e / "cert.csr").string(), "-CA", ca_cert.string(), "-CAkey", ca_key.string(),
              "-set_serial", std::to_string(now) + std::to_string(&id - identities.data()), "-days", days, "-sha256",
              "-out", (e / "cert.pem").string()});

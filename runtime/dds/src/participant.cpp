@@ -1,5 +1,5 @@
-#include "duration.hpp"
 #include "confgate/dds/participant.hpp"
+#include "duration.hpp"
 
 #include <arpa/inet.h>
 #include <ifaddrs.h>
@@ -7,15 +7,15 @@
 
 #include <stdexcept>
 
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
-#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
-#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
-#include <fastrtps/utils/IPLocator.h>
 
 namespace confgate::dds {
 
@@ -34,7 +34,8 @@ std::string ros_namespace_problem(const std::string& ns) {
     const char c = ns[i];
     const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_';
     if (!ok) return std::string("contains '") + c + "': ROS 2 names take letters, digits, '_' and '/'";
-    if (c == '_' && i > 0 && ns[i - 1] == '_') return "contains '__' (repeated underscores are reserved in ROS 2 names)";
+    if (c == '_' && i > 0 && ns[i - 1] == '_')
+      return "contains '__' (repeated underscores are reserved in ROS 2 names)";
   }
   return "";
 }
@@ -84,7 +85,8 @@ Participant::Participant(const std::string& name, const DdsSettings& settings) {
     discovery.leaseDuration_announcementperiod = duration(settings.lease_duration_s / 4.0);
   }
   if (settings.transport != "default" && settings.transport != "udp")
-    throw std::runtime_error("transport must be 'default' (UDP + shared memory) or 'udp', got '" + settings.transport + "'");
+    throw std::runtime_error("transport must be 'default' (UDP + shared memory) or 'udp', got '" + settings.transport +
+                             "'");
   if ((settings.transport == "udp" || !settings.interfaces.empty()) &&
       (settings.profiles_file.empty() || !settings.interfaces.empty())) {
     qos.transport().use_builtin_transports = false;
@@ -92,7 +94,8 @@ Participant::Participant(const std::string& name, const DdsSettings& settings) {
     for (const auto& address : settings.interfaces) udp->interfaceWhiteList.push_back(address);
     qos.transport().user_transports.push_back(udp);
     if (settings.transport == "default")
-      qos.transport().user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
+      qos.transport().user_transports.push_back(
+          std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
   }
   if (settings.impairment.active()) {
     if (!(settings.impairment.loss_percent >= 0 && settings.impairment.loss_percent < 100 &&
@@ -128,12 +131,13 @@ Participant::Participant(const std::string& name, const DdsSettings& settings) {
   }
   participant_ = factory->create_participant(settings.domain, qos);
   if (participant_ == nullptr)
-    throw std::runtime_error("Fast DDS refused to create participant '" + name + "' on domain " +
-                             std::to_string(settings.domain) +
-                             (security_.enabled() ? " (DDS Security: check that the identity's certificate, key and signed "
-                                                    "documents in " + enclave_files(security_).certificate.parent_path().string() +
-                                                    " belong to one keystore, are valid now and allow this domain)"
-                                                  : ""));
+    throw std::runtime_error(
+        "Fast DDS refused to create participant '" + name + "' on domain " + std::to_string(settings.domain) +
+        (security_.enabled() ? " (DDS Security: check that the identity's certificate, key and signed "
+                               "documents in " +
+                                   enclave_files(security_).certificate.parent_path().string() +
+                                   " belong to one keystore, are valid now and allow this domain)"
+                             : ""));
   publisher_ = participant_->create_publisher(PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(SUBSCRIBER_QOS_DEFAULT);
   if (!publisher_ || !subscriber_) throw std::runtime_error("cannot create DDS publisher/subscriber");
@@ -152,8 +156,7 @@ std::string Participant::refusal_hint(const std::string& topic, const char* what
 }
 
 Topic& Participant::topic(const std::string& name, TypeSupport type) {
-  if (TopicDescription* existing = participant_->lookup_topicdescription(name))
-    return *static_cast<Topic*>(existing);
+  if (TopicDescription* existing = participant_->lookup_topicdescription(name)) return *static_cast<Topic*>(existing);
   if (participant_->find_type(type.get_type_name()).empty()) type.register_type(participant_);
   Topic* t = participant_->create_topic(name, type.get_type_name(), TOPIC_QOS_DEFAULT);
   if (t == nullptr) throw std::runtime_error("cannot create DDS topic " + name);

@@ -7,17 +7,20 @@ namespace fs = std::filesystem;
 
 EnclaveFiles enclave_files(const SecuritySettings& s) {
   const fs::path e = fs::absolute(s.keystore) / "enclaves" / s.identity;
-  return {e / "identity_ca.cert.pem", e / "cert.pem", e / "key.pem", e / "permissions_ca.cert.pem",
-          e / "governance.p7s", e / "permissions.p7s"};
+  return {e / "identity_ca.cert.pem",    e / "cert.pem",       e / "key.pem",
+          e / "permissions_ca.cert.pem", e / "governance.p7s", e / "permissions.p7s"};
 }
 
 eprosima::fastrtps::rtps::PropertyPolicy security_properties(const SecuritySettings& s) {
-  if (s.identity.empty()) throw std::runtime_error("DDS security: no identity given for keystore " + s.keystore.string());
+  if (s.identity.empty())
+    throw std::runtime_error("DDS security: no identity given for keystore " + s.keystore.string());
   const EnclaveFiles f = enclave_files(s);
-  for (const fs::path* p : {&f.identity_ca, &f.certificate, &f.private_key, &f.permissions_ca, &f.governance, &f.permissions})
+  for (const fs::path* p :
+       {&f.identity_ca, &f.certificate, &f.private_key, &f.permissions_ca, &f.governance, &f.permissions})
     if (!fs::exists(*p))
-      throw std::runtime_error("DDS security: " + p->string() + " does not exist. Fix: create the identity with `confgate security init " +
-                               s.keystore.string() + " --participant " + s.identity + ":ROLE` (ROLE: camera, gate, consumer, monitor)");
+      throw std::runtime_error(
+          "DDS security: " + p->string() + " does not exist. Fix: create the identity with `confgate security init " +
+          s.keystore.string() + " --participant " + s.identity + ":ROLE` (ROLE: camera, gate, consumer, monitor)");
   const auto uri = [](const fs::path& p) { return "file://" + p.string(); };
   eprosima::fastrtps::rtps::PropertyPolicy policy;
   auto& props = policy.properties();

@@ -41,14 +41,15 @@ const GridPoint& select_thresholds(std::vector<GridPoint>& grid, const Calibrati
                                     (p->exec_frac == chosen->exec_frac && *p->mae_exec < *chosen->mae_exec)))
         chosen = p;
     if (chosen) {
-      std::snprintf(buffer, sizeof buffer,
-                    "max_exec: largest exec_frac on the Pareto front with mae_exec <= %.3g x always-execute's (%.6g deg)",
-                    settings.mae_ratio, bound);
+      std::snprintf(
+          buffer, sizeof buffer,
+          "max_exec: largest exec_frac on the Pareto front with mae_exec <= %.3g x always-execute's (%.6g deg)",
+          settings.mae_ratio, bound);
     } else {
       for (const GridPoint* p : front)
         if (!chosen || *p->mae_exec < *chosen->mae_exec) chosen = p;
-      std::snprintf(buffer, sizeof buffer, "max_exec: no Pareto point met mae_exec <= %.6g deg; took the lowest mae_exec",
-                    bound);
+      std::snprintf(buffer, sizeof buffer,
+                    "max_exec: no Pareto point met mae_exec <= %.6g deg; took the lowest mae_exec", bound);
     }
   } else if (settings.rule == "knee") {
     const GridPoint* hi = front.front();

@@ -4,16 +4,16 @@
 
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
-#include <algorithm>
 #include <map>
 #include <sstream>
 
-#include "confgate/io/csv.hpp"
 #include "confgate/core/paths.hpp"
+#include "confgate/io/csv.hpp"
 
 namespace confgate::runtime {
 namespace fs = std::filesystem;
@@ -61,14 +61,15 @@ bool has_gate(const ExperimentResult& r, const std::string& gate) {
 std::string condition_table(const ExperimentResult& r, const std::string& condition, double level,
                             const std::string& policy, const std::string& title) {
   std::ostringstream out;
-  out << "**" << title << "**\n\n| Mode | Execution Rate (%) | MAE Executed (deg) | MAE Issued (deg) | Mean Jerk (deg/step^2) |\n"
+  out << "**" << title
+      << "**\n\n| Mode | Execution Rate (%) | MAE Executed (deg) | MAE Issued (deg) | Mean Jerk (deg/step^2) |\n"
       << "|---|---|---|---|---|\n";
   for (const auto& g : r.gates) {
     const ResultRow* row = find(r, condition, level, g, policy);
     if (!row) continue;
-    out << "| " << mode_name(g) << " | "
-        << (row->exec_frac.mean ? fixed(*row->exec_frac.mean * 100.0, 2) : "n/a") << " | " << fixed(row->mae_exec.mean, 6)
-        << " | " << fixed(row->mae_issued.mean, 6) << " | " << fixed(row->mean_jerk.mean, 6) << " |\n";
+    out << "| " << mode_name(g) << " | " << (row->exec_frac.mean ? fixed(*row->exec_frac.mean * 100.0, 2) : "n/a")
+        << " | " << fixed(row->mae_exec.mean, 6) << " | " << fixed(row->mae_issued.mean, 6) << " | "
+        << fixed(row->mean_jerk.mean, 6) << " |\n";
   }
   return out.str() + "\n";
 }
@@ -89,11 +90,13 @@ std::vector<ClaimCheck> check_paper_claims(const ExperimentResult& r) {
     for (const auto& row : r.rows) {
       if (row.policy != "freeze") continue;
       const ResultRow* other = find(r, row.condition, row.level, row.gate, "blend");
-      if (!other || row.exec_frac.mean != other->exec_frac.mean || row.mae_exec.mean != other->mae_exec.mean) same = false;
+      if (!other || row.exec_frac.mean != other->exec_frac.mean || row.mae_exec.mean != other->mae_exec.mean)
+        same = false;
     }
-    out.push_back({"Under identical gate decisions, executed fraction and executed-only MAE are the same for freeze "
-                   "and blend",
-                   same, same ? "equal in every row" : "differ in some row"});
+    out.push_back(
+        {"Under identical gate decisions, executed fraction and executed-only MAE are the same for freeze "
+         "and blend",
+         same, same ? "equal in every row" : "differ in some row"});
   }
   if (has_gate(r, "always") && has_gate(r, "area") && has_gate(r, "stability") && has_gate(r, "full")) {
     // gated variants execute a cleaner subset than always-execute (clean condition)
@@ -118,8 +121,9 @@ std::vector<ClaimCheck> check_paper_claims(const ExperimentResult& r) {
                    ma = *always->mae_issued.mean;
       std::snprintf(b, sizeof b, "exec_frac %.4f; issued MAE freeze %.4f vs always %.4f; blend %.4f", e, mf, ma, mb);
       out.push_back({std::string("Highest centroid noise, ") + g + ": executes rarely (< 10%)", e < 0.10, b});
-      out.push_back({std::string("Highest centroid noise, ") + g + ": freeze's issued MAE far above always-execute's (> 2x)",
-                     mf > 2.0 * ma, b});
+      out.push_back(
+          {std::string("Highest centroid noise, ") + g + ": freeze's issued MAE far above always-execute's (> 2x)",
+           mf > 2.0 * ma, b});
       out.push_back({std::string("Highest centroid noise, ") + g + ": blend's issued MAE far below freeze's (< 0.5x)",
                      mb < 0.5 * mf, b});
     }
@@ -132,7 +136,7 @@ void write_experiment(const ExperimentResult& r, const ExperimentConfig& cfg, co
   static const char* metric_names[] = {"exec_frac", "mae_exec", "mae_issued", "mean_jerk", "mae_pred", "rmse_pred"};
   const auto summaries = [](const ResultRow& row) {
     return std::array<const Summary*, 6>{&row.exec_frac, &row.mae_exec, &row.mae_issued,
-                                         &row.mean_jerk, &row.mae_pred,  &row.rmse_pred};
+                                         &row.mean_jerk, &row.mae_pred, &row.rmse_pred};
   };
   {
     OutputFile w(dir / "results.csv");
@@ -142,7 +146,8 @@ void write_experiment(const ExperimentResult& r, const ExperimentConfig& cfg, co
     for (const char* m : metric_names) out << "," << m << "_ci_lo," << m << "_ci_hi";
     out << ",mae_exec_trials\n";
     for (const auto& row : r.rows) {
-      out << row.condition << "," << format_double(row.level) << "," << row.gate << "," << row.policy << "," << row.trials;
+      out << row.condition << "," << format_double(row.level) << "," << row.gate << "," << row.policy << ","
+          << row.trials;
       for (const Summary* s : summaries(row)) out << "," << num(s->mean);
       for (const Summary* s : summaries(row)) out << "," << num(s->ci_lo) << "," << num(s->ci_hi);
       out << "," << row.mae_exec.defined << "\n";
@@ -150,14 +155,19 @@ void write_experiment(const ExperimentResult& r, const ExperimentConfig& cfg, co
     w.commit();
   }
   {
-    const auto value = [](const std::optional<double>& v) { return v ? nlohmann::ordered_json(*v) : nlohmann::ordered_json(); };
+    const auto value = [](const std::optional<double>& v) {
+      return v ? nlohmann::ordered_json(*v) : nlohmann::ordered_json();
+    };
     nlohmann::ordered_json thresholds = nlohmann::ordered_json::object();
     for (const auto& t : r.calibration.thresholds)
       thresholds[t.proxy] = {{"parameter", t.parameter}, {"value", t.value}, {"calibrated", t.calibrated}};
     nlohmann::ordered_json rows = nlohmann::ordered_json::array();
     for (const auto& row : r.rows) {
-      nlohmann::ordered_json j{{"condition", row.condition}, {"level", row.level}, {"gate", row.gate},
-                               {"policy", row.policy},       {"trials", row.trials}};
+      nlohmann::ordered_json j{{"condition", row.condition},
+                               {"level", row.level},
+                               {"gate", row.gate},
+                               {"policy", row.policy},
+                               {"trials", row.trials}};
       const auto s = summaries(row);
       for (int m = 0; m < 6; ++m) {
         j[metric_names[m]] = value(s[m]->mean);
@@ -195,8 +205,8 @@ void write_experiment(const ExperimentResult& r, const ExperimentConfig& cfg, co
     out << "exec_frac,mae_exec,mean_jerk,pareto,chosen\n";
     for (const auto& p : c.grid) {
       for (double v : p.thresholds) out << format_double(v) << ",";
-      out << format_double(p.exec_frac) << "," << num(p.mae_exec) << "," << num(p.mean_jerk) << "," << (p.pareto ? 1 : 0)
-          << "," << (p.thresholds == chosen ? 1 : 0) << "\n";
+      out << format_double(p.exec_frac) << "," << num(p.mae_exec) << "," << num(p.mean_jerk) << ","
+          << (p.pareto ? 1 : 0) << "," << (p.thresholds == chosen ? 1 : 0) << "\n";
     }
     w.commit();
   }
@@ -208,8 +218,8 @@ void write_experiment(const ExperimentResult& r, const ExperimentConfig& cfg, co
     out << "\n";
     for (const auto& ts : r.series)
       for (std::size_t i = 0; i < ts.frame.size(); ++i) {
-        out << ts.condition << "," << format_double(ts.level) << "," << ts.frame[i] << "," << format_double(ts.theta_gt[i])
-            << "," << format_double(ts.theta_hat[i]) << "," << ts.hold[i];
+        out << ts.condition << "," << format_double(ts.level) << "," << ts.frame[i] << ","
+            << format_double(ts.theta_gt[i]) << "," << format_double(ts.theta_hat[i]) << "," << ts.hold[i];
         for (const auto& u : ts.command) out << "," << format_double(u[i]);
         out << "\n";
       }
@@ -219,8 +229,11 @@ void write_experiment(const ExperimentResult& r, const ExperimentConfig& cfg, co
   const double c = max_level(r, "centroid"), a = max_level(r, "area");
   for (const auto& p : r.policies) tables << condition_table(r, "clean", 0, p, "Clean sequence, " + p + " HOLD policy");
   for (const auto& p : r.policies) {
-    if (c > 0) tables << condition_table(r, "centroid", c, p, p + " at the highest centroid noise (sigma_c = " + format_double(c) + ")");
-    if (a > 0) tables << condition_table(r, "area", a, p, p + " at the highest area noise (sigma_a = " + format_double(a) + ")");
+    if (c > 0)
+      tables << condition_table(r, "centroid", c, p,
+                                p + " at the highest centroid noise (sigma_c = " + format_double(c) + ")");
+    if (a > 0)
+      tables << condition_table(r, "area", a, p, p + " at the highest area noise (sigma_a = " + format_double(a) + ")");
   }
   if (r.policies.size() >= 2 && (c > 0 || a > 0)) {
     std::string versus;
@@ -239,8 +252,8 @@ void write_experiment(const ExperimentResult& r, const ExperimentConfig& cfg, co
         const ResultRow* f = find(r, cond, level, g, r.policies.front());
         if (!f) continue;
         tables << "| " << label << format_double(level) << " | " << mode_name(g) << " | "
-               << (f->exec_frac.mean ? fixed(*f->exec_frac.mean * 100.0, 2) : "n/a") << " | " << fixed(f->mae_exec.mean, 4)
-               << " |";
+               << (f->exec_frac.mean ? fixed(*f->exec_frac.mean * 100.0, 2) : "n/a") << " | "
+               << fixed(f->mae_exec.mean, 4) << " |";
         for (const auto& p : r.policies) {
           const ResultRow* row = find(r, cond, level, g, p);
           tables << " " << fixed(row ? row->mae_issued.mean : std::nullopt, 4) << " |";
@@ -261,7 +274,8 @@ void write_experiment(const ExperimentResult& r, const ExperimentConfig& cfg, co
     char b[512];
     out << "# confgate evaluation report\n\n";
     out << "- data: `" << r.data << "` (" << r.streams << " stream" << (r.streams == 1 ? "" : "s") << ")\n";
-    std::snprintf(b, sizeof b, "- ordered split: %zu calibration frames (first %.0f%% of each stream), %zu test frames\n",
+    std::snprintf(b, sizeof b,
+                  "- ordered split: %zu calibration frames (first %.0f%% of each stream), %zu test frames\n",
                   r.calibration_frames, cfg.calibration_fraction * 100.0, r.test_frames);
     out << b;
     out << "- predictor: " << (cfg.predictor.empty() ? std::string("none (theta_hat from the data)") : cfg.predictor)
@@ -276,7 +290,8 @@ void write_experiment(const ExperimentResult& r, const ExperimentConfig& cfg, co
     out << "\n- proxies:";
     for (const auto& p : cfg.proxies) out << (&p == &cfg.proxies.front() ? " " : "; ") << p.id << " = " << p.class_name;
     out << "\n- policies:";
-    for (const auto& p : cfg.policies) out << (&p == &cfg.policies.front() ? " " : "; ") << p.id << " = " << p.class_name;
+    for (const auto& p : cfg.policies)
+      out << (&p == &cfg.policies.front() ? " " : "; ") << p.id << " = " << p.class_name;
     out << "\n- thresholds:";
     for (const auto& t : r.calibration.thresholds)
       out << (&t == &r.calibration.thresholds.front() ? " " : ", ") << t.proxy << "." << t.parameter << " = "
@@ -292,15 +307,17 @@ void write_experiment(const ExperimentResult& r, const ExperimentConfig& cfg, co
     out << "## Figures\n\n";
     std::vector<std::pair<std::string, std::string>> figures;
     if (!r.calibration.grid.empty())
-      figures.emplace_back("calibration.png", "Calibration grid: executed fraction vs executed-only MAE, Pareto front, chosen point");
+      figures.emplace_back("calibration.png",
+                           "Calibration grid: executed fraction vs executed-only MAE, Pareto front, chosen point");
     for (const auto& [cond, level] : {std::pair{std::string("centroid"), c}, std::pair{std::string("area"), a}})
       if (level > 0)
         for (const auto& p : r.policies)
           figures.emplace_back(cond + "_" + p + ".png", (cond == "centroid" ? "Centroid" : "Area") +
                                                             std::string(" perturbation, ") + p + " HOLD policy");
-    figures.emplace_back("timeseries.png", "Ground truth, prediction and issued command (" + mode_name(r.series_gate) +
-                                               "), HOLD shaded");
-    for (const auto& [file, caption] : figures) out << "### " << caption << "\n\n![" << caption << "](" << file << ")\n\n";
+    figures.emplace_back("timeseries.png",
+                         "Ground truth, prediction and issued command (" + mode_name(r.series_gate) + "), HOLD shaded");
+    for (const auto& [file, caption] : figures)
+      out << "### " << caption << "\n\n![" << caption << "](" << file << ")\n\n";
     out << "## The paper's claims on this data\n\n| claim | holds | evidence |\n|---|---|---|\n";
     for (const auto& c2 : check_paper_claims(r))
       out << "| " << c2.claim << " | " << (c2.holds ? "yes" : "**no**") << " | " << c2.evidence << " |\n";
@@ -312,7 +329,8 @@ void write_experiment(const ExperimentResult& r, const ExperimentConfig& cfg, co
 
 std::string plot_experiment(const fs::path& dir) {
   fs::path script = data_directory() / "scripts" / "plot_eval.py";
-  if (data_directory().empty() || !fs::exists(script)) return "plot script share/confgate/scripts/plot_eval.py not found";
+  if (data_directory().empty() || !fs::exists(script))
+    return "plot script share/confgate/scripts/plot_eval.py not found";
   // Debian's interpreter has python3-matplotlib; a PATH python3 may not.
   const std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
   const std::string command = python + " '" + script.string() + "' '" + dir.string() + "' 2>&1";

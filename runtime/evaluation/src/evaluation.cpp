@@ -10,14 +10,14 @@
 #include <stdexcept>
 #include <thread>
 
-#include "confgate/evaluation/calibration.hpp"
-#include "confgate/io/csv.hpp"
 #include "confgate/core/gate_builder.hpp"
 #include "confgate/core/input_error.hpp"
-#include "confgate/evaluation/normal_sampler.hpp"
 #include "confgate/core/paths.hpp"
-#include "confgate/io/predictor_runner.hpp"
+#include "confgate/evaluation/calibration.hpp"
+#include "confgate/evaluation/normal_sampler.hpp"
 #include "confgate/evaluation/split.hpp"
+#include "confgate/io/csv.hpp"
+#include "confgate/io/predictor_runner.hpp"
 
 namespace confgate::runtime {
 
@@ -85,7 +85,8 @@ std::vector<double> quantiles(std::vector<double> v, double from, double to, int
   std::vector<double> out;
   for (int i = 0; i < n; ++i) {
     const double q = from + (to - from) * i / (n - 1);
-    const double x = v[std::min(v.size() - 1, static_cast<std::size_t>(std::floor(q * static_cast<double>(v.size() - 1) + 0.5)))];
+    const double x =
+        v[std::min(v.size() - 1, static_cast<std::size_t>(std::floor(q * static_cast<double>(v.size() - 1) + 0.5)))];
     if (out.empty() || x > out.back()) out.push_back(x);
   }
   return out;
@@ -97,7 +98,8 @@ std::vector<ThresholdSetting> thresholds_of(PluginLoader& loader, const std::vec
   for (const auto& p : proxies) {
     const ClassDescription d = loader.describe(p.class_name);
     for (const auto& spec : d.parameters) {
-      if (spec.role != CONFGATE_ROLE_THRESHOLD_PASS_AT_OR_ABOVE && spec.role != CONFGATE_ROLE_THRESHOLD_PASS_AT_OR_BELOW)
+      if (spec.role != CONFGATE_ROLE_THRESHOLD_PASS_AT_OR_ABOVE &&
+          spec.role != CONFGATE_ROLE_THRESHOLD_PASS_AT_OR_BELOW)
         continue;
       ThresholdSetting t{p.id, spec.name, spec.role, 0.0, false};
       const auto given = p.parameters.find(spec.name);
@@ -140,8 +142,8 @@ CalibrationResult calibrate(const ExperimentConfig& cfg, PluginLoader& loader, s
     const auto& t = out.thresholds[i];
     if (!t.calibrated) continue;
     if (!gate || !in_gate(*gate, t.proxy))
-      throw std::invalid_argument("proxy '" + t.proxy + "' has a free threshold (" + t.parameter + ") that the calibration gate" +
-                                  (gate ? " '" + gate->id + "'" : "") +
+      throw std::invalid_argument("proxy '" + t.proxy + "' has a free threshold (" + t.parameter +
+                                  ") that the calibration gate" + (gate ? " '" + gate->id + "'" : "") +
                                   " does not use: give it a value in experiment.proxies." + t.proxy +
                                   ", or set experiment.calibration.gate to a gate with that proxy");
   }
@@ -177,7 +179,8 @@ CalibrationResult calibrate(const ExperimentConfig& cfg, PluginLoader& loader, s
       }
     }
     if (values.empty())
-      throw std::invalid_argument("proxy '" + t.proxy + "' gives no ready value on the calibration part (too short for its history?)");
+      throw std::invalid_argument("proxy '" + t.proxy +
+                                  "' gives no ready value on the calibration part (too short for its history?)");
     const bool above = t.role == CONFGATE_ROLE_THRESHOLD_PASS_AT_OR_ABOVE;
     const auto axis_it = cfg.calibration.grid.find(t.proxy);
     const GridAxis axis = axis_it != cfg.calibration.grid.end() ? axis_it->second : GridAxis{};
@@ -185,7 +188,8 @@ CalibrationResult calibrate(const ExperimentConfig& cfg, PluginLoader& loader, s
                              axis.points.value_or(cfg.calibration.points)));
     grid_size *= axes.back().size();
     if (grid_size > 1000000)
-      throw std::invalid_argument("the calibration grid exceeds 10^6 points: lower experiment.calibration.points or fix thresholds");
+      throw std::invalid_argument(
+          "the calibration grid exceeds 10^6 points: lower experiment.calibration.points or fix thresholds");
   }
   // Every combination, the first swept proxy varying slowest.
   std::vector<std::size_t> index(axes.size(), 0);
@@ -246,11 +250,13 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
   ReplayInput input = read_replay_input(data, {.require_theta_hat = cfg.predictor.empty()});
   if (!input.has_ground_truth) throw InputError(data, 1, "theta_gt", "is required for evaluation");
   std::string model = cfg.predictor_model;
-  if (model.empty() && cfg.predictor == "ann" && default_data) model = (data_directory() / "models" / "default_ann.yml").string();
+  if (model.empty() && cfg.predictor == "ann" && default_data)
+    model = (data_directory() / "models" / "default_ann.yml").string();
   const bool perturb = !cfg.predictor.empty();
   if (!perturb && (!cfg.centroid_levels.empty() || !cfg.area_levels.empty()))
-    throw std::invalid_argument("perturbed conditions re-run the predictor on perturbed features: configure "
-                                "experiment.predictor, or set centroid_levels and area_levels to []");
+    throw std::invalid_argument(
+        "perturbed conditions re-run the predictor on perturbed features: configure "
+        "experiment.predictor, or set centroid_levels and area_levels to []");
   if (perturb) {
     auto predictor = load_predictor(loader, cfg.predictor, model, cfg.predictor_params);
     predict_into(*predictor, input);
@@ -266,7 +272,8 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
   result.calibration = calibrate(cfg, loader, proxies, calib);
   for (const auto& g : cfg.gates) result.gates.push_back(g.id);
   for (const auto& p : cfg.policies) result.policies.push_back(p.id);
-  if (result.gates.empty() || result.policies.empty()) throw std::invalid_argument("an experiment needs a gate and a policy");
+  if (result.gates.empty() || result.policies.empty())
+    throw std::invalid_argument("an experiment needs a gate and a policy");
   result.series_gate = result.calibration.gate.empty() ? result.gates.back() : result.calibration.gate;
 
   std::vector<Task> tasks{{0, 0, 0.0, 0}};
@@ -282,7 +289,8 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
   // Time series: the series gate, first test segment, clean and the noisiest centroid trial 0.
   const std::size_t series_len = std::min<std::size_t>(600, test.front().obs.size());
   const auto wants_series = [&](const Task& t) {
-    return t.trial == 0 && (t.condition == 0 || (t.condition == 1 && t.level_index + 1 == static_cast<int>(cfg.centroid_levels.size())));
+    return t.trial == 0 && (t.condition == 0 ||
+                            (t.condition == 1 && t.level_index + 1 == static_cast<int>(cfg.centroid_levels.size())));
   };
   std::mutex series_mutex;
 
@@ -296,7 +304,7 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
   struct Worker {
     PluginPtr<sdk::HeadingPredictor> predictor;
     std::vector<PluginPtr<sdk::ReliabilityProxy>> judges;  // one per configured proxy
-    std::vector<DecisionEngine> engines;                    // [gate][policy]
+    std::vector<DecisionEngine> engines;                   // [gate][policy]
   };
   std::vector<std::vector<std::size_t>> gate_columns;  // per gate: indices into judges
   for (const auto& g : cfg.gates) {
@@ -324,7 +332,8 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
     for (std::size_t k; (k = next.fetch_add(1)) < tasks.size();) {
       const Task& task = tasks[k];
       NormalSampler normal(task_seed(cfg.seed, static_cast<std::uint64_t>(task.condition),
-                                     static_cast<std::uint64_t>(task.level_index), static_cast<std::uint64_t>(task.trial)));
+                                     static_cast<std::uint64_t>(task.level_index),
+                                     static_cast<std::uint64_t>(task.trial)));
       const double sd = task.level;
       for (std::size_t s = 0; s < test.size(); ++s) {
         perturbed[s] = test[s].obs;

@@ -29,11 +29,13 @@ T scalar(const fs::path& file, const YAML::Node& n, const std::string& key, cons
 std::vector<double> levels(const fs::path& file, const YAML::Node& n, const std::string& key) {
   if (!n.IsSequence()) throw InputError(file, yaml_line(n), key, "expected a list of noise levels, e.g. [0.01, 0.02]");
   std::vector<double> out;
-  for (const auto& v : n) out.push_back(yaml_number(file, v, key, 0.0, 1.0, true, "(a fraction of the image or of the area)"));
+  for (const auto& v : n)
+    out.push_back(yaml_number(file, v, key, 0.0, 1.0, true, "(a fraction of the image or of the area)"));
   return out;
 }
 
-void only_keys(const fs::path& file, const YAML::Node& map, const std::string& where, const std::set<std::string>& keys) {
+void only_keys(const fs::path& file, const YAML::Node& map, const std::string& where,
+               const std::set<std::string>& keys) {
   for (const auto& item : map) {
     const std::string k = item.first.as<std::string>();
     if (keys.count(k) == 0) {
@@ -74,7 +76,8 @@ std::vector<PluginConfig> resolved_proxies(const ExperimentConfig& config) {
     p.parameters[key] = ParameterInput{text, where};
   };
   for (auto& p : out) {
-    if (p.class_name == kStabilityProxyClass) set(p, "window", std::to_string(config.window), "experiment.window", true);
+    if (p.class_name == kStabilityProxyClass)
+      set(p, "window", std::to_string(config.window), "experiment.window", true);
     if (p.class_name == kAreaProxyClass && config.tau_area)
       set(p, "tau_area", format_double(*config.tau_area), "experiment.thresholds.tau_area", false);
     if (p.class_name == kStabilityProxyClass && config.tau_sigma)
@@ -91,17 +94,19 @@ ExperimentConfig read_experiment_config(const fs::path& file) {
     only_keys(file, root, "", {"experiment"});
     const YAML::Node e = root["experiment"];
     only_keys(file, e, "experiment.",
-              {"data", "calibration_fraction", "seed", "trials", "centroid_levels", "area_levels", "predictor", "window",
-               "thresholds", "calibration", "proxies", "gates", "policies"});
+              {"data", "calibration_fraction", "seed", "trials", "centroid_levels", "area_levels", "predictor",
+               "window", "thresholds", "calibration", "proxies", "gates", "policies"});
     ExperimentConfig c = default_experiment();
     if (e["data"]) {
       c.data = scalar<std::string>(file, e["data"], "experiment.data", "a file name");
       if (c.data.is_relative()) c.data = file.parent_path() / c.data;
     }
     if (e["calibration_fraction"]) {
-      c.calibration_fraction = yaml_number(file, e["calibration_fraction"], "experiment.calibration_fraction", 0.0, 1.0, true);
+      c.calibration_fraction =
+          yaml_number(file, e["calibration_fraction"], "experiment.calibration_fraction", 0.0, 1.0, true);
       if (c.calibration_fraction == 1.0)
-        throw InputError(file, yaml_line(e["calibration_fraction"]), "experiment.calibration_fraction", "must be below 1 (no test part left)");
+        throw InputError(file, yaml_line(e["calibration_fraction"]), "experiment.calibration_fraction",
+                         "must be below 1 (no test part left)");
     }
     if (e["seed"]) c.seed = scalar<std::uint64_t>(file, e["seed"], "experiment.seed", "a non-negative integer");
     if (e["trials"]) {
@@ -114,15 +119,18 @@ ExperimentConfig read_experiment_config(const fs::path& file) {
       if (p.IsScalar() && p.Scalar() == "none") {
         c.predictor.clear();
       } else {
-        if (!p.IsMap()) throw InputError(file, yaml_line(p), "experiment.predictor", "expected {name: ann, model: FILE} or none");
+        if (!p.IsMap())
+          throw InputError(file, yaml_line(p), "experiment.predictor", "expected {name: ann, model: FILE} or none");
         only_keys(file, p, "experiment.predictor.", {"name", "model", "params"});
-        if (p["name"]) c.predictor = scalar<std::string>(file, p["name"], "experiment.predictor.name", "a predictor name");
+        if (p["name"])
+          c.predictor = scalar<std::string>(file, p["name"], "experiment.predictor.name", "a predictor name");
         if (p["model"]) {
           fs::path m = scalar<std::string>(file, p["model"], "experiment.predictor.model", "a file name");
           c.predictor_model = (m.is_relative() ? file.parent_path() / m : m).string();
         }
         if (const YAML::Node params = p["params"]) {
-          if (!params.IsMap()) throw InputError(file, yaml_line(params), "experiment.predictor.params", "expected a mapping");
+          if (!params.IsMap())
+            throw InputError(file, yaml_line(params), "experiment.predictor.params", "expected a mapping");
           for (const auto& kv : params)
             c.predictor_params.push_back(kv.first.as<std::string>() + "=" + kv.second.as<std::string>());
         }
@@ -156,18 +164,25 @@ ExperimentConfig read_experiment_config(const fs::path& file) {
       };
       if (cal["points"]) s.points = points(cal["points"], "experiment.calibration.points");
       // The paper's two axes by their first names (StabilityProxy's sigma, AreaProxy's area).
-      if (cal["area_quantiles"]) legacy_area_points = points(cal["area_quantiles"], "experiment.calibration.area_quantiles");
-      if (cal["sigma_quantiles"]) legacy_sigma_points = points(cal["sigma_quantiles"], "experiment.calibration.sigma_quantiles");
+      if (cal["area_quantiles"])
+        legacy_area_points = points(cal["area_quantiles"], "experiment.calibration.area_quantiles");
+      if (cal["sigma_quantiles"])
+        legacy_sigma_points = points(cal["sigma_quantiles"], "experiment.calibration.sigma_quantiles");
       if (const YAML::Node grid = cal["grid"]) {
-        if (!grid.IsMap()) throw InputError(file, yaml_line(grid), "experiment.calibration.grid", "expected {proxy id: {from, to, points}}");
+        if (!grid.IsMap())
+          throw InputError(file, yaml_line(grid), "experiment.calibration.grid",
+                           "expected {proxy id: {from, to, points}}");
         for (const auto& item : grid) {
           const std::string id = item.first.as<std::string>();
           const std::string key = "experiment.calibration.grid." + id;
-          if (!item.second.IsMap()) throw InputError(file, yaml_line(item.second), key, "expected {from: Q, to: Q, points: N}");
+          if (!item.second.IsMap())
+            throw InputError(file, yaml_line(item.second), key, "expected {from: Q, to: Q, points: N}");
           only_keys(file, item.second, key + ".", {"from", "to", "points"});
           GridAxis axis;
-          if (item.second["from"]) axis.from = yaml_number(file, item.second["from"], key + ".from", 0.0, 1.0, false, "(a quantile)");
-          if (item.second["to"]) axis.to = yaml_number(file, item.second["to"], key + ".to", 0.0, 1.0, false, "(a quantile)");
+          if (item.second["from"])
+            axis.from = yaml_number(file, item.second["from"], key + ".from", 0.0, 1.0, false, "(a quantile)");
+          if (item.second["to"])
+            axis.to = yaml_number(file, item.second["to"], key + ".to", 0.0, 1.0, false, "(a quantile)");
           if (item.second["points"]) axis.points = points(item.second["points"], key + ".points");
           if (axis.from && axis.to && *axis.from > *axis.to)
             throw InputError(file, yaml_line(item.second), key, "from must not exceed to");
@@ -175,9 +190,12 @@ ExperimentConfig read_experiment_config(const fs::path& file) {
         }
       }
       if (cal["gate"]) s.gate = scalar<std::string>(file, cal["gate"], "experiment.calibration.gate", "a gate id");
-      if (cal["policy"]) s.policy = scalar<std::string>(file, cal["policy"], "experiment.calibration.policy", "a policy id");
-      if (cal["rule"]) s.rule = scalar<std::string>(file, cal["rule"], "experiment.calibration.rule", "max_exec or knee");
-      if (cal["mae_ratio"]) s.mae_ratio = yaml_number(file, cal["mae_ratio"], "experiment.calibration.mae_ratio", 0.0, 1e6, true);
+      if (cal["policy"])
+        s.policy = scalar<std::string>(file, cal["policy"], "experiment.calibration.policy", "a policy id");
+      if (cal["rule"])
+        s.rule = scalar<std::string>(file, cal["rule"], "experiment.calibration.rule", "max_exec or knee");
+      if (cal["mae_ratio"])
+        s.mae_ratio = yaml_number(file, cal["mae_ratio"], "experiment.calibration.mae_ratio", 0.0, 1e6, true);
       if (s.rule != "max_exec" && s.rule != "knee")
         throw InputError(file, yaml_line(cal["rule"]), "experiment.calibration.rule", "must be max_exec or knee");
     }
@@ -191,7 +209,8 @@ ExperimentConfig read_experiment_config(const fs::path& file) {
     }
     for (const auto& [id, axis] : c.calibration.grid)
       if (std::find(proxy_ids.begin(), proxy_ids.end(), id) == proxy_ids.end())
-        throw InputError(file, 0, "experiment.calibration.grid." + id, "is not a proxy id (proxies: " + join(proxy_ids) + ")");
+        throw InputError(file, 0, "experiment.calibration.grid." + id,
+                         "is not a proxy id (proxies: " + join(proxy_ids) + ")");
     if (const YAML::Node list = e["gates"]) {
       if (!list.IsSequence() || list.size() == 0)
         throw InputError(file, yaml_line(list), "experiment.gates",
@@ -200,14 +219,17 @@ ExperimentConfig read_experiment_config(const fs::path& file) {
       std::set<std::string> ids;
       for (const auto& g : list) {
         if (!g.IsMap() || !g["id"] || !g["proxies"])
-          throw InputError(file, yaml_line(g), "experiment.gates", "each entry needs id and proxies, e.g. {id: full, proxies: [area, stability]}");
+          throw InputError(file, yaml_line(g), "experiment.gates",
+                           "each entry needs id and proxies, e.g. {id: full, proxies: [area, stability]}");
         only_keys(file, g, "experiment.gates.", {"id", "proxies", "debounce_frames"});
         GateSpec gate;
         gate.id = scalar<std::string>(file, g["id"], "experiment.gates.id", "a name");
         gate.where = file.string() + ":" + std::to_string(yaml_line(g));
-        if (!ids.insert(gate.id).second) throw InputError(file, yaml_line(g), "experiment.gates", "gate id '" + gate.id + "' twice");
+        if (!ids.insert(gate.id).second)
+          throw InputError(file, yaml_line(g), "experiment.gates", "gate id '" + gate.id + "' twice");
         const std::string key = "experiment.gates." + gate.id;
-        if (!g["proxies"].IsSequence()) throw InputError(file, yaml_line(g["proxies"]), key + ".proxies", "expected a list of proxy ids");
+        if (!g["proxies"].IsSequence())
+          throw InputError(file, yaml_line(g["proxies"]), key + ".proxies", "expected a list of proxy ids");
         for (const auto& id : g["proxies"]) {
           const std::string name = scalar<std::string>(file, id, key + ".proxies", "a proxy id");
           if (std::find(proxy_ids.begin(), proxy_ids.end(), name) == proxy_ids.end())
@@ -229,31 +251,39 @@ ExperimentConfig read_experiment_config(const fs::path& file) {
     for (const auto& g : c.gates)
       for (const auto& id : g.proxies)
         if (std::find(proxy_ids.begin(), proxy_ids.end(), id) == proxy_ids.end())
-          throw InputError(file, 0, "experiment.gates." + g.id, "uses proxy '" + id + "', which experiment.proxies does not define");
+          throw InputError(file, 0, "experiment.gates." + g.id,
+                           "uses proxy '" + id + "', which experiment.proxies does not define");
     if (!c.calibration.gate.empty()) {
       bool known = false;
       for (const auto& g : c.gates) known |= g.id == c.calibration.gate;
-      if (!known) throw InputError(file, 0, "experiment.calibration.gate", "'" + c.calibration.gate + "' is not one of the gates' ids");
+      if (!known)
+        throw InputError(file, 0, "experiment.calibration.gate",
+                         "'" + c.calibration.gate + "' is not one of the gates' ids");
     }
     if (const YAML::Node list = e["policies"]) {
       if (!list.IsSequence() || list.size() == 0)
-        throw InputError(file, yaml_line(list), "experiment.policies", "expected a non-empty list of {id, plugin, ...}");
+        throw InputError(file, yaml_line(list), "experiment.policies",
+                         "expected a non-empty list of {id, plugin, ...}");
       c.policies.clear();
       std::set<std::string> ids;
       for (const auto& p : list) {
         if (!p.IsMap() || !p["id"] || !p["plugin"])
-          throw InputError(file, yaml_line(p), "experiment.policies", "each entry needs id and plugin, e.g. {id: blend, plugin: confgate/BoundedBlendHold}");
+          throw InputError(file, yaml_line(p), "experiment.policies",
+                           "each entry needs id and plugin, e.g. {id: blend, plugin: confgate/BoundedBlendHold}");
         PluginConfig pc;
         pc.id = scalar<std::string>(file, p["id"], "experiment.policies.id", "a name");
         pc.class_name = scalar<std::string>(file, p["plugin"], "experiment.policies.plugin", "a class name");
         pc.where = file.string() + ":" + std::to_string(yaml_line(p));
-        if (!ids.insert(pc.id).second) throw InputError(file, yaml_line(p), "experiment.policies", "policy id '" + pc.id + "' twice");
+        if (!ids.insert(pc.id).second)
+          throw InputError(file, yaml_line(p), "experiment.policies", "policy id '" + pc.id + "' twice");
         for (const auto& kv : p) {
           const std::string k = kv.first.as<std::string>();
           if (k == "id" || k == "plugin") continue;
-          if (!kv.second.IsScalar()) throw InputError(file, yaml_line(kv.second), "experiment.policies." + k, "expected a single value");
-          pc.parameters[k] = ParameterInput{kv.second.Scalar(),
-                                            file.string() + ":" + std::to_string(yaml_line(kv.second)) + " (policies." + pc.id + "." + k + ")"};
+          if (!kv.second.IsScalar())
+            throw InputError(file, yaml_line(kv.second), "experiment.policies." + k, "expected a single value");
+          pc.parameters[k] =
+              ParameterInput{kv.second.Scalar(), file.string() + ":" + std::to_string(yaml_line(kv.second)) +
+                                                     " (policies." + pc.id + "." + k + ")"};
         }
         c.policies.push_back(pc);
       }
@@ -261,7 +291,8 @@ ExperimentConfig read_experiment_config(const fs::path& file) {
     bool found = false;
     for (const auto& p : c.policies) found |= p.id == c.calibration.policy;
     if (!found && !(c.tau_area && c.tau_sigma))
-      throw InputError(file, 0, "experiment.calibration.policy", "'" + c.calibration.policy + "' is not one of the policies' ids");
+      throw InputError(file, 0, "experiment.calibration.policy",
+                       "'" + c.calibration.policy + "' is not one of the policies' ids");
     return c;
   });
 }

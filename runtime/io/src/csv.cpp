@@ -23,9 +23,9 @@ bool CsvReader::read_line() {
       return true;
     }
     if (buffer_.size() >= kMaxCsvLineBytes)
-      throw InputError(file_, line_ + 1, "",
-                       "line is longer than " + std::to_string(kMaxCsvLineBytes) +
-                           " bytes (1 MiB): not a CSV file of detections?");
+      throw InputError(
+          file_, line_ + 1, "",
+          "line is longer than " + std::to_string(kMaxCsvLineBytes) + " bytes (1 MiB): not a CSV file of detections?");
     buffer_.push_back(static_cast<char>(c));
   }
 }
@@ -110,9 +110,9 @@ bool CsvReader::next(std::vector<std::string_view>& fields) {
     if (buffer_.find_first_not_of(" \t") == std::string::npos) continue;
     split(fields);
     if (fields.size() != header_.size())
-      throw InputError(file_, line_, "",
-                       "has " + std::to_string(fields.size()) + " fields, the header has " +
-                           std::to_string(header_.size()));
+      throw InputError(
+          file_, line_, "",
+          "has " + std::to_string(fields.size()) + " fields, the header has " + std::to_string(header_.size()));
     return true;
   }
   if (in_.bad()) throw InputError(file_, line_, "", "read error");

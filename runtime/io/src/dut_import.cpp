@@ -6,8 +6,8 @@
 #include <set>
 #include <tuple>
 
-#include "confgate/io/csv.hpp"
 #include "confgate/core/input_error.hpp"
+#include "confgate/io/csv.hpp"
 #include "confgate/sdk/angles.hpp"
 
 namespace confgate::runtime {
@@ -33,7 +33,8 @@ std::size_t column(const CsvReader& r, const char* name) {
 
 std::map<std::string, ClipInfo> read_frames(const fs::path& file) {
   CsvReader r(file);
-  const std::size_t clip = column(r, "clip"), w = column(r, "width_px"), h = column(r, "height_px"), fps = column(r, "fps");
+  const std::size_t clip = column(r, "clip"), w = column(r, "width_px"), h = column(r, "height_px"),
+                    fps = column(r, "fps");
   std::map<std::string, ClipInfo> out;
   std::vector<std::string_view> f;
   while (r.next(f)) out[std::string(f[clip])] = {number(r, f, w), number(r, f, h), number(r, f, fps)};
@@ -95,8 +96,13 @@ std::vector<DutClipSummary> import_dut(const fs::path& dut_dir, const fs::path& 
         ++s.skipped;
         continue;
       }
-      Row row{std::string(f[id]), std::llround(number(r, f, frame)), (x1 + x2) / (2 * W), (y1 + y2) / (2 * H),
-              std::min(1.0, (x2 - x1) * (y2 - y1) / (W * H)), (y2 - y1) / (x2 - x1), 0.0};
+      Row row{std::string(f[id]),
+              std::llround(number(r, f, frame)),
+              (x1 + x2) / (2 * W),
+              (y1 + y2) / (2 * H),
+              std::min(1.0, (x2 - x1) * (y2 - y1) / (W * H)),
+              (y2 - y1) / (x2 - x1),
+              0.0};
       const auto it = psi.find({row.id, row.frame});
       if (it != psi.end()) {
         row.theta = sdk::wrap_deg(it->second * 180.0 / M_PI);
@@ -108,9 +114,8 @@ std::vector<DutClipSummary> import_dut(const fs::path& dut_dir, const fs::path& 
       }
       rows.push_back(row);
     }
-    std::stable_sort(rows.begin(), rows.end(), [](const Row& a, const Row& b) {
-      return std::tie(a.id, a.frame) < std::tie(b.id, b.frame);
-    });
+    std::stable_sort(rows.begin(), rows.end(),
+                     [](const Row& a, const Row& b) { return std::tie(a.id, a.frame) < std::tie(b.id, b.frame); });
     OutputFile out(out_dir / (s.clip + ".csv"));
     out.stream() << "stream,frame,stamp,cx,cy,area,aspect_ratio,theta_gt\n";
     std::set<std::string> vehicles;
@@ -124,8 +129,8 @@ std::vector<DutClipSummary> import_dut(const fs::path& dut_dir, const fs::path& 
       vehicles.insert(row.id);
       out.stream() << "veh" << row.id << "," << row.frame << ","
                    << format_double(static_cast<double>(row.frame) / info->second.fps) << "," << format_double(row.cx)
-                   << "," << format_double(row.cy) << "," << format_double(row.area) << ","
-                   << format_double(row.aspect) << "," << format_double(row.theta) << "\n";
+                   << "," << format_double(row.cy) << "," << format_double(row.area) << "," << format_double(row.aspect)
+                   << "," << format_double(row.theta) << "\n";
       ++s.rows;
     }
     out.commit();

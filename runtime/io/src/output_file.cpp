@@ -14,7 +14,7 @@ namespace fs = std::filesystem;
 
 bool is_stream_target(const fs::path& path) {
   if (path == "-") return true;
-  struct stat st{};
+  struct stat st {};
   if (::stat(path.c_str(), &st) != 0) return false;
   return S_ISCHR(st.st_mode) || S_ISFIFO(st.st_mode);
 }

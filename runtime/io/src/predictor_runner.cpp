@@ -21,8 +21,7 @@ PluginPtr<sdk::HeadingPredictor> load_predictor(PluginLoader& loader, const std:
   if (!model.empty()) params["model"] = ParameterInput{model, "--model"};
   for (const auto& s : settings) {
     const auto eq = s.find('=');
-    if (eq == std::string::npos || eq == 0)
-      throw std::invalid_argument("--param expects key=value, got '" + s + "'");
+    if (eq == std::string::npos || eq == 0) throw std::invalid_argument("--param expects key=value, got '" + s + "'");
     params[s.substr(0, eq)] = ParameterInput{s.substr(eq + 1), "--param " + s};
   }
   const std::string cls = predictor_class(name);

@@ -6,8 +6,8 @@
 #include <cstdio>
 #include <sstream>
 
-#include "confgate/io/csv.hpp"
 #include "confgate/core/gate_builder.hpp"
+#include "confgate/io/csv.hpp"
 
 namespace confgate::runtime {
 
@@ -87,7 +87,10 @@ void write_decisions_csv(const std::filesystem::path& file, const ReplayInput& i
   const std::size_t proxies = outcome.proxy_ids.size();
   std::size_t sigma_index = proxies;  // the stability proxy's value is the sigma column
   for (std::size_t i = 0; i < proxies; ++i)
-    if (outcome.proxy_classes[i] == kStabilityProxyClass) { sigma_index = i; break; }
+    if (outcome.proxy_classes[i] == kStabilityProxyClass) {
+      sigma_index = i;
+      break;
+    }
 
   OutputFile writer(file);
   std::ostream& out = writer.stream();
@@ -122,7 +125,9 @@ void write_decisions_csv(const std::filesystem::path& file, const ReplayInput& i
 }
 
 std::string metrics_json(const Metrics& m) {
-  const auto value = [](const std::optional<double>& v) { return v ? nlohmann::ordered_json(*v) : nlohmann::ordered_json(); };
+  const auto value = [](const std::optional<double>& v) {
+    return v ? nlohmann::ordered_json(*v) : nlohmann::ordered_json();
+  };
   return nlohmann::ordered_json{{"frames", m.frames},
                                 {"exec_frac", value(m.exec_frac)},
                                 {"mae_exec", value(m.mae_exec)},
@@ -160,8 +165,8 @@ std::string format_metrics_table(const ReplayInput& input, const ReplayOutcome& 
     for (std::size_t s = 0; s < input.streams.size(); ++s) row(input.streams[s], outcome.stream_metrics[s]);
   row(input.streams.size() > 1 ? "all" : (input.streams.front().empty() ? "all" : input.streams.front()),
       outcome.metrics);
-  out << "(angles in deg; mean_jerk in deg/step^2" << (input.has_ground_truth ? "" : "; no theta_gt column: error metrics n/a")
-      << ")\n";
+  out << "(angles in deg; mean_jerk in deg/step^2"
+      << (input.has_ground_truth ? "" : "; no theta_gt column: error metrics n/a") << ")\n";
   if (outcome.rejected > 0) {
     std::size_t by[static_cast<std::size_t>(SampleRejection::kCount)] = {};
     for (SampleRejection r : outcome.rejection_of_row) ++by[static_cast<std::size_t>(r)];
@@ -169,12 +174,14 @@ std::string format_metrics_table(const ReplayInput& input, const ReplayOutcome& 
     for (std::size_t k = 1; k < static_cast<std::size_t>(SampleRejection::kCount); ++k)
       if (by[k]) out << " " << sample_rejection_key(static_cast<SampleRejection>(k)) << "=" << by[k];
     out << "\n";
-    for (const auto& r : outcome.first_rejections) out << "  " << input.file.string() << ":" << r.line << ": " << r.detail << "\n";
+    for (const auto& r : outcome.first_rejections)
+      out << "  " << input.file.string() << ":" << r.line << ": " << r.detail << "\n";
     if (outcome.rejected > outcome.first_rejections.size())
       out << "  ... and " << outcome.rejected - outcome.first_rejections.size()
           << " more (see the decisions CSV: reason REJECTED_INPUT, column rejection)\n";
   }
-  if (outcome.skipped_frames > 0) out << "skipped frame numbers: " << outcome.skipped_frames << " (gaps within streams)\n";
+  if (outcome.skipped_frames > 0)
+    out << "skipped frame numbers: " << outcome.skipped_frames << " (gaps within streams)\n";
   return out.str();
 }
 

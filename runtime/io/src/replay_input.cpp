@@ -6,8 +6,8 @@
 #include <optional>
 #include <unordered_map>
 
-#include "confgate/io/csv.hpp"
 #include "confgate/core/input_error.hpp"
+#include "confgate/io/csv.hpp"
 
 namespace confgate::runtime {
 namespace {
@@ -47,9 +47,10 @@ ReplayInput read_replay_input(const std::filesystem::path& file, const ReplayInp
                          "). Required: frame,cx,cy,area,aspect_ratio" +
                          (options.require_theta_hat ? ",theta_hat (or name a --predictor)" : ""));
   };
-  Columns c{required("frame"), required("cx"), required("cy"), required("area"), required("aspect_ratio"),
-            reader.column("theta_hat"), reader.column("theta_gt"), reader.column("stream"),
-            reader.column("stamp"), reader.column("score")};
+  Columns c{required("frame"),         required("cx"),           required("cy"),
+            required("area"),          required("aspect_ratio"), reader.column("theta_hat"),
+            reader.column("theta_gt"), reader.column("stream"),  reader.column("stamp"),
+            reader.column("score")};
   if (options.require_theta_hat && !c.theta_hat) required("theta_hat");
 
   ReplayInput input;

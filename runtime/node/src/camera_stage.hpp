@@ -7,9 +7,9 @@
 #include <atomic>
 #include <string>
 
+#include "confgate/core/loader.hpp"
 #include "confgate/dds/endpoints.hpp"
 #include "confgate/node/node_config.hpp"
-#include "confgate/core/loader.hpp"
 #include "confgate/sdk/detection_source.hpp"
 #include "confgate/sdk/heading_predictor.hpp"
 #include "confgate_msgs/msg/DetectionPubSubTypes.h"

@@ -4,9 +4,9 @@
 #include <cstdio>
 #include <sstream>
 
+#include "confgate/node/wire_constants.hpp"
 #include "confgate/sdk/angles.hpp"
 #include "gate_stage.hpp"
-#include "confgate/node/wire_constants.hpp"
 
 namespace confgate::node {
 using namespace detail;
@@ -50,7 +50,8 @@ void Consumer::on_command(const HeadingCommand& c) {
   const Action action = wire::to_action(c.action());
   const Reason reason = wire::to_reason(c.reason());
   // A heading is required except where the gate says there is none to apply.
-  const bool valid = known && (has_heading || (std::isnan(h) && (action == Action::kSafe || reason == Reason::kNoCommandYet)));
+  const bool valid =
+      known && (has_heading || (std::isnan(h) && (action == Action::kSafe || reason == Reason::kNoCommandYet)));
   const bool new_sample = !have_sequence_ || c.sequence_number() > last_sequence_;
   if (valid && new_sample) {
     ++fresh_;
@@ -98,7 +99,8 @@ void Consumer::check_command_writers() {
   std::lock_guard lock(mutex_);
   max_command_writers_ = std::max(max_command_writers_, guids.size());
   for (std::size_t i = 1; i < guids.size(); ++i) {
-    if (std::find(extra_writer_guids_.begin(), extra_writer_guids_.end(), guids[i]) != extra_writer_guids_.end()) continue;
+    if (std::find(extra_writer_guids_.begin(), extra_writer_guids_.end(), guids[i]) != extra_writer_guids_.end())
+      continue;
     extra_writer_guids_.push_back(guids[i]);
     std::fprintf(stderr, "confgate node: WARN: %zu writers on %s (first %s, now also %s)%s\n", guids.size(),
                  dds::ros_topic(stage_.ns, "heading_command").c_str(), guids[0].c_str(), guids[i].c_str(),
@@ -135,7 +137,7 @@ void Consumer::write_command_log() {
     const bool known = wire::known_action(c.action) && wire::known_reason(c.reason);
     const Reason r = wire::to_reason(c.reason);
     // source: what the command answers (a new detection, or nothing new).
-    const char* source = !c.new_sample ? (r == Reason::kStale ? "stale"
+    const char* source = !c.new_sample ? (r == Reason::kStale           ? "stale"
                                           : r == Reason::kRejectedInput ? "rejected"
                                           : r == Reason::kPluginTimeout ? "plugin_timeout"
                                                                         : "repeat")
@@ -156,7 +158,8 @@ nlohmann::ordered_json Consumer::report() {
     return l.empty() ? kNaN : l[std::min(l.size() - 1, static_cast<std::size_t>(q * static_cast<double>(l.size())))];
   };
   nlohmann::ordered_json by_reason = nlohmann::ordered_json::object();
-  for (std::size_t r = 0; r < by_reason_.size(); ++r) by_reason[runtime::reason_name(static_cast<Reason>(r))] = by_reason_[r];
+  for (std::size_t r = 0; r < by_reason_.size(); ++r)
+    by_reason[runtime::reason_name(static_cast<Reason>(r))] = by_reason_[r];
   nlohmann::ordered_json o;
   o["namespace"] = stage_.ns;
   o["received"] = received_;
@@ -181,7 +184,8 @@ nlohmann::ordered_json Consumer::report() {
   o["commands_by_reason"] = by_reason;
   o["last_heading"] = num(heading_);
   o["yaw"] = num(yaw_);
-  o["mean_yaw_tracking_error"] = num(tracking_samples_ ? tracking_error_sum_ / static_cast<double>(tracking_samples_) : kNaN);
+  o["mean_yaw_tracking_error"] =
+      num(tracking_samples_ ? tracking_error_sum_ / static_cast<double>(tracking_samples_) : kNaN);
   o["safe_events"] = list(safe_events_);
   o["recovery_events"] = list(recovery_events_);
   return o;

@@ -17,9 +17,9 @@
 #include <string>
 #include <vector>
 
+#include "confgate/core/reason.hpp"
 #include "confgate/dds/endpoints.hpp"
 #include "confgate/node/node_config.hpp"
-#include "confgate/core/reason.hpp"
 #include "confgate_msgs/msg/HeadingCommandPubSubTypes.h"
 #include "stage_support.hpp"
 

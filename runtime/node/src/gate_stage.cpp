@@ -46,7 +46,7 @@ struct Gate::Stream {
   std::unique_ptr<dds::Writer<GateStatus, GateStatusPubSubType>> status;
   // Readable without any lock, e.g. by the status thread while a plugin hangs.
   std::atomic<std::uint64_t> executed{0}, held{0}, safe_commands{0}, stale_periods{0};
-  std::atomic<std::uint64_t> core_rejected{0};  // the core's count; + busy_rejected = all rejected
+  std::atomic<std::uint64_t> core_rejected{0};                  // the core's count; + busy_rejected = all rejected
   std::atomic<std::uint64_t> faults_seen{0}, busy_rejected{0};  // fault frames + predictor faults, for health
   std::atomic<std::uint8_t> last_reason{0};
   std::atomic<bool> safe{false}, escalated{false};
@@ -95,13 +95,13 @@ Gate::Gate(const GateStage& s, runtime::PluginLoader& loader, dds::Participant& 
   for (const auto& ns : s.namespaces) {
     auto st = std::make_unique<Stream>();
     st->ns = ns;
-    st->core.emplace(runtime::build_engine(loader, config), s.predictor ? make_predictor(loader, *s.predictor) : nullptr,
-                     options);
+    st->core.emplace(runtime::build_engine(loader, config),
+                     s.predictor ? make_predictor(loader, *s.predictor) : nullptr, options);
     st->escalator = runtime::Escalator(s.escalation);
     st->commands = std::make_unique<dds::Writer<HeadingCommand, HeadingCommandPubSubType>>(
         p, dds::ros_topic(ns, "heading_command"), dds::QosKind::kReliable, command_qos);
-    st->status = std::make_unique<dds::Writer<GateStatus, GateStatusPubSubType>>(
-        p, dds::ros_topic(ns, "gate_status"), dds::QosKind::kReliable, reliable);
+    st->status = std::make_unique<dds::Writer<GateStatus, GateStatusPubSubType>>(p, dds::ros_topic(ns, "gate_status"),
+                                                                                 dds::QosKind::kReliable, reliable);
     Stream* raw = st.get();
     const runtime::DecisionEngine& engine = raw->core->engine();
     for (std::size_t i = 0; i < engine.proxy_count(); ++i) raw->command.proxy_names().push_back(engine.proxy(i).id);
@@ -118,8 +118,10 @@ Gate::Gate(const GateStage& s, runtime::PluginLoader& loader, dds::Participant& 
     if (threaded) raw->worker = std::thread([this, raw] { work(*raw); });
     st->detections = std::make_unique<dds::Reader<Detection, DetectionPubSubType>>(
         p, dds::ros_topic(ns, "detections"), dds::QosKind::kSensor, sensor, [this, raw, threaded](const Detection& d) {
-          if (threaded) enqueue(*raw, d);
-          else gate_one(*raw, d);
+          if (threaded)
+            enqueue(*raw, d);
+          else
+            gate_one(*raw, d);
         });
     streams_.push_back(std::move(st));
   }
@@ -128,7 +130,8 @@ Gate::Gate(const GateStage& s, runtime::PluginLoader& loader, dds::Participant& 
 // A frame in progress gets its budget to finish; past that it counts as hung.
 bool Gate::finishes_within_budget(Stream& s) const {
   const auto deadline = Clock::now() + std::chrono::duration<double, std::milli>(stage_.plugin_budget_ms);
-  while (s.busy_since_ns.load() != 0 && Clock::now() < deadline) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  while (s.busy_since_ns.load() != 0 && Clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
   return s.busy_since_ns.load() == 0;
 }
 
@@ -245,7 +248,9 @@ void Gate::publish(Stream& s, runtime::GateOutput& out, double steady,
       failed += c.proxy_names()[i];
     }
   ++s.published_by_reason[static_cast<std::size_t>(d.reason)];
-  (d.action == runtime::Action::kExecute ? s.executed : d.action == runtime::Action::kHold ? s.held : s.safe_commands) += 1;
+  (d.action == runtime::Action::kExecute ? s.executed
+   : d.action == runtime::Action::kHold  ? s.held
+                                         : s.safe_commands) += 1;
   s.last_reason = c.reason();
   s.safe = s.escalator.safe();
   s.escalated = s.escalator.escalated();
@@ -303,12 +308,14 @@ void Gate::check_input_writers(Stream& s) {
     if (std::find(s.extra_writer_guids.begin(), s.extra_writer_guids.end(), guids[i]) != s.extra_writer_guids.end())
       continue;
     s.extra_writer_guids.push_back(guids[i]);
-    std::fprintf(stderr, "confgate node: WARN: %zu writers on %s (first %s, now also %s): detections from all are gated as one stream\n",
-                 guids.size(), dds::ros_topic(s.ns, "detections").c_str(), guids[0].c_str(), guids[i].c_str());
+    std::fprintf(
+        stderr,
+        "confgate node: WARN: %zu writers on %s (first %s, now also %s): detections from all are gated as one stream\n",
+        guids.size(), dds::ros_topic(s.ns, "detections").c_str(), guids[0].c_str(), guids[i].c_str());
   }
-  s.writer_warning = guids.size() > 1 ? std::to_string(guids.size()) + " writers on " + dds::ros_topic(s.ns, "detections") +
-                                             ", e.g. " + guids.back()
-                                       : std::string();
+  s.writer_warning = guids.size() > 1 ? std::to_string(guids.size()) + " writers on " +
+                                            dds::ros_topic(s.ns, "detections") + ", e.g. " + guids.back()
+                                      : std::string();
 }
 
 void Gate::tick() {
@@ -343,9 +350,12 @@ void Gate::tick() {
     // Escalation with action "warn" publishes no SAFE: the status says it instead.
     const bool warn = s.input_writers > 1 || (!stage_.escalation.publish_safe && s.escalated);
     std::uint8_t health = status_health::OK;
-    if (s.hung || faults != s.faults_at_last_tick) health = status_health::ERROR;
-    else if (stale) health = status_health::STALE;
-    else if (warn) health = status_health::WARN;
+    if (s.hung || faults != s.faults_at_last_tick)
+      health = status_health::ERROR;
+    else if (stale)
+      health = status_health::STALE;
+    else if (warn)
+      health = status_health::WARN;
     s.faults_at_last_tick = faults;
     if (!s.hung && !s.writer_warning.empty()) error = s.writer_warning;
     st.health(health);
@@ -384,7 +394,8 @@ nlohmann::ordered_json Gate::report() {
     // A worker stuck in a plugin holds the stream: wait a little, then report
     // what is readable without the lock.
     std::unique_lock lock(s.core_mutex, std::defer_lock);
-    for (int tries = 0; tries < 50 && !lock.try_lock(); ++tries) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    for (int tries = 0; tries < 50 && !lock.try_lock(); ++tries)
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
     nlohmann::ordered_json o;
     o["namespace"] = s.ns;
     o["executed"] = s.executed.load();
@@ -427,9 +438,9 @@ nlohmann::ordered_json Gate::report() {
       rejected["gate_busy"] = s.busy_rejected.load();
       o["rejected_by_reason"] = rejected;
       o["skipped_sequences"] = c.skipped_sequences;
-      o["plugin_faults"] = {{"proxy_threw", f.proxy_threw},         {"proxy_non_finite", f.proxy_non_finite},
-                            {"policy_threw", f.policy_threw},       {"policy_non_finite", f.policy_non_finite},
-                            {"predictor", c.predictor_faults},      {"frames", c.fault_frames}};
+      o["plugin_faults"] = {{"proxy_threw", f.proxy_threw},    {"proxy_non_finite", f.proxy_non_finite},
+                            {"policy_threw", f.policy_threw},  {"policy_non_finite", f.policy_non_finite},
+                            {"predictor", c.predictor_faults}, {"frames", c.fault_frames}};
       o["stale_commands"] = c.stale_outputs;
       o["source_restarts"] = c.source_restarts;
       o["first_sequence"] = c.first_sequence;

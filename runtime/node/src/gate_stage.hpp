@@ -33,12 +33,12 @@
 #include <thread>
 #include <vector>
 
-#include "confgate/dds/endpoints.hpp"
-#include "confgate/node/node_config.hpp"
 #include "confgate/core/escalation.hpp"
 #include "confgate/core/gate_core.hpp"
 #include "confgate/core/loader.hpp"
 #include "confgate/core/metrics.hpp"
+#include "confgate/dds/endpoints.hpp"
+#include "confgate/node/node_config.hpp"
 #include "confgate_msgs/msg/DetectionPubSubTypes.h"
 #include "confgate_msgs/msg/GateStatusPubSubTypes.h"
 #include "confgate_msgs/msg/HeadingCommandPubSubTypes.h"

@@ -9,9 +9,9 @@
 #include <thread>
 
 #include "camera_stage.hpp"
+#include "confgate/core/loader.hpp"
 #include "confgate/dds/participant.hpp"
 #include "confgate/io/csv.hpp"
-#include "confgate/core/loader.hpp"
 #include "consumer_stage.hpp"
 #include "gate_stage.hpp"
 #include "stage_support.hpp"
@@ -57,8 +57,10 @@ std::string run_node(const NodeConfig& config, const std::atomic<bool>& stop) {
   if (camera_thread.joinable()) {
     for (int i = 0; i < 100 && camera_running; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
     stuck = camera_running;
-    if (stuck) camera_thread.detach();  // it cannot be joined; the process ends below
-    else camera_thread.join();
+    if (stuck)
+      camera_thread.detach();  // it cannot be joined; the process ends below
+    else
+      camera_thread.join();
   }
   if (gate && !stuck) gate->drain(1.0);
 

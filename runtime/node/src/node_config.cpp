@@ -8,9 +8,9 @@
 
 #include "confgate/core/gate_config.hpp"
 #include "confgate/core/input_error.hpp"
+#include "confgate/core/yaml_file.hpp"
 #include "confgate/dds/participant.hpp"
 #include "confgate/io/output_file.hpp"
-#include "confgate/core/yaml_file.hpp"
 
 namespace confgate::node {
 namespace fs = std::filesystem;
@@ -52,7 +52,8 @@ std::string ros_namespace(const fs::path& f, const YAML::Node& n, const std::str
   return ns;
 }
 
-std::string one_of(const fs::path& f, const YAML::Node& n, const std::string& key, const std::set<std::string>& values) {
+std::string one_of(const fs::path& f, const YAML::Node& n, const std::string& key,
+                   const std::set<std::string>& values) {
   std::string list;
   for (const auto& v : values) list += (list.empty() ? "" : ", ") + v;
   const std::string v = get<std::string>(f, n, key, list.c_str());
@@ -72,7 +73,8 @@ PredictorSpec predictor(const fs::path& f, const YAML::Node& n, const std::strin
     p.model = "default";
   }
   if (n["params"])
-    for (const auto& kv : n["params"]) p.params.push_back(kv.first.as<std::string>() + "=" + kv.second.as<std::string>());
+    for (const auto& kv : n["params"])
+      p.params.push_back(kv.first.as<std::string>() + "=" + kv.second.as<std::string>());
   return p;
 }
 
@@ -93,9 +95,11 @@ NodeConfig read_node_config(const fs::path& file) {
     if (n["transport"]) c.dds.transport = get<std::string>(file, n["transport"], "node.transport", "default or udp");
     if (c.dds.transport != "default" && c.dds.transport != "udp")
       throw InputError(file, yaml_line(n["transport"]), "node.transport", "must be default or udp");
-    if (n["discovery_server"]) c.dds.discovery_server = get<std::string>(file, n["discovery_server"], "node.discovery_server", "IP:PORT");
+    if (n["discovery_server"])
+      c.dds.discovery_server = get<std::string>(file, n["discovery_server"], "node.discovery_server", "IP:PORT");
     if (const YAML::Node i = n["interfaces"]) {
-      if (!i.IsSequence()) throw InputError(file, yaml_line(i), "node.interfaces", "expected a list of addresses, e.g. [127.0.0.1]");
+      if (!i.IsSequence())
+        throw InputError(file, yaml_line(i), "node.interfaces", "expected a list of addresses, e.g. [127.0.0.1]");
       for (const auto& a : i) {
         const std::string address = get<std::string>(file, a, "node.interfaces", "an IPv4 address");
         const std::string problem = dds::local_interface_problem(address);
@@ -106,39 +110,47 @@ NodeConfig read_node_config(const fs::path& file) {
     if (n["profiles"]) {
       fs::path xml = get<std::string>(file, n["profiles"], "node.profiles", "a Fast DDS XML file");
       if (xml.is_relative()) xml = file.parent_path() / xml;
-      if (!fs::exists(xml)) throw InputError(file, yaml_line(n["profiles"]), "node.profiles", xml.string() + " does not exist");
+      if (!fs::exists(xml))
+        throw InputError(file, yaml_line(n["profiles"]), "node.profiles", xml.string() + " does not exist");
       c.dds.profiles_file = xml.string();
       if (!n["participant_profile"])
         throw InputError(file, yaml_line(n["profiles"]), "node.participant_profile", "is needed with node.profiles");
-      c.dds.participant_profile = get<std::string>(file, n["participant_profile"], "node.participant_profile", "a profile name");
+      c.dds.participant_profile =
+          get<std::string>(file, n["participant_profile"], "node.participant_profile", "a profile name");
     }
     if (const YAML::Node i = n["impairment"]) {
       only(file, i, "node.impairment", {"loss_percent", "reorder_percent", "seed"});
       auto& m = c.dds.impairment;
-      if (i["loss_percent"]) m.loss_percent = yaml_number(file, i["loss_percent"], "node.impairment.loss_percent", 0, 99.999, false, "%");
+      if (i["loss_percent"])
+        m.loss_percent = yaml_number(file, i["loss_percent"], "node.impairment.loss_percent", 0, 99.999, false, "%");
       if (i["reorder_percent"])
-        m.reorder_percent = yaml_number(file, i["reorder_percent"], "node.impairment.reorder_percent", 0, 100, false, "%");
+        m.reorder_percent =
+            yaml_number(file, i["reorder_percent"], "node.impairment.reorder_percent", 0, 100, false, "%");
       if (i["seed"]) m.seed = get<std::uint64_t>(file, i["seed"], "node.impairment.seed", "an unsigned integer");
     }
     if (const YAML::Node sec = n["security"]) {
       only(file, sec, "node.security", {"keystore", "identity"});
       if (!sec["keystore"])
-        throw InputError(file, yaml_line(sec), "node.security.keystore", "is missing (a directory made by `confgate security init`)");
+        throw InputError(file, yaml_line(sec), "node.security.keystore",
+                         "is missing (a directory made by `confgate security init`)");
       fs::path ks = get<std::string>(file, sec["keystore"], "node.security.keystore", "a directory");
       if (ks.is_relative()) ks = file.parent_path() / ks;
       if (!fs::is_directory(ks / "enclaves"))
         throw InputError(file, yaml_line(sec["keystore"]), "node.security.keystore",
-                         ks.string() + " is not a keystore (no enclaves/); make one with `confgate security init " + ks.string() + "`");
+                         ks.string() + " is not a keystore (no enclaves/); make one with `confgate security init " +
+                             ks.string() + "`");
       c.dds.security.keystore = ks;
-      c.dds.security.identity = sec["identity"] ? get<std::string>(file, sec["identity"], "node.security.identity", "an enclave name")
-                                                : c.name;
+      c.dds.security.identity =
+          sec["identity"] ? get<std::string>(file, sec["identity"], "node.security.identity", "an enclave name")
+                          : c.name;
       if (!fs::is_directory(ks / "enclaves" / c.dds.security.identity))
         throw InputError(file, yaml_line(sec["identity"] ? sec["identity"] : sec), "node.security.identity",
                          "no enclave '" + c.dds.security.identity + "' in " + ks.string() +
                              "; add it with `confgate security init " + ks.string() + " --participant " +
                              c.dds.security.identity + ":ROLE`");
     }
-    if (n["duration_s"]) c.duration_s = yaml_number(file, n["duration_s"], "node.duration_s", 0, 1e7, false, "s (0 = until stopped)");
+    if (n["duration_s"])
+      c.duration_s = yaml_number(file, n["duration_s"], "node.duration_s", 0, 1e7, false, "s (0 = until stopped)");
     if (n["report"]) {
       c.report = get<std::string>(file, n["report"], "node.report", "a file name");
       if (c.report.is_relative()) c.report = file.parent_path() / c.report;
@@ -149,12 +161,16 @@ NodeConfig read_node_config(const fs::path& file) {
       if (s["namespace"]) cam.ns = ros_namespace(file, s["namespace"], "node.camera.namespace");
       if (s["rate_hz"]) cam.rate_hz = yaml_number(file, s["rate_hz"], "node.camera.rate_hz", 0, 10000, true, "Hz");
       if (const YAML::Node src = s["source"]) {
-        if (!src.IsMap()) throw InputError(file, yaml_line(src), "node.camera.source", "expected {plugin: ..., params}");
+        if (!src.IsMap())
+          throw InputError(file, yaml_line(src), "node.camera.source", "expected {plugin: ..., params}");
         for (const auto& kv : src) {
           const std::string k = kv.first.as<std::string>();
-          if (k == "plugin") cam.source = get<std::string>(file, kv.second, "node.camera.source.plugin", "a class name");
-          else cam.source_params[k] = runtime::ParameterInput{kv.second.as<std::string>(),
-                                                               file.string() + ":" + std::to_string(yaml_line(kv.second)) + " (node.camera.source." + k + ")"};
+          if (k == "plugin")
+            cam.source = get<std::string>(file, kv.second, "node.camera.source.plugin", "a class name");
+          else
+            cam.source_params[k] = runtime::ParameterInput{
+                kv.second.as<std::string>(),
+                file.string() + ":" + std::to_string(yaml_line(kv.second)) + " (node.camera.source." + k + ")"};
         }
       }
       if (s["predictor"]) cam.predictor = predictor(file, s["predictor"], "node.camera.predictor");
@@ -164,9 +180,10 @@ NodeConfig read_node_config(const fs::path& file) {
       c.camera = cam;
     }
     if (const YAML::Node s = n["gate"]) {
-      only(file, s, "node.gate", {"namespaces", "config", "debounce_frames", "predictor", "stale_timeout_s", "status_period_s", "plugin_budget_ms",
-                           "max_clock_skew_s", "max_sample_age_s", "isolation", "prediction_limit_deg", "escalation", "command_ownership",
-                           "ownership_strength"});
+      only(file, s, "node.gate",
+           {"namespaces", "config", "debounce_frames", "predictor", "stale_timeout_s", "status_period_s",
+            "plugin_budget_ms", "max_clock_skew_s", "max_sample_age_s", "isolation", "prediction_limit_deg",
+            "escalation", "command_ownership", "ownership_strength"});
       GateStage g;
       if (s["namespaces"]) {
         if (!s["namespaces"].IsSequence() || s["namespaces"].size() == 0)
@@ -198,27 +215,30 @@ NodeConfig read_node_config(const fs::path& file) {
       // The gate offers a 0.5 s command deadline and publishes at least once per status period.
       number("status_period_s", g.status_period_s, 0, 0.5, "s");
       if (s["prediction_limit_deg"])
-        g.prediction_limit_deg = yaml_number(file, s["prediction_limit_deg"], "node.gate.prediction_limit_deg", 180, 1e6, false, "deg");
+        g.prediction_limit_deg =
+            yaml_number(file, s["prediction_limit_deg"], "node.gate.prediction_limit_deg", 180, 1e6, false, "deg");
       if (const YAML::Node e = s["escalation"]) {
         only(file, e, "node.gate.escalation", {"after_s", "action", "resume_frames"});
-        if (e["after_s"]) g.escalation.after_s = yaml_number(file, e["after_s"], "node.gate.escalation.after_s", 0, 3600, true, "s");
+        if (e["after_s"])
+          g.escalation.after_s = yaml_number(file, e["after_s"], "node.gate.escalation.after_s", 0, 3600, true, "s");
         if (e["action"]) {
           const std::string a = one_of(file, e["action"], "node.gate.escalation.action", {"safe", "warn", "off"});
           g.escalation.publish_safe = a == "safe";
           if (a == "off") g.escalation.after_s = std::numeric_limits<double>::infinity();
         }
         if (e["resume_frames"])
-          g.escalation.resume_frames =
-              static_cast<std::uint32_t>(yaml_integer(file, e["resume_frames"], "node.gate.escalation.resume_frames", 1, 1000000));
+          g.escalation.resume_frames = static_cast<std::uint32_t>(
+              yaml_integer(file, e["resume_frames"], "node.gate.escalation.resume_frames", 1, 1000000));
       }
       if (s["command_ownership"])
-        g.exclusive_ownership = one_of(file, s["command_ownership"], "node.gate.command_ownership", {"shared", "exclusive"}) == "exclusive";
+        g.exclusive_ownership =
+            one_of(file, s["command_ownership"], "node.gate.command_ownership", {"shared", "exclusive"}) == "exclusive";
       if (s["ownership_strength"]) {
         if (!g.exclusive_ownership)
           throw InputError(file, yaml_line(s["ownership_strength"]), "node.gate.ownership_strength",
                            "only means something with command_ownership: exclusive");
-        g.ownership_strength =
-            static_cast<std::int32_t>(yaml_integer(file, s["ownership_strength"], "node.gate.ownership_strength", 0, 2147483647));
+        g.ownership_strength = static_cast<std::int32_t>(
+            yaml_integer(file, s["ownership_strength"], "node.gate.ownership_strength", 0, 2147483647));
       }
       if (s["isolation"]) {
         g.isolation = get<std::string>(file, s["isolation"], "node.gate.isolation", "auto, thread or inline");
@@ -228,19 +248,22 @@ NodeConfig read_node_config(const fs::path& file) {
       c.gate = g;
     }
     if (const YAML::Node s = n["consumer"]) {
-      only(file, s, "node.consumer", {"namespace", "deadline_s", "max_yaw_rate_deg_s", "command_log", "safe_behaviour",
-                               "command_ownership"});
+      only(file, s, "node.consumer",
+           {"namespace", "deadline_s", "max_yaw_rate_deg_s", "command_log", "safe_behaviour", "command_ownership"});
       ConsumerStage k;
       if (s["namespace"]) k.ns = ros_namespace(file, s["namespace"], "node.consumer.namespace");
       // A deadline that never expires would switch the safe behaviour off.
-      if (s["deadline_s"]) k.deadline_s = yaml_number(file, s["deadline_s"], "node.consumer.deadline_s", 0, 60, true, "s");
+      if (s["deadline_s"])
+        k.deadline_s = yaml_number(file, s["deadline_s"], "node.consumer.deadline_s", 0, 60, true, "s");
       if (s["max_yaw_rate_deg_s"])
-        k.max_yaw_rate_deg_s = yaml_number(file, s["max_yaw_rate_deg_s"], "node.consumer.max_yaw_rate_deg_s", 0, 10000, true, "deg/s");
+        k.max_yaw_rate_deg_s =
+            yaml_number(file, s["max_yaw_rate_deg_s"], "node.consumer.max_yaw_rate_deg_s", 0, 10000, true, "deg/s");
       if (s["safe_behaviour"])
-        k.stop_when_safe = one_of(file, s["safe_behaviour"], "node.consumer.safe_behaviour", {"keep_heading", "stop"}) == "stop";
+        k.stop_when_safe =
+            one_of(file, s["safe_behaviour"], "node.consumer.safe_behaviour", {"keep_heading", "stop"}) == "stop";
       if (s["command_ownership"])
-        k.exclusive_ownership =
-            one_of(file, s["command_ownership"], "node.consumer.command_ownership", {"shared", "exclusive"}) == "exclusive";
+        k.exclusive_ownership = one_of(file, s["command_ownership"], "node.consumer.command_ownership",
+                                       {"shared", "exclusive"}) == "exclusive";
       if (s["command_log"]) {
         k.command_log = get<std::string>(file, s["command_log"], "node.consumer.command_log", "a file name");
         if (k.command_log.is_relative()) k.command_log = file.parent_path() / k.command_log;
@@ -252,8 +275,8 @@ NodeConfig read_node_config(const fs::path& file) {
     const runtime::NamedPath inputs[] = {{"the node config", file},
                                          {"node.gate.config", c.gate ? c.gate->config : fs::path()},
                                          {"node.profiles", c.dds.profiles_file}};
-    const runtime::NamedPath outputs[] = {{"node.report", c.report},
-                                          {"node.consumer.command_log", c.consumer ? c.consumer->command_log : fs::path()}};
+    const runtime::NamedPath outputs[] = {
+        {"node.report", c.report}, {"node.consumer.command_log", c.consumer ? c.consumer->command_log : fs::path()}};
     runtime::check_distinct_paths(inputs, outputs);
     return c;
   });

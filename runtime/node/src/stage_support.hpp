@@ -4,20 +4,20 @@
 
 #include <chrono>
 
-#include <nlohmann/json.hpp>
 #include <cmath>
 #include <exception>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "builtin_interfaces/msg/Time.h"
-#include "confgate/node/node_config.hpp"
-#include "confgate/io/csv.hpp"
 #include "confgate/core/gate_core.hpp"
 #include "confgate/core/loader.hpp"
 #include "confgate/core/paths.hpp"
+#include "confgate/io/csv.hpp"
 #include "confgate/io/predictor_runner.hpp"
+#include "confgate/node/node_config.hpp"
 #include "confgate/sdk/heading_predictor.hpp"
 
 namespace confgate::node::detail {
@@ -36,7 +36,9 @@ inline void set_stamp(builtin_interfaces::msg::Time& t, double s) {
 }
 inline double seconds(const builtin_interfaces::msg::Time& t) { return t.sec() + t.nanosec() * 1e-9; }
 /// A report value: finite numbers as numbers, NaN/Inf as null.
-inline nlohmann::ordered_json num(double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(); }
+inline nlohmann::ordered_json num(double v) {
+  return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json();
+}
 inline nlohmann::ordered_json list(const std::vector<double>& v) {
   nlohmann::ordered_json out = nlohmann::ordered_json::array();
   for (double x : v) out.push_back(num(x));

@@ -69,10 +69,12 @@ TEST(AnnModel, BadFilesAreNamed) {
   };
   EXPECT_THAT(msg(dir.path() / "absent.yml"), HasSubstr("absent.yml"));
   EXPECT_THAT(msg(dir.write("garbage.yml", "\x01\x02 not yaml {{{")), HasSubstr("garbage.yml"));
-  EXPECT_THAT(msg(dir.write("other.yml", "%YAML:1.0\n---\nkind: something_else\n")), HasSubstr("not a confgate ANN model"));
+  EXPECT_THAT(msg(dir.write("other.yml", "%YAML:1.0\n---\nkind: something_else\n")),
+              HasSubstr("not a confgate ANN model"));
   // A real network of the wrong shape: 3 inputs.
-  EXPECT_THAT(msg(dir.write("shape.yml", "%YAML:1.0\n---\nkind: confgate_heading_ann\nformat_version: 1\n"
-                                         "centre_deg: 0\nactivation_alpha: 1\nactivation_beta: 1\nann: {}\n")),
+  EXPECT_THAT(msg(dir.write("shape.yml",
+                            "%YAML:1.0\n---\nkind: confgate_heading_ann\nformat_version: 1\n"
+                            "centre_deg: 0\nactivation_alpha: 1\nactivation_beta: 1\nann: {}\n")),
               HasSubstr("shape.yml"));
 }
 }  // namespace

@@ -12,8 +12,8 @@ using namespace confgate::vision;
 TEST(CameraModel, OpticalAxisProjectsToPrincipalPoint) {
   CameraModel cam;
   const double psi = cam.yaw_deg * M_PI / 180.0, theta = cam.pitch_deg * M_PI / 180.0;
-  const cv::Vec3d point = cam.position + 3.0 * cv::Vec3d(std::cos(psi) * std::cos(theta), std::sin(psi) * std::cos(theta),
-                                                         -std::sin(theta));
+  const cv::Vec3d point = cam.position + 3.0 * cv::Vec3d(std::cos(psi) * std::cos(theta),
+                                                         std::sin(psi) * std::cos(theta), -std::sin(theta));
   const cv::Vec3d pc = cam.rotation() * point + cam.translation();
   EXPECT_NEAR(pc[0], 0.0, 1e-12);
   EXPECT_NEAR(pc[1], 0.0, 1e-12);

@@ -43,20 +43,20 @@ enum confgate_param_role : std::uint32_t {
 /// before the plugin's configure() runs.
 struct confgate_param_spec {
   const char* name;
-  std::uint32_t kind;          // confgate_param_kind
-  const char* default_value;   // textual default, parsed like user input
-  const char* unit;            // "" when dimensionless
+  std::uint32_t kind;         // confgate_param_kind
+  const char* default_value;  // textual default, parsed like user input
+  const char* unit;           // "" when dimensionless
   const char* description;
-  double min_value;            // inclusive bounds for number/integer;
-  double max_value;            // +-infinity when unbounded
-  std::uint32_t role;          // confgate_param_role; 0 (plain) when omitted
+  double min_value;    // inclusive bounds for number/integer;
+  double max_value;    // +-infinity when unbounded
+  std::uint32_t role;  // confgate_param_role; 0 (plain) when omitted
 };
 
 /// One class a library provides.
 struct confgate_class_descriptor {
-  std::uint32_t family;        // confgate_plugin_family
-  const char* class_name;      // lookup name, e.g. "confgate/AreaProxy"
-  const char* base_class_type; // e.g. "confgate::sdk::ReliabilityProxy"
+  std::uint32_t family;         // confgate_plugin_family
+  const char* class_name;       // lookup name, e.g. "confgate/AreaProxy"
+  const char* base_class_type;  // e.g. "confgate::sdk::ReliabilityProxy"
   const char* description;
   const confgate_param_spec* params;
   std::uint32_t param_count;
@@ -71,9 +71,9 @@ struct confgate_class_descriptor {
 
 /// What the entry point returns: every class of the library.
 struct confgate_library_descriptor {
-  std::uint32_t abi_version;   // must stay first
+  std::uint32_t abi_version;  // must stay first
   std::uint32_t class_count;
-  const char* toolchain;       // CONFGATE_TOOLCHAIN_TAG of the library's build
+  const char* toolchain;  // CONFGATE_TOOLCHAIN_TAG of the library's build
   const confgate_class_descriptor* classes;
 };
 

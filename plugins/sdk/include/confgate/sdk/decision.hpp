@@ -33,18 +33,30 @@ inline constexpr const char* action_name(Action action) noexcept {
 
 inline constexpr const char* reason_name(Reason reason) noexcept {
   switch (reason) {
-    case Reason::kExecuted: return "EXECUTED";
-    case Reason::kProxyFailed: return "PROXY_FAILED";
-    case Reason::kNotReady: return "NOT_READY";
-    case Reason::kRejectedInput: return "REJECTED_INPUT";
-    case Reason::kStale: return "STALE";
-    case Reason::kPluginFault: return "PLUGIN_FAULT";
-    case Reason::kPluginTimeout: return "PLUGIN_TIMEOUT";
-    case Reason::kEscalated: return "ESCALATED";
-    case Reason::kNoCommandYet: return "NO_COMMAND_YET";
-    case Reason::kRecovering: return "RECOVERING";
-    case Reason::kDebouncing: return "DEBOUNCING";
-    case Reason::kCount: break;
+    case Reason::kExecuted:
+      return "EXECUTED";
+    case Reason::kProxyFailed:
+      return "PROXY_FAILED";
+    case Reason::kNotReady:
+      return "NOT_READY";
+    case Reason::kRejectedInput:
+      return "REJECTED_INPUT";
+    case Reason::kStale:
+      return "STALE";
+    case Reason::kPluginFault:
+      return "PLUGIN_FAULT";
+    case Reason::kPluginTimeout:
+      return "PLUGIN_TIMEOUT";
+    case Reason::kEscalated:
+      return "ESCALATED";
+    case Reason::kNoCommandYet:
+      return "NO_COMMAND_YET";
+    case Reason::kRecovering:
+      return "RECOVERING";
+    case Reason::kDebouncing:
+      return "DEBOUNCING";
+    case Reason::kCount:
+      break;
   }
   return "UNKNOWN";
 }

@@ -11,10 +11,10 @@ namespace confgate::sdk {
 /// One camera frame's detection of the UGV, in pixels.
 struct Detection {
   std::int64_t frame = 0;
-  double stamp = std::numeric_limits<double>::quiet_NaN();  // [s]
-  bool detected = false;     // false: no box this frame (dropout, target not found)
-  double x1 = 0.0, y1 = 0.0, x2 = 0.0, y2 = 0.0;  // box corners [px], x1 < x2, y1 < y2
-  std::int32_t image_width = 0, image_height = 0;  // [px]
+  double stamp = std::numeric_limits<double>::quiet_NaN();     // [s]
+  bool detected = false;                                       // false: no box this frame (dropout, target not found)
+  double x1 = 0.0, y1 = 0.0, x2 = 0.0, y2 = 0.0;               // box corners [px], x1 < x2, y1 < y2
+  std::int32_t image_width = 0, image_height = 0;              // [px]
   double score = std::numeric_limits<double>::quiet_NaN();     // detector confidence in [0, 1]
   double theta_gt = std::numeric_limits<double>::quiet_NaN();  // ground-truth heading [deg], NaN if unknown
 };

@@ -85,16 +85,16 @@ inline constexpr std::span<const confgate_param_spec> no_parameters{};
 /// One entry of CONFGATE_EXPORT_PLUGINS. PARAMS is an array of
 /// confgate_param_spec, or confgate::sdk::no_parameters.
 #define CONFGATE_PLUGIN_CLASS(CLASS, BASE, CLASS_NAME, DESCRIPTION, PARAMS) \
-  ::confgate::sdk::detail::make_class<CLASS, BASE>(CLASS_NAME, DESCRIPTION, std::span<const confgate_param_spec>(PARAMS))
+  ::confgate::sdk::detail::make_class<CLASS, BASE>(CLASS_NAME, DESCRIPTION, \
+                                                   std::span<const confgate_param_spec>(PARAMS))
 
-#define CONFGATE_EXPORT_PLUGINS(...)                                                                      \
-  extern "C" __attribute__((visibility("default"))) const confgate_library_descriptor*                   \
-  confgate_plugin_entry(void) {                                                                          \
-    static const confgate_class_descriptor classes[] = {__VA_ARGS__};                                    \
-    static const confgate_library_descriptor library{                                                    \
-        CONFGATE_PLUGIN_ABI_VERSION, static_cast<std::uint32_t>(sizeof(classes) / sizeof(classes[0])),   \
-        CONFGATE_TOOLCHAIN_TAG, classes};                                                                \
-    return &library;                                                                                     \
+#define CONFGATE_EXPORT_PLUGINS(...)                                                                                   \
+  extern "C" __attribute__((visibility("default"))) const confgate_library_descriptor* confgate_plugin_entry(void) {   \
+    static const confgate_class_descriptor classes[] = {__VA_ARGS__};                                                  \
+    static const confgate_library_descriptor library{CONFGATE_PLUGIN_ABI_VERSION,                                      \
+                                                     static_cast<std::uint32_t>(sizeof(classes) / sizeof(classes[0])), \
+                                                     CONFGATE_TOOLCHAIN_TAG, classes};                                 \
+    return &library;                                                                                                   \
   }
 
 #define CONFGATE_EXPORT_PLUGIN(CLASS, BASE, CLASS_NAME, DESCRIPTION, PARAMS) \

@@ -42,11 +42,16 @@ struct FamilyTraits<DetectionSource> {
 /// Human-readable family name for messages ("reliability proxy", ...).
 inline const char* family_label(std::uint32_t family) noexcept {
   switch (family) {
-    case CONFGATE_FAMILY_RELIABILITY_PROXY: return "reliability proxy";
-    case CONFGATE_FAMILY_HOLD_POLICY: return "hold policy";
-    case CONFGATE_FAMILY_HEADING_PREDICTOR: return "heading predictor";
-    case CONFGATE_FAMILY_DETECTION_SOURCE: return "detection source";
-    default: return "unknown family";
+    case CONFGATE_FAMILY_RELIABILITY_PROXY:
+      return "reliability proxy";
+    case CONFGATE_FAMILY_HOLD_POLICY:
+      return "hold policy";
+    case CONFGATE_FAMILY_HEADING_PREDICTOR:
+      return "heading predictor";
+    case CONFGATE_FAMILY_DETECTION_SOURCE:
+      return "detection source";
+    default:
+      return "unknown family";
   }
 }
 

@@ -22,15 +22,15 @@ struct ProxyReading {
 /// Everything a policy may base the command on. Angles in degrees, wrapped
 /// to [-180, 180); times in seconds.
 struct PolicyContext {
-  const Observation* observation = nullptr;  // this frame (stamp, frame, features, score)
+  const Observation* observation = nullptr;              // this frame (stamp, frame, features, score)
   double dt = std::numeric_limits<double>::quiet_NaN();  // since the previous frame given to the policy; NaN if unknown
-  double prediction = 0.0;                   // p_t, finite
+  double prediction = 0.0;                               // p_t, finite
   double previous_command = std::numeric_limits<double>::quiet_NaN();  // u_{t-1}; NaN iff !has_previous
-  bool has_previous = false;                 // false on a stream's first frame with a prediction
-  Action action = Action::kHold;             // the gate's decision: kExecute or kHold
-  Reason reason = Reason::kExecuted;         // kExecuted, kProxyFailed, kNotReady or kDebouncing
-  std::uint32_t hold_count = 0;              // consecutive non-EXECUTE frames including this one; 0 on EXECUTE
-  std::span<const ProxyReading> verdicts;    // one per configured proxy, in gate order
+  bool has_previous = false;               // false on a stream's first frame with a prediction
+  Action action = Action::kHold;           // the gate's decision: kExecute or kHold
+  Reason reason = Reason::kExecuted;       // kExecuted, kProxyFailed, kNotReady or kDebouncing
+  std::uint32_t hold_count = 0;            // consecutive non-EXECUTE frames including this one; 0 on EXECUTE
+  std::span<const ProxyReading> verdicts;  // one per configured proxy, in gate order
 };
 
 /// Called on every frame that has a prediction (EXECUTE and HOLD alike),

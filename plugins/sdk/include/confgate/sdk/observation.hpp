@@ -10,11 +10,11 @@ namespace confgate::sdk {
 /// heading predicted from them. Angles in degrees.
 struct Observation {
   std::int64_t frame = 0;
-  double cx = 0.0;            // centroid x / image width
-  double cy = 0.0;            // centroid y / image height
-  double area = 0.0;          // box area / image area, in (0, 1]
-  double aspect_ratio = 0.0;  // box height / width
-  double theta_hat = 0.0;     // predicted heading [deg]
+  double cx = 0.0;                                          // centroid x / image width
+  double cy = 0.0;                                          // centroid y / image height
+  double area = 0.0;                                        // box area / image area, in (0, 1]
+  double aspect_ratio = 0.0;                                // box height / width
+  double theta_hat = 0.0;                                   // predicted heading [deg]
   double stamp = std::numeric_limits<double>::quiet_NaN();  // [s], NaN if unknown
   double score = std::numeric_limits<double>::quiet_NaN();  // detector score, NaN if unknown
 };

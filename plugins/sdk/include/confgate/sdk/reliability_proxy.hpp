@@ -12,8 +12,8 @@ namespace confgate::sdk {
 
 struct ProxyVerdict {
   double value = std::numeric_limits<double>::quiet_NaN();  // NaN while not ready
-  bool ready = false;  // false until the proxy has enough history
-  bool pass = false;   // a proxy that is not ready fails
+  bool ready = false;                                       // false until the proxy has enough history
+  bool pass = false;                                        // a proxy that is not ready fails
 };
 
 /// One instance serves one stream: per-stream state (e.g. a window) lives in
@@ -46,8 +46,8 @@ class ReliabilityProxy {
 
 /// Loop over a batch calling Proxy::evaluate non-virtually (Proxy final).
 template <typename Proxy>
-inline void evaluate_each(Proxy& proxy, std::span<const Observation> in, std::span<ProxyVerdict> out) noexcept(
-    noexcept(proxy.Proxy::evaluate(in[0]))) {
+inline void evaluate_each(Proxy& proxy, std::span<const Observation> in,
+                          std::span<ProxyVerdict> out) noexcept(noexcept(proxy.Proxy::evaluate(in[0]))) {
   for (std::size_t i = 0; i < in.size(); ++i) out[i] = proxy.Proxy::evaluate(in[i]);
 }
 

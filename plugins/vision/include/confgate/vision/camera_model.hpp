@@ -7,11 +7,11 @@
 namespace confgate::vision {
 
 struct CameraModel {
-  double fx = 500.0, fy = 500.0;   // focal lengths [px]
-  double cx = 320.0, cy = 320.0;   // principal point [px]
-  int width = 640, height = 640;   // image size [px]
-  double yaw_deg = 90.0;           // world heading of the optical axis
-  double pitch_deg = 25.0;         // downward tilt of the optical axis
+  double fx = 500.0, fy = 500.0;      // focal lengths [px]
+  double cx = 320.0, cy = 320.0;      // principal point [px]
+  int width = 640, height = 640;      // image size [px]
+  double yaw_deg = 90.0;              // world heading of the optical axis
+  double pitch_deg = 25.0;            // downward tilt of the optical axis
   cv::Vec3d position{0.0, 0.0, 1.2};  // camera centre [m]
 
   /// World-to-camera rotation (rows: camera x right, y down, z forward).

@@ -28,9 +28,9 @@ class Renderer {
   void render_floor(const CameraModel& camera);
   RenderConfig config_;
   UgvSize ugv_;
-  cv::Mat floor_texture_;   // top view of the arena floor
+  cv::Mat floor_texture_;       // top view of the arena floor
   cv::Matx33d floor_to_world_;  // texture pixel -> world metres (homogeneous, z = 0)
-  cv::Mat floor_;           // floor as seen by the camera, cached per pose
+  cv::Mat floor_;               // floor as seen by the camera, cached per pose
   cv::Vec3d floor_pose_{1e9, 1e9, 1e9};
   cv::Mat image_;
   std::vector<cv::Mat> noise_plus_, noise_minus_;

@@ -20,29 +20,29 @@ struct SimConfig {
   std::int64_t frames = 12000;
   std::uint64_t seed = 1;
   double fps = 30.0;
-  double ugv_speed = 0.15;         // [m/s]
-  double uav_drift = 0.01;         // hover drift amplitude [m]
-  CameraModel camera;              // nominal pose; drift moves it
+  double ugv_speed = 0.15;  // [m/s]
+  double uav_drift = 0.01;  // hover drift amplitude [m]
+  CameraModel camera;       // nominal pose; drift moves it
   UgvSize ugv;
   // Detector model (geometric mode): every box edge moves by N(0, edge_noise^2) px.
   double edge_noise_px = 0.5;
-  bool degradations = true;        // scripted episodes below
-  double jitter_noise_px = 3.0;      // edge noise during jitter bursts
-  double jitter_per_minute = 3.0;    // bursts of 10-30 frames
-  double occlusion_per_minute = 1.5; // 15-45 frames, 20-50% of the box hidden from one side
-  double leave_per_minute = 0.5;     // 60-120 frame detours that take the UGV out of the image and back
-  double dropout_probability = 0.003; // per frame, no box at all
+  bool degradations = true;            // scripted episodes below
+  double jitter_noise_px = 3.0;        // edge noise during jitter bursts
+  double jitter_per_minute = 3.0;      // bursts of 10-30 frames
+  double occlusion_per_minute = 1.5;   // 15-45 frames, 20-50% of the box hidden from one side
+  double leave_per_minute = 0.5;       // 60-120 frame detours that take the UGV out of the image and back
+  double dropout_probability = 0.003;  // per frame, no box at all
 };
 
 struct SimFrame {
   sdk::Detection detection;
-  CameraModel camera;        // pose of this frame (with drift)
+  CameraModel camera;  // pose of this frame (with drift)
   UgvPose ugv;
-  Projection projection;     // of the UGV, before detector noise
-  double occlusion = 0.0;    // hidden fraction of the box
-  int occlusion_side = 0;    // 0 left, 1 right, 2 top, 3 bottom
+  Projection projection;   // of the UGV, before detector noise
+  double occlusion = 0.0;  // hidden fraction of the box
+  int occlusion_side = 0;  // 0 left, 1 right, 2 top, 3 bottom
   bool jitter = false;
-  double detour = 0.0;       // lateral displacement of a leave-the-frame episode [m]
+  double detour = 0.0;  // lateral displacement of a leave-the-frame episode [m]
 };
 
 class Simulator {

@@ -10,8 +10,8 @@
 namespace confgate::vision {
 
 struct UgvPose {
-  double x = 0.0, y = 0.0;     // centre on the ground [m]
-  double heading_deg = 0.0;    // direction of travel
+  double x = 0.0, y = 0.0;   // centre on the ground [m]
+  double heading_deg = 0.0;  // direction of travel
 };
 
 struct UgvSize {
@@ -29,9 +29,9 @@ struct BoxPx {
 };
 
 struct Projection {
-  bool in_front = false;              // every corner in front of the camera
+  bool in_front = false;                 // every corner in front of the camera
   std::array<cv::Point2d, 8> corners{};  // projected with cv::projectPoints
-  BoxPx box;                          // min/max of the corners, unclipped
+  BoxPx box;                             // min/max of the corners, unclipped
 };
 
 Projection project_ugv(const CameraModel& camera, const UgvPose& pose, const UgvSize& size);

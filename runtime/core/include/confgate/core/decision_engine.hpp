@@ -21,7 +21,14 @@
 namespace confgate::runtime {
 
 /// A plugin that misbehaved on this frame (the engine isolated it).
-enum class PluginFault : std::uint8_t { kNone, kProxyThrew, kProxyNonFinite, kPolicyThrew, kPolicyNonFinite, kPredictorFailed };
+enum class PluginFault : std::uint8_t {
+  kNone,
+  kProxyThrew,
+  kProxyNonFinite,
+  kPolicyThrew,
+  kPolicyNonFinite,
+  kPredictorFailed
+};
 const char* plugin_fault_name(PluginFault fault) noexcept;
 
 /// Faults isolated so far, for reports and GateStatus.
@@ -36,10 +43,11 @@ struct Decision {
   Action action = Action::kHold;
   PluginFault fault = PluginFault::kNone;  // these four fit in one word: Decision stays 24 bytes
   Reason reason = Reason::kNoCommandYet;
-  bool has_command = false;       // false only before the stream's first valid prediction
-  std::uint32_t hold_count = 0;   // consecutive non-EXECUTE frames including this one; 0 on EXECUTE
-  double command = std::numeric_limits<double>::quiet_NaN();  // issued heading u_t [deg] in [-180, 180); NaN iff !has_command
-  std::uint32_t failed_mask = 0;  // bit i set when proxy i failed or was not ready; nothing else
+  bool has_command = false;      // false only before the stream's first valid prediction
+  std::uint32_t hold_count = 0;  // consecutive non-EXECUTE frames including this one; 0 on EXECUTE
+  double command =
+      std::numeric_limits<double>::quiet_NaN();  // issued heading u_t [deg] in [-180, 180); NaN iff !has_command
+  std::uint32_t failed_mask = 0;                 // bit i set when proxy i failed or was not ready; nothing else
 };
 static_assert(sizeof(Decision) == 24);
 
@@ -146,7 +154,8 @@ class DecisionEngine {
   }
   // Isolation: a throw or a ready non-finite value fails the proxy for the frame.
   sdk::ProxyVerdict guarded_evaluate(std::size_t i, const sdk::Observation& o) noexcept;
-  void guarded_evaluate_batch(std::size_t i, std::span<const sdk::Observation> in, std::span<sdk::ProxyVerdict> out) noexcept;
+  void guarded_evaluate_batch(std::size_t i, std::span<const sdk::Observation> in,
+                              std::span<sdk::ProxyVerdict> out) noexcept;
   void note_proxy_fault(std::size_t i, PluginFault fault) noexcept;
   // Out of line and cold: the catch blocks stay small in the hot loops.
   [[gnu::cold, gnu::noinline]] void isolate_throw(std::size_t i) noexcept;
@@ -215,7 +224,8 @@ inline sdk::ProxyVerdict DecisionEngine::guarded_evaluate(std::size_t i, const s
     isolate_throw(i);
     return sdk::ProxyVerdict{};
   }
-  if (v.ready && !((v.value - v.value) == 0.0)) [[unlikely]] check_verdict(i, v);
+  if (v.ready && !((v.value - v.value) == 0.0)) [[unlikely]]
+    check_verdict(i, v);
   return v;
 }
 
@@ -272,7 +282,8 @@ inline Decision DecisionEngine::decide(const sdk::Observation& observation, doub
     command = previous_command_;
   }
   hold_count_ = decision.action == Action::kExecute ? 0 : hold_count_ + 1;
-  if (frame_fault_ != PluginFault::kNone) [[unlikely]] decision.reason = Reason::kPluginFault;
+  if (frame_fault_ != PluginFault::kNone) [[unlikely]]
+    decision.reason = Reason::kPluginFault;
   decision.fault = frame_fault_;
   frame_fault_ = PluginFault::kNone;
   decision.hold_count = hold_count_;
@@ -318,7 +329,8 @@ inline void DecisionEngine::step_batch(std::span<const sdk::Observation> in, std
         const bool finite = (v.value - v.value) == 0.0;  // false for NaN and +-Inf, without a branch
         failed |= static_cast<std::uint32_t>(!(v.ready && v.pass && finite)) << i;
         not_ready |= static_cast<std::uint32_t>(!v.ready) << i;
-        if (v.ready && !finite) [[unlikely]] check_verdict(i, v);
+        if (v.ready && !finite) [[unlikely]]
+          check_verdict(i, v);
         set_reading(i, v);
       }
       if (chunk_threw) frame_fault_ = PluginFault::kProxyThrew;
@@ -347,7 +359,8 @@ inline void DecisionEngine::decide_batch(std::span<const sdk::Observation> in,
       const bool finite = (v.value - v.value) == 0.0;
       failed |= static_cast<std::uint32_t>(!(v.ready && v.pass && finite)) << i;
       not_ready |= static_cast<std::uint32_t>(!v.ready) << i;
-      if (v.ready && !finite) [[unlikely]] check_verdict(i, v);
+      if (v.ready && !finite) [[unlikely]]
+        check_verdict(i, v);
       set_reading(i, v);
     }
     const double prediction = sdk::wrap_deg(raw);

@@ -27,7 +27,7 @@ struct PluginConfig {
   std::string id;          // proxy id ("hold_policy" for the policy)
   std::string class_name;  // plugin: value
   ParameterInputs parameters;
-  std::string where;       // "file:line" of its definition, or "built-in default"
+  std::string where;  // "file:line" of its definition, or "built-in default"
 };
 
 struct GateConfig {

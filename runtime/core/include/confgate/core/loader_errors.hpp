@@ -13,28 +13,52 @@ class PluginError : public std::runtime_error {
 };
 
 /// The manifest's library file is not where the manifest says (lists the paths tried).
-class LibraryNotFoundError : public PluginError { using PluginError::PluginError; };
+class LibraryNotFoundError : public PluginError {
+  using PluginError::PluginError;
+};
 /// dlopen() refused the file (carries dlerror()'s text).
-class LibraryLoadError : public PluginError { using PluginError::PluginError; };
+class LibraryLoadError : public PluginError {
+  using PluginError::PluginError;
+};
 /// The library has no confgate_plugin_entry symbol.
-class MissingEntryPointError : public PluginError { using PluginError::PluginError; };
+class MissingEntryPointError : public PluginError {
+  using PluginError::PluginError;
+};
 /// Built against another plugin ABI (expected vs found).
-class AbiMismatchError : public PluginError { using PluginError::PluginError; };
+class AbiMismatchError : public PluginError {
+  using PluginError::PluginError;
+};
 /// Built with another standard library, dual-ABI setting or SDK (both tags named).
-class ToolchainMismatchError : public PluginError { using PluginError::PluginError; };
+class ToolchainMismatchError : public PluginError {
+  using PluginError::PluginError;
+};
 /// The class exists but implements another interface than requested.
-class WrongFamilyError : public PluginError { using PluginError::PluginError; };
+class WrongFamilyError : public PluginError {
+  using PluginError::PluginError;
+};
 /// No manifest on the search path declares the name (lists those that exist).
-class UnknownClassError : public PluginError { using PluginError::PluginError; };
+class UnknownClassError : public PluginError {
+  using PluginError::PluginError;
+};
 /// The plugin's constructor threw (carries its message).
-class FactoryError : public PluginError { using PluginError::PluginError; };
+class FactoryError : public PluginError {
+  using PluginError::PluginError;
+};
 /// Two manifests on the search path declare the same class name.
-class DuplicateClassError : public PluginError { using PluginError::PluginError; };
+class DuplicateClassError : public PluginError {
+  using PluginError::PluginError;
+};
 /// A manifest is not well-formed or misses a required attribute (file and line).
-class ManifestError : public PluginError { using PluginError::PluginError; };
+class ManifestError : public PluginError {
+  using PluginError::PluginError;
+};
 /// The manifest and the library's descriptor disagree (class name, base class).
-class DescriptorMismatchError : public PluginError { using PluginError::PluginError; };
+class DescriptorMismatchError : public PluginError {
+  using PluginError::PluginError;
+};
 /// A parameter is unknown, of the wrong type, or out of range; or configure() rejected it.
-class ParameterError : public PluginError { using PluginError::PluginError; };
+class ParameterError : public PluginError {
+  using PluginError::PluginError;
+};
 
 }  // namespace confgate::runtime

@@ -18,12 +18,12 @@ struct ManifestClass {
   std::string type;             // C++ implementation type
   std::string base_class_type;  // interface it implements
   std::string description;
-  int line = 0;                 // line of the <class> element
+  int line = 0;  // line of the <class> element
 };
 
 struct Manifest {
   std::filesystem::path file;
-  std::string library;          // the path attribute as written
+  std::string library;                 // the path attribute as written
   std::vector<ManifestClass> classes;  // at least one, names distinct
 };
 

@@ -41,8 +41,8 @@ class MetricsAccumulator {
   double sum_err_issued_ = 0.0;
   double sum_jerk_ = 0.0;
   std::uint64_t jerk_terms_ = 0;
-  double u1_ = 0.0;  // u_{t-1}
-  double u2_ = 0.0;  // u_{t-2}
+  double u1_ = 0.0;                  // u_{t-1}
+  double u2_ = 0.0;                  // u_{t-2}
   std::uint64_t stream_frames_ = 0;  // frames of the stream fed through add()
 };
 

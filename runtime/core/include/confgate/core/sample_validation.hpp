@@ -11,13 +11,13 @@ namespace confgate::runtime {
 
 /// One detection as the gate sees it, before any prediction is made.
 struct Sample {
-  std::uint64_t sequence = 0;  // +1 per frame of a stream
-  double stamp = std::numeric_limits<double>::quiet_NaN();  // capture time [s]; NaN if unknown
-  double cx = 0.0, cy = 0.0;   // box centre / image size
-  double area = 0.0;           // box area / image area
-  double aspect_ratio = 0.0;   // box height / width
-  double score = std::numeric_limits<double>::quiet_NaN();       // detector confidence in [0, 1]; NaN if unknown
-  double prediction = std::numeric_limits<double>::quiet_NaN();  // heading [deg]; NaN: the gate predicts
+  std::uint64_t sequence = 0;                                      // +1 per frame of a stream
+  double stamp = std::numeric_limits<double>::quiet_NaN();         // capture time [s]; NaN if unknown
+  double cx = 0.0, cy = 0.0;                                       // box centre / image size
+  double area = 0.0;                                               // box area / image area
+  double aspect_ratio = 0.0;                                       // box height / width
+  double score = std::numeric_limits<double>::quiet_NaN();         // detector confidence in [0, 1]; NaN if unknown
+  double prediction = std::numeric_limits<double>::quiet_NaN();    // heading [deg]; NaN: the gate predicts
   double ground_truth = std::numeric_limits<double>::quiet_NaN();  // [deg]; NaN if unknown
 };
 
@@ -48,7 +48,17 @@ enum class SampleRejection : std::uint8_t {
 };
 
 enum class SampleField : std::uint8_t {
-  kNone, kSequence, kStamp, kCx, kCy, kArea, kAspectRatio, kScore, kPrediction, kGroundTruth, kCount
+  kNone,
+  kSequence,
+  kStamp,
+  kCx,
+  kCy,
+  kArea,
+  kAspectRatio,
+  kScore,
+  kPrediction,
+  kGroundTruth,
+  kCount
 };
 
 /// Field names as the user wrote them: replay CSV columns or Detection message fields.
@@ -60,7 +70,7 @@ struct SampleLimits {
   /// Samples captured longer ago than this (by the receive clock) are stale
   /// perception, however they got here (a replayed bag, a stamp left at 0).
   double max_age_s = std::numeric_limits<double>::infinity();
-  bool ground_truth_required = false;   // reject a non-finite ground truth (a replay file with theta_gt)
+  bool ground_truth_required = false;  // reject a non-finite ground truth (a replay file with theta_gt)
 };
 
 struct SampleCheck {

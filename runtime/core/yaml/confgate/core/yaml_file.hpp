@@ -5,8 +5,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
-#include <cstdio>
 #include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -14,8 +14,8 @@
 #include <set>
 #include <string>
 
-#include "confgate/core/text.hpp"
 #include "confgate/core/input_error.hpp"
+#include "confgate/core/text.hpp"
 
 namespace confgate::runtime {
 
@@ -50,13 +50,15 @@ inline void refuse_duplicate_keys(const std::filesystem::path& file, const YAML:
 /// error (with its line) and a key repeated within one mapping.
 inline YAML::Node load_yaml_file(const std::filesystem::path& file) {
   std::ifstream in(file, std::ios::binary);
-  if (!in || std::filesystem::is_directory(file)) throw InputError(file, 0, "", "cannot open for reading (does it exist?)");
+  if (!in || std::filesystem::is_directory(file))
+    throw InputError(file, 0, "", "cannot open for reading (does it exist?)");
   std::string text;
   char buffer[1 << 16];
   while (in.read(buffer, sizeof buffer) || in.gcount() > 0) {
     text.append(buffer, static_cast<std::size_t>(in.gcount()));
     if (text.size() > kMaxConfigBytes)
-      throw InputError(file, 0, "", "is larger than " + std::to_string(kMaxConfigBytes >> 20) + " MiB: not a config file");
+      throw InputError(file, 0, "",
+                       "is larger than " + std::to_string(kMaxConfigBytes >> 20) + " MiB: not a config file");
   }
   if (text.find('\0') != std::string::npos) throw InputError(file, 0, "", "contains NUL bytes: not a YAML text file");
   YAML::Node root;
@@ -105,8 +107,9 @@ inline double yaml_number(const std::filesystem::path& file, const YAML::Node& n
   };
   if (!ok) throw InputError(file, yaml_line(n), key, "expected a number in " + range());
   if (!std::isfinite(v) || v > hi || v < lo || (lo_open && v == lo))
-    throw InputError(file, yaml_line(n), key, "is " + quote_field(n.Scalar(), 40, false) + ", outside " + range() +
-                                                  (std::isfinite(v) ? "" : " (it must be finite)"));
+    throw InputError(file, yaml_line(n), key,
+                     "is " + quote_field(n.Scalar(), 40, false) + ", outside " + range() +
+                         (std::isfinite(v) ? "" : " (it must be finite)"));
   return v;
 }
 
@@ -124,7 +127,8 @@ inline std::int64_t yaml_integer(const std::filesystem::path& file, const YAML::
   }
   const std::string range = "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
   if (!ok) throw InputError(file, yaml_line(n), key, "expected an integer in " + range);
-  if (v < lo || v > hi) throw InputError(file, yaml_line(n), key, "is " + quote_field(n.Scalar(), 40, false) + ", outside " + range);
+  if (v < lo || v > hi)
+    throw InputError(file, yaml_line(n), key, "is " + quote_field(n.Scalar(), 40, false) + ", outside " + range);
   return v;
 }
 

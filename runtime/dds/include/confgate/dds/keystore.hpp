@@ -29,8 +29,8 @@ namespace confgate::dds {
 enum class Role { kCamera, kGate, kConsumer, kMonitor };
 
 struct KeystoreIdentity {
-  std::string name;          // certificate subject CN=<name>, enclave directory name
-  std::vector<Role> roles;   // the union of their permissions (a node may run several stages)
+  std::string name;         // certificate subject CN=<name>, enclave directory name
+  std::vector<Role> roles;  // the union of their permissions (a node may run several stages)
 };
 
 struct KeystoreOptions {

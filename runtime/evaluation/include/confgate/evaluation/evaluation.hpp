@@ -12,12 +12,12 @@
 #include <string>
 #include <vector>
 
-#include "confgate/evaluation/calibration.hpp"
-#include "confgate/evaluation/experiment.hpp"
 #include "confgate/core/loader.hpp"
 #include "confgate/core/metrics.hpp"
-#include "confgate/io/replay_input.hpp"
+#include "confgate/evaluation/calibration.hpp"
+#include "confgate/evaluation/experiment.hpp"
 #include "confgate/evaluation/statistics.hpp"
+#include "confgate/io/replay_input.hpp"
 
 namespace confgate::runtime {
 
@@ -26,15 +26,15 @@ struct ThresholdSetting {
   std::string proxy, parameter;  // e.g. "area", "tau_area"
   std::uint32_t role = 0;        // confgate_param_role: which way the value passes
   double value = 0;
-  bool calibrated = false;       // swept on the grid; else fixed by the config
+  bool calibrated = false;  // swept on the grid; else fixed by the config
 };
 
 struct CalibrationResult {
-  std::vector<GridPoint> grid;        // GridPoint::thresholds follow `swept`
+  std::vector<GridPoint> grid;               // GridPoint::thresholds follow `swept`
   std::vector<ThresholdSetting> thresholds;  // every proxy with a threshold, config order
-  std::vector<std::size_t> swept;     // indices into thresholds, in grid order
-  std::string gate;                   // the gate whose thresholds were swept ("" when none)
-  std::string how;                    // "given explicitly", or the rule and its outcome
+  std::vector<std::size_t> swept;            // indices into thresholds, in grid order
+  std::string gate;                          // the gate whose thresholds were swept ("" when none)
+  std::string how;                           // "given explicitly", or the rule and its outcome
   /// The threshold of `proxy`, if it has one.
   std::optional<double> value(const std::string& proxy) const {
     for (const auto& t : thresholds)

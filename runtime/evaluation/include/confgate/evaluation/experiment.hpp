@@ -63,11 +63,11 @@ struct GateSpec {
 };
 
 struct CalibrationSettings {
-  int points = 16;                      // per free threshold
+  int points = 16;                       // per free threshold
   std::map<std::string, GridAxis> grid;  // by proxy id
-  std::string gate;                     // empty: the gate with the most free thresholds
-  std::string policy = "freeze";  // id from policies
-  std::string rule = "max_exec";  // max_exec | knee
+  std::string gate;                      // empty: the gate with the most free thresholds
+  std::string policy = "freeze";         // id from policies
+  std::string rule = "max_exec";         // max_exec | knee
   double mae_ratio = 0.95;
 };
 
@@ -81,7 +81,7 @@ struct ExperimentConfig {
   std::string predictor = "ann";  // empty: use the data's theta_hat (clean condition only)
   std::string predictor_model;    // empty with ann and the default data: the embedded model
   std::vector<std::string> predictor_params;
-  int window = 5;                              // of StabilityProxy proxies that set none
+  int window = 5;                             // of StabilityProxy proxies that set none
   std::optional<double> tau_area, tau_sigma;  // fix the thresholds of AreaProxy / StabilityProxy proxies
   CalibrationSettings calibration;
   std::vector<PluginConfig> proxies;   // id -> plugin; default: area, stability

@@ -32,7 +32,7 @@ struct ReplayOutcome {
   std::vector<std::string> proxy_ids;
   std::vector<std::string> proxy_classes;
   std::string policy_class;
-  Metrics metrics;                   // all streams pooled; rejected rows and rows without a command left out
+  Metrics metrics;  // all streams pooled; rejected rows and rows without a command left out
   std::vector<Metrics> stream_metrics;
   std::vector<SampleRejection> rejection_of_row;  // kNone for accepted rows
   std::vector<RejectedRow> first_rejections;      // the first 20, for messages

@@ -20,8 +20,8 @@ struct ReplayInput {
   std::vector<std::string> streams;          // names in order of first appearance ("" if no stream column)
   std::vector<std::uint32_t> stream_of_row;  // index into streams
   std::vector<sdk::Observation> rows;
-  std::vector<double> theta_gt;              // NaN when the file has no theta_gt column
-  std::vector<std::size_t> line_of_row;      // source line, for messages
+  std::vector<double> theta_gt;          // NaN when the file has no theta_gt column
+  std::vector<std::size_t> line_of_row;  // source line, for messages
   bool has_ground_truth = false;
   bool has_theta_hat = false;
   bool has_stamp = false;

@@ -27,11 +27,11 @@
 //       plugin_budget_ms: 100       # a plugin call longer than this is a hang (freeze HOLDs, health ERROR)
 //       max_clock_skew_s: 0.5       # detections stamped further in the future are rejected
 //       max_sample_age_s: 1.0       # detections captured longer ago are rejected (stale perception)
-//       isolation: auto             # thread (a worker per namespace) | inline (DDS thread) | auto: inline for one namespace
-//       prediction_limit_deg: 360   # |prediction| beyond this is rejected input (not wrapped)
-//       escalation: {after_s: 2.0, action: safe, resume_frames: 5}   # HOLD/stale longer than after_s -> SAFE
-//       command_ownership: shared   # shared (ROS 2 default) | exclusive: DDS OWNERSHIP EXCLUSIVE, with
-//       ownership_strength: 10      #   the strongest live gate owning the command topic (primary/standby)
+//       isolation: auto             # thread (a worker per namespace) | inline (DDS thread) | auto: inline for one
+//       namespace prediction_limit_deg: 360   # |prediction| beyond this is rejected input (not wrapped) escalation:
+//       {after_s: 2.0, action: safe, resume_frames: 5}   # HOLD/stale longer than after_s -> SAFE command_ownership:
+//       shared   # shared (ROS 2 default) | exclusive: DDS OWNERSHIP EXCLUSIVE, with ownership_strength: 10      # the
+//       strongest live gate owning the command topic (primary/standby)
 //     consumer:                     # UGV side: heading commands in
 //       namespace: uav1
 //       deadline_s: 0.3             # no command for this long: safe behaviour
@@ -46,9 +46,9 @@
 #include <string>
 #include <vector>
 
-#include "confgate/dds/participant.hpp"
 #include "confgate/core/escalation.hpp"
 #include "confgate/core/parameter_input.hpp"
+#include "confgate/dds/participant.hpp"
 
 namespace confgate::node {
 
@@ -71,7 +71,7 @@ struct CameraStage {
 
 struct GateStage {
   std::vector<std::string> namespaces{"uav1"};
-  std::filesystem::path config;  // empty: default gate
+  std::filesystem::path config;                  // empty: default gate
   std::optional<std::uint32_t> debounce_frames;  // overrides the gate config's
   std::optional<PredictorSpec> predictor;
   double stale_timeout_s = 0.5;
@@ -98,7 +98,7 @@ struct GateStage {
 struct ConsumerStage {
   std::string ns = "uav1";
   double deadline_s = 0.3;
-  double max_yaw_rate_deg_s = 90.0;  // the simulated vehicle's yaw follows commands at most this fast
+  double max_yaw_rate_deg_s = 90.0;   // the simulated vehicle's yaw follows commands at most this fast
   std::filesystem::path command_log;  // CSV of every command received (written at the end); empty: none
   bool stop_when_safe = false;        // safe_behaviour: stop (else keep_heading)
   bool exclusive_ownership = false;   // command_ownership: exclusive

@@ -27,7 +27,8 @@ static_assert(k::REASON_ESCALATED == static_cast<std::uint8_t>(Reason::kEscalate
 static_assert(k::REASON_NO_COMMAND_YET == static_cast<std::uint8_t>(Reason::kNoCommandYet));
 static_assert(k::REASON_RECOVERING == static_cast<std::uint8_t>(Reason::kRecovering));
 static_assert(k::REASON_DEBOUNCING == static_cast<std::uint8_t>(Reason::kDebouncing));
-static_assert(k::REASON_DEBOUNCING + 1 == static_cast<std::uint8_t>(Reason::kCount), "a reason without a wire constant");
+static_assert(k::REASON_DEBOUNCING + 1 == static_cast<std::uint8_t>(Reason::kCount),
+              "a reason without a wire constant");
 
 constexpr std::uint8_t action(Action a) noexcept {
   return a == Action::kExecute ? k::EXECUTE : a == Action::kHold ? k::HOLD : k::SAFE;

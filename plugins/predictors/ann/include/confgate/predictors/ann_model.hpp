@@ -49,12 +49,12 @@ class AnnModel {
   double out_scale_ = 1.0, out_shift_ = 0.0;
   double alpha_ = 1.0, beta_ = 1.0;  // SIGMOID_SYM: beta (1 - e^{-alpha x}) / (1 + e^{-alpha x})
   double centre_deg_ = 0.0;
-  std::string opencv_node_;          // the serialised cv::ml::ANN_MLP, for predict_with_opencv
-  void size_scratch();  // buffers sized once, so predict() never allocates
+  std::string opencv_node_;  // the serialised cv::ml::ANN_MLP, for predict_with_opencv
+  void size_scratch();       // buffers sized once, so predict() never allocates
   static constexpr std::size_t kBatch = 256;
-  mutable std::vector<double> scratch_a_, scratch_b_;          // one row
-  mutable std::vector<double> batch_a_, batch_b_;              // kBatch rows
-  std::vector<std::vector<float>> weights_f_;                  // weights_ in single precision
+  mutable std::vector<double> scratch_a_, scratch_b_;  // one row
+  mutable std::vector<double> batch_a_, batch_b_;      // kBatch rows
+  std::vector<std::vector<float>> weights_f_;          // weights_ in single precision
   mutable std::vector<float> batch_fa_, batch_fb_;
 };
 
