@@ -16,6 +16,8 @@ class BoundedBlendHold final : public sdk::HoldPolicy {
     max_hold_ = static_cast<std::uint32_t>(parameters.integer("max_hold"));
   }
 
+  // EXECUTE and the first frame issue p_t (the engine does it without a call).
+  sdk::PolicyScope scope() const noexcept override { return sdk::PolicyScope::kHoldFramesOnly; }
   double issue(const sdk::PolicyContext& c) noexcept override {
     if (sdk::issues_prediction(c)) return c.prediction;
     const double b = c.hold_count <= max_hold_ ? alpha_ : rho_;

@@ -7,6 +7,8 @@ namespace confgate::policies {
 class FreezeHold final : public sdk::HoldPolicy {
  public:
   void configure(const sdk::ParameterSet&) override {}
+  // EXECUTE and the first frame issue p_t (the engine does it without a call).
+  sdk::PolicyScope scope() const noexcept override { return sdk::PolicyScope::kHoldFramesOnly; }
   double issue(const sdk::PolicyContext& c) noexcept override {
     return sdk::issues_prediction(c) ? c.prediction : c.previous_command;
   }

@@ -19,6 +19,7 @@ DecisionEngine::DecisionEngine(std::vector<ProxySlot> proxies, PluginPtr<sdk::Ho
     throw std::invalid_argument("a gate takes at most " + std::to_string(kMaxProxies) + " proxies, got " +
                                 std::to_string(proxies_.size()));
   if (!policy_) throw std::invalid_argument("a gate needs a hold policy");
+  hold_frames_only_ = policy_->scope() == sdk::PolicyScope::kHoldFramesOnly;
   for (auto& slot : proxies_) {
     if (!slot.proxy) throw std::invalid_argument("proxy '" + slot.id + "' has no instance");
     raw_proxies_.push_back(slot.proxy.get());
@@ -68,6 +69,26 @@ std::string DecisionEngine::last_fault() const {
 void DecisionEngine::isolate_throw(std::size_t i) noexcept {
   note_proxy_fault(i, PluginFault::kProxyThrew);
   raw_proxies_[i]->reset();  // its state may be half updated: start its history again
+}
+
+double DecisionEngine::call_policy(const sdk::Observation& observation, double dt, double prediction, Action action,
+                                   Reason reason, bool& threw) noexcept {
+  sdk::PolicyContext context;
+  context.observation = &observation;
+  context.dt = dt;
+  context.prediction = prediction;
+  context.previous_command = previous_command_;
+  context.has_previous = has_command_;
+  context.action = action;
+  context.reason = reason;
+  context.hold_count = action == Action::kExecute ? 0 : hold_count_ + 1;
+  context.verdicts = readings_;
+  try {
+    return sdk::wrap_deg(policy_->issue(context));
+  } catch (...) {
+    threw = true;
+    return std::numeric_limits<double>::quiet_NaN();
+  }
 }
 
 void DecisionEngine::note_policy_fault(PluginFault fault) noexcept {

@@ -33,6 +33,14 @@ struct PolicyContext {
   std::span<const ProxyReading> verdicts;  // one per configured proxy, in gate order
 };
 
+/// Which frames a policy shapes, declared once (queried at construction).
+enum class PolicyScope : std::uint8_t {
+  kEveryFrame,      // issue() on every frame with a prediction (the default)
+  kHoldFramesOnly,  // the policy issues p_t whenever issues_prediction(context) holds, so the engine
+                    // does that itself and calls issue() only on the other frames: the paper's
+                    // freeze and bounded blend, without a virtual call per executed frame
+};
+
 /// Called on every frame that has a prediction (EXECUTE and HOLD alike),
 /// after the proxies; returns the command u_t, which the engine wraps. The
 /// paper's semantics are one possible policy: u_t = p_t on EXECUTE and on a
@@ -51,6 +59,7 @@ class HoldPolicy {
   /// Forget the stream: called before a new stream and after a fault.
   virtual void reset() noexcept {}
   virtual double issue(const PolicyContext& context) = 0;
+  virtual PolicyScope scope() const noexcept { return PolicyScope::kEveryFrame; }
 };
 
 /// The paper's rule for frames the policy does not shape: the prediction on

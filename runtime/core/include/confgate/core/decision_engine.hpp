@@ -131,6 +131,7 @@ class DecisionEngine {
   PluginPtr<sdk::HoldPolicy> policy_;
   std::string policy_class_;
   EngineOptions options_;
+  bool hold_frames_only_ = false;  // the policy's scope() is kHoldFramesOnly
   std::vector<sdk::ProxyVerdict> verdicts_;
   std::vector<sdk::ProxyReading> readings_;  // the policy's view of the frame's verdicts
   double previous_command_ = std::numeric_limits<double>::quiet_NaN();
@@ -145,8 +146,11 @@ class DecisionEngine {
 
   // prediction is finite and wrapped; readings_ hold the frame's verdicts;
   // not_ready marks proxies without a ready verdict.
-  Decision decide(const sdk::Observation& observation, double prediction, std::uint32_t failed,
-                  std::uint32_t not_ready) noexcept;
+  // fill_readings() copies the frame's verdicts into readings_; called only
+  // when the policy is (most frames of the paper's policies need no call).
+  template <typename FillReadings>
+  Decision decide(const sdk::Observation& observation, double prediction, std::uint32_t failed, std::uint32_t not_ready,
+                  FillReadings&& fill_readings) noexcept;
   void set_reading(std::size_t i, const sdk::ProxyVerdict& v) noexcept {
     readings_[i].value = v.value;
     readings_[i].ready = v.ready;
@@ -160,6 +164,9 @@ class DecisionEngine {
   // Out of line and cold: the catch blocks stay small in the hot loops.
   [[gnu::cold, gnu::noinline]] void isolate_throw(std::size_t i) noexcept;
   [[gnu::cold, gnu::noinline]] void note_policy_fault(PluginFault fault) noexcept;
+  // Out of line: keeps decide() small where the paper's policies need no call.
+  [[gnu::noinline]] double call_policy(const sdk::Observation& observation, double dt, double prediction, Action action,
+                                       Reason reason, bool& threw) noexcept;
   bool check_verdict(std::size_t i, sdk::ProxyVerdict& v) noexcept {
     if (!v.ready || std::isfinite(v.value)) return true;
     v.pass = false;
@@ -189,11 +196,12 @@ inline Decision DecisionEngine::step(const sdk::Observation& observation) noexce
   for (std::size_t i = 0; i < n; ++i) {
     const sdk::ProxyVerdict verdict = guarded_evaluate(i, *judged);
     verdicts_[i] = verdict;
-    set_reading(i, verdict);
     failed |= static_cast<std::uint32_t>(!(verdict.ready && verdict.pass)) << i;
     not_ready |= static_cast<std::uint32_t>(!verdict.ready) << i;
   }
-  return decide(*judged, prediction, failed, not_ready);
+  return decide(*judged, prediction, failed, not_ready, [this] {
+    for (std::size_t i = 0; i < verdicts_.size(); ++i) set_reading(i, verdicts_[i]);
+  });
 }
 
 inline Decision DecisionEngine::hold_without_prediction(Reason reason) noexcept {
@@ -240,60 +248,59 @@ inline void DecisionEngine::guarded_evaluate_batch(std::size_t i, std::span<cons
   }
 }
 
+template <typename FillReadings>
 inline Decision DecisionEngine::decide(const sdk::Observation& observation, double prediction, std::uint32_t failed,
-                                       std::uint32_t not_ready) noexcept {
+                                       std::uint32_t not_ready, FillReadings&& fill_readings) noexcept {
   Decision decision;
   decision.failed_mask = failed;
-  sdk::PolicyContext context;
-  context.observation = &observation;
-  context.prediction = prediction;
-  context.previous_command = previous_command_;
-  context.has_previous = has_command_;
-  context.verdicts = readings_;
-  const double stamp = observation.stamp;
-  context.dt = stamp - previous_stamp_;  // NaN when either is unknown
-  previous_stamp_ = stamp;
+  Action action;
+  Reason reason;
   if (failed == 0) {
     ++passing_run_;
     const bool resumed = hold_count_ == 0 || passing_run_ >= options_.debounce_frames;
-    context.action = resumed ? Action::kExecute : Action::kHold;
-    context.reason = resumed ? Reason::kExecuted : Reason::kDebouncing;
+    action = resumed ? Action::kExecute : Action::kHold;
+    reason = resumed ? Reason::kExecuted : Reason::kDebouncing;
   } else {
     passing_run_ = 0;
-    context.action = Action::kHold;
-    context.reason = (failed & ~not_ready) != 0 ? Reason::kProxyFailed : Reason::kNotReady;
+    action = Action::kHold;
+    reason = (failed & ~not_ready) != 0 ? Reason::kProxyFailed : Reason::kNotReady;
   }
-  context.hold_count = context.action == Action::kExecute ? 0 : hold_count_ + 1;
+  const double previous_stamp = previous_stamp_;
+  previous_stamp_ = observation.stamp;
 
   double command;
-  bool threw = false;
-  try {
-    command = sdk::wrap_deg(policy_->issue(context));
-  } catch (...) {
-    command = std::numeric_limits<double>::quiet_NaN();
-    threw = true;
+  bool has_command = true;
+  if (hold_frames_only_ && (action == Action::kExecute || !has_command_)) {
+    command = prediction;  // the policy's promise (PolicyScope::kHoldFramesOnly): no call needed
+  } else {
+    fill_readings();
+    bool threw = false;
+    // dt: NaN when either stamp is unknown.
+    command = call_policy(observation, observation.stamp - previous_stamp, prediction, action, reason, threw);
+    if (!std::isfinite(command)) [[unlikely]] {
+      // A misbehaving policy never yields NaN: HOLD on the previous command
+      // (none before the stream's first: NO_COMMAND_YET).
+      note_policy_fault(threw ? PluginFault::kPolicyThrew : PluginFault::kPolicyNonFinite);
+      action = Action::kHold;
+      command = previous_command_;
+      has_command = has_command_;
+      if (!has_command) reason = Reason::kNoCommandYet;
+    }
   }
-  decision.action = context.action;
-  decision.reason = context.reason;
-  if (!std::isfinite(command)) [[unlikely]] {
-    // A misbehaving policy never yields NaN: HOLD on the previous command.
-    note_policy_fault(threw ? PluginFault::kPolicyThrew : PluginFault::kPolicyNonFinite);
-    decision.action = Action::kHold;
-    command = previous_command_;
+  hold_count_ = action == Action::kExecute ? 0 : hold_count_ + 1;
+  if (frame_fault_ != PluginFault::kNone) [[unlikely]] {
+    if (has_command) reason = Reason::kPluginFault;
   }
-  hold_count_ = decision.action == Action::kExecute ? 0 : hold_count_ + 1;
-  if (frame_fault_ != PluginFault::kNone) [[unlikely]]
-    decision.reason = Reason::kPluginFault;
+  decision.action = action;
+  decision.reason = reason;
   decision.fault = frame_fault_;
   frame_fault_ = PluginFault::kNone;
   decision.hold_count = hold_count_;
-  if (std::isfinite(command)) {
-    decision.command = command;
-    decision.has_command = true;
+  decision.command = command;
+  decision.has_command = has_command;
+  if (has_command) {
     previous_command_ = command;
     has_command_ = true;
-  } else {
-    decision.reason = Reason::kNoCommandYet;  // the policy failed before any command existed
   }
   return decision;
 }
@@ -331,10 +338,11 @@ inline void DecisionEngine::step_batch(std::span<const sdk::Observation> in, std
         not_ready |= static_cast<std::uint32_t>(!v.ready) << i;
         if (v.ready && !finite) [[unlikely]]
           check_verdict(i, v);
-        set_reading(i, v);
       }
       if (chunk_threw) frame_fault_ = PluginFault::kProxyThrew;
-      out[start + f] = decide(chunk[f], chunk[f].theta_hat, failed, not_ready);
+      out[start + f] = decide(chunk[f], chunk[f].theta_hat, failed, not_ready, [this, f, n] {
+        for (std::size_t i = 0; i < n; ++i) set_reading(i, chunk_verdicts_[i * kChunk + f]);
+      });
     }
     if (!verdicts_out.empty())
       for (std::size_t f = 0; f < count; ++f)
@@ -353,23 +361,32 @@ inline void DecisionEngine::decide_batch(std::span<const sdk::Observation> in,
       out[f] = hold_without_prediction(Reason::kRejectedInput);
       continue;
     }
-    std::uint32_t failed = 0, not_ready = 0;
+    std::uint32_t failed = 0, not_ready = 0, non_finite = 0;
     for (std::size_t i = 0; i < n; ++i) {
       sdk::ProxyVerdict v = columns[i][f];
       const bool finite = (v.value - v.value) == 0.0;
       failed |= static_cast<std::uint32_t>(!(v.ready && v.pass && finite)) << i;
       not_ready |= static_cast<std::uint32_t>(!v.ready) << i;
-      if (v.ready && !finite) [[unlikely]]
+      if (v.ready && !finite) [[unlikely]] {
         check_verdict(i, v);
-      set_reading(i, v);
+        non_finite |= std::uint32_t{1} << i;
+      }
     }
+    // The policy sees a non-finite ready verdict as failing, as step_batch shows it.
+    const auto fill = [this, &columns, f, n, non_finite] {
+      for (std::size_t i = 0; i < n; ++i) {
+        sdk::ProxyVerdict v = columns[i][f];
+        if (non_finite >> i & 1u) v.pass = false;
+        set_reading(i, v);
+      }
+    };
     const double prediction = sdk::wrap_deg(raw);
     if (prediction != raw) [[unlikely]] {
       sdk::Observation wrapped = in[f];
       wrapped.theta_hat = prediction;
-      out[f] = decide(wrapped, prediction, failed, not_ready);
+      out[f] = decide(wrapped, prediction, failed, not_ready, fill);
     } else {
-      out[f] = decide(in[f], prediction, failed, not_ready);
+      out[f] = decide(in[f], prediction, failed, not_ready, fill);
     }
   }
 }
