@@ -3,6 +3,7 @@
 calibration.png, {centroid,area}_{policy}.png, timeseries.png.
 Usage: plot_eval.py DIR"""
 import csv
+import json
 import os
 import sys
 
@@ -11,8 +12,12 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-GATES = ["always", "area", "stability", "full"]
+# The paper's names for its four gates; any other gate is shown by its id.
 LABELS = {"always": "Always-execute", "area": "Area-only", "stability": "Stability-only", "full": "Full gate"}
+
+
+def gate_label(gate):
+    return LABELS.get(gate, gate)
 METRICS = [("exec_frac", "executed fraction"), ("mae_exec", "executed-only MAE [deg]"),
            ("mae_issued", "issued-stream MAE [deg]"), ("mean_jerk", "mean jerk [deg/step$^2$]")]
 
@@ -29,6 +34,7 @@ def value(row, key):
 
 def sweeps(out, rows):
     policies = list(dict.fromkeys(r["policy"] for r in rows))
+    gates = list(dict.fromkeys(r["gate"] for r in rows))
     clean = {(r["gate"], r["policy"]): r for r in rows if r["condition"] == "clean"}
     for condition, symbol in [("centroid", r"$\sigma_c$"), ("area", r"$\sigma_a$")]:
         levels = sorted({float(r["level"]) for r in rows if r["condition"] == condition})
@@ -37,7 +43,7 @@ def sweeps(out, rows):
         for policy in policies:
             fig, axes = plt.subplots(2, 2, figsize=(10, 7), sharex=True)
             for ax, (metric, label) in zip(axes.flat, METRICS):
-                for gate in GATES:
+                for gate in gates:
                     sel = sorted((r for r in rows if r["condition"] == condition and r["gate"] == gate
                                   and r["policy"] == policy), key=lambda r: float(r["level"]))
                     c = clean.get((gate, policy))
@@ -46,7 +52,7 @@ def sweeps(out, rows):
                     ys = [value(r, metric) for r in pts]
                     lo = [value(r, metric + "_ci_lo") for r in pts]
                     hi = [value(r, metric + "_ci_hi") for r in pts]
-                    line, = ax.plot(xs, ys, marker="o", ms=3, label=LABELS[gate])
+                    line, = ax.plot(xs, ys, marker="o", ms=3, label=gate_label(gate))
                     ax.fill_between(xs, lo, hi, color=line.get_color(), alpha=0.2, linewidth=0)
                 ax.set_ylabel(label)
                 ax.grid(alpha=0.3)
@@ -71,13 +77,16 @@ def calibration(out):
     front = sorted((r for r in rows if r["pareto"] == "1"), key=lambda r: value(r, "exec_frac"))
     ax.plot([value(r, "exec_frac") for r in front], [value(r, "mae_exec") for r in front], "o", mfc="none", mec="red",
             ms=7, label="Pareto front")
+    thresholds = [k for k in rows[0] if k not in ("exec_frac", "mae_exec", "mean_jerk", "pareto", "chosen")]
     for r in rows:
         if r["chosen"] == "1":
-            ax.plot(value(r, "exec_frac"), value(r, "mae_exec"), "*", color="red", ms=16,
-                    label=f"chosen: tau_area={value(r, 'tau_area'):.4g}, tau_sigma={value(r, 'tau_sigma'):.4g}")
+            chosen = ", ".join(f"{k}={value(r, k):.4g}" for k in thresholds)
+            ax.plot(value(r, "exec_frac"), value(r, "mae_exec"), "*", color="red", ms=16, label=f"chosen: {chosen}")
     ax.set_xlabel("executed fraction (calibration part)")
     ax.set_ylabel("executed-only MAE [deg]")
-    ax.set_title("Threshold calibration grid (full gate)")
+    gate = json.load(open(os.path.join(out, "results.json"))).get("calibration_gate", "") \
+        if os.path.exists(os.path.join(out, "results.json")) else ""
+    ax.set_title(f"Threshold calibration grid ({gate_label(gate)})" if gate else "Threshold calibration grid")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
@@ -92,6 +101,8 @@ def timeseries(out):
     if not groups:
         return
     policies = [k[2:] for k in rows[0] if k.startswith("u_")]
+    results = os.path.join(out, "results.json")
+    series_gate = json.load(open(results)).get("series_gate", "full") if os.path.exists(results) else "full"
     fig, axes = plt.subplots(len(groups), 1, figsize=(11, 3.6 * len(groups)), squeeze=False)
     for ax, (cond, level) in zip(axes[:, 0], groups):
         sel = [r for r in rows if r["condition"] == cond and r["level"] == level]
@@ -109,7 +120,7 @@ def timeseries(out):
         for p in policies:
             ax.plot(x, [value(r, "u_" + p) for r in sel], lw=1.1, label=f"issued ({p})")
         title = "clean" if cond == "clean" else f"{cond} noise {float(level):g}"
-        ax.set_title(f"Full gate, {title}: HOLD intervals shaded")
+        ax.set_title(f"{gate_label(series_gate)}, {title}: HOLD intervals shaded")
         ax.set_xlabel("frame")
         ax.set_ylabel("heading [deg]")
         ax.grid(alpha=0.3)

@@ -180,6 +180,7 @@ void write_experiment(const ExperimentResult& r, const ExperimentConfig& cfg, co
                                          {"test_frames", r.test_frames},
                                          {"thresholds", thresholds},
                                          {"calibration_gate", r.calibration.gate},
+                                         {"series_gate", r.series_gate},
                                          {"threshold_selection", r.calibration.how},
                                          {"seed", cfg.seed},
                                          {"gates", r.gates},
