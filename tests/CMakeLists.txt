@@ -83,6 +83,10 @@ add_test(NAME cli.dataset_import_dut
 add_test(NAME cli.eval
   COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_eval_cli.py $<TARGET_FILE:confgate>)
 set_tests_properties(cli.eval PROPERTIES TIMEOUT 600)
+# tests/data/eval_golden holds the bytes of a plain Release build.
+if(NOT CONFGATE_SANITIZE AND CMAKE_BUILD_TYPE STREQUAL "Release")
+  set_property(TEST cli.eval APPEND PROPERTY ENVIRONMENT CONFGATE_EVAL_GOLDEN=1)
+endif()
 add_test(NAME cli.node
   COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_node_cli.py $<TARGET_FILE:confgate>)
 set_tests_properties(cli.node PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)

@@ -11,6 +11,22 @@ std::string context(const PluginConfig& plugin) {
 }
 }  // namespace
 
+PluginPtr<sdk::ReliabilityProxy> build_proxy(PluginLoader& loader, const PluginConfig& proxy) {
+  try {
+    return loader.create<sdk::ReliabilityProxy>(proxy.class_name, proxy.parameters);
+  } catch (const PluginError& e) {
+    throw GateConfigError(context(proxy) + e.what());
+  }
+}
+
+ClassDescription describe_plugin(PluginLoader& loader, const PluginConfig& plugin) {
+  try {
+    return loader.describe(plugin.class_name);
+  } catch (const PluginError& e) {
+    throw GateConfigError(context(plugin) + e.what());
+  }
+}
+
 DecisionEngine build_engine(PluginLoader& loader, const GateConfig& config) {
   std::vector<ProxySlot> slots;
   const PluginConfig* current = nullptr;

@@ -96,7 +96,7 @@ std::vector<double> quantiles(std::vector<double> v, double from, double to, int
 std::vector<ThresholdSetting> thresholds_of(PluginLoader& loader, const std::vector<PluginConfig>& proxies) {
   std::vector<ThresholdSetting> out;
   for (const auto& p : proxies) {
-    const ClassDescription d = loader.describe(p.class_name);
+    const ClassDescription d = describe_plugin(loader, p);
     for (const auto& spec : d.parameters) {
       if (spec.role != CONFGATE_ROLE_THRESHOLD_PASS_AT_OR_ABOVE &&
           spec.role != CONFGATE_ROLE_THRESHOLD_PASS_AT_OR_BELOW)
@@ -168,8 +168,7 @@ CalibrationResult calibrate(const ExperimentConfig& cfg, PluginLoader& loader, s
   std::size_t grid_size = 1;
   for (std::size_t i : out.swept) {
     const ThresholdSetting& t = out.thresholds[i];
-    auto proxy = loader.create<sdk::ReliabilityProxy>(proxy_config(proxies, t.proxy).class_name,
-                                                      proxy_config(proxies, t.proxy).parameters);
+    auto proxy = build_proxy(loader, proxy_config(proxies, t.proxy));
     std::vector<double> values;
     for (const auto& s : calib) {
       proxy->reset();
@@ -316,7 +315,7 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
   std::vector<Worker> workers(threads);
   for (auto& w : workers) {  // plugins are created here, outside the threads
     if (perturb) w.predictor = load_predictor(loader, cfg.predictor, model, cfg.predictor_params);
-    for (const auto& p : proxies) w.judges.push_back(loader.create<sdk::ReliabilityProxy>(p.class_name, p.parameters));
+    for (const auto& p : proxies) w.judges.push_back(build_proxy(loader, p));
     for (const auto& g : cfg.gates)
       for (const auto& p : cfg.policies) w.engines.push_back(build_engine(loader, gate_config(g, proxies, p)));
   }

@@ -18,6 +18,13 @@ class GateConfigError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// A proxy created alone (outside an engine), with the same error context
+/// as build_engine's. Throws GateConfigError.
+PluginPtr<sdk::ReliabilityProxy> build_proxy(PluginLoader& loader, const PluginConfig& proxy);
+
+/// The class description of a configured plugin. Throws GateConfigError.
+ClassDescription describe_plugin(PluginLoader& loader, const PluginConfig& plugin);
+
 /// Fresh plugin instances: one engine per stream. Throws GateConfigError.
 DecisionEngine build_engine(PluginLoader& loader, const GateConfig& config);
 
