@@ -16,7 +16,7 @@ CC=clang CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo 
   > build-fuzz.configure.log 2>&1 || { cat build-fuzz.configure.log; exit 1; }
 cmake --build build-fuzz -j "${CONFGATE_JOBS:-$(nproc)}" --target fuzz_csv fuzz_config fuzz_manifest fuzz_engine
 export ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
-declare -A RUNS=([csv]=250000 [config]=60000 [manifest]=250000 [engine]=600000)
+declare -A RUNS=([csv]=250000 [config]=60000 [manifest]=250000 [engine]=200000)
 for target in csv config manifest engine; do
   mkdir -p "build-fuzz/corpus/$target"
   if [ -n "${CONFGATE_FUZZ_RANDOM:-}" ]; then

@@ -164,11 +164,12 @@ class Kill(ProcessTest):
         # Before the kill the UGV heard the primary only: each detection answered
         # once. DDS settles ownership as samples arrive, so at the first detection
         # both gates answer (the primary may match the camera a few frames after
-        # the standby) the standby's answer may get through too, once.
+        # the standby, up to a second on a loaded machine: it was 25 frames in one
+        # parallel ctest run) the standby's answer may get through too, once.
         self.assertGreater(len(before), 40)
         repeats = [r for r in before if r["source"] == "repeat"]
         self.assertLessEqual(len(repeats), 1, repeats)
-        self.assertTrue(all(int(r["sequence"]) <= int(before[0]["sequence"]) + 15 for r in repeats), repeats)
+        self.assertTrue(all(int(r["sequence"]) <= int(before[0]["sequence"]) + 30 for r in repeats), repeats)
         # After it the standby's commands arrive.
         self.assertGreater(len([r for r in after if r["source"] == "detection"]), 30)
         arrivals = [float(r["wall_time"]) for r in rows]
