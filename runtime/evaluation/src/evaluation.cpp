@@ -1,5 +1,7 @@
 #include "confgate/evaluation/evaluation.hpp"
 
+#include "confgate/core/text.hpp"
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -105,7 +107,7 @@ std::vector<ThresholdSetting> thresholds_of(PluginLoader& loader, const std::vec
       const auto given = p.parameters.find(spec.name);
       t.calibrated = given == p.parameters.end();
       const std::string text = t.calibrated ? std::string(spec.default_value) : given->second.text;
-      t.value = std::strtod(text.c_str(), nullptr);  // validated by the loader when the proxy is built
+      t.value = parse_double(text).value_or(0.0);  // validated by the loader when the proxy is built
       out.push_back(t);
       break;  // one threshold per proxy
     }
