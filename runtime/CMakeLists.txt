@@ -3,12 +3,14 @@
 #               (installed with the SDK for find_package(confgate))
 #   io          CSV, replay, DUT import, output files        -> core
 #   evaluation  the paper's protocol for any composition      -> io
-#   dds         the Fast DDS transport                        -> IDL types
+#   ros         .msg definitions, XCDR2 reading (no DDS)
+#   dds         the Fast DDS transport                        -> IDL types, ros
 #   node        camera, gate and consumer stages over DDS     -> io, dds
 #   cli         the `confgate` executable                     -> all of them
 add_subdirectory(core)
 add_subdirectory(io)
 add_subdirectory(evaluation)
+add_subdirectory(ros)
 add_subdirectory(dds)
 add_subdirectory(node)
 add_subdirectory(cli)

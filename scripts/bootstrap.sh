@@ -7,6 +7,7 @@ cd "$(dirname "$0")/.."
 PACKAGES=(
   build-essential cmake pkg-config python3 iproute2 openssl clang libclang-rt-14-dev
   libyaml-cpp-dev libcli11-dev libtinyxml2-dev libopencv-dev libeigen3-dev nlohmann-json3-dev clang-format
+  libzstd-dev liblz4-dev nodejs
   libfastrtps-dev fastddsgen fastdds-tools cyclonedds-dev cyclonedds-tools
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-numpy python3-onnx python3-matplotlib python3-pandas python3-yaml

@@ -31,6 +31,7 @@ add_executable(confgate_unit_tests
   core/test_parameter_input.cpp
   core/test_sample_validation.cpp
   io/test_csv.cpp
+  io/test_mcap.cpp
   io/test_output_file.cpp
   io/test_replay.cpp
   io/test_replay_input.cpp
@@ -39,21 +40,24 @@ add_executable(confgate_unit_tests
   evaluation/test_normal_sampler.cpp
   evaluation/test_statistics.cpp)
 target_include_directories(confgate_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(confgate_unit_tests PRIVATE confgate_evaluation nlohmann_json::nlohmann_json confgate_vision confgate_ann_model GTest::gmock GTest::gtest GTest::gtest_main ${CMAKE_DL_LIBS})
+target_link_libraries(confgate_unit_tests PRIVATE confgate_evaluation yaml-cpp nlohmann_json::nlohmann_json confgate_vision confgate_ann_model GTest::gmock GTest::gtest GTest::gtest_main ${CMAKE_DL_LIBS})
 target_compile_definitions(confgate_unit_tests PRIVATE
   CONFGATE_TEST_PLUGIN_DIR="${CONFGATE_BUILD_PLUGIN_DIR}"
   CONFGATE_TEST_FIXTURE_DIR="${CONFGATE_FIXTURE_DIR}"
-  CONFGATE_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  CONFGATE_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  CONFGATE_TEST_SHARED_DIR="${CONFGATE_SHARED_DIR}")
 confgate_set_warnings(confgate_unit_tests)
 add_dependencies(confgate_unit_tests ${CONFGATE_FIXTURE_TARGETS} ${CONFGATE_BUILTIN_PLUGINS})
 gtest_discover_tests(confgate_unit_tests DISCOVERY_TIMEOUT 30)
 
 # The DDS layer: keystore documents, security properties, the impaired link.
 add_executable(confgate_dds_tests
+  dds/test_diagnostics.cpp
   dds/test_impaired_transport.cpp
   dds/test_keystore.cpp
-  dds/test_security.cpp)
-target_link_libraries(confgate_dds_tests PRIVATE confgate_dds GTest::gtest GTest::gtest_main)
+  dds/test_security.cpp
+  node/test_vision_input.cpp)
+target_link_libraries(confgate_dds_tests PRIVATE confgate_dds confgate_node GTest::gtest GTest::gtest_main)
 confgate_set_warnings(confgate_dds_tests)
 # Fast DDS 2.9 itself deletes its StatisticsReaderImpl through a base of
 # another size (new-delete-type-mismatch inside libfastrtps, not confgate):
@@ -93,6 +97,12 @@ set_tests_properties(cli.node PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
 add_test(NAME plugins.onnx_predictor
   COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/plugins/predictors/test_onnx_predictor.py $<TARGET_FILE:confgate>)
 
+# MCAP against the reference implementation (@mcap/core, installed from npm).
+add_test(NAME io.mcap_reference
+  COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/io/test_mcap_interop.py $<TARGET_FILE:confgate>
+          ${CMAKE_CURRENT_SOURCE_DIR}/io/mcap_js ${CMAKE_CURRENT_BINARY_DIR}/mcap_js)
+set_tests_properties(io.mcap_reference PROPERTIES TIMEOUT 900)
+
 add_test(NAME idl.msg_in_step
   COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/idl/test_msg_idl_in_step.py ${PROJECT_SOURCE_DIR})
 
@@ -103,44 +113,100 @@ find_package(CycloneDDS REQUIRED)
 find_program(IDLC idlc REQUIRED)
 set(ros_idl ${CMAKE_CURRENT_BINARY_DIR}/interop/ros_idl)
 set(ros_gen ${CMAKE_CURRENT_BINARY_DIR}/interop/gen)
-set(peer_idls builtin_interfaces/msg/Time std_msgs/msg/Header confgate_msgs/msg/Detection confgate_msgs/msg/HeadingCommand)
+set(ros_idl_appendable ${CMAKE_CURRENT_BINARY_DIR}/interop/ros_idl_appendable)
+set(ros_gen_appendable ${CMAKE_CURRENT_BINARY_DIR}/interop/gen_appendable)
+set(own_idls builtin_interfaces/msg/Time std_msgs/msg/Header confgate_msgs/msg/Detection confgate_msgs/msg/HeadingCommand
+  confgate_msgs/msg/GateStatus)
+set(peer_idls ${own_idls} ${CONFGATE_MSG_FILES})
 # All rewritten IDL first, in one step: idlc of one file reads the files it includes.
 set(mangled)
 set(mangle_commands)
-foreach(idl ${peer_idls})
+set(mangle_depends ${CMAKE_CURRENT_SOURCE_DIR}/interop/ros_idl.cmake ${PROJECT_SOURCE_DIR}/idl/msg_to_idl.py)
+foreach(idl ${own_idls})
   list(APPEND mangled ${ros_idl}/${idl}.idl)
   list(APPEND mangle_commands COMMAND ${CMAKE_COMMAND} -DIN=${PROJECT_SOURCE_DIR}/idl/${idl}.idl
        -DOUT=${ros_idl}/${idl}.idl -P ${CMAKE_CURRENT_SOURCE_DIR}/interop/ros_idl.cmake)
   list(APPEND mangle_depends ${PROJECT_SOURCE_DIR}/idl/${idl}.idl)
 endforeach()
+foreach(msg ${CONFGATE_MSG_FILES})
+  list(APPEND mangled ${ros_idl}/${msg}.idl)
+  list(APPEND mangle_commands COMMAND ${CONFGATE_PYTHON3} ${PROJECT_SOURCE_DIR}/idl/msg_to_idl.py
+       ${PROJECT_SOURCE_DIR}/idl/${msg}.msg ${ros_idl}/${msg}.idl --dds-names)
+  list(APPEND mangle_depends ${PROJECT_SOURCE_DIR}/idl/${msg}.msg)
+endforeach()
+# The same types without @final, for a peer whose types are appendable
+# (idlc -x appendable): what rosidl's IDL is to a vendor that reads it as written.
+set(appendable_idls)
+set(appendable_commands)
+foreach(idl ${peer_idls})
+  list(APPEND appendable_idls ${ros_idl_appendable}/${idl}.idl)
+  list(APPEND appendable_commands COMMAND ${CMAKE_COMMAND} -DIN=${ros_idl}/${idl}.idl
+       -DOUT=${ros_idl_appendable}/${idl}.idl -P ${CMAKE_CURRENT_SOURCE_DIR}/interop/strip_final.cmake)
+endforeach()
 add_custom_command(
-  OUTPUT ${mangled}
-  COMMAND ${CMAKE_COMMAND} -E make_directory ${ros_idl}/builtin_interfaces/msg ${ros_idl}/std_msgs/msg
-          ${ros_idl}/confgate_msgs/msg ${ros_gen}
+  OUTPUT ${mangled} ${appendable_idls}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${ros_gen} ${ros_gen_appendable}
   ${mangle_commands}
-  DEPENDS ${mangle_depends} ${CMAKE_CURRENT_SOURCE_DIR}/interop/ros_idl.cmake
+  ${appendable_commands}
+  DEPENDS ${mangle_depends} ${CMAKE_CURRENT_SOURCE_DIR}/interop/strip_final.cmake
   COMMENT "IDL with ROS 2 type names for the Cyclone DDS peer"
   VERBATIM)
 set(peer_sources)
+set(peer_sources_appendable)
 foreach(idl ${peer_idls})
+  get_filename_component(dir ${idl} DIRECTORY)
   add_custom_command(
     OUTPUT ${ros_gen}/${idl}.c ${ros_gen}/${idl}.h
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${ros_gen}/${dir}
     COMMAND ${IDLC} -I ${ros_idl} -b ${ros_idl} -o ${ros_gen} ${ros_idl}/${idl}.idl
     DEPENDS ${mangled}
     COMMENT "idlc ${idl}.idl"
     VERBATIM)
+  add_custom_command(
+    OUTPUT ${ros_gen_appendable}/${idl}.c ${ros_gen_appendable}/${idl}.h
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${ros_gen_appendable}/${dir}
+    COMMAND ${IDLC} -x appendable -I ${ros_idl_appendable} -b ${ros_idl_appendable} -o ${ros_gen_appendable}
+            ${ros_idl_appendable}/${idl}.idl
+    DEPENDS ${appendable_idls}
+    COMMENT "idlc -x appendable ${idl}.idl"
+    VERBATIM)
   list(APPEND peer_sources ${ros_gen}/${idl}.c)
+  list(APPEND peer_sources_appendable ${ros_gen_appendable}/${idl}.c)
 endforeach()
 add_executable(confgate_cyclone_peer interop/cyclone_peer.c ${peer_sources})
 target_include_directories(confgate_cyclone_peer PRIVATE ${ros_gen})
 target_link_libraries(confgate_cyclone_peer PRIVATE CycloneDDS::ddsc m)
+add_executable(confgate_cyclone_peer_appendable interop/cyclone_peer.c ${peer_sources_appendable})
+target_include_directories(confgate_cyclone_peer_appendable PRIVATE ${ros_gen_appendable})
+target_link_libraries(confgate_cyclone_peer_appendable PRIVATE CycloneDDS::ddsc m)
+foreach(variant final appendable)
+  set(gen ${ros_gen})
+  set(sources ${peer_sources})
+  if(variant STREQUAL "appendable")
+    set(gen ${ros_gen_appendable})
+    set(sources ${peer_sources_appendable})
+  endif()
+  add_executable(confgate_cyclone_xcdr2_${variant} interop/cyclone_xcdr2_samples.c ${sources})
+  target_include_directories(confgate_cyclone_xcdr2_${variant} PRIVATE ${gen})
+  target_link_libraries(confgate_cyclone_xcdr2_${variant} PRIVATE CycloneDDS::ddsc m)
+endforeach()
+# .msg definitions and XCDR2 reading, against Cyclone DDS's serializer.
+add_executable(confgate_ros_tests ros/test_message_definition.cpp ros/test_xcdr.cpp)
+target_link_libraries(confgate_ros_tests PRIVATE confgate_dds confgate_ros GTest::gtest GTest::gtest_main)
+target_compile_definitions(confgate_ros_tests PRIVATE
+  CONFGATE_CYCLONE_XCDR2_FINAL="$<TARGET_FILE:confgate_cyclone_xcdr2_final>"
+  CONFGATE_CYCLONE_XCDR2_APPENDABLE="$<TARGET_FILE:confgate_cyclone_xcdr2_appendable>")
+add_dependencies(confgate_ros_tests confgate_cyclone_xcdr2_final confgate_cyclone_xcdr2_appendable)
+confgate_set_warnings(confgate_ros_tests)
+gtest_discover_tests(confgate_ros_tests DISCOVERY_TIMEOUT 30)
 add_executable(confgate_cyclone_commander interop/cyclone_commander.c ${peer_sources})
 target_include_directories(confgate_cyclone_commander PRIVATE ${ros_gen})
 target_link_libraries(confgate_cyclone_commander PRIVATE CycloneDDS::ddsc m)
 add_test(NAME interop.cyclone_peer
   COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/interop/test_cyclone_peer.py $<TARGET_FILE:confgate>
-          $<TARGET_FILE:confgate_cyclone_peer> $<TARGET_FILE:confgate_cyclone_commander>)
-set_tests_properties(interop.cyclone_peer PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE)
+          $<TARGET_FILE:confgate_cyclone_peer> $<TARGET_FILE:confgate_cyclone_commander>
+          $<TARGET_FILE:confgate_cyclone_peer_appendable>)
+set_tests_properties(interop.cyclone_peer PROPERTIES TIMEOUT 400 RUN_SERIAL TRUE)
 
 add_test(NAME bench.dds_commands
   COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/bench/test_dds_bench.py $<TARGET_FILE:confgate-bench>)

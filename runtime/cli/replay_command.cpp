@@ -14,6 +14,7 @@
 #include "confgate/io/predictor_runner.hpp"
 #include "confgate/io/replay.hpp"
 #include "confgate/io/replay_input.hpp"
+#include "confgate/node/bag_input.hpp"
 
 namespace confgate::cli {
 namespace {
@@ -35,6 +36,9 @@ struct ReplayFlags {
   double prediction_limit_deg = 360.0;
   std::optional<double> escalate_after_s;
   std::uint32_t resume_frames = 5;
+  // MCAP (rosbag2) input
+  std::string topic;
+  node::VisionInput vision;
 };
 
 std::string text(double v) { return runtime::format_double(v); }
@@ -61,10 +65,22 @@ void run(const ReplayFlags& o) {
   runtime::ReplayOptions replay;
   replay.limits.prediction_limit_deg = o.prediction_limit_deg;
   if (o.escalate_after_s) replay.escalation = {*o.escalate_after_s, true, o.resume_frames};
-  ReplayInput input = read_replay_input(
-      file, {.require_theta_hat = o.predictor.empty(), .validate_samples = o.strict, .limits = replay.limits});
+  const bool bag = node::is_mcap_file(file);
+  if (!bag && (!o.topic.empty() || o.vision.image_width > 0 || o.vision.image_height > 0 || !o.vision.class_id.empty()))
+    throw std::invalid_argument("--topic, --image-width, --image-height and --class-id are for MCAP (rosbag2) input; " +
+                                file + " is not an MCAP file");
+  ReplayInput input = bag ? node::read_bag_replay_input(file, {o.topic, o.vision})
+                          : read_replay_input(file, {.require_theta_hat = o.predictor.empty(),
+                                                     .validate_samples = o.strict,
+                                                     .limits = replay.limits});
+  if (bag && !input.has_theta_hat && o.predictor.empty())
+    throw std::invalid_argument(file +
+                                ": the detections of the bag carry no prediction: name a --predictor (e.g. "
+                                "--predictor ann --model default)");
   if (!o.predictor.empty()) {
-    auto predictor = load_predictor(loader, o.predictor, o.model, o.predictor_params);
+    const std::string model =
+        o.model == "default" ? (runtime::data_directory() / "models" / "default_ann.yml").string() : o.model;
+    auto predictor = load_predictor(loader, o.predictor, model, o.predictor_params);
     predict_into(*predictor, input);
   }
   const ReplayOutcome outcome = run_replay(input, loader, config, replay);
@@ -84,11 +100,24 @@ void run(const ReplayFlags& o) {
 
 void add_replay_command(CLI::App& app) {
   auto options = std::make_shared<ReplayFlags>();
-  CLI::App* cmd = app.add_subcommand("replay", "Replay a recorded sequence (CSV) through a gate and report metrics");
+  CLI::App* cmd = app.add_subcommand(
+      "replay", "Replay a recorded sequence (CSV, or a rosbag2 MCAP file) through a gate and report metrics");
   cmd->add_option("input", options->input,
-                  "CSV with frame,cx,cy,area,aspect_ratio,theta_hat[,theta_gt,stream,...]; "
+                  "CSV with frame,cx,cy,area,aspect_ratio,theta_hat[,theta_gt,stream,...], or an MCAP file "
+                  "(rosbag2) with confgate_msgs/Detection or vision_msgs/Detection2DArray messages; "
                   "default: the embedded default dataset")
       ->check(CLI::ExistingFile);
+  cmd->add_option("--topic", options->topic,
+                  "MCAP input: the ROS topic to gate (e.g. /uav1/detections); default: the only detection topic");
+  cmd->add_option("--image-width", options->vision.image_width, "MCAP Detection2DArray input: image width [px]")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--image-height", options->vision.image_height, "MCAP Detection2DArray input: image height [px]")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--class-id", options->vision.class_id,
+                  "MCAP Detection2DArray input: the tracked object's class (default: any)");
+  cmd->add_option("--min-score", options->vision.min_score,
+                  "MCAP Detection2DArray input: hypotheses below this score do not count")
+      ->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--config", options->config, "gate YAML (proxies and hold policy as plugins)")
       ->check(CLI::ExistingFile);
   cmd->add_option("--gate", options->gate, "paper gate variant (replaces the config's proxies)")
@@ -105,7 +134,7 @@ void add_replay_command(CLI::App& app) {
   cmd->add_option("--max-hold", options->max_hold, "held frames blended with alpha [frames]");
   cmd->add_option("--predictor", options->predictor,
                   "predict theta_hat from the features: ann, onnx, pinhole or a class");
-  cmd->add_option("--model", options->model, "model file of the predictor");
+  cmd->add_option("--model", options->model, "model file of the predictor (default: the embedded ANN model)");
   cmd->add_option("--param", options->predictor_params, "key=value for the predictor plugin");
   cmd->add_option("--out", options->decisions_out, "write per-frame decisions (CSV; - for standard output)");
   cmd->add_option("--metrics", options->metrics_out, "write metrics (JSON; - for standard output)");

@@ -1,7 +1,10 @@
 # A composed process: camera (detections out), gate (commands and status out),
 # consumer (commands in), over the DDS transport.
 add_library(confgate_node STATIC src/node.cpp src/node_config.cpp src/camera_stage.cpp src/gate_stage.cpp
-  src/consumer_stage.cpp)
+  src/consumer_stage.cpp
+  src/vision_input.cpp
+  src/recorder.cpp
+  src/bag_input.cpp)
 set_target_properties(confgate_node PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(confgate_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(confgate_node PUBLIC confgate_io confgate_dds PRIVATE confgate_yaml_support nlohmann_json::nlohmann_json Threads::Threads)

@@ -213,3 +213,34 @@ TEST(GateCore, PredictorFaultsHoldWithTheirOwnReason) {
 }
 
 }  // namespace
+
+namespace {
+// A detector frame without the tracked object: the last command held with
+// its own reason; only the stamp and the sequence are checked.
+TEST(GateCore, AFrameWithoutTheObjectHoldsWithNoDetection) {
+  GateCoreOptions o;
+  o.stale_timeout_s = 0.5;
+  GateCore core = core_of(area_gate_with(kFreezeHoldClass), o);
+  GateOutput first = core.on_no_detection(1, 100.0, {0.0, 100.0});
+  EXPECT_EQ(first.decision.action, Action::kHold);
+  EXPECT_EQ(first.decision.reason, Reason::kNoCommandYet);  // nothing to hold yet
+  EXPECT_FALSE(first.decision.has_command);
+  EXPECT_EQ(core.on_sample(sample(2, 20.0), {0.033, 100.033}).decision.action, Action::kExecute);
+  GateOutput held = core.on_no_detection(3, 100.066, {0.066, 100.066});
+  EXPECT_EQ(held.decision.action, Action::kHold);
+  EXPECT_EQ(held.decision.reason, Reason::kNoDetection);
+  EXPECT_DOUBLE_EQ(held.decision.command, 20.0);
+  EXPECT_EQ(held.decision.hold_count, 1u);
+  EXPECT_FALSE(held.judged);
+  EXPECT_TRUE(held.new_sample);
+  EXPECT_EQ(held.sequence, 3u);
+  EXPECT_TRUE(built_on_fresh_perception(held.decision.action, held.decision.reason));
+  // The stream stays alive on empty frames.
+  EXPECT_FALSE(core.on_idle({0.4, 100.4}).has_value());
+  // A repeated sequence number or a stamp from the future is still a rejection.
+  EXPECT_EQ(core.on_no_detection(3, 100.1, {0.1, 100.1}).decision.reason, Reason::kRejectedInput);
+  EXPECT_EQ(core.on_no_detection(4, 200.0, {0.13, 100.13}).rejection.reason, SampleRejection::kStampFuture);
+  EXPECT_EQ(core.counters().no_detection, 2u);
+  EXPECT_EQ(core.counters().rejected, 2u);
+}
+}  // namespace

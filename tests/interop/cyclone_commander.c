@@ -38,11 +38,11 @@ int main(int argc, char** argv) {
   const dds_entity_t topic =
       dds_create_topic(participant, &confgate_msgs_msg_dds__HeadingCommand__desc, topic_name, NULL, NULL);
   dds_qos_t* q = dds_create_qos();
-  dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+  /* rclcpp's default QoS, exactly: reliable, volatile, keep last 10; deadline
+     and liveliness lease infinite (what every stock ROS 2 publisher offers). */
+  dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
+  dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
   dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 10);
-  /* What confgate's consumer still requests (a stock ROS 2 writer offers infinite). */
-  dds_qset_deadline(q, DDS_MSECS(500));
-  dds_qset_liveliness(q, DDS_LIVELINESS_AUTOMATIC, DDS_SECS(1));
   const dds_entity_t writer = dds_create_writer(participant, topic, q, NULL);
   if (writer < 0) return 2;
   for (int i = 0; i < 200; ++i) {

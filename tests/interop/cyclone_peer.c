@@ -2,10 +2,22 @@
  * middlewares) from confgate's IDL with ROS 2 type names: it publishes
  * detections on rt/<ns>/detections as a ROS 2 camera node would, subscribes
  * to rt/<ns>/heading_command, and checks every command it gets back.
- * Usage: cyclone_peer DOMAIN NAMESPACE COUNT RATE_HZ [bad|huge|first_bad]
+ * Its QoS are exactly rclcpp's: SensorDataQoS() for the detections (best
+ * effort, volatile, keep last 5, deadline and liveliness lease infinite),
+ * the default QoS (reliable, volatile, keep last 10) for the commands.
+ * It also reads rt/<ns>/gate_status with the default QoS.
+ * Usage: cyclone_peer DOMAIN NAMESPACE COUNT RATE_HZ [bad|huge|first_bad] [xcdr2] [vision] [transient_local]
  *   bad: every 10th frame has one defect in turn (NaN, area, centre, stamps, sequence, aspect);
  *   huge: predictions 10, 10, 10, then +-1e308 (issue 9, finding 1: these EXECUTEd);
- *   first_bad: the first frame has a NaN centre (issue 9, finding 2: a heading out of nowhere).
+ *   first_bad: the first frame has a NaN centre (issue 9, finding 2: a heading out of nowhere);
+ *   xcdr2: the detection writer offers XCDR2 only (as other vendors and
+ *     appendable types do);
+ *   vision: publish vision_msgs/Detection2DArray on rt/<ns>/detections_2d
+ *     instead (640x640 px image; a "person" with a higher score beside the
+ *     "ugv" box; every 10th frame, i % 10 == 7, has no "ugv" at all);
+ *   transient_local: the command reader requests TRANSIENT_LOCAL durability
+ *     (more than the gate's volatile writer offers: it must not match, and
+ *     the gate must say so).
  * With "bad", frame i with i % 10 == 5 carries one defect, in turn: NaN cx,
  * area 0, area 2, cx 5, stamp 10 s ahead, stamp 0.3 s back, a repeated
  * sequence number, aspect ratio -1 (the gate must reject each).
@@ -18,8 +30,10 @@
 #include <time.h>
 
 #include "confgate_msgs/msg/Detection.h"
+#include "confgate_msgs/msg/GateStatus.h"
 #include "confgate_msgs/msg/HeadingCommand.h"
 #include "dds/dds.h"
+#include "vision_msgs/msg/Detection2DArray.h"
 
 static double wall_now(void) {
   struct timespec ts;
@@ -32,22 +46,75 @@ static int compare(const void* a, const void* b) {
   return (x > y) - (x < y);
 }
 
+static int has_word(int argc, char** argv, const char* word) {
+  for (int i = 5; i < argc; ++i)
+    if (strcmp(argv[i], word) == 0) return 1;
+  return 0;
+}
+
+/* One Detection2DArray: the UGV's box (unless absent) and a distractor. */
+static void write_vision(dds_entity_t writer, const confgate_msgs_msg_dds__Detection_* d, int with_ugv) {
+  vision_msgs_msg_dds__Detection2D_ items[2];
+  vision_msgs_msg_dds__ObjectHypothesisWithPose_ hyp[2];
+  memset(items, 0, sizeof items);
+  memset(hyp, 0, sizeof hyp);
+  const double w = 640.0, h = 640.0;
+  const double area_px = d->area * w * h;
+  const double size_x = sqrt(area_px / d->aspect_ratio), size_y = d->aspect_ratio * size_x;
+  uint32_t n = 0;
+  /* A person elsewhere, more confident than the UGV: must not be picked. */
+  hyp[n].hypothesis.class_id = "person";
+  hyp[n].hypothesis.score = 0.99;
+  hyp[n].pose.pose.orientation.w = 1.0;
+  items[n].header = d->header;
+  items[n].results._buffer = &hyp[n];
+  items[n].results._length = items[n].results._maximum = 1;
+  items[n].bbox.center.position.x = 100.0;
+  items[n].bbox.center.position.y = 500.0;
+  items[n].bbox.size_x = 40.0;
+  items[n].bbox.size_y = 90.0;
+  items[n].id = "p1";
+  ++n;
+  if (with_ugv) {
+    hyp[n].hypothesis.class_id = "ugv";
+    hyp[n].hypothesis.score = d->score;
+    hyp[n].pose.pose.orientation.w = 1.0;
+    items[n].header = d->header;
+    items[n].results._buffer = &hyp[n];
+    items[n].results._length = items[n].results._maximum = 1;
+    items[n].bbox.center.position.x = d->cx * w;
+    items[n].bbox.center.position.y = d->cy * h;
+    items[n].bbox.size_x = size_x;
+    items[n].bbox.size_y = size_y;
+    items[n].id = "u1";
+    ++n;
+  }
+  vision_msgs_msg_dds__Detection2DArray_ a;
+  memset(&a, 0, sizeof a);
+  a.header = d->header;
+  a.detections._buffer = items;
+  a.detections._length = a.detections._maximum = n;
+  dds_write(writer, &a);
+}
+
 int main(int argc, char** argv) {
-  const char* mode = argc == 6 ? argv[5] : "";
-  if (argc != 5 &&
-      !(argc == 6 && (strcmp(mode, "bad") == 0 || strcmp(mode, "huge") == 0 || strcmp(mode, "first_bad") == 0))) {
-    fprintf(stderr, "usage: %s DOMAIN NAMESPACE COUNT RATE_HZ [bad|huge|first_bad]\n", argv[0]);
+  const char* mode = argc >= 6 ? argv[5] : "";
+  if (argc < 5) {
+    fprintf(stderr, "usage: %s DOMAIN NAMESPACE COUNT RATE_HZ [bad|huge|first_bad] [xcdr2] [vision]\n", argv[0]);
     return 2;
   }
   const int bad_mode = strcmp(mode, "bad") == 0, huge_mode = strcmp(mode, "huge") == 0,
             first_bad_mode = strcmp(mode, "first_bad") == 0;
-  int bad_sent = 0, rejected_holds = 0, executes = 0, no_command = 0;
+  const int xcdr2 = has_word(argc, argv, "xcdr2"), vision = has_word(argc, argv, "vision"),
+            transient_local = has_word(argc, argv, "transient_local");
+  int statuses = 0;
+  int bad_sent = 0, rejected_holds = 0, executes = 0, no_command = 0, no_detection_holds = 0, absent_sent = 0;
   const dds_domainid_t domain = (dds_domainid_t)atoi(argv[1]);
   const char* ns = argv[2];
   const int count = atoi(argv[3]);
   const double rate = atof(argv[4]);
   char detections_topic[256], commands_topic[256];
-  snprintf(detections_topic, sizeof detections_topic, "rt/%s/detections", ns);
+  snprintf(detections_topic, sizeof detections_topic, vision ? "rt/%s/detections_2d" : "rt/%s/detections", ns);
   snprintf(commands_topic, sizeof commands_topic, "rt/%s/heading_command", ns);
 
   const dds_entity_t participant = dds_create_participant(domain, NULL, NULL);
@@ -55,25 +122,35 @@ int main(int argc, char** argv) {
     fprintf(stderr, "dds_create_participant: %s\n", dds_strretcode(-participant));
     return 2;
   }
-  const dds_entity_t det_topic =
-      dds_create_topic(participant, &confgate_msgs_msg_dds__Detection__desc, detections_topic, NULL, NULL);
+  const dds_entity_t det_topic = dds_create_topic(
+      participant, vision ? &vision_msgs_msg_dds__Detection2DArray__desc : &confgate_msgs_msg_dds__Detection__desc,
+      detections_topic, NULL, NULL);
   const dds_entity_t cmd_topic =
       dds_create_topic(participant, &confgate_msgs_msg_dds__HeadingCommand__desc, commands_topic, NULL, NULL);
 
-  /* ROS 2 sensor-data QoS, plus the deadline and liveliness confgate requests. */
+  /* rclcpp::SensorDataQoS(), as rmw_cyclonedds_cpp sets it: deadline,
+     lifespan and liveliness lease stay infinite (Cyclone's defaults). */
   dds_qos_t* wq = dds_create_qos();
   dds_qset_reliability(wq, DDS_RELIABILITY_BEST_EFFORT, 0);
+  dds_qset_durability(wq, DDS_DURABILITY_VOLATILE);
   dds_qset_history(wq, DDS_HISTORY_KEEP_LAST, 5);
-  dds_qset_deadline(wq, DDS_MSECS(500));
-  dds_qset_liveliness(wq, DDS_LIVELINESS_AUTOMATIC, DDS_SECS(1));
+  if (xcdr2) {
+    const dds_data_representation_id_t xcdr2_only[1] = {DDS_DATA_REPRESENTATION_XCDR2};
+    dds_qset_data_representation(wq, 1, xcdr2_only);
+  }
   const dds_entity_t writer = dds_create_writer(participant, det_topic, wq, NULL);
-  /* ROS 2 default QoS for the commands; requested deadline/lease >= what the gate offers. */
+  /* rclcpp's default QoS (rmw_qos_profile_default): reliable, volatile, keep last 10. */
   dds_qos_t* rq = dds_create_qos();
-  dds_qset_reliability(rq, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
-  dds_qset_history(rq, DDS_HISTORY_KEEP_LAST, 1000);
-  dds_qset_deadline(rq, DDS_SECS(1));
-  dds_qset_liveliness(rq, DDS_LIVELINESS_AUTOMATIC, DDS_SECS(2));
+  dds_qset_reliability(rq, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
+  dds_qset_durability(rq, transient_local ? DDS_DURABILITY_TRANSIENT_LOCAL : DDS_DURABILITY_VOLATILE);
+  dds_qset_history(rq, DDS_HISTORY_KEEP_LAST, 10);
   const dds_entity_t reader = dds_create_reader(participant, cmd_topic, rq, NULL);
+  char status_topic_name[256];
+  snprintf(status_topic_name, sizeof status_topic_name, "rt/%s/gate_status", ns);
+  const dds_entity_t status_topic =
+      dds_create_topic(participant, &confgate_msgs_msg_dds__GateStatus__desc, status_topic_name, NULL, NULL);
+  dds_qset_durability(rq, DDS_DURABILITY_VOLATILE);
+  const dds_entity_t status_reader = dds_create_reader(participant, status_topic, rq, NULL);
   if (writer < 0 || reader < 0) {
     fprintf(stderr, "cannot create writer/reader\n");
     return 2;
@@ -87,6 +164,15 @@ int main(int argc, char** argv) {
     dds_get_subscription_matched_status(reader, &sub);
     if (pub.current_count > 0 && sub.current_count > 0) break;
     dds_sleepfor(DDS_MSECS(50));
+  }
+  {
+    dds_publication_matched_status_t pub;
+    dds_offered_incompatible_qos_status_t incompatible;
+    dds_get_publication_matched_status(writer, &pub);
+    dds_get_offered_incompatible_qos_status(writer, &incompatible);
+    if (pub.current_count == 0)
+      fprintf(stderr, "cyclone_peer: no reader matched the detection writer (incompatible QoS %u times, policy %u)\n",
+              incompatible.total_count, incompatible.last_policy_id);
   }
 
   double* latency = calloc((size_t)count + 1, sizeof(double));
@@ -156,7 +242,13 @@ int main(int argc, char** argv) {
         }
         ++bad_sent;
       }
-      dds_write(writer, &d);
+      if (vision) {
+        const int with_ugv = i % 10 != 7;
+        if (!with_ugv) ++absent_sent;
+        write_vision(writer, &d, with_ugv);
+      } else {
+        dds_write(writer, &d);
+      }
     }
     samples[0] = NULL;
     const int n = dds_take(reader, samples, infos, 64, 64);
@@ -171,7 +263,7 @@ int main(int argc, char** argv) {
                      (c->action == confgate_msgs_msg_dds__HeadingCommand_Constants_EXECUTE ||
                       c->action == confgate_msgs_msg_dds__HeadingCommand_Constants_HOLD ||
                       c->action == confgate_msgs_msg_dds__HeadingCommand_Constants_SAFE) &&
-                     c->reason <= confgate_msgs_msg_dds__HeadingCommand_Constants_REASON_DEBOUNCING &&
+                     c->reason <= confgate_msgs_msg_dds__HeadingCommand_Constants_REASON_NO_DETECTION &&
                      c->sequence_number <= (uint64_t)count;
       if (!ok) {
         ++invalid;
@@ -181,6 +273,7 @@ int main(int argc, char** argv) {
       if (c->action == confgate_msgs_msg_dds__HeadingCommand_Constants_EXECUTE) ++executes;
       /* Commands that answer no new detection repeat the last sequence number. */
       if (c->reason == confgate_msgs_msg_dds__HeadingCommand_Constants_REASON_REJECTED_INPUT) ++rejected_holds;
+      if (c->reason == confgate_msgs_msg_dds__HeadingCommand_Constants_REASON_NO_DETECTION) ++no_detection_holds;
       if (c->reason == confgate_msgs_msg_dds__HeadingCommand_Constants_REASON_REJECTED_INPUT ||
           c->reason == confgate_msgs_msg_dds__HeadingCommand_Constants_REASON_STALE ||
           c->reason == confgate_msgs_msg_dds__HeadingCommand_Constants_REASON_PLUGIN_TIMEOUT || no_heading)
@@ -193,6 +286,10 @@ int main(int argc, char** argv) {
       }
     }
     if (n > 0) dds_return_loan(reader, samples, n);
+    samples[0] = NULL;
+    const int ns_read = dds_take(status_reader, samples, infos, 64, 64);
+    for (int k = 0; k < ns_read; ++k) statuses += infos[k].valid_data;
+    if (ns_read > 0) dds_return_loan(status_reader, samples, ns_read);
     next += period;
     const double sleep = next - wall_now();
     if (sleep > 0) dds_sleepfor((dds_duration_t)(sleep * 1e9));
@@ -200,9 +297,10 @@ int main(int argc, char** argv) {
   qsort(latency, (size_t)latencies, sizeof(double), compare);
   printf(
       "{\"sent\": %d, \"bad_sent\": %d, \"received\": %d, \"invalid\": %d, \"rejected_holds\": %d, "
-      "\"executes\": %d, \"no_command\": %d, \"latency_ms_p50\": %.4f, \"latency_ms_p99\": %.4f}\n",
-      count, bad_sent, received, invalid, rejected_holds, executes, no_command,
-      latencies ? latency[latencies / 2] : -1.0, latencies ? latency[(int)(0.99 * (latencies - 1))] : -1.0);
+      "\"executes\": %d, \"no_command\": %d, \"no_detection_holds\": %d, \"absent_sent\": %d, \"statuses\": %d, "
+      "\"latency_ms_p50\": %.4f, \"latency_ms_p99\": %.4f}\n",
+      count, bad_sent, received, invalid, rejected_holds, executes, no_command, no_detection_holds, absent_sent,
+      statuses, latencies ? latency[latencies / 2] : -1.0, latencies ? latency[(int)(0.99 * (latencies - 1))] : -1.0);
   dds_delete(participant);
   return (invalid == 0 && (huge_mode || received >= 0.9 * (count - bad_sent))) ? 0 : 1;
 }

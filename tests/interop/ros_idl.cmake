@@ -9,5 +9,5 @@ string(REPLACE "builtin_interfaces::msg::Time" "builtin_interfaces::msg::dds_::T
 string(REPLACE "std_msgs::msg::Header" "std_msgs::msg::dds_::Header_" text "${text}")
 # Open dds_ right after "module msg {" and close it before the end of msg.
 string(REPLACE "module msg {" "module msg { module dds_ {" text "${text}")
-string(REGEX REPLACE "};[ \t\r\n]*};[ \t\r\n]*$" "}; };\n};\n" text "${text}")
+string(REGEX REPLACE "};[ \t\r\n]*};[ \t\r\n]*(#endif[^\n]*\n)?$" "}; };\n};\n\\1" text "${text}")
 file(WRITE ${OUT} "${text}")

@@ -1,10 +1,13 @@
 #!/usr/bin/env python3
 """A confgate gate node (Fast DDS, UDP-only transport) serves a Cyclone DDS
 peer on the ROS 2 topic and type names: the peer publishes detections and
-checks the heading commands it gets back. Loopback only.
+checks the heading commands it gets back. The peer's QoS are exactly
+rclcpp's profiles (sensor data in, default out), as rmw_cyclonedds_cpp sets
+them: nothing configured to suit confgate. Loopback only.
 A second Cyclone program plays a foreign gate publishing commands to a
 confgate consumer.
-Usage: test_cyclone_peer.py CONFGATE_BINARY CYCLONE_PEER CYCLONE_COMMANDER"""
+Usage: test_cyclone_peer.py CONFGATE_BINARY CYCLONE_PEER CYCLONE_COMMANDER CYCLONE_PEER_APPENDABLE"""
+import csv
 import json
 import os
 import subprocess
@@ -13,7 +16,7 @@ import tempfile
 import time
 import unittest
 
-BINARY, PEER, COMMANDER = sys.argv[1], sys.argv[2], sys.argv[3]
+BINARY, PEER, COMMANDER, PEER_APPENDABLE = sys.argv[1], sys.argv[2], sys.argv[3], sys.argv[4]
 DOMAIN = 30 + os.getpid() % 100
 CYCLONE_LOOPBACK = ('<CycloneDDS><Domain id="any"><General><Interfaces>'
                     '<NetworkInterface address="127.0.0.1" multicast="true"/>'
@@ -31,32 +34,98 @@ def start_node(folder, name, duration, body):
 
 
 class CyclonePeer(unittest.TestCase):
-    def run_peer(self, *extra):
+    def run_peer(self, *extra, gate_body="  gate:\n    namespaces: [peer1]\n", peer=PEER, expect_ok=True, after=None):
         with tempfile.TemporaryDirectory() as d:
-            gate = start_node(d, "gate", 12, "  gate:\n    namespaces: [peer1]\n")
+            gate = start_node(d, "gate", 12, gate_body)
             time.sleep(1.0)
             env = dict(os.environ, CYCLONEDDS_URI=CYCLONE_LOOPBACK)
-            peer = subprocess.run([PEER, str(DOMAIN), "peer1", "150", "30", *extra], capture_output=True, text=True,
-                                  timeout=60, env=env)
+            run = subprocess.run([peer, str(DOMAIN), "peer1", "150", "30", *extra], capture_output=True, text=True,
+                                 timeout=60, env=env)
             gate_out, _ = gate.communicate(timeout=60)
             self.assertEqual(gate.returncode, 0, gate_out)
-            result = json.loads(peer.stdout.strip().splitlines()[-1])
-            self.assertEqual(peer.returncode, 0, peer.stdout + peer.stderr)
+            result = json.loads(run.stdout.strip().splitlines()[-1])
+            if expect_ok:
+                self.assertEqual(run.returncode, 0, run.stdout + run.stderr)
             self.assertEqual(result["invalid"], 0)  # every command finite, in [-180, 180), well formed
             with open(os.path.join(d, "gate.json")) as f:
                 g = json.load(f)["gate"][0]
             print(f"cyclone peer: {result}")
-            return result, g
+            if after:
+                after(d, g)
+            return result, g, gate_out
 
     def test_cyclone_detections_in_commands_out(self):
-        result, g = self.run_peer()
-        self.assertGreaterEqual(result["received"], 135)
+        # Stock rclcpp profiles on the peer: sensor data in, default QoS out.
+        result, g, _ = self.run_peer()
+        self.assertGreaterEqual(result["received"], 135)  # one command per detection
         self.assertGreaterEqual(g["received"], 135)
         self.assertEqual(g["rejected"], 0)
+        self.assertGreater(result["statuses"], 20)  # GateStatus to a default-QoS subscriber (5 Hz for ~6 s)
+        self.assertEqual(g["dds_diagnostics"]["count"], 0)
+        self.assertEqual(g["input_payloads"]["undecodable"], 0)
+
+    def test_vision_msgs_detection2darray_in_commands_out(self):
+        body = ("  record: gate.mcap\n"
+                "  gate:\n    namespaces: [peer1]\n    input: vision_msgs\n"
+                "    vision_msgs: {image_width: 640, image_height: 640, class_id: ugv, min_score: 0.5}\n"
+                "    predictor: {name: ann, model: default}\n")
+
+        def replay_the_recording(d, g):
+            # The bag holds the Detection2DArray messages as received: replayed offline, same decisions.
+            out = os.path.join(d, "replayed.csv")
+            r = subprocess.run([BINARY, "replay", os.path.join(d, "gate.mcap"), "--topic", "/peer1/detections_2d",
+                                "--image-width", "640", "--image-height", "640", "--class-id", "ugv",
+                                "--min-score", "0.5", "--predictor", "ann", "--model", "default", "--out", out, "-q"],
+                               capture_output=True, text=True, timeout=60)
+            self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+            with open(out) as f:
+                rows = list(csv.DictReader(f))
+            self.assertEqual(len(rows), g["received"])
+            self.assertEqual(sum(x["reason"] == "NO_DETECTION" for x in rows), 15)
+            self.assertEqual(sum(x["action"] == "EXECUTE" for x in rows), g["commands_by_reason"]["EXECUTED"])
+
+        result, g, _ = self.run_peer("vision", gate_body=body, after=replay_the_recording)
+        self.assertEqual(result["absent_sent"], 15)  # i % 10 == 7 of 150: no "ugv" in the frame
+        self.assertEqual(g["input"], "vision_msgs")
+        self.assertEqual(g["input_topic"], "rt/peer1/detections_2d")
+        self.assertGreaterEqual(g["received"], 135)
+        self.assertEqual(g["rejected"], 0)  # the "person" (higher score) was never taken for the UGV
+        self.assertEqual(g["no_detection_frames"], 15)
+        self.assertEqual(g["commands_by_reason"]["NO_DETECTION"], 15)
+        self.assertEqual(result["no_detection_holds"], 15)
+        self.assertGreaterEqual(result["received"], 135)  # one command per frame, NO_DETECTION ones included
+        self.assertGreater(result["executes"], 60)
+
+    def test_an_xcdr2_only_writer_is_diagnosed_not_silent(self):
+        # Fast DDS 2.9 cannot announce XCDR2 in discovery, so this peer never
+        # sends; the gate must say why instead of a bare STALE.
+        result, g, out = self.run_peer("xcdr2", expect_ok=False)
+        self.assertEqual(g["received"], 0)
+        self.assertIn("writes XCDR2 only", g["last_error"])
+        self.assertGreaterEqual(g["dds_diagnostics"]["count"], 1)
+        self.assertIn("WARN: unreachable writer on rt/peer1/detections", out)
+
+    def test_appendable_types_of_another_vendor_are_diagnosed(self):
+        result, g, out = self.run_peer(peer=PEER_APPENDABLE, expect_ok=False)
+        self.assertIn("WARN: unreachable writer on rt/peer1/detections", out)
+        # Its XCDR2-only command reader does not match our XCDR1 writer: said with topic, peer and policy.
+        self.assertRegex(out, r"WARN: incompatible QoS on rt/peer1/heading_command: peer [0-9a-f.]+\|[0-9a-f.]+ "
+                              r"requests more than our writer offers \(policy DATA_REPRESENTATION\)")
+
+    def test_an_incompatible_reader_is_diagnosed(self):
+        # A command reader requesting TRANSIENT_LOCAL from the gate's volatile writer.
+        result, g, out = self.run_peer("transient_local", expect_ok=False)
+        self.assertEqual(result["received"], 0)
+        # Detections still flow (the peer waits 10 s for a command match first, so only the last ones arrive).
+        self.assertGreater(g["received"], 0)
+        self.assertRegex(out, r"WARN: incompatible QoS on rt/peer1/heading_command: peer [0-9a-f.]+\|[0-9a-f.]+ "
+                              r"requests more than our writer offers \(policy DURABILITY\)")
+        self.assertIn("DURABILITY", g["dds_diagnostics"]["last"])
+        self.assertGreaterEqual(g["dds_diagnostics"]["count"], 1)
 
     def test_bad_samples_from_a_foreign_peer_are_rejected_by_reason(self):
         # 15 bad frames (i % 10 == 5 of 150), defects in turn (see cyclone_peer.c).
-        result, g = self.run_peer("bad")
+        result, g, _ = self.run_peer("bad")
         self.assertEqual(result["bad_sent"], 15)
         by = g["rejected_by_reason"]
         self.assertEqual(by["non_finite"], 2)  # NaN cx twice
@@ -75,7 +144,7 @@ class CyclonePeer(unittest.TestCase):
 
     # Issue 9, finding 1 over DDS: 146 of 150 such frames used to EXECUTE.
     def test_huge_predictions_never_execute(self):
-        result, g = self.run_peer("huge")
+        result, g, _ = self.run_peer("huge")
         self.assertLessEqual(result["executes"], 3)  # only the first three frames (prediction 10) may
         self.assertEqual(g["rejected_by_reason"]["prediction_out_of_range"], 147)
         self.assertEqual(g["executed"], result["executes"])
@@ -90,7 +159,7 @@ class CyclonePeer(unittest.TestCase):
 
     # Issue 9, finding 2 over DDS: before the first valid detection, no heading.
     def test_first_sample_rejected_gives_no_heading(self):
-        result, g = self.run_peer("first_bad")
+        result, g, _ = self.run_peer("first_bad")
         self.assertEqual(g["commands_by_reason"]["NO_COMMAND_YET"], 1)
         self.assertEqual(result["no_command"], 1)
         self.assertGreaterEqual(result["received"], 135)

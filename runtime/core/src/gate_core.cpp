@@ -50,6 +50,43 @@ GateOutput GateCore::reject(const SampleCheck& check, const Sample& sample) noex
   return out;
 }
 
+void GateCore::accept(const Sample& sample, const GateClock& now) noexcept {
+  if (stale_) {
+    stale_ = false;
+    try {
+      resume_events_.push_back(now.wall);
+    } catch (...) {
+    }
+  }
+  order_.advance(sample);
+  last_accepted_steady_ = now.steady;
+  ++counters_.accepted;
+}
+
+GateOutput GateCore::on_no_detection(std::uint64_t sequence, double stamp, const GateClock& now) noexcept {
+  ++counters_.received;
+  // Placeholder features that pass: only the stamp and the sequence are the frame's.
+  Sample frame;
+  frame.sequence = sequence;
+  frame.stamp = stamp;
+  frame.cx = frame.cy = 0.5;
+  frame.area = 0.5;
+  frame.aspect_ratio = 1.0;
+  SampleCheck check = check_sample_content(frame, options_.limits, now.wall);
+  const bool was_stale = stale_at(now.steady);
+  if (check.ok() && !was_stale) check = check_order(frame, order_);
+  if (!check.ok()) return reject(check, frame);
+  if (!order_.seen) counters_.first_sequence = sequence;
+  accept(frame, now);
+  ++counters_.no_detection;
+  GateOutput out;
+  out.sequence = sequence;
+  out.stamp = stamp;
+  out.new_sample = true;
+  out.decision = engine_.hold_without_prediction(Reason::kNoDetection);
+  return out;
+}
+
 GateOutput GateCore::on_sample(const Sample& sample, const GateClock& now) noexcept {
   ++counters_.received;
   SampleCheck check = check_sample_content(sample, options_.limits, now.wall);
@@ -67,16 +104,7 @@ GateOutput GateCore::on_sample(const Sample& sample, const GateClock& now) noexc
   if (order_.seen && was_stale && sample.sequence <= order_.last_sequence) ++counters_.source_restarts;
   if (order_.seen && !was_stale && sample.sequence > order_.last_sequence + 1)
     counters_.skipped_sequences += sample.sequence - order_.last_sequence - 1;
-  if (stale_) {
-    stale_ = false;
-    try {
-      resume_events_.push_back(now.wall);
-    } catch (...) {
-    }
-  }
-  order_.advance(sample);
-  last_accepted_steady_ = now.steady;
-  ++counters_.accepted;
+  accept(sample, now);
 
   GateOutput out;
   out.sequence = sample.sequence;

@@ -5,12 +5,17 @@
 #include <ifaddrs.h>
 #include <netinet/in.h>
 
+#include <limits>
+#include <map>
+#include <mutex>
+#include <sstream>
 #include <stdexcept>
 
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
@@ -63,7 +68,132 @@ using namespace eprosima::fastdds::dds;
 
 namespace {
 using detail::duration;
+
+double seconds_of(const eprosima::fastrtps::Duration_t& d) {
+  if (d == eprosima::fastrtps::c_TimeInfinite) return std::numeric_limits<double>::infinity();
+  return d.seconds + d.nanosec * 1e-9;
+}
+
+template <typename RtpsQos>
+EndpointQos summary(const RtpsQos& q) {
+  EndpointQos e;
+  e.reliable = q.m_reliability.kind == RELIABLE_RELIABILITY_QOS;
+  e.durability = static_cast<int>(q.m_durability.kind);
+  e.deadline_s = seconds_of(q.m_deadline.period);
+  e.liveliness = static_cast<int>(q.m_liveliness.kind);
+  e.lease_s = seconds_of(q.m_liveliness.lease_duration);
+  e.exclusive_ownership = q.m_ownership.kind == EXCLUSIVE_OWNERSHIP_QOS;
+  for (auto r : q.representation.m_value) e.representations.push_back(static_cast<std::int16_t>(r));
+  return e;
+}
+
+template <typename Guid>
+std::string text_of(const Guid& g) {
+  std::ostringstream o;
+  o << g;
+  return o.str();
+}
 }  // namespace
+
+// Discovery data of every remote endpoint, checked against ours on its topic.
+class DiscoveryListener : public DomainParticipantListener {
+ public:
+  explicit DiscoveryListener(Diagnostics& d) : diagnostics_(d) {}
+
+  void add_local(const std::string& topic, const std::string& type, bool is_reader, const EndpointQos& qos) {
+    std::vector<Remote> known;
+    {
+      std::lock_guard lock(mutex_);
+      local_.push_back({topic, type, is_reader, qos});
+      known = remote_;
+    }
+    // Peers discovered before this endpoint existed.
+    for (const Remote& r : known)
+      if (r.topic == topic) check(r.topic, r.type, r.is_reader, r.qos, r.guid, false);
+  }
+
+  void on_participant_discovery(DomainParticipant*,
+                                eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+    try {
+      std::lock_guard lock(mutex_);
+      names_[text_of(info.info.m_guid.guidPrefix)] = info.info.m_participantName.to_string();
+    } catch (...) {
+    }
+  }
+  void on_subscriber_discovery(DomainParticipant*, eprosima::fastrtps::rtps::ReaderDiscoveryInfo&& info) override {
+    if (info.status == eprosima::fastrtps::rtps::ReaderDiscoveryInfo::REMOVED_READER) return;
+    check(info.info.topicName().to_string(), info.info.typeName().to_string(), true, summary(info.info.m_qos),
+          info.info.guid());
+  }
+  void on_publisher_discovery(DomainParticipant*, eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
+    if (info.status == eprosima::fastrtps::rtps::WriterDiscoveryInfo::REMOVED_WRITER) return;
+    check(info.info.topicName().to_string(), info.info.typeName().to_string(), false, summary(info.info.m_qos),
+          info.info.guid());
+  }
+
+ private:
+  struct Local {
+    std::string topic, type;
+    bool is_reader;
+    EndpointQos qos;
+  };
+
+  // DDS thread: never throws.
+  void check(const std::string& topic, const std::string& type, bool remote_is_reader, const EndpointQos& remote,
+             const eprosima::fastrtps::rtps::GUID_t& guid, bool remember = true) noexcept {
+    try {
+      std::vector<std::string> problems;
+      {
+        std::lock_guard lock(mutex_);
+        if (remember) remote_.push_back({topic, type, remote_is_reader, remote, guid});
+        const std::string prefix = text_of(guid.guidPrefix);
+        const auto name = names_.find(prefix);
+        const std::string peer = "peer " + text_of(guid) +
+                                 (name != names_.end() && !name->second.empty() ? " ('" + name->second + "')" : "");
+        for (const Local& l : local_) {
+          if (l.topic != topic || l.is_reader == remote_is_reader) continue;
+          const char* ours = l.is_reader ? "our reader" : "our writer";
+          const char* theirs = remote_is_reader ? "reads" : "writes";
+          if (l.type != type) {
+            problems.push_back("type mismatch on " + topic + ": " + peer + " " + theirs + " " + type + ", " + ours +
+                               " uses " + l.type + " (no match; check the message package and version)");
+            continue;
+          }
+          // Fast DDS 2.9 leaves DATA_REPRESENTATION out of its discovery data, so a
+          // peer takes our readers for XCDR1-only and an XCDR2 writer never sends,
+          // although Fast DDS reports the writer matched.
+          if (l.is_reader && !remote.representations.empty() && remote.representations.front() == 2)
+            problems.push_back("unreachable writer on " + topic + ": " + peer +
+                               " writes XCDR2 only; Fast DDS 2.9 cannot announce that our reader accepts XCDR2, so "
+                               "the peer will not send (configure its writer for XCDR1, as ROS 2's rmw "
+                               "implementations do; confgate decodes either)");
+          const auto policies =
+              l.is_reader ? incompatible_policies(remote, l.qos) : incompatible_policies(l.qos, remote);
+          for (const auto& policy : policies)
+            problems.push_back(
+                std::string("incompatible QoS on ") + topic + ": " + peer +
+                (l.is_reader ? " offers less than our reader requests" : " requests more than our writer offers") +
+                " (policy " + policy + "); the endpoints do not match");
+        }
+      }
+      for (const auto& p : problems) diagnostics_.report(topic, p);
+    } catch (...) {
+    }
+  }
+
+  struct Remote {
+    std::string topic, type;
+    bool is_reader;
+    EndpointQos qos;
+    eprosima::fastrtps::rtps::GUID_t guid;
+  };
+
+  Diagnostics& diagnostics_;
+  std::mutex mutex_;
+  std::vector<Local> local_;
+  std::vector<Remote> remote_;  // bounded by the peers' endpoints
+  std::map<std::string, std::string> names_;
+};
 
 Participant::Participant(const std::string& name, const DdsSettings& settings) {
   DomainParticipantQos qos = PARTICIPANT_QOS_DEFAULT;
@@ -129,7 +259,9 @@ Participant::Participant(const std::string& name, const DdsSettings& settings) {
     const eprosima::fastrtps::rtps::PropertyPolicy security = security_properties(security_);
     for (const auto& property : security.properties()) qos.properties().properties().push_back(property);
   }
-  participant_ = factory->create_participant(settings.domain, qos);
+  listener_ = std::make_unique<DiscoveryListener>(diagnostics_);
+  // Only discovery callbacks: every other status goes to the endpoints' own listeners.
+  participant_ = factory->create_participant(settings.domain, qos, listener_.get(), StatusMask::none());
   if (participant_ == nullptr)
     throw std::runtime_error(
         "Fast DDS refused to create participant '" + name + "' on domain " + std::to_string(settings.domain) +
@@ -145,8 +277,14 @@ Participant::Participant(const std::string& name, const DdsSettings& settings) {
 
 Participant::~Participant() {
   if (participant_ == nullptr) return;
+  participant_->set_listener(nullptr);
   participant_->delete_contained_entities();
   DomainParticipantFactory::get_instance()->delete_participant(participant_);
+}
+
+void Participant::register_endpoint(const std::string& topic, const std::string& type_name, bool is_reader,
+                                    const EndpointQos& qos) {
+  listener_->add_local(topic, type_name, is_reader, qos);
 }
 
 std::string Participant::refusal_hint(const std::string& topic, const char* what) const {

@@ -44,7 +44,10 @@ ReplayOutcome run_replay(const ReplayInput& input, PluginLoader& loader, const G
     for (std::size_t r : rows_of_stream[s]) {
       const Sample sample = sample_of_row(input, r);
       // Replay's only clock is the capture stamp (staleness never applies).
-      GateOutput o = core.on_sample(sample, {sample.stamp, std::numeric_limits<double>::quiet_NaN()});
+      const GateClock clock{sample.stamp, std::numeric_limits<double>::quiet_NaN()};
+      const bool empty_frame = !input.no_detection.empty() && input.no_detection[r];
+      GateOutput o =
+          empty_frame ? core.on_no_detection(sample.sequence, sample.stamp, clock) : core.on_sample(sample, clock);
       escalator.apply(o, sample.stamp);
       out.decisions[r] = o.decision;
       if (o.judged) {

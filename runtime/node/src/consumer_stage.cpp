@@ -24,6 +24,7 @@ dds::QosTiming command_timing(const ConsumerStage& s) {
 
 Consumer::Consumer(const ConsumerStage& s, dds::Participant& p)
     : stage_(s),
+      participant_(p),
       reader_(p, dds::ros_topic(s.ns, "heading_command"), dds::QosKind::kReliable, command_timing(s),
               [this](const HeadingCommand& c) { on_command(c); }) {
   latencies_.reserve(1 << 20);
@@ -174,7 +175,6 @@ nlohmann::ordered_json Consumer::report() {
   o["safe_seconds"] = num(safe_seconds_);
   o["safe_commands"] = safe_commands_;
   o["recoveries"] = recoveries_;
-  o["deadline_misses"] = reader_.deadline_misses();
   o["command_writers"] = reader_.distinct_writers();
   o["matched_command_writers"] = reader_.matched_writer_count();
   o["max_command_writers"] = max_command_writers_;
@@ -188,6 +188,10 @@ nlohmann::ordered_json Consumer::report() {
       num(tracking_samples_ ? tracking_error_sum_ / static_cast<double>(tracking_samples_) : kNaN);
   o["safe_events"] = list(safe_events_);
   o["recovery_events"] = list(recovery_events_);
+  const std::string topic = dds::ros_topic(stage_.ns, "heading_command");
+  o["dds_diagnostics"] = {{"count", participant_.diagnostics().count(topic)},
+                          {"last", participant_.diagnostics().last({topic})}};
+  o["last_error"] = participant_.diagnostics().last({topic});
   return o;
 }
 

@@ -49,6 +49,7 @@ class Consumer {
 
   std::vector<LoggedCommand> log_;
   ConsumerStage stage_;
+  dds::Participant& participant_;
   std::mutex mutex_;
   dds::Reader<confgate_msgs::msg::HeadingCommand, confgate_msgs::msg::HeadingCommandPubSubType> reader_;
   std::vector<double> latencies_;

@@ -17,6 +17,8 @@ using confgate_msgs::msg::GateStatus;
 using confgate_msgs::msg::GateStatusPubSubType;
 using confgate_msgs::msg::HeadingCommand;
 using confgate_msgs::msg::HeadingCommandPubSubType;
+using vision_msgs::msg::Detection2DArray;
+using vision_msgs::msg::Detection2DArrayPubSubType;
 namespace status_health = confgate_msgs::msg::GateStatus_Constants;
 
 namespace {
@@ -54,7 +56,7 @@ struct Gate::Stream {
   // DDS thread -> worker.
   std::mutex queue_mutex;
   std::condition_variable queue_cv;
-  std::array<Detection, 32> queue;
+  std::array<InputFrame, 32> queue;
   std::size_t head = 0, count = 0;
   bool quit = false;
   std::thread worker;
@@ -69,11 +71,38 @@ struct Gate::Stream {
   std::vector<std::string> extra_writer_guids;  // every GUID ever seen beyond the first writer
   std::size_t input_writers = 0, max_input_writers = 0;
   Clock::time_point last_watchdog_hold;
+  std::string input_topic;
+  std::vector<std::string> topics;              // every topic of the stream, for diagnostics
+  std::atomic<std::uint64_t> vision_frames{0};  // Detection2DArray messages: their sequence numbers
   // Last: destroyed first, so no callback runs into a half-destroyed stream.
   std::unique_ptr<dds::Reader<Detection, DetectionPubSubType>> detections;
+  std::unique_ptr<dds::Reader<Detection2DArray, Detection2DArrayPubSubType>> vision_detections;
+  std::vector<std::string> input_writer_guids() const {
+    return detections ? detections->matched_writer_guids() : vision_detections->matched_writer_guids();
+  }
 };
 
-Gate::Gate(const GateStage& s, runtime::PluginLoader& loader, dds::Participant& p, bool camera_in_process) : stage_(s) {
+namespace {
+Gate::InputFrame frame_of(const Detection& d) noexcept {
+  Gate::InputFrame f;
+  runtime::Sample& sample = f.sample;
+  sample.sequence = d.sequence_number();
+  sample.stamp = seconds(d.header().stamp());
+  sample.cx = d.cx();
+  sample.cy = d.cy();
+  sample.area = d.area();
+  sample.aspect_ratio = d.aspect_ratio();
+  sample.score = d.score();
+  // A stock ROS 2 publisher leaves prediction at 0.0 and has_prediction false:
+  // that is "predict it", never a heading of 0 deg.
+  sample.prediction = d.has_prediction() ? d.prediction() : kNaN;
+  sample.ground_truth = d.ground_truth();
+  return f;
+}
+}  // namespace
+
+Gate::Gate(const GateStage& s, runtime::PluginLoader& loader, dds::Participant& p, bool camera_in_process)
+    : stage_(s), participant_(p) {
   runtime::GateConfig config = s.config.empty() ? runtime::default_gate_config() : runtime::read_gate_config(s.config);
   if (s.debounce_frames) config.debounce_frames = *s.debounce_frames;
   // Offered (writer) deadlines must not exceed requested (reader) ones: the
@@ -116,13 +145,34 @@ Gate::Gate(const GateStage& s, runtime::PluginLoader& loader, dds::Participant& 
     const bool threaded =
         s.isolation == "thread" || (s.isolation == "auto" && (s.namespaces.size() > 1 || camera_in_process));
     if (threaded) raw->worker = std::thread([this, raw] { work(*raw); });
-    st->detections = std::make_unique<dds::Reader<Detection, DetectionPubSubType>>(
-        p, dds::ros_topic(ns, "detections"), dds::QosKind::kSensor, sensor, [this, raw, threaded](const Detection& d) {
-          if (threaded)
-            enqueue(*raw, d);
-          else
-            gate_one(*raw, d);
-        });
+    const auto deliver = [this, raw, threaded](const InputFrame& f) {
+      if (threaded)
+        enqueue(*raw, f);
+      else
+        gate_one(*raw, f);
+    };
+    raw->topics = {dds::ros_topic(ns, "heading_command"), dds::ros_topic(ns, "gate_status")};
+    if (s.input == GateStage::Input::kVisionMsgs) {
+      raw->input_topic = dds::ros_topic(ns, "detections_2d");
+      raw->topics.push_back(raw->input_topic);
+      const VisionInput vision = s.vision;
+      st->vision_detections = std::make_unique<dds::Reader<Detection2DArray, Detection2DArrayPubSubType>>(
+          p, raw->input_topic, dds::QosKind::kSensor, sensor, [raw, deliver, vision](const Detection2DArray& a) {
+            InputFrame f;
+            const std::uint64_t sequence = ++raw->vision_frames;
+            if (!select_detection(a, vision, sequence, f.sample)) {
+              f.no_detection = true;
+              f.sample.sequence = sequence;
+              f.sample.stamp = seconds(a.header().stamp());
+            }
+            deliver(f);
+          });
+    } else {
+      raw->input_topic = dds::ros_topic(ns, "detections");
+      raw->topics.push_back(raw->input_topic);
+      st->detections = std::make_unique<dds::Reader<Detection, DetectionPubSubType>>(
+          p, raw->input_topic, dds::QosKind::kSensor, sensor, [deliver](const Detection& d) { deliver(frame_of(d)); });
+    }
     streams_.push_back(std::move(st));
   }
 }
@@ -144,7 +194,10 @@ bool Gate::stuck_on_dds_thread() {
 }
 
 Gate::~Gate() {
-  for (auto& s : streams_) s->detections.reset();
+  for (auto& s : streams_) {
+    s->detections.reset();
+    s->vision_detections.reset();
+  }
   for (auto& s : streams_) {
     {
       std::lock_guard lock(s->queue_mutex);
@@ -167,21 +220,21 @@ Gate::~Gate() {
 }
 
 // DDS thread: copy into the stream's queue and return; never runs a plugin.
-void Gate::enqueue(Stream& s, const Detection& d) noexcept {
+void Gate::enqueue(Stream& s, const InputFrame& d) noexcept {
   {
     std::lock_guard lock(s.queue_mutex);
     if (s.count == s.queue.size()) {
       ++s.busy_rejected;  // the worker is far behind (a slow or hung plugin)
       return;
     }
-    s.queue[(s.head + s.count) % s.queue.size()] = d;  // strings reuse their capacity
+    s.queue[(s.head + s.count) % s.queue.size()] = d;
     ++s.count;
   }
   s.queue_cv.notify_one();
 }
 
 void Gate::work(Stream& s) noexcept {
-  Detection current;
+  InputFrame current;
   for (;;) {
     {
       std::unique_lock lock(s.queue_mutex);
@@ -195,25 +248,15 @@ void Gate::work(Stream& s) noexcept {
   }
 }
 
-void Gate::gate_one(Stream& s, const Detection& d) noexcept {
+void Gate::gate_one(Stream& s, const InputFrame& f) noexcept {
   std::lock_guard core_lock(s.core_mutex);
-  s.busy_sequence = d.sequence_number();
+  const runtime::Sample& sample = f.sample;
+  s.busy_sequence = sample.sequence;
   s.busy_since_ns = now_ns();
-  runtime::Sample sample;
-  sample.sequence = d.sequence_number();
-  sample.stamp = seconds(d.header().stamp());
-  sample.cx = d.cx();
-  sample.cy = d.cy();
-  sample.area = d.area();
-  sample.aspect_ratio = d.aspect_ratio();
-  sample.score = d.score();
-  // A stock ROS 2 publisher leaves prediction at 0.0 and has_prediction false:
-  // that is "predict it", never a heading of 0 deg.
-  sample.prediction = d.has_prediction() ? d.prediction() : kNaN;
-  sample.ground_truth = d.ground_truth();
   runtime::GateCore& core = *s.core;
   const runtime::GateClock now = clock_now();
-  runtime::GateOutput out = core.on_sample(sample, now);  // the plugins run here
+  runtime::GateOutput out = f.no_detection ? core.on_no_detection(sample.sequence, sample.stamp, now)
+                                           : core.on_sample(sample, now);  // the plugins run here
   s.core_rejected = core.counters().rejected;
   if (out.decision.fault != runtime::PluginFault::kNone) ++s.faults_seen;
   if (out.judged && out.decision.has_command)
@@ -301,7 +344,7 @@ void Gate::watch() {
 
 // A second writer on the input: a second camera, a replayed bag, or an intruder.
 void Gate::check_input_writers(Stream& s) {
-  const std::vector<std::string> guids = s.detections->matched_writer_guids();
+  const std::vector<std::string> guids = s.input_writer_guids();
   s.input_writers = guids.size();
   s.max_input_writers = std::max(s.max_input_writers, guids.size());
   for (std::size_t i = 1; i < guids.size(); ++i) {
@@ -311,11 +354,11 @@ void Gate::check_input_writers(Stream& s) {
     std::fprintf(
         stderr,
         "confgate node: WARN: %zu writers on %s (first %s, now also %s): detections from all are gated as one stream\n",
-        guids.size(), dds::ros_topic(s.ns, "detections").c_str(), guids[0].c_str(), guids[i].c_str());
+        guids.size(), s.input_topic.c_str(), guids[0].c_str(), guids[i].c_str());
   }
-  s.writer_warning = guids.size() > 1 ? std::to_string(guids.size()) + " writers on " +
-                                            dds::ros_topic(s.ns, "detections") + ", e.g. " + guids.back()
-                                      : std::string();
+  s.writer_warning = guids.size() > 1
+                         ? std::to_string(guids.size()) + " writers on " + s.input_topic + ", e.g. " + guids.back()
+                         : std::string();
 }
 
 void Gate::tick() {
@@ -358,6 +401,8 @@ void Gate::tick() {
       health = status_health::WARN;
     s.faults_at_last_tick = faults;
     if (!s.hung && !s.writer_warning.empty()) error = s.writer_warning;
+    // A peer that cannot match is the likeliest reason for a silent stream: say so.
+    if (error.empty()) error = participant_.diagnostics().last(s.topics);
     st.health(health);
     st.last_error(error);
     st.executed(s.executed);
@@ -411,6 +456,27 @@ nlohmann::ordered_json Gate::report() {
     o["input_writers"] = s.input_writers;
     o["max_input_writers"] = s.max_input_writers;
     o["extra_input_writer_guids"] = s.extra_writer_guids;
+    o["input"] = stage_.input == GateStage::Input::kVisionMsgs ? "vision_msgs" : "confgate";
+    {
+      // Per input type and process (every stream of this node reading it).
+      const dds::PayloadCounters& pc = stage_.input == GateStage::Input::kVisionMsgs
+                                           ? dds::RosType<Detection2DArrayPubSubType>::counters()
+                                           : dds::RosType<DetectionPubSubType>::counters();
+      const char* problem = pc.last_problem.load();
+      o["input_payloads"] = {{"xcdr1", pc.xcdr1.load()},
+                             {"xcdr2", pc.xcdr2.load()},
+                             {"undecodable", pc.undecodable.load()},
+                             {"last_problem", problem ? problem : ""}};
+    }
+    o["input_topic"] = s.input_topic;
+    {
+      nlohmann::ordered_json diagnostics = nlohmann::ordered_json::object();
+      std::uint64_t count = 0;
+      for (const auto& topic : s.topics) count += participant_.diagnostics().count(topic);
+      diagnostics["count"] = count;
+      diagnostics["last"] = participant_.diagnostics().last(s.topics);
+      o["dds_diagnostics"] = diagnostics;
+    }
     {
       std::lock_guard publish_lock(s.publish_mutex);
       nlohmann::ordered_json by_reason = nlohmann::ordered_json::object();
@@ -442,6 +508,7 @@ nlohmann::ordered_json Gate::report() {
                             {"policy_threw", f.policy_threw},  {"policy_non_finite", f.policy_non_finite},
                             {"predictor", c.predictor_faults}, {"frames", c.fault_frames}};
       o["stale_commands"] = c.stale_outputs;
+      o["no_detection_frames"] = c.no_detection;
       o["source_restarts"] = c.source_restarts;
       o["first_sequence"] = c.first_sequence;
       o["stale_events"] = list(core.stale_events());
@@ -449,7 +516,7 @@ nlohmann::ordered_json Gate::report() {
       o["exec_frac"] = num(m.exec_frac.value_or(kNaN));
       o["mae_issued"] = num(m.mae_issued.value_or(kNaN));
       o["mae_pred"] = num(m.mae_pred.value_or(kNaN));
-      o["last_error"] = core.last_error();
+      o["last_error"] = core.last_error().empty() ? participant_.diagnostics().last(s.topics) : core.last_error();
     }
     out.push_back(std::move(o));
   }

@@ -43,6 +43,7 @@
 #include "confgate_msgs/msg/GateStatusPubSubTypes.h"
 #include "confgate_msgs/msg/HeadingCommandPubSubTypes.h"
 #include "stage_support.hpp"
+#include "vision_msgs/msg/Detection2DArrayPubSubTypes.h"
 
 namespace confgate::node {
 
@@ -52,6 +53,13 @@ inline constexpr int kCommandHistory = 100;
 
 class Gate {
  public:
+  /// One input frame as the worker gates it (copied from the DDS sample on
+  /// the DDS thread: no strings, no allocation).
+  struct InputFrame {
+    runtime::Sample sample;
+    bool no_detection = false;  // vision_msgs input: nothing of the tracked class in the frame
+  };
+
   /// camera_in_process: a camera stage shares this participant (auto isolation then uses threads).
   Gate(const GateStage& s, runtime::PluginLoader& loader, dds::Participant& p, bool camera_in_process);
   ~Gate();
@@ -74,9 +82,9 @@ class Gate {
 
  private:
   struct Stream;
-  void enqueue(Stream& s, const confgate_msgs::msg::Detection& d) noexcept;
+  void enqueue(Stream& s, const InputFrame& f) noexcept;
   void work(Stream& s) noexcept;
-  void gate_one(Stream& s, const confgate_msgs::msg::Detection& d) noexcept;
+  void gate_one(Stream& s, const InputFrame& f) noexcept;
   // Caller holds s.publish_mutex.
   void publish(Stream& s, runtime::GateOutput& out, double steady_now,
                std::span<const sdk::ProxyVerdict> verdicts = {}) noexcept;
@@ -85,6 +93,7 @@ class Gate {
   bool finishes_within_budget(Stream& s) const;
 
   GateStage stage_;
+  dds::Participant& participant_;
   std::vector<std::unique_ptr<Stream>> streams_;
 };
 

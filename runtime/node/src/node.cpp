@@ -12,6 +12,7 @@
 #include "confgate/core/loader.hpp"
 #include "confgate/dds/participant.hpp"
 #include "confgate/io/csv.hpp"
+#include "confgate/node/recorder.hpp"
 #include "consumer_stage.hpp"
 #include "gate_stage.hpp"
 #include "stage_support.hpp"
@@ -21,7 +22,11 @@ using namespace detail;
 
 std::string run_node(const NodeConfig& config, const std::atomic<bool>& stop) {
   runtime::PluginLoader loader(runtime::PluginLoader::default_search_path());
+  // Outlives the participant: DDS threads write to it until their endpoints are gone.
+  std::unique_ptr<Recorder> recorder;
+  if (!config.record.empty()) recorder = std::make_unique<Recorder>(config.record, config.record_compression);
   dds::Participant participant(config.name, config.dds);
+  participant.set_tap(recorder.get());
   std::unique_ptr<Gate> gate;
   std::unique_ptr<Consumer> consumer;
   std::unique_ptr<Camera> camera;
@@ -70,6 +75,9 @@ std::string run_node(const NodeConfig& config, const std::atomic<bool>& stop) {
   if (camera) o["camera"] = camera->report();
   if (gate) o["gate"] = gate->report();
   if (consumer) o["consumer"] = consumer->report();
+  if (recorder)
+    o["record"] = {
+        {"file", recorder->file().string()}, {"messages", recorder->recorded()}, {"failed", recorder->failed()}};
   if (const dds::ImpairmentCounters* c = participant.impairment_counters())
     o["impairment"] = {{"sent", c->sent.load()},
                        {"send_dropped", c->send_dropped.load()},
@@ -85,6 +93,7 @@ std::string run_node(const NodeConfig& config, const std::atomic<bool>& stop) {
     w.commit();
   }
   if (stuck || (gate && gate->stuck_on_dds_thread())) {
+    if (recorder) recorder->close();  // a complete file, even now
     // A plugin never returned on a DDS thread (isolation inline): tearing
     // down DDS would wait for it forever. The report is written; end here.
     std::fprintf(stderr, "confgate node: a plugin is still running on a DDS thread; exiting without DDS teardown\n");
@@ -92,6 +101,11 @@ std::string run_node(const NodeConfig& config, const std::atomic<bool>& stop) {
     std::fflush(nullptr);
     std::_Exit(0);
   }
+  // Endpoints first, so no sample reaches the recorder while it finishes the file.
+  camera.reset();
+  consumer.reset();
+  gate.reset();
+  if (recorder) recorder->close();
   return report;
 }
 

@@ -88,7 +88,7 @@ NodeConfig read_node_config(const fs::path& file) {
     const YAML::Node n = root["node"];
     only(file, n, "node",
          {"name", "domain", "transport", "discovery_server", "interfaces", "profiles", "participant_profile",
-          "duration_s", "report", "impairment", "security", "camera", "gate", "consumer"});
+          "duration_s", "report", "impairment", "security", "camera", "gate", "consumer", "record"});
     NodeConfig c;
     if (n["name"]) c.name = get<std::string>(file, n["name"], "node.name", "a name");
     if (n["domain"]) c.dds.domain = static_cast<int>(yaml_integer(file, n["domain"], "node.domain", 0, 232));
@@ -151,6 +151,21 @@ NodeConfig read_node_config(const fs::path& file) {
     }
     if (n["duration_s"])
       c.duration_s = yaml_number(file, n["duration_s"], "node.duration_s", 0, 1e7, false, "s (0 = until stopped)");
+    if (const YAML::Node r = n["record"]) {
+      // record: run.mcap, or record: {file: run.mcap, compression: zstd|lz4|none}
+      // (yaml-cpp: assigning one Node to another writes through; hence no reassignment here.)
+      const YAML::Node f = r.IsMap() ? r["file"] : r;
+      if (r.IsMap()) {
+        only(file, r, "node.record", {"file", "compression"});
+        if (!f) throw InputError(file, yaml_line(r), "node.record.file", "missing: the MCAP file to write");
+        if (r["compression"]) {
+          const std::string comp = one_of(file, r["compression"], "node.record.compression", {"zstd", "lz4", "none"});
+          c.record_compression = comp == "none" ? "" : comp;
+        }
+      }
+      c.record = get<std::string>(file, f, "node.record", "an MCAP file name (e.g. run.mcap)");
+      if (c.record.is_relative()) c.record = file.parent_path() / c.record;
+    }
     if (n["report"]) {
       c.report = get<std::string>(file, n["report"], "node.report", "a file name");
       if (c.report.is_relative()) c.report = file.parent_path() / c.report;
@@ -183,8 +198,38 @@ NodeConfig read_node_config(const fs::path& file) {
       only(file, s, "node.gate",
            {"namespaces", "config", "debounce_frames", "predictor", "stale_timeout_s", "status_period_s",
             "plugin_budget_ms", "max_clock_skew_s", "max_sample_age_s", "isolation", "prediction_limit_deg",
-            "escalation", "command_ownership", "ownership_strength"});
+            "escalation", "command_ownership", "ownership_strength", "input", "vision_msgs"});
       GateStage g;
+      if (s["input"])
+        g.input = one_of(file, s["input"], "node.gate.input", {"confgate", "vision_msgs"}) == "vision_msgs"
+                      ? GateStage::Input::kVisionMsgs
+                      : GateStage::Input::kConfgate;
+      if (const YAML::Node v = s["vision_msgs"]) {
+        if (g.input != GateStage::Input::kVisionMsgs)
+          throw InputError(file, yaml_line(v), "node.gate.vision_msgs", "only means something with input: vision_msgs");
+        only(file, v, "node.gate.vision_msgs", {"image_width", "image_height", "class_id", "min_score"});
+        if (v["image_width"])
+          g.vision.image_width =
+              yaml_number(file, v["image_width"], "node.gate.vision_msgs.image_width", 0, 1e6, true, "px");
+        if (v["image_height"])
+          g.vision.image_height =
+              yaml_number(file, v["image_height"], "node.gate.vision_msgs.image_height", 0, 1e6, true, "px");
+        if (v["class_id"])
+          g.vision.class_id = get<std::string>(file, v["class_id"], "node.gate.vision_msgs.class_id", "a class name");
+        if (v["min_score"])
+          g.vision.min_score = yaml_number(file, v["min_score"], "node.gate.vision_msgs.min_score", 0, 1, false, "");
+      }
+      if (g.input == GateStage::Input::kVisionMsgs) {
+        // Detection2DArray carries boxes in pixels but not the image size.
+        if (!(g.vision.image_width > 0 && g.vision.image_height > 0))
+          throw InputError(file, yaml_line(s["input"]), "node.gate.vision_msgs",
+                           "input: vision_msgs needs vision_msgs: {image_width: PX, image_height: PX} (the camera's "
+                           "image size, to normalise the boxes)");
+        if (!s["predictor"])
+          throw InputError(file, yaml_line(s["input"]), "node.gate.predictor",
+                           "input: vision_msgs carries no heading prediction: set node.gate.predictor (e.g. {name: "
+                           "ann, model: default})");
+      }
       if (s["namespaces"]) {
         if (!s["namespaces"].IsSequence() || s["namespaces"].size() == 0)
           throw InputError(file, yaml_line(s["namespaces"]), "node.gate.namespaces", "expected a non-empty list");

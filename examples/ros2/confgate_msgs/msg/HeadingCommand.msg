@@ -13,6 +13,7 @@ uint8 REASON_ESCALATED=7
 uint8 REASON_NO_COMMAND_YET=8
 uint8 REASON_RECOVERING=9
 uint8 REASON_DEBOUNCING=10
+uint8 REASON_NO_DETECTION=11
 std_msgs/Header header     # stamp = the detection's capture time
 string stream_id
 uint64 sequence_number     # the detection's sequence number

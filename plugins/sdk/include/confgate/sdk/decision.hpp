@@ -24,6 +24,7 @@ enum class Reason : std::uint8_t {
   kNoCommandYet = 8,   // HOLD before the stream's first valid prediction: no heading to apply
   kRecovering = 9,     // SAFE: fresh passing frames, but fewer in a row than needed to leave SAFE
   kDebouncing = 10,    // HOLD: every proxy passed, but fewer frames in a row than debounce_frames
+  kNoDetection = 11,   // HOLD: a frame arrived without the tracked object in it: last command repeated
   kCount
 };
 
@@ -55,6 +56,8 @@ inline constexpr const char* reason_name(Reason reason) noexcept {
       return "RECOVERING";
     case Reason::kDebouncing:
       return "DEBOUNCING";
+    case Reason::kNoDetection:
+      return "NO_DETECTION";
     case Reason::kCount:
       break;
   }

@@ -55,6 +55,7 @@ struct GateOutput {
 struct GateCounters {
   std::uint64_t received = 0, accepted = 0, rejected = 0, skipped_sequences = 0, source_restarts = 0;
   std::uint64_t predictor_faults = 0, fault_frames = 0, stale_outputs = 0;
+  std::uint64_t no_detection = 0;  // frames accepted without the tracked object in them
   std::array<std::uint64_t, static_cast<std::size_t>(SampleRejection::kCount)> rejected_by{};
   std::uint64_t first_sequence = 0;
 };
@@ -66,6 +67,11 @@ class GateCore {
 
   /// A sample arrived at `now`. Never throws.
   GateOutput on_sample(const Sample& sample, const GateClock& now) noexcept;
+  /// A frame arrived without the tracked object in it (a detector's empty
+  /// result): only its stamp and sequence are checked. The stream is alive,
+  /// nothing is judged, the last command is held with reason NO_DETECTION.
+  /// Never throws.
+  GateOutput on_no_detection(std::uint64_t sequence, double stamp, const GateClock& now) noexcept;
   /// No sample: a STALE hold when the stream is stale at `now` (after its
   /// first sample); nothing otherwise.
   std::optional<GateOutput> on_idle(const GateClock& now) noexcept;
@@ -86,6 +92,8 @@ class GateCore {
 
  private:
   GateOutput reject(const SampleCheck& check, const Sample& sample) noexcept;
+  // The stream is alive with this sample: order, staleness, counters.
+  void accept(const Sample& sample, const GateClock& now) noexcept;
   void note_error(std::string message) noexcept;
 
   DecisionEngine engine_;

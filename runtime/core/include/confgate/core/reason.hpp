@@ -17,8 +17,9 @@ using sdk::reason_name;
 /// Built on a fresh detection that the proxies judged: the only commands
 /// that may reset a vehicle's command deadline or end its safe behaviour.
 inline constexpr bool built_on_fresh_perception(Action action, Reason reason) noexcept {
-  return action != Action::kSafe && (reason == Reason::kExecuted || reason == Reason::kProxyFailed ||
-                                     reason == Reason::kNotReady || reason == Reason::kDebouncing);
+  return action != Action::kSafe &&
+         (reason == Reason::kExecuted || reason == Reason::kProxyFailed || reason == Reason::kNotReady ||
+          reason == Reason::kDebouncing || reason == Reason::kNoDetection);
 }
 
 }  // namespace confgate::runtime

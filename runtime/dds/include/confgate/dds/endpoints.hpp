@@ -11,9 +11,9 @@
 #include <string>
 #include <vector>
 
-#include <fastdds/dds/core/status/DeadlineMissedStatus.hpp>
 #include <fastdds/dds/core/status/SubscriptionMatchedStatus.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
@@ -24,12 +24,16 @@
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
 #include "confgate/dds/participant.hpp"
+#include "confgate/dds/ros_type.hpp"
 
 namespace confgate::dds {
 
 /// sensor: ROS 2 sensor-data profile (best effort, volatile, keep last 5);
 /// reliable: ROS 2 default profile (reliable, volatile, keep last 10).
-/// Both carry DEADLINE and automatic LIVELINESS with the given periods.
+/// Writers offer DEADLINE and automatic LIVELINESS with the given periods;
+/// readers request neither (stock ROS 2 writers offer both infinite, and a
+/// reader requesting less than infinite would never match them): the
+/// stages time staleness themselves. Readers accept XCDR1 and XCDR2.
 enum class QosKind { kSensor, kReliable };
 
 struct QosTiming {
@@ -47,20 +51,69 @@ struct QosTiming {
 
 eprosima::fastdds::dds::DataWriterQos writer_qos(QosKind kind, const QosTiming& timing);
 eprosima::fastdds::dds::DataReaderQos reader_qos(QosKind kind, const QosTiming& timing);
+EndpointQos endpoint_qos(const eprosima::fastdds::dds::DataWriterQos& q);
+EndpointQos endpoint_qos(const eprosima::fastdds::dds::DataReaderQos& q);
+/// "DURABILITY" for DURABILITY_QOS_POLICY_ID, and so on.
+const char* qos_policy_name(eprosima::fastdds::dds::QosPolicyId_t id) noexcept;
+/// "prefix|entity" of a DDS GUID, as Fast DDS prints it.
+std::string guid_text(const eprosima::fastrtps::rtps::GUID_t& guid);
+
+/// Serializes `sample` (XCDR1, as the writer sends it) for the tap. Allocates:
+/// recording is opt-in. Never throws.
+template <typename PubSubType, typename T>
+void tap_sample_as(SampleTap* tap, const std::string& topic, bool is_writer, const T& sample) noexcept {
+  try {
+    static thread_local RosType<PubSubType> type;
+    auto* data = const_cast<T*>(&sample);
+    eprosima::fastrtps::rtps::SerializedPayload_t payload(type.getSerializedSizeProvider(data)());
+    if (type.serialize(data, &payload)) tap->sample(topic, is_writer, payload.data, payload.length);
+  } catch (...) {  // the tap counts what it misses; DDS never sees an exception
+  }
+}
 
 template <typename T, typename PubSubType>
-class Writer {
+class Writer : private eprosima::fastdds::dds::DataWriterListener {
  public:
-  Writer(Participant& p, const std::string& topic, QosKind kind, const QosTiming& timing) {
-    auto& t = p.topic(topic, eprosima::fastdds::dds::TypeSupport(new PubSubType()));
-    writer_ = p.publisher().create_datawriter(&t, writer_qos(kind, timing));
+  Writer(Participant& p, const std::string& topic, QosKind kind, const QosTiming& timing)
+      : diagnostics_(p.diagnostics()), topic_(topic) {
+    auto& t = p.topic(topic, eprosima::fastdds::dds::TypeSupport(new RosType<PubSubType>()));
+    const auto qos = writer_qos(kind, timing);
+    writer_ = p.publisher().create_datawriter(&t, qos, this, incompatible_qos_mask());
     if (writer_ == nullptr)
       throw std::runtime_error("cannot create a DDS writer on " + topic + p.refusal_hint(topic, "publishing"));
+    p.register_endpoint(topic, t.get_type_name(), false, endpoint_qos(qos));
+    tap_ = p.tap();
+    if (tap_) tap_->declare(topic, t.get_type_name(), true, endpoint_qos(qos), qos.history().depth);
   }
-  bool write(T& sample) noexcept { return writer_->write(&sample); }
+  ~Writer() override {
+    if (writer_) writer_->set_listener(nullptr);
+  }
+  Writer(const Writer&) = delete;
+  Writer& operator=(const Writer&) = delete;
+  bool write(T& sample) noexcept {
+    const bool ok = writer_->write(&sample);
+    if (tap_ && ok) tap_sample_as<PubSubType>(tap_, topic_, true, sample);
+    return ok;
+  }
   eprosima::fastdds::dds::DataWriter& get() noexcept { return *writer_; }
 
  private:
+  static eprosima::fastdds::dds::StatusMask incompatible_qos_mask() {
+    return eprosima::fastdds::dds::StatusMask::offered_incompatible_qos();
+  }
+  // Fast DDS's own verdict (also for policies discovery analysis does not model).
+  void on_offered_incompatible_qos(eprosima::fastdds::dds::DataWriter*,
+                                   const eprosima::fastdds::dds::OfferedIncompatibleQosStatus& status) override {
+    try {
+      diagnostics_.report(topic_, "incompatible QoS on " + topic_ +
+                                      ": a reader requests more than our writer offers (" +
+                                      qos_policy_name(status.last_policy_id) + ", Fast DDS)");
+    } catch (...) {
+    }
+  }
+  Diagnostics& diagnostics_;
+  std::string topic_;
+  SampleTap* tap_ = nullptr;
   eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
 };
 
@@ -70,16 +123,18 @@ template <typename T, typename PubSubType>
 class Reader : private eprosima::fastdds::dds::DataReaderListener {
  public:
   using SampleCallback = std::function<void(const T&)>;
-  using DeadlineCallback = std::function<void()>;
 
-  Reader(Participant& p, const std::string& topic, QosKind kind, const QosTiming& timing, SampleCallback on_sample,
-         DeadlineCallback on_deadline = {})
-      : on_sample_(std::move(on_sample)), on_deadline_(std::move(on_deadline)) {
-    auto& t = p.topic(topic, eprosima::fastdds::dds::TypeSupport(new PubSubType()));
-    reader_ = p.subscriber().create_datareader(&t, reader_qos(kind, timing), this);
+  Reader(Participant& p, const std::string& topic, QosKind kind, const QosTiming& timing, SampleCallback on_sample)
+      : on_sample_(std::move(on_sample)), diagnostics_(p.diagnostics()), topic_(topic) {
+    auto& t = p.topic(topic, eprosima::fastdds::dds::TypeSupport(new RosType<PubSubType>()));
+    const auto qos = reader_qos(kind, timing);
+    reader_ = p.subscriber().create_datareader(&t, qos, this);
     if (reader_ == nullptr)
       throw std::runtime_error("cannot create a DDS reader on " + topic + p.refusal_hint(topic, "subscribing to"));
     subscriber_ = &p.subscriber();
+    p.register_endpoint(topic, t.get_type_name(), true, endpoint_qos(qos));
+    tap_ = p.tap();
+    if (tap_) tap_->declare(topic, t.get_type_name(), false, endpoint_qos(qos), qos.history().depth);
   }
   ~Reader() override {
     if (reader_) {
@@ -104,15 +159,13 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
   /// sequence numbers: on a reliable topic, samples written and never
   /// delivered (counted from the first sample seen of each writer).
   std::uint64_t sequence_gaps() const noexcept { return gaps_.load(); }
-  std::uint64_t deadline_misses() const noexcept { return deadlines_.load(); }
+  eprosima::fastdds::dds::DataReader& get() noexcept { return *reader_; }
   /// GUIDs of the writers matched right now ("prefix|entity"), in match order.
   std::vector<std::string> matched_writer_guids() const {
     std::lock_guard lock(match_mutex_);
     std::vector<std::string> out;
     for (const auto& h : matched_) {
-      std::ostringstream o;
-      o << eprosima::fastrtps::rtps::iHandle2GUID(h);
-      out.push_back(o.str());
+      out.push_back(guid_text(eprosima::fastrtps::rtps::iHandle2GUID(h)));
     }
     return out;
   }
@@ -132,26 +185,26 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
     }
     if (status.current_count_change < 0 && at != matched_.end()) matched_.erase(at);
   }
+  void on_requested_incompatible_qos(eprosima::fastdds::dds::DataReader*,
+                                     const eprosima::fastdds::dds::RequestedIncompatibleQosStatus& status) override {
+    try {
+      diagnostics_.report(topic_, "incompatible QoS on " + topic_ +
+                                      ": a writer offers less than our reader requests (" +
+                                      qos_policy_name(status.last_policy_id) + ", Fast DDS)");
+    } catch (...) {
+    }
+  }
   void on_data_available(eprosima::fastdds::dds::DataReader* reader) override {
     eprosima::fastdds::dds::SampleInfo info;
     while (reader->take_next_sample(&sample_, &info) == ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data) continue;
       note_writer(info.publication_handle, info.sample_identity.sequence_number().to64long());
+      if (tap_) tap_sample_as<PubSubType>(tap_, topic_, false, sample_);
       try {
         on_sample_(sample_);
       } catch (...) {
         ++errors_;
       }
-    }
-  }
-  void on_requested_deadline_missed(eprosima::fastdds::dds::DataReader*,
-                                    const eprosima::fastdds::dds::RequestedDeadlineMissedStatus&) override {
-    ++deadlines_;
-    if (!on_deadline_) return;
-    try {
-      on_deadline_();
-    } catch (...) {
-      ++errors_;
     }
   }
   void note_writer(const eprosima::fastdds::dds::InstanceHandle_t& h, std::uint64_t sequence) noexcept {
@@ -168,7 +221,9 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
     writer_count_ = n + 1;
   }
   SampleCallback on_sample_;
-  DeadlineCallback on_deadline_;
+  Diagnostics& diagnostics_;
+  std::string topic_;
+  SampleTap* tap_ = nullptr;
   std::array<eprosima::fastdds::dds::InstanceHandle_t, 16> writers_{};
   std::array<std::uint64_t, 16> last_sequence_{};
   std::atomic<std::uint64_t> gaps_{0};
@@ -176,7 +231,7 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
   T sample_;
-  std::atomic<std::uint64_t> errors_{0}, deadlines_{0};
+  std::atomic<std::uint64_t> errors_{0};
   mutable std::mutex match_mutex_;
   std::vector<eprosima::fastdds::dds::InstanceHandle_t> matched_;
 };

@@ -8,7 +8,9 @@
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 
+#include "confgate/dds/diagnostics.hpp"
 #include "confgate/dds/impaired_transport.hpp"
+#include "confgate/dds/sample_tap.hpp"
 #include "confgate/dds/security.hpp"
 
 namespace confgate::dds {
@@ -51,6 +53,8 @@ std::string ros_namespace_problem(const std::string& ns);
 /// host; otherwise why not (with the addresses it has).
 std::string local_interface_problem(const std::string& address);
 
+class DiscoveryListener;
+
 class Participant {
  public:
   /// Throws std::runtime_error if Fast DDS refuses the configuration.
@@ -69,7 +73,19 @@ class Participant {
   /// For error messages: why DDS may have refused an endpoint.
   std::string refusal_hint(const std::string& topic, const char* what) const;
 
+  /// Every endpoint confgate creates registers here, so discovery can say why
+  /// a peer's endpoint on the same topic does not match it.
+  void register_endpoint(const std::string& topic, const std::string& type_name, bool is_reader,
+                         const EndpointQos& qos);
+  Diagnostics& diagnostics() noexcept { return diagnostics_; }
+  /// Every endpoint created after this call copies its samples to `tap` (null: none).
+  void set_tap(SampleTap* tap) noexcept { tap_ = tap; }
+  SampleTap* tap() const noexcept { return tap_; }
+
  private:
+  Diagnostics diagnostics_;
+  SampleTap* tap_ = nullptr;
+  std::unique_ptr<DiscoveryListener> listener_;
   std::shared_ptr<ImpairmentCounters> impairment_counters_;
   SecuritySettings security_;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;

@@ -21,7 +21,10 @@ struct ReplayInput {
   std::vector<std::uint32_t> stream_of_row;  // index into streams
   std::vector<sdk::Observation> rows;
   std::vector<double> theta_gt;          // NaN when the file has no theta_gt column
-  std::vector<std::size_t> line_of_row;  // source line, for messages
+  std::vector<std::size_t> line_of_row;  // source line (a bag: message number), for messages
+  /// 1: a frame without the tracked object (a bag's empty Detection2DArray):
+  /// gated as NO_DETECTION. Empty: no such rows.
+  std::vector<std::uint8_t> no_detection;
   bool has_ground_truth = false;
   bool has_theta_hat = false;
   bool has_stamp = false;

@@ -49,6 +49,7 @@
 #include "confgate/core/escalation.hpp"
 #include "confgate/core/parameter_input.hpp"
 #include "confgate/dds/participant.hpp"
+#include "confgate/node/vision_input.hpp"
 
 namespace confgate::node {
 
@@ -71,6 +72,10 @@ struct CameraStage {
 
 struct GateStage {
   std::vector<std::string> namespaces{"uav1"};
+  /// confgate: confgate_msgs/Detection on rt/NS/detections; vision_msgs:
+  /// vision_msgs/Detection2DArray on rt/NS/detections_2d (see vision_input.hpp).
+  enum class Input { kConfgate, kVisionMsgs } input = Input::kConfgate;
+  VisionInput vision;
   std::filesystem::path config;                  // empty: default gate
   std::optional<std::uint32_t> debounce_frames;  // overrides the gate config's
   std::optional<PredictorSpec> predictor;
@@ -109,6 +114,9 @@ struct NodeConfig {
   dds::DdsSettings dds;
   double duration_s = 0.0;
   std::filesystem::path report;
+  /// node.record: MCAP file (rosbag2 layout) of every message published and received; empty: none.
+  std::filesystem::path record;
+  std::string record_compression = "zstd";  // "", "zstd" or "lz4"
   std::optional<CameraStage> camera;
   std::optional<GateStage> gate;
   std::optional<ConsumerStage> consumer;

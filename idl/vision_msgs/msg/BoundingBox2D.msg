@@ -1,0 +1,4 @@
+# An image box [px]: its centre (and rotation) and its full size.
+vision_msgs/Pose2D center
+float64 size_x
+float64 size_y

@@ -1,0 +1,31 @@
+// A rosbag2 recording (MCAP) as replay input: the confgate_msgs/Detection or
+// vision_msgs/Detection2DArray messages of one topic, in file order, as the
+// rows `confgate replay` gates (the same code path as a CSV).
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include "confgate/io/replay_input.hpp"
+#include "confgate/node/vision_input.hpp"
+
+namespace confgate::node {
+
+struct BagInputOptions {
+  /// The ROS topic to read ("/uav1/detections"); empty: the file's only
+  /// topic of a detection type.
+  std::string topic;
+  /// For Detection2DArray topics (the image size is not in the message).
+  VisionInput vision;
+};
+
+/// Throws runtime::InputError (file, message number, what) for an unknown
+/// or ambiguous topic, a message that does not decode, or a
+/// Detection2DArray topic without an image size; io::mcap::FormatError for a
+/// malformed file.
+runtime::ReplayInput read_bag_replay_input(const std::filesystem::path& file, const BagInputOptions& options);
+
+/// True when `file` starts with the MCAP magic.
+bool is_mcap_file(const std::filesystem::path& file);
+
+}  // namespace confgate::node

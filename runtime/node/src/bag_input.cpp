@@ -1,0 +1,148 @@
+#include "confgate/node/bag_input.hpp"
+
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <set>
+
+#include "confgate/core/input_error.hpp"
+#include "confgate/dds/ros_type.hpp"
+#include "confgate/io/mcap.hpp"
+#include "confgate_msgs/msg/DetectionPubSubTypes.h"
+#include "vision_msgs/msg/Detection2DArrayPubSubTypes.h"
+
+namespace confgate::node {
+namespace {
+namespace mcap = io::mcap;
+constexpr const char* kDetection = "confgate_msgs/msg/Detection";
+constexpr const char* kDetection2DArray = "vision_msgs/msg/Detection2DArray";
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+template <typename PubSub, typename T>
+bool decode(const mcap::Bytes& data, T& out) {
+  static dds::RosType<PubSub> type;
+  eprosima::fastrtps::rtps::SerializedPayload_t payload(static_cast<std::uint32_t>(data.size()));
+  std::memcpy(payload.data, data.data(), data.size());
+  payload.length = static_cast<std::uint32_t>(data.size());
+  return type.deserialize(&payload, &out);
+}
+
+std::string type_of(const mcap::MessageView& m) {
+  return m.schema ? ros::full_message_name(m.schema->name) : std::string();
+}
+}  // namespace
+
+bool is_mcap_file(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  char magic[8] = {};
+  in.read(magic, 8);
+  return in.gcount() == 8 && std::memcmp(magic, "\x89MCAP0\r\n", 8) == 0;
+}
+
+runtime::ReplayInput read_bag_replay_input(const std::filesystem::path& file, const BagInputOptions& options) {
+  // Which topic: the one asked for, or the only one of a detection type.
+  std::set<std::string> candidates, all;
+  std::string topic = options.topic, type;
+  mcap::for_each_message(file, [&](const mcap::MessageView& m) {
+    all.insert(m.channel.topic);
+    const std::string t = type_of(m);
+    if (t == kDetection || t == kDetection2DArray) candidates.insert(m.channel.topic);
+  });
+  const auto listing = [](const std::set<std::string>& s) {
+    std::string out;
+    for (const auto& x : s) out += (out.empty() ? "" : ", ") + x;
+    return out.empty() ? std::string("none") : out;
+  };
+  if (topic.empty()) {
+    if (candidates.size() != 1)
+      throw runtime::InputError(
+          file, 0, "--topic",
+          candidates.empty() ? "no topic of type " + std::string(kDetection) + " or " + kDetection2DArray +
+                                   " in the bag (its topics: " + listing(all) + ")"
+                             : "several detection topics (" + listing(candidates) + "): choose one with --topic");
+    topic = *candidates.begin();
+  } else if (!candidates.count(topic)) {
+    throw runtime::InputError(file, 0, "--topic",
+                              "'" + topic + "' has no " + kDetection + " or " + kDetection2DArray +
+                                  " messages (detection topics: " + listing(candidates) +
+                                  "; all topics: " + listing(all) + ")");
+  }
+
+  runtime::ReplayInput input;
+  input.file = file;
+  input.has_stamp = true;
+  bool every_prediction = true;
+  std::size_t index = 0;
+  std::map<std::string, std::uint32_t> stream_index;
+  const auto stream_of = [&](const std::string& name) {
+    auto it = stream_index.find(name);
+    if (it == stream_index.end()) {
+      it = stream_index.emplace(name, static_cast<std::uint32_t>(input.streams.size())).first;
+      input.streams.push_back(name);
+    }
+    return it->second;
+  };
+  mcap::for_each_message(file, [&](const mcap::MessageView& m) {
+    if (m.channel.topic != topic) return;
+    ++index;
+    const std::string t = type_of(m);
+    sdk::Observation o;
+    double gt = kNaN;
+    bool empty_frame = false;
+    std::string stream = topic;
+    if (t == kDetection) {
+      confgate_msgs::msg::Detection d;
+      if (!decode<confgate_msgs::msg::DetectionPubSubType>(m.message.data, d))
+        throw runtime::InputError(file, index, topic, "message does not decode as " + std::string(kDetection));
+      o.frame = static_cast<std::int64_t>(d.sequence_number());
+      o.stamp = d.header().stamp().sec() + d.header().stamp().nanosec() * 1e-9;
+      o.cx = d.cx();
+      o.cy = d.cy();
+      o.area = d.area();
+      o.aspect_ratio = d.aspect_ratio();
+      o.score = d.score();
+      o.theta_hat = d.has_prediction() ? d.prediction() : kNaN;
+      every_prediction = every_prediction && d.has_prediction();
+      gt = d.ground_truth();
+      if (!d.stream_id().empty()) stream = d.stream_id();
+    } else {
+      if (!(options.vision.image_width > 0 && options.vision.image_height > 0))
+        throw runtime::InputError(file, index, "--image-width",
+                                  topic + " carries " + kDetection2DArray +
+                                      " (boxes in pixels): give the image size with --image-width and --image-height");
+      vision_msgs::msg::Detection2DArray a;
+      if (!decode<vision_msgs::msg::Detection2DArrayPubSubType>(m.message.data, a))
+        throw runtime::InputError(file, index, topic, "message does not decode as " + std::string(kDetection2DArray));
+      runtime::Sample s;
+      if (!select_detection(a, options.vision, index, s)) {
+        empty_frame = true;
+        s.sequence = index;
+        s.stamp = a.header().stamp().sec() + a.header().stamp().nanosec() * 1e-9;
+        s.cx = s.cy = 0.5;  // placeholders: the gate reads only stamp and sequence
+        s.area = 0.5;
+        s.aspect_ratio = 1.0;
+      }
+      o.frame = static_cast<std::int64_t>(index);
+      o.stamp = s.stamp;
+      o.cx = s.cx;
+      o.cy = s.cy;
+      o.area = s.area;
+      o.aspect_ratio = s.aspect_ratio;
+      o.score = s.score;
+      o.theta_hat = kNaN;
+      every_prediction = false;
+    }
+    input.rows.push_back(o);
+    input.theta_gt.push_back(gt);
+    input.has_ground_truth = input.has_ground_truth || std::isfinite(gt);
+    input.line_of_row.push_back(index);
+    input.stream_of_row.push_back(stream_of(stream));
+    input.no_detection.push_back(empty_frame ? 1 : 0);
+  });
+  if (input.rows.empty()) throw runtime::InputError(file, 0, topic, "no messages on this topic");
+  input.has_theta_hat = every_prediction;
+  return input;
+}
+
+}  // namespace confgate::node

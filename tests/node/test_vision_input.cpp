@@ -1,0 +1,79 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "confgate/node/vision_input.hpp"
+
+namespace {
+using confgate::node::select_detection;
+using confgate::node::VisionInput;
+
+vision_msgs::msg::Detection2D box(const char* cls, double score, double x, double y, double w, double h) {
+  vision_msgs::msg::Detection2D d;
+  vision_msgs::msg::ObjectHypothesisWithPose hyp;
+  hyp.hypothesis().class_id(cls);
+  hyp.hypothesis().score(score);
+  d.results().push_back(hyp);
+  d.bbox().center().position().x(x);
+  d.bbox().center().position().y(y);
+  d.bbox().size_x(w);
+  d.bbox().size_y(h);
+  return d;
+}
+
+TEST(VisionInput, PicksTheBestOfTheClassAndNormalisesByTheImage) {
+  vision_msgs::msg::Detection2DArray a;
+  a.header().stamp().sec(10);
+  a.header().stamp().nanosec(500000000);
+  a.detections().push_back(box("person", 0.99, 10, 10, 5, 5));
+  a.detections().push_back(box("ugv", 0.6, 100, 100, 10, 10));
+  a.detections().push_back(box("ugv", 0.8, 320, 120, 64, 32));  // this one
+  const VisionInput config{640, 480, "ugv", 0.0};
+  confgate::runtime::Sample s;
+  ASSERT_TRUE(select_detection(a, config, 7, s));
+  EXPECT_EQ(s.sequence, 7u);
+  EXPECT_DOUBLE_EQ(s.stamp, 10.5);
+  EXPECT_DOUBLE_EQ(s.cx, 0.5);                       // 320 / 640
+  EXPECT_DOUBLE_EQ(s.cy, 0.25);                      // 120 / 480
+  EXPECT_DOUBLE_EQ(s.area, 64.0 * 32.0 / 307200.0);  // box / image
+  EXPECT_DOUBLE_EQ(s.aspect_ratio, 0.5);             // height / width
+  EXPECT_DOUBLE_EQ(s.score, 0.8);
+  EXPECT_TRUE(std::isnan(s.prediction));  // the gate predicts
+}
+
+TEST(VisionInput, NothingOfTheClassOrAboveTheScoreIsNoDetection) {
+  vision_msgs::msg::Detection2DArray a;
+  a.detections().push_back(box("person", 0.99, 10, 10, 5, 5));
+  a.detections().push_back(box("ugv", 0.3, 10, 10, 5, 5));
+  confgate::runtime::Sample s;
+  EXPECT_FALSE(select_detection(a, VisionInput{640, 480, "ugv", 0.5}, 1, s));
+  EXPECT_FALSE(select_detection(vision_msgs::msg::Detection2DArray{}, VisionInput{640, 480, "", 0.0}, 1, s));
+  // Any class: the most confident box, whatever it is.
+  ASSERT_TRUE(select_detection(a, VisionInput{640, 480, "", 0.0}, 1, s));
+  EXPECT_DOUBLE_EQ(s.score, 0.99);
+}
+
+TEST(VisionInput, AHypothesisOfTheClassCountsAmongOthers) {
+  vision_msgs::msg::Detection2DArray a;
+  auto d = box("car", 0.9, 64, 48, 8, 8);
+  vision_msgs::msg::ObjectHypothesisWithPose ugv;
+  ugv.hypothesis().class_id("ugv");
+  ugv.hypothesis().score(0.4);
+  d.results().push_back(ugv);
+  a.detections().push_back(d);
+  confgate::runtime::Sample s;
+  ASSERT_TRUE(select_detection(a, VisionInput{640, 480, "ugv", 0.0}, 1, s));
+  EXPECT_DOUBLE_EQ(s.score, 0.4);
+  EXPECT_DOUBLE_EQ(s.cx, 0.1);
+}
+
+TEST(VisionInput, ADegenerateBoxIsPassedOnForTheGateToReject) {
+  vision_msgs::msg::Detection2DArray a;
+  a.detections().push_back(box("ugv", 0.9, 64, 48, 0, 8));
+  confgate::runtime::Sample s;
+  ASSERT_TRUE(select_detection(a, VisionInput{640, 480, "ugv", 0.0}, 1, s));
+  EXPECT_EQ(s.area, 0.0);                   // area_out_of_range at the gate
+  EXPECT_TRUE(std::isinf(s.aspect_ratio));  // non-finite at the gate
+}
+
+}  // namespace
