@@ -53,6 +53,7 @@ gtest_discover_tests(confgate_unit_tests DISCOVERY_TIMEOUT 30)
 # The DDS layer: keystore documents, security properties, the impaired link.
 add_executable(confgate_dds_tests
   dds/test_diagnostics.cpp
+  dds/test_ros_graph.cpp
   dds/test_impaired_transport.cpp
   dds/test_keystore.cpp
   dds/test_security.cpp
@@ -199,13 +200,24 @@ target_compile_definitions(confgate_ros_tests PRIVATE
 add_dependencies(confgate_ros_tests confgate_cyclone_xcdr2_final confgate_cyclone_xcdr2_appendable)
 confgate_set_warnings(confgate_ros_tests)
 gtest_discover_tests(confgate_ros_tests DISCOVERY_TIMEOUT 30)
+# The ROS 2 graph as a ROS 2 tool reads it (rmw_dds_common, Iron+ GIDs).
+add_custom_command(
+  OUTPUT ${ros_gen}/rmw_dds_common.c ${ros_gen}/rmw_dds_common.h
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${ros_gen}
+  COMMAND ${IDLC} -o ${ros_gen} ${CMAKE_CURRENT_SOURCE_DIR}/interop/rmw_dds_common.idl
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/interop/rmw_dds_common.idl
+  COMMENT "idlc rmw_dds_common.idl"
+  VERBATIM)
+add_executable(confgate_cyclone_graph_reader interop/cyclone_graph_reader.c ${ros_gen}/rmw_dds_common.c)
+target_include_directories(confgate_cyclone_graph_reader PRIVATE ${ros_gen})
+target_link_libraries(confgate_cyclone_graph_reader PRIVATE CycloneDDS::ddsc)
 add_executable(confgate_cyclone_commander interop/cyclone_commander.c ${peer_sources})
 target_include_directories(confgate_cyclone_commander PRIVATE ${ros_gen})
 target_link_libraries(confgate_cyclone_commander PRIVATE CycloneDDS::ddsc m)
 add_test(NAME interop.cyclone_peer
   COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/interop/test_cyclone_peer.py $<TARGET_FILE:confgate>
           $<TARGET_FILE:confgate_cyclone_peer> $<TARGET_FILE:confgate_cyclone_commander>
-          $<TARGET_FILE:confgate_cyclone_peer_appendable>)
+          $<TARGET_FILE:confgate_cyclone_peer_appendable> $<TARGET_FILE:confgate_cyclone_graph_reader>)
 set_tests_properties(interop.cyclone_peer PROPERTIES TIMEOUT 400 RUN_SERIAL TRUE)
 
 add_test(NAME bench.dds_commands

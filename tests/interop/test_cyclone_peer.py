@@ -6,7 +6,8 @@ rclcpp's profiles (sensor data in, default out), as rmw_cyclonedds_cpp sets
 them: nothing configured to suit confgate. Loopback only.
 A second Cyclone program plays a foreign gate publishing commands to a
 confgate consumer.
-Usage: test_cyclone_peer.py CONFGATE_BINARY CYCLONE_PEER CYCLONE_COMMANDER CYCLONE_PEER_APPENDABLE"""
+Usage: test_cyclone_peer.py CONFGATE_BINARY CYCLONE_PEER CYCLONE_COMMANDER CYCLONE_PEER_APPENDABLE
+       CYCLONE_GRAPH_READER"""
 import csv
 import json
 import os
@@ -16,7 +17,7 @@ import tempfile
 import time
 import unittest
 
-BINARY, PEER, COMMANDER, PEER_APPENDABLE = sys.argv[1], sys.argv[2], sys.argv[3], sys.argv[4]
+BINARY, PEER, COMMANDER, PEER_APPENDABLE, GRAPH_READER = sys.argv[1:6]
 DOMAIN = 30 + os.getpid() % 100
 CYCLONE_LOOPBACK = ('<CycloneDDS><Domain id="any"><General><Interfaces>'
                     '<NetworkInterface address="127.0.0.1" multicast="true"/>'
@@ -27,7 +28,7 @@ def start_node(folder, name, duration, body):
     """A confgate node on UDP (what a foreign DDS peer can reach), loopback only."""
     cfg = os.path.join(folder, name + ".yaml")
     with open(cfg, "w") as f:
-        f.write(f"node:\n  name: {name}\n  domain: {DOMAIN}\n  transport: udp\n  interfaces: [127.0.0.1]\n"
+        f.write(f"node:\n  name: \"{name}\"\n  domain: {DOMAIN}\n  transport: udp\n  interfaces: [127.0.0.1]\n"
                 f"  duration_s: {duration}\n  report: {name}.json\n" + body)
     return subprocess.Popen([BINARY, "node", "--config", cfg, "-q"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                             text=True)
@@ -111,6 +112,26 @@ class CyclonePeer(unittest.TestCase):
         # Its XCDR2-only command reader does not match our XCDR1 writer: said with topic, peer and policy.
         self.assertRegex(out, r"WARN: incompatible QoS on rt/peer1/heading_command: peer [0-9a-f.]+\|[0-9a-f.]+ "
                               r"requests more than our writer offers \(policy DATA_REPRESENTATION\)")
+
+    def test_the_node_is_in_the_ros2_graph_with_its_endpoints(self):
+        # ros_discovery_info as `ros2 node list` / `ros2 node info` read it; every
+        # GID resolves, through DDS discovery, to the endpoint it names.
+        with tempfile.TemporaryDirectory() as d:
+            node = start_node(d, "uav gate-1", 6, "  gate:\n    namespaces: [peer1]\n")
+            env = dict(os.environ, CYCLONEDDS_URI=CYCLONE_LOOPBACK)
+            r = subprocess.run([GRAPH_READER, str(DOMAIN), "uav_gate_1", "5"], capture_output=True, text=True,
+                               timeout=30, env=env)
+            out, _ = node.communicate(timeout=30)
+            self.assertEqual(node.returncode, 0, out)
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        graph = json.loads(r.stdout.strip().splitlines()[-1])
+        print(f"ros_discovery_info: {graph}")
+        self.assertTrue(graph["participant"].endswith("000001c1"))  # the participant's entity id
+        [n] = graph["nodes"]
+        self.assertEqual(n["namespace"], "/")
+        self.assertEqual(n["name"], "uav_gate_1")  # from node.name "uav gate-1"
+        self.assertEqual(n["readers"], ["rt/peer1/detections"])
+        self.assertEqual(sorted(n["writers"]), ["rt/peer1/gate_status", "rt/peer1/heading_command"])
 
     def test_an_incompatible_reader_is_diagnosed(self):
         # A command reader requesting TRANSIENT_LOCAL from the gate's volatile writer.

@@ -209,6 +209,10 @@ Participant::Participant(const std::string& name, const DdsSettings& settings) {
                                settings.profiles_file);
   }
   qos.name(name);
+  // What rmw implementations announce (Humble and later): a ROS 2 tool then
+  // takes this participant for one of its own (see ros_graph.hpp).
+  const std::string enclave = "enclave=/;";
+  qos.user_data().data_vec(std::vector<eprosima::fastrtps::rtps::octet>(enclave.begin(), enclave.end()));
   auto& discovery = qos.wire_protocol().builtin.discovery_config;
   if (settings.profiles_file.empty()) {
     discovery.leaseDuration = duration(settings.lease_duration_s);
@@ -283,8 +287,17 @@ Participant::~Participant() {
 }
 
 void Participant::register_endpoint(const std::string& topic, const std::string& type_name, bool is_reader,
-                                    const EndpointQos& qos) {
+                                    const EndpointQos& qos, const eprosima::fastrtps::rtps::GUID_t& guid) {
+  {
+    std::lock_guard lock(endpoints_mutex_);
+    endpoints_.push_back({topic, is_reader, guid});
+  }
   listener_->add_local(topic, type_name, is_reader, qos);
+}
+
+std::vector<Participant::LocalEndpoint> Participant::local_endpoints() const {
+  std::lock_guard lock(endpoints_mutex_);
+  return endpoints_;
 }
 
 std::string Participant::refusal_hint(const std::string& topic, const char* what) const {

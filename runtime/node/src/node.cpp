@@ -11,6 +11,7 @@
 #include "camera_stage.hpp"
 #include "confgate/core/loader.hpp"
 #include "confgate/dds/participant.hpp"
+#include "confgate/dds/ros_graph.hpp"
 #include "confgate/io/csv.hpp"
 #include "confgate/node/recorder.hpp"
 #include "consumer_stage.hpp"
@@ -33,6 +34,12 @@ std::string run_node(const NodeConfig& config, const std::atomic<bool>& stop) {
   if (config.gate) gate = std::make_unique<Gate>(*config.gate, loader, participant, config.camera.has_value());
   if (config.consumer) consumer = std::make_unique<Consumer>(*config.consumer, participant);
   if (config.camera) camera = std::make_unique<Camera>(*config.camera, loader, participant);
+  // After the stages: the node's entry lists every endpoint they created.
+  std::unique_ptr<dds::RosGraph> graph;
+  if (config.ros_graph) {
+    graph = std::make_unique<dds::RosGraph>(participant, config.name, dds::gid_size_for_distro(config.ros_distro));
+    graph->publish();
+  }
 
   const auto start = Clock::now();
   std::thread camera_thread;

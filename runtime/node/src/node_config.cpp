@@ -88,7 +88,7 @@ NodeConfig read_node_config(const fs::path& file) {
     const YAML::Node n = root["node"];
     only(file, n, "node",
          {"name", "domain", "transport", "discovery_server", "interfaces", "profiles", "participant_profile",
-          "duration_s", "report", "impairment", "security", "camera", "gate", "consumer", "record"});
+          "duration_s", "report", "impairment", "security", "camera", "gate", "consumer", "record", "ros_graph"});
     NodeConfig c;
     if (n["name"]) c.name = get<std::string>(file, n["name"], "node.name", "a name");
     if (n["domain"]) c.dds.domain = static_cast<int>(yaml_integer(file, n["domain"], "node.domain", 0, 232));
@@ -151,6 +151,18 @@ NodeConfig read_node_config(const fs::path& file) {
     }
     if (n["duration_s"])
       c.duration_s = yaml_number(file, n["duration_s"], "node.duration_s", 0, 1e7, false, "s (0 = until stopped)");
+    if (const YAML::Node g = n["ros_graph"]) {
+      // ros_graph: false, or ros_graph: {distro: humble}
+      if (g.IsScalar()) {
+        c.ros_graph = get<bool>(file, g, "node.ros_graph", "true, false or {distro: humble|iron|jazzy|kilted|rolling}");
+      } else {
+        only(file, g, "node.ros_graph", {"enabled", "distro"});
+        if (g["enabled"]) c.ros_graph = get<bool>(file, g["enabled"], "node.ros_graph.enabled", "true or false");
+        if (g["distro"])
+          c.ros_distro =
+              one_of(file, g["distro"], "node.ros_graph.distro", {"humble", "iron", "jazzy", "kilted", "rolling"});
+      }
+    }
     if (const YAML::Node r = n["record"]) {
       // record: run.mcap, or record: {file: run.mcap, compression: zstd|lz4|none}
       // (yaml-cpp: assigning one Node to another writes through; hence no reassignment here.)

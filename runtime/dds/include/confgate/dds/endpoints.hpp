@@ -81,7 +81,7 @@ class Writer : private eprosima::fastdds::dds::DataWriterListener {
     writer_ = p.publisher().create_datawriter(&t, qos, this, incompatible_qos_mask());
     if (writer_ == nullptr)
       throw std::runtime_error("cannot create a DDS writer on " + topic + p.refusal_hint(topic, "publishing"));
-    p.register_endpoint(topic, t.get_type_name(), false, endpoint_qos(qos));
+    p.register_endpoint(topic, t.get_type_name(), false, endpoint_qos(qos), writer_->guid());
     tap_ = p.tap();
     if (tap_) tap_->declare(topic, t.get_type_name(), true, endpoint_qos(qos), qos.history().depth);
   }
@@ -132,7 +132,7 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
     if (reader_ == nullptr)
       throw std::runtime_error("cannot create a DDS reader on " + topic + p.refusal_hint(topic, "subscribing to"));
     subscriber_ = &p.subscriber();
-    p.register_endpoint(topic, t.get_type_name(), true, endpoint_qos(qos));
+    p.register_endpoint(topic, t.get_type_name(), true, endpoint_qos(qos), reader_->guid());
     tap_ = p.tap();
     if (tap_) tap_->declare(topic, t.get_type_name(), false, endpoint_qos(qos), qos.history().depth);
   }

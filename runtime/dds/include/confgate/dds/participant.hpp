@@ -3,9 +3,11 @@
 #pragma once
 
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
+#include <fastdds/rtps/common/Guid.h>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 
 #include "confgate/dds/diagnostics.hpp"
@@ -75,8 +77,15 @@ class Participant {
 
   /// Every endpoint confgate creates registers here, so discovery can say why
   /// a peer's endpoint on the same topic does not match it.
-  void register_endpoint(const std::string& topic, const std::string& type_name, bool is_reader,
-                         const EndpointQos& qos);
+  void register_endpoint(const std::string& topic, const std::string& type_name, bool is_reader, const EndpointQos& qos,
+                         const eprosima::fastrtps::rtps::GUID_t& guid);
+  struct LocalEndpoint {
+    std::string topic;
+    bool is_reader;
+    eprosima::fastrtps::rtps::GUID_t guid;
+  };
+  /// Every endpoint registered so far, in creation order.
+  std::vector<LocalEndpoint> local_endpoints() const;
   Diagnostics& diagnostics() noexcept { return diagnostics_; }
   /// Every endpoint created after this call copies its samples to `tap` (null: none).
   void set_tap(SampleTap* tap) noexcept { tap_ = tap; }
@@ -85,6 +94,8 @@ class Participant {
  private:
   Diagnostics diagnostics_;
   SampleTap* tap_ = nullptr;
+  mutable std::mutex endpoints_mutex_;
+  std::vector<LocalEndpoint> endpoints_;
   std::unique_ptr<DiscoveryListener> listener_;
   std::shared_ptr<ImpairmentCounters> impairment_counters_;
   SecuritySettings security_;

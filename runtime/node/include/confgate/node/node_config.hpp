@@ -117,6 +117,10 @@ struct NodeConfig {
   /// node.record: MCAP file (rosbag2 layout) of every message published and received; empty: none.
   std::filesystem::path record;
   std::string record_compression = "zstd";  // "", "zstd" or "lz4"
+  /// node.ros_graph: publish ros_discovery_info so `ros2 node list` shows
+  /// this node; the distribution sets rmw_dds_common's GID size.
+  bool ros_graph = true;
+  std::string ros_distro = "jazzy";
   std::optional<CameraStage> camera;
   std::optional<GateStage> gate;
   std::optional<ConsumerStage> consumer;
