@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(confgate VERSION 0.2.0 LANGUAGES CXX
+project(confgate VERSION 0.2.0 LANGUAGES CXX C
         DESCRIPTION "Confidence-gated heading command issuance for UAV-UGV systems")
 
 set(CMAKE_CXX_STANDARD 20)
@@ -40,6 +40,8 @@ find_package(fastcdr REQUIRED)
 find_package(Threads REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+# Cyclone DDS: the XCDR2-only reader beside Fast DDS, and the test peers.
+find_package(CycloneDDS REQUIRED)
 
 include(cmake/ConfgatePlugin.cmake)
 

@@ -9,6 +9,7 @@ set(CONFGATE_IDL_FILES
   confgate_msgs/msg/Detection
   confgate_msgs/msg/HeadingCommand
   confgate_msgs/msg/GateStatus)
+set(CONFGATE_IDL_FILES ${CONFGATE_IDL_FILES} PARENT_SCOPE)
 # ROS 2 packages confgate reads but does not own: their .msg sources are here,
 # converted to IDL (idl/msg_to_idl.py, rosidl's layout) into the build tree.
 set(CONFGATE_MSG_FILES
@@ -68,3 +69,55 @@ add_library(confgate_msgs STATIC ${generated_sources})
 set_target_properties(confgate_msgs PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(confgate_msgs SYSTEM PUBLIC ${CONFGATE_IDL_GEN})
 target_link_libraries(confgate_msgs PUBLIC fastrtps fastcdr)
+
+# The same types for Cyclone DDS (compiled by its idlc), with ROS 2's DDS
+# type names spelled out (ros_idl.cmake; msg_to_idl.py --dds-names): the
+# XCDR2 reader (runtime/dds/xcdr2_reader.hpp) and the tests' Cyclone peers.
+find_program(IDLC idlc REQUIRED)
+set(ros_idl ${CMAKE_CURRENT_BINARY_DIR}/ros_idl)
+set(cyclone_gen ${CMAKE_CURRENT_BINARY_DIR}/cyclone)
+set(ros_idl_names ${CONFGATE_IDL_FILES} ${CONFGATE_MSG_FILES})
+set(mangled)
+set(mangle_commands)
+set(mangle_depends ${CMAKE_CURRENT_SOURCE_DIR}/ros_idl.cmake ${CMAKE_CURRENT_SOURCE_DIR}/msg_to_idl.py)
+foreach(idl ${CONFGATE_IDL_FILES})
+  list(APPEND mangled ${ros_idl}/${idl}.idl)
+  list(APPEND mangle_commands COMMAND ${CMAKE_COMMAND} -DIN=${CMAKE_CURRENT_SOURCE_DIR}/${idl}.idl
+       -DOUT=${ros_idl}/${idl}.idl -P ${CMAKE_CURRENT_SOURCE_DIR}/ros_idl.cmake)
+  list(APPEND mangle_depends ${CMAKE_CURRENT_SOURCE_DIR}/${idl}.idl)
+endforeach()
+foreach(msg ${CONFGATE_MSG_FILES})
+  list(APPEND mangled ${ros_idl}/${msg}.idl)
+  list(APPEND mangle_commands COMMAND ${CONFGATE_IDL_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/msg_to_idl.py
+       ${CMAKE_CURRENT_SOURCE_DIR}/${msg}.msg ${ros_idl}/${msg}.idl --dds-names)
+  list(APPEND mangle_depends ${CMAKE_CURRENT_SOURCE_DIR}/${msg}.msg)
+endforeach()
+# All rewritten IDL first, in one step: idlc of one file reads the files it includes.
+add_custom_command(
+  OUTPUT ${mangled}
+  ${mangle_commands}
+  DEPENDS ${mangle_depends}
+  COMMENT "IDL with ROS 2 type names for Cyclone DDS"
+  VERBATIM)
+set(cyclone_sources)
+foreach(idl ${ros_idl_names})
+  get_filename_component(dir ${idl} DIRECTORY)
+  add_custom_command(
+    OUTPUT ${cyclone_gen}/${idl}.c ${cyclone_gen}/${idl}.h
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${cyclone_gen}/${dir}
+    COMMAND ${IDLC} -I ${ros_idl} -b ${ros_idl} -o ${cyclone_gen} ${ros_idl}/${idl}.idl
+    DEPENDS ${mangled}
+    COMMENT "idlc ${idl}.idl"
+    VERBATIM)
+  list(APPEND cyclone_sources ${cyclone_gen}/${idl}.c)
+endforeach()
+add_library(confgate_msgs_cyclone STATIC ${cyclone_sources} cyclone/confgate_cyclone_types.c)
+set_target_properties(confgate_msgs_cyclone PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# Private: the generated headers share names with Fast DDS's; users see confgate_cyclone_types.h.
+target_include_directories(confgate_msgs_cyclone SYSTEM PRIVATE ${cyclone_gen})
+target_include_directories(confgate_msgs_cyclone PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cyclone)
+target_link_libraries(confgate_msgs_cyclone PUBLIC CycloneDDS::ddsc)
+set(CONFGATE_ROS_IDL_DIR ${ros_idl} PARENT_SCOPE)
+set(CONFGATE_CYCLONE_GEN ${cyclone_gen} PARENT_SCOPE)
+set(CONFGATE_ROS_IDLS ${mangled} PARENT_SCOPE)
+set(CONFGATE_ROS_IDL_NAMES ${ros_idl_names} PARENT_SCOPE)

@@ -14,10 +14,10 @@ SECONDS_PER_TARGET=${CONFGATE_FUZZ_SECONDS:-60}
 CC=clang CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCONFGATE_FUZZ=ON \
   -DCONFGATE_SANITIZE=fuzzer-no-link,address,undefined -DCONFGATE_BUILD_TESTS=OFF -DCONFGATE_BUILD_BENCHMARKS=OFF \
   > build-fuzz.configure.log 2>&1 || { cat build-fuzz.configure.log; exit 1; }
-cmake --build build-fuzz -j "${CONFGATE_JOBS:-$(nproc)}" --target fuzz_csv fuzz_config fuzz_manifest fuzz_engine
+cmake --build build-fuzz -j "${CONFGATE_JOBS:-$(nproc)}" --target fuzz_csv fuzz_config fuzz_manifest fuzz_engine fuzz_mcap fuzz_xcdr
 export ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
-declare -A RUNS=([csv]=250000 [config]=60000 [manifest]=250000 [engine]=200000)
-for target in csv config manifest engine; do
+declare -A RUNS=([csv]=250000 [config]=60000 [manifest]=250000 [engine]=200000 [mcap]=100000 [xcdr]=300000)
+for target in csv config manifest engine mcap xcdr; do
   mkdir -p "build-fuzz/corpus/$target"
   if [ -n "${CONFGATE_FUZZ_RANDOM:-}" ]; then
     bound=(-max_total_time="$SECONDS_PER_TARGET")

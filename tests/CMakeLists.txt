@@ -108,61 +108,28 @@ add_test(NAME idl.msg_in_step
   COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/idl/test_msg_idl_in_step.py ${PROJECT_SOURCE_DIR})
 
 # An independent DDS peer: Cyclone DDS, types from the same IDL with ROS 2's
-# type names (tests/interop/ros_idl.cmake), compiled by Cyclone's idlc.
-enable_language(C)
-find_package(CycloneDDS REQUIRED)
-find_program(IDLC idlc REQUIRED)
-set(ros_idl ${CMAKE_CURRENT_BINARY_DIR}/interop/ros_idl)
+# type names (idl/: confgate_msgs_cyclone), compiled by Cyclone's idlc.
 set(ros_gen ${CMAKE_CURRENT_BINARY_DIR}/interop/gen)
 set(ros_idl_appendable ${CMAKE_CURRENT_BINARY_DIR}/interop/ros_idl_appendable)
 set(ros_gen_appendable ${CMAKE_CURRENT_BINARY_DIR}/interop/gen_appendable)
-set(own_idls builtin_interfaces/msg/Time std_msgs/msg/Header confgate_msgs/msg/Detection confgate_msgs/msg/HeadingCommand
-  confgate_msgs/msg/GateStatus)
-set(peer_idls ${own_idls} ${CONFGATE_MSG_FILES})
-# All rewritten IDL first, in one step: idlc of one file reads the files it includes.
-set(mangled)
-set(mangle_commands)
-set(mangle_depends ${CMAKE_CURRENT_SOURCE_DIR}/interop/ros_idl.cmake ${PROJECT_SOURCE_DIR}/idl/msg_to_idl.py)
-foreach(idl ${own_idls})
-  list(APPEND mangled ${ros_idl}/${idl}.idl)
-  list(APPEND mangle_commands COMMAND ${CMAKE_COMMAND} -DIN=${PROJECT_SOURCE_DIR}/idl/${idl}.idl
-       -DOUT=${ros_idl}/${idl}.idl -P ${CMAKE_CURRENT_SOURCE_DIR}/interop/ros_idl.cmake)
-  list(APPEND mangle_depends ${PROJECT_SOURCE_DIR}/idl/${idl}.idl)
-endforeach()
-foreach(msg ${CONFGATE_MSG_FILES})
-  list(APPEND mangled ${ros_idl}/${msg}.idl)
-  list(APPEND mangle_commands COMMAND ${CONFGATE_PYTHON3} ${PROJECT_SOURCE_DIR}/idl/msg_to_idl.py
-       ${PROJECT_SOURCE_DIR}/idl/${msg}.msg ${ros_idl}/${msg}.idl --dds-names)
-  list(APPEND mangle_depends ${PROJECT_SOURCE_DIR}/idl/${msg}.msg)
-endforeach()
 # The same types without @final, for a peer whose types are appendable
 # (idlc -x appendable): what rosidl's IDL is to a vendor that reads it as written.
 set(appendable_idls)
 set(appendable_commands)
-foreach(idl ${peer_idls})
+foreach(idl ${CONFGATE_ROS_IDL_NAMES})
   list(APPEND appendable_idls ${ros_idl_appendable}/${idl}.idl)
-  list(APPEND appendable_commands COMMAND ${CMAKE_COMMAND} -DIN=${ros_idl}/${idl}.idl
+  list(APPEND appendable_commands COMMAND ${CMAKE_COMMAND} -DIN=${CONFGATE_ROS_IDL_DIR}/${idl}.idl
        -DOUT=${ros_idl_appendable}/${idl}.idl -P ${CMAKE_CURRENT_SOURCE_DIR}/interop/strip_final.cmake)
 endforeach()
 add_custom_command(
-  OUTPUT ${mangled} ${appendable_idls}
-  COMMAND ${CMAKE_COMMAND} -E make_directory ${ros_gen} ${ros_gen_appendable}
-  ${mangle_commands}
+  OUTPUT ${appendable_idls}
   ${appendable_commands}
-  DEPENDS ${mangle_depends} ${CMAKE_CURRENT_SOURCE_DIR}/interop/strip_final.cmake
-  COMMENT "IDL with ROS 2 type names for the Cyclone DDS peer"
+  DEPENDS ${CONFGATE_ROS_IDLS} ${CMAKE_CURRENT_SOURCE_DIR}/interop/strip_final.cmake
+  COMMENT "IDL with appendable types for the Cyclone DDS peer"
   VERBATIM)
-set(peer_sources)
 set(peer_sources_appendable)
-foreach(idl ${peer_idls})
+foreach(idl ${CONFGATE_ROS_IDL_NAMES})
   get_filename_component(dir ${idl} DIRECTORY)
-  add_custom_command(
-    OUTPUT ${ros_gen}/${idl}.c ${ros_gen}/${idl}.h
-    COMMAND ${CMAKE_COMMAND} -E make_directory ${ros_gen}/${dir}
-    COMMAND ${IDLC} -I ${ros_idl} -b ${ros_idl} -o ${ros_gen} ${ros_idl}/${idl}.idl
-    DEPENDS ${mangled}
-    COMMENT "idlc ${idl}.idl"
-    VERBATIM)
   add_custom_command(
     OUTPUT ${ros_gen_appendable}/${idl}.c ${ros_gen_appendable}/${idl}.h
     COMMAND ${CMAKE_COMMAND} -E make_directory ${ros_gen_appendable}/${dir}
@@ -171,26 +138,20 @@ foreach(idl ${peer_idls})
     DEPENDS ${appendable_idls}
     COMMENT "idlc -x appendable ${idl}.idl"
     VERBATIM)
-  list(APPEND peer_sources ${ros_gen}/${idl}.c)
   list(APPEND peer_sources_appendable ${ros_gen_appendable}/${idl}.c)
 endforeach()
-add_executable(confgate_cyclone_peer interop/cyclone_peer.c ${peer_sources})
-target_include_directories(confgate_cyclone_peer PRIVATE ${ros_gen})
-target_link_libraries(confgate_cyclone_peer PRIVATE CycloneDDS::ddsc m)
+add_executable(confgate_cyclone_peer interop/cyclone_peer.c)
+target_include_directories(confgate_cyclone_peer PRIVATE ${CONFGATE_CYCLONE_GEN})
+target_link_libraries(confgate_cyclone_peer PRIVATE confgate_msgs_cyclone m)
 add_executable(confgate_cyclone_peer_appendable interop/cyclone_peer.c ${peer_sources_appendable})
 target_include_directories(confgate_cyclone_peer_appendable PRIVATE ${ros_gen_appendable})
 target_link_libraries(confgate_cyclone_peer_appendable PRIVATE CycloneDDS::ddsc m)
-foreach(variant final appendable)
-  set(gen ${ros_gen})
-  set(sources ${peer_sources})
-  if(variant STREQUAL "appendable")
-    set(gen ${ros_gen_appendable})
-    set(sources ${peer_sources_appendable})
-  endif()
-  add_executable(confgate_cyclone_xcdr2_${variant} interop/cyclone_xcdr2_samples.c ${sources})
-  target_include_directories(confgate_cyclone_xcdr2_${variant} PRIVATE ${gen})
-  target_link_libraries(confgate_cyclone_xcdr2_${variant} PRIVATE CycloneDDS::ddsc m)
-endforeach()
+add_executable(confgate_cyclone_xcdr2_final interop/cyclone_xcdr2_samples.c)
+target_include_directories(confgate_cyclone_xcdr2_final PRIVATE ${CONFGATE_CYCLONE_GEN})
+target_link_libraries(confgate_cyclone_xcdr2_final PRIVATE confgate_msgs_cyclone m)
+add_executable(confgate_cyclone_xcdr2_appendable interop/cyclone_xcdr2_samples.c ${peer_sources_appendable})
+target_include_directories(confgate_cyclone_xcdr2_appendable PRIVATE ${ros_gen_appendable})
+target_link_libraries(confgate_cyclone_xcdr2_appendable PRIVATE CycloneDDS::ddsc m)
 # .msg definitions and XCDR2 reading, against Cyclone DDS's serializer.
 add_executable(confgate_ros_tests ros/test_message_definition.cpp ros/test_xcdr.cpp)
 target_link_libraries(confgate_ros_tests PRIVATE confgate_dds confgate_ros GTest::gtest GTest::gtest_main)
@@ -211,9 +172,9 @@ add_custom_command(
 add_executable(confgate_cyclone_graph_reader interop/cyclone_graph_reader.c ${ros_gen}/rmw_dds_common.c)
 target_include_directories(confgate_cyclone_graph_reader PRIVATE ${ros_gen})
 target_link_libraries(confgate_cyclone_graph_reader PRIVATE CycloneDDS::ddsc)
-add_executable(confgate_cyclone_commander interop/cyclone_commander.c ${peer_sources})
-target_include_directories(confgate_cyclone_commander PRIVATE ${ros_gen})
-target_link_libraries(confgate_cyclone_commander PRIVATE CycloneDDS::ddsc m)
+add_executable(confgate_cyclone_commander interop/cyclone_commander.c)
+target_include_directories(confgate_cyclone_commander PRIVATE ${CONFGATE_CYCLONE_GEN})
+target_link_libraries(confgate_cyclone_commander PRIVATE confgate_msgs_cyclone m)
 add_test(NAME interop.cyclone_peer
   COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/interop/test_cyclone_peer.py $<TARGET_FILE:confgate>
           $<TARGET_FILE:confgate_cyclone_peer> $<TARGET_FILE:confgate_cyclone_commander>

@@ -208,7 +208,24 @@ class Nodes(unittest.TestCase):
                  ("node:\n  name: x\n  name: y\n  consumer: {}\n", "bad.yaml:3", "node.name"),
                  ("node:\n  consumer:\n    deadline_s: 0.3\n    deadline_s: 5\n", "bad.yaml:4", "appears twice"),
                  ("node:\n  report: r.json\n  consumer:\n    command_log: r.json\n", "r.json",
-                  "is the same file as")]
+                  "is the same file as"),
+                 ("node:\n  report: r.mcap\n  record: r.mcap\n  consumer: {}\n", "r.mcap", "is the same file as"),
+                 ("node:\n  record: {file: r.mcap, compression: brotli}\n  consumer: {}\n", "bad.yaml:2",
+                  "node.record.compression"),
+                 ("node:\n  record: {compression: lz4}\n  consumer: {}\n", "bad.yaml:2", "node.record.file"),
+                 ("node:\n  ros_graph: {distro: hydro}\n  consumer: {}\n", "bad.yaml:2", "node.ros_graph.distro"),
+                 ("node:\n  ros_graph: maybe\n  consumer: {}\n", "bad.yaml:2", "node.ros_graph"),
+                 ("node:\n  gate:\n    input: darknet\n", "bad.yaml:3", "node.gate.input"),
+                 ("node:\n  gate:\n    vision_msgs: {image_width: 640}\n", "bad.yaml:3",
+                  "only means something with input: vision_msgs"),
+                 ("node:\n  gate:\n    input: vision_msgs\n    predictor: {name: ann, model: default}\n", "bad.yaml:3",
+                  "image_width: PX"),
+                 ("node:\n  gate:\n    input: vision_msgs\n    vision_msgs: {image_width: 640, image_height: 480}\n",
+                  "bad.yaml:3", "node.gate.predictor"),
+                 ("node:\n  gate:\n    input: vision_msgs\n    vision_msgs: {image_width: -5}\n", "bad.yaml:4",
+                  "node.gate.vision_msgs.image_width"),
+                 ("node:\n  gate:\n    input: vision_msgs\n    vision_msgs: {min_score: 1.5}\n", "bad.yaml:4",
+                  "node.gate.vision_msgs.min_score")]
         for text, where, key in cases:
             with open(path, "w") as f:
                 f.write(text)

@@ -1,6 +1,6 @@
 # libFuzzer targets (clang): configure with CONFGATE_FUZZ=ON and
 # CONFGATE_SANITIZE=fuzzer-no-link,address,undefined; scripts/fuzz.sh does it.
-foreach(target csv config manifest engine)
+foreach(target csv config manifest engine mcap xcdr)
   add_executable(fuzz_${target} fuzz_${target}.cpp)
   target_link_libraries(fuzz_${target} PRIVATE confgate_evaluation confgate_node)
   target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)

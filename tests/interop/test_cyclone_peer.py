@@ -97,19 +97,35 @@ class CyclonePeer(unittest.TestCase):
         self.assertGreaterEqual(result["received"], 135)  # one command per frame, NO_DETECTION ones included
         self.assertGreater(result["executes"], 60)
 
-    def test_an_xcdr2_only_writer_is_diagnosed_not_silent(self):
-        # Fast DDS 2.9 cannot announce XCDR2 in discovery, so this peer never
-        # sends; the gate must say why instead of a bare STALE.
-        result, g, out = self.run_peer("xcdr2", expect_ok=False)
+    def test_an_xcdr2_writer_delivers_one_command_per_detection(self):
+        # Fast DDS 2.9 cannot announce XCDR2 in discovery: the node's Cyclone
+        # DDS readers (xcdr2_readers, on by default) take these writers.
+        result, g, out = self.run_peer("xcdr2")
+        self.assertGreaterEqual(result["received"], 135)
+        self.assertGreaterEqual(g["received"], 135)
+        self.assertEqual(g["xcdr2_only_samples"], g["received"])  # all through the XCDR2 reader, none twice
+        self.assertGreaterEqual(g["input_payloads"]["xcdr2"], g["received"])
+        self.assertEqual(g["input_payloads"]["undecodable"], 0)
+        self.assertEqual(g["rejected"], 0)
+        self.assertNotIn("WARN", out)
+
+    def test_without_the_xcdr2_readers_an_xcdr2_writer_is_diagnosed_not_silent(self):
+        body = "  xcdr2_readers: false\n  gate:\n    namespaces: [peer1]\n"
+        result, g, out = self.run_peer("xcdr2", gate_body=body, expect_ok=False)
         self.assertEqual(g["received"], 0)
         self.assertIn("writes XCDR2 only", g["last_error"])
         self.assertGreaterEqual(g["dds_diagnostics"]["count"], 1)
         self.assertIn("WARN: unreachable writer on rt/peer1/detections", out)
 
     def test_appendable_types_of_another_vendor_are_diagnosed(self):
+        # Appendable XCDR2-only types match neither Fast DDS 2.9 nor the XCDR2
+        # reader's final types (tests/ros/test_xcdr.cpp decodes their payloads).
         result, g, out = self.run_peer(peer=PEER_APPENDABLE, expect_ok=False)
+        self.assertEqual(g["received"], 0)
         self.assertIn("WARN: unreachable writer on rt/peer1/detections", out)
-        # Its XCDR2-only command reader does not match our XCDR1 writer: said with topic, peer and policy.
+        self.assertIn("appendable or mutable", out)
+        # Its XCDR2-only command reader does not match our XCDR1 writer (ROS 2
+        # readers accept XCDR1): said with topic, peer and policy.
         self.assertRegex(out, r"WARN: incompatible QoS on rt/peer1/heading_command: peer [0-9a-f.]+\|[0-9a-f.]+ "
                               r"requests more than our writer offers \(policy DATA_REPRESENTATION\)")
 

@@ -225,6 +225,8 @@ std::string permissions_xml(const KeystoreIdentity& id, const KeystoreOptions& o
     if (names.empty()) return std::string();
     std::string b = std::string("        <") + kind + ">\n          <topics>\n";
     for (const char* n : names) b += std::string("            <topic>rt/*/") + n + "</topic>\n";
+    // The ROS 2 graph topic (ros_graph.hpp), as SROS2 grants it to every node.
+    b += "            <topic>ros_discovery_info</topic>\n";
     return b + "          </topics>\n        </" + kind + ">\n";
   };
   std::string rules = block("publish", t.publish) + block("subscribe", t.subscribe);

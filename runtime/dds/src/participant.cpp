@@ -5,6 +5,10 @@
 #include <ifaddrs.h>
 #include <netinet/in.h>
 
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstring>
 #include <limits>
 #include <map>
 #include <mutex>
@@ -126,7 +130,10 @@ class DiscoveryListener : public DomainParticipantListener {
           info.info.guid());
   }
   void on_publisher_discovery(DomainParticipant*, eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
-    if (info.status == eprosima::fastrtps::rtps::WriterDiscoveryInfo::REMOVED_WRITER) return;
+    if (info.status == eprosima::fastrtps::rtps::WriterDiscoveryInfo::REMOVED_WRITER) {
+      forget_writer(info.info.guid());
+      return;
+    }
     check(info.info.topicName().to_string(), info.info.typeName().to_string(), false, summary(info.info.m_qos),
           info.info.guid());
   }
@@ -162,7 +169,18 @@ class DiscoveryListener : public DomainParticipantListener {
           // Fast DDS 2.9 leaves DATA_REPRESENTATION out of its discovery data, so a
           // peer takes our readers for XCDR1-only and an XCDR2 writer never sends,
           // although Fast DDS reports the writer matched.
-          if (l.is_reader && !remote.representations.empty() && remote.representations.front() == 2)
+          const bool xcdr2_only = !remote.representations.empty() && remote.representations.front() == 2;
+          if (l.is_reader && xcdr2_only && remember) {
+            RemoteXcdr2 w;
+            std::memcpy(w.writer.guid.data(), guid.guidPrefix.value, 12);
+            std::memcpy(w.writer.guid.data() + 12, guid.entityId.value, 4);
+            w.writer.text = peer;
+            w.writer.discovered_at =
+                std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+            w.topic = topic;
+            xcdr2_writers_.push_back(w);
+          }
+          if (l.is_reader && !xcdr2_served && xcdr2_only)
             problems.push_back("unreachable writer on " + topic + ": " + peer +
                                " writes XCDR2 only; Fast DDS 2.9 cannot announce that our reader accepts XCDR2, so "
                                "the peer will not send (configure its writer for XCDR1, as ROS 2's rmw "
@@ -189,9 +207,39 @@ class DiscoveryListener : public DomainParticipantListener {
   };
 
   Diagnostics& diagnostics_;
+
+ public:
+  std::atomic<bool> xcdr2_served{false};
+
+ private:
   std::mutex mutex_;
   std::vector<Local> local_;
   std::vector<Remote> remote_;  // bounded by the peers' endpoints
+
+ public:
+  struct RemoteXcdr2 {
+    std::string topic;
+    Participant::RemoteWriter writer;
+  };
+  void forget_writer(const eprosima::fastrtps::rtps::GUID_t& guid) noexcept {
+    std::lock_guard lock(mutex_);
+    std::array<std::uint8_t, 16> g{};
+    std::memcpy(g.data(), guid.guidPrefix.value, 12);
+    std::memcpy(g.data() + 12, guid.entityId.value, 4);
+    xcdr2_writers_.erase(std::remove_if(xcdr2_writers_.begin(), xcdr2_writers_.end(),
+                                        [&](const RemoteXcdr2& w) { return w.writer.guid == g; }),
+                         xcdr2_writers_.end());
+  }
+  std::vector<Participant::RemoteWriter> xcdr2_writers(const std::string& topic) {
+    std::lock_guard lock(mutex_);
+    std::vector<Participant::RemoteWriter> out;
+    for (const auto& w : xcdr2_writers_)
+      if (w.topic == topic) out.push_back(w.writer);
+    return out;
+  }
+
+ private:
+  std::vector<RemoteXcdr2> xcdr2_writers_;
   std::map<std::string, std::string> names_;
 };
 
@@ -293,6 +341,12 @@ void Participant::register_endpoint(const std::string& topic, const std::string&
     endpoints_.push_back({topic, is_reader, guid});
   }
   listener_->add_local(topic, type_name, is_reader, qos);
+}
+
+void Participant::set_xcdr2_served(bool served) noexcept { listener_->xcdr2_served = served; }
+
+std::vector<Participant::RemoteWriter> Participant::xcdr2_only_writers(const std::string& topic) const {
+  return listener_->xcdr2_writers(topic);
 }
 
 std::vector<Participant::LocalEndpoint> Participant::local_endpoints() const {

@@ -22,7 +22,7 @@ dds::QosTiming command_timing(const ConsumerStage& s) {
 }
 }  // namespace
 
-Consumer::Consumer(const ConsumerStage& s, dds::Participant& p)
+Consumer::Consumer(const ConsumerStage& s, dds::Participant& p, dds::Xcdr2Participant* xcdr2)
     : stage_(s),
       participant_(p),
       reader_(p, dds::ros_topic(s.ns, "heading_command"), dds::QosKind::kReliable, command_timing(s),
@@ -31,7 +31,15 @@ Consumer::Consumer(const ConsumerStage& s, dds::Participant& p)
   safe_events_.reserve(1024);
   recovery_events_.reserve(1024);
   if (!s.command_log.empty()) log_.reserve(1 << 20);  // never grows on the DDS thread
+  if (xcdr2)
+    xcdr2_reader_ = std::make_unique<
+        dds::Xcdr2Reader<confgate_msgs::msg::HeadingCommand, confgate_msgs::msg::HeadingCommandPubSubType>>(
+        *xcdr2, dds::ros_topic(s.ns, "heading_command"), true, kCommandHistory,
+        [this](const HeadingCommand& c) { on_command(c); });
 }
+
+// The XCDR2 reader first: its callback uses members declared after it.
+Consumer::~Consumer() { xcdr2_reader_.reset(); }
 
 void Consumer::enter_safe(SafeCause cause) {
   if (safe_) return;

@@ -19,6 +19,7 @@
 
 #include "confgate/core/reason.hpp"
 #include "confgate/dds/endpoints.hpp"
+#include "confgate/dds/xcdr2_reader.hpp"
 #include "confgate/node/node_config.hpp"
 #include "confgate_msgs/msg/HeadingCommandPubSubTypes.h"
 #include "stage_support.hpp"
@@ -27,7 +28,8 @@ namespace confgate::node {
 
 class Consumer {
  public:
-  Consumer(const ConsumerStage& s, dds::Participant& p);
+  Consumer(const ConsumerStage& s, dds::Participant& p, dds::Xcdr2Participant* xcdr2 = nullptr);
+  ~Consumer();
   void on_command(const confgate_msgs::msg::HeadingCommand& c);
   /// Deadline check and one step of the simulated vehicle.
   void tick();
@@ -52,6 +54,8 @@ class Consumer {
   dds::Participant& participant_;
   std::mutex mutex_;
   dds::Reader<confgate_msgs::msg::HeadingCommand, confgate_msgs::msg::HeadingCommandPubSubType> reader_;
+  std::unique_ptr<dds::Xcdr2Reader<confgate_msgs::msg::HeadingCommand, confgate_msgs::msg::HeadingCommandPubSubType>>
+      xcdr2_reader_;
   std::vector<double> latencies_;
   std::uint64_t received_ = 0, fresh_ = 0, lost_ = 0, first_sequence_ = 0, last_sequence_ = 0, safe_entries_ = 0,
                 recoveries_ = 0, invalid_ = 0, safe_commands_ = 0;

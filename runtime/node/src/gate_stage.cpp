@@ -72,11 +72,14 @@ struct Gate::Stream {
   std::size_t input_writers = 0, max_input_writers = 0;
   Clock::time_point last_watchdog_hold;
   std::string input_topic;
+  std::vector<std::array<std::uint8_t, 16>> xcdr2_matched, xcdr2_reported;  // status thread only
   std::vector<std::string> topics;              // every topic of the stream, for diagnostics
   std::atomic<std::uint64_t> vision_frames{0};  // Detection2DArray messages: their sequence numbers
   // Last: destroyed first, so no callback runs into a half-destroyed stream.
   std::unique_ptr<dds::Reader<Detection, DetectionPubSubType>> detections;
   std::unique_ptr<dds::Reader<Detection2DArray, Detection2DArrayPubSubType>> vision_detections;
+  std::unique_ptr<dds::Xcdr2Reader<Detection, DetectionPubSubType>> xcdr2_detections;
+  std::unique_ptr<dds::Xcdr2Reader<Detection2DArray, Detection2DArrayPubSubType>> xcdr2_vision_detections;
   std::vector<std::string> input_writer_guids() const {
     return detections ? detections->matched_writer_guids() : vision_detections->matched_writer_guids();
   }
@@ -101,7 +104,8 @@ Gate::InputFrame frame_of(const Detection& d) noexcept {
 }
 }  // namespace
 
-Gate::Gate(const GateStage& s, runtime::PluginLoader& loader, dds::Participant& p, bool camera_in_process)
+Gate::Gate(const GateStage& s, runtime::PluginLoader& loader, dds::Participant& p, bool camera_in_process,
+           dds::Xcdr2Participant* xcdr2)
     : stage_(s), participant_(p) {
   runtime::GateConfig config = s.config.empty() ? runtime::default_gate_config() : runtime::read_gate_config(s.config);
   if (s.debounce_frames) config.debounce_frames = *s.debounce_frames;
@@ -156,22 +160,30 @@ Gate::Gate(const GateStage& s, runtime::PluginLoader& loader, dds::Participant& 
       raw->input_topic = dds::ros_topic(ns, "detections_2d");
       raw->topics.push_back(raw->input_topic);
       const VisionInput vision = s.vision;
+      const auto on_frame = [raw, deliver, vision](const Detection2DArray& a) {
+        InputFrame f;
+        const std::uint64_t sequence = ++raw->vision_frames;
+        if (!select_detection(a, vision, sequence, f.sample)) {
+          f.no_detection = true;
+          f.sample.sequence = sequence;
+          f.sample.stamp = seconds(a.header().stamp());
+        }
+        deliver(f);
+      };
       st->vision_detections = std::make_unique<dds::Reader<Detection2DArray, Detection2DArrayPubSubType>>(
-          p, raw->input_topic, dds::QosKind::kSensor, sensor, [raw, deliver, vision](const Detection2DArray& a) {
-            InputFrame f;
-            const std::uint64_t sequence = ++raw->vision_frames;
-            if (!select_detection(a, vision, sequence, f.sample)) {
-              f.no_detection = true;
-              f.sample.sequence = sequence;
-              f.sample.stamp = seconds(a.header().stamp());
-            }
-            deliver(f);
-          });
+          p, raw->input_topic, dds::QosKind::kSensor, sensor, on_frame);
+      if (xcdr2)
+        st->xcdr2_vision_detections = std::make_unique<dds::Xcdr2Reader<Detection2DArray, Detection2DArrayPubSubType>>(
+            *xcdr2, raw->input_topic, false, 5, on_frame);
     } else {
       raw->input_topic = dds::ros_topic(ns, "detections");
       raw->topics.push_back(raw->input_topic);
+      const auto on_detection = [deliver](const Detection& d) { deliver(frame_of(d)); };
       st->detections = std::make_unique<dds::Reader<Detection, DetectionPubSubType>>(
-          p, raw->input_topic, dds::QosKind::kSensor, sensor, [deliver](const Detection& d) { deliver(frame_of(d)); });
+          p, raw->input_topic, dds::QosKind::kSensor, sensor, on_detection);
+      if (xcdr2)
+        st->xcdr2_detections = std::make_unique<dds::Xcdr2Reader<Detection, DetectionPubSubType>>(
+            *xcdr2, raw->input_topic, false, 5, on_detection);
     }
     streams_.push_back(std::move(st));
   }
@@ -195,6 +207,8 @@ bool Gate::stuck_on_dds_thread() {
 
 Gate::~Gate() {
   for (auto& s : streams_) {
+    s->xcdr2_detections.reset();
+    s->xcdr2_vision_detections.reset();
     s->detections.reset();
     s->vision_detections.reset();
   }
@@ -361,11 +375,34 @@ void Gate::check_input_writers(Stream& s) {
                          : std::string();
 }
 
+// An XCDR2-only writer the Cyclone reader has not matched within 3 s has a
+// type it cannot match (appendable or mutable): nothing of it arrives. Say so.
+void Gate::check_xcdr2_writers(Stream& s) {
+  if (!s.xcdr2_detections && !s.xcdr2_vision_detections) return;
+  // Once matched, a writer counts as reachable (it may be gone from Cyclone's view before Fast DDS's).
+  for (const auto& g :
+       s.xcdr2_detections ? s.xcdr2_detections->matched_writers() : s.xcdr2_vision_detections->matched_writers())
+    if (std::find(s.xcdr2_matched.begin(), s.xcdr2_matched.end(), g) == s.xcdr2_matched.end())
+      s.xcdr2_matched.push_back(g);
+  for (const auto& w : participant_.xcdr2_only_writers(s.input_topic)) {
+    if (steady_now() - w.discovered_at < 3.0) continue;
+    if (std::find(s.xcdr2_matched.begin(), s.xcdr2_matched.end(), w.guid) != s.xcdr2_matched.end()) continue;
+    if (std::find(s.xcdr2_reported.begin(), s.xcdr2_reported.end(), w.guid) != s.xcdr2_reported.end()) continue;
+    s.xcdr2_reported.push_back(w.guid);  // one report per writer
+    participant_.diagnostics().report(
+        s.input_topic, "unreachable writer on " + s.input_topic + ": " + w.text +
+                           " writes XCDR2 only with a type confgate's XCDR2 reader cannot match (appendable or "
+                           "mutable; Fast DDS 2.9 cannot announce XCDR2): configure its writer for XCDR1, as ROS 2's "
+                           "rmw implementations do");
+  }
+}
+
 void Gate::tick() {
   watch();
   for (auto& sp : streams_) {
     Stream& s = *sp;
     check_input_writers(s);
+    check_xcdr2_writers(s);
     GateStatus st;
     set_stamp(st.header().stamp(), wall_now());
     st.header().frame_id(s.ns + "/gate");
@@ -469,6 +506,9 @@ nlohmann::ordered_json Gate::report() {
                              {"last_problem", problem ? problem : ""}};
     }
     o["input_topic"] = s.input_topic;
+    o["xcdr2_only_samples"] = s.xcdr2_detections          ? s.xcdr2_detections->received()
+                              : s.xcdr2_vision_detections ? s.xcdr2_vision_detections->received()
+                                                          : 0;
     {
       nlohmann::ordered_json diagnostics = nlohmann::ordered_json::object();
       std::uint64_t count = 0;

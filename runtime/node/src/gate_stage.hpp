@@ -38,6 +38,7 @@
 #include "confgate/core/loader.hpp"
 #include "confgate/core/metrics.hpp"
 #include "confgate/dds/endpoints.hpp"
+#include "confgate/dds/xcdr2_reader.hpp"
 #include "confgate/node/node_config.hpp"
 #include "confgate_msgs/msg/DetectionPubSubTypes.h"
 #include "confgate_msgs/msg/GateStatusPubSubTypes.h"
@@ -61,7 +62,9 @@ class Gate {
   };
 
   /// camera_in_process: a camera stage shares this participant (auto isolation then uses threads).
-  Gate(const GateStage& s, runtime::PluginLoader& loader, dds::Participant& p, bool camera_in_process);
+  /// xcdr2: readers for XCDR2-only writers beside Fast DDS's (null: none).
+  Gate(const GateStage& s, runtime::PluginLoader& loader, dds::Participant& p, bool camera_in_process,
+       dds::Xcdr2Participant* xcdr2 = nullptr);
   ~Gate();
   Gate(const Gate&) = delete;
   Gate& operator=(const Gate&) = delete;
@@ -90,6 +93,7 @@ class Gate {
                std::span<const sdk::ProxyVerdict> verdicts = {}) noexcept;
   void watchdog_hold(Stream& s) noexcept;
   void check_input_writers(Stream& s);
+  void check_xcdr2_writers(Stream& s);
   bool finishes_within_budget(Stream& s) const;
 
   GateStage stage_;

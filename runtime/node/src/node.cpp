@@ -31,14 +31,28 @@ std::string run_node(const NodeConfig& config, const std::atomic<bool>& stop) {
   std::unique_ptr<Gate> gate;
   std::unique_ptr<Consumer> consumer;
   std::unique_ptr<Camera> camera;
-  if (config.gate) gate = std::make_unique<Gate>(*config.gate, loader, participant, config.camera.has_value());
-  if (config.consumer) consumer = std::make_unique<Consumer>(*config.consumer, participant);
+  // Readers for XCDR2-only writers (Fast DDS 2.9 cannot announce XCDR2). Not
+  // with DDS Security: that Cyclone participant would bypass it.
+  std::unique_ptr<dds::Xcdr2Participant> xcdr2;
+  if (config.xcdr2_readers && !config.dds.security.enabled() && (config.gate || config.consumer)) {
+    xcdr2 = std::make_unique<dds::Xcdr2Participant>(config.name, config.dds);
+    participant.set_xcdr2_served(true);
+  }
+  if (config.gate)
+    gate = std::make_unique<Gate>(*config.gate, loader, participant, config.camera.has_value(), xcdr2.get());
+  if (config.consumer) consumer = std::make_unique<Consumer>(*config.consumer, participant, xcdr2.get());
   if (config.camera) camera = std::make_unique<Camera>(*config.camera, loader, participant);
   // After the stages: the node's entry lists every endpoint they created.
   std::unique_ptr<dds::RosGraph> graph;
   if (config.ros_graph) {
-    graph = std::make_unique<dds::RosGraph>(participant, config.name, dds::gid_size_for_distro(config.ros_distro));
-    graph->publish();
+    try {
+      graph = std::make_unique<dds::RosGraph>(participant, config.name, dds::gid_size_for_distro(config.ros_distro));
+      graph->publish();
+    } catch (const std::runtime_error& e) {
+      // Not being listed by `ros2 node list` does not stop the node (e.g. a
+      // keystore made before confgate granted ros_discovery_info).
+      std::fprintf(stderr, "confgate node: WARN: not in the ROS 2 graph: %s\n", e.what());
+    }
   }
 
   const auto start = Clock::now();

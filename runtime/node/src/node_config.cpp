@@ -88,7 +88,8 @@ NodeConfig read_node_config(const fs::path& file) {
     const YAML::Node n = root["node"];
     only(file, n, "node",
          {"name", "domain", "transport", "discovery_server", "interfaces", "profiles", "participant_profile",
-          "duration_s", "report", "impairment", "security", "camera", "gate", "consumer", "record", "ros_graph"});
+          "duration_s", "report", "impairment", "security", "camera", "gate", "consumer", "record", "ros_graph",
+          "xcdr2_readers"});
     NodeConfig c;
     if (n["name"]) c.name = get<std::string>(file, n["name"], "node.name", "a name");
     if (n["domain"]) c.dds.domain = static_cast<int>(yaml_integer(file, n["domain"], "node.domain", 0, 232));
@@ -151,6 +152,8 @@ NodeConfig read_node_config(const fs::path& file) {
     }
     if (n["duration_s"])
       c.duration_s = yaml_number(file, n["duration_s"], "node.duration_s", 0, 1e7, false, "s (0 = until stopped)");
+    if (n["xcdr2_readers"])
+      c.xcdr2_readers = get<bool>(file, n["xcdr2_readers"], "node.xcdr2_readers", "true or false");
     if (const YAML::Node g = n["ros_graph"]) {
       // ros_graph: false, or ros_graph: {distro: humble}
       if (g.IsScalar()) {
@@ -333,7 +336,9 @@ NodeConfig read_node_config(const fs::path& file) {
                                          {"node.gate.config", c.gate ? c.gate->config : fs::path()},
                                          {"node.profiles", c.dds.profiles_file}};
     const runtime::NamedPath outputs[] = {
-        {"node.report", c.report}, {"node.consumer.command_log", c.consumer ? c.consumer->command_log : fs::path()}};
+        {"node.report", c.report},
+        {"node.consumer.command_log", c.consumer ? c.consumer->command_log : fs::path()},
+        {"node.record", c.record}};
     runtime::check_distinct_paths(inputs, outputs);
     return c;
   });

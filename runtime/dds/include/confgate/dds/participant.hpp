@@ -2,6 +2,7 @@
 // and a short lease so a dead peer is noticed within seconds.
 #pragma once
 
+#include <array>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -87,6 +88,15 @@ class Participant {
   /// Every endpoint registered so far, in creation order.
   std::vector<LocalEndpoint> local_endpoints() const;
   Diagnostics& diagnostics() noexcept { return diagnostics_; }
+  /// XCDR2-only writers are served by Xcdr2Reader (xcdr2_reader.hpp): not a problem to report.
+  void set_xcdr2_served(bool served) noexcept;
+  struct RemoteWriter {
+    std::array<std::uint8_t, 16> guid;
+    std::string text;      // as Fast DDS prints it, with the participant's name when known
+    double discovered_at;  // steady seconds
+  };
+  /// Remote writers on `topic` that offer XCDR2 only (Fast DDS cannot reach them).
+  std::vector<RemoteWriter> xcdr2_only_writers(const std::string& topic) const;
   /// Every endpoint created after this call copies its samples to `tap` (null: none).
   void set_tap(SampleTap* tap) noexcept { tap_ = tap; }
   SampleTap* tap() const noexcept { return tap_; }

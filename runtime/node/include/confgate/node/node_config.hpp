@@ -120,6 +120,9 @@ struct NodeConfig {
   /// node.ros_graph: publish ros_discovery_info so `ros2 node list` shows
   /// this node; the distribution sets rmw_dds_common's GID size.
   bool ros_graph = true;
+  /// node.xcdr2_readers: Cyclone DDS readers beside Fast DDS's for writers
+  /// that offer XCDR2 only (dds/xcdr2_reader.hpp). Off with DDS Security.
+  bool xcdr2_readers = true;
   std::string ros_distro = "jazzy";
   std::optional<CameraStage> camera;
   std::optional<GateStage> gate;

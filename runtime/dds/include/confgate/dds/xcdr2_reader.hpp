@@ -1,0 +1,102 @@
+// Readers for writers that offer XCDR2 only. Fast DDS 2.9 leaves the
+// DATA_REPRESENTATION policy out of its discovery data, so such a writer
+// (Cyclone DDS asked for XCDR2, a vendor that makes rosidl's types
+// appendable) takes every Fast DDS reader for XCDR1-only and never sends to
+// it. A Cyclone DDS participant beside Fast DDS announces readers that
+// accept XCDR2 only: they match exactly those writers (an XCDR1 writer
+// matches the Fast DDS reader instead, so nothing arrives twice), and their
+// payloads go through the same RosType decoding and the same callback.
+#pragma once
+
+#include <dds/dds.h>
+
+#include <array>
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "confgate/dds/participant.hpp"
+#include "confgate/dds/ros_type.hpp"
+#include "confgate_cyclone_types.h"
+
+namespace confgate::dds {
+
+class Xcdr2Participant {
+ public:
+  /// Same domain and interfaces as the node's Fast DDS participant. Throws
+  /// std::runtime_error if Cyclone DDS refuses.
+  Xcdr2Participant(const std::string& name, const DdsSettings& settings);
+  ~Xcdr2Participant();
+  Xcdr2Participant(const Xcdr2Participant&) = delete;
+  Xcdr2Participant& operator=(const Xcdr2Participant&) = delete;
+  dds_entity_t get() const noexcept { return participant_; }
+
+ private:
+  dds_entity_t domain_ = 0, participant_ = 0;
+};
+
+/// Creates the Cyclone reader for `topic` (XCDR2 only; best effort or
+/// reliable, volatile, keep last `depth`); samples arrive as payload bytes.
+dds_entity_t create_xcdr2_reader(Xcdr2Participant& p, const std::string& topic, const std::string& dds_type,
+                                 bool reliable, int depth, dds_listener_t* listener);
+using Guid16 = std::array<std::uint8_t, 16>;
+/// GUIDs of the writers `reader` has matched.
+std::vector<Guid16> matched_xcdr2_writers(dds_entity_t reader);
+
+/// Takes every sample of `reader`, calling on_payload(bytes, size) for each (never throws).
+void take_xcdr2_payloads(dds_entity_t reader, std::vector<std::uint8_t>& scratch,
+                         const std::function<void(const std::uint8_t*, std::size_t)>& on_payload) noexcept;
+
+template <typename T, typename PubSubType>
+class Xcdr2Reader {
+ public:
+  using SampleCallback = std::function<void(const T&)>;
+  Xcdr2Reader(Xcdr2Participant& p, const std::string& topic, bool reliable, int depth, SampleCallback on_sample)
+      : on_sample_(std::move(on_sample)) {
+    dds_listener_t* l = dds_create_listener(this);
+    dds_lset_data_available(l, &Xcdr2Reader::on_data);
+    reader_ = create_xcdr2_reader(p, topic, type_.getName(), reliable, depth, l);
+    dds_delete_listener(l);
+  }
+  ~Xcdr2Reader() { dds_delete(reader_); }  // waits for a running callback
+  Xcdr2Reader(const Xcdr2Reader&) = delete;
+  Xcdr2Reader& operator=(const Xcdr2Reader&) = delete;
+  std::uint64_t received() const noexcept { return received_.load(); }
+  std::vector<Guid16> matched_writers() const { return matched_xcdr2_writers(reader_); }
+  std::uint64_t undecodable() const noexcept { return undecodable_.load(); }
+
+ private:
+  static void on_data(dds_entity_t reader, void* arg) {
+    auto* self = static_cast<Xcdr2Reader*>(arg);
+    std::lock_guard lock(self->mutex_);
+    take_xcdr2_payloads(reader, self->scratch_, [self](const std::uint8_t* data, std::size_t size) {
+      eprosima::fastrtps::rtps::SerializedPayload_t payload;
+      payload.data = const_cast<std::uint8_t*>(data);
+      payload.length = payload.max_size = static_cast<std::uint32_t>(size);
+      const bool ok = self->type_.deserialize(&payload, &self->sample_);
+      payload.data = nullptr;  // the scratch buffer's, not the payload's to free
+      payload.max_size = 0;
+      if (!ok) {
+        ++self->undecodable_;
+        return;
+      }
+      ++self->received_;
+      try {
+        self->on_sample_(self->sample_);
+      } catch (...) {  // never into Cyclone's thread
+      }
+    });
+  }
+  SampleCallback on_sample_;
+  RosType<PubSubType> type_;
+  std::mutex mutex_;
+  std::vector<std::uint8_t> scratch_;
+  T sample_;
+  std::atomic<std::uint64_t> received_{0}, undecodable_{0};
+  dds_entity_t reader_ = 0;
+};
+
+}  // namespace confgate::dds
