@@ -15,6 +15,8 @@
  *   vision: publish vision_msgs/Detection2DArray on rt/<ns>/detections_2d
  *     instead (640x640 px image; a "person" with a higher score beside the
  *     "ugv" box; every 10th frame, i % 10 == 7, has no "ugv" at all);
+ *   wrong_type: confgate Detection messages on rt/<ns>/detections_2d (the
+ *     gate there reads Detection2DArray: a type mismatch it must report);
  *   transient_local: the command reader requests TRANSIENT_LOCAL durability
  *     (more than the gate's volatile writer offers: it must not match, and
  *     the gate must say so).
@@ -106,7 +108,7 @@ int main(int argc, char** argv) {
   const int bad_mode = strcmp(mode, "bad") == 0, huge_mode = strcmp(mode, "huge") == 0,
             first_bad_mode = strcmp(mode, "first_bad") == 0;
   const int xcdr2 = has_word(argc, argv, "xcdr2"), vision = has_word(argc, argv, "vision"),
-            transient_local = has_word(argc, argv, "transient_local");
+            transient_local = has_word(argc, argv, "transient_local"), wrong_type = has_word(argc, argv, "wrong_type");
   int statuses = 0;
   int bad_sent = 0, rejected_holds = 0, executes = 0, no_command = 0, no_detection_holds = 0, absent_sent = 0;
   const dds_domainid_t domain = (dds_domainid_t)atoi(argv[1]);
@@ -114,7 +116,8 @@ int main(int argc, char** argv) {
   const int count = atoi(argv[3]);
   const double rate = atof(argv[4]);
   char detections_topic[256], commands_topic[256];
-  snprintf(detections_topic, sizeof detections_topic, vision ? "rt/%s/detections_2d" : "rt/%s/detections", ns);
+  snprintf(detections_topic, sizeof detections_topic, vision || wrong_type ? "rt/%s/detections_2d" : "rt/%s/detections",
+           ns);
   snprintf(commands_topic, sizeof commands_topic, "rt/%s/heading_command", ns);
 
   const dds_entity_t participant = dds_create_participant(domain, NULL, NULL);

@@ -149,6 +149,17 @@ class CyclonePeer(unittest.TestCase):
         self.assertEqual(n["readers"], ["rt/peer1/detections"])
         self.assertEqual(sorted(n["writers"]), ["rt/peer1/gate_status", "rt/peer1/heading_command"])
 
+    def test_a_type_mismatch_is_diagnosed(self):
+        # Detection messages where the gate reads Detection2DArray.
+        body = ("  gate:\n    namespaces: [peer1]\n    input: vision_msgs\n"
+                "    vision_msgs: {image_width: 640, image_height: 640}\n    predictor: {name: ann, model: default}\n")
+        result, g, out = self.run_peer("wrong_type", gate_body=body, expect_ok=False)
+        self.assertEqual(g["received"], 0)
+        self.assertRegex(out, r"WARN: type mismatch on rt/peer1/detections_2d: peer [0-9a-f.]+\|[0-9a-f.]+ writes "
+                              r"confgate_msgs::msg::dds_::Detection_, our reader uses "
+                              r"vision_msgs::msg::dds_::Detection2DArray_")
+        self.assertIn("type mismatch", g["last_error"])
+
     def test_an_incompatible_reader_is_diagnosed(self):
         # A command reader requesting TRANSIENT_LOCAL from the gate's volatile writer.
         result, g, out = self.run_peer("transient_local", expect_ok=False)

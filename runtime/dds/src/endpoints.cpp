@@ -33,6 +33,10 @@ DataWriterQos writer_qos(QosKind kind, const QosTiming& timing) {
   // Unbounded strings keep data sharing off by itself; say so explicitly.
   q.data_sharing().off();
   q.ownership_strength().value = static_cast<std::uint32_t>(timing.ownership_strength);
+  // XCDR1, said explicitly: Fast DDS then does not match our writers with the
+  // node's own XCDR2-only Cyclone readers (xcdr2_reader.hpp), which would
+  // otherwise count as subscribers (wait_for_subscribers) and get data.
+  q.representation().m_value = {XCDR_DATA_REPRESENTATION};
   return q;
 }
 
