@@ -102,7 +102,7 @@ add_test(NAME plugins.onnx_predictor
 add_test(NAME io.mcap_reference
   COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/io/test_mcap_interop.py $<TARGET_FILE:confgate>
           ${CMAKE_CURRENT_SOURCE_DIR}/io/mcap_js ${CMAKE_CURRENT_BINARY_DIR}/mcap_js)
-set_tests_properties(io.mcap_reference PROPERTIES TIMEOUT 900)
+set_tests_properties(io.mcap_reference PROPERTIES TIMEOUT 900 ENVIRONMENT "${CONFGATE_DDS_TEST_ENV}")
 
 add_test(NAME idl.msg_in_step
   COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/idl/test_msg_idl_in_step.py ${PROJECT_SOURCE_DIR})

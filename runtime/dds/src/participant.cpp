@@ -153,6 +153,7 @@ class DiscoveryListener : public DomainParticipantListener {
       {
         std::lock_guard lock(mutex_);
         if (remember) remote_.push_back({topic, type, remote_is_reader, remote, guid});
+        if (std::memcmp(guid.guidPrefix.value, own_prefix_.data(), 12) == 0) return;  // the node's Cyclone readers
         const std::string prefix = text_of(guid.guidPrefix);
         const auto name = names_.find(prefix);
         const std::string peer = "peer " + text_of(guid) +
@@ -221,6 +222,10 @@ class DiscoveryListener : public DomainParticipantListener {
     std::string topic;
     Participant::RemoteWriter writer;
   };
+  void set_own_prefix(const std::array<std::uint8_t, 12>& p) noexcept {
+    std::lock_guard lock(mutex_);
+    own_prefix_ = p;
+  }
   void forget_writer(const eprosima::fastrtps::rtps::GUID_t& guid) noexcept {
     std::lock_guard lock(mutex_);
     std::array<std::uint8_t, 16> g{};
@@ -240,6 +245,7 @@ class DiscoveryListener : public DomainParticipantListener {
 
  private:
   std::vector<RemoteXcdr2> xcdr2_writers_;
+  std::array<std::uint8_t, 12> own_prefix_{};
   std::map<std::string, std::string> names_;
 };
 
@@ -343,7 +349,11 @@ void Participant::register_endpoint(const std::string& topic, const std::string&
   listener_->add_local(topic, type_name, is_reader, qos);
 }
 
-void Participant::set_xcdr2_served(bool served) noexcept { listener_->xcdr2_served = served; }
+void Participant::set_xcdr2_served(bool served, const std::array<std::uint8_t, 12>& own_prefix) noexcept {
+  listener_->set_own_prefix(own_prefix);
+  listener_->xcdr2_served = served;
+  diagnostics_.local_xcdr2_readers = served;
+}
 
 std::vector<Participant::RemoteWriter> Participant::xcdr2_only_writers(const std::string& topic) const {
   return listener_->xcdr2_writers(topic);

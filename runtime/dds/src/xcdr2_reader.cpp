@@ -31,6 +31,13 @@ Xcdr2Participant::Xcdr2Participant(const std::string& name, const DdsSettings& s
                              dds_strretcode(-participant_));
 }
 
+std::array<std::uint8_t, 12> Xcdr2Participant::guid_prefix() const noexcept {
+  std::array<std::uint8_t, 12> p{};
+  dds_guid_t g;
+  if (dds_get_guid(participant_, &g) == DDS_RETCODE_OK) std::memcpy(p.data(), g.v, 12);
+  return p;
+}
+
 Xcdr2Participant::~Xcdr2Participant() {
   dds_delete(participant_);
   if (domain_ > 0) dds_delete(domain_);

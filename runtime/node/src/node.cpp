@@ -36,7 +36,7 @@ std::string run_node(const NodeConfig& config, const std::atomic<bool>& stop) {
   std::unique_ptr<dds::Xcdr2Participant> xcdr2;
   if (config.xcdr2_readers && !config.dds.security.enabled() && (config.gate || config.consumer)) {
     xcdr2 = std::make_unique<dds::Xcdr2Participant>(config.name, config.dds);
-    participant.set_xcdr2_served(true);
+    participant.set_xcdr2_served(true, xcdr2->guid_prefix());
   }
   if (config.gate)
     gate = std::make_unique<Gate>(*config.gate, loader, participant, config.camera.has_value(), xcdr2.get());

@@ -4,6 +4,7 @@
 // (the reader just never receives).
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <limits>
 #include <map>
@@ -39,6 +40,9 @@ class Diagnostics {
   std::uint64_t total() const;
   /// Every distinct problem, oldest first.
   std::vector<std::string> all() const;
+  /// The node runs its own XCDR2-only readers (xcdr2_reader.hpp): Fast DDS's
+  /// DATA_REPRESENTATION verdicts about them are expected, not problems.
+  std::atomic<bool> local_xcdr2_readers{false};
 
  private:
   struct TopicState {

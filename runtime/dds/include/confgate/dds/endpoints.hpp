@@ -104,6 +104,9 @@ class Writer : private eprosima::fastdds::dds::DataWriterListener {
   // Fast DDS's own verdict (also for policies discovery analysis does not model).
   void on_offered_incompatible_qos(eprosima::fastdds::dds::DataWriter*,
                                    const eprosima::fastdds::dds::OfferedIncompatibleQosStatus& status) override {
+    if (status.last_policy_id == eprosima::fastdds::dds::DATAREPRESENTATION_QOS_POLICY_ID &&
+        diagnostics_.local_xcdr2_readers)
+      return;  // our own Cyclone readers; other peers' representation problems are named from discovery
     try {
       diagnostics_.report(topic_, "incompatible QoS on " + topic_ +
                                       ": a reader requests more than our writer offers (" +

@@ -89,7 +89,9 @@ class Participant {
   std::vector<LocalEndpoint> local_endpoints() const;
   Diagnostics& diagnostics() noexcept { return diagnostics_; }
   /// XCDR2-only writers are served by Xcdr2Reader (xcdr2_reader.hpp): not a problem to report.
-  void set_xcdr2_served(bool served) noexcept;
+  /// `own_prefix`: the GUID prefix of the node's Cyclone participant, whose
+  /// endpoints are ours, not peers to diagnose.
+  void set_xcdr2_served(bool served, const std::array<std::uint8_t, 12>& own_prefix = {}) noexcept;
   struct RemoteWriter {
     std::array<std::uint8_t, 16> guid;
     std::string text;      // as Fast DDS prints it, with the participant's name when known

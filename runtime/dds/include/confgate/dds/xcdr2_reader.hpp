@@ -33,6 +33,8 @@ class Xcdr2Participant {
   Xcdr2Participant(const Xcdr2Participant&) = delete;
   Xcdr2Participant& operator=(const Xcdr2Participant&) = delete;
   dds_entity_t get() const noexcept { return participant_; }
+  /// Its GUID prefix (the first 12 bytes of its GUID).
+  std::array<std::uint8_t, 12> guid_prefix() const noexcept;
 
  private:
   dds_entity_t domain_ = 0, participant_ = 0;
