@@ -80,8 +80,8 @@ class Transcoder {
         return "wstring fields are not supported";
       default: {
         const std::size_t size = primitive_size(f.type);
-        align_in(size);
-        if (size > in_.size() - pos_) return "the payload ends inside a value";
+        align_in(size);  // may step past the end: checked before any subtraction
+        if (pos_ > in_.size() || size > in_.size() - pos_) return "the payload ends inside a value";
         align_out(size);
         std::uint8_t bytes[8];
         std::memcpy(bytes, in_.data() + pos_, size);
