@@ -661,9 +661,10 @@ Reader::Reader(const std::filesystem::path& path, ReaderOptions options)
     throw FormatError(path.string() + " is not an MCAP file (no MCAP0 magic at its start)");
   offset_ = 8;
   data_crc_ = crc32(magic, 8);
+  file_size_ = std::filesystem::file_size(path);  // once: every record's length is checked against it
 }
 
-bool Reader::read_record(std::istream& in, std::uint64_t base, Record& out, bool in_chunk) {
+bool Reader::read_record(std::istream& in, std::uint64_t base, std::uint64_t end, Record& out, bool in_chunk) {
   const std::uint64_t at = base;
   std::uint8_t head[9];
   in.read(reinterpret_cast<char*>(head), 9);
@@ -673,11 +674,8 @@ bool Reader::read_record(std::istream& in, std::uint64_t base, Record& out, bool
   std::uint64_t length = 0;
   for (int k = 0; k < 8; ++k) length |= std::uint64_t{head[1 + k]} << (8 * k);
   // The content must fit what is left: a corrupt length never becomes a huge allocation.
-  const auto here = in.tellg();
-  in.seekg(0, std::ios::end);
-  const auto end = in.tellg();
-  in.seekg(here);
-  if (length > static_cast<std::uint64_t>(end - here))
+  const auto here = static_cast<std::uint64_t>(in.tellg());
+  if (length > end - here)
     throw FormatError(path_.string() + ": record at offset " + std::to_string(at) + " claims " +
                       std::to_string(length) + " bytes, past the end");
   Bytes content(length);
@@ -698,7 +696,7 @@ std::optional<Record> Reader::next() {
     if (done_) return std::nullopt;
     Record r;
     const std::uint64_t at = offset_;
-    if (!read_record(file_, at, r, false)) return std::nullopt;
+    if (!read_record(file_, at, file_size_, r, false)) return std::nullopt;
     offset_ = static_cast<std::uint64_t>(file_.tellg());
     if (auto* chunk = std::get_if<Chunk>(&r); chunk && options_.expand_chunks) {
       const Bytes inner = decompress(*chunk, at);
@@ -708,7 +706,7 @@ std::optional<Record> Reader::next() {
       std::istringstream s(std::string(inner.begin(), inner.end()));
       Record x;
       std::uint64_t inner_at = 0;
-      while (read_record(s, inner_at, x, true)) {
+      while (read_record(s, inner_at, inner.size(), x, true)) {
         inner_at = static_cast<std::uint64_t>(s.tellg());
         if (std::holds_alternative<Chunk>(x)) throw FormatError(path_.string() + ": a chunk inside a chunk");
         pending_.push_back(std::move(x));

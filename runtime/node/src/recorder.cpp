@@ -70,7 +70,7 @@ void Recorder::declare(const std::string& topic, const std::string& dds_type, bo
   if (!writer_) return;
   Topic& t = topics_[topic];
   t.type = dds::message_name_of_dds_type(dds_type);
-  (void)ros::MessageRegistry::builtin().ros2msg_schema(t.type);  // an unknown type fails here, at configuration
+  t.schema = ros::MessageRegistry::builtin().ros2msg_schema(t.type);  // an unknown type fails here, at configuration
   // Written and read here: the writer's copy (and QoS) is the one on the wire.
   if (is_writer) {
     t.from_writer = true;
@@ -89,10 +89,8 @@ void Recorder::sample(const std::string& topic, bool is_writer, const std::uint8
     if (t.channel == 0) {
       auto schema = schemas_.find(t.type);
       if (schema == schemas_.end()) {
-        const std::string text = ros::MessageRegistry::builtin().ros2msg_schema(t.type);
-        schema =
-            schemas_.emplace(t.type, writer_->add_schema(t.type, "ros2msg", io::mcap::Bytes(text.begin(), text.end())))
-                .first;
+        const io::mcap::Bytes text(t.schema.begin(), t.schema.end());
+        schema = schemas_.emplace(t.type, writer_->add_schema(t.type, "ros2msg", text)).first;
       }
       t.channel =
           writer_->add_channel(schema->second, ros_topic_name(topic), "cdr", {{"offered_qos_profiles", t.offered_qos}});

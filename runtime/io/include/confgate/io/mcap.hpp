@@ -200,11 +200,11 @@ class Reader {
   std::optional<Record> next();
 
  private:
-  bool read_record(std::istream& in, std::uint64_t base, Record& out, bool in_chunk);
+  bool read_record(std::istream& in, std::uint64_t base, std::uint64_t end, Record& out, bool in_chunk);
   std::ifstream file_;
   std::filesystem::path path_;
   ReaderOptions options_;
-  std::uint64_t offset_ = 0;
+  std::uint64_t offset_ = 0, file_size_ = 0;
   std::uint32_t data_crc_ = 0;
   bool data_end_seen_ = false, done_ = false;
   std::vector<Record> pending_;  // records of an expanded chunk

@@ -44,6 +44,7 @@ class Recorder : public dds::SampleTap {
  private:
   struct Topic {
     std::string type;           // "pkg/msg/Type"
+    std::string schema;         // its ros2msg text, made once at declaration
     std::string offered_qos;    // our writer's, in rosbag2's YAML; empty when we only read it
     std::uint16_t channel = 0;  // 0 until its first sample (every endpoint is declared by then)
     bool from_writer = false;   // recorded from our writer; received copies are skipped
