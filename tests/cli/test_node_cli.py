@@ -43,6 +43,26 @@ class Nodes(unittest.TestCase):
             out, _ = p.communicate(timeout=60)
             self.assertEqual(p.returncode, 0, out)
 
+    def stop(self, *procs):
+        # Nodes that run until told: SIGINT ends them cleanly, with their report.
+        import signal
+        import time
+        for p in procs:
+            time.sleep(0.5)  # frames and commands still in flight arrive
+            p.send_signal(signal.SIGINT)
+        self.wait(*procs)
+
+    def assert_accounted(self, g, sent):
+        # Every published frame is accounted for by its sequence number: heard,
+        # skipped mid-stream, or numbered before the gate's reader heard its
+        # writer (best effort sends nothing until the reader's side of
+        # discovery is done, which may lag the writer's under load).
+        accounted = g["received"] + g["skipped_sequences"] + g["unheard_at_start"]
+        self.assertLessEqual(accounted, sent, g)
+        self.assertGreaterEqual(accounted, sent - 2, g)  # at most a lost last frame or two
+        self.assertLessEqual(g["skipped_sequences"], 0.05 * sent, g)  # loopback: no loss once matched
+        self.assertGreaterEqual(g["received"], 0.6 * sent, g)
+
     def test_demo_three_processes(self):
         out = os.path.join(self.dir, "demo")
         r = subprocess.run([BINARY, "demo", "--out", out, "--duration", "4", "--domain", str(DOMAIN)],
@@ -54,7 +74,7 @@ class Nodes(unittest.TestCase):
         gate = rep["gate"]["gate"][0]
         ugv = rep["ugv"]["consumer"]
         self.assertGreater(published, 100)                     # ~30 Hz for 4 s
-        self.assertGreaterEqual(gate["received"], 0.95 * published)  # best effort, same host
+        self.assert_accounted(gate, published)                 # best effort, same host
         self.assertEqual(gate["rejected"], 0)
         self.assertEqual(ugv["lost"], 0)                        # reliable topic: nothing lost
         self.assertGreaterEqual(ugv["received"], gate["received"])
@@ -129,15 +149,18 @@ class Nodes(unittest.TestCase):
     def test_fast_dds_xml_profile(self):
         xml = os.path.join(os.path.dirname(os.path.abspath(__file__)), "../../runtime/dds/profiles/confgate_profiles.xml")
         prof = f"  profiles: {os.path.abspath(xml)}\n  participant_profile: confgate_udp_only\n"
-        gate = self.start("gate", node_yaml("gate", 4, prof + "  gate:\n    namespaces: [uav1]\n", "gate.json"))
-        ugv = self.start("ugv", node_yaml("ugv", 4.5, prof + "  consumer:\n    namespace: uav1\n", "ugv.json"))
+        gate = self.start("gate", node_yaml("gate", 60, prof + "  gate:\n    namespaces: [uav1]\n", "gate.json"))
+        ugv = self.start("ugv", node_yaml("ugv", 60, prof + "  consumer:\n    namespace: uav1\n", "ugv.json"))
         import time
         time.sleep(0.8)
         cam = self.start("cam", node_yaml("cam", 2, prof + "  camera:\n    namespace: uav1\n    source: {plugin: confgate/SimulatedCamera, frames: 100}\n    predictor: {name: pinhole}\n    wait_for_subscribers_s: 5\n", "cam.json"))
-        self.wait(cam, gate, ugv)
+        self.wait(cam)
+        self.stop(gate, ugv)
         published = self.report("cam.json")["camera"]["published"]
         self.assertLess(self.report("cam.json")["camera"]["waited_for_subscribers_s"], 5)  # the gate matched
-        self.assertGreaterEqual(self.report("ugv.json")["consumer"]["received"], 0.9 * published)
+        g = self.report("gate.json")["gate"][0]
+        self.assert_accounted(g, published)
+        self.assertGreaterEqual(self.report("ugv.json")["consumer"]["received"], g["received"])
         # An unknown profile is a clear error.
         bad = os.path.join(self.dir, "bad_profile.yaml")
         with open(bad, "w") as f:
@@ -147,21 +170,22 @@ class Nodes(unittest.TestCase):
         self.assertIn("no participant profile 'nope'", r.stderr)
 
     def test_restarted_camera_resumes_without_restarting_the_gate(self):
-        cam_body = "  camera:\n    namespace: uav1\n    source: {plugin: confgate/SimulatedCamera, frames: 100}\n    predictor: {name: pinhole}\n    wait_for_subscribers_s: 5\n"
-        gate = self.start("gate", node_yaml("gate", 7, "  gate:\n    namespaces: [uav1]\n", "gate.json"))
-        ugv = self.start("ugv", node_yaml("ugv", 7.5, "  consumer:\n    namespace: uav1\n", "ugv.json"))
+        cam_body = "  camera:\n    namespace: uav1\n    source: {plugin: confgate/SimulatedCamera, frames: 200}\n    predictor: {name: pinhole}\n    wait_for_subscribers_s: 5\n"
+        gate = self.start("gate", node_yaml("gate", 60, "  gate:\n    namespaces: [uav1]\n", "gate.json"))
+        ugv = self.start("ugv", node_yaml("ugv", 60, "  consumer:\n    namespace: uav1\n", "ugv.json"))
         import time
         time.sleep(0.8)
-        first = self.start("cam1", node_yaml("cam1", 1.5, cam_body, "cam1.json"))
+        first = self.start("cam1", node_yaml("cam1", 2.5, cam_body, "cam1.json"))
         self.wait(first)
         time.sleep(1.0)  # the stream goes stale; the gate HOLDs
-        second = self.start("cam2", node_yaml("cam2", 1.5, cam_body, "cam2.json"))  # sequence starts at 1 again
-        self.wait(second, gate, ugv)
+        second = self.start("cam2", node_yaml("cam2", 2.5, cam_body, "cam2.json"))  # sequence starts at 1 again
+        self.wait(second)
+        self.stop(gate, ugv)
         g = self.report("gate.json")["gate"][0]
         sent = self.report("cam1.json")["camera"]["published"] + self.report("cam2.json")["camera"]["published"]
         self.assertEqual(g["rejected"], 0, g)
         self.assertEqual(g["source_restarts"], 1)
-        self.assertGreaterEqual(g["received"], 0.9 * sent)
+        self.assert_accounted(g, sent)
         self.assertGreaterEqual(self.report("ugv.json")["consumer"]["received"], g["received"])
 
     def test_second_writer_on_the_input_is_reported(self):

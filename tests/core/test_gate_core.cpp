@@ -155,6 +155,14 @@ TEST(GateCore, StaleAfterTheTimeoutThenARestartedSourceResumes) {
   // A skipped sequence number is counted, not rejected.
   core.on_sample(sample(4, 25.0, 0.1, 50.1), {11.1, 111.1});
   EXPECT_EQ(core.counters().skipped_sequences, 2u);
+  // Frames numbered before the first one heard: 1..39 at start; none when the
+  // restart was heard from 1; 1..2 when the next restart is first heard at 3.
+  EXPECT_EQ(core.counters().unheard_at_start, 39u);
+  ASSERT_TRUE(core.on_idle({12.0, 112.0}));
+  core.on_sample(sample(3, 25.0, 0.1, 60.0), {12.1, 112.1});
+  EXPECT_EQ(core.counters().source_restarts, 2u);
+  EXPECT_EQ(core.counters().unheard_at_start, 41u);
+  EXPECT_EQ(core.counters().skipped_sequences, 2u);  // a restart is no gap
 }
 
 // Issue 9, finding 4: reasons travelled as strings in failed_proxy, so a

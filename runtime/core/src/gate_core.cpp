@@ -50,6 +50,15 @@ GateOutput GateCore::reject(const SampleCheck& check, const Sample& sample) noex
   return out;
 }
 
+void GateCore::note_sequence(std::uint64_t sequence, bool was_stale) noexcept {
+  const bool restart = order_.seen && was_stale && sequence <= order_.last_sequence;
+  if (!order_.seen) counters_.first_sequence = sequence;
+  if (restart) ++counters_.source_restarts;
+  if ((!order_.seen || restart) && sequence > 1) counters_.unheard_at_start += sequence - 1;
+  if (order_.seen && !was_stale && sequence > order_.last_sequence + 1)
+    counters_.skipped_sequences += sequence - order_.last_sequence - 1;
+}
+
 void GateCore::accept(const Sample& sample, const GateClock& now) noexcept {
   if (stale_) {
     stale_ = false;
@@ -76,7 +85,7 @@ GateOutput GateCore::on_no_detection(std::uint64_t sequence, double stamp, const
   const bool was_stale = stale_at(now.steady);
   if (check.ok() && !was_stale) check = check_order(frame, order_);
   if (!check.ok()) return reject(check, frame);
-  if (!order_.seen) counters_.first_sequence = sequence;
+  note_sequence(sequence, was_stale);
   accept(frame, now);
   ++counters_.no_detection;
   GateOutput out;
@@ -100,10 +109,7 @@ GateOutput GateCore::on_sample(const Sample& sample, const GateClock& now) noexc
              SampleField::kPrediction};
   if (!check.ok()) return reject(check, sample);
 
-  if (!order_.seen) counters_.first_sequence = sample.sequence;
-  if (order_.seen && was_stale && sample.sequence <= order_.last_sequence) ++counters_.source_restarts;
-  if (order_.seen && !was_stale && sample.sequence > order_.last_sequence + 1)
-    counters_.skipped_sequences += sample.sequence - order_.last_sequence - 1;
+  note_sequence(sample.sequence, was_stale);
   accept(sample, now);
 
   GateOutput out;

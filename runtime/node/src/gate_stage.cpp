@@ -551,6 +551,7 @@ nlohmann::ordered_json Gate::report() {
       o["no_detection_frames"] = c.no_detection;
       o["source_restarts"] = c.source_restarts;
       o["first_sequence"] = c.first_sequence;
+      o["unheard_at_start"] = c.unheard_at_start;
       o["stale_events"] = list(core.stale_events());
       o["resume_events"] = list(core.resume_events());
       o["exec_frac"] = num(m.exec_frac.value_or(kNaN));

@@ -58,6 +58,10 @@ struct GateCounters {
   std::uint64_t no_detection = 0;  // frames accepted without the tracked object in them
   std::array<std::uint64_t, static_cast<std::size_t>(SampleRejection::kCount)> rejected_by{};
   std::uint64_t first_sequence = 0;
+  /// Frames a source numbered before the first one heard from it (at start
+  /// and after each restart): a best-effort reader only hears a writer once
+  /// its own side of discovery has finished.
+  std::uint64_t unheard_at_start = 0;
 };
 
 class GateCore {
@@ -94,6 +98,8 @@ class GateCore {
   GateOutput reject(const SampleCheck& check, const Sample& sample) noexcept;
   // The stream is alive with this sample: order, staleness, counters.
   void accept(const Sample& sample, const GateClock& now) noexcept;
+  // Counts first, restarted, skipped and unheard sequence numbers; before accept().
+  void note_sequence(std::uint64_t sequence, bool was_stale) noexcept;
   void note_error(std::string message) noexcept;
 
   DecisionEngine engine_;
