@@ -19,7 +19,7 @@ here = os.path.dirname(os.path.abspath(__file__))
 with tempfile.TemporaryDirectory() as out:
     t0 = time.perf_counter()
     subprocess.run([os.path.join(build, "bin/confgate"), "eval", "--trials", str(trials), "--out", out, "--no-figures",
-                    "-q"], check=True)
+                    "--no-closed-loop", "-q"], check=True)  # the peer has the open loop only
     ours = time.perf_counter() - t0
     with open(os.path.join(out, "results.json")) as f:
         j = json.load(f)

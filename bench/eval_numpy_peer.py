@@ -39,8 +39,9 @@ def predict(model, x):
     h = x * w_in[:, 0] + w_in[:, 1]
     for w in layers:
         s = h @ w[:-1] + w[-1]
-        e = np.exp(-a * s)
-        h = b * (1 - e) / (1 + e)
+        # OpenCV's SIGMOID_SYM, b (1 - e^{-as}) / (1 + e^{-as}), written as b tanh(as/2):
+        # the quotient overflows to inf/inf = NaN for a saturated neuron.
+        h = b * np.tanh(a * s / 2.0)
     y = h[:, 0] * w_out[0, 0] + w_out[0, 1] + centre
     return (y + 180.0) % 360.0 - 180.0
 

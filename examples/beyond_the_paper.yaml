@@ -6,7 +6,7 @@
 experiment:
   proxies:
     area: {plugin: confgate/AreaProxy, tau_area: 0.0003027979417322802}
-    stability: {plugin: confgate/StabilityProxy, window: 5, tau_sigma: 0.23983235163692934}
+    stability: {plugin: confgate/StabilityProxy, window: 5, tau_sigma: 0.7433271941530054}
     score: {plugin: confgate/ScoreProxy}                  # min_score calibrated
     innovation: {plugin: confgate/InnovationProxy, measurement_std_deg: 0.5}   # max_nis calibrated
   gates:

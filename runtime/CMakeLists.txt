@@ -15,24 +15,31 @@ add_subdirectory(dds)
 add_subdirectory(node)
 add_subdirectory(cli)
 
-# The embedded default dataset, produced by the build itself: a fixed-seed
-# simulated tour (12,000 frames at 30 Hz), the `ann` predictor trained on its
-# first half (calibration part), and the sequence with that predictor's
-# theta_hat. Same seed and compiler, same bytes.
+# The embedded default dataset, produced by the build itself, as a clean
+# protocol: the `ann` predictor is fitted on a training run of its own (a
+# simulated tour, every scenario, seed CONFGATE_TRAINING_SEED), disjoint from
+# the evaluation sequence (another tour, seed CONFGATE_DEFAULT_SEED, 12,000
+# frames at 30 Hz) that `confgate eval` splits into calibration and test.
+# Same seeds and compiler, same bytes.
 set(CONFGATE_DATA_DIR ${PROJECT_BINARY_DIR}/share/confgate)
 set(CONFGATE_DEFAULT_SEED 2026)
+set(CONFGATE_TRAINING_SEED 1)
 add_custom_command(
   OUTPUT ${CONFGATE_DATA_DIR}/datasets/default.csv ${CONFGATE_DATA_DIR}/models/default_ann.yml
-         ${CONFGATE_DATA_DIR}/datasets/default_features.csv
+         ${CONFGATE_DATA_DIR}/datasets/default_features.csv ${CONFGATE_DATA_DIR}/datasets/default_training.csv
   COMMAND ${CMAKE_COMMAND} -E make_directory ${CONFGATE_DATA_DIR}/datasets ${CONFGATE_DATA_DIR}/models
+  COMMAND confgate sim --scenario tour --frames 12000 --seed ${CONFGATE_TRAINING_SEED}
+          --out ${CONFGATE_DATA_DIR}/datasets/default_training.csv --quiet
+  # Fitted to convergence (a small epsilon): stopped early, the fit varies
+  # by 0.2 deg MAE with the training seed.
+  COMMAND confgate train ${CONFGATE_DATA_DIR}/datasets/default_training.csv --calibration-fraction 1
+          --iterations 15000 --epsilon 1e-10 --out ${CONFGATE_DATA_DIR}/models/default_ann.yml --quiet
   COMMAND confgate sim --scenario tour --frames 12000 --seed ${CONFGATE_DEFAULT_SEED}
           --out ${CONFGATE_DATA_DIR}/datasets/default_features.csv --quiet
-  COMMAND confgate train ${CONFGATE_DATA_DIR}/datasets/default_features.csv --calibration-fraction 0.5
-          --out ${CONFGATE_DATA_DIR}/models/default_ann.yml
   COMMAND confgate predict ${CONFGATE_DATA_DIR}/datasets/default_features.csv --predictor ann
           --model ${CONFGATE_DATA_DIR}/models/default_ann.yml --out ${CONFGATE_DATA_DIR}/datasets/default.csv --quiet
   DEPENDS confgate ${CONFGATE_BUILTIN_PLUGINS}
-  COMMENT "Generating the embedded default dataset (simulate, train the ANN, predict)"
+  COMMENT "Generating the embedded default dataset (simulate a training run, train the ANN, simulate, predict)"
   VERBATIM)
 add_custom_target(confgate_default_dataset ALL
   DEPENDS ${CONFGATE_DATA_DIR}/datasets/default.csv ${CONFGATE_DATA_DIR}/models/default_ann.yml)

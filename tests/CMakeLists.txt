@@ -20,6 +20,7 @@ add_executable(confgate_unit_tests
   policies/test_blend_hold.cpp
   policies/test_freeze_hold.cpp
   policies/test_low_pass_hold.cpp
+  policies/test_median_hold.cpp
   policies/test_rate_limit_hold.cpp
   core/test_decision_engine.cpp
   core/test_escalation.cpp
@@ -38,7 +39,9 @@ add_executable(confgate_unit_tests
   evaluation/test_calibration.cpp
   evaluation/test_experiment.cpp
   evaluation/test_normal_sampler.cpp
-  evaluation/test_statistics.cpp)
+  evaluation/test_statistics.cpp
+  evaluation/test_training_record.cpp
+  evaluation/test_vehicle_model.cpp)
 target_include_directories(confgate_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(confgate_unit_tests PRIVATE confgate_evaluation yaml-cpp nlohmann_json::nlohmann_json confgate_vision confgate_ann_model GTest::gmock GTest::gtest GTest::gtest_main ${CMAKE_DL_LIBS})
 target_compile_definitions(confgate_unit_tests PRIVATE

@@ -7,4 +7,8 @@
          base_class_type="confgate::sdk::HoldPolicy">
     <description>First-order low-pass of the prediction (time constant tau), on every frame or only while executing.</description>
   </class>
+  <class name="confgate/MedianHold" type="confgate::policies::MedianHold"
+         base_class_type="confgate::sdk::HoldPolicy">
+    <description>Running median of the last window predictions (on the circle), on every frame or only while executing.</description>
+  </class>
 </library>

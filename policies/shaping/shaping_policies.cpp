@@ -1,8 +1,9 @@
-// One library, two command-shaping policies (CONFGATE_EXPORT_PLUGINS).
+// One library, three command-shaping policies (CONFGATE_EXPORT_PLUGINS).
 #include <limits>
 
 #include "confgate/sdk/export.hpp"
 #include "low_pass_hold.hpp"
+#include "median_hold.hpp"
 #include "rate_limit_hold.hpp"
 
 namespace confgate::policies {
@@ -36,6 +37,14 @@ const confgate_param_spec kLowPassParams[] = {
      "Frame interval used when a frame has no stamp or no earlier stamped frame (30 Hz).", 1e-6, 10.0,
      CONFGATE_ROLE_PLAIN},
 };
+const confgate_param_spec kMedianParams[] = {
+    {"window", CONFGATE_PARAM_INTEGER, "5", "frames", "Predictions the median is taken over (the last ones).", 1.0,
+     static_cast<double>(MedianHold::kMaxWindow), CONFGATE_ROLE_PLAIN},
+    {"on_hold", CONFGATE_PARAM_STRING, "filter", "",
+     "filter: the median on every frame, whatever the gate says (the plain median baseline); "
+     "freeze: repeat the previous command while the gate holds.",
+     0.0, 0.0, CONFGATE_ROLE_PLAIN},
+};
 }  // namespace
 }  // namespace confgate::policies
 
@@ -47,4 +56,8 @@ CONFGATE_EXPORT_PLUGINS(
     CONFGATE_PLUGIN_CLASS(confgate::policies::LowPassHold, confgate::sdk::HoldPolicy, "confgate/LowPassHold",
                           "Exponential low-pass of the prediction with a time constant, on every frame or "
                           "freezing during HOLD.",
-                          confgate::policies::kLowPassParams))
+                          confgate::policies::kLowPassParams),
+    CONFGATE_PLUGIN_CLASS(confgate::policies::MedianHold, confgate::sdk::HoldPolicy, "confgate/MedianHold",
+                          "Running median of the last `window` predictions (on the circle), on every frame or "
+                          "freezing during HOLD.",
+                          confgate::policies::kMedianParams))

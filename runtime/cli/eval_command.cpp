@@ -2,6 +2,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <mutex>
@@ -22,7 +23,7 @@ struct EvalOptions {
   std::string config, data, out = "eval-output";
   std::optional<int> trials;
   std::optional<double> tau_area, tau_sigma;
-  bool no_figures = false, quiet = false;
+  bool no_figures = false, quiet = false, no_closed_loop = false;
 };
 
 // A progress bar with ETA on a terminal; nothing in CI or when piped.
@@ -57,6 +58,7 @@ void run(const EvalOptions& o) {
           "a --config file (train one with `confgate train`)");
   }
   if (o.trials) config.trials = *o.trials;
+  if (o.no_closed_loop) config.closed_loop.enabled = false;
   if (o.tau_area || o.tau_sigma) {
     if (!(o.tau_area && o.tau_sigma)) throw std::invalid_argument("--tau-area and --tau-sigma go together");
     config.tau_area = o.tau_area;
@@ -71,7 +73,9 @@ void run(const EvalOptions& o) {
                                         {"--out (calibration.csv)", out / "calibration.csv"},
                                         {"--out (timeseries.csv)", out / "timeseries.csv"},
                                         {"--out (tables.md)", out / "tables.md"},
-                                        {"--out (report.md)", out / "report.md"}};
+                                        {"--out (report.md)", out / "report.md"},
+                                        {"--out (closed_loop.csv)", out / "closed_loop.csv"},
+                                        {"--out (closed_loop_trajectories.csv)", out / "closed_loop_trajectories.csv"}};
   runtime::check_distinct_paths(inputs, outputs);
   runtime::PluginLoader loader(runtime::PluginLoader::default_search_path());
   Progress progress(!o.quiet);
@@ -91,8 +95,15 @@ void run(const EvalOptions& o) {
   std::printf("confgate eval: %zu calibration + %zu test frames, %zu gates x %zu policies,%s (%s)\n",
               result.calibration_frames, result.test_frames, result.gates.size(), result.policies.size(),
               thresholds.c_str(), result.calibration.how.c_str());
-  std::printf("  %zu result rows in %.1f s on %u threads; %s -> %s/report.md\n", result.rows.size(), result.seconds,
-              result.threads, figures.c_str(), o.out.c_str());
+  std::printf("  %zu result rows in %.1f s on %u threads (closed loop: %s); %s -> %s/report.md\n", result.rows.size(),
+              result.seconds, result.threads,
+              result.closed_loop.ran ? (std::to_string(result.closed_loop.rows.size()) + " rows in " +
+                                        runtime::format_double(std::round(result.closed_loop.seconds * 10) / 10) + " s")
+                                           .c_str()
+                                     : result.closed_loop.note.c_str(),
+              figures.c_str(), o.out.c_str());
+  for (const auto& f : runtime::protocol_findings(result))
+    if (f.rfind("**", 0) == 0) std::printf("  %s\n", f.c_str());  // warnings and flags
   for (const auto& c : runtime::check_paper_claims(result))
     std::printf("  [%s] %s (%s)\n", c.holds ? "holds" : "FAILS", c.claim.c_str(), c.evidence.c_str());
 }
@@ -112,6 +123,7 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--tau-area", o->tau_area, "fix tau_area instead of calibrating (with --tau-sigma)");
   cmd->add_option("--tau-sigma", o->tau_sigma, "fix tau_sigma [deg] instead of calibrating (with --tau-area)");
   cmd->add_flag("--no-figures", o->no_figures, "skip the matplotlib figures");
+  cmd->add_flag("--no-closed-loop", o->no_closed_loop, "skip the closed-loop evaluation");
   cmd->add_flag("-q,--quiet", o->quiet, "print nothing on success");
   cmd->callback([o] { run(*o); });
 }

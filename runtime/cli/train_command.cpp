@@ -13,6 +13,7 @@
 #include "commands.hpp"
 #include "confgate/core/input_error.hpp"
 #include "confgate/evaluation/split.hpp"
+#include "confgate/evaluation/training_record.hpp"
 #include "confgate/io/output_file.hpp"
 #include "confgate/io/replay_input.hpp"
 #include "confgate/predictors/ann_model.hpp"
@@ -25,6 +26,7 @@ struct TrainOptions {
   std::string input, out, hidden = "48,48";
   double calibration_fraction = 0.5;
   int iterations = 10000;
+  double epsilon = 1e-7;
   long long seed = 1;
   bool quiet = false;
 };
@@ -36,7 +38,10 @@ void run(const TrainOptions& o) {
   runtime::ReplayInput input = runtime::read_replay_input(o.input, {.require_theta_hat = false});
   if (!input.has_ground_truth)
     throw runtime::InputError(o.input, 1, "theta_gt", "is required to train (the heading each box should map to)");
-  const std::vector<bool> calibration = runtime::calibration_mask(input, o.calibration_fraction);
+  // 1: every row (a training run of its own, disjoint from what is evaluated).
+  const std::vector<bool> calibration = o.calibration_fraction == 1.0
+                                            ? std::vector<bool>(input.rows.size(), true)
+                                            : runtime::calibration_mask(input, o.calibration_fraction);
   predictors::AnnTrainingOptions options;
   options.hidden_layers.clear();
   std::stringstream layers(o.hidden);
@@ -46,21 +51,27 @@ void run(const TrainOptions& o) {
     options.hidden_layers.push_back(n);
   }
   options.max_iterations = o.iterations;
+  options.epsilon = o.epsilon;
   options.seed = static_cast<unsigned long long>(o.seed);
   std::vector<double> features, headings;
+  std::vector<std::size_t> trained_rows;
   for (std::size_t r = 0; r < input.rows.size(); ++r) {
     if (!calibration[r]) continue;
+    trained_rows.push_back(r);
     const auto& x = input.rows[r];
     features.insert(features.end(), {x.cx, x.cy, x.area, x.aspect_ratio});
     headings.push_back(input.theta_gt[r]);
   }
   const predictors::AnnModel model = predictors::AnnModel::train(features, headings, options);
+  // Which rows trained it, so `confgate eval` can warn when it evaluates on them.
+  const runtime::TrainingRecord record = runtime::training_record_of(input, trained_rows);
+  const auto write_record = [&](cv::FileStorage& fs) { runtime::write_training_record(fs, record); };
   if (runtime::is_stream_target(o.out)) {
     // OpenCV writes models by file name: write a temporary file, then copy it
     // into the device, FIFO or standard output as it is.
     const auto temporary =
         std::filesystem::temp_directory_path() / ("confgate_model_" + std::to_string(::getpid()) + ".yml");
-    model.save(temporary.string());
+    model.save(temporary.string(), write_record);
     {
       std::ifstream in(temporary, std::ios::binary);
       runtime::OutputFile out(o.out);
@@ -69,7 +80,7 @@ void run(const TrainOptions& o) {
     }
     std::filesystem::remove(temporary);
   } else {
-    model.save(o.out);
+    model.save(o.out, write_record);
   }
   if (o.out == "-") return;  // the model is on standard output: no report mixed into it
   if (o.quiet) return;
@@ -101,10 +112,13 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("input", o->input, "CSV with cx,cy,area,aspect_ratio,theta_gt")->required()->check(CLI::ExistingFile);
   cmd->add_option("--out", o->out, "model file (OpenCV FileStorage YAML)")->required();
   cmd->add_option("--calibration-fraction", o->calibration_fraction,
-                  "leading fraction of each stream used for training")
+                  "leading fraction of each stream used for training (1: every row)")
       ->capture_default_str();
   cmd->add_option("--hidden", o->hidden, "hidden layer sizes, comma-separated")->capture_default_str();
   cmd->add_option("--iterations", o->iterations, "RPROP iterations at most")->capture_default_str();
+  cmd->add_option("--epsilon", o->epsilon, "stop when an iteration improves the error by less than this")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--seed", o->seed, "weight initialisation seed")->capture_default_str();
   cmd->add_flag("-q,--quiet", o->quiet, "print nothing on success");
   cmd->callback([o] { run(*o); });

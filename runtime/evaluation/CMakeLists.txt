@@ -2,12 +2,14 @@
 # configs, calibration, the Monte Carlo sweeps, reports and figures.
 add_library(confgate_evaluation STATIC
   src/calibration.cpp
+  src/closed_loop.cpp
   src/eval_report.cpp
   src/evaluation.cpp
-  src/experiment.cpp)
+  src/experiment.cpp
+  src/training_record.cpp)
 set_target_properties(confgate_evaluation PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(confgate_evaluation PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(confgate_evaluation
-  PUBLIC confgate_io
-  PRIVATE confgate_yaml_support nlohmann_json::nlohmann_json Threads::Threads)
+  PUBLIC confgate_io Eigen3::Eigen
+  PRIVATE confgate_yaml_support confgate_vision nlohmann_json::nlohmann_json Threads::Threads opencv_core)
 confgate_set_warnings(confgate_evaluation)

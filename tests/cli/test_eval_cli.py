@@ -4,6 +4,7 @@ explicit thresholds, and the paper's claims. Usage: test_eval_cli.py CONFGATE_BI
 import csv
 import json
 import os
+import re
 import subprocess
 import sys
 import tempfile
@@ -12,7 +13,12 @@ import unittest
 BINARY = sys.argv[1]
 OUTPUTS = ["results.csv", "results.json", "tables.md", "report.md", "calibration.csv", "timeseries.csv",
            "calibration.png", "centroid_freeze.png", "centroid_blend.png", "area_freeze.png", "area_blend.png",
-           "timeseries.png"]
+           "timeseries.png", "tradeoff.png", "closed_loop.csv", "closed_loop_trajectories.csv",
+           "closed_loop_trajectories.png", "closed_loop_sweeps.png"]
+BASELINES = ["ema", "rate_limit", "median"]
+GOLDEN = ["results.csv", "calibration.csv", "timeseries.csv", "closed_loop.csv"]
+CLOSED_LOOP_COLUMNS = ["condition", "level", "gate", "policy", "align_mae", "align_rmse", "align_p95", "yaw_rate_rms",
+                       "reversals", "realign_s", "trials", "align_mae_ci_lo", "align_mae_ci_hi"]
 
 
 def run(*args):
@@ -48,7 +54,9 @@ class Eval(unittest.TestCase):
         self.assertEqual(self.result.returncode, 0, self.result.stderr)
         for name in OUTPUTS:
             self.assertTrue(os.path.getsize(os.path.join(self.full, name)) > 0, name)
-        self.assertEqual(len(self.rows), (1 + 6 + 5) * 4 * 2)
+        self.assertEqual(len(self.rows), (1 + 6 + 5) * (4 * 2 + len(BASELINES)))
+        self.assertEqual({r["policy"] for r in self.rows if r["policy"] in BASELINES} and
+                         {r["gate"] for r in self.rows if r["policy"] in BASELINES}, {"always"})
         for col in ["condition", "level", "gate", "policy", "exec_frac", "mae_exec", "mae_issued", "mean_jerk",
                     "mae_pred", "trials", "exec_frac_ci_lo", "mae_issued_ci_hi"]:
             self.assertIn(col, self.rows[0])
@@ -60,8 +68,73 @@ class Eval(unittest.TestCase):
             self.assertTrue(lo <= m <= hi)
         with open(os.path.join(self.full, "tables.md")) as f:
             tables = f.read()
-        for title in ["Clean sequence, freeze", "Clean sequence, blend", "highest centroid noise", "freeze vs blend"]:
+        for title in ["Clean sequence, freeze", "Clean sequence, blend", "highest centroid noise", "freeze vs blend",
+                      "Always + ema (time_constant_s = ", "[", "95% interval"]:
             self.assertIn(title, tables)
+        closed = rows(os.path.join(self.full, "closed_loop.csv"))
+        self.assertEqual(len(closed), (1 + 6 + 5) * (4 * 2 + len(BASELINES)))
+        for col in CLOSED_LOOP_COLUMNS:
+            self.assertIn(col, closed[0])
+        self.assertEqual({r["trials"] for r in closed}, {"8"})
+        for r in closed:
+            self.assertTrue(float(r["align_mae"]) <= float(r["align_rmse"]) + 1e-12, r)  # MAE <= RMSE always
+            self.assertTrue(float(r["align_mae_ci_lo"]) <= float(r["align_mae"]) <= float(r["align_mae_ci_hi"]))
+
+    def test_clean_protocol_training_data_is_disjoint_and_reported(self):
+        with open(os.path.join(self.full, "results.json")) as f:
+            j = json.load(f)
+        t = j["training"]
+        self.assertTrue(t["known"])
+        self.assertEqual(t["data"], "default_training.csv")
+        self.assertGreater(t["rows"], 10000)
+        self.assertEqual(t["calibration_rows_in_training"], 0)
+        self.assertEqual(t["test_rows_in_training"], 0)
+        with open(os.path.join(self.full, "report.md")) as f:
+            report = f.read()
+        self.assertIn("disjoint from this data", report)
+        self.assertNotIn("WARNING", report)
+        # A model trained on the evaluated file's calibration half: the overlap is counted and warned about.
+        data = j["data"]
+        model = os.path.join(self.tmp.name, "in_sample.yml")
+        r = subprocess.run([BINARY, "train", data, "--iterations", "200", "--out", model], capture_output=True, text=True)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        cfg = os.path.join(self.tmp.name, "in_sample.yaml")
+        with open(cfg, "w") as f:
+            f.write(f"experiment:\n  data: {data}\n  trials: 2\n  predictor: {{name: ann, model: {model}}}\n")
+        out = os.path.join(self.tmp.name, "in_sample")
+        r = run("--config", cfg, "--out", out, "--no-figures")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertIn("WARNING: the predictor was trained on rows evaluated here", r.stdout)
+        with open(os.path.join(out, "results.json")) as f:
+            t = json.load(f)["training"]
+        self.assertEqual(t["calibration_rows_in_training"], j["calibration_frames"])  # the first half, every row
+        self.assertEqual(t["test_rows_in_training"], 0)
+        self.assertIsNotNone(re.search(r"closed loop: off", r.stdout))  # --data-like: closed loop off unless enabled
+
+    def test_inactive_and_identical_gates_are_flagged(self):
+        with open(os.path.join(self.full, "results.json")) as f:
+            j = json.load(f)
+        activity = {a["proxy"]: a for a in j["proxy_activity"]}
+        # The calibrated tau_area is the smallest area: the area proxy never fails, so
+        # area-only = always and full = stability, and the report says so.
+        self.assertEqual(activity["area"]["failed"], 0)
+        self.assertGreater(activity["stability"]["failed"], 0)
+        self.assertIn(["always", "area"], j["identical_gates"])
+        self.assertIn(["stability", "full"], j["identical_gates"])
+        findings = "\n".join(j["findings"])
+        self.assertIn("**Inactive proxy**: `area`", findings)
+        self.assertIn("**Identical decisions**: Always-execute = Area-only", findings)
+
+    def test_baselines_match_the_reference_smoothness_on_calibration(self):
+        with open(os.path.join(self.full, "results.json")) as f:
+            j = json.load(f)
+        self.assertEqual([b["id"] for b in j["baselines"]], BASELINES)
+        self.assertEqual(j["baseline_reference"], "full / blend")
+        for b in j["baselines"]:
+            self.assertEqual(len(b["choices"]), 1 + 6 + 5)
+            for c in b["choices"]:
+                if c["matched"]:
+                    self.assertLessEqual(c["calibration_jerk"], c["reference_jerk"], (b["id"], c))
 
     def test_same_seed_same_bytes_other_seed_other(self):
         a, b, c = (os.path.join(self.tmp.name, x) for x in "abc")
@@ -97,13 +170,13 @@ class Eval(unittest.TestCase):
             out = os.path.join(self.tmp.name, "golden-" + name)
             r = run(*args, "--out", out, "--no-figures")
             self.assertEqual(r.returncode, 0, r.stderr)
-            for f in ["results.csv", "calibration.csv", "timeseries.csv"]:
+            for f in GOLDEN:
                 with open(os.path.join(out, f)) as a:
                     outputs[(name, f)] = a.read()
                 if compare_golden:
                     with open(os.path.join(golden, f)) as b:
                         self.assertEqual(outputs[(name, f)], b.read(), f"{name}: {f}")
-        for f in ["results.csv", "calibration.csv", "timeseries.csv"]:
+        for f in GOLDEN:
             self.assertEqual(outputs[("default", f)], outputs[("spelled", f)], f)
 
     def test_plugins_beyond_the_paper_are_calibrated_and_reported(self):
@@ -121,7 +194,9 @@ class Eval(unittest.TestCase):
         gates = ["always", "full", "full_debounce3", "score", "innovation", "all"]
         policies = ["freeze", "blend", "rate_limit", "low_pass"]
         got = {(r["gate"], r["policy"]) for r in rows(os.path.join(out, "results.csv"))}
-        self.assertEqual(got, {(g, p) for g in gates for p in policies})
+        # The default baselines run too; one shares its id with a policy here and is renamed.
+        baselines = {("always", b) for b in ["ema", "baseline_rate_limit", "median"]}
+        self.assertEqual(got, {(g, p) for g in gates for p in policies} | baselines)
         with open(os.path.join(out, "calibration.csv")) as f:
             self.assertTrue(f.readline().startswith("min_score,max_nis,exec_frac"))
         with open(os.path.join(out, "tables.md")) as f:
@@ -153,7 +228,7 @@ class Eval(unittest.TestCase):
         self.assertIn("explicitly", j["threshold_selection"])
         # Clean, full gate, blend equals what `confgate replay --gate full` gives on the test half.
         clean = [r for r in rows(os.path.join(out, "results.csv")) if r["condition"] == "clean"]
-        self.assertEqual(len(clean), 8)
+        self.assertEqual(len(clean), 8 + len(BASELINES))
 
     # --- the paper's claims (the code is not tuned to them) -----------------
     def test_claim_same_decisions_for_both_policies(self):
@@ -176,15 +251,57 @@ class Eval(unittest.TestCase):
         always = float(self.row("clean", 0, "always", "freeze")["mae_exec"])
         self.assertLess(float(self.row("clean", 0, "area", "freeze")["mae_exec"]), always)
 
-    def test_claim_highest_centroid_noise_freeze_stale_blend_recovers(self):
-        top = max(float(r["level"]) for r in self.rows if r["condition"] == "centroid")
-        always = float(self.row("centroid", top, "always", "freeze")["mae_issued"])
+    def top(self):
+        return max(float(r["level"]) for r in self.rows if r["condition"] == "centroid")
+
+    def test_claim_highest_centroid_noise_blend_recovers_from_freeze(self):
         for gate in ["stability", "full"]:
-            freeze = self.row("centroid", top, gate, "freeze")
-            blend = self.row("centroid", top, gate, "blend")
+            freeze = self.row("centroid", self.top(), gate, "freeze")
+            blend = self.row("centroid", self.top(), gate, "blend")
+            self.assertLess(float(blend["mae_issued"]), 0.5 * float(freeze["mae_issued"]), gate)
+
+    @unittest.expectedFailure
+    def test_claim_highest_centroid_noise_gate_executes_rarely_and_freeze_goes_stale(self):
+        # Fails under the clean protocol: calibrated on predictions of a predictor that never saw the
+        # calibration part, tau_sigma is looser (about 0.74 deg, not 0.26), so at sigma_c = 0.02 the gate
+        # still executes about 15% of frames and freeze's issued MAE stays near always-execute's.
+        always = float(self.row("centroid", self.top(), "always", "freeze")["mae_issued"])
+        for gate in ["stability", "full"]:
+            freeze = self.row("centroid", self.top(), gate, "freeze")
             self.assertLess(float(freeze["exec_frac"]), 0.10, gate)
             self.assertGreater(float(freeze["mae_issued"]), 2.0 * always, gate)
-            self.assertLess(float(blend["mae_issued"]), 0.5 * float(freeze["mae_issued"]), gate)
+
+    @unittest.expectedFailure
+    def test_blend_beats_every_filter_baseline_of_equal_smoothness(self):
+        # Fails: at the highest centroid noise, always-execute + a plain low-pass filter tuned on the
+        # calibration part to the full gate's smoothness issues a more accurate command than full + blend.
+        blend = float(self.row("centroid", self.top(), "full", "blend")["mae_issued"])
+        for b in BASELINES:
+            self.assertLess(blend, float(self.row("centroid", self.top(), "always", b)["mae_issued"]), b)
+
+    def closed(self, condition, level, gate, policy):
+        for r in rows(os.path.join(self.full, "closed_loop.csv")):
+            if r["condition"] == condition and r["gate"] == gate and r["policy"] == policy and \
+                    (condition == "clean" or abs(float(r["level"]) - level) < 1e-12):
+                return r
+        self.fail(f"no closed-loop row {condition} {level} {gate} {policy}")
+
+    def test_closed_loop_blend_aligns_better_than_freeze_and_gating_cuts_steering_effort(self):
+        freeze = self.closed("centroid", self.top(), "full", "freeze")
+        blend = self.closed("centroid", self.top(), "full", "blend")
+        always = self.closed("centroid", self.top(), "always", "freeze")
+        self.assertLess(float(blend["align_mae"]), float(freeze["align_mae"]))
+        self.assertLess(float(blend["yaw_rate_rms"]), 0.6 * float(always["yaw_rate_rms"]))
+        self.assertLess(float(blend["reversals"]), 0.5 * float(always["reversals"]))
+
+    @unittest.expectedFailure
+    def test_closed_loop_gate_aligns_the_vehicle_better_than_always_execute(self):
+        # Fails: the vehicle's own lag (tau = 0.3 s) already smooths always-execute's noisy commands, so
+        # at the highest centroid noise its alignment error is as low as the gated ones'; the gate's gain
+        # in the loop is steering effort (yaw rate, reversals), not alignment.
+        blend = self.closed("centroid", self.top(), "full", "blend")
+        always = self.closed("centroid", self.top(), "always", "freeze")
+        self.assertLess(float(blend["align_mae"]), float(always["align_mae"]))
 
     def test_bad_config_is_named(self):
         cfg = os.path.join(self.tmp.name, "bad.yaml")

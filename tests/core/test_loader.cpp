@@ -28,9 +28,9 @@ TEST(PluginLoader, FindsBuiltinsInTheBuildTree) {
   EXPECT_EQ(names,
             (std::vector<std::string>{"confgate/AnnPredictor", "confgate/AreaProxy", "confgate/BoundedBlendHold",
                                       "confgate/FreezeHold", "confgate/InnovationProxy", "confgate/LowPassHold",
-                                      "confgate/OnnxPredictor", "confgate/PinholePredictor", "confgate/RateLimitHold",
-                                      "confgate/ScoreProxy", "confgate/SimulatedCamera", "confgate/StabilityProxy",
-                                      "confgate/VideoDetector"}));
+                                      "confgate/MedianHold", "confgate/OnnxPredictor", "confgate/PinholePredictor",
+                                      "confgate/RateLimitHold", "confgate/ScoreProxy", "confgate/SimulatedCamera",
+                                      "confgate/StabilityProxy", "confgate/VideoDetector"}));
   EXPECT_TRUE(loader.diagnostics().empty());
 }
 

@@ -95,7 +95,10 @@ class CyclonePeer(unittest.TestCase):
         self.assertEqual(g["commands_by_reason"]["NO_DETECTION"], 15)
         self.assertEqual(result["no_detection_holds"], 15)
         self.assertGreaterEqual(result["received"], 135)  # one command per frame, NO_DETECTION ones included
-        self.assertGreater(result["executes"], 60)
+        # Not all HOLD: how many execute depends on the embedded model's predictions for the
+        # peer's synthetic boxes (57 of 135 with the model of the clean protocol, issue 12);
+        # the replay above checks the count itself.
+        self.assertGreater(result["executes"], 40)
 
     def test_an_xcdr2_writer_delivers_one_command_per_detection(self):
         # Fast DDS 2.9 cannot announce XCDR2 in discovery: the node's Cyclone

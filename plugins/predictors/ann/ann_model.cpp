@@ -82,7 +82,7 @@ AnnModel AnnModel::train(const std::vector<double>& features, const std::vector<
   return model;
 }
 
-void AnnModel::save(const std::filesystem::path& file) const {
+void AnnModel::save(const std::filesystem::path& file, const std::function<void(cv::FileStorage&)>& extra) const {
   cv::FileStorage fs(file.string(), cv::FileStorage::WRITE);
   if (!fs.isOpened()) throw std::runtime_error("cannot write model file " + file.string());
   fs << "kind" << kKind << "format_version" << kFormatVersion;
@@ -101,6 +101,7 @@ void AnnModel::save(const std::filesystem::path& file) const {
      << "{";
   ann->write(fs);
   fs << "}";
+  if (extra) extra(fs);
 }
 
 AnnModel AnnModel::load(const std::filesystem::path& file) {

@@ -43,6 +43,11 @@ Simulator::Simulator(SimConfig config)
 bool Simulator::next(SimFrame& out) {
   if (frame_ >= config_.frames) return false;
   const std::int64_t frame = frame_++;
+  observe(frame, scenario_.ugv_at(frame), out);
+  return true;
+}
+
+void Simulator::observe(std::int64_t frame, const UgvPose& pose, SimFrame& out) {
   const double t = static_cast<double>(frame) / config_.fps;
 
   out.camera = config_.camera;
@@ -50,7 +55,7 @@ bool Simulator::next(SimFrame& out) {
   const double periods[3] = {11.0, 13.0, 7.0};
   for (int i = 0; i < 3; ++i)
     out.camera.position[i] += config_.uav_drift * std::sin(2.0 * M_PI * t / periods[i] + drift_phase_[i]);
-  out.ugv = scenario_.ugv_at(frame);
+  out.ugv = pose;
   out.occlusion = 0.0;
   out.jitter = false;
   out.detour = 0.0;
@@ -91,7 +96,7 @@ bool Simulator::next(SimFrame& out) {
   double noise[4];
   for (double& n : noise) n = unit_normal_(rng_);
   const bool dropout = unit_uniform_(rng_) < config_.dropout_probability;
-  if (!out.projection.in_front) return true;
+  if (!out.projection.in_front) return;
 
   BoxPx box = out.projection.box;
   if (out.occlusion > 0.0) {
@@ -118,14 +123,13 @@ bool Simulator::next(SimFrame& out) {
   box.y2 += sigma * noise[3];
   if (box.x1 > box.x2) std::swap(box.x1, box.x2);
   if (box.y1 > box.y2) std::swap(box.y1, box.y2);
-  if (dropout || !clip_to_image(box, out.camera.width, out.camera.height)) return true;
+  if (dropout || !clip_to_image(box, out.camera.width, out.camera.height)) return;
   d.detected = true;
   d.x1 = box.x1;
   d.y1 = box.y1;
   d.x2 = box.x2;
   d.y2 = box.y2;
   d.score = std::clamp(0.95 - out.occlusion - (out.jitter ? 0.2 : 0.0), 0.05, 1.0);
-  return true;
 }
 
 }  // namespace confgate::vision

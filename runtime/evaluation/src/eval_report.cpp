@@ -58,23 +58,135 @@ bool has_gate(const ExperimentResult& r, const std::string& gate) {
   return std::find(r.gates.begin(), r.gates.end(), gate) != r.gates.end();
 }
 
+// "mean [lo, hi]": the 95% interval over trials; one trial has none.
+std::string with_interval(const Summary& s, int digits, double scale = 1.0) {
+  if (!s.mean) return "n/a";
+  const auto f = [&](double v) { return fixed(v * scale, digits); };
+  if (s.defined < 2 || !s.ci_lo || !s.ci_hi) return f(*s.mean);
+  return f(*s.mean) + " [" + f(*s.ci_lo) + ", " + f(*s.ci_hi) + "]";
+}
+
+std::string baseline_name(const BaselineResult& b, const std::string& condition, double level) {
+  const BaselineChoice* c = b.at(condition, level);
+  return "Always + " + b.id + (c ? " (" + b.parameter + " = " + format_double(c->value) + ")" : "");
+}
+
 std::string condition_table(const ExperimentResult& r, const std::string& condition, double level,
                             const std::string& policy, const std::string& title) {
   std::ostringstream out;
   out << "**" << title
       << "**\n\n| Mode | Execution Rate (%) | MAE Executed (deg) | MAE Issued (deg) | Mean Jerk (deg/step^2) |\n"
       << "|---|---|---|---|---|\n";
-  for (const auto& g : r.gates) {
-    const ResultRow* row = find(r, condition, level, g, policy);
-    if (!row) continue;
-    out << "| " << mode_name(g) << " | " << (row->exec_frac.mean ? fixed(*row->exec_frac.mean * 100.0, 2) : "n/a")
-        << " | " << fixed(row->mae_exec.mean, 6) << " | " << fixed(row->mae_issued.mean, 6) << " | "
-        << fixed(row->mean_jerk.mean, 6) << " |\n";
+  const auto line = [&](const std::string& name, const ResultRow& row) {
+    out << "| " << name << " | " << with_interval(row.exec_frac, 2, 100.0) << " | " << with_interval(row.mae_exec, 4)
+        << " | " << with_interval(row.mae_issued, 4) << " | " << with_interval(row.mean_jerk, 4) << " |\n";
+  };
+  for (const auto& g : r.gates)
+    if (const ResultRow* row = find(r, condition, level, g, policy)) line(mode_name(g), *row);
+  for (const auto& b : r.baselines)
+    if (const ResultRow* row = find(r, condition, level, r.baseline_gate, b.id))
+      line(baseline_name(b, condition, level), *row);
+  const ResultRow* any = find(r, condition, level, r.gates.front(), policy);
+  if (any && any->trials > 1) out << "\nMean over " << any->trials << " trials [95% interval of the mean].\n";
+  return out.str() + "\n";
+}
+
+const ClosedLoopRow* find_closed(const ExperimentResult& r, const std::string& condition, double level,
+                                 const std::string& gate, const std::string& policy) {
+  for (const auto& row : r.closed_loop.rows)
+    if (row.condition == condition && row.gate == gate && row.policy == policy &&
+        (condition == "clean" || std::fabs(row.level - level) < 1e-12))
+      return &row;
+  return nullptr;
+}
+
+std::string closed_loop_table(const ExperimentResult& r, const std::string& condition, double level,
+                              const std::string& title) {
+  std::ostringstream out;
+  out << "**" << title << "**\n\n| Gate | Policy | Align MAE (deg) | Align RMSE (deg) | Align p95 (deg) | "
+      << "Yaw rate RMS (deg/s) | Reversals | Re-align (s) |\n|---|---|---|---|---|---|---|---|\n";
+  for (const auto& row : r.closed_loop.rows) {
+    if (row.condition != condition || (condition != "clean" && std::fabs(row.level - level) > 1e-12)) continue;
+    std::string policy = row.policy;
+    for (const auto& b : r.baselines)
+      if (b.id == row.policy)
+        if (const BaselineChoice* c = b.at(condition, level))
+          policy += " (" + b.parameter + " = " + format_double(c->value) + ")";
+    out << "| " << mode_name(row.gate) << " | " << policy << " | " << with_interval(row.align_mae, 3) << " | "
+        << with_interval(row.align_rmse, 3) << " | " << with_interval(row.align_p95, 3) << " | "
+        << with_interval(row.yaw_rate_rms, 2) << " | " << with_interval(row.reversals, 1) << " | "
+        << with_interval(row.realign_s, 2) << " |\n";
   }
   return out.str() + "\n";
 }
 
 }  // namespace
+
+std::vector<std::string> protocol_findings(const ExperimentResult& r) {
+  std::vector<std::string> out;
+  char b[768];
+  const TrainingOverlap& t = r.training;
+  if (r.training.model.empty()) {
+    out.push_back(
+        "Predictor: theta_hat comes from the data; which rows trained its predictor is unknown, so "
+        "overlap with calibration and test was not checked.");
+  } else if (!t.known) {
+    out.push_back("Predictor model `" + t.model +
+                  "` records no training data (not trained by `confgate train`?): overlap with calibration and "
+                  "test was not checked.");
+  } else if (t.calibration == 0 && t.test == 0) {
+    std::snprintf(b, sizeof b,
+                  "Predictor trained on `%s` (%llu rows), disjoint from this data: no calibration or test row is a "
+                  "training row.",
+                  t.data.c_str(), static_cast<unsigned long long>(t.rows));
+    out.push_back(b);
+  } else {
+    std::snprintf(b, sizeof b,
+                  "**WARNING: the predictor was trained on rows evaluated here**: %zu of %zu calibration rows and "
+                  "%zu of %zu test rows are rows of its training data `%s`. Thresholds are then chosen, and results "
+                  "measured, on predictions better than the predictor gives on unseen data; train on data disjoint "
+                  "from both parts.",
+                  t.calibration, r.calibration_frames, t.test, r.test_frames, t.data.c_str());
+    out.push_back(b);
+  }
+  for (const auto& a : r.activity) {
+    if (a.ready == 0 || a.failed > 0) continue;
+    std::string users;
+    for (const auto& g : r.gate_proxies)
+      if (std::find(g.second.begin(), g.second.end(), a.proxy) != g.second.end())
+        users += (users.empty() ? "" : ", ") + mode_name(g.first);
+    std::string threshold;
+    if (const auto v = r.calibration.value(a.proxy)) threshold = " (threshold " + format_double(*v) + ")";
+    out.push_back("**Inactive proxy**: `" + a.proxy + "`" + threshold + " never fails on the clean test part (" +
+                  std::to_string(a.ready) + " ready frames): it holds nothing there, in " +
+                  (users.empty() ? std::string("no gate") : users) + ".");
+  }
+  for (const auto& group : r.identical_gates) {
+    std::string names;
+    for (const auto& g : group) names += (names.empty() ? "" : " = ") + mode_name(g);
+    out.push_back("**Identical decisions**: " + names +
+                  " EXECUTE and HOLD on exactly the same frames in every test run (clean and every perturbed "
+                  "trial); their rows and lines coincide.");
+  }
+  if (!r.baselines.empty()) {
+    std::string list, unmatched;
+    for (const auto& x : r.baselines) {
+      const BaselineChoice* clean = x.at("clean", 0);
+      list += (list.empty() ? "" : "; ") + x.id + " " + x.parameter + " = " +
+              (clean ? format_double(clean->value) : std::string("n/a")) + " clean";
+      for (const auto& c : x.choices)
+        if (!c.matched)
+          unmatched += (unmatched.empty() ? "" : ", ") + x.id + " at " + c.condition + " " + format_double(c.level);
+    }
+    out.push_back(
+        "Baselines (always-execute, then a filter on every frame): at each condition and level, each "
+        "parameter is the least smoothing of its grid whose mean jerk on the calibration part, perturbed "
+        "alike (one trial with a seed of its own), is at most that of " +
+        r.baseline_reference + " there (results.json: baselines); " + list + "." +
+        (unmatched.empty() ? "" : " Smoothness not reached within the grid (its strongest used): " + unmatched + "."));
+  }
+  return out;
+}
 
 std::vector<ClaimCheck> check_paper_claims(const ExperimentResult& r) {
   std::vector<ClaimCheck> out;
@@ -126,6 +238,49 @@ std::vector<ClaimCheck> check_paper_claims(const ExperimentResult& r) {
            mf > 2.0 * ma, b});
       out.push_back({std::string("Highest centroid noise, ") + g + ": blend's issued MAE far below freeze's (< 0.5x)",
                      mb < 0.5 * mf, b});
+      // Not the paper's claim but the question behind it: is blend more than a low-pass filter?
+      if (!r.baselines.empty()) {
+        bool below_all = true;
+        std::string evidence = "blend " + fixed(mb, 4) + " at jerk " + fixed(bl->mean_jerk.mean, 4);
+        for (const auto& x : r.baselines) {
+          const ResultRow* row = find(r, "centroid", top, r.baseline_gate, x.id);
+          if (!row || !row->mae_issued.mean) continue;
+          below_all = below_all && mb < *row->mae_issued.mean;
+          evidence += "; " + x.id + " " + fixed(row->mae_issued.mean, 4) + " at jerk " + fixed(row->mean_jerk.mean, 4);
+        }
+        out.push_back({std::string("Highest centroid noise, ") + g +
+                           ": blend's issued MAE below every always-execute + filter baseline of equal calibration "
+                           "smoothness",
+                       below_all, evidence});
+      }
+    }
+  }
+  // Closed loop: does the vehicle end up better aligned, not only the command stream?
+  if (r.closed_loop.ran && top > 0 && has_gate(r, "always") && has_gate(r, "full")) {
+    const ClosedLoopRow* always = find_closed(r, "centroid", top, "always", "freeze");
+    const ClosedLoopRow* fr = find_closed(r, "centroid", top, "full", "freeze");
+    const ClosedLoopRow* bl = find_closed(r, "centroid", top, "full", "blend");
+    if (always && fr && bl && always->align_mae.mean && fr->align_mae.mean && bl->align_mae.mean) {
+      std::string evidence = "align MAE: always " + fixed(always->align_mae.mean, 3) + ", full/freeze " +
+                             fixed(fr->align_mae.mean, 3) + ", full/blend " + fixed(bl->align_mae.mean, 3);
+      bool below_baselines = true;
+      for (const auto& x : r.baselines)
+        if (const ClosedLoopRow* row = find_closed(r, "centroid", top, r.baseline_gate, x.id);
+            row && row->align_mae.mean) {
+          below_baselines = below_baselines && *bl->align_mae.mean < *row->align_mae.mean;
+          evidence += ", " + x.id + " " + fixed(row->align_mae.mean, 3);
+        }
+      out.push_back(
+          {"Closed loop, highest centroid noise: full gate + blend aligns the vehicle better than "
+           "always-execute",
+           *bl->align_mae.mean < *always->align_mae.mean, evidence});
+      out.push_back({"Closed loop, highest centroid noise: full gate + blend aligns better than full gate + freeze",
+                     *bl->align_mae.mean < *fr->align_mae.mean, evidence});
+      if (!r.baselines.empty())
+        out.push_back(
+            {"Closed loop, highest centroid noise: full gate + blend aligns better than every "
+             "always-execute + filter baseline",
+             below_baselines, evidence});
     }
   }
   return out;
@@ -175,6 +330,21 @@ void write_experiment(const ExperimentResult& r, const ExperimentConfig& cfg, co
       }
       rows.push_back(std::move(j));
     }
+    nlohmann::ordered_json baselines = nlohmann::ordered_json::array();
+    for (const auto& b : r.baselines) {
+      nlohmann::ordered_json choices = nlohmann::ordered_json::array();
+      for (const auto& c : b.choices)
+        choices.push_back({{"condition", c.condition},
+                           {"level", c.level},
+                           {"value", c.value},
+                           {"calibration_jerk", value(c.calibration_jerk)},
+                           {"reference_jerk", value(c.reference_jerk)},
+                           {"matched", c.matched}});
+      baselines.push_back({{"id", b.id}, {"plugin", b.class_name}, {"parameter", b.parameter}, {"choices", choices}});
+    }
+    nlohmann::ordered_json activity = nlohmann::ordered_json::array();
+    for (const auto& a : r.activity)
+      activity.push_back({{"proxy", a.proxy}, {"frames", a.frames}, {"ready", a.ready}, {"failed", a.failed}});
     const nlohmann::ordered_json results{{"data", r.data},
                                          {"calibration_frames", r.calibration_frames},
                                          {"test_frames", r.test_frames},
@@ -185,6 +355,19 @@ void write_experiment(const ExperimentResult& r, const ExperimentConfig& cfg, co
                                          {"seed", cfg.seed},
                                          {"gates", r.gates},
                                          {"policies", r.policies},
+                                         {"training",
+                                          {{"known", r.training.known},
+                                           {"model", r.training.model},
+                                           {"data", r.training.data},
+                                           {"rows", r.training.rows},
+                                           {"calibration_rows_in_training", r.training.calibration},
+                                           {"test_rows_in_training", r.training.test}}},
+                                         {"baselines", baselines},
+                                         {"baseline_reference", r.baseline_reference},
+                                         {"proxy_activity", activity},
+                                         {"identical_gates", r.identical_gates},
+                                         {"findings", protocol_findings(r)},
+                                         {"closed_loop_trajectory_condition", r.closed_loop.trajectory_condition},
                                          {"rows", rows}};
     OutputFile w(dir / "results.json");
     w.stream() << results.dump(2, ' ', false, nlohmann::ordered_json::error_handler_t::replace) << "\n";
@@ -225,6 +408,36 @@ void write_experiment(const ExperimentResult& r, const ExperimentConfig& cfg, co
         out << "\n";
       }
     w.commit();
+  }
+  if (r.closed_loop.ran) {
+    static const char* names[] = {"align_mae", "align_rmse", "align_p95", "yaw_rate_rms", "reversals", "realign_s"};
+    OutputFile w(dir / "closed_loop.csv");
+    auto& out = w.stream();
+    out << "condition,level,gate,policy";
+    for (const char* n : names) out << "," << n;
+    out << ",trials";
+    for (const char* n : names) out << "," << n << "_ci_lo," << n << "_ci_hi";
+    out << "\n";
+    for (const auto& row : r.closed_loop.rows) {
+      const Summary* v[] = {&row.align_mae,    &row.align_rmse, &row.align_p95,
+                            &row.yaw_rate_rms, &row.reversals,  &row.realign_s};
+      out << row.condition << "," << format_double(row.level) << "," << row.gate << "," << row.policy;
+      for (const Summary* x : v) out << "," << num(x->mean);
+      out << "," << row.trials;
+      for (const Summary* x : v) out << "," << num(x->ci_lo) << "," << num(x->ci_hi);
+      out << "\n";
+    }
+    w.commit();
+    OutputFile t(dir / "closed_loop_trajectories.csv");
+    auto& tout = t.stream();
+    tout << "gate,policy,step,x,y,yaw,truth,command,disturbed\n";
+    for (const auto& tr : r.closed_loop.trajectories)
+      for (std::size_t i = 0; i < tr.x.size(); ++i)
+        tout << tr.gate << "," << tr.policy << "," << i << "," << format_double(tr.x[i]) << ","
+             << format_double(tr.y[i]) << "," << format_double(tr.yaw[i]) << "," << format_double(tr.truth[i]) << ","
+             << num(std::isfinite(tr.command[i]) ? std::optional<double>(tr.command[i]) : std::nullopt) << ","
+             << tr.disturbed[i] << "\n";
+    t.commit();
   }
   std::ostringstream tables;
   const double c = max_level(r, "centroid"), a = max_level(r, "area");
@@ -304,7 +517,30 @@ void write_experiment(const ExperimentResult& r, const ExperimentConfig& cfg, co
         << "confidence intervals of the mean over trials (results.csv)\n";
     std::snprintf(b, sizeof b, "- run time: %.1f s on %u threads\n\n", r.seconds, r.threads);
     out << b;
+    out << "## Protocol checks\n\n";
+    for (const auto& f : protocol_findings(r)) out << "- " << f << "\n";
+    out << "\n";
     out << "## Tables\n\n" << tables.str();
+    out << "## Closed loop\n\n";
+    if (!r.closed_loop.ran) {
+      out << "Closed loop " << r.closed_loop.note << ".\n\n";
+    } else {
+      const auto& p = r.closed_loop;
+      out << "The UGV is steered by the issued command: its yaw follows the command through a first-order lag "
+          << "(tau = " << format_double(cfg.closed_loop.vehicle.yaw_time_constant_s) << " s) at most "
+          << format_double(cfg.closed_loop.vehicle.max_yaw_rate_deg_s) << " deg/s, and it drives on along its yaw at "
+          << "the scenario's speed; what the camera sees next and the true bearing follow from that. " << p.note << " ("
+          << p.frames_per_trial << " frames each), aligned at the start; the same detector noise and "
+          << "episodes for every composition within a trial. Re-align: seconds from the end of a disturbance "
+          << "(occlusion, detour, no box) that left the heading more than "
+          << format_double(cfg.closed_loop.realign_deg)
+          << " deg off until it is within that again (censored at the trial's end; n/a: no such disturbance). "
+          << "Intervals: 95% over trials, which start at different points of the tour (comparisons within a "
+          << "trial are paired and tighter). All rows: `closed_loop.csv`.\n\n";
+      out << closed_loop_table(r, "clean", 0, "Closed loop, clean");
+      if (c > 0) out << closed_loop_table(r, "centroid", c, "Closed loop, sigma_c = " + format_double(c));
+      if (a > 0) out << closed_loop_table(r, "area", a, "Closed loop, sigma_a = " + format_double(a));
+    }
     out << "## Figures\n\n";
     std::vector<std::pair<std::string, std::string>> figures;
     if (!r.calibration.grid.empty())
@@ -317,6 +553,14 @@ void write_experiment(const ExperimentResult& r, const ExperimentConfig& cfg, co
                                                             std::string(" perturbation, ") + p + " HOLD policy");
     figures.emplace_back("timeseries.png",
                          "Ground truth, prediction and issued command (" + mode_name(r.series_gate) + "), HOLD shaded");
+    figures.emplace_back("tradeoff.png",
+                         "Issued-command MAE against mean jerk, every gate x policy and baseline, per noise level "
+                         "(Pareto front joined)");
+    if (r.closed_loop.ran) {
+      figures.emplace_back("closed_loop_trajectories.png", "Closed loop, " + r.closed_loop.trajectory_condition +
+                                                               ", first trial: paths and heading error");
+      figures.emplace_back("closed_loop_sweeps.png", "Closed loop: alignment MAE and yaw-rate effort against noise");
+    }
     for (const auto& [file, caption] : figures)
       out << "### " << caption << "\n\n![" << caption << "](" << file << ")\n\n";
     out << "## The paper's claims on this data\n\n| claim | holds | evidence |\n|---|---|---|\n";

@@ -12,12 +12,14 @@
 #include <stdexcept>
 #include <thread>
 
+#include "closed_loop_run.hpp"
 #include "confgate/core/gate_builder.hpp"
 #include "confgate/core/input_error.hpp"
 #include "confgate/core/paths.hpp"
 #include "confgate/evaluation/calibration.hpp"
 #include "confgate/evaluation/normal_sampler.hpp"
 #include "confgate/evaluation/split.hpp"
+#include "confgate/evaluation/training_record.hpp"
 #include "confgate/io/csv.hpp"
 #include "confgate/io/predictor_runner.hpp"
 
@@ -223,6 +225,117 @@ CalibrationResult calibrate(const ExperimentConfig& cfg, PluginLoader& loader, s
   return out;
 }
 
+/// The calibration gate as a spec: the swept one, else the one with the most proxies.
+const GateSpec& reference_gate(const ExperimentConfig& cfg, const CalibrationResult& calibration) {
+  const GateSpec* best = &cfg.gates.front();
+  for (const auto& g : cfg.gates) {
+    if (!calibration.gate.empty() ? g.id == calibration.gate : g.proxies.size() > best->proxies.size()) best = &g;
+    if (!calibration.gate.empty() && g.id == calibration.gate) break;
+  }
+  return *best;
+}
+
+PluginConfig with_parameter(PluginConfig p, const std::string& name, double value, const std::string& where) {
+  p.parameters[name] = ParameterInput{format_double(value), where};
+  return p;
+}
+
+std::uint64_t task_seed(std::uint64_t seed, std::uint64_t condition, std::uint64_t level, std::uint64_t trial);
+
+/// Segments with noise of `condition` (1 centroid, 2 area) at `sd` on the
+/// features, the predictor re-run on them (when there is one).
+void perturb_segments(const std::vector<Segment>& clean, int condition, double sd, NormalSampler& normal,
+                      sdk::HeadingPredictor* predictor, std::vector<std::vector<sdk::Observation>>& out,
+                      std::vector<sdk::BoxFeatures>& features, std::vector<double>& headings) {
+  out.resize(clean.size());
+  for (std::size_t s = 0; s < clean.size(); ++s) {
+    out[s] = clean[s].obs;
+    if (condition == 0) continue;
+    for (auto& o : out[s]) {
+      if (condition == 1) {
+        o.cx += sd * normal();
+        o.cy += sd * normal();
+      } else {
+        o.area = std::clamp(o.area * (1.0 + sd * normal()), 1e-12, 1.0);
+      }
+    }
+    if (!predictor) continue;
+    features.resize(out[s].size());
+    headings.resize(out[s].size());
+    for (std::size_t i = 0; i < features.size(); ++i) {
+      const auto& o = out[s][i];
+      features[i] = {o.cx, o.cy, o.area, o.aspect_ratio};
+    }
+    predictor->predict_batch(features, headings);
+    for (std::size_t i = 0; i < features.size(); ++i) out[s][i].theta_hat = headings[i];
+  }
+}
+
+/// Per condition and level, each baseline's parameter: of its values (least
+/// smoothing first), the first whose mean jerk on the calibration part,
+/// perturbed alike, is at most the reference gate's under the reference policy.
+void calibrate_baselines(const ExperimentConfig& cfg, PluginLoader& loader, const std::vector<PluginConfig>& proxies,
+                         const std::vector<Segment>& calib, sdk::HeadingPredictor* predictor,
+                         ExperimentResult& result) {
+  if (cfg.baselines.empty()) return;
+  for (const auto& g : cfg.gates)
+    if (g.proxies.empty()) {
+      result.baseline_gate = g.id;
+      break;
+    }
+  const GateSpec& gate = reference_gate(cfg, result.calibration);
+  const PluginConfig* policy = &cfg.policies.back();
+  for (const auto& p : cfg.policies)
+    if (p.id == cfg.baseline_reference) policy = &p;
+  result.baseline_reference = gate.id + " / " + policy->id;
+  for (const auto& spec : cfg.baselines) {
+    // A default baseline may share its id with a configured policy: rows must stay unambiguous.
+    std::string id = spec.policy.id;
+    for (const auto& p : cfg.policies)
+      if (p.id == id) id = "baseline_" + id;
+    result.baselines.push_back({id, spec.policy.class_name, spec.parameter, {}});
+  }
+  auto reference = build_engine(loader, gate_config(gate, proxies, *policy));
+  const GateSpec always{result.baseline_gate, {}, 1, ""};
+  std::vector<std::vector<DecisionEngine>> sweeps(cfg.baselines.size());
+  for (std::size_t b = 0; b < cfg.baselines.size(); ++b)
+    for (double v : cfg.baselines[b].values)
+      sweeps[b].push_back(build_engine(
+          loader,
+          gate_config(always, proxies,
+                      with_parameter(cfg.baselines[b].policy, cfg.baselines[b].parameter, v, "baseline grid"))));
+  std::vector<std::pair<int, double>> levels{{0, 0.0}};
+  for (double l : cfg.centroid_levels) levels.emplace_back(1, l);
+  for (double l : cfg.area_levels) levels.emplace_back(2, l);
+  static const char* names[] = {"clean", "centroid", "area"};
+  std::vector<std::vector<sdk::Observation>> noisy;
+  std::vector<sdk::BoxFeatures> features;
+  std::vector<double> headings;
+  std::vector<Decision> scratch;
+  for (std::size_t l = 0; l < levels.size(); ++l) {
+    const auto [condition, sd] = levels[l];
+    // Its own seed: never one of the test trials' noise.
+    NormalSampler normal(task_seed(cfg.seed ^ 0xCA11B4A7E5ULL, static_cast<std::uint64_t>(condition), l, 0));
+    perturb_segments(calib, condition, sd, normal, predictor, noisy, features, headings);
+    std::vector<Segment> segs = calib;
+    for (std::size_t s = 0; s < segs.size(); ++s) segs[s].obs = noisy[s];
+    const std::optional<double> target = run_segments(reference, segs, scratch).mean_jerk;
+    for (std::size_t b = 0; b < cfg.baselines.size(); ++b) {
+      BaselineChoice c{names[condition], sd, cfg.baselines[b].values.back(), std::nullopt, target, false};
+      for (std::size_t v = 0; v < sweeps[b].size(); ++v) {
+        const Metrics m = run_segments(sweeps[b][v], segs, scratch);
+        c.value = cfg.baselines[b].values[v];
+        c.calibration_jerk = m.mean_jerk;
+        if (!target || (m.mean_jerk && *m.mean_jerk <= *target)) {
+          c.matched = true;
+          break;
+        }
+      }
+      result.baselines[b].choices.push_back(c);
+    }
+  }
+}
+
 std::uint64_t task_seed(std::uint64_t seed, std::uint64_t condition, std::uint64_t level, std::uint64_t trial) {
   // splitmix64 over the task's coordinates: independent streams per trial.
   std::uint64_t z = seed ^ (condition * 0x9E3779B97F4A7C15ULL) ^ (level << 20) ^ (trial << 40);
@@ -258,8 +371,9 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
     throw std::invalid_argument(
         "perturbed conditions re-run the predictor on perturbed features: configure "
         "experiment.predictor, or set centroid_levels and area_levels to []");
+  PluginPtr<sdk::HeadingPredictor> predictor;
   if (perturb) {
-    auto predictor = load_predictor(loader, cfg.predictor, model, cfg.predictor_params);
+    predictor = load_predictor(loader, cfg.predictor, model, cfg.predictor_params);
     predict_into(*predictor, input);
   }
   const std::vector<bool> mask = calibration_mask(input, cfg.calibration_fraction);
@@ -271,7 +385,26 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
     throw std::invalid_argument("both the calibration and the test part need frames; check calibration_fraction");
   std::vector<PluginConfig> proxies = resolved_proxies(cfg);
   result.calibration = calibrate(cfg, loader, proxies, calib);
-  for (const auto& g : cfg.gates) result.gates.push_back(g.id);
+  calibrate_baselines(cfg, loader, proxies, calib, predictor.get(), result);
+  {
+    // Which rows trained the predictor: none of them should be calibrated or tested on.
+    TrainingOverlap& t = result.training;
+    t.model = perturb ? model : "";
+    const TrainingRecord record = perturb && !model.empty() ? read_training_record(model) : TrainingRecord{};
+    t.known = record.known;
+    t.data = record.data;
+    t.rows = record.rows;
+    if (record.known) {
+      std::vector<std::size_t> calibration_rows, test_rows;
+      for (std::size_t r = 0; r < input.rows.size(); ++r) (mask[r] ? calibration_rows : test_rows).push_back(r);
+      t.calibration = overlapping_rows(record, input, calibration_rows);
+      t.test = overlapping_rows(record, input, test_rows);
+    }
+  }
+  for (const auto& g : cfg.gates) {
+    result.gates.push_back(g.id);
+    result.gate_proxies.emplace_back(g.id, g.proxies);
+  }
   for (const auto& p : cfg.policies) result.policies.push_back(p.id);
   if (result.gates.empty() || result.policies.empty())
     throw std::invalid_argument("an experiment needs a gate and a policy");
@@ -284,8 +417,12 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
     for (int t = 0; t < cfg.trials; ++t) tasks.push_back({2, static_cast<int>(l), cfg.area_levels[l], t});
 
   const auto& gates = result.gates;
-  const std::size_t G = gates.size(), P = cfg.policies.size();
-  std::vector<Metrics> metrics(tasks.size() * G * P);  // [task][gate][policy]
+  const std::size_t G = gates.size(), P = cfg.policies.size(), B = result.baselines.size(), C = G * P + B;
+  std::vector<Metrics> metrics(tasks.size() * C);  // [task][gate][policy], then [task][baseline]
+  // Per task and gate: a hash of its actions, to find gates that decide alike.
+  std::vector<std::uint64_t> decision_hash(tasks.size() * G, 0xcbf29ce484222325ULL);
+  result.activity.resize(proxies.size());
+  for (std::size_t j = 0; j < proxies.size(); ++j) result.activity[j].proxy = proxies[j].id;
 
   // Time series: the series gate, first test segment, clean and the noisiest centroid trial 0.
   const std::size_t series_len = std::min<std::size_t>(600, test.front().obs.size());
@@ -306,6 +443,7 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
     PluginPtr<sdk::HeadingPredictor> predictor;
     std::vector<PluginPtr<sdk::ReliabilityProxy>> judges;  // one per configured proxy
     std::vector<DecisionEngine> engines;                   // [gate][policy]
+    std::vector<DecisionEngine> baselines;                 // always-execute + each baseline filter
   };
   std::vector<std::vector<std::size_t>> gate_columns;  // per gate: indices into judges
   for (const auto& g : cfg.gates) {
@@ -314,12 +452,56 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
       for (std::size_t j = 0; j < proxies.size(); ++j)
         if (proxies[j].id == id) gate_columns.back().push_back(j);
   }
+  const std::size_t levels = 1 + cfg.centroid_levels.size() + cfg.area_levels.size();
+  // The closed loop: every gate x policy and every baseline, in the simulator.
+  ClosedLoopPlan plan;
+  const bool closed_loop = cfg.closed_loop.enabled.value_or(default_data) && perturb;
+  if (closed_loop) {
+    plan.settings = cfg.closed_loop;
+    plan.seed = cfg.seed;
+    plan.levels.emplace_back(0, 0.0);
+    for (double l : cfg.centroid_levels) plan.levels.emplace_back(1, l);
+    for (double l : cfg.area_levels) plan.levels.emplace_back(2, l);
+    for (const auto& g : cfg.gates)
+      for (const auto& p : cfg.policies) plan.names.emplace_back(g.id, p.id);
+    for (const auto& b : result.baselines) plan.names.emplace_back(result.baseline_gate, b.id);
+    plan.config_of = [&cfg, &proxies, &result, P](std::size_t k, std::size_t slot) {
+      const std::size_t GP = cfg.gates.size() * P;
+      if (k < GP) return gate_config(cfg.gates[k / P], proxies, cfg.policies[k % P]);
+      const std::size_t b = k - GP;
+      return gate_config(GateSpec{result.baseline_gate, {}, 1, ""}, proxies,
+                         with_parameter(cfg.baselines[b].policy, result.baselines[b].parameter,
+                                        result.baselines[b].choices[slot].value, "baseline (calibrated)"));
+    };
+    plan.predictor = cfg.predictor;
+    plan.model = model;
+    plan.predictor_params = cfg.predictor_params;
+    plan.sim.scenario = "tour";  // the embedded evaluation sequence's
+    plan.trajectory_slot = cfg.centroid_levels.empty() ? 0 : cfg.centroid_levels.size();
+    plan.sim.frames = 12000;
+  } else {
+    result.closed_loop.note =
+        !perturb ? "skipped: it re-runs the predictor on what the camera sees; configure experiment.predictor"
+                 : "off (experiment.closed_loop.enabled; on by default for the embedded default data)";
+  }
+  const std::size_t total_tasks = tasks.size() + (closed_loop ? closed_loop_tasks(plan) : 0);
+  const auto slot_of = [&](const Task& t) -> std::size_t {
+    return t.condition == 0   ? 0
+           : t.condition == 1 ? 1 + static_cast<std::size_t>(t.level_index)
+                              : 1 + cfg.centroid_levels.size() + static_cast<std::size_t>(t.level_index);
+  };
   std::vector<Worker> workers(threads);
   for (auto& w : workers) {  // plugins are created here, outside the threads
     if (perturb) w.predictor = load_predictor(loader, cfg.predictor, model, cfg.predictor_params);
     for (const auto& p : proxies) w.judges.push_back(build_proxy(loader, p));
     for (const auto& g : cfg.gates)
       for (const auto& p : cfg.policies) w.engines.push_back(build_engine(loader, gate_config(g, proxies, p)));
+    for (std::size_t slot = 0; slot < levels; ++slot)  // [level slot][baseline]: parameters differ by level
+      for (std::size_t b = 0; b < B; ++b)
+        w.baselines.push_back(build_engine(
+            loader, gate_config(GateSpec{result.baseline_gate, {}, 1, ""}, proxies,
+                                with_parameter(cfg.baselines[b].policy, result.baselines[b].parameter,
+                                               result.baselines[b].choices[slot].value, "baseline (calibrated)"))));
   }
 
   std::atomic<std::size_t> next{0}, done{0};
@@ -335,32 +517,10 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
       NormalSampler normal(task_seed(cfg.seed, static_cast<std::uint64_t>(task.condition),
                                      static_cast<std::uint64_t>(task.level_index),
                                      static_cast<std::uint64_t>(task.trial)));
-      const double sd = task.level;
-      for (std::size_t s = 0; s < test.size(); ++s) {
-        perturbed[s] = test[s].obs;
-        if (task.condition == 0) continue;
-        for (auto& o : perturbed[s]) {
-          if (task.condition == 1) {
-            o.cx += sd * normal();
-            o.cy += sd * normal();
-          } else {
-            o.area = std::clamp(o.area * (1.0 + sd * normal()), 1e-12, 1.0);
-          }
-        }
-        if (perturb) {
-          features.resize(perturbed[s].size());
-          headings.resize(perturbed[s].size());
-          for (std::size_t i = 0; i < features.size(); ++i) {
-            const auto& o = perturbed[s][i];
-            features[i] = {o.cx, o.cy, o.area, o.aspect_ratio};
-          }
-          w.predictor->predict_batch(features, headings);
-          for (std::size_t i = 0; i < features.size(); ++i) perturbed[s][i].theta_hat = headings[i];
-        }
-      }
+      perturb_segments(test, task.condition, task.level, normal, w.predictor.get(), perturbed, features, headings);
       const bool series = wants_series(task);
       TimeSeries ts;
-      std::vector<MetricsAccumulator> acc(G * P);
+      std::vector<MetricsAccumulator> acc(C);
       for (std::size_t s = 0; s < test.size(); ++s) {
         const auto& obs = perturbed[s];
         const std::size_t n = obs.size();
@@ -369,6 +529,13 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
           verdicts[j].resize(n);
           w.judges[j]->reset();
           DecisionEngine::judge_batch(*w.judges[j], obs, verdicts[j]);
+          if (task.condition != 0) continue;
+          ProxyActivity& a = result.activity[j];  // one clean task: one writer
+          a.frames += n;
+          for (const auto& v : verdicts[j]) {
+            a.ready += v.ready;
+            a.failed += v.ready && !v.pass;
+          }
         }
         for (std::size_t g = 0; g < G; ++g) {
           columns.clear();
@@ -377,6 +544,11 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
             DecisionEngine& engine = w.engines[g * P + p];
             engine.reset();
             engine.decide_batch(obs, columns, scratch);
+            if (p == 0) {  // a gate's actions do not depend on the policy
+              std::uint64_t& h = decision_hash[k * G + g];
+              for (std::size_t i = 0; i < n; ++i)
+                h = (h ^ static_cast<std::uint64_t>(scratch[i].action)) * 0x100000001b3ULL;
+            }
             MetricsAccumulator& m = acc[g * P + p];
             MetricsAccumulator stream;
             for (std::size_t i = 0; i < n; ++i)
@@ -397,14 +569,23 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
             for (std::size_t i = 0; i < series_len; ++i) ts.command.back().push_back(scratch[i].command);
           }
         }
+        for (std::size_t b = 0; b < B; ++b) {
+          DecisionEngine& engine = w.baselines[slot_of(task) * B + b];
+          engine.reset();
+          engine.decide_batch(obs, {}, scratch);
+          MetricsAccumulator stream;
+          for (std::size_t i = 0; i < n; ++i)
+            stream.add(obs[i].theta_hat, test[s].truth[i], scratch[i].command, scratch[i].action == Action::kExecute);
+          acc[G * P + b].merge(stream);
+        }
       }
-      for (std::size_t j = 0; j < G * P; ++j) metrics[k * G * P + j] = acc[j].result();
+      for (std::size_t j = 0; j < C; ++j) metrics[k * C + j] = acc[j].result();
       if (series) {
         std::lock_guard lock(series_mutex);
         result.series.push_back(std::move(ts));
       }
       const std::size_t finished = done.fetch_add(1) + 1;
-      if (progress) progress(finished, tasks.size());
+      if (progress) progress(finished, total_tasks);
     }
   };
   std::vector<std::thread> pool;
@@ -418,33 +599,63 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
   std::map<std::tuple<int, int>, std::vector<std::size_t>> by_level;
   for (std::size_t k = 0; k < tasks.size(); ++k) by_level[{tasks[k].condition, tasks[k].level_index}].push_back(k);
   static const char* condition_names[] = {"clean", "centroid", "area"};
-  for (const auto& [key, ks] : by_level)
+  const auto add_row = [&](const std::vector<std::size_t>& ks, int condition, const std::string& gate,
+                           const std::string& policy, std::size_t column) {
+    ResultRow row;
+    row.condition = condition_names[condition];
+    row.level = tasks[ks.front()].level;
+    row.gate = gate;
+    row.policy = policy;
+    row.trials = static_cast<int>(ks.size());
+    std::vector<std::optional<double>> v[6];
+    for (std::size_t k : ks) {
+      const Metrics& m = metrics[k * C + column];
+      v[0].push_back(m.exec_frac);
+      v[1].push_back(m.mae_exec);
+      v[2].push_back(m.mae_issued);
+      v[3].push_back(m.mean_jerk);
+      v[4].push_back(m.mae_pred);
+      v[5].push_back(m.rmse_pred);
+    }
+    row.exec_frac = summarize(v[0]);
+    row.mae_exec = summarize(v[1]);
+    row.mae_issued = summarize(v[2]);
+    row.mean_jerk = summarize(v[3]);
+    row.mae_pred = summarize(v[4]);
+    row.rmse_pred = summarize(v[5]);
+    result.rows.push_back(row);
+  };
+  for (const auto& [key, ks] : by_level) {
     for (std::size_t g = 0; g < G; ++g)
-      for (std::size_t p = 0; p < P; ++p) {
-        ResultRow row;
-        row.condition = condition_names[std::get<0>(key)];
-        row.level = tasks[ks.front()].level;
-        row.gate = gates[g];
-        row.policy = cfg.policies[p].id;
-        row.trials = static_cast<int>(ks.size());
-        std::vector<std::optional<double>> v[6];
-        for (std::size_t k : ks) {
-          const Metrics& m = metrics[(k * G + g) * P + p];
-          v[0].push_back(m.exec_frac);
-          v[1].push_back(m.mae_exec);
-          v[2].push_back(m.mae_issued);
-          v[3].push_back(m.mean_jerk);
-          v[4].push_back(m.mae_pred);
-          v[5].push_back(m.rmse_pred);
-        }
-        row.exec_frac = summarize(v[0]);
-        row.mae_exec = summarize(v[1]);
-        row.mae_issued = summarize(v[2]);
-        row.mean_jerk = summarize(v[3]);
-        row.mae_pred = summarize(v[4]);
-        row.rmse_pred = summarize(v[5]);
-        result.rows.push_back(row);
+      for (std::size_t p = 0; p < P; ++p) add_row(ks, std::get<0>(key), gates[g], cfg.policies[p].id, g * P + p);
+    for (std::size_t b = 0; b < B; ++b)
+      add_row(ks, std::get<0>(key), result.baseline_gate, result.baselines[b].id, G * P + b);
+  }
+  // Gates whose actions agree on every test run (clean, every level, every trial).
+  std::vector<bool> grouped(G, false);
+  for (std::size_t a = 0; a < G; ++a) {
+    if (grouped[a]) continue;
+    std::vector<std::string> group{gates[a]};
+    for (std::size_t b = a + 1; b < G; ++b) {
+      bool same = true;
+      for (std::size_t k = 0; k < tasks.size() && same; ++k)
+        same = decision_hash[k * G + a] == decision_hash[k * G + b];
+      if (same) {
+        grouped[b] = true;
+        group.push_back(gates[b]);
       }
+    }
+    if (group.size() > 1) result.identical_gates.push_back(group);
+  }
+  if (closed_loop) {
+    result.closed_loop = run_closed_loop(plan, loader, [&](std::size_t d) {
+      if (progress) progress(tasks.size() + d, total_tasks);
+    });
+    result.closed_loop.trajectory_condition =
+        plan.trajectory_slot == 0 ? "clean" : "centroid " + format_double(cfg.centroid_levels.back());
+    result.closed_loop.note = "simulated tour, " + std::to_string(cfg.closed_loop.trials) + " trials of " +
+                              format_double(cfg.closed_loop.duration_s) + " s per condition and level";
+  }
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
 }

@@ -34,6 +34,14 @@ std::vector<double> levels(const fs::path& file, const YAML::Node& n, const std:
   return out;
 }
 
+// Parameter values of a baseline (the plugin checks their range when it is built).
+std::vector<double> values(const fs::path& file, const YAML::Node& n, const std::string& key) {
+  if (!n.IsSequence()) throw InputError(file, yaml_line(n), key, "expected a list of values, e.g. [0, 0.1, 0.2]");
+  std::vector<double> out;
+  for (const auto& v : n) out.push_back(yaml_number(file, v, key, -1e300, 1e300));
+  return out;
+}
+
 void only_keys(const fs::path& file, const YAML::Node& map, const std::string& where,
                const std::set<std::string>& keys) {
   for (const auto& item : map) {
@@ -59,6 +67,19 @@ std::string join(const std::vector<std::string>& v) {
 }
 
 }  // namespace
+
+std::vector<BaselineSpec> default_baselines() {
+  // Grids from no smoothing to far more than the gate's: 30 Hz frames.
+  BaselineSpec ema{builtin("ema", "confgate/LowPassHold"),
+                   "time_constant_s",
+                   {0, 0.01, 0.02, 0.03, 0.05, 0.075, 0.1, 0.15, 0.2, 0.3, 0.5, 0.75, 1, 1.5, 2, 3}};
+  BaselineSpec rate{builtin("rate_limit", "confgate/RateLimitHold"),
+                    "max_rate_deg_s",
+                    {3600, 1800, 900, 600, 360, 240, 180, 120, 90, 60, 45, 30, 20, 15, 10, 5}};
+  BaselineSpec median{
+      builtin("median", "confgate/MedianHold"), "window", {1, 2, 3, 5, 7, 9, 11, 15, 21, 31, 45, 61, 81, 101}};
+  return {ema, rate, median};
+}
 
 ExperimentConfig default_experiment() {
   ExperimentConfig c;
@@ -95,7 +116,8 @@ ExperimentConfig read_experiment_config(const fs::path& file) {
     const YAML::Node e = root["experiment"];
     only_keys(file, e, "experiment.",
               {"data", "calibration_fraction", "seed", "trials", "centroid_levels", "area_levels", "predictor",
-               "window", "thresholds", "calibration", "proxies", "gates", "policies"});
+               "window", "thresholds", "calibration", "proxies", "gates", "policies", "baselines", "baseline_reference",
+               "closed_loop"});
     ExperimentConfig c = default_experiment();
     if (e["data"]) {
       c.data = scalar<std::string>(file, e["data"], "experiment.data", "a file name");
@@ -288,6 +310,70 @@ ExperimentConfig read_experiment_config(const fs::path& file) {
         c.policies.push_back(pc);
       }
     }
+    if (const YAML::Node list = e["baselines"]) {
+      if (!list.IsSequence())
+        throw InputError(file, yaml_line(list), "experiment.baselines",
+                         "expected a list of {id, plugin, parameter, values: [...]} ([] for none)");
+      c.baselines.clear();
+      std::set<std::string> ids;
+      for (const auto& p : c.policies) ids.insert(p.id);
+      for (const auto& b : list) {
+        if (!b.IsMap() || !b["id"] || !b["plugin"] || !b["parameter"] || !b["values"])
+          throw InputError(file, yaml_line(b), "experiment.baselines",
+                           "each entry needs id, plugin, parameter and values, e.g. {id: ema, plugin: "
+                           "confgate/LowPassHold, parameter: time_constant_s, values: [0, 0.1, 0.2]}");
+        BaselineSpec spec;
+        spec.policy.id = scalar<std::string>(file, b["id"], "experiment.baselines.id", "a name");
+        spec.policy.class_name = scalar<std::string>(file, b["plugin"], "experiment.baselines.plugin", "a class name");
+        spec.policy.where = file.string() + ":" + std::to_string(yaml_line(b));
+        const std::string key = "experiment.baselines." + spec.policy.id;
+        if (!ids.insert(spec.policy.id).second)
+          throw InputError(file, yaml_line(b), "experiment.baselines",
+                           "id '" + spec.policy.id + "' is already a policy's or baseline's");
+        spec.parameter = scalar<std::string>(file, b["parameter"], key + ".parameter", "a parameter name");
+        spec.values = values(file, b["values"], key + ".values");
+        if (spec.values.empty()) throw InputError(file, yaml_line(b["values"]), key + ".values", "needs a value");
+        for (const auto& kv : b) {
+          const std::string k = kv.first.as<std::string>();
+          if (k == "id" || k == "plugin" || k == "parameter" || k == "values") continue;
+          if (!kv.second.IsScalar())
+            throw InputError(file, yaml_line(kv.second), key + "." + k, "expected a single value");
+          spec.policy.parameters[k] =
+              ParameterInput{kv.second.Scalar(), file.string() + ":" + std::to_string(yaml_line(kv.second)) +
+                                                     " (baselines." + spec.policy.id + "." + k + ")"};
+        }
+        c.baselines.push_back(spec);
+      }
+    }
+    if (const YAML::Node cl = e["closed_loop"]) {
+      if (!cl.IsMap()) throw InputError(file, yaml_line(cl), "experiment.closed_loop", "expected a mapping");
+      only_keys(file, cl, "experiment.closed_loop.", {"enabled", "trials", "duration_s", "realign_deg", "vehicle"});
+      auto& s = c.closed_loop;
+      if (cl["enabled"])
+        s.enabled = scalar<bool>(file, cl["enabled"], "experiment.closed_loop.enabled", "true or false");
+      if (cl["trials"])
+        s.trials = static_cast<int>(yaml_integer(file, cl["trials"], "experiment.closed_loop.trials", 1, 100000));
+      if (cl["duration_s"])
+        s.duration_s = yaml_number(file, cl["duration_s"], "experiment.closed_loop.duration_s", 1.0, 390.0, false, "s");
+      if (cl["realign_deg"])
+        s.realign_deg =
+            yaml_number(file, cl["realign_deg"], "experiment.closed_loop.realign_deg", 0.0, 180.0, true, "deg");
+      if (const YAML::Node v = cl["vehicle"]) {
+        if (!v.IsMap()) throw InputError(file, yaml_line(v), "experiment.closed_loop.vehicle", "expected a mapping");
+        only_keys(file, v, "experiment.closed_loop.vehicle.", {"yaw_time_constant_s", "max_yaw_rate_deg_s"});
+        if (v["yaw_time_constant_s"])
+          s.vehicle.yaw_time_constant_s =
+              yaml_number(file, v["yaw_time_constant_s"], "experiment.closed_loop.vehicle.yaw_time_constant_s", 0.0,
+                          60.0, true, "s");
+        if (v["max_yaw_rate_deg_s"])
+          s.vehicle.max_yaw_rate_deg_s =
+              yaml_number(file, v["max_yaw_rate_deg_s"], "experiment.closed_loop.vehicle.max_yaw_rate_deg_s", 0.0,
+                          3600.0, true, "deg/s");
+      }
+    }
+    if (e["baseline_reference"])
+      c.baseline_reference =
+          scalar<std::string>(file, e["baseline_reference"], "experiment.baseline_reference", "a policy id");
     bool found = false;
     for (const auto& p : c.policies) found |= p.id == c.calibration.policy;
     if (!found && !(c.tau_area && c.tau_sigma))

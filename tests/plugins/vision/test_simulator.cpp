@@ -35,6 +35,31 @@ TEST(Simulator, SameSeedSameSequenceOtherSeedOther) {
   EXPECT_GT(differ, 1900);
 }
 
+// The closed loop observes poses of its own; given the scenario's, observe()
+// is next() frame for frame (same draws, same episodes, same boxes).
+TEST(Simulator, ObservingTheScenariosPoseIsNext) {
+  SimConfig c;
+  c.frames = 1500;
+  c.seed = 5;
+  const auto expected = run(c);
+  Simulator sim(c);
+  SimFrame f;
+  for (std::int64_t k = 0; k < c.frames; ++k) {
+    sim.observe(k, sim.scenario().ugv_at(k), f);
+    const auto& e = expected[static_cast<std::size_t>(k)];
+    ASSERT_EQ(f.detection.detected, e.detection.detected) << k;
+    EXPECT_EQ(f.detection.x1, e.detection.x1) << k;
+    EXPECT_EQ(f.detection.y2, e.detection.y2) << k;
+    EXPECT_EQ(f.detection.theta_gt, e.detection.theta_gt) << k;
+    EXPECT_EQ(f.detour, e.detour) << k;
+  }
+  // A pose of its own moves the box and the ground truth with it.
+  UgvPose moved = sim.scenario().ugv_at(10);
+  moved.x += 0.5;
+  sim.observe(10, moved, f);
+  EXPECT_NE(f.detection.theta_gt, expected[10].detection.theta_gt);
+}
+
 TEST(Simulator, GroundTruthIsTheBearingFromUavToUgv) {
   SimConfig c;
   c.frames = 300;

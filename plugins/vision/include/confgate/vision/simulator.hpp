@@ -53,7 +53,13 @@ class Simulator {
   /// geometric one (projected box + noise model); vision mode replaces it
   /// with what the pixel detector finds.
   bool next(SimFrame& out);
+  /// Frame `frame` with the UGV at `pose` instead of the scenario's (closed
+  /// loop: the vehicle steers itself): drift, episodes (a detour displaces
+  /// the given pose) and the detector model as in next(). Any frame number,
+  /// in any order; each call draws the same random numbers as next().
+  void observe(std::int64_t frame, const UgvPose& pose, SimFrame& out);
   const SimConfig& config() const noexcept { return config_; }
+  const Scenario& scenario() const noexcept { return scenario_; }
 
  private:
   struct Episode {

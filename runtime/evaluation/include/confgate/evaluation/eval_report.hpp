@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "confgate/evaluation/evaluation.hpp"
 
@@ -22,5 +23,11 @@ struct ClaimCheck {
   std::string evidence;
 };
 std::vector<ClaimCheck> check_paper_claims(const ExperimentResult& result);
+
+/// What a careful reader checks before trusting the tables: whether the
+/// predictor's training rows overlap calibration or test, proxies that never
+/// fail on the clean test part, gates that decide alike, how the baselines
+/// were tuned. Warnings and flags start with "**".
+std::vector<std::string> protocol_findings(const ExperimentResult& result);
 
 }  // namespace confgate::runtime

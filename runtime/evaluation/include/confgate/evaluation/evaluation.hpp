@@ -7,6 +7,7 @@
 // thread count.
 #pragma once
 
+#include <cmath>
 #include <functional>
 #include <optional>
 #include <string>
@@ -62,14 +63,57 @@ struct TimeSeries {
   std::vector<int> hold;                     // 1 on HOLD (the series gate)
 };
 
+/// A baseline's parameter at one condition and level, chosen on the
+/// calibration part perturbed the same way (one trial of its own seed).
+struct BaselineChoice {
+  std::string condition;  // clean, centroid, area
+  double level = 0;
+  double value = 0;
+  std::optional<double> calibration_jerk, reference_jerk;  // the baseline's at `value`, the reference's
+  bool matched = false;                                    // reached the reference's smoothness within its grid
+};
+
+/// A baseline as run: always-execute, then a filter on every frame.
+struct BaselineResult {
+  std::string id, class_name, parameter;
+  std::vector<BaselineChoice> choices;  // clean, centroid levels, area levels
+  const BaselineChoice* at(const std::string& condition, double level) const {
+    for (const auto& c : choices)
+      if (c.condition == condition && (condition == "clean" || std::abs(c.level - level) < 1e-12)) return &c;
+    return nullptr;
+  }
+};
+
+/// Which data trained the predictor, and how much of it this evaluation uses.
+struct TrainingOverlap {
+  bool known = false;  // the model records its training rows
+  std::string model, data;
+  std::uint64_t rows = 0;
+  std::size_t calibration = 0, test = 0;  // rows of each part that are training rows
+};
+
+/// How often a proxy failed on the clean test part, of its ready frames.
+struct ProxyActivity {
+  std::string proxy;
+  std::size_t frames = 0, ready = 0, failed = 0;
+};
+
 struct ExperimentResult {
   std::string data;
+  TrainingOverlap training;
+  std::vector<BaselineResult> baselines;  // rows: gate baseline_gate, policy = id
+  std::string baseline_gate = "always";
+  std::string baseline_reference;       // "gate / policy" whose calibration jerk the baselines match
+  std::vector<ProxyActivity> activity;  // clean test part, per configured proxy
+  std::vector<std::pair<std::string, std::vector<std::string>>> gate_proxies;  // gate id -> its proxy ids
+  std::vector<std::vector<std::string>> identical_gates;  // groups of gates deciding alike on every test run
   std::size_t calibration_frames = 0, test_frames = 0, streams = 0;
   CalibrationResult calibration;
   std::vector<std::string> gates, policies;
   std::string series_gate;  // the gate of the time series: the calibration gate, else the last
   std::vector<ResultRow> rows;
   std::vector<TimeSeries> series;
+  ClosedLoopResult closed_loop;
   double seconds = 0;
   unsigned threads = 1;
 };

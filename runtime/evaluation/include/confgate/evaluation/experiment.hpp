@@ -29,6 +29,19 @@
 //     policies:                       # HOLD policies, each run on every gate
 //       - {id: freeze, plugin: confgate/FreezeHold}
 //       - {id: blend, plugin: confgate/BoundedBlendHold, alpha: 0.1, rho: 0.3, max_hold: 15}
+//     baselines:                      # always-execute + a filter; default: ema, rate_limit, median; none: []
+//       - {id: ema, plugin: confgate/LowPassHold, parameter: time_constant_s, values: [0, 0.05, 0.1]}
+//     baseline_reference: blend       # equal smoothness with the calibration gate under this policy
+//     closed_loop:                    # on for the embedded default data, off for --data unless enabled
+//       enabled: true
+//       trials: 8                     # per condition and level, each 20 s starting along the tour
+//       duration_s: 20
+//       realign_deg: 3
+//       vehicle: {yaw_time_constant_s: 0.3, max_yaw_rate_deg_s: 90}
+//
+// A baseline's parameter is chosen on the calibration part: of `values`
+// (least smoothing first), the first whose mean jerk is at most the
+// calibration gate's under baseline_reference; the last if none is.
 //
 // A proxy's threshold is the parameter its spec marks as one
 // (CONFGATE_ROLE_THRESHOLD_*): the grid spans quantiles of the proxy's
@@ -44,6 +57,7 @@
 #include <vector>
 
 #include "confgate/core/gate_config.hpp"
+#include "confgate/evaluation/closed_loop.hpp"
 
 namespace confgate::runtime {
 
@@ -71,6 +85,16 @@ struct CalibrationSettings {
   double mae_ratio = 0.95;
 };
 
+/// Always-execute followed by a filter, its smoothing chosen on the calibration part.
+struct BaselineSpec {
+  PluginConfig policy;         // run on every frame; `parameter` set from `values`
+  std::string parameter;       // swept
+  std::vector<double> values;  // least smoothing first
+};
+
+/// ema (LowPassHold), rate_limit (RateLimitHold) and median (MedianHold).
+std::vector<BaselineSpec> default_baselines();
+
 struct ExperimentConfig {
   std::filesystem::path data;  // empty: embedded default
   double calibration_fraction = 0.5;
@@ -87,6 +111,9 @@ struct ExperimentConfig {
   std::vector<PluginConfig> proxies;   // id -> plugin; default: area, stability
   std::vector<GateSpec> gates;         // default: always, area, stability, full
   std::vector<PluginConfig> policies;  // id = column name in the results
+  std::vector<BaselineSpec> baselines = default_baselines();
+  std::string baseline_reference = "blend";  // a policy id; absent: the last policy
+  ClosedLoopSettings closed_loop;
 };
 
 /// Every configured proxy with the experiment-wide settings applied: window

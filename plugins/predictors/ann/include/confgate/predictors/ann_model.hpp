@@ -9,8 +9,13 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
+
+namespace cv {
+class FileStorage;
+}  // namespace cv
 
 namespace confgate::predictors {
 
@@ -29,7 +34,8 @@ class AnnModel {
                         const AnnTrainingOptions& options);
   /// Throws std::runtime_error naming the file and what is wrong with it.
   static AnnModel load(const std::filesystem::path& file);
-  void save(const std::filesystem::path& file) const;
+  /// `extra` writes more top-level keys into the same file (e.g. which rows trained it).
+  void save(const std::filesystem::path& file, const std::function<void(cv::FileStorage&)>& extra = {}) const;
 
   /// Heading [deg] for one feature vector; allocation-free.
   double predict(const double features[4]) const noexcept;
