@@ -37,6 +37,7 @@ add_executable(confgate_unit_tests
   io/test_replay.cpp
   io/test_replay_input.cpp
   evaluation/test_calibration.cpp
+  evaluation/test_eval_report.cpp
   evaluation/test_experiment.cpp
   evaluation/test_normal_sampler.cpp
   evaluation/test_statistics.cpp

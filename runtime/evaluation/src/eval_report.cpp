@@ -126,10 +126,13 @@ std::vector<std::string> protocol_findings(const ExperimentResult& r) {
   std::vector<std::string> out;
   char b[768];
   const TrainingOverlap& t = r.training;
-  if (r.training.model.empty()) {
+  if (t.predictor.empty()) {
     out.push_back(
         "Predictor: theta_hat comes from the data; which rows trained its predictor is unknown, so "
         "overlap with calibration and test was not checked.");
+  } else if (t.model.empty()) {
+    out.push_back("Predictor `" + t.predictor +
+                  "` has no model file (nothing fitted to data here): no training overlap to check.");
   } else if (!t.known) {
     out.push_back("Predictor model `" + t.model +
                   "` records no training data (not trained by `confgate train`?): overlap with calibration and "

@@ -389,6 +389,7 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
   {
     // Which rows trained the predictor: none of them should be calibrated or tested on.
     TrainingOverlap& t = result.training;
+    t.predictor = cfg.predictor;
     t.model = perturb ? model : "";
     const TrainingRecord record = perturb && !model.empty() ? read_training_record(model) : TrainingRecord{};
     t.known = record.known;

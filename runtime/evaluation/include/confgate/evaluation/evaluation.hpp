@@ -86,8 +86,8 @@ struct BaselineResult {
 
 /// Which data trained the predictor, and how much of it this evaluation uses.
 struct TrainingOverlap {
-  bool known = false;  // the model records its training rows
-  std::string model, data;
+  bool known = false;                  // the model records its training rows
+  std::string predictor, model, data;  // predictor "": theta_hat from the data
   std::uint64_t rows = 0;
   std::size_t calibration = 0, test = 0;  // rows of each part that are training rows
 };

@@ -1,0 +1,50 @@
+#include "confgate/evaluation/eval_report.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+namespace {
+using namespace confgate::runtime;
+using ::testing::AllOf;
+using ::testing::Contains;
+using ::testing::HasSubstr;
+using ::testing::Not;
+
+ExperimentResult result_with(TrainingOverlap t) {
+  ExperimentResult r;
+  r.training = std::move(t);
+  r.calibration_frames = 100;
+  r.test_frames = 100;
+  r.gates = {"always", "area"};
+  r.gate_proxies = {{"always", {}}, {"area", {"area"}}};
+  return r;
+}
+
+TEST(ProtocolFindings, SaysWhereThePredictorsTrainingDataStands) {
+  EXPECT_THAT(protocol_findings(result_with({})), Contains(HasSubstr("theta_hat comes from the data")));
+  TrainingOverlap pinhole;
+  pinhole.predictor = "pinhole";
+  EXPECT_THAT(protocol_findings(result_with(pinhole)), Contains(HasSubstr("`pinhole` has no model file")));
+  TrainingOverlap unknown{false, "onnx", "m.onnx", "", 0, 0, 0};
+  EXPECT_THAT(protocol_findings(result_with(unknown)), Contains(HasSubstr("records no training data")));
+  TrainingOverlap disjoint{true, "ann", "m.yml", "train.csv", 500, 0, 0};
+  EXPECT_THAT(protocol_findings(result_with(disjoint)),
+              AllOf(Contains(HasSubstr("disjoint from this data")), Not(Contains(HasSubstr("WARNING")))));
+  TrainingOverlap in_sample{true, "ann", "m.yml", "eval.csv", 100, 100, 3};
+  EXPECT_THAT(protocol_findings(result_with(in_sample)),
+              Contains(AllOf(HasSubstr("**WARNING"), HasSubstr("100 of 100 calibration rows"),
+                             HasSubstr("3 of 100 test rows"))));
+}
+
+TEST(ProtocolFindings, FlagsInactiveProxiesAndIdenticalGates) {
+  ExperimentResult r = result_with({});
+  r.activity = {{"area", 100, 100, 0}};
+  r.identical_gates = {{"always", "area"}};
+  const auto f = protocol_findings(r);
+  EXPECT_THAT(f, Contains(AllOf(HasSubstr("**Inactive proxy**: `area`"), HasSubstr("in Area-only"))));
+  EXPECT_THAT(f, Contains(HasSubstr("**Identical decisions**: Always-execute = Area-only")));
+  r.activity = {{"area", 100, 100, 1}};  // one failure: active
+  r.identical_gates.clear();
+  EXPECT_THAT(protocol_findings(r), Not(Contains(HasSubstr("**"))));
+}
+}  // namespace
