@@ -92,6 +92,7 @@ ClosedLoopResult run_closed_loop(const ClosedLoopPlan& plan, PluginLoader& loade
         engine.reset();
         VehicleModel vehicle(plan.settings.vehicle, dt);
         const vision::UgvPose start_pose = simulator.scenario().ugv_at(first);
+        vision::UgvPose scripted = start_pose;  // the scenario's pose at the current frame: its speed
         vehicle.reset(start_pose.x, start_pose.y,
                       vision::bearing_deg(sim.camera.position, start_pose.x, start_pose.y));  // aligned at start
         const bool keep = task.slot == plan.trajectory_slot && task.trial == 0;
@@ -161,8 +162,10 @@ ClosedLoopResult run_closed_loop(const ClosedLoopPlan& plan, PluginLoader& loade
             trajectory.disturbed.push_back(disturbed);
           }
           // The vehicle drives on at the scenario's speed there.
-          const vision::UgvPose a = simulator.scenario().ugv_at(f), b = simulator.scenario().ugv_at(f + 1);
-          vehicle.step(command, std::hypot(b.x - a.x, b.y - a.y) * fps);
+          // (the scenario's pose at f + 1 is carried to the next frame, not recomputed)
+          const vision::UgvPose next_pose = simulator.scenario().ugv_at(f + 1);
+          vehicle.step(command, std::hypot(next_pose.x - scripted.x, next_pose.y - scripted.y) * fps);
+          scripted = next_pose;
           const double rate = vehicle.yaw_rate_deg_s();
           rate_sq += rate * rate;
           // A steering reversal: the turn changes direction (rates below 1 deg/s are no turn).

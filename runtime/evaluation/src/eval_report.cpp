@@ -291,6 +291,7 @@ std::vector<ClaimCheck> check_paper_claims(const ExperimentResult& r) {
 
 void write_experiment(const ExperimentResult& r, const ExperimentConfig& cfg, const fs::path& dir) {
   fs::create_directories(dir);
+  const std::vector<std::string> findings = protocol_findings(r);  // results.json and report.md
   static const char* metric_names[] = {"exec_frac", "mae_exec", "mae_issued", "mean_jerk", "mae_pred", "rmse_pred"};
   const auto summaries = [](const ResultRow& row) {
     return std::array<const Summary*, 6>{&row.exec_frac, &row.mae_exec, &row.mae_issued,
@@ -369,7 +370,7 @@ void write_experiment(const ExperimentResult& r, const ExperimentConfig& cfg, co
                                          {"baseline_reference", r.baseline_reference},
                                          {"proxy_activity", activity},
                                          {"identical_gates", r.identical_gates},
-                                         {"findings", protocol_findings(r)},
+                                         {"findings", findings},
                                          {"closed_loop_trajectory_condition", r.closed_loop.trajectory_condition},
                                          {"rows", rows}};
     OutputFile w(dir / "results.json");
@@ -521,7 +522,7 @@ void write_experiment(const ExperimentResult& r, const ExperimentConfig& cfg, co
     std::snprintf(b, sizeof b, "- run time: %.1f s on %u threads\n\n", r.seconds, r.threads);
     out << b;
     out << "## Protocol checks\n\n";
-    for (const auto& f : protocol_findings(r)) out << "- " << f << "\n";
+    for (const auto& f : findings) out << "- " << f << "\n";
     out << "\n";
     out << "## Tables\n\n" << tables.str();
     out << "## Closed loop\n\n";
