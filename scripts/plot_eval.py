@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Figures of a `confgate eval` output directory, with matplotlib:
 calibration.png, {centroid,area}_{policy}.png, timeseries.png, tradeoff.png,
-closed_loop_trajectories.png, closed_loop_sweeps.png.
+closed_loop_trajectories.png, closed_loop_sweeps.png, and sources.png when the
+directory compares data sources (sources.csv).
 Usage: plot_eval.py DIR"""
 import csv
 import json
@@ -297,6 +298,48 @@ def timeseries(out):
     plt.close(fig)
 
 
+def sources(out):
+    """Issued MAE against each noise level, one column per data source (own y scale: DUT's errors are larger)."""
+    path = os.path.join(out, "sources.csv")
+    if not os.path.exists(path):
+        return
+    rows = read(path)
+    names = list(dict.fromkeys(r["source"] for r in rows))
+    titles = {r["source"]: r.get("source_title") or r["source"] for r in rows}
+    pairs = list(dict.fromkeys((r["gate"], r["policy"]) for r in rows))
+    colours = {p: PALETTE[i % len(PALETTE)] for i, p in enumerate(pairs)}
+    conditions = [c for c in ("centroid", "area") if any(r["condition"] == c for r in rows)]
+    if not conditions:
+        return
+    fig, axes = plt.subplots(len(conditions), len(names), figsize=(5.2 * len(names), 3.8 * len(conditions)),
+                             squeeze=False)
+    for i, condition in enumerate(conditions):
+        levels = [0.0] + sorted({float(r["level"]) for r in rows if r["condition"] == condition})
+        for j, name in enumerate(names):
+            ax = axes[i][j]
+            for pair in pairs:
+                ys = []
+                for lv in levels:
+                    cond = "clean" if lv == 0 else condition
+                    hit = [r for r in rows if r["source"] == name and r["condition"] == cond and
+                           (r["gate"], r["policy"]) == pair and (cond == "clean" or abs(float(r["level"]) - lv) < 1e-12)]
+                    ys.append(value(hit[0], "mae_issued") if hit else float("nan"))
+                baseline = pair[1] not in ("freeze", "blend") and pair[0] == "always"
+                ax.plot(range(len(levels)), ys, marker="s" if baseline else "o", ms=3, ls=":" if baseline else "-",
+                        color=colours[pair], label=(f"Always + {pair[1]}" if baseline else
+                                                    f"{gate_label(pair[0])} / {pair[1]}"))
+            level_axis(ax, levels, condition, r"$\sigma$")
+            ax.set_ylabel("issued MAE [deg]", fontsize=8)
+            ax.set_title(titles.get(name, name), fontsize=10)
+            ax.grid(alpha=0.3)
+    handles, labels = axes[0][0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=6, fontsize=8)
+    fig.suptitle("The same protocol on each data source: issued-command MAE (mean over trials)")
+    fig.tight_layout(rect=(0, 0.08, 1, 0.96))
+    fig.savefig(os.path.join(out, "sources.png"), dpi=100)
+    plt.close(fig)
+
+
 def main(out):
     rows = read(os.path.join(out, "results.csv"))
     sweeps(out, rows)
@@ -304,6 +347,7 @@ def main(out):
     calibration(out)
     timeseries(out)
     closed_loop(out)
+    sources(out)
 
 
 if __name__ == "__main__":

@@ -36,10 +36,13 @@ add_executable(confgate_unit_tests
   io/test_output_file.cpp
   io/test_replay.cpp
   io/test_replay_input.cpp
+  evaluation/test_ann_training.cpp
   evaluation/test_calibration.cpp
+  evaluation/test_data_source.cpp
   evaluation/test_eval_report.cpp
   evaluation/test_experiment.cpp
   evaluation/test_normal_sampler.cpp
+  evaluation/test_source_comparison.cpp
   evaluation/test_statistics.cpp
   evaluation/test_training_record.cpp
   evaluation/test_vehicle_model.cpp)
@@ -96,6 +99,10 @@ set_tests_properties(cli.eval PROPERTIES TIMEOUT 600)
 if(NOT CONFGATE_SANITIZE AND CMAKE_BUILD_TYPE STREQUAL "Release")
   set_property(TEST cli.eval APPEND PROPERTY ENVIRONMENT CONFGATE_EVAL_GOLDEN=1)
 endif()
+add_test(NAME cli.eval_sources
+  COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_eval_sources_cli.py $<TARGET_FILE:confgate>
+          ${CONFGATE_SHARED_DIR}/datasets/dut)
+set_tests_properties(cli.eval_sources PROPERTIES TIMEOUT 900)
 add_test(NAME cli.node
   COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_node_cli.py $<TARGET_FILE:confgate>)
 set_tests_properties(cli.node PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)

@@ -13,6 +13,7 @@
 #include "confgate/evaluation/eval_report.hpp"
 #include "confgate/evaluation/evaluation.hpp"
 #include "confgate/evaluation/experiment.hpp"
+#include "confgate/evaluation/source_comparison.hpp"
 #include "confgate/io/csv.hpp"
 #include "confgate/io/output_file.hpp"
 
@@ -20,7 +21,8 @@ namespace confgate::cli {
 namespace {
 
 struct EvalOptions {
-  std::string config, data, out = "eval-output";
+  std::string config, data, out = "eval-output", dut, cache;
+  bool vision = false;
   std::optional<int> trials;
   std::optional<double> tau_area, tau_sigma;
   bool no_figures = false, quiet = false, no_closed_loop = false;
@@ -59,6 +61,9 @@ void run(const EvalOptions& o) {
   }
   if (o.trials) config.trials = *o.trials;
   if (o.no_closed_loop) config.closed_loop.enabled = false;
+  if (o.vision) config.sources.vision.enabled = true;
+  if (!o.dut.empty()) config.sources.dut = o.dut;
+  if (!o.cache.empty()) config.sources.cache = o.cache;
   if (o.tau_area || o.tau_sigma) {
     if (!(o.tau_area && o.tau_sigma)) throw std::invalid_argument("--tau-area and --tau-sigma go together");
     config.tau_area = o.tau_area;
@@ -75,15 +80,64 @@ void run(const EvalOptions& o) {
                                         {"--out (tables.md)", out / "tables.md"},
                                         {"--out (report.md)", out / "report.md"},
                                         {"--out (closed_loop.csv)", out / "closed_loop.csv"},
-                                        {"--out (closed_loop_trajectories.csv)", out / "closed_loop_trajectories.csv"}};
+                                        {"--out (closed_loop_trajectories.csv)", out / "closed_loop_trajectories.csv"},
+                                        {"--out (sources.md)", out / "sources.md"},
+                                        {"--out (sources.csv)", out / "sources.csv"}};
   runtime::check_distinct_paths(inputs, outputs);
   runtime::PluginLoader loader(runtime::PluginLoader::default_search_path());
-  Progress progress(!o.quiet);
-  const runtime::ExperimentResult result =
-      runtime::run_experiment(config, loader, [&](std::size_t d, std::size_t t) { progress(d, t); });
-  runtime::write_experiment(result, config, o.out);
+  const bool more_sources = config.sources.vision.enabled || !config.sources.dut.empty();
+  if (more_sources && config.predictor != "ann")
+    throw std::invalid_argument(
+        "vision and dut sources train an ann predictor of their own: experiment.predictor "
+        "must be ann to compare like with like (it is '" +
+        config.predictor + "')");
+  const auto say = [&](const std::string& stage) {
+    if (!o.quiet) std::fprintf(stderr, "confgate eval: %s\n", stage.c_str());
+  };
+  const auto run_one = [&](const runtime::ExperimentConfig& c, const std::filesystem::path& dir) {
+    Progress progress(!o.quiet);
+    runtime::ExperimentResult r =
+        runtime::run_experiment(c, loader, [&](std::size_t d, std::size_t t) { progress(d, t); });
+    runtime::write_experiment(r, c, dir);
+    return r;
+  };
+  const runtime::ExperimentResult result = run_one(config, out);
+  std::vector<runtime::SourceRun> runs;
+  if (more_sources) {
+    runs.push_back({"", config.data.empty() ? "sim geometric" : config.data.filename().string(),
+                    config.data.empty() ? "a simulated tour of its own (seed 1; evaluated: seed 2026)" : "", false, 0.0,
+                    result});
+    const std::filesystem::path cache =
+        config.sources.cache.empty() ? runtime::default_cache_directory() : config.sources.cache;
+    const auto add = [&](const runtime::PreparedSource& source, const char* closed_loop_note) {
+      runtime::ExperimentConfig c = config;
+      c.data = source.data;
+      c.predictor_model = source.model.string();
+      c.predictor_params.clear();
+      c.closed_loop.enabled = false;
+      say(source.id + ": running the protocol on " + source.data.string());
+      runtime::SourceRun run{source.id,         source.title,   source.training_rule,
+                             source.from_cache, source.seconds, run_one(c, out / source.id)};
+      run.result.closed_loop.note = closed_loop_note;
+      runs.push_back(std::move(run));
+    };
+    if (config.sources.vision.enabled)
+      add(runtime::prepare_vision_source(config.sources.vision, config.sources.training_iterations, cache, loader, say),
+          "not run: the closed loop steers the geometric simulator; rendering each trial's frames is not built");
+    if (!config.sources.dut.empty())
+      add(runtime::prepare_dut_source(config.sources.dut, config.sources.training_iterations, cache, say),
+          "not run: recorded tracks cannot be steered");
+    runtime::write_source_comparison(runs, out);
+  } else {
+    // A comparison left by an earlier run would be plotted and read as this run's.
+    for (const char* stale : {"sources.md", "sources.csv", "sources.png"}) std::filesystem::remove(out / stale);
+  }
   std::string figures = "figures skipped";
   if (!o.no_figures) {
+    for (const auto& r : runs)
+      if (!r.id.empty())
+        if (const std::string problem = runtime::plot_experiment(out / r.id); !problem.empty())
+          throw std::runtime_error(problem);
     const std::string problem = runtime::plot_experiment(o.out);
     if (!problem.empty()) throw std::runtime_error(problem);
     figures = "figures written";
@@ -106,6 +160,15 @@ void run(const EvalOptions& o) {
     if (f.rfind("**", 0) == 0) std::printf("  %s\n", f.c_str());  // warnings and flags
   for (const auto& c : runtime::check_paper_claims(result))
     std::printf("  [%s] %s (%s)\n", c.holds ? "holds" : "FAILS", c.claim.c_str(), c.evidence.c_str());
+  for (const auto& r : runs) {
+    if (r.id.empty()) continue;
+    std::size_t holds = 0;
+    const auto claims = runtime::check_paper_claims(r.result);
+    for (const auto& c : claims) holds += c.holds;
+    std::printf("  %s: %zu calibration + %zu test frames, %zu of %zu claims hold -> %s/report.md\n", r.title.c_str(),
+                r.result.calibration_frames, r.result.test_frames, holds, claims.size(), (out / r.id).string().c_str());
+  }
+  if (!runs.empty()) std::printf("  side by side -> %s\n", (out / "sources.md").string().c_str());
 }
 
 }  // namespace
@@ -124,6 +187,11 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--tau-sigma", o->tau_sigma, "fix tau_sigma [deg] instead of calibrating (with --tau-area)");
   cmd->add_flag("--no-figures", o->no_figures, "skip the matplotlib figures");
   cmd->add_flag("--no-closed-loop", o->no_closed_loop, "skip the closed-loop evaluation");
+  cmd->add_flag("--vision", o->vision,
+                "also run on vision-mode data (rendered and detected; generated once, then cached)");
+  cmd->add_option("--dut", o->dut, "also run on the DUT tracks in this folder (imported once, then cached)")
+      ->check(CLI::ExistingDirectory);
+  cmd->add_option("--cache", o->cache, "cache folder for generated sources (default ~/.cache/confgate/eval)");
   cmd->add_flag("-q,--quiet", o->quiet, "print nothing on success");
   cmd->callback([o] { run(*o); });
 }

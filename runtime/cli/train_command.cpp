@@ -12,8 +12,8 @@
 
 #include "commands.hpp"
 #include "confgate/core/input_error.hpp"
+#include "confgate/evaluation/ann_training.hpp"
 #include "confgate/evaluation/split.hpp"
-#include "confgate/evaluation/training_record.hpp"
 #include "confgate/io/output_file.hpp"
 #include "confgate/io/replay_input.hpp"
 #include "confgate/predictors/ann_model.hpp"
@@ -53,25 +53,16 @@ void run(const TrainOptions& o) {
   options.max_iterations = o.iterations;
   options.epsilon = o.epsilon;
   options.seed = static_cast<unsigned long long>(o.seed);
-  std::vector<double> features, headings;
   std::vector<std::size_t> trained_rows;
-  for (std::size_t r = 0; r < input.rows.size(); ++r) {
-    if (!calibration[r]) continue;
-    trained_rows.push_back(r);
-    const auto& x = input.rows[r];
-    features.insert(features.end(), {x.cx, x.cy, x.area, x.aspect_ratio});
-    headings.push_back(input.theta_gt[r]);
-  }
-  const predictors::AnnModel model = predictors::AnnModel::train(features, headings, options);
-  // Which rows trained it, so `confgate eval` can warn when it evaluates on them.
-  const runtime::TrainingRecord record = runtime::training_record_of(input, trained_rows);
-  const auto write_record = [&](cv::FileStorage& fs) { runtime::write_training_record(fs, record); };
+  for (std::size_t r = 0; r < input.rows.size(); ++r)
+    if (calibration[r]) trained_rows.push_back(r);
+  predictors::AnnModel model;
   if (runtime::is_stream_target(o.out)) {
     // OpenCV writes models by file name: write a temporary file, then copy it
     // into the device, FIFO or standard output as it is.
     const auto temporary =
         std::filesystem::temp_directory_path() / ("confgate_model_" + std::to_string(::getpid()) + ".yml");
-    model.save(temporary.string(), write_record);
+    model = runtime::train_ann_model(input, trained_rows, options, temporary);
     {
       std::ifstream in(temporary, std::ios::binary);
       runtime::OutputFile out(o.out);
@@ -80,7 +71,7 @@ void run(const TrainOptions& o) {
     }
     std::filesystem::remove(temporary);
   } else {
-    model.save(o.out, write_record);
+    model = runtime::train_ann_model(input, trained_rows, options, o.out);
   }
   if (o.out == "-") return;  // the model is on standard output: no report mixed into it
   if (o.quiet) return;

@@ -43,6 +43,28 @@ TEST(Experiment, ReadsAConfig) {
   EXPECT_EQ(c.policies[1].parameters.at("alpha").text, "0.5");
 }
 
+// More data sources: off by default; paths relative to the config file.
+TEST(Experiment, ReadsTheVisionAndDutSources) {
+  EXPECT_FALSE(default_experiment().sources.vision.enabled);
+  EXPECT_TRUE(default_experiment().sources.dut.empty());
+  confgate::test::TempDir dir;
+  const auto c = read_experiment_config(dir.write("e.yaml",
+                                                  "experiment:\n"
+                                                  "  vision: {frames: 300, training_seed: 9}\n"
+                                                  "  dut: tracks\n"
+                                                  "  training_iterations: 40\n"
+                                                  "  cache: /tmp/somewhere\n"));
+  EXPECT_TRUE(c.sources.vision.enabled);  // a mapping switches it on
+  EXPECT_EQ(c.sources.vision.frames, 300);
+  EXPECT_EQ(c.sources.vision.training_frames, 12000);
+  EXPECT_EQ(c.sources.vision.training_seed, 9u);
+  EXPECT_EQ(c.sources.dut, dir.path() / "tracks");
+  EXPECT_EQ(c.sources.training_iterations, 40);
+  EXPECT_EQ(c.sources.cache, std::filesystem::path("/tmp/somewhere"));
+  EXPECT_FALSE(read_experiment_config(dir.write("off.yaml", "experiment:\n  vision: false\n")).sources.vision.enabled);
+  EXPECT_THROW(read_experiment_config(dir.write("bad.yaml", "experiment:\n  vision: {fps: 3}\n")), InputError);
+}
+
 TEST(Experiment, DefaultGatesAreThePapersFour) {
   const auto c = default_experiment();
   ASSERT_EQ(c.gates.size(), 4u);

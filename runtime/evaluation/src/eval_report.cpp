@@ -351,6 +351,7 @@ void write_experiment(const ExperimentResult& r, const ExperimentConfig& cfg, co
       activity.push_back({{"proxy", a.proxy}, {"frames", a.frames}, {"ready", a.ready}, {"failed", a.failed}});
     const nlohmann::ordered_json results{{"data", r.data},
                                          {"calibration_frames", r.calibration_frames},
+                                         {"streams", r.streams},
                                          {"test_frames", r.test_frames},
                                          {"thresholds", thresholds},
                                          {"calibration_gate", r.calibration.gate},

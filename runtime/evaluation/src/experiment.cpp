@@ -5,6 +5,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <set>
 
 #include "confgate/core/input_error.hpp"
@@ -115,9 +116,26 @@ ExperimentConfig read_experiment_config(const fs::path& file) {
     only_keys(file, root, "", {"experiment"});
     const YAML::Node e = root["experiment"];
     only_keys(file, e, "experiment.",
-              {"data", "calibration_fraction", "seed", "trials", "centroid_levels", "area_levels", "predictor",
-               "window", "thresholds", "calibration", "proxies", "gates", "policies", "baselines", "baseline_reference",
-               "closed_loop"});
+              {"data",
+               "calibration_fraction",
+               "seed",
+               "trials",
+               "centroid_levels",
+               "area_levels",
+               "predictor",
+               "window",
+               "thresholds",
+               "calibration",
+               "proxies",
+               "gates",
+               "policies",
+               "baselines",
+               "baseline_reference",
+               "closed_loop",
+               "vision",
+               "dut",
+               "training_iterations",
+               "cache"});
     ExperimentConfig c = default_experiment();
     if (e["data"]) {
       c.data = scalar<std::string>(file, e["data"], "experiment.data", "a file name");
@@ -371,6 +389,41 @@ ExperimentConfig read_experiment_config(const fs::path& file) {
                           3600.0, true, "deg/s");
       }
     }
+    const auto path_of = [&](const YAML::Node& n, const std::string& key) {
+      fs::path p = scalar<std::string>(file, n, key, "a folder name");
+      if (p.string().rfind("~/", 0) == 0)
+        if (const char* home = std::getenv("HOME")) p = fs::path(home) / p.string().substr(2);
+      return p.is_relative() ? file.parent_path() / p : p;
+    };
+    if (const YAML::Node v = e["vision"]) {
+      auto& s = c.sources.vision;
+      if (v.IsScalar()) {
+        s.enabled = scalar<bool>(file, v, "experiment.vision", "true, false or a mapping");
+      } else {
+        if (!v.IsMap()) throw InputError(file, yaml_line(v), "experiment.vision", "expected true, false or a mapping");
+        only_keys(file, v, "experiment.vision.", {"enabled", "frames", "seed", "training_frames", "training_seed"});
+        s.enabled =
+            v["enabled"] ? scalar<bool>(file, v["enabled"], "experiment.vision.enabled", "true or false") : true;
+        if (v["frames"])
+          s.frames = static_cast<int>(yaml_integer(file, v["frames"], "experiment.vision.frames", 10, 10000000));
+        if (v["training_frames"])
+          s.training_frames = static_cast<int>(
+              yaml_integer(file, v["training_frames"], "experiment.vision.training_frames", 10, 10000000));
+        if (v["seed"])
+          s.seed = scalar<std::uint64_t>(file, v["seed"], "experiment.vision.seed", "a non-negative integer");
+        if (v["training_seed"])
+          s.training_seed = scalar<std::uint64_t>(file, v["training_seed"], "experiment.vision.training_seed",
+                                                  "a non-negative integer");
+        if (s.seed == s.training_seed)
+          throw InputError(file, yaml_line(v), "experiment.vision",
+                           "seed and training_seed must differ: the predictor would be trained on the evaluated tour");
+      }
+    }
+    if (e["dut"]) c.sources.dut = path_of(e["dut"], "experiment.dut");
+    if (e["cache"]) c.sources.cache = path_of(e["cache"], "experiment.cache");
+    if (e["training_iterations"])
+      c.sources.training_iterations =
+          static_cast<int>(yaml_integer(file, e["training_iterations"], "experiment.training_iterations", 1, 10000000));
     if (e["baseline_reference"])
       c.baseline_reference =
           scalar<std::string>(file, e["baseline_reference"], "experiment.baseline_reference", "a policy id");

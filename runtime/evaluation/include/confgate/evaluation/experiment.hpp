@@ -38,6 +38,8 @@
 //       duration_s: 20
 //       realign_deg: 3
 //       vehicle: {yaw_time_constant_s: 0.3, max_yaw_rate_deg_s: 90}
+//     vision: true                    # also run on vision-mode data (data_source.hpp)
+//     dut: path/to/dut                # also run on the DUT tracks
 //
 // A baseline's parameter is chosen on the calibration part: of `values`
 // (least smoothing first), the first whose mean jerk is at most the
@@ -58,6 +60,7 @@
 
 #include "confgate/core/gate_config.hpp"
 #include "confgate/evaluation/closed_loop.hpp"
+#include "confgate/evaluation/data_source.hpp"
 
 namespace confgate::runtime {
 
@@ -114,6 +117,7 @@ struct ExperimentConfig {
   std::vector<BaselineSpec> baselines = default_baselines();
   std::string baseline_reference = "blend";  // a policy id; absent: the last policy
   ClosedLoopSettings closed_loop;
+  SourceSettings sources;  // more data to run the same protocol on, side by side
 };
 
 /// Every configured proxy with the experiment-wide settings applied: window
