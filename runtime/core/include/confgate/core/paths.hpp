@@ -12,8 +12,8 @@ std::filesystem::path runtime_library_directory();
 /// share/confgate of this build or install (empty if absent).
 std::filesystem::path data_directory();
 
-/// The embedded default dataset: a fixed-seed simulated sequence with
-/// theta_hat from the ANN trained on its first half. Throws
+/// The embedded default dataset: a fixed-seed simulated tour with theta_hat
+/// from the ANN trained on a training tour of its own (another seed). Throws
 /// std::runtime_error when the build did not produce it.
 std::filesystem::path default_dataset();
 
