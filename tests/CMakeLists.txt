@@ -192,6 +192,9 @@ add_test(NAME interop.cyclone_peer
           $<TARGET_FILE:confgate_cyclone_peer_appendable> $<TARGET_FILE:confgate_cyclone_graph_reader>)
 set_tests_properties(interop.cyclone_peer PROPERTIES TIMEOUT 400 RUN_SERIAL TRUE)
 
+add_test(NAME bench.replay
+  COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/bench/test_replay_bench.py $<TARGET_FILE:confgate-bench>)
+set_tests_properties(bench.replay PROPERTIES TIMEOUT 600)
 add_test(NAME bench.dds_commands
   COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/bench/test_dds_bench.py $<TARGET_FILE:confgate-bench>)
 set_tests_properties(bench.dds_commands PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)

@@ -69,30 +69,48 @@ void run(const ReplayFlags& o) {
   if (!bag && (!o.topic.empty() || o.vision.image_width > 0 || o.vision.image_height > 0 || !o.vision.class_id.empty()))
     throw std::invalid_argument("--topic, --image-width, --image-height and --class-id are for MCAP (rosbag2) input; " +
                                 file + " is not an MCAP file");
-  ReplayInput input = bag ? node::read_bag_replay_input(file, {o.topic, o.vision})
-                          : read_replay_input(file, {.require_theta_hat = o.predictor.empty(),
-                                                     .validate_samples = o.strict,
-                                                     .limits = replay.limits});
-  if (bag && !input.has_theta_hat && o.predictor.empty())
-    throw std::invalid_argument(file +
-                                ": the detections of the bag carry no prediction: name a --predictor (e.g. "
-                                "--predictor ann --model default)");
+  PluginPtr<sdk::HeadingPredictor> predictor;
   if (!o.predictor.empty()) {
     const std::string model =
         o.model == "default" ? (runtime::data_directory() / "models" / "default_ann.yml").string() : o.model;
-    auto predictor = load_predictor(loader, o.predictor, model, o.predictor_params);
-    predict_into(*predictor, input);
+    predictor = load_predictor(loader, o.predictor, model, o.predictor_params);
   }
-  const ReplayOutcome outcome = run_replay(input, loader, config, replay);
-  // Outputs are written only after the whole run succeeded.
-  if (!o.decisions_out.empty()) write_decisions_csv(o.decisions_out, input, outcome);
-  if (!o.metrics_out.empty()) write_metrics_json(o.metrics_out, outcome.metrics);
+  // CSV input streams through in chunks: read, predict, decide, write, with
+  // memory bounded whatever the file's length. A bag is one chunk.
+  std::optional<ReplayInputReader> reader;
+  ReplayInput chunk;
+  if (bag) {
+    chunk = node::read_bag_replay_input(file, {o.topic, o.vision});
+    if (!chunk.has_theta_hat && o.predictor.empty())
+      throw std::invalid_argument(file +
+                                  ": the detections of the bag carry no prediction: name a --predictor (e.g. "
+                                  "--predictor ann --model default)");
+  } else {
+    reader.emplace(
+        file, ReplayInputOptions{
+                  .require_theta_hat = o.predictor.empty(), .validate_samples = o.strict, .limits = replay.limits});
+  }
+  constexpr std::size_t kChunkRows = 16384;
+  bool more = bag || reader->next(chunk, kChunkRows);
+  ReplayRunner runner(loader, config, replay, chunk.has_ground_truth);
+  std::optional<DecisionsWriter> decisions;
+  if (!o.decisions_out.empty()) decisions.emplace(o.decisions_out, runner.proxy_ids(), runner.proxy_classes());
+  ReplayRows rows;
+  for (; more; more = !bag && reader->next(chunk, kChunkRows)) {
+    if (predictor) predict_into(*predictor, chunk);
+    runner.run(chunk, rows);
+    if (decisions) decisions->write(chunk, rows);
+  }
+  const ReplaySummary summary = runner.summary();
+  // Files appear only once the whole run succeeded (written aside, then renamed).
+  if (decisions) decisions->commit();
+  if (!o.metrics_out.empty()) write_metrics_json(o.metrics_out, summary.metrics);
   // A table on stdout would corrupt an output written there.
   const bool stdout_taken = o.decisions_out == "-" || o.metrics_out == "-";
   if (!o.quiet && !stdout_taken) {
-    std::printf("confgate replay: %s (%zu stream%s, %zu frames)\ngate:\n%s\n%s", file.c_str(), input.streams.size(),
-                input.streams.size() == 1 ? "" : "s", input.rows.size(), describe_gate(loader, config).c_str(),
-                format_metrics_table(input, outcome).c_str());
+    std::printf("confgate replay: %s (%zu stream%s, %zu frames)\ngate:\n%s\n%s", file.c_str(), chunk.streams.size(),
+                chunk.streams.size() == 1 ? "" : "s", summary.rows, describe_gate(loader, config).c_str(),
+                format_metrics_table(chunk, summary).c_str());
   }
 }
 

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
@@ -170,4 +171,61 @@ TEST(Replay, MetricsJsonHasThePromisedKeysAndNulls) {
   m.mae_exec = 0.1;
   EXPECT_EQ(nlohmann::json::parse(metrics_json(m)).at("mae_exec"), 0.1);  // round trip of the double
 }
+}  // namespace
+
+namespace {
+using namespace confgate::runtime;
+
+// Streaming changes nothing: chunk after chunk (7 rows, so chunks split
+// streams, runs of holds and rejected rows) gives the bytes and the metrics
+// of the whole file at once, with rejections and gaps, over three streams
+// whose gates appear at different chunks.
+TEST(ReplayRunner, ChunksGiveTheBytesAndMetricsOfTheWholeFile) {
+  confgate::test::TempDir dir;
+  std::string csv = "stream,frame,cx,cy,area,aspect_ratio,theta_hat,theta_gt\n";
+  for (int i = 0; i < 200; ++i) {
+    const char* stream = i < 40 ? "a" : (i % 3 == 0 ? "b" : (i % 3 == 1 ? "a" : "c,quoted"));
+    const double area = i % 17 == 0 ? 0.0 : 0.02 + 0.001 * (i % 9);  // area 0: rejected
+    const double heading = 10.0 + 3.0 * std::sin(i * 0.7) + (i % 11 == 0 ? 25.0 : 0.0);
+    csv += (std::string(stream).find(',') != std::string::npos ? "\"c,quoted\"" : std::string(stream)) + "," +
+           std::to_string(i + (i % 13 == 0 ? 2 : 0)) + ",0.5,0.5," + std::to_string(area) + ",1.2," +
+           std::to_string(heading) + ",11\n";
+  }
+  const auto file = dir.write("in.csv", csv);
+  ReplayInputOptions lenient;
+  lenient.validate_samples = false;
+  const ReplayInput whole = read_replay_input(file, lenient);
+  auto& loader = confgate::test::builtin_loader();
+  const ReplayOutcome once = run_replay(whole, loader, default_gate_config());
+  write_decisions_csv(dir.path() / "whole.csv", whole, once);
+
+  ReplayInputReader reader(file, lenient);
+  ReplayInput chunk;
+  ASSERT_TRUE(reader.next(chunk, 7));
+  ReplayRunner runner(loader, default_gate_config(), {}, chunk.has_ground_truth);
+  DecisionsWriter writer(dir.path() / "chunked.csv", runner.proxy_ids(), runner.proxy_classes());
+  ReplayRows rows;
+  std::size_t chunks = 0;
+  do {
+    runner.run(chunk, rows);
+    writer.write(chunk, rows);
+    ++chunks;
+  } while (reader.next(chunk, 7));
+  writer.commit();
+  EXPECT_EQ(chunks, 29u);  // ceil(200 / 7)
+  EXPECT_EQ(reader.rows_read(), 200u);
+  EXPECT_EQ(chunk.streams, (std::vector<std::string>{"a", "c,quoted", "b"}));  // by first appearance
+  EXPECT_EQ(slurp(dir.path() / "chunked.csv"), slurp(dir.path() / "whole.csv"));
+  const ReplaySummary s = runner.summary();
+  EXPECT_GT(once.rejected, 0u);
+  EXPECT_EQ(s.rejected, once.rejected);
+  EXPECT_EQ(s.rejected_by_reason, once.rejected_by_reason);
+  EXPECT_EQ(s.skipped_frames, once.skipped_frames);
+  EXPECT_EQ(s.rows, 200u);
+  EXPECT_EQ(metrics_json(s.metrics), metrics_json(once.metrics));
+  ASSERT_EQ(s.stream_metrics.size(), 3u);
+  for (std::size_t i = 0; i < 3; ++i)
+    EXPECT_EQ(metrics_json(s.stream_metrics[i]), metrics_json(once.stream_metrics[i]));
+}
+
 }  // namespace

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <cstring>
 #include <system_error>
 
 #include "confgate/core/input_error.hpp"
@@ -10,23 +11,33 @@ namespace confgate::runtime {
 
 bool CsvReader::read_line() {
   buffer_.clear();
-  std::streambuf* in = in_.rdbuf();
   for (;;) {
-    const int c = in->sbumpc();
-    if (c == std::char_traits<char>::eof()) {
-      if (buffer_.empty()) return false;
-      ++line_;
-      return true;
+    if (block_pos_ == block_end_) {
+      // Block reads: one virtual call per 64 KiB, not one per character.
+      block_pos_ = 0;
+      block_end_ =
+          static_cast<std::size_t>(in_.rdbuf()->sgetn(block_.data(), static_cast<std::streamsize>(block_.size())));
+      if (block_end_ == 0) {
+        if (buffer_.empty()) return false;
+        ++line_;
+        return true;
+      }
     }
-    if (c == '\n') {
-      ++line_;
-      return true;
-    }
-    if (buffer_.size() >= kMaxCsvLineBytes)
+    const char* begin = block_.data() + block_pos_;
+    const std::size_t available = block_end_ - block_pos_;
+    const void* newline = std::memchr(begin, '\n', available);
+    const std::size_t take = newline ? static_cast<std::size_t>(static_cast<const char*>(newline) - begin) : available;
+    if (buffer_.size() + take > kMaxCsvLineBytes)
       throw InputError(
           file_, line_ + 1, "",
           "line is longer than " + std::to_string(kMaxCsvLineBytes) + " bytes (1 MiB): not a CSV file of detections?");
-    buffer_.push_back(static_cast<char>(c));
+    buffer_.append(begin, take);
+    block_pos_ += take;
+    if (newline) {
+      ++block_pos_;
+      ++line_;
+      return true;
+    }
   }
 }
 

@@ -2,6 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -11,119 +12,212 @@
 
 namespace confgate::runtime {
 
-ReplayOutcome run_replay(const ReplayInput& input, PluginLoader& loader, const GateConfig& config,
-                         const ReplayOptions& options) {
-  GateCoreOptions core_options;
-  core_options.limits = options.limits;
-  core_options.limits.ground_truth_required = input.has_ground_truth;
-  core_options.naming = FieldNaming::kReplayCsv;
-  core_options.prediction_required = true;
+struct ReplayRunner::Stream {
+  Stream(DecisionEngine engine, const GateCoreOptions& core_options, const EscalationOptions& escalation)
+      : core(std::move(engine), nullptr, core_options), escalator(escalation) {}
+  GateCore core;
+  Escalator escalator;
+  MetricsAccumulator metrics;
+};
 
-  ReplayOutcome out;
-  out.decisions.resize(input.rows.size());
-  out.rejection_of_row.assign(input.rows.size(), SampleRejection::kNone);
-  // Gather each stream's rows: each stream has its own gate, fed in order.
-  std::vector<std::vector<std::size_t>> rows_of_stream(input.streams.size());
-  for (std::size_t r = 0; r < input.rows.size(); ++r) rows_of_stream[input.stream_of_row[r]].push_back(r);
-
-  std::vector<MetricsAccumulator> accumulators(input.streams.size());
-  std::size_t proxies = 0;
-  for (std::size_t s = 0; s < input.streams.size(); ++s) {
-    GateCore core(build_engine(loader, config), nullptr, core_options);
-    Escalator escalator(options.escalation);
-    if (s == 0) {
-      const DecisionEngine& engine = core.engine();
-      proxies = engine.proxy_count();
-      for (std::size_t i = 0; i < proxies; ++i) {
-        out.proxy_ids.push_back(engine.proxy(i).id);
-        out.proxy_classes.push_back(engine.proxy(i).class_name);
-      }
-      out.policy_class = engine.policy_class();
-      out.proxy_values.assign(input.rows.size() * proxies, std::numeric_limits<double>::quiet_NaN());
-    }
-    for (std::size_t r : rows_of_stream[s]) {
-      const Sample sample = sample_of_row(input, r);
-      // Replay's only clock is the capture stamp (staleness never applies).
-      const GateClock clock{sample.stamp, std::numeric_limits<double>::quiet_NaN()};
-      const bool empty_frame = !input.no_detection.empty() && input.no_detection[r];
-      GateOutput o =
-          empty_frame ? core.on_no_detection(sample.sequence, sample.stamp, clock) : core.on_sample(sample, clock);
-      escalator.apply(o, sample.stamp);
-      out.decisions[r] = o.decision;
-      if (o.judged) {
-        const auto verdicts = core.engine().verdicts();
-        for (std::size_t i = 0; i < proxies; ++i) out.proxy_values[r * proxies + i] = verdicts[i].value;
-      }
-      if (!o.rejection.ok()) {
-        out.rejection_of_row[r] = o.rejection.reason;
-        ++out.rejected;
-        if (out.first_rejections.size() < 20)
-          out.first_rejections.push_back({input.line_of_row[r], o.rejection.reason, core.last_error()});
-      }
-      // Rejected samples and rows without a command are issued, not scored.
-      if (o.judged && o.decision.has_command)
-        accumulators[s].add(o.prediction, input.theta_gt[r], o.decision.command, o.decision.action == Action::kExecute);
-    }
-    out.skipped_frames += core.counters().skipped_sequences;
+ReplayRunner::ReplayRunner(PluginLoader& loader, const GateConfig& config, const ReplayOptions& options,
+                           bool has_ground_truth)
+    : loader_(loader), config_(config), options_(options) {
+  core_options_.limits = options.limits;
+  core_options_.limits.ground_truth_required = has_ground_truth;
+  core_options_.naming = FieldNaming::kReplayCsv;
+  core_options_.prediction_required = true;
+  // The first stream's gate, built now: configuration errors surface before any row is read.
+  streams_.push_back(std::make_unique<Stream>(build_engine(loader_, config_), core_options_, options_.escalation));
+  const DecisionEngine& engine = streams_.front()->core.engine();
+  for (std::size_t i = 0; i < engine.proxy_count(); ++i) {
+    summary_.proxy_ids.push_back(engine.proxy(i).id);
+    summary_.proxy_classes.push_back(engine.proxy(i).class_name);
   }
+  summary_.policy_class = engine.policy_class();
+}
+
+ReplayRunner::~ReplayRunner() = default;
+
+const std::vector<std::string>& ReplayRunner::proxy_ids() const noexcept { return summary_.proxy_ids; }
+const std::vector<std::string>& ReplayRunner::proxy_classes() const noexcept { return summary_.proxy_classes; }
+
+void ReplayRunner::run(const ReplayInput& input, ReplayRows& out) {
+  const std::size_t proxies = summary_.proxy_ids.size();
+  const std::size_t n = input.rows.size();
+  out.decisions.resize(n);
+  out.rejection_of_row.assign(n, SampleRejection::kNone);
+  out.proxy_values.assign(n * proxies, std::numeric_limits<double>::quiet_NaN());
+  while (streams_.size() < input.streams.size())
+    streams_.push_back(std::make_unique<Stream>(build_engine(loader_, config_), core_options_, options_.escalation));
+  for (std::size_t r = 0; r < n; ++r) {
+    Stream& stream = *streams_[input.stream_of_row[r]];
+    GateCore& core = stream.core;
+    const Sample sample = sample_of_row(input, r);
+    // Replay's only clock is the capture stamp (staleness never applies).
+    const GateClock clock{sample.stamp, std::numeric_limits<double>::quiet_NaN()};
+    const bool empty_frame = !input.no_detection.empty() && input.no_detection[r];
+    GateOutput o =
+        empty_frame ? core.on_no_detection(sample.sequence, sample.stamp, clock) : core.on_sample(sample, clock);
+    stream.escalator.apply(o, sample.stamp);
+    out.decisions[r] = o.decision;
+    if (o.judged) {
+      const auto verdicts = core.engine().verdicts();
+      for (std::size_t i = 0; i < proxies; ++i) out.proxy_values[r * proxies + i] = verdicts[i].value;
+    }
+    if (!o.rejection.ok()) {
+      out.rejection_of_row[r] = o.rejection.reason;
+      ++summary_.rejected;
+      ++summary_.rejected_by_reason[static_cast<std::size_t>(o.rejection.reason)];
+      if (summary_.first_rejections.size() < 20)
+        summary_.first_rejections.push_back({input.line_of_row[r], o.rejection.reason, core.last_error()});
+    }
+    // Rejected samples and rows without a command are issued, not scored.
+    if (o.judged && o.decision.has_command)
+      stream.metrics.add(o.prediction, input.theta_gt[r], o.decision.command, o.decision.action == Action::kExecute);
+  }
+  summary_.rows += n;
+}
+
+ReplaySummary ReplayRunner::summary() const {
+  ReplaySummary out = summary_;
   MetricsAccumulator pooled;
-  for (const auto& a : accumulators) {
-    out.stream_metrics.push_back(a.result());
-    pooled.merge(a);
+  out.skipped_frames = 0;
+  // The first stream's gate is built before any row: an input without rows has no stream to report.
+  const std::size_t seen = summary_.rows == 0 ? 0 : streams_.size();
+  for (std::size_t s = 0; s < seen; ++s) {
+    out.stream_metrics.push_back(streams_[s]->metrics.result());
+    pooled.merge(streams_[s]->metrics);
+    out.skipped_frames += streams_[s]->core.counters().skipped_sequences;
   }
   out.metrics = pooled.result();
   return out;
 }
 
-namespace {
-std::string number_or_empty(double v) { return std::isnan(v) ? std::string() : format_double(v); }
-
-std::string csv_field(const std::string& text) {
-  if (text.find_first_of(",\"\n") == std::string::npos) return text;
-  std::string out = "\"";
-  for (char c : text) out += (c == '"') ? std::string("\"\"") : std::string(1, c);
-  return out + "\"";
+ReplayOutcome run_replay(const ReplayInput& input, PluginLoader& loader, const GateConfig& config,
+                         const ReplayOptions& options) {
+  ReplayRunner runner(loader, config, options, input.has_ground_truth);
+  ReplayOutcome out;
+  runner.run(input, out);
+  static_cast<ReplaySummary&>(out) = runner.summary();
+  return out;
 }
+
+namespace {
+// Appends to the reused line buffer: shortest round-trip digits, as format_double.
+void append_double(std::string& line, double v) {
+  char b[32];
+  const auto [ptr, ec] = std::to_chars(b, b + sizeof b, v);
+  if (ec == std::errc()) line.append(b, ptr);
+}
+void append_number_or_empty(std::string& line, double v) {
+  if (!std::isnan(v)) append_double(line, v);
+}
+template <typename Int>
+void append_integer(std::string& line, Int v) {
+  char b[24];
+  const auto [ptr, ec] = std::to_chars(b, b + sizeof b, v);
+  if (ec == std::errc()) line.append(b, ptr);
+}
+bool needs_quotes(std::string_view text) { return text.find_first_of(",\"\n") != std::string_view::npos; }
+void append_csv_field(std::string& line, std::string_view text) {
+  if (!needs_quotes(text)) {
+    line.append(text);
+    return;
+  }
+  line.push_back('"');
+  for (char c : text) {
+    if (c == '"') line.push_back('"');
+    line.push_back(c);
+  }
+  line.push_back('"');
+}
+constexpr std::size_t kFlushBytes = std::size_t{1} << 16;
 }  // namespace
 
-void write_decisions_csv(const std::filesystem::path& file, const ReplayInput& input, const ReplayOutcome& outcome) {
-  const std::size_t proxies = outcome.proxy_ids.size();
-  std::size_t sigma_index = proxies;  // the stability proxy's value is the sigma column
-  for (std::size_t i = 0; i < proxies; ++i)
-    if (outcome.proxy_classes[i] == kStabilityProxyClass) {
-      sigma_index = i;
+DecisionsWriter::DecisionsWriter(const std::filesystem::path& file, const std::vector<std::string>& proxy_ids,
+                                 const std::vector<std::string>& proxy_classes)
+    : writer_(file), proxy_ids_(proxy_ids), sigma_index_(proxy_ids.size()) {
+  for (std::size_t i = 0; i < proxy_ids.size(); ++i)  // the stability proxy's value is the sigma column
+    if (proxy_classes[i] == kStabilityProxyClass) {
+      sigma_index_ = i;
       break;
     }
+  buffer_.reserve(kFlushBytes + 4096);
+  buffer_ = "frame,theta_hat,theta_gt,area,sigma,action,hold_count,u,stream,failed,reason,rejection";
+  for (const auto& id : proxy_ids_) {
+    buffer_ += ',';
+    append_csv_field(buffer_, "proxy." + id);
+  }
+  buffer_ += '\n';
+}
 
-  OutputFile writer(file);
-  std::ostream& out = writer.stream();
-  out << "frame,theta_hat,theta_gt,area,sigma,action,hold_count,u,stream,failed,reason,rejection";
-  for (const auto& id : outcome.proxy_ids) out << "," << csv_field("proxy." + id);
-  out << "\n";
-  std::string line;
+void DecisionsWriter::write(const ReplayInput& input, const ReplayRows& rows) {
+  const std::size_t proxies = proxy_ids_.size();
+  std::string& line = buffer_;
   for (std::size_t r = 0; r < input.rows.size(); ++r) {
     const auto& obs = input.rows[r];
-    const Decision& d = outcome.decisions[r];
-    const double* values = outcome.proxy_values.data() + r * proxies;
-    line.clear();
-    line += std::to_string(obs.frame) + ",";
-    line += number_or_empty(obs.theta_hat) + ",";
-    line += number_or_empty(input.theta_gt[r]) + ",";
-    line += format_double(obs.area) + ",";
-    line += (sigma_index < proxies ? number_or_empty(values[sigma_index]) : std::string()) + ",";
+    const Decision& d = rows.decisions[r];
+    const double* values = rows.proxy_values.data() + r * proxies;
+    append_integer(line, obs.frame);
+    line += ',';
+    append_number_or_empty(line, obs.theta_hat);
+    line += ',';
+    append_number_or_empty(line, input.theta_gt[r]);
+    line += ',';
+    append_double(line, obs.area);
+    line += ',';
+    if (sigma_index_ < proxies) append_number_or_empty(line, values[sigma_index_]);
+    line += ',';
     line += action_name(d.action);
-    line += "," + std::to_string(d.hold_count) + "," + (d.has_command ? format_double(d.command) : std::string()) + ",";
-    line += csv_field(input.streams[input.stream_of_row[r]]) + ",";
-    std::string failed;
-    for (std::size_t i = 0; i < proxies; ++i)
-      if (d.failed_mask & (1u << i)) failed += (failed.empty() ? "" : "|") + outcome.proxy_ids[i];
-    line += csv_field(failed);
-    line += std::string(",") + reason_name(d.reason) + ",";
-    const SampleRejection rejection = outcome.rejection_of_row[r];
+    line += ',';
+    append_integer(line, d.hold_count);
+    line += ',';
+    if (d.has_command) append_double(line, d.command);
+    line += ',';
+    append_csv_field(line, input.streams[input.stream_of_row[r]]);
+    line += ',';
+    // The failing proxies' ids joined by '|', quoted as one field when an id needs it.
+    bool quote = false;
+    for (std::size_t i = 0; i < proxies; ++i) quote |= (d.failed_mask & (1u << i)) && needs_quotes(proxy_ids_[i]);
+    if (quote) line += '"';
+    bool first = true;
+    for (std::size_t i = 0; i < proxies; ++i) {
+      if (!(d.failed_mask & (1u << i))) continue;
+      if (!first) line += '|';
+      first = false;
+      for (char c : proxy_ids_[i]) {
+        if (quote && c == '"') line += '"';
+        line += c;
+      }
+    }
+    if (quote) line += '"';
+    line += ',';
+    line += reason_name(d.reason);
+    line += ',';
+    const SampleRejection rejection = rows.rejection_of_row[r];
     if (rejection != SampleRejection::kNone) line += sample_rejection_key(rejection);
-    for (std::size_t i = 0; i < proxies; ++i) line += "," + number_or_empty(values[i]);
-    out << line << "\n";
+    for (std::size_t i = 0; i < proxies; ++i) {
+      line += ',';
+      append_number_or_empty(line, values[i]);
+    }
+    line += '\n';
+    if (line.size() >= kFlushBytes) {
+      writer_.stream().write(line.data(), static_cast<std::streamsize>(line.size()));
+      line.clear();
+    }
   }
+}
+
+void DecisionsWriter::commit() {
+  writer_.stream().write(buffer_.data(), static_cast<std::streamsize>(buffer_.size()));
+  buffer_.clear();
+  writer_.commit();
+}
+
+void write_decisions_csv(const std::filesystem::path& file, const ReplayInput& input, const ReplayOutcome& outcome) {
+  DecisionsWriter writer(file, outcome.proxy_ids, outcome.proxy_classes);
+  writer.write(input, outcome);
   writer.commit();
 }
 
@@ -147,7 +241,7 @@ void write_metrics_json(const std::filesystem::path& file, const Metrics& metric
   writer.commit();
 }
 
-std::string format_metrics_table(const ReplayInput& input, const ReplayOutcome& outcome) {
+std::string format_metrics_table(const ReplayInput& input, const ReplaySummary& outcome) {
   const auto cell = [](const std::optional<double>& v, int digits) {
     if (!v) return std::string("n/a");
     char buffer[64];
@@ -171,8 +265,7 @@ std::string format_metrics_table(const ReplayInput& input, const ReplayOutcome& 
   out << "(angles in deg; mean_jerk in deg/step^2"
       << (input.has_ground_truth ? "" : "; no theta_gt column: error metrics n/a") << ")\n";
   if (outcome.rejected > 0) {
-    std::size_t by[static_cast<std::size_t>(SampleRejection::kCount)] = {};
-    for (SampleRejection r : outcome.rejection_of_row) ++by[static_cast<std::size_t>(r)];
+    const auto& by = outcome.rejected_by_reason;
     out << "rejected samples: " << outcome.rejected << " (held, not scored):";
     for (std::size_t k = 1; k < static_cast<std::size_t>(SampleRejection::kCount); ++k)
       if (by[k]) out << " " << sample_rejection_key(static_cast<SampleRejection>(k)) << "=" << by[k];

@@ -1,5 +1,6 @@
 #include "confgate/io/replay_input.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <limits>
@@ -36,8 +37,26 @@ Sample sample_of_row(const ReplayInput& input, std::size_t r) noexcept {
   return s;
 }
 
-ReplayInput read_replay_input(const std::filesystem::path& file, const ReplayInputOptions& options) {
-  CsvReader reader(file);
+struct ReplayInputReader::State {
+  State(const std::filesystem::path& f, const ReplayInputOptions& o) : file(f), options(o), reader(f) {}
+  std::filesystem::path file;
+  ReplayInputOptions options;
+  CsvReader reader;
+  Columns c{};
+  bool has_ground_truth = false, has_theta_hat = false, has_stamp = false;
+  std::vector<std::string> streams;
+  std::unordered_map<std::string, std::uint32_t> stream_index;
+  std::vector<StreamOrder> order;  // per stream, strict mode only
+  SampleLimits limits;
+  std::vector<std::string_view> fields;
+  std::string stream_name;
+  std::size_t rows = 0;
+};
+
+ReplayInputReader::ReplayInputReader(const std::filesystem::path& file, const ReplayInputOptions& options)
+    : state_(std::make_unique<State>(file, options)) {
+  State& st = *state_;
+  CsvReader& reader = st.reader;
   const auto required = [&](const char* name) {
     if (auto index = reader.column(name)) return *index;
     std::string present;
@@ -47,26 +66,39 @@ ReplayInput read_replay_input(const std::filesystem::path& file, const ReplayInp
                          "). Required: frame,cx,cy,area,aspect_ratio" +
                          (options.require_theta_hat ? ",theta_hat (or name a --predictor)" : ""));
   };
-  Columns c{required("frame"),         required("cx"),           required("cy"),
-            required("area"),          required("aspect_ratio"), reader.column("theta_hat"),
-            reader.column("theta_gt"), reader.column("stream"),  reader.column("stamp"),
-            reader.column("score")};
-  if (options.require_theta_hat && !c.theta_hat) required("theta_hat");
+  st.c = Columns{required("frame"),         required("cx"),           required("cy"),
+                 required("area"),          required("aspect_ratio"), reader.column("theta_hat"),
+                 reader.column("theta_gt"), reader.column("stream"),  reader.column("stamp"),
+                 reader.column("score")};
+  if (options.require_theta_hat && !st.c.theta_hat) required("theta_hat");
+  st.has_ground_truth = st.c.theta_gt.has_value();
+  st.has_theta_hat = st.c.theta_hat.has_value();
+  st.has_stamp = st.c.stamp.has_value();
+  st.limits = options.limits;
+  st.limits.ground_truth_required = st.has_ground_truth;
+}
 
-  ReplayInput input;
+ReplayInputReader::~ReplayInputReader() = default;
+
+std::size_t ReplayInputReader::rows_read() const noexcept { return state_->rows; }
+
+bool ReplayInputReader::next(ReplayInput& input, std::size_t max_rows) {
+  State& st = *state_;
+  const Columns& c = st.c;
+  const std::filesystem::path& file = st.file;
   input.file = file;
-  input.has_ground_truth = c.theta_gt.has_value();
-  input.has_theta_hat = c.theta_hat.has_value();
-  input.has_stamp = c.stamp.has_value();
-  std::unordered_map<std::string, std::uint32_t> stream_index;
-  std::vector<StreamOrder> order;  // per stream, strict mode only
-  SampleLimits limits = options.limits;
-  limits.ground_truth_required = input.has_ground_truth;
-
-  std::vector<std::string_view> fields;
-  while (reader.next(fields)) {
-    const std::size_t line = reader.line();
-    const auto column_name = [&](std::size_t i) { return reader.header()[i]; };
+  input.has_ground_truth = st.has_ground_truth;
+  input.has_theta_hat = st.has_theta_hat;
+  input.has_stamp = st.has_stamp;
+  input.rows.clear();
+  input.theta_gt.clear();
+  input.stream_of_row.clear();
+  input.line_of_row.clear();
+  input.no_detection.clear();
+  auto& fields = st.fields;
+  while (input.rows.size() < max_rows && st.reader.next(fields)) {
+    const std::size_t line = st.reader.line();
+    const auto column_name = [&](std::size_t i) { return st.reader.header()[i]; };
     // "nan"/"inf" parse; whether such a value is acceptable is the validator's call.
     const auto number = [&](std::size_t i) {
       const auto value = parse_double(fields[i]);
@@ -97,30 +129,45 @@ ReplayInput read_replay_input(const std::filesystem::path& file, const ReplayInp
     obs.score = optional_number(c.score);
     const double truth = c.theta_gt ? number(*c.theta_gt) : kNaN;
 
-    const std::string stream = c.stream ? std::string(fields[*c.stream]) : std::string();
-    auto [it, inserted] = stream_index.try_emplace(stream, static_cast<std::uint32_t>(input.streams.size()));
-    if (inserted) {
-      input.streams.push_back(stream);
-      order.emplace_back();
+    st.stream_name.assign(c.stream ? fields[*c.stream] : std::string_view());
+    auto it = st.stream_index.find(st.stream_name);
+    if (it == st.stream_index.end()) {
+      it = st.stream_index.emplace(st.stream_name, static_cast<std::uint32_t>(st.streams.size())).first;
+      st.streams.push_back(st.stream_name);
+      st.order.emplace_back();
     }
     input.stream_of_row.push_back(it->second);
     input.rows.push_back(obs);
     input.theta_gt.push_back(truth);
     input.line_of_row.push_back(line);
-    if (options.validate_samples) {
+    if (st.options.validate_samples) {
       const Sample sample = sample_of_row(input, input.rows.size() - 1);
-      StreamOrder& o = order[it->second];
-      SampleCheck check = check_sample_content(sample, limits, kNaN);
+      StreamOrder& o = st.order[it->second];
+      SampleCheck check = check_sample_content(sample, st.limits, kNaN);
       // A theta_hat column holds predictions: NaN there is a non-finite value, not "predict it".
-      if (check.ok() && c.theta_hat) check = check_prediction(sample.prediction, limits);
+      if (check.ok() && c.theta_hat) check = check_prediction(sample.prediction, st.limits);
       if (check.ok()) check = check_order(sample, o);
       if (!check.ok())
         throw InputError(file, line, sample_field_name(check.field, FieldNaming::kReplayCsv),
-                         describe_rejection(check, sample, o, limits, FieldNaming::kReplayCsv));
+                         describe_rejection(check, sample, o, st.limits, FieldNaming::kReplayCsv));
       o.advance(sample);
     }
   }
-  if (input.rows.empty()) throw InputError(file, 0, "", "has a header but no rows");
+  // New streams only: a chunk's list is every stream seen so far.
+  if (input.streams.size() > st.streams.size() ||
+      !std::equal(input.streams.begin(), input.streams.end(), st.streams.begin()))
+    input.streams.clear();
+  input.streams.insert(input.streams.end(), st.streams.begin() + static_cast<std::ptrdiff_t>(input.streams.size()),
+                       st.streams.end());
+  st.rows += input.rows.size();
+  if (st.rows == 0) throw InputError(file, 0, "", "has a header but no rows");
+  return !input.rows.empty();
+}
+
+ReplayInput read_replay_input(const std::filesystem::path& file, const ReplayInputOptions& options) {
+  ReplayInputReader reader(file, options);
+  ReplayInput input;
+  reader.next(input, std::numeric_limits<std::size_t>::max());
   return input;
 }
 

@@ -44,6 +44,8 @@ class CsvReader {
   std::filesystem::path file_;
   std::ifstream in_;
   std::vector<std::string> header_;
+  std::vector<char> block_ = std::vector<char>(std::size_t{1} << 16);
+  std::size_t block_pos_ = 0, block_end_ = 0;
   std::string buffer_;
   std::string unquoted_;
   std::size_t line_ = 0;

@@ -1,7 +1,9 @@
 // Offline replay of a recorded sequence through a gate.
 #pragma once
 
+#include <array>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -10,6 +12,7 @@
 #include "confgate/core/gate_config.hpp"
 #include "confgate/core/loader.hpp"
 #include "confgate/core/metrics.hpp"
+#include "confgate/io/output_file.hpp"
 #include "confgate/io/replay_input.hpp"
 
 namespace confgate::runtime {
@@ -26,37 +29,91 @@ struct ReplayOptions {
   EscalationOptions escalation{std::numeric_limits<double>::infinity(), true, 5};
 };
 
-struct ReplayOutcome {
-  std::vector<Decision> decisions;   // one per input row, in input order
-  std::vector<double> proxy_values;  // row-major rows x proxies; NaN while not ready
+/// Per row of what was replayed (one chunk, or the whole input).
+struct ReplayRows {
+  std::vector<Decision> decisions;                // one per input row, in input order
+  std::vector<double> proxy_values;               // row-major rows x proxies; NaN while not ready
+  std::vector<SampleRejection> rejection_of_row;  // kNone for accepted rows
+};
+
+/// What a whole replay adds up to.
+struct ReplaySummary {
   std::vector<std::string> proxy_ids;
   std::vector<std::string> proxy_classes;
   std::string policy_class;
   Metrics metrics;  // all streams pooled; rejected rows and rows without a command left out
   std::vector<Metrics> stream_metrics;
-  std::vector<SampleRejection> rejection_of_row;  // kNone for accepted rows
-  std::vector<RejectedRow> first_rejections;      // the first 20, for messages
+  std::vector<RejectedRow> first_rejections;  // the first 20, in input order, for messages
   std::size_t rejected = 0;
+  std::array<std::size_t, static_cast<std::size_t>(SampleRejection::kCount)> rejected_by_reason{};
   std::size_t skipped_frames = 0;  // gaps in the frame numbers of a stream (counted, not rejected)
+  std::size_t rows = 0;
 };
 
-/// Each stream gets its own runtime::GateCore (own windows, hold counts,
-/// commands), fed row by row as a gate node is fed detection by detection.
+struct ReplayOutcome : ReplayRows, ReplaySummary {};
+
+/// Replays chunk after chunk (ReplayInputReader) with memory independent of
+/// the input's length. Each stream gets its own runtime::GateCore (own
+/// windows, hold counts, commands), built when the stream first appears and
+/// fed row by row as a gate node is fed detection by detection; metrics
+/// accumulate in the same pass.
+class ReplayRunner {
+ public:
+  ReplayRunner(PluginLoader& loader, const GateConfig& config, const ReplayOptions& options, bool has_ground_truth);
+  ~ReplayRunner();
+  ReplayRunner(const ReplayRunner&) = delete;
+  ReplayRunner& operator=(const ReplayRunner&) = delete;
+
+  const std::vector<std::string>& proxy_ids() const noexcept;
+  const std::vector<std::string>& proxy_classes() const noexcept;
+  /// Decides every row of `chunk` into `rows` (resized to the chunk).
+  void run(const ReplayInput& chunk, ReplayRows& rows);
+  /// Metrics and counts of everything run so far.
+  ReplaySummary summary() const;
+
+ private:
+  struct Stream;
+  PluginLoader& loader_;
+  GateConfig config_;
+  ReplayOptions options_;
+  GateCoreOptions core_options_;
+  std::vector<std::unique_ptr<Stream>> streams_;
+  ReplaySummary summary_;
+};
+
+/// The whole input at once (tests, small files): a ReplayRunner over one chunk.
 ReplayOutcome run_replay(const ReplayInput& input, PluginLoader& loader, const GateConfig& config,
                          const ReplayOptions& options = {});
 
-/// frame,theta_hat,theta_gt,area,sigma,action,hold_count,u, then stream,
-/// failed (ids of failing proxies joined by '|'), reason (EXECUTED,
-/// PROXY_FAILED, ...), rejection (why the sample was rejected) and one
-/// proxy.<id> column per proxy. u is empty before the stream's first valid
-/// prediction (no command yet). "-" writes to standard output.
+/// Writes the decisions CSV chunk by chunk, numbers formatted with to_chars
+/// into one reused buffer: frame,theta_hat,theta_gt,area,sigma,action,
+/// hold_count,u, then stream, failed (ids of failing proxies joined by '|'),
+/// reason (EXECUTED, PROXY_FAILED, ...), rejection (why the sample was
+/// rejected) and one proxy.<id> column per proxy. u is empty before the
+/// stream's first valid prediction (no command yet). "-" writes to standard
+/// output; a file appears only at commit().
+class DecisionsWriter {
+ public:
+  DecisionsWriter(const std::filesystem::path& file, const std::vector<std::string>& proxy_ids,
+                  const std::vector<std::string>& proxy_classes);
+  void write(const ReplayInput& chunk, const ReplayRows& rows);
+  void commit();
+
+ private:
+  OutputFile writer_;
+  std::vector<std::string> proxy_ids_;
+  std::size_t sigma_index_;
+  std::string buffer_;
+};
+
 void write_decisions_csv(const std::filesystem::path& file, const ReplayInput& input, const ReplayOutcome& outcome);
 
 /// {"frames","exec_frac","mae_exec","mae_issued","mean_jerk","mae_pred","rmse_pred"}; null where undefined.
 void write_metrics_json(const std::filesystem::path& file, const Metrics& metrics);
 std::string metrics_json(const Metrics& metrics);
 
-/// Human-readable table for stdout.
-std::string format_metrics_table(const ReplayInput& input, const ReplayOutcome& outcome);
+/// Human-readable table for stdout; `input` is the last chunk read (its
+/// streams are every stream of the file).
+std::string format_metrics_table(const ReplayInput& input, const ReplaySummary& summary);
 
 }  // namespace confgate::runtime

@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -43,10 +44,32 @@ struct ReplayInputOptions {
   SampleLimits limits{};
 };
 
-/// Throws InputError naming file, line and column for a missing or repeated
-/// column, a non-number, an over-long line or a file without rows; and, when
-/// validate_samples, for the first bad sample (check_sample_content and
-/// check_order per stream).
+/// Reads a replay CSV in chunks of rows, so a file of any length is replayed
+/// in bounded memory. Each chunk is a ReplayInput holding that chunk's rows;
+/// its `streams` lists every stream seen so far (stream_of_row indexes it)
+/// and its flags are the file's. Errors as read_replay_input's, at the chunk
+/// that holds the bad line.
+class ReplayInputReader {
+ public:
+  ReplayInputReader(const std::filesystem::path& file, const ReplayInputOptions& options = {});
+  ~ReplayInputReader();
+  ReplayInputReader(const ReplayInputReader&) = delete;
+  ReplayInputReader& operator=(const ReplayInputReader&) = delete;
+
+  /// Replaces chunk's rows with up to max_rows next rows; false (chunk
+  /// empty) at the end. Throws InputError for a file without any row.
+  bool next(ReplayInput& chunk, std::size_t max_rows);
+  std::size_t rows_read() const noexcept;
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
+
+/// The whole file at once. Throws InputError naming file, line and column
+/// for a missing or repeated column, a non-number, an over-long line or a
+/// file without rows; and, when validate_samples, for the first bad sample
+/// (check_sample_content and check_order per stream).
 ReplayInput read_replay_input(const std::filesystem::path& file, const ReplayInputOptions& options = {});
 
 }  // namespace confgate::runtime

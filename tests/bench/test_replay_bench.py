@@ -1,0 +1,46 @@
+#!/usr/bin/env python3
+"""`confgate-bench replay` as a smoke test (its numbers are not asserted:
+speed is measured by the bench, not by tests), and the property streaming
+replay exists for: its memory does not grow with the input's length.
+Usage: test_replay_bench.py CONFGATE_BENCH_BINARY"""
+import subprocess
+import sys
+import tempfile
+import unittest
+
+BINARY = sys.argv[1]
+
+
+def bench(rows, directory):
+    r = subprocess.run([BINARY, "replay", "--rows", str(rows), "--repeats", "1", "--dir", directory, "--keep"],
+                       capture_output=True, text=True, timeout=600)
+    if r.returncode != 0:
+        raise AssertionError(r.stdout + r.stderr)
+    last = r.stdout.strip().splitlines()[-1]
+    return dict(kv.split("=", 1) for kv in last.split()), r.stdout
+
+
+class ReplayBench(unittest.TestCase):
+    def test_prints_ratios_and_rss_against_the_parse_limit(self):
+        with tempfile.TemporaryDirectory() as d:
+            values, text = bench(20000, d)
+            for key in ("rows", "parse_s", "replay_s", "replay_out_s", "ratio_metrics", "ratio_out", "rss_mb",
+                        "rss_out_mb"):
+                self.assertIn(key, values)
+            self.assertEqual(values["rows"], "20000")
+            self.assertGreater(float(values["ratio_metrics"]), 0)
+            self.assertRegex(text, r"metrics only .* the parse limit")
+            with open(f"{d}/decisions.csv") as f:
+                self.assertEqual(sum(1 for _ in f), 20001)  # every row decided, plus the header
+
+    def test_replay_memory_does_not_grow_with_the_input(self):
+        # Held in memory, 20x the rows cost about 250 bytes each (95 MB here); streamed, nothing.
+        with tempfile.TemporaryDirectory() as small, tempfile.TemporaryDirectory() as large:
+            a, _ = bench(20000, small)
+            b, _ = bench(400000, large)
+            for key in ("rss_mb", "rss_out_mb"):
+                self.assertLess(float(b[key]) - float(a[key]), 8.0, (key, a[key], b[key]))
+
+
+if __name__ == "__main__":
+    unittest.main(argv=sys.argv[:1], verbosity=2)
