@@ -99,7 +99,8 @@ void run(const ReplayFlags& o) {
   for (; more; more = !bag && reader->next(chunk, kChunkRows)) {
     if (predictor) predict_into(*predictor, chunk);
     runner.run(chunk, rows);
-    if (decisions) decisions->write(chunk, rows);
+    // Formatted on a second core while the next chunk is read and decided (a bag is one chunk: no overlap).
+    if (decisions) bag ? decisions->write(chunk, rows) : decisions->write_async(chunk, rows);
   }
   const ReplaySummary summary = runner.summary();
   // Files appear only once the whole run succeeded (written aside, then renamed).

@@ -12,6 +12,16 @@ std::string quote_field(std::string_view text, std::size_t max_chars, bool quote
 }
 
 std::optional<double> parse_double(std::string_view text) noexcept {
+  // Fast path, the common case of a replay CSV: nothing to trim, no '+'.
+  if (!text.empty()) {
+    const char f = text.front(), l = text.back();
+    if (f != ' ' && f != '\t' && f != '+' && l != ' ' && l != '\t') {
+      double value = 0.0;
+      const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+      if (ec == std::errc() && ptr == text.data() + text.size()) return value;
+      return std::nullopt;
+    }
+  }
   const auto b = text.find_first_not_of(" \t");
   if (b == std::string_view::npos) return std::nullopt;
   const auto e = text.find_last_not_of(" \t");

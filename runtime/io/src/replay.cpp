@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <sstream>
+#include <utility>
 
 #include "confgate/core/gate_builder.hpp"
 #include "confgate/io/csv.hpp"
@@ -209,7 +210,57 @@ void DecisionsWriter::write(const ReplayInput& input, const ReplayRows& rows) {
   }
 }
 
+DecisionsWriter::~DecisionsWriter() {
+  if (!thread_.joinable()) return;
+  {
+    std::lock_guard lock(mutex_);
+    stopping_ = true;
+  }
+  changed_.notify_all();
+  thread_.join();
+}
+
+void DecisionsWriter::writer_loop() {
+  std::unique_lock lock(mutex_);
+  for (;;) {
+    changed_.wait(lock, [&] { return pending_ || stopping_; });
+    if (!pending_) return;
+    lock.unlock();
+    try {
+      write(pending_chunk_, pending_rows_);
+    } catch (...) {
+      lock.lock();
+      error_ = std::current_exception();
+      pending_ = false;
+      changed_.notify_all();
+      continue;
+    }
+    lock.lock();
+    pending_ = false;
+    changed_.notify_all();
+  }
+}
+
+void DecisionsWriter::wait_idle() {
+  std::unique_lock lock(mutex_);
+  changed_.wait(lock, [&] { return !pending_; });
+  if (error_) std::rethrow_exception(std::exchange(error_, nullptr));
+}
+
+void DecisionsWriter::write_async(ReplayInput& chunk, ReplayRows& rows) {
+  if (!thread_.joinable()) thread_ = std::thread([this] { writer_loop(); });
+  wait_idle();
+  {
+    std::lock_guard lock(mutex_);
+    std::swap(pending_chunk_, chunk);
+    std::swap(pending_rows_, rows);
+    pending_ = true;
+  }
+  changed_.notify_all();
+}
+
 void DecisionsWriter::commit() {
+  if (thread_.joinable()) wait_idle();
   writer_.stream().write(buffer_.data(), static_cast<std::streamsize>(buffer_.size()));
   buffer_.clear();
   writer_.commit();

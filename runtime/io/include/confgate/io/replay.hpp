@@ -2,9 +2,13 @@
 #pragma once
 
 #include <array>
+#include <condition_variable>
+#include <exception>
 #include <filesystem>
 #include <memory>
+#include <mutex>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "confgate/core/decision_engine.hpp"
@@ -96,14 +100,34 @@ class DecisionsWriter {
  public:
   DecisionsWriter(const std::filesystem::path& file, const std::vector<std::string>& proxy_ids,
                   const std::vector<std::string>& proxy_classes);
+  ~DecisionsWriter();
+  DecisionsWriter(const DecisionsWriter&) = delete;
+  DecisionsWriter& operator=(const DecisionsWriter&) = delete;
+
   void write(const ReplayInput& chunk, const ReplayRows& rows);
+  /// Formats and writes on a thread of its own while the caller decides the
+  /// next chunk: swaps `chunk` and `rows` with the writer's (the caller gets
+  /// back an earlier pair to refill). Errors surface at the next call or at
+  /// commit().
+  void write_async(ReplayInput& chunk, ReplayRows& rows);
   void commit();
 
  private:
+  void wait_idle();  // for the writer thread's current chunk; rethrows its error
+  void writer_loop();
+
   OutputFile writer_;
   std::vector<std::string> proxy_ids_;
   std::size_t sigma_index_;
   std::string buffer_;
+  // write_async's hand-over: one chunk in flight.
+  std::thread thread_;
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  ReplayInput pending_chunk_;
+  ReplayRows pending_rows_;
+  bool pending_ = false, stopping_ = false;
+  std::exception_ptr error_;
 };
 
 void write_decisions_csv(const std::filesystem::path& file, const ReplayInput& input, const ReplayOutcome& outcome);
