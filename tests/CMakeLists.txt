@@ -35,6 +35,7 @@ add_executable(confgate_unit_tests
   io/test_mcap.cpp
   io/test_output_file.cpp
   io/test_replay.cpp
+  io/test_replay_prefetcher.cpp
   io/test_replay_input.cpp
   evaluation/test_ann_training.cpp
   evaluation/test_calibration.cpp

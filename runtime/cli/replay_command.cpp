@@ -14,6 +14,7 @@
 #include "confgate/io/predictor_runner.hpp"
 #include "confgate/io/replay.hpp"
 #include "confgate/io/replay_input.hpp"
+#include "confgate/io/replay_prefetcher.hpp"
 #include "confgate/node/bag_input.hpp"
 
 namespace confgate::cli {
@@ -91,12 +92,15 @@ void run(const ReplayFlags& o) {
                   .require_theta_hat = o.predictor.empty(), .validate_samples = o.strict, .limits = replay.limits});
   }
   constexpr std::size_t kChunkRows = 16384;
-  bool more = bag || reader->next(chunk, kChunkRows);
+  // The next chunk is parsed on a second core while this one is decided.
+  std::optional<ReplayPrefetcher> prefetcher;
+  if (!bag) prefetcher.emplace(*reader, kChunkRows);
+  bool more = bag || prefetcher->next(chunk);
   ReplayRunner runner(loader, config, replay, chunk.has_ground_truth);
   std::optional<DecisionsWriter> decisions;
   if (!o.decisions_out.empty()) decisions.emplace(o.decisions_out, runner.proxy_ids(), runner.proxy_classes());
   ReplayRows rows;
-  for (; more; more = !bag && reader->next(chunk, kChunkRows)) {
+  for (; more; more = !bag && prefetcher->next(chunk)) {
     if (predictor) predict_into(*predictor, chunk);
     runner.run(chunk, rows);
     // Formatted on a second core while the next chunk is read and decided (a bag is one chunk: no overlap).

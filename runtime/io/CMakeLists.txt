@@ -7,11 +7,12 @@ add_library(confgate_io STATIC
   src/output_file.cpp
   src/predictor_runner.cpp
   src/replay.cpp
-  src/replay_input.cpp)
+  src/replay_input.cpp
+  src/replay_prefetcher.cpp)
 set_target_properties(confgate_io PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(confgate_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
-target_link_libraries(confgate_io PUBLIC confgate_core PRIVATE nlohmann_json::nlohmann_json PkgConfig::ZSTD PkgConfig::LZ4)
+target_link_libraries(confgate_io PUBLIC confgate_core Threads::Threads PRIVATE nlohmann_json::nlohmann_json PkgConfig::ZSTD PkgConfig::LZ4)
 confgate_set_warnings(confgate_io)

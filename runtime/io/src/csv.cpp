@@ -10,7 +10,10 @@
 namespace confgate::runtime {
 
 bool CsvReader::read_line() {
+  // A line inside the current block is viewed where it lies; only a line
+  // that spans two blocks is copied together into buffer_.
   buffer_.clear();
+  bool spanning = false;
   for (;;) {
     if (block_pos_ == block_end_) {
       // Block reads: one virtual call per 64 KiB, not one per character.
@@ -18,7 +21,8 @@ bool CsvReader::read_line() {
       block_end_ =
           static_cast<std::size_t>(in_.rdbuf()->sgetn(block_.data(), static_cast<std::streamsize>(block_.size())));
       if (block_end_ == 0) {
-        if (buffer_.empty()) return false;
+        if (!spanning) return false;
+        text_ = buffer_;
         ++line_;
         return true;
       }
@@ -31,8 +35,14 @@ bool CsvReader::read_line() {
       throw InputError(
           file_, line_ + 1, "",
           "line is longer than " + std::to_string(kMaxCsvLineBytes) + " bytes (1 MiB): not a CSV file of detections?");
-    buffer_.append(begin, take);
     block_pos_ += take;
+    if (newline && !spanning) {
+      text_ = std::string_view(begin, take);
+    } else {
+      buffer_.append(begin, take);
+      spanning = true;
+      text_ = buffer_;
+    }
     if (newline) {
       ++block_pos_;
       ++line_;
@@ -46,9 +56,9 @@ CsvReader::CsvReader(const std::filesystem::path& file) : file_(file), in_(file,
   if (std::filesystem::is_directory(file)) throw InputError(file, 0, "", "is a directory, not a CSV file");
   std::vector<std::string_view> fields;
   while (read_line()) {
-    if (!buffer_.empty() && buffer_.back() == '\r') buffer_.pop_back();
-    if (line_ == 1 && buffer_.size() >= 3 && buffer_.compare(0, 3, "\xEF\xBB\xBF") == 0) buffer_.erase(0, 3);
-    if (buffer_.find_first_not_of(" \t") == std::string::npos) continue;
+    if (!text_.empty() && text_.back() == '\r') text_.remove_suffix(1);
+    if (line_ == 1 && text_.size() >= 3 && text_.compare(0, 3, "\xEF\xBB\xBF") == 0) text_.remove_prefix(3);
+    if (text_.find_first_not_of(" \t") == std::string_view::npos) continue;
     split(fields);
     for (auto f : fields) {
       const auto b = f.find_first_not_of(" \t");
@@ -74,8 +84,8 @@ std::optional<std::size_t> CsvReader::column(std::string_view name) const {
 
 void CsvReader::split(std::vector<std::string_view>& fields) {
   fields.clear();
-  if (buffer_.find('"') == std::string::npos) {
-    std::string_view rest(buffer_);
+  if (text_.find('"') == std::string_view::npos) {
+    std::string_view rest(text_);
     for (;;) {
       const auto comma = rest.find(',');
       fields.push_back(rest.substr(0, comma));
@@ -86,14 +96,14 @@ void CsvReader::split(std::vector<std::string_view>& fields) {
   }
   // Quoted fields: unquote into a side buffer, then take views into it.
   unquoted_.clear();
-  unquoted_.reserve(buffer_.size());
+  unquoted_.reserve(text_.size());
   std::vector<std::pair<std::size_t, std::size_t>> spans;
   std::size_t start = 0;
   bool quoted = false;
-  for (std::size_t i = 0; i < buffer_.size(); ++i) {
-    const char c = buffer_[i];
+  for (std::size_t i = 0; i < text_.size(); ++i) {
+    const char c = text_[i];
     if (quoted) {
-      if (c == '"' && i + 1 < buffer_.size() && buffer_[i + 1] == '"') {
+      if (c == '"' && i + 1 < text_.size() && text_[i + 1] == '"') {
         unquoted_.push_back('"');
         ++i;
       } else if (c == '"') {
@@ -117,8 +127,8 @@ void CsvReader::split(std::vector<std::string_view>& fields) {
 
 bool CsvReader::next(std::vector<std::string_view>& fields) {
   while (read_line()) {
-    if (!buffer_.empty() && buffer_.back() == '\r') buffer_.pop_back();
-    if (buffer_.find_first_not_of(" \t") == std::string::npos) continue;
+    if (!text_.empty() && text_.back() == '\r') text_.remove_suffix(1);
+    if (text_.find_first_not_of(" \t") == std::string_view::npos) continue;
     split(fields);
     if (fields.size() != header_.size())
       throw InputError(

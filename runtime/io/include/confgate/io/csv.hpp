@@ -40,13 +40,14 @@ class CsvReader {
 
  private:
   void split(std::vector<std::string_view>& fields);
-  bool read_line();  // the next line into buffer_; false at end of file
+  bool read_line();  // the next line into text_; false at end of file
   std::filesystem::path file_;
   std::ifstream in_;
   std::vector<std::string> header_;
   std::vector<char> block_ = std::vector<char>(std::size_t{1} << 16);
   std::size_t block_pos_ = 0, block_end_ = 0;
-  std::string buffer_;
+  std::string buffer_;     // a line spanning two blocks
+  std::string_view text_;  // the current line: in block_ or in buffer_
   std::string unquoted_;
   std::size_t line_ = 0;
 };
