@@ -100,11 +100,10 @@ void run(const ReplayFlags& o) {
   std::optional<DecisionsWriter> decisions;
   if (!o.decisions_out.empty()) decisions.emplace(o.decisions_out, runner.proxy_ids(), runner.proxy_classes());
   ReplayRows rows;
-  for (; more; more = !bag && prefetcher->next(chunk)) {
+  for (; more; more = prefetcher && prefetcher->next(chunk)) {
     if (predictor) predict_into(*predictor, chunk);
     runner.run(chunk, rows);
-    // Formatted on a second core while the next chunk is read and decided (a bag is one chunk: no overlap).
-    if (decisions) bag ? decisions->write(chunk, rows) : decisions->write_async(chunk, rows);
+    if (decisions) decisions->write_async(chunk, rows);  // formatted on a second core while the next is decided
   }
   const ReplaySummary summary = runner.summary();
   // Files appear only once the whole run succeeded (written aside, then renamed).
@@ -113,9 +112,9 @@ void run(const ReplayFlags& o) {
   // A table on stdout would corrupt an output written there.
   const bool stdout_taken = o.decisions_out == "-" || o.metrics_out == "-";
   if (!o.quiet && !stdout_taken) {
-    std::printf("confgate replay: %s (%zu stream%s, %zu frames)\ngate:\n%s\n%s", file.c_str(), chunk.streams.size(),
-                chunk.streams.size() == 1 ? "" : "s", summary.rows, describe_gate(loader, config).c_str(),
-                format_metrics_table(chunk, summary).c_str());
+    std::printf("confgate replay: %s (%zu stream%s, %zu frames)\ngate:\n%s\n%s", file.c_str(), summary.streams.size(),
+                summary.streams.size() == 1 ? "" : "s", summary.rows, describe_gate(loader, config).c_str(),
+                format_metrics_table(file, summary).c_str());
   }
 }
 

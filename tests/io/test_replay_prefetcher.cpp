@@ -17,31 +17,35 @@ std::string rows(int n, int bad_line = -1) {
   return csv;
 }
 
-// The same chunks, in the same order, as the reader gives alone; false for good after the end.
+// The same chunks, in the same order, as the reader gives alone; false for
+// good after the end. Repeated: the read after the last chunk races with
+// handing that chunk over, and losing it must never happen.
 TEST(ReplayPrefetcher, GivesTheReadersChunksInOrder) {
   confgate::test::TempDir dir;
   const auto file = dir.write("in.csv", rows(23));
-  ReplayInputReader direct(file);
-  ReplayInputReader ahead(file);
-  ReplayPrefetcher prefetcher(ahead, 5);
-  ReplayInput a, b;
-  std::size_t chunks = 0;
-  for (;;) {
-    const bool more = direct.next(a, 5);
-    ASSERT_EQ(prefetcher.next(b), more);
-    if (!more) break;
-    ++chunks;
-    ASSERT_EQ(a.rows.size(), b.rows.size());
-    for (std::size_t r = 0; r < a.rows.size(); ++r) {
-      EXPECT_EQ(a.rows[r].frame, b.rows[r].frame);
-      EXPECT_EQ(a.line_of_row[r], b.line_of_row[r]);
-      EXPECT_EQ(a.streams[a.stream_of_row[r]], b.streams[b.stream_of_row[r]]);
+  for (int repeat = 0; repeat < 200; ++repeat) {
+    ReplayInputReader direct(file);
+    ReplayInputReader ahead(file);
+    ReplayPrefetcher prefetcher(ahead, 5);
+    ReplayInput a, b;
+    std::size_t chunks = 0;
+    for (;;) {
+      const bool more = direct.next(a, 5);
+      ASSERT_EQ(prefetcher.next(b), more) << "chunk " << chunks << ", repeat " << repeat;
+      if (!more) break;
+      ++chunks;
+      ASSERT_EQ(a.rows.size(), b.rows.size());
+      for (std::size_t r = 0; r < a.rows.size(); ++r) {
+        EXPECT_EQ(a.rows[r].frame, b.rows[r].frame);
+        EXPECT_EQ(a.line_of_row[r], b.line_of_row[r]);
+        EXPECT_EQ(a.streams[a.stream_of_row[r]], b.streams[b.stream_of_row[r]]);
+      }
     }
+    EXPECT_EQ(chunks, 5u);  // 5 + 5 + 5 + 5 + 3
+    EXPECT_EQ(b.streams, (std::vector<std::string>{"a", "b"}));
+    EXPECT_FALSE(prefetcher.next(b));
+    EXPECT_TRUE(b.rows.empty());
   }
-  EXPECT_EQ(chunks, 5u);  // 5 + 5 + 5 + 5 + 3
-  EXPECT_EQ(b.streams, (std::vector<std::string>{"a", "b"}));
-  EXPECT_FALSE(prefetcher.next(b));
-  EXPECT_TRUE(b.rows.empty());
 }
 
 // A bad line in the third chunk: two chunks arrive, then the reader's own error, naming the line.

@@ -32,12 +32,10 @@ std::string cell(const std::optional<double>& v, int digits, double scale = 1.0)
   return b;
 }
 
-// A title with a comma or quote, quoted as CSV readers expect.
 std::string csv_field(const std::string& text) {
-  if (text.find_first_of(",\"\n") == std::string::npos) return text;
-  std::string out = "\"";
-  for (char c : text) out += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return out + "\"";
+  std::string out;
+  append_csv_field(out, text);
+  return out;
 }
 
 std::string csv_value(const std::optional<double>& v) { return v ? format_double(*v) : std::string(); }

@@ -9,6 +9,19 @@
 
 namespace confgate::runtime {
 
+void append_csv_field(std::string& out, std::string_view text) {
+  if (text.find_first_of(",\"\n") == std::string_view::npos) {
+    out.append(text);
+    return;
+  }
+  out.push_back('"');
+  for (char c : text) {
+    if (c == '"') out.push_back('"');
+    out.push_back(c);
+  }
+  out.push_back('"');
+}
+
 bool CsvReader::read_line() {
   // A line inside the current block is viewed where it lies; only a line
   // that spans two blocks is copied together into buffer_.

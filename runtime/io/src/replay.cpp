@@ -10,6 +10,7 @@
 
 #include "confgate/core/gate_builder.hpp"
 #include "confgate/io/csv.hpp"
+#include "job_thread.hpp"
 
 namespace confgate::runtime {
 
@@ -28,6 +29,7 @@ ReplayRunner::ReplayRunner(PluginLoader& loader, const GateConfig& config, const
   core_options_.limits.ground_truth_required = has_ground_truth;
   core_options_.naming = FieldNaming::kReplayCsv;
   core_options_.prediction_required = true;
+  summary_.has_ground_truth = has_ground_truth;
   // The first stream's gate, built now: configuration errors surface before any row is read.
   streams_.push_back(std::make_unique<Stream>(build_engine(loader_, config_), core_options_, options_.escalation));
   const DecisionEngine& engine = streams_.front()->core.engine();
@@ -49,6 +51,8 @@ void ReplayRunner::run(const ReplayInput& input, ReplayRows& out) {
   out.decisions.resize(n);
   out.rejection_of_row.assign(n, SampleRejection::kNone);
   out.proxy_values.assign(n * proxies, std::numeric_limits<double>::quiet_NaN());
+  for (std::size_t s = summary_.streams.size(); s < input.streams.size(); ++s)
+    summary_.streams.push_back(input.streams[s]);
   while (streams_.size() < input.streams.size())
     streams_.push_back(std::make_unique<Stream>(build_engine(loader_, config_), core_options_, options_.escalation));
   for (std::size_t r = 0; r < n; ++r) {
@@ -83,10 +87,7 @@ void ReplayRunner::run(const ReplayInput& input, ReplayRows& out) {
 ReplaySummary ReplayRunner::summary() const {
   ReplaySummary out = summary_;
   MetricsAccumulator pooled;
-  out.skipped_frames = 0;
-  // The first stream's gate is built before any row: an input without rows has no stream to report.
-  const std::size_t seen = summary_.rows == 0 ? 0 : streams_.size();
-  for (std::size_t s = 0; s < seen; ++s) {
+  for (std::size_t s = 0; s < summary_.streams.size(); ++s) {
     out.stream_metrics.push_back(streams_[s]->metrics.result());
     pooled.merge(streams_[s]->metrics);
     out.skipped_frames += streams_[s]->core.counters().skipped_sequences;
@@ -119,19 +120,6 @@ void append_integer(std::string& line, Int v) {
   char b[24];
   const auto [ptr, ec] = std::to_chars(b, b + sizeof b, v);
   if (ec == std::errc()) line.append(b, ptr);
-}
-bool needs_quotes(std::string_view text) { return text.find_first_of(",\"\n") != std::string_view::npos; }
-void append_csv_field(std::string& line, std::string_view text) {
-  if (!needs_quotes(text)) {
-    line.append(text);
-    return;
-  }
-  line.push_back('"');
-  for (char c : text) {
-    if (c == '"') line.push_back('"');
-    line.push_back(c);
-  }
-  line.push_back('"');
 }
 constexpr std::size_t kFlushBytes = std::size_t{1} << 16;
 }  // namespace
@@ -178,21 +166,14 @@ void DecisionsWriter::write(const ReplayInput& input, const ReplayRows& rows) {
     line += ',';
     append_csv_field(line, input.streams[input.stream_of_row[r]]);
     line += ',';
-    // The failing proxies' ids joined by '|', quoted as one field when an id needs it.
-    bool quote = false;
-    for (std::size_t i = 0; i < proxies; ++i) quote |= (d.failed_mask & (1u << i)) && needs_quotes(proxy_ids_[i]);
-    if (quote) line += '"';
-    bool first = true;
-    for (std::size_t i = 0; i < proxies; ++i) {
-      if (!(d.failed_mask & (1u << i))) continue;
-      if (!first) line += '|';
-      first = false;
-      for (char c : proxy_ids_[i]) {
-        if (quote && c == '"') line += '"';
-        line += c;
+    // The failing proxies' ids joined by '|', one field (a reused buffer: no allocation per row).
+    failed_.clear();
+    for (std::size_t i = 0; i < proxies; ++i)
+      if (d.failed_mask & (1u << i)) {
+        if (!failed_.empty()) failed_ += '|';
+        failed_ += proxy_ids_[i];
       }
-    }
-    if (quote) line += '"';
+    append_csv_field(line, failed_);
     line += ',';
     line += reason_name(d.reason);
     line += ',';
@@ -210,57 +191,18 @@ void DecisionsWriter::write(const ReplayInput& input, const ReplayRows& rows) {
   }
 }
 
-DecisionsWriter::~DecisionsWriter() {
-  if (!thread_.joinable()) return;
-  {
-    std::lock_guard lock(mutex_);
-    stopping_ = true;
-  }
-  changed_.notify_all();
-  thread_.join();
-}
-
-void DecisionsWriter::writer_loop() {
-  std::unique_lock lock(mutex_);
-  for (;;) {
-    changed_.wait(lock, [&] { return pending_ || stopping_; });
-    if (!pending_) return;
-    lock.unlock();
-    try {
-      write(pending_chunk_, pending_rows_);
-    } catch (...) {
-      lock.lock();
-      error_ = std::current_exception();
-      pending_ = false;
-      changed_.notify_all();
-      continue;
-    }
-    lock.lock();
-    pending_ = false;
-    changed_.notify_all();
-  }
-}
-
-void DecisionsWriter::wait_idle() {
-  std::unique_lock lock(mutex_);
-  changed_.wait(lock, [&] { return !pending_; });
-  if (error_) std::rethrow_exception(std::exchange(error_, nullptr));
-}
+DecisionsWriter::~DecisionsWriter() = default;
 
 void DecisionsWriter::write_async(ReplayInput& chunk, ReplayRows& rows) {
-  if (!thread_.joinable()) thread_ = std::thread([this] { writer_loop(); });
-  wait_idle();
-  {
-    std::lock_guard lock(mutex_);
-    std::swap(pending_chunk_, chunk);
-    std::swap(pending_rows_, rows);
-    pending_ = true;
-  }
-  changed_.notify_all();
+  if (!writing_) writing_ = std::make_unique<JobThread>([this] { write(pending_chunk_, pending_rows_); });
+  writing_->wait();
+  std::swap(pending_chunk_, chunk);
+  std::swap(pending_rows_, rows);
+  writing_->request();
 }
 
 void DecisionsWriter::commit() {
-  if (thread_.joinable()) wait_idle();
+  if (writing_) writing_->wait();
   writer_.stream().write(buffer_.data(), static_cast<std::streamsize>(buffer_.size()));
   buffer_.clear();
   writer_.commit();
@@ -292,7 +234,7 @@ void write_metrics_json(const std::filesystem::path& file, const Metrics& metric
   writer.commit();
 }
 
-std::string format_metrics_table(const ReplayInput& input, const ReplaySummary& outcome) {
+std::string format_metrics_table(const std::filesystem::path& file, const ReplaySummary& outcome) {
   const auto cell = [](const std::optional<double>& v, int digits) {
     if (!v) return std::string("n/a");
     char buffer[64];
@@ -309,12 +251,12 @@ std::string format_metrics_table(const ReplayInput& input, const ReplaySummary& 
     out << buffer;
   };
   out << "stream             frames exec_frac   mae_exec  mae_issued  mean_jerk   mae_pred  rmse_pred\n";
-  if (input.streams.size() > 1)
-    for (std::size_t s = 0; s < input.streams.size(); ++s) row(input.streams[s], outcome.stream_metrics[s]);
-  row(input.streams.size() > 1 ? "all" : (input.streams.front().empty() ? "all" : input.streams.front()),
+  if (outcome.streams.size() > 1)
+    for (std::size_t s = 0; s < outcome.streams.size(); ++s) row(outcome.streams[s], outcome.stream_metrics[s]);
+  row(outcome.streams.size() > 1 ? "all" : (outcome.streams.front().empty() ? "all" : outcome.streams.front()),
       outcome.metrics);
   out << "(angles in deg; mean_jerk in deg/step^2"
-      << (input.has_ground_truth ? "" : "; no theta_gt column: error metrics n/a") << ")\n";
+      << (outcome.has_ground_truth ? "" : "; no theta_gt column: error metrics n/a") << ")\n";
   if (outcome.rejected > 0) {
     const auto& by = outcome.rejected_by_reason;
     out << "rejected samples: " << outcome.rejected << " (held, not scored):";
@@ -322,7 +264,7 @@ std::string format_metrics_table(const ReplayInput& input, const ReplaySummary& 
       if (by[k]) out << " " << sample_rejection_key(static_cast<SampleRejection>(k)) << "=" << by[k];
     out << "\n";
     for (const auto& r : outcome.first_rejections)
-      out << "  " << input.file.string() << ":" << r.line << ": " << r.detail << "\n";
+      out << "  " << file.string() << ":" << r.line << ": " << r.detail << "\n";
     if (outcome.rejected > outcome.first_rejections.size())
       out << "  ... and " << outcome.rejected - outcome.first_rejections.size()
           << " more (see the decisions CSV: reason REJECTED_INPUT, column rejection)\n";

@@ -2,44 +2,20 @@
 
 #include <utility>
 
+#include "job_thread.hpp"
+
 namespace confgate::runtime {
 
 ReplayPrefetcher::ReplayPrefetcher(ReplayInputReader& reader, std::size_t chunk_rows)
-    : reader_(reader), chunk_rows_(chunk_rows), thread_([this] { loop(); }) {}
-
-ReplayPrefetcher::~ReplayPrefetcher() {
-  {
-    std::lock_guard lock(mutex_);
-    stopping_ = true;
-  }
-  changed_.notify_all();
-  thread_.join();
+    : reader_(reader),
+      chunk_rows_(chunk_rows),
+      reading_(std::make_unique<JobThread>([this] { more_ = reader_.next(ahead_, chunk_rows_); })) {
+  reading_->request();
 }
 
-void ReplayPrefetcher::loop() {
-  std::unique_lock lock(mutex_);
-  for (;;) {
-    changed_.wait(lock, [&] { return wanted_ || stopping_; });
-    if (stopping_) return;
-    wanted_ = false;
-    lock.unlock();
-    bool more = false;
-    std::exception_ptr error;
-    try {
-      more = reader_.next(ahead_, chunk_rows_);
-    } catch (...) {
-      error = std::current_exception();
-    }
-    lock.lock();
-    more_ = more;
-    error_ = error;
-    ready_ = true;
-    changed_.notify_all();
-  }
-}
+ReplayPrefetcher::~ReplayPrefetcher() = default;
 
 bool ReplayPrefetcher::next(ReplayInput& chunk) {
-  std::unique_lock lock(mutex_);
   if (finished_) {  // after the end or an error: nothing more, whoever asks
     chunk.rows.clear();
     chunk.theta_gt.clear();
@@ -48,20 +24,19 @@ bool ReplayPrefetcher::next(ReplayInput& chunk) {
     chunk.no_detection.clear();
     return false;
   }
-  changed_.wait(lock, [&] { return ready_; });
-  ready_ = false;
-  if (error_) {
+  try {
+    reading_->wait();
+  } catch (...) {
     finished_ = true;
-    std::rethrow_exception(std::exchange(error_, nullptr));
+    throw;
   }
   std::swap(chunk, ahead_);
-  if (more_) {
-    wanted_ = true;  // the read after this one
-    changed_.notify_all();
-  } else {
+  const bool more = more_;  // read before the next request: that read sets more_ again
+  if (more)
+    reading_->request();  // the read after this one
+  else
     finished_ = true;
-  }
-  return more_;
+  return more;
 }
 
 }  // namespace confgate::runtime

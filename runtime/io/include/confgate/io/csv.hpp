@@ -20,6 +20,10 @@ namespace confgate::runtime {
 /// a file without newlines, such as /dev/zero, must not eat the memory).
 inline constexpr std::size_t kMaxCsvLineBytes = std::size_t{1} << 20;
 
+/// Appends `text` as one CSV field: as it is, or quoted (quotes doubled)
+/// when it holds a comma, a quote or a newline.
+void append_csv_field(std::string& out, std::string_view text);
+
 class CsvReader {
  public:
   /// Opens the file and reads the header; throws InputError (also for a

@@ -2,13 +2,9 @@
 #pragma once
 
 #include <array>
-#include <condition_variable>
-#include <exception>
 #include <filesystem>
 #include <memory>
-#include <mutex>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "confgate/core/decision_engine.hpp"
@@ -42,6 +38,8 @@ struct ReplayRows {
 
 /// What a whole replay adds up to.
 struct ReplaySummary {
+  std::vector<std::string> streams;  // names in order of first appearance
+  bool has_ground_truth = false;
   std::vector<std::string> proxy_ids;
   std::vector<std::string> proxy_classes;
   std::string policy_class;
@@ -96,6 +94,8 @@ ReplayOutcome run_replay(const ReplayInput& input, PluginLoader& loader, const G
 /// rejected) and one proxy.<id> column per proxy. u is empty before the
 /// stream's first valid prediction (no command yet). "-" writes to standard
 /// output; a file appears only at commit().
+class JobThread;
+
 class DecisionsWriter {
  public:
   DecisionsWriter(const std::filesystem::path& file, const std::vector<std::string>& proxy_ids,
@@ -113,21 +113,14 @@ class DecisionsWriter {
   void commit();
 
  private:
-  void wait_idle();  // for the writer thread's current chunk; rethrows its error
-  void writer_loop();
-
   OutputFile writer_;
   std::vector<std::string> proxy_ids_;
   std::size_t sigma_index_;
-  std::string buffer_;
+  std::string buffer_, failed_;
   // write_async's hand-over: one chunk in flight.
-  std::thread thread_;
-  std::mutex mutex_;
-  std::condition_variable changed_;
   ReplayInput pending_chunk_;
   ReplayRows pending_rows_;
-  bool pending_ = false, stopping_ = false;
-  std::exception_ptr error_;
+  std::unique_ptr<JobThread> writing_;  // last: stopped before what it writes goes
 };
 
 void write_decisions_csv(const std::filesystem::path& file, const ReplayInput& input, const ReplayOutcome& outcome);
@@ -136,8 +129,7 @@ void write_decisions_csv(const std::filesystem::path& file, const ReplayInput& i
 void write_metrics_json(const std::filesystem::path& file, const Metrics& metrics);
 std::string metrics_json(const Metrics& metrics);
 
-/// Human-readable table for stdout; `input` is the last chunk read (its
-/// streams are every stream of the file).
-std::string format_metrics_table(const ReplayInput& input, const ReplaySummary& summary);
+/// Human-readable table for stdout; `file` names the input in messages.
+std::string format_metrics_table(const std::filesystem::path& file, const ReplaySummary& summary);
 
 }  // namespace confgate::runtime

@@ -3,15 +3,14 @@
 // cores. Chunks, their order and every error are those of the reader alone.
 #pragma once
 
-#include <condition_variable>
 #include <cstddef>
-#include <exception>
-#include <mutex>
-#include <thread>
+#include <memory>
 
 #include "confgate/io/replay_input.hpp"
 
 namespace confgate::runtime {
+
+class JobThread;
 
 class ReplayPrefetcher {
  public:
@@ -27,16 +26,11 @@ class ReplayPrefetcher {
   bool next(ReplayInput& chunk);
 
  private:
-  void loop();
-
   ReplayInputReader& reader_;
   std::size_t chunk_rows_;
-  std::mutex mutex_;
-  std::condition_variable changed_;
   ReplayInput ahead_;
-  bool wanted_ = true, ready_ = false, more_ = false, stopping_ = false, finished_ = false;
-  std::exception_ptr error_;
-  std::thread thread_;  // last: started once the state above exists
+  bool more_ = false, finished_ = false;
+  std::unique_ptr<JobThread> reading_;  // last: stopped before the chunk it fills goes
 };
 
 }  // namespace confgate::runtime
