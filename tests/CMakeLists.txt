@@ -65,7 +65,9 @@ add_executable(confgate_dds_tests
   dds/test_impaired_transport.cpp
   dds/test_keystore.cpp
   dds/test_security.cpp
-  node/test_vision_input.cpp)
+  node/test_vision_input.cpp
+  node/test_node_config.cpp
+  node/test_worker_pool.cpp)
 target_link_libraries(confgate_dds_tests PRIVATE confgate_dds confgate_node GTest::gtest GTest::gtest_main)
 confgate_set_warnings(confgate_dds_tests)
 # Fast DDS 2.9 itself deletes its StatisticsReaderImpl through a base of

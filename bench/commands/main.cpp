@@ -7,12 +7,14 @@
 #include <exception>
 
 #include "dds_bench.hpp"
+#include "fleet_bench.hpp"
 #include "replay_bench.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"confgate-bench: performance of confgate between real processes on this machine (DDS, replay)"};
   app.set_version_flag("--version", CONFGATE_VERSION);
   confgate::bench::add_dds_bench_commands(app);
+  confgate::bench::add_fleet_bench_commands(app);
   confgate::bench::add_replay_bench_command(app);
   try {
     app.parse(argc, argv);

@@ -31,7 +31,7 @@ struct DemoOptions {
   std::string out = "demo-output";
   double duration = 10.0;
   int domain = -1;  // -1: pick one from the process id, so parallel demos do not meet
-  std::string transport = "default";
+  std::string transport = "udp";
   std::string gate_config;
   bool secure = false;  // DDS Security on, with a keystore made in OUT/keystore
 };
@@ -161,7 +161,7 @@ void add_demo_command(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   cmd->add_option("--domain", o->domain, "DDS domain id (default: derived from the process id)");
-  cmd->add_option("--transport", o->transport, "default (UDP + shared memory) or udp")
+  cmd->add_option("--transport", o->transport, "udp (the default) or default (Fast DDS's: UDP + shared memory)")
       ->check(CLI::IsMember({"default", "udp"}));
   cmd->add_option("--gate-config", o->gate_config, "gate YAML for the gate node")->check(CLI::ExistingFile);
   cmd->add_flag("--secure", o->secure,

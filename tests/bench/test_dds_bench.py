@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """`confgate-bench latency` and `fleet` on a small scale: they run, every
-ping gets its reply, nothing is lost on the reliable topic. (The full-size
-numbers in the README come from the same commands with their defaults.)
+ping gets its reply, every detection of the fleet gets its command back,
+and the printed figures add up. (The full-size numbers in the README come
+from the same commands with larger arguments.)
 Usage: test_dds_bench.py CONFGATE_BENCH_BINARY"""
 import re
 import subprocess
@@ -10,26 +11,52 @@ import tempfile
 import unittest
 
 BINARY = sys.argv[1]
+LAST_LINE = re.compile(r"^pairs=(\d+) gates=(\d+) sent=(\d+) handled=(\d+) lost=(-?\d+) p50_ms=([\d.]+) "
+                       r"p99_ms=([\d.]+) gate_cpu_percent=([\d.]+) rss_mb=([\d.]+)$")
 
 
 class Bench(unittest.TestCase):
     def test_latency_small(self):
         with tempfile.TemporaryDirectory() as d:
-            r = subprocess.run([BINARY, "latency", "--samples", "100", "--out", d], capture_output=True,
-                               text=True, timeout=120)
-            self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
-            self.assertRegex(r.stdout, r"raw Fast DDS echo .*\| 100 / 100 \|")
-            self.assertRegex(r.stdout, r"confgate gate node .*\| 100 / 100 \|")
-            self.assertIn("gate adds", r.stdout)
-
-    def test_fleet_small(self):
-        with tempfile.TemporaryDirectory() as d:
-            r = subprocess.run([BINARY, "fleet", "--pairs", "10", "--seconds", "2", "--out", d],
+            r = subprocess.run([BINARY, "latency", "--samples", "100", "--transport", "udp", "--out", d],
                                capture_output=True, text=True, timeout=120)
             self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
-            self.assertIn("| commands lost on the reliable topic | 0 |", r.stdout)
-            handled = int(re.search(r"sent / handled by the gate \| \d+ / (\d+)", r.stdout).group(1))
-            self.assertGreater(handled, 500)  # 10 pairs x 30 Hz x 2 s = 600 sent
+            for peer in ("minimal Fast DDS ping-pong, udp", "raw echo \\(confgate DDS layer\\), udp",
+                         "confgate gate node \\(isolation auto\\), udp"):
+                self.assertRegex(r.stdout, peer + r" \| [\d.]+ \| [\d.]+ \| 100 / 100 \|")
+            ratio = float(re.search(r"gate / minimal ping-pong, udp: ([\d.]+)", r.stdout).group(1))
+            self.assertGreater(ratio, 0.5)  # a ratio of real round trips, not a placeholder
+            self.assertLess(ratio, 20)
+
+    def run_fleet(self, *args):
+        with tempfile.TemporaryDirectory() as d:
+            r = subprocess.run([BINARY, "fleet", *args, "--out", d], capture_output=True, text=True, timeout=240)
+            self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+            last = r.stdout.strip().splitlines()[-1]
+            m = LAST_LINE.match(last)
+            self.assertIsNotNone(m, r.stdout)
+            return r.stdout, [float(x) for x in m.groups()]
+
+    def test_fleet_one_gate_with_receive_port_groups(self):
+        # 70 namespaces > 32: the gate's input readers listen on 3 ports of their own.
+        out, (pairs, gates, sent, handled, lost, p50, p99, cpu, rss) = self.run_fleet(
+            "--pairs", "70", "--seconds", "2")
+        self.assertEqual((pairs, gates), (70, 1))
+        self.assertEqual(sent, 70 * 30 * 2)
+        self.assertEqual(handled, sent)
+        self.assertEqual(lost, 0)
+        self.assertLessEqual(p50, p99)
+        self.assertGreater(cpu, 0)
+        self.assertGreater(rss, 10)
+        self.assertIn("| gate processes (shards) / namespaces gated | 1 / 70 |", out)
+
+    def test_fleet_sharded_over_two_gates(self):
+        out, (pairs, gates, sent, handled, lost, *_rest) = self.run_fleet(
+            "--pairs", "20", "--gates", "2", "--seconds", "2")
+        self.assertEqual((pairs, gates), (20, 2))
+        self.assertEqual(handled, sent)  # every detection reached the one shard that gates it
+        self.assertEqual(lost, 0)
+        self.assertIn("| gate processes (shards) / namespaces gated | 2 / 20 |", out)
 
 
 if __name__ == "__main__":

@@ -1,6 +1,9 @@
 #include "confgate/dds/endpoints.hpp"
 #include "duration.hpp"
 
+#include <fastdds/rtps/common/Locator.h>
+#include <fastrtps/utils/IPLocator.h>
+
 #include <limits>
 #include <sstream>
 
@@ -17,6 +20,11 @@ void apply(Qos& q, QosKind kind, const QosTiming& t) {
   q.history().kind = KEEP_LAST_HISTORY_QOS;
   q.history().depth = t.history_depth > 0 ? t.history_depth : (kind == QosKind::kSensor ? 5 : 10);
   q.ownership().kind = t.exclusive_ownership ? EXCLUSIVE_OWNERSHIP_QOS : SHARED_OWNERSHIP_QOS;
+  // Samples sized as they are, pooled for reuse. Fast DDS's default
+  // preallocates the history at the type's bound, which for messages with
+  // unbounded strings and sequences is tens of KB a sample: about 3 MB per
+  // namespace of a gate, almost all of it never touched.
+  q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_REUSABLE_MEMORY_MODE;
 }
 }  // namespace
 
@@ -48,6 +56,14 @@ DataReaderQos reader_qos(QosKind kind, const QosTiming& timing) {
   q.type_consistency().representation.m_value = {XCDR_DATA_REPRESENTATION, XCDR2_DATA_REPRESENTATION};
   q.type_consistency().representation.hasChanged = true;  // else discovery does not announce it
   q.data_sharing().off();
+  if (timing.unicast_port != 0)
+    for (const auto& address : timing.unicast_addresses) {
+      eprosima::fastrtps::rtps::Locator_t l;
+      l.kind = LOCATOR_KIND_UDPv4;
+      eprosima::fastrtps::rtps::IPLocator::setIPv4(l, address);
+      l.port = timing.unicast_port;
+      q.endpoint().unicast_locator_list.push_back(l);
+    }
   return q;
 }
 

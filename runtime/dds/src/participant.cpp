@@ -3,7 +3,10 @@
 
 #include <arpa/inet.h>
 #include <ifaddrs.h>
+#include <net/if.h>
 #include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
@@ -66,6 +69,42 @@ std::string local_interface_problem(const std::string& address) {
   }
   ::freeifaddrs(list);
   return found ? "" : "is not an address of this host (it has: " + present + ")";
+}
+
+namespace {
+// IPv4 addresses of the interfaces that are up (loopback too).
+std::vector<std::string> local_ipv4_addresses() {
+  std::vector<std::string> out;
+  ifaddrs* list = nullptr;
+  if (::getifaddrs(&list) != 0) return out;
+  for (ifaddrs* i = list; i; i = i->ifa_next) {
+    if (!i->ifa_addr || i->ifa_addr->sa_family != AF_INET || !(i->ifa_flags & IFF_UP)) continue;
+    char text[INET_ADDRSTRLEN] = {};
+    ::inet_ntop(AF_INET, &reinterpret_cast<const sockaddr_in*>(i->ifa_addr)->sin_addr, text, sizeof text);
+    if (std::find(out.begin(), out.end(), text) == out.end()) out.emplace_back(text);
+  }
+  ::freeifaddrs(list);
+  return out;
+}
+}  // namespace
+
+Participant::ReceivePort Participant::reserve_receive_port() const {
+  ReceivePort r;
+  if (receive_addresses_.empty()) return r;
+  // The kernel picks a free port; Fast DDS opens it a moment later (and the
+  // reader falls back to the participant's port should another process win).
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  if (fd < 0) return r;
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_ANY);
+  socklen_t length = sizeof a;
+  if (::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0 &&
+      ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &length) == 0)
+    r.port = ntohs(a.sin_port);
+  ::close(fd);
+  if (r.port != 0) r.addresses = receive_addresses_;
+  return r;
 }
 
 using namespace eprosima::fastdds::dds;
@@ -312,6 +351,9 @@ Participant::Participant(const std::string& name, const DdsSettings& settings) {
     discovery.discoveryProtocol = eprosima::fastrtps::rtps::DiscoveryProtocol_t::CLIENT;
     discovery.m_DiscoveryServers.push_back(server);
   }
+  // Ports of our own only over plain UDP (the impaired link and XML profiles bring their own transports).
+  if (!settings.impairment.active() && settings.profiles_file.empty())
+    receive_addresses_ = settings.interfaces.empty() ? local_ipv4_addresses() : settings.interfaces;
   security_ = settings.security;
   if (security_.enabled()) {
     const eprosima::fastrtps::rtps::PropertyPolicy security = security_properties(security_);

@@ -50,6 +50,8 @@ struct ReplayInputReader::State {
   SampleLimits limits;
   std::vector<std::string_view> fields;
   std::string stream_name;
+  std::uint32_t last_stream = 0;  // index of stream_name, the previous row's stream
+  bool has_last_stream = false;
   std::size_t rows = 0;
 };
 
@@ -129,20 +131,26 @@ bool ReplayInputReader::next(ReplayInput& input, std::size_t max_rows) {
     obs.score = optional_number(c.score);
     const double truth = c.theta_gt ? number(*c.theta_gt) : kNaN;
 
-    st.stream_name.assign(c.stream ? fields[*c.stream] : std::string_view());
-    auto it = st.stream_index.find(st.stream_name);
-    if (it == st.stream_index.end()) {
-      it = st.stream_index.emplace(st.stream_name, static_cast<std::uint32_t>(st.streams.size())).first;
-      st.streams.push_back(st.stream_name);
-      st.order.emplace_back();
+    // Rows come in runs of one stream: the previous row's stream needs no lookup.
+    const std::string_view name = c.stream ? fields[*c.stream] : std::string_view();
+    if (!st.has_last_stream || name != st.stream_name) {
+      st.stream_name.assign(name);
+      auto it = st.stream_index.find(st.stream_name);
+      if (it == st.stream_index.end()) {
+        it = st.stream_index.emplace(st.stream_name, static_cast<std::uint32_t>(st.streams.size())).first;
+        st.streams.push_back(st.stream_name);
+        st.order.emplace_back();
+      }
+      st.last_stream = it->second;
+      st.has_last_stream = true;
     }
-    input.stream_of_row.push_back(it->second);
+    input.stream_of_row.push_back(st.last_stream);
     input.rows.push_back(obs);
     input.theta_gt.push_back(truth);
     input.line_of_row.push_back(line);
     if (st.options.validate_samples) {
       const Sample sample = sample_of_row(input, input.rows.size() - 1);
-      StreamOrder& o = st.order[it->second];
+      StreamOrder& o = st.order[st.last_stream];
       SampleCheck check = check_sample_content(sample, st.limits, kNaN);
       // A theta_hat column holds predictions: NaN there is a non-finite value, not "predict it".
       if (check.ok() && c.theta_hat) check = check_prediction(sample.prediction, st.limits);

@@ -25,6 +25,8 @@ namespace {
 constexpr double kOfferedCommandDeadline = 0.5;  // [s]
 constexpr std::size_t kReasons = static_cast<std::size_t>(runtime::Reason::kCount);
 constexpr std::size_t kRejections = static_cast<std::size_t>(runtime::SampleRejection::kCount);
+// 1 s at 30 Hz: a stream further behind than that drops (and counts) detections.
+constexpr std::size_t kQueuePerNamespace = 32;
 
 std::int64_t now_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count();
@@ -53,13 +55,7 @@ struct Gate::Stream {
   std::atomic<std::uint8_t> last_reason{0};
   std::atomic<bool> safe{false}, escalated{false};
   std::atomic<std::uint64_t> escalations{0};
-  // DDS thread -> worker.
-  std::mutex queue_mutex;
-  std::condition_variable queue_cv;
-  std::array<InputFrame, 32> queue;
-  std::size_t head = 0, count = 0;
-  bool quit = false;
-  std::thread worker;
+  std::size_t lane = 0;                        // in the worker pool
   std::atomic<std::int64_t> busy_since_ns{0};  // 0 = idle
   std::atomic<std::uint64_t> busy_sequence{0};
   std::atomic<bool> abandoned{false};  // shutdown left the worker inside a plugin
@@ -125,9 +121,31 @@ Gate::Gate(const GateStage& s, runtime::PluginLoader& loader, dds::Participant& 
   options.limits.max_age_s = s.max_sample_age_s;
   options.stale_timeout_s = s.stale_timeout_s;
   options.naming = runtime::FieldNaming::kDetectionMessage;
+  // auto: inline only when nothing else can stall: one namespace, and no
+  // camera in this process (its writes would run the plugins on its thread).
+  const bool threaded =
+      s.isolation == "thread" || (s.isolation == "auto" && (s.namespaces.size() > 1 || camera_in_process));
+  streams_.reserve(s.namespaces.size());  // the workers index it while readers are still being made
+  // Input readers in groups on ports of their own (Participant::reserve_receive_port):
+  // only for more namespaces than one group, so a small gate is as before.
+  std::vector<dds::Participant::ReceivePort> ports;
+  const std::size_t per_port = s.namespaces_per_receive_port;
+  const auto input_timing = [&](std::size_t lane) {
+    dds::QosTiming t = sensor;
+    if (per_port == 0 || s.namespaces.size() <= per_port) return t;
+    if (lane / per_port >= ports.size()) ports.push_back(p.reserve_receive_port());
+    t.unicast_port = ports[lane / per_port].port;
+    t.unicast_addresses = ports[lane / per_port].addresses;
+    return t;
+  };
+  if (threaded)
+    pool_ = std::make_unique<WorkerPool<InputFrame>>(
+        s.namespaces.size(), kQueuePerNamespace, std::min(pool_size(s.workers), s.namespaces.size()),
+        [this](std::size_t lane, const InputFrame& f) { gate_one(*streams_[lane], f); });
   for (const auto& ns : s.namespaces) {
     auto st = std::make_unique<Stream>();
     st->ns = ns;
+    st->lane = streams_.size();
     st->core.emplace(runtime::build_engine(loader, config),
                      s.predictor ? make_predictor(loader, *s.predictor) : nullptr, options);
     st->escalator = runtime::Escalator(s.escalation);
@@ -144,11 +162,6 @@ Gate::Gate(const GateStage& s, runtime::PluginLoader& loader, dds::Participant& 
     raw->command.header().frame_id(ns + "/base_link");
     raw->hang_events.reserve(64);
     raw->unhang_events.reserve(64);
-    // auto: inline only when nothing else can stall: one namespace, and no
-    // camera in this process (its writes would run the plugins on its thread).
-    const bool threaded =
-        s.isolation == "thread" || (s.isolation == "auto" && (s.namespaces.size() > 1 || camera_in_process));
-    if (threaded) raw->worker = std::thread([this, raw] { work(*raw); });
     const auto deliver = [this, raw, threaded](const InputFrame& f) {
       if (threaded)
         enqueue(*raw, f);
@@ -171,7 +184,7 @@ Gate::Gate(const GateStage& s, runtime::PluginLoader& loader, dds::Participant& 
         deliver(f);
       };
       st->vision_detections = std::make_unique<dds::Reader<Detection2DArray, Detection2DArrayPubSubType>>(
-          p, raw->input_topic, dds::QosKind::kSensor, sensor, on_frame);
+          p, raw->input_topic, dds::QosKind::kSensor, input_timing(raw->lane), on_frame);
       if (xcdr2)
         st->xcdr2_vision_detections = std::make_unique<dds::Xcdr2Reader<Detection2DArray, Detection2DArrayPubSubType>>(
             *xcdr2, raw->input_topic, false, 5, on_frame);
@@ -180,7 +193,7 @@ Gate::Gate(const GateStage& s, runtime::PluginLoader& loader, dds::Participant& 
       raw->topics.push_back(raw->input_topic);
       const auto on_detection = [deliver](const Detection& d) { deliver(frame_of(d)); };
       st->detections = std::make_unique<dds::Reader<Detection, DetectionPubSubType>>(
-          p, raw->input_topic, dds::QosKind::kSensor, sensor, on_detection);
+          p, raw->input_topic, dds::QosKind::kSensor, input_timing(raw->lane), on_detection);
       if (xcdr2)
         st->xcdr2_detections = std::make_unique<dds::Xcdr2Reader<Detection, DetectionPubSubType>>(
             *xcdr2, raw->input_topic, false, 5, on_detection);
@@ -198,10 +211,9 @@ bool Gate::finishes_within_budget(Stream& s) const {
 }
 
 bool Gate::stuck_on_dds_thread() {
-  for (auto& s : streams_) {
-    if (s->worker.joinable()) continue;  // thread isolation: the destructor copes
+  if (pool_) return false;  // thread isolation: the destructor copes
+  for (auto& s : streams_)
     if (!finishes_within_budget(*s)) return true;
-  }
   return false;
 }
 
@@ -212,54 +224,22 @@ Gate::~Gate() {
     s->detections.reset();
     s->vision_detections.reset();
   }
-  for (auto& s : streams_) {
-    {
-      std::lock_guard lock(s->queue_mutex);
-      s->quit = true;
-    }
-    s->queue_cv.notify_one();
-  }
-  for (auto& s : streams_) {
-    if (!s->worker.joinable()) continue;  // inline isolation: no worker
-    if (finishes_within_budget(*s)) {
-      s->worker.join();
-    } else {
-      // Stuck in a plugin: joining would never return. Leave the thread and
-      // its stream (leaked on purpose) to the end of the process.
+  if (!pool_) return;
+  // The pool runs what is queued; a worker stuck in a plugin is left to the
+  // end of the process, with its stream and the pool (leaked on purpose).
+  const auto budget = std::chrono::duration<double, std::milli>(stage_.plugin_budget_ms);
+  if (pool_->stop(std::chrono::duration_cast<std::chrono::nanoseconds>(budget))) return;
+  for (auto& s : streams_)
+    if (s->busy_since_ns.load() != 0) {
       s->abandoned = true;
-      s->worker.detach();
       (void)s.release();
     }
-  }
+  (void)pool_.release();
 }
 
 // DDS thread: copy into the stream's queue and return; never runs a plugin.
 void Gate::enqueue(Stream& s, const InputFrame& d) noexcept {
-  {
-    std::lock_guard lock(s.queue_mutex);
-    if (s.count == s.queue.size()) {
-      ++s.busy_rejected;  // the worker is far behind (a slow or hung plugin)
-      return;
-    }
-    s.queue[(s.head + s.count) % s.queue.size()] = d;
-    ++s.count;
-  }
-  s.queue_cv.notify_one();
-}
-
-void Gate::work(Stream& s) noexcept {
-  InputFrame current;
-  for (;;) {
-    {
-      std::unique_lock lock(s.queue_mutex);
-      s.queue_cv.wait(lock, [&] { return s.quit || s.count > 0; });
-      if (s.count == 0) return;  // quit, and nothing left
-      current = s.queue[s.head];
-      s.head = (s.head + 1) % s.queue.size();
-      --s.count;
-    }
-    gate_one(s, current);
-  }
+  if (!pool_->push(s.lane, d)) ++s.busy_rejected;  // the stream is far behind (a slow or hung plugin)
 }
 
 void Gate::gate_one(Stream& s, const InputFrame& f) noexcept {
@@ -330,6 +310,10 @@ void Gate::watchdog_hold(Stream& s) noexcept {
 }
 
 void Gate::watch() {
+  // A worker stuck in one stream's plugin gets a spare, so the others go on.
+  if (pool_)
+    pool_->replace_stuck(std::chrono::duration_cast<std::chrono::nanoseconds>(
+        std::chrono::duration<double, std::milli>(stage_.plugin_budget_ms)));
   for (auto& sp : streams_) {
     Stream& s = *sp;
     const std::int64_t busy = s.busy_since_ns;
@@ -461,6 +445,17 @@ void Gate::drain(double timeout_s) {
     s->commands->get().wait_for_acknowledgments(t);
     s->status->get().wait_for_acknowledgments(t);
   }
+}
+
+nlohmann::ordered_json Gate::shard_report() const {
+  nlohmann::ordered_json o;
+  o["index"] = stage_.shard_index;
+  o["count"] = stage_.shard_count;
+  o["namespaces"] = streams_.size();
+  o["fleet_namespaces"] = stage_.fleet_namespaces ? stage_.fleet_namespaces : streams_.size();
+  o["isolation"] = pool_ ? "thread" : "inline";
+  o["workers"] = pool_ ? pool_->size() : 0;
+  return o;
 }
 
 nlohmann::ordered_json Gate::report() {

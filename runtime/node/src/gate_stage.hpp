@@ -2,11 +2,14 @@
 // namespace). Detections in; commands and status out.
 //
 // Threads and locks, per stream:
-// - The DDS thread only queues a detection; the stream's worker runs
-//   GateCore (the plugins) under the core lock. With isolation "inline" the
-//   DDS thread runs it instead (about 40 us less per detection; a hang then
-//   also stalls the node's other namespaces). "auto" (the default) is inline
-//   for one namespace and no camera in the process, thread otherwise.
+// - The DDS thread only queues a detection on its stream's lane; a worker of
+//   the gate's pool (node.gate.workers, one per core by default) runs
+//   GateCore (the plugins) under the core lock. A stream is on one worker at
+//   a time (its order holds) and streams take turns. A worker stuck in a
+//   plugin is replaced by a spare, so a hang stalls only its own stream.
+//   With isolation "inline" the DDS thread runs GateCore instead (a hang
+//   then also stalls the node's other namespaces). "auto" (the default) is
+//   inline for one namespace and no camera in the process, thread otherwise.
 // - Every command of a stream is published under its publish lock, where the
 //   escalation rule is applied and the last command, hold count and reason
 //   are recorded as one unit. The worker takes it (inside the core lock) for
@@ -40,6 +43,7 @@
 #include "confgate/dds/endpoints.hpp"
 #include "confgate/dds/xcdr2_reader.hpp"
 #include "confgate/node/node_config.hpp"
+#include "confgate/node/worker_pool.hpp"
 #include "confgate_msgs/msg/DetectionPubSubTypes.h"
 #include "confgate_msgs/msg/GateStatusPubSubTypes.h"
 #include "confgate_msgs/msg/HeadingCommandPubSubTypes.h"
@@ -78,6 +82,8 @@ class Gate {
   /// At shutdown: give readers up to timeout_s to acknowledge the last commands.
   void drain(double timeout_s);
   nlohmann::ordered_json report();
+  /// This process's share of a sharded fleet, and the threads that gate it.
+  nlohmann::ordered_json shard_report() const;
   /// Isolation inline: a plugin still running on a DDS thread after its
   /// budget. Fast DDS cannot delete that reader (or the participant) while
   /// the callback runs, so the node must end its process instead.
@@ -86,7 +92,6 @@ class Gate {
  private:
   struct Stream;
   void enqueue(Stream& s, const InputFrame& f) noexcept;
-  void work(Stream& s) noexcept;
   void gate_one(Stream& s, const InputFrame& f) noexcept;
   // Caller holds s.publish_mutex.
   void publish(Stream& s, runtime::GateOutput& out, double steady_now,
@@ -99,6 +104,8 @@ class Gate {
   GateStage stage_;
   dds::Participant& participant_;
   std::vector<std::unique_ptr<Stream>> streams_;
+  // Isolation thread: the plugins run here. After streams_: destroyed first.
+  std::unique_ptr<WorkerPool<InputFrame>> pool_;
 };
 
 }  // namespace confgate::node

@@ -94,7 +94,10 @@ std::string run_node(const NodeConfig& config, const std::atomic<bool>& stop) {
   o["node"] = config.name;
   o["seconds"] = since(start);
   if (camera) o["camera"] = camera->report();
-  if (gate) o["gate"] = gate->report();
+  if (gate) {
+    o["gate"] = gate->report();
+    o["gate_shard"] = gate->shard_report();
+  }
   if (consumer) o["consumer"] = consumer->report();
   if (recorder)
     o["record"] = {

@@ -213,7 +213,8 @@ NodeConfig read_node_config(const fs::path& file) {
       only(file, s, "node.gate",
            {"namespaces", "config", "debounce_frames", "predictor", "stale_timeout_s", "status_period_s",
             "plugin_budget_ms", "max_clock_skew_s", "max_sample_age_s", "isolation", "prediction_limit_deg",
-            "escalation", "command_ownership", "ownership_strength", "input", "vision_msgs"});
+            "escalation", "command_ownership", "ownership_strength", "input", "vision_msgs", "workers", "shard",
+            "namespaces_per_receive_port"});
       GateStage g;
       if (s["input"])
         g.input = one_of(file, s["input"], "node.gate.input", {"confgate", "vision_msgs"}) == "vision_msgs"
@@ -304,6 +305,29 @@ NodeConfig read_node_config(const fs::path& file) {
         g.isolation = get<std::string>(file, s["isolation"], "node.gate.isolation", "auto, thread or inline");
         if (g.isolation != "auto" && g.isolation != "thread" && g.isolation != "inline")
           throw InputError(file, yaml_line(s["isolation"]), "node.gate.isolation", "must be auto, thread or inline");
+      }
+      if (s["namespaces_per_receive_port"])
+        g.namespaces_per_receive_port = static_cast<std::size_t>(
+            yaml_integer(file, s["namespaces_per_receive_port"], "node.gate.namespaces_per_receive_port", 0, 100000));
+      if (s["workers"])
+        g.workers = static_cast<std::size_t>(yaml_integer(file, s["workers"], "node.gate.workers", 0, 1024));
+      g.fleet_namespaces = g.namespaces.size();
+      if (const YAML::Node sh = s["shard"]) {
+        only(file, sh, "node.gate.shard", {"index", "count"});
+        if (!sh["index"] || !sh["count"])
+          throw InputError(file, yaml_line(sh), "node.gate.shard",
+                           "needs both index and count, e.g. {index: 0, count: 2}");
+        g.shard_count = static_cast<std::size_t>(yaml_integer(file, sh["count"], "node.gate.shard.count", 1, 100000));
+        g.shard_index = static_cast<std::size_t>(
+            yaml_integer(file, sh["index"], "node.gate.shard.index", 0, static_cast<long long>(g.shard_count) - 1));
+        if (g.shard_count > g.namespaces.size())
+          throw InputError(file, yaml_line(sh["count"]), "node.gate.shard.count",
+                           std::to_string(g.shard_count) + " shards for " + std::to_string(g.namespaces.size()) +
+                               " namespaces: some shard would gate nothing");
+        std::vector<std::string> mine;
+        for (std::size_t i = g.shard_index; i < g.namespaces.size(); i += g.shard_count)
+          mine.push_back(g.namespaces[i]);
+        g.namespaces = std::move(mine);
       }
       c.gate = g;
     }

@@ -47,6 +47,10 @@ struct QosTiming {
   /// writers must agree, so stock ROS 2 endpoints (SHARED) cannot match it.
   bool exclusive_ownership = false;
   std::int32_t ownership_strength = 0;  // writers only
+  /// Readers only: receive on this UDP port (Participant::reserve_receive_port)
+  /// at these addresses instead of on the participant's port (0: the participant's).
+  std::uint16_t unicast_port = 0;
+  std::vector<std::string> unicast_addresses{};
 };
 
 eprosima::fastdds::dds::DataWriterQos writer_qos(QosKind kind, const QosTiming& timing);
@@ -130,8 +134,14 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
   Reader(Participant& p, const std::string& topic, QosKind kind, const QosTiming& timing, SampleCallback on_sample)
       : on_sample_(std::move(on_sample)), diagnostics_(p.diagnostics()), topic_(topic) {
     auto& t = p.topic(topic, eprosima::fastdds::dds::TypeSupport(new RosType<PubSubType>()));
-    const auto qos = reader_qos(kind, timing);
+    auto qos = reader_qos(kind, timing);
     reader_ = p.subscriber().create_datareader(&t, qos, this);
+    if (reader_ == nullptr && timing.unicast_port != 0) {  // the port was taken meanwhile: the participant's
+      QosTiming shared = timing;
+      shared.unicast_port = 0;
+      qos = reader_qos(kind, shared);
+      reader_ = p.subscriber().create_datareader(&t, qos, this);
+    }
     if (reader_ == nullptr)
       throw std::runtime_error("cannot create a DDS reader on " + topic + p.refusal_hint(topic, "subscribing to"));
     subscriber_ = &p.subscriber();

@@ -20,10 +20,12 @@ namespace confgate::dds {
 
 struct DdsSettings {
   int domain = 0;
-  /// default: Fast DDS's built-in UDPv4 + shared memory (fastest between
-  /// confgate processes); udp: UDPv4 only, for ROS 2 and other DDS peers
-  /// (shared memory of Fast DDS 2.9 does not talk to other versions).
-  std::string transport = "default";
+  /// udp (the default): UDPv4 only, what ROS 2 and other DDS peers can
+  /// reach, and on loopback the faster of the two for confgate's small
+  /// messages (`confgate-bench latency` measures both); default: Fast DDS's
+  /// own defaults, UDPv4 + shared memory (which Fast DDS 2.9 speaks only
+  /// to itself).
+  std::string transport = "udp";
   /// "IP:PORT" of a Fast DDS Discovery Server (`fastdds discovery -i 0 -p PORT`)
   /// to use instead of multicast discovery; empty = multicast.
   std::string discovery_server;
@@ -103,7 +105,24 @@ class Participant {
   void set_tap(SampleTap* tap) noexcept { tap_ = tap; }
   SampleTap* tap() const noexcept { return tap_; }
 
+  /// A UDP port of its own for a group of readers (QosTiming::unicast_port),
+  /// with the addresses to announce it on; port 0 when this participant's
+  /// transports are not plain UDP (an impaired link, an XML profile).
+  ///
+  /// Why: Fast DDS 2.9 offers each best-effort sample that arrives on a port
+  /// to every reader listening there (a stock writer does not name the
+  /// reader), locking each in turn, and one thread serves each port. With
+  /// every reader on the participant's one port, a gate's CPU per detection
+  /// grows with its namespaces; a port per group of readers bounds it and
+  /// spreads receiving over the groups' threads.
+  struct ReceivePort {
+    std::uint16_t port = 0;
+    std::vector<std::string> addresses;
+  };
+  ReceivePort reserve_receive_port() const;
+
  private:
+  std::vector<std::string> receive_addresses_;  // empty: no ports of our own
   Diagnostics diagnostics_;
   SampleTap* tap_ = nullptr;
   mutable std::mutex endpoints_mutex_;

@@ -3,7 +3,7 @@
 //   node:
 //     name: uav1-camera
 //     domain: 0
-//     transport: default            # default (UDP + shared memory) | udp (ROS 2 interop)
+//     transport: udp                # udp (the default; ROS 2 interop) | default (Fast DDS's: UDP + shared memory)
 //     discovery_server: ""          # IP:PORT of `fastdds discovery`, empty = multicast
 //     interfaces: [127.0.0.1]       # UDP only on these addresses; default: all
 //     profiles: confgate_profiles.xml   # Fast DDS XML (optional), with
@@ -27,11 +27,14 @@
 //       plugin_budget_ms: 100       # a plugin call longer than this is a hang (freeze HOLDs, health ERROR)
 //       max_clock_skew_s: 0.5       # detections stamped further in the future are rejected
 //       max_sample_age_s: 1.0       # detections captured longer ago are rejected (stale perception)
-//       isolation: auto             # thread (a worker per namespace) | inline (DDS thread) | auto: inline for one
-//       namespace prediction_limit_deg: 360   # |prediction| beyond this is rejected input (not wrapped) escalation:
-//       {after_s: 2.0, action: safe, resume_frames: 5}   # HOLD/stale longer than after_s -> SAFE command_ownership:
-//       shared   # shared (ROS 2 default) | exclusive: DDS OWNERSHIP EXCLUSIVE, with ownership_strength: 10      # the
-//       strongest live gate owning the command topic (primary/standby)
+//       isolation: auto             # thread (a worker pool) | inline (DDS thread) | auto: inline for one namespace
+//       workers: 0                  # the pool's threads, 0 = one per core
+//       shard: {index: 0, count: 2} # gate every 2nd namespace of the list, from the first (several processes)
+//       namespaces_per_receive_port: 32   # input readers share a UDP port per this many namespaces (0: one port)
+//       prediction_limit_deg: 360   # |prediction| beyond this is rejected input (not wrapped)
+//       escalation: {after_s: 2.0, action: safe, resume_frames: 5}   # HOLD/stale longer than after_s -> SAFE
+//       command_ownership: shared   # shared (ROS 2 default) | exclusive: DDS OWNERSHIP EXCLUSIVE, with
+//       ownership_strength: 10      # the strongest live gate owning the command topic (primary/standby)
 //     consumer:                     # UGV side: heading commands in
 //       namespace: uav1
 //       deadline_s: 0.3             # no command for this long: safe behaviour
@@ -94,6 +97,17 @@ struct GateStage {
   // one namespace and no camera stage in the node (nothing else to stall),
   // thread otherwise.
   std::string isolation = "auto";
+  // isolation thread: worker threads for all namespaces (0 = one per core).
+  std::size_t workers = 0;
+  // shard {index, count}: this process gates the namespaces at positions
+  // index, index + count, ... of the list; every shard reads the same list,
+  // so `count` processes on one host or many split a fleet without overlap.
+  std::size_t shard_index = 0, shard_count = 1;
+  std::size_t fleet_namespaces = 0;  // the list before sharding
+  // More namespaces than this: their input readers listen on a UDP port per
+  // group of this many (dds::Participant::reserve_receive_port); 0 = all on
+  // the participant's port.
+  std::size_t namespaces_per_receive_port = 32;
   double prediction_limit_deg = 360.0;
   runtime::EscalationOptions escalation;
   bool exclusive_ownership = false;  // command_ownership: exclusive

@@ -1,0 +1,70 @@
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "confgate/core/input_error.hpp"
+#include "confgate/node/node_config.hpp"
+
+namespace {
+namespace fs = std::filesystem;
+using confgate::node::read_node_config;
+
+fs::path write_config(const std::string& text) {
+  const fs::path file = fs::temp_directory_path() / ("confgate_node_config_" + std::to_string(getpid()) + ".yaml");
+  std::ofstream(file) << text;
+  return file;
+}
+
+std::string gate_with(const std::string& extra) { return "node:\n  gate:\n    namespaces: [a, b, c, d, e]\n" + extra; }
+
+TEST(NodeConfig, AShardGatesEveryCountthNamespaceFromItsIndex) {
+  const auto config = read_node_config(write_config(gate_with("    shard: {index: 1, count: 2}\n")));
+  ASSERT_TRUE(config.gate);
+  EXPECT_EQ(config.gate->namespaces, (std::vector<std::string>{"b", "d"}));
+  EXPECT_EQ(config.gate->shard_index, 1u);
+  EXPECT_EQ(config.gate->shard_count, 2u);
+  EXPECT_EQ(config.gate->fleet_namespaces, 5u);
+  // The shards of one list cover it exactly once.
+  std::vector<std::string> all;
+  for (int i = 0; i < 3; ++i) {
+    const auto c =
+        read_node_config(write_config(gate_with("    shard: {index: " + std::to_string(i) + ", count: 3}\n")));
+    all.insert(all.end(), c.gate->namespaces.begin(), c.gate->namespaces.end());
+  }
+  std::sort(all.begin(), all.end());
+  EXPECT_EQ(all, (std::vector<std::string>{"a", "b", "c", "d", "e"}));
+}
+
+TEST(NodeConfig, WithoutAShardTheGateTakesTheWholeListAndItsWorkers) {
+  const auto config = read_node_config(write_config(gate_with("    workers: 3\n    namespaces_per_receive_port: 8\n")));
+  EXPECT_EQ(config.gate->namespaces.size(), 5u);
+  EXPECT_EQ(config.gate->shard_count, 1u);
+  EXPECT_EQ(config.gate->workers, 3u);
+  EXPECT_EQ(config.gate->namespaces_per_receive_port, 8u);
+  EXPECT_EQ(config.dds.transport, "udp");  // the measured default (confgate-bench latency)
+}
+
+TEST(NodeConfig, ABadShardIsNamed) {
+  const std::pair<std::string, std::string> cases[] = {
+      {"    shard: {index: 2, count: 2}\n", "node.gate.shard.index"},
+      {"    shard: {index: 0, count: 6}\n", "some shard would gate nothing"},
+      {"    shard: {count: 2}\n", "needs both index and count"},
+      {"    shard: {index: 0, count: 0}\n", "node.gate.shard.count"},
+      {"    shard: {index: 0, count: 2, of: 3}\n", "node.gate.shard"},
+      {"    workers: -1\n", "node.gate.workers"},
+  };
+  for (const auto& [yaml, expected] : cases) {
+    try {
+      read_node_config(write_config(gate_with(yaml)));
+      ADD_FAILURE() << "accepted: " << yaml;
+    } catch (const confgate::runtime::InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
+    }
+  }
+}
+
+}  // namespace
