@@ -37,6 +37,43 @@ TEST(ReplayInput, ReadsStreamsAndOptionalColumns) {
   EXPECT_EQ(in.line_of_row[2], 4u);
 }
 
+// Bare rows are parsed in place, the others (padding, '+', quotes, an empty
+// field) field by field: both give the same observation.
+TEST(ReplayInput, RowsParsedInPlaceOrFieldByFieldReadTheSame) {
+  confgate::test::TempDir dir;
+  const char* header = "stream,frame,cx,cy,area,aspect_ratio,theta_hat,note,score\n";
+  const char* rows[] = {
+      "a,7,0.25,0.5,0.125,1.5,-12.5,x,0.75\n",        // in place
+      "a, 7 ,+0.25,0.5 ,0.125,1.5,-12.5,x,0.75\n",    // padding and '+'
+      "a,7,0.25,0.5,0.125,1.5,-12.5,\"x,y\",0.75\n",  // a quoted field with a comma
+      "a,7,0.25,0.5,0.125,1.5,-12.5,x,\n",            // empty score: NaN
+      "a,7,2.5e-1,0.5,0.125,1.5,-1.25e1,x,0.75\r\n",  // exponents, CRLF
+  };
+  for (std::size_t i = 0; i < std::size(rows); ++i) {
+    SCOPED_TRACE(rows[i]);
+    const auto in = read_replay_input(dir.write("in" + std::to_string(i) + ".csv", std::string(header) + rows[i]));
+    ASSERT_EQ(in.rows.size(), 1u);
+    const auto& o = in.rows[0];
+    EXPECT_EQ(in.streams, (std::vector<std::string>{"a"}));
+    EXPECT_EQ(o.frame, 7);
+    EXPECT_EQ(o.cx, 0.25);
+    EXPECT_EQ(o.cy, 0.5);
+    EXPECT_EQ(o.area, 0.125);
+    EXPECT_EQ(o.aspect_ratio, 1.5);
+    EXPECT_EQ(o.theta_hat, -12.5);
+    if (i == 3)
+      EXPECT_TRUE(std::isnan(o.score));
+    else
+      EXPECT_EQ(o.score, 0.75);
+    EXPECT_TRUE(std::isnan(o.stamp));  // no stamp column
+  }
+  // Wrong field counts and junk after a number still fail with the checked path's messages.
+  EXPECT_THAT(error_of("1,0.5,0.5,0.1,1.2,10,5,extra\n"), HasSubstr("has 8 fields, the header has 7"));
+  EXPECT_THAT(error_of("1,0.5,0.5,0.1,1.2,10\n"), HasSubstr("has 6 fields, the header has 7"));
+  EXPECT_THAT(error_of("1,0.5x,0.5,0.1,1.2,10,5\n"), HasSubstr("is not a number"));
+  EXPECT_THAT(error_of("1.0,0.5,0.5,0.1,1.2,10,5\n"), HasSubstr("is not an integer frame index"));
+}
+
 TEST(ReplayInput, MissingColumn) {
   const auto msg = error_of("1,0.5,0.5,0.1,1\n", "frame,cx,cy,area,aspect_ratio\n");
   EXPECT_THAT(msg, HasSubstr("in.csv:1: column 'theta_hat'"));

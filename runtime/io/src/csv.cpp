@@ -138,19 +138,30 @@ void CsvReader::split(std::vector<std::string_view>& fields) {
   for (auto [b, n] : spans) fields.emplace_back(unquoted_.data() + b, n);
 }
 
-bool CsvReader::next(std::vector<std::string_view>& fields) {
+bool CsvReader::next_row(std::string_view& row) {
   while (read_line()) {
     if (!text_.empty() && text_.back() == '\r') text_.remove_suffix(1);
     if (text_.find_first_not_of(" \t") == std::string_view::npos) continue;
-    split(fields);
-    if (fields.size() != header_.size())
-      throw InputError(
-          file_, line_, "",
-          "has " + std::to_string(fields.size()) + " fields, the header has " + std::to_string(header_.size()));
+    row = text_;
     return true;
   }
   if (in_.bad()) throw InputError(file_, line_, "", "read error");
   return false;
+}
+
+void CsvReader::split_row(std::vector<std::string_view>& fields) {
+  split(fields);
+  if (fields.size() != header_.size())
+    throw InputError(
+        file_, line_, "",
+        "has " + std::to_string(fields.size()) + " fields, the header has " + std::to_string(header_.size()));
+}
+
+bool CsvReader::next(std::vector<std::string_view>& fields) {
+  std::string_view row;
+  if (!next_row(row)) return false;
+  split_row(fields);
+  return true;
 }
 
 }  // namespace confgate::runtime

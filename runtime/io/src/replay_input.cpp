@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <optional>
 #include <unordered_map>
@@ -19,6 +20,100 @@ struct Columns {
   std::size_t frame, cx, cy, area, aspect_ratio;
   std::optional<std::size_t> theta_hat, theta_gt, stream, stamp, score;
 };
+
+// What a column of the file feeds, in header order, for the in-place parse.
+enum class Field : std::uint8_t {
+  kSkip,
+  kFrame,
+  kCx,
+  kCy,
+  kArea,
+  kAspectRatio,
+  kThetaHat,
+  kThetaGt,
+  kStamp,
+  kScore,
+  kStream
+};
+
+std::vector<Field> field_plan(const Columns& c, std::size_t columns) {
+  std::vector<Field> plan(columns, Field::kSkip);
+  plan[c.frame] = Field::kFrame;
+  plan[c.cx] = Field::kCx;
+  plan[c.cy] = Field::kCy;
+  plan[c.area] = Field::kArea;
+  plan[c.aspect_ratio] = Field::kAspectRatio;
+  if (c.theta_hat) plan[*c.theta_hat] = Field::kThetaHat;
+  if (c.theta_gt) plan[*c.theta_gt] = Field::kThetaGt;
+  if (c.stamp) plan[*c.stamp] = Field::kStamp;
+  if (c.score) plan[*c.score] = Field::kScore;
+  if (c.stream) plan[*c.stream] = Field::kStream;
+  return plan;
+}
+
+// The common row, parsed where it lies with from_chars: no quotes, exactly
+// the header's field count, every number bare ("1.5", "nan", "-2e-3").
+// False for anything else (padding, '+', an empty optional field, an
+// error), which the checked path then parses or names: the two paths give
+// the same values wherever both apply.
+bool parse_in_place(std::string_view row, const std::vector<Field>& plan, sdk::Observation& obs, double& truth,
+                    std::string_view& stream) noexcept {
+  if (std::memchr(row.data(), '"', row.size())) return false;
+  const char* p = row.data();
+  const char* const end = p + row.size();
+  const std::size_t n = plan.size();
+  for (std::size_t col = 0; col < n; ++col) {
+    const Field f = plan[col];
+    if (f == Field::kSkip || f == Field::kStream) {
+      const void* comma = std::memchr(p, ',', static_cast<std::size_t>(end - p));
+      const char* q = comma ? static_cast<const char*>(comma) : end;
+      if (f == Field::kStream) stream = std::string_view(p, static_cast<std::size_t>(q - p));
+      p = q;
+    } else if (f == Field::kFrame) {
+      const auto [q, ec] = std::from_chars(p, end, obs.frame);
+      if (ec != std::errc()) return false;
+      p = q;
+    } else {
+      double v;
+      const auto [q, ec] = std::from_chars(p, end, v);
+      if (ec != std::errc()) return false;
+      p = q;
+      switch (f) {
+        case Field::kCx:
+          obs.cx = v;
+          break;
+        case Field::kCy:
+          obs.cy = v;
+          break;
+        case Field::kArea:
+          obs.area = v;
+          break;
+        case Field::kAspectRatio:
+          obs.aspect_ratio = v;
+          break;
+        case Field::kThetaHat:
+          obs.theta_hat = v;
+          break;
+        case Field::kThetaGt:
+          truth = v;
+          break;
+        case Field::kStamp:
+          obs.stamp = v;
+          break;
+        default:
+          obs.score = v;
+          break;
+      }
+    }
+    if (col + 1 < n) {
+      if (p == end || *p != ',') return false;
+      ++p;
+    } else if (p != end) {
+      return false;
+    }
+  }
+  return true;
+}
 
 }  // namespace
 
@@ -49,6 +144,7 @@ struct ReplayInputReader::State {
   std::vector<StreamOrder> order;  // per stream, strict mode only
   SampleLimits limits;
   std::vector<std::string_view> fields;
+  std::vector<Field> plan;
   std::string stream_name;
   std::uint32_t last_stream = 0;  // index of stream_name, the previous row's stream
   bool has_last_stream = false;
@@ -78,6 +174,7 @@ ReplayInputReader::ReplayInputReader(const std::filesystem::path& file, const Re
   st.has_stamp = st.c.stamp.has_value();
   st.limits = options.limits;
   st.limits.ground_truth_required = st.has_ground_truth;
+  st.plan = field_plan(st.c, reader.header().size());
 }
 
 ReplayInputReader::~ReplayInputReader() = default;
@@ -98,41 +195,48 @@ bool ReplayInputReader::next(ReplayInput& input, std::size_t max_rows) {
   input.line_of_row.clear();
   input.no_detection.clear();
   auto& fields = st.fields;
-  while (input.rows.size() < max_rows && st.reader.next(fields)) {
+  std::string_view row;
+  while (input.rows.size() < max_rows && st.reader.next_row(row)) {
     const std::size_t line = st.reader.line();
-    const auto column_name = [&](std::size_t i) { return st.reader.header()[i]; };
-    // "nan"/"inf" parse; whether such a value is acceptable is the validator's call.
-    const auto number = [&](std::size_t i) {
-      const auto value = parse_double(fields[i]);
-      if (!value) throw InputError(file, line, column_name(i), quote_field(fields[i]) + " is not a number");
-      return *value;
-    };
-    const auto optional_number = [&](const std::optional<std::size_t>& i) {
-      if (!i) return kNaN;
-      if (fields[*i].find_first_not_of(" \t") == std::string_view::npos) return kNaN;
-      return number(*i);
-    };
-
     sdk::Observation obs;
-    {
-      std::string_view text = fields[c.frame];
-      while (!text.empty() && (text.front() == ' ' || text.front() == '\t')) text.remove_prefix(1);
-      while (!text.empty() && (text.back() == ' ' || text.back() == '\t')) text.remove_suffix(1);
-      const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), obs.frame);
-      if (ec != std::errc() || ptr != text.data() + text.size() || text.empty())
-        throw InputError(file, line, "frame", quote_field(fields[c.frame]) + " is not an integer frame index");
+    obs.theta_hat = obs.stamp = obs.score = kNaN;
+    double truth = kNaN;
+    std::string_view name;
+    if (!parse_in_place(row, st.plan, obs, truth, name)) {
+      st.reader.split_row(fields);
+      const auto column_name = [&](std::size_t i) { return st.reader.header()[i]; };
+      // "nan"/"inf" parse; whether such a value is acceptable is the validator's call.
+      const auto number = [&](std::size_t i) {
+        const auto value = parse_double(fields[i]);
+        if (!value) throw InputError(file, line, column_name(i), quote_field(fields[i]) + " is not a number");
+        return *value;
+      };
+      const auto optional_number = [&](const std::optional<std::size_t>& i) {
+        if (!i) return kNaN;
+        if (fields[*i].find_first_not_of(" \t") == std::string_view::npos) return kNaN;
+        return number(*i);
+      };
+      obs = sdk::Observation{};
+      {
+        std::string_view text = fields[c.frame];
+        while (!text.empty() && (text.front() == ' ' || text.front() == '\t')) text.remove_prefix(1);
+        while (!text.empty() && (text.back() == ' ' || text.back() == '\t')) text.remove_suffix(1);
+        const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), obs.frame);
+        if (ec != std::errc() || ptr != text.data() + text.size() || text.empty())
+          throw InputError(file, line, "frame", quote_field(fields[c.frame]) + " is not an integer frame index");
+      }
+      obs.cx = number(c.cx);
+      obs.cy = number(c.cy);
+      obs.area = number(c.area);
+      obs.aspect_ratio = number(c.aspect_ratio);
+      obs.theta_hat = c.theta_hat ? number(*c.theta_hat) : kNaN;
+      obs.stamp = optional_number(c.stamp);
+      obs.score = optional_number(c.score);
+      truth = c.theta_gt ? number(*c.theta_gt) : kNaN;
+      name = c.stream ? fields[*c.stream] : std::string_view();
     }
-    obs.cx = number(c.cx);
-    obs.cy = number(c.cy);
-    obs.area = number(c.area);
-    obs.aspect_ratio = number(c.aspect_ratio);
-    obs.theta_hat = c.theta_hat ? number(*c.theta_hat) : kNaN;
-    obs.stamp = optional_number(c.stamp);
-    obs.score = optional_number(c.score);
-    const double truth = c.theta_gt ? number(*c.theta_gt) : kNaN;
 
     // Rows come in runs of one stream: the previous row's stream needs no lookup.
-    const std::string_view name = c.stream ? fields[*c.stream] : std::string_view();
     if (!st.has_last_stream || name != st.stream_name) {
       st.stream_name.assign(name);
       auto it = st.stream_index.find(st.stream_name);

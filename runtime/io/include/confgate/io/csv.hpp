@@ -39,6 +39,11 @@ class CsvReader {
   /// call). Returns false at end of file; throws InputError on a row whose
   /// field count differs from the header's.
   bool next(std::vector<std::string_view>& fields);
+  /// Reads the next non-empty row without splitting it (valid until the next
+  /// call), for callers that parse fields in place; split_row() then gives
+  /// next()'s fields and errors for the same row.
+  bool next_row(std::string_view& row);
+  void split_row(std::vector<std::string_view>& fields);
   /// 1-based line number of the row last returned.
   std::size_t line() const noexcept { return line_; }
 
