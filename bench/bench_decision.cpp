@@ -176,7 +176,7 @@ class RatioReporter : public benchmark::ConsoleReporter {
     ConsoleReporter::Finalize();
     const auto base = seconds_per_iteration_.find("BM_FusedHandWrittenLoop");
     if (base == seconds_per_iteration_.end()) return;
-    std::printf("\nratio to BM_FusedHandWrittenLoop (time per frame; target <= 1.5 through plugins):\n");
+    std::printf("\nratio to BM_FusedHandWrittenLoop (time per frame; targets: step_batch <= 1.1, per frame <= 1.3):\n");
     for (const auto& [name, t] : seconds_per_iteration_) std::printf("  %-34s %.2fx\n", name.c_str(), t / base->second);
   }
 
