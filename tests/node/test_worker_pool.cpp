@@ -140,6 +140,38 @@ TEST(WorkerPool, AStuckWorkerIsReplacedSoOtherLanesGoOnAndRetiresWhenItReturns) 
   EXPECT_TRUE(pool.stop(1s));
 }
 
+TEST(WorkerPool, EveryHangGetsASpareHoweverManyCameBefore) {
+  // One worker, two lanes: at most one spare at a time. Retired workers that
+  // ended give their slot back, so the fifth hang is covered as the first was.
+  std::atomic<int> lane1{0};
+  std::mutex m;
+  std::condition_variable cv;
+  int released = 0;
+  WorkerPool<Job> pool(2, 8, 1, [&](std::size_t lane, const Job& j) {
+    if (lane == 1) {
+      ++lane1;
+      return;
+    }
+    std::unique_lock lock(m);
+    cv.wait(lock, [&] { return released > j.value; });
+  });
+  for (int hang = 0; hang < 5; ++hang) {
+    SCOPED_TRACE(hang);
+    ASSERT_TRUE(pool.push(0, Job{hang}));
+    std::this_thread::sleep_for(20ms);
+    EXPECT_EQ(pool.replace_stuck(5ms), 1u);
+    ASSERT_TRUE(pool.push(1, Job{}));
+    EXPECT_TRUE(eventually([&] { return lane1.load() == hang + 1; }));  // the spare serves lane 1
+    {
+      std::lock_guard lock(m);
+      ++released;
+    }
+    cv.notify_all();
+    EXPECT_TRUE(eventually([&] { return pool.threads() == 1; }));
+  }
+  EXPECT_TRUE(pool.stop(1s));
+}
+
 TEST(WorkerPool, StopRunsWhatIsQueuedAndReportsAWorkerThatNeverReturns) {
   auto hang = std::make_shared<Latch>();
   std::atomic<int> ran{0};
@@ -149,6 +181,7 @@ TEST(WorkerPool, StopRunsWhatIsQueuedAndReportsAWorkerThatNeverReturns) {
   });
   ASSERT_TRUE(pool->push(0, Job{}));
   hang->wait_entered();
+  ASSERT_TRUE(pool->push(0, Job{1}));  // queued behind the hung job
   for (int i = 0; i < 8; ++i) ASSERT_TRUE(pool->push(1, Job{i}));
   EXPECT_FALSE(pool->stop(20ms));
   EXPECT_EQ(ran.load(), 8);            // lane 1's queue ran before the pool ended
@@ -156,6 +189,7 @@ TEST(WorkerPool, StopRunsWhatIsQueuedAndReportsAWorkerThatNeverReturns) {
   hang->open();                        // the detached worker returns into the pool, still alive
   EXPECT_TRUE(eventually([&] { return ran.load() == 9; }));
   std::this_thread::sleep_for(50ms);  // let it leave run() before the pool goes
+  EXPECT_EQ(ran.load(), 9);           // ...without running lane 0's queued job for an owner that gave up
   delete pool;
 }
 

@@ -77,6 +77,7 @@ class WorkerPool {
     const std::int64_t now = now_ns();
     std::size_t started = 0;
     std::lock_guard lock(mutex_);
+    reap_exited();  // retired workers whose job returned: their slots take new spares
     for (std::size_t i = 0; i < workers_.size(); ++i) {
       Worker& w = *workers_[i];
       const std::int64_t busy = w.busy_since_ns.load();
@@ -177,6 +178,18 @@ class WorkerPool {
       throw;
     }
   }
+  // Caller holds mutex_. An exited worker set `exited` under it and touches
+  // nothing after releasing it, so joining here cannot wait on the lock.
+  void reap_exited() noexcept {
+    for (auto it = workers_.begin(); it != workers_.end();) {
+      if ((*it)->exited) {
+        (*it)->thread.join();
+        it = workers_.erase(it);
+      } else {
+        ++it;
+      }
+    }
+  }
   // Caller holds mutex_; a lane is in the list at most once, so it never overflows.
   void push_ready(std::size_t lane) noexcept {
     ready_[(ready_head_ + ready_count_) % ready_.size()] = lane;
@@ -200,6 +213,7 @@ class WorkerPool {
       handler_(lane, job);
       lock.lock();
       w.busy_since_ns = 0;
+      if (stopped_) break;  // stop() gave up on this worker: run nothing more for an owner that is gone
       if (l.count > 0) {
         push_ready(lane);  // to the back: the other lanes' turn first
         ready_cv_.notify_one();
