@@ -80,8 +80,9 @@ class Security(unittest.TestCase):
     def tearDown(self):
         self.run_tmp.cleanup()
 
-    def secure_trio(self, domain):
-        return [self.start("gate", domain, 7, GATE, self.ks), self.start("ugv1", domain, 8.5, CONSUMER, self.ks)]
+    def secure_trio(self, domain, gate_s=7):
+        return [self.start("gate", domain, gate_s, GATE, self.ks),
+                self.start("ugv1", domain, gate_s + 1.5, CONSUMER, self.ks)]
 
     def test_keystore_documents_verify(self):
         ca = os.path.join(self.ks, "public", "ca.cert.pem")
@@ -115,12 +116,15 @@ class Security(unittest.TestCase):
 
     def test_outsiders_cannot_read_detections(self):
         d = BASE_DOMAIN
-        procs = self.secure_trio(d)
-        procs += [self.start("plain-listener", d, 7, GATE), self.start("gate-other-ca", d, 7, GATE, self.fake, "gate")]
+        # The gate outlives the camera's wait for it (up to 5 s) plus its 3 s
+        # of frames: a slow handshake on a loaded machine (once over 5 s in
+        # CI) still leaves frames to count.
+        procs = self.secure_trio(d, gate_s=11)
+        procs += [self.start("plain-listener", d, 11, GATE), self.start("gate-other-ca", d, 11, GATE, self.fake, "gate")]
         time.sleep(1.5)
         procs.append(self.start("uav1-camera", d, 3, CAMERA, self.ks))
         self.finish(procs)
-        self.assertGreater(self.report("gate")["gate"][0]["received"], 60)
+        self.assertGreater(self.report("gate")["gate"][0]["received"], 60, self.report("uav1-camera")["camera"])
         self.assertEqual(self.report("plain-listener")["gate"][0]["received"], 0)
         self.assertEqual(self.report("gate-other-ca")["gate"][0]["received"], 0)
         self.assertEqual(self.report("ugv1")["consumer"]["lost"], 0)
