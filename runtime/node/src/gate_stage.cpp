@@ -202,6 +202,11 @@ Gate::Gate(const GateStage& s, runtime::PluginLoader& loader, dds::Participant& 
   }
 }
 
+std::chrono::nanoseconds Gate::plugin_budget() const {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+      std::chrono::duration<double, std::milli>(stage_.plugin_budget_ms));
+}
+
 // A frame in progress gets its budget to finish; past that it counts as hung.
 bool Gate::finishes_within_budget(Stream& s) const {
   const auto deadline = Clock::now() + std::chrono::duration<double, std::milli>(stage_.plugin_budget_ms);
@@ -227,8 +232,7 @@ Gate::~Gate() {
   if (!pool_) return;
   // The pool runs what is queued; a worker stuck in a plugin is left to the
   // end of the process, with its stream and the pool (leaked on purpose).
-  const auto budget = std::chrono::duration<double, std::milli>(stage_.plugin_budget_ms);
-  if (pool_->stop(std::chrono::duration_cast<std::chrono::nanoseconds>(budget))) return;
+  if (pool_->stop(plugin_budget())) return;
   for (auto& s : streams_)
     if (s->busy_since_ns.load() != 0) {
       s->abandoned = true;
@@ -311,9 +315,7 @@ void Gate::watchdog_hold(Stream& s) noexcept {
 
 void Gate::watch() {
   // A worker stuck in one stream's plugin gets a spare, so the others go on.
-  if (pool_)
-    pool_->replace_stuck(std::chrono::duration_cast<std::chrono::nanoseconds>(
-        std::chrono::duration<double, std::milli>(stage_.plugin_budget_ms)));
+  if (pool_) pool_->replace_stuck(plugin_budget());
   for (auto& sp : streams_) {
     Stream& s = *sp;
     const std::int64_t busy = s.busy_since_ns;

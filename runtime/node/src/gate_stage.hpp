@@ -27,6 +27,7 @@
 
 #include <array>
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <memory>
 #include <mutex>
@@ -100,6 +101,7 @@ class Gate {
   void check_input_writers(Stream& s);
   void check_xcdr2_writers(Stream& s);
   bool finishes_within_budget(Stream& s) const;
+  std::chrono::nanoseconds plugin_budget() const;  // node.gate.plugin_budget_ms
 
   GateStage stage_;
   dds::Participant& participant_;
