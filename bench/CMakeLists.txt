@@ -8,3 +8,11 @@ add_dependencies(confgate_bench_decision confgate_area_proxy confgate_stability_
 add_executable(confgate_bench_sim bench_sim.cpp)
 target_link_libraries(confgate_bench_sim PRIVATE confgate_vision benchmark::benchmark)
 confgate_set_warnings(confgate_bench_sim)
+
+if(CONFGATE_BUILD_TESTS)
+  # Smoke: the three loops agree bit for bit and the ratios print (not a timed test).
+  add_test(NAME bench.decision
+    COMMAND confgate_bench_decision --benchmark_repetitions=2 --benchmark_min_time=0.01)
+  set_tests_properties(bench.decision PROPERTIES TIMEOUT 120
+    PASS_REGULAR_EXPRESSION "BM_DecisionEngineFrameByFrame +[0-9.]+x.*BM_DecisionEngineThroughPlugins +[0-9.]+x")
+endif()

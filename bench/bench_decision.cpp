@@ -8,6 +8,7 @@
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -162,34 +163,60 @@ void BM_FusedHandWrittenLoop(benchmark::State& state) {
 BENCHMARK(BM_FusedHandWrittenLoop)->Unit(benchmark::kMillisecond);
 
 // Console output plus, at the end, each benchmark's time relative to the
-// fused loop measured in the same process.
+// fused loop measured in the same process: the ratio of the medians over
+// the repetitions (run interleaved in random order, so that a slow spell of
+// this machine lands on all of them alike), and the range of the ratios of
+// the k-th repetitions.
 class RatioReporter : public benchmark::ConsoleReporter {
  public:
   RatioReporter() : ConsoleReporter(isatty(STDOUT_FILENO) ? OO_Defaults : OO_Tabular) {}
   void ReportRuns(const std::vector<Run>& runs) override {
     for (const auto& run : runs)
       if (run.run_type == Run::RT_Iteration && run.iterations > 0)
-        seconds_per_iteration_[run.run_name.function_name] = run.GetAdjustedRealTime();
+        seconds_per_iteration_[run.run_name.function_name].push_back(run.GetAdjustedRealTime());
     ConsoleReporter::ReportRuns(runs);
   }
   void Finalize() override {
     ConsoleReporter::Finalize();
     const auto base = seconds_per_iteration_.find("BM_FusedHandWrittenLoop");
     if (base == seconds_per_iteration_.end()) return;
-    std::printf("\nratio to BM_FusedHandWrittenLoop (time per frame; targets: step_batch <= 1.1, per frame <= 1.3):\n");
-    for (const auto& [name, t] : seconds_per_iteration_) std::printf("  %-34s %.2fx\n", name.c_str(), t / base->second);
+    std::printf(
+        "\nratio to BM_FusedHandWrittenLoop (time per frame, median of %zu interleaved repetitions [range]; "
+        "targets: step_batch <= 1.1, per frame <= 1.3):\n",
+        base->second.size());
+    for (const auto& [name, times] : seconds_per_iteration_) {
+      std::vector<double> ratios;
+      for (std::size_t k = 0; k < std::min(times.size(), base->second.size()); ++k)
+        ratios.push_back(times[k] / base->second[k]);
+      std::sort(ratios.begin(), ratios.end());
+      std::printf("  %-34s %.2fx  [%.2f-%.2f]\n", name.c_str(), median(times) / median(base->second), ratios.front(),
+                  ratios.back());
+    }
   }
 
  private:
-  std::map<std::string, double> seconds_per_iteration_;
+  static double median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    const std::size_t n = v.size();
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+  }
+  std::map<std::string, std::vector<double>> seconds_per_iteration_;
 };
 
 }  // namespace
 
 int main(int argc, char** argv) {
   check_equivalence();
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  // Interleaved repetitions unless the command line says otherwise.
+  std::vector<char*> args(argv, argv + argc);
+  bool repetitions_given = false;
+  for (int i = 1; i < argc; ++i) repetitions_given |= std::string(argv[i]).starts_with("--benchmark_repetitions");
+  std::string repetitions = "--benchmark_repetitions=9", interleave = "--benchmark_enable_random_interleaving=true",
+              min_time = "--benchmark_min_time=0.2";
+  if (!repetitions_given) args.insert(args.begin() + 1, {repetitions.data(), interleave.data(), min_time.data()});
+  int count = static_cast<int>(args.size());
+  benchmark::Initialize(&count, args.data());
+  if (benchmark::ReportUnrecognizedArguments(count, args.data())) return 1;
   RatioReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
   benchmark::Shutdown();

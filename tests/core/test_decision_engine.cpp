@@ -331,6 +331,46 @@ TEST(DecisionEngineIsolation, PolicyThatThrowsOrReturnsNaNFreezes) {
   }
 }
 
+TEST(DecisionEngineIsolation, BatchPathIsolatesPolicyFaultsLikeStep) {
+  // Policy faults on some hold frames, for both scopes (step_batch has its
+  // own loop for kHoldFramesOnly): every field of every decision agrees.
+  for (const char* mode : {"throw", "nan"})
+    for (const char* hold_frames_only : {"0", "1"}) {
+      GateConfig c;
+      c.proxies = {plugin("area", kAreaProxyClass, {}),
+                   plugin("stability", kStabilityProxyClass, {{"window", {"3", ""}}})};
+      c.hold_policy =
+          plugin("hold_policy", "fixture/MisbehavingPolicy",
+                 {{"mode", {mode, ""}}, {"every", {"3", ""}}, {"hold_frames_only", {hold_frames_only, ""}}});
+      auto a = build_engine(loader_with_misbehaving(), c);
+      auto b = build_engine(loader_with_misbehaving(), c);
+      std::vector<confgate::sdk::Observation> in(700);
+      for (std::size_t i = 0; i < in.size(); ++i) {
+        in[i].area = (i * 7) % 11 < 3 ? 0.001 : 0.05;  // irregular small-box holds
+        in[i].theta_hat = 30.0 + static_cast<double>((i * 5) % 9) * 0.05;
+        in[i].stamp = 0.1 * static_cast<double>(i);
+      }
+      std::vector<Decision> out(in.size());
+      b.step_batch(in, out);
+      std::size_t policy_faults = 0;
+      for (std::size_t i = 0; i < in.size(); ++i) {
+        const Decision d = a.step(in[i]);
+        SCOPED_TRACE(std::string(mode) + " hold_frames_only=" + hold_frames_only + " frame " + std::to_string(i));
+        ASSERT_EQ(out[i].action, d.action);
+        ASSERT_EQ(out[i].reason, d.reason);
+        ASSERT_EQ(out[i].fault, d.fault);
+        ASSERT_EQ(out[i].hold_count, d.hold_count);
+        ASSERT_EQ(out[i].has_command, d.has_command);
+        ASSERT_EQ(out[i].failed_mask, d.failed_mask);
+        ASSERT_EQ(out[i].command, d.command);
+        policy_faults += d.fault != PluginFault::kNone;
+      }
+      EXPECT_GT(policy_faults, 50u);  // every third policy call on about 280 held frames
+      EXPECT_EQ(a.faults().total(), b.faults().total());
+      EXPECT_EQ(a.faults().total(), policy_faults);
+    }
+}
+
 }  // namespace isolation
 
 namespace {
