@@ -1,8 +1,9 @@
 // Generates a replay CSV of N rows, then, interleaved and repeated: a plain
 // streaming reader that parses every field with from_chars (the parse limit:
 // what reading the file costs at the least), `confgate replay` with metrics
-// only, and with --out. Prints medians, the ratios to the parse limit, and
-// each replay's max RSS (the child's, from wait4).
+// only, and with --out. Prints medians, the ratios to the parse limit (also
+// without the process's start, measured as a replay of one row), and each
+// replay's max RSS (the child's, from wait4).
 #include "replay_bench.hpp"
 
 #include <sys/resource.h>
@@ -161,18 +162,24 @@ void run(const ReplayBenchOptions& o) {
   const fs::path dir = o.dir.empty() ? fs::temp_directory_path() / ("confgate-bench-replay-" + std::to_string(getpid()))
                                      : fs::path(o.dir);
   fs::create_directories(dir);
-  const fs::path input = dir / "input.csv", decisions = dir / "decisions.csv";
+  const fs::path input = dir / "input.csv", decisions = dir / "decisions.csv", one_row = dir / "one_row.csv";
   const auto generated = std::chrono::steady_clock::now();
   generate(input, o.rows);
+  generate(one_row, 1);
   std::printf("confgate-bench replay: %lld rows, %.1f MB (generated in %.1f s), %d interleaved repeats\n", o.rows,
               static_cast<double>(fs::file_size(input)) / 1e6, seconds_since(generated), o.repeats);
-  std::vector<double> parse, metrics, out;
+  std::vector<double> parse, metrics, out, start;
   double metrics_rss = 0, out_rss = 0, checksum = 0;
   const std::vector<std::string> replay{confgate.string(), "replay", input.string(), "--gate", "full",
                                         "--policy",        "blend",  "--quiet"};
   std::vector<std::string> replay_out = replay;
   replay_out.insert(replay_out.end(), {"--out", decisions.string()});
+  // The process's start (loading its 40-odd shared libraries) and end, which
+  // the in-process parse limit does not pay: the same replay of one row.
+  std::vector<std::string> replay_one_row = replay;
+  replay_one_row[2] = one_row.string();
   for (int i = 0; i < o.repeats; ++i) {
+    start.push_back(run_child(replay_one_row).seconds);
     parse.push_back(parse_limit(input, checksum));
     const ChildRun m = run_child(replay);
     metrics.push_back(m.seconds);
@@ -180,20 +187,25 @@ void run(const ReplayBenchOptions& o) {
     const ChildRun w = run_child(replay_out);
     out.push_back(w.seconds);
     out_rss = std::max(out_rss, w.max_rss_mb);
-    std::fprintf(stderr, "  repeat %d: parse %.3f s, replay %.3f s, replay --out %.3f s\n", i + 1, parse.back(),
-                 metrics.back(), out.back());
+    std::fprintf(stderr, "  repeat %d: process start %.3f s, parse %.3f s, replay %.3f s, replay --out %.3f s\n", i + 1,
+                 start.back(), parse.back(), metrics.back(), out.back());
   }
-  const double p = median(parse), m = median(metrics), w = median(out);
+  const double p = median(parse), m = median(metrics), w = median(out), s = median(start);
   std::printf("  %-44s %8.3f s  %6.2f Mrows/s\n", "parse limit (streaming from_chars, in process)", p,
               static_cast<double>(o.rows) / p / 1e6);
-  std::printf("  %-44s %8.3f s  %5.2fx the parse limit (target <= 1.5x)  max RSS %.1f MB\n",
-              "confgate replay, metrics only", m, m / p, metrics_rss);
-  std::printf("  %-44s %8.3f s  %5.2fx the parse limit (target <= 3x)    max RSS %.1f MB\n",
-              "confgate replay --out decisions.csv", w, w / p, out_rss);
+  std::printf("  %-44s %8.3f s  (a replay of one row)\n", "process start and end", s);
   std::printf(
-      "rows=%lld parse_s=%.3f replay_s=%.3f replay_out_s=%.3f ratio_metrics=%.2f ratio_out=%.2f rss_mb=%.1f "
-      "rss_out_mb=%.1f checksum=%g\n",
-      o.rows, p, m, w, m / p, w / p, metrics_rss, out_rss, checksum);
+      "  %-44s %8.3f s  %5.2fx the parse limit, %5.2fx without the process start (target <= 1.5x)  "
+      "max RSS %.1f MB\n",
+      "confgate replay, metrics only", m, m / p, (m - s) / p, metrics_rss);
+  std::printf(
+      "  %-44s %8.3f s  %5.2fx the parse limit, %5.2fx without the process start (target <= 3x)    "
+      "max RSS %.1f MB\n",
+      "confgate replay --out decisions.csv", w, w / p, (w - s) / p, out_rss);
+  std::printf(
+      "rows=%lld parse_s=%.3f start_s=%.3f replay_s=%.3f replay_out_s=%.3f ratio_metrics=%.2f ratio_out=%.2f "
+      "ratio_metrics_no_start=%.2f ratio_out_no_start=%.2f rss_mb=%.1f rss_out_mb=%.1f checksum=%g\n",
+      o.rows, p, s, m, w, m / p, w / p, (m - s) / p, (w - s) / p, metrics_rss, out_rss, checksum);
   if (!o.keep) fs::remove_all(dir);
 }
 

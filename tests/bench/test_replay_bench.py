@@ -24,11 +24,14 @@ class ReplayBench(unittest.TestCase):
     def test_prints_ratios_and_rss_against_the_parse_limit(self):
         with tempfile.TemporaryDirectory() as d:
             values, text = bench(20000, d)
-            for key in ("rows", "parse_s", "replay_s", "replay_out_s", "ratio_metrics", "ratio_out", "rss_mb",
-                        "rss_out_mb"):
+            for key in ("rows", "parse_s", "start_s", "replay_s", "replay_out_s", "ratio_metrics", "ratio_out",
+                        "ratio_metrics_no_start", "ratio_out_no_start", "rss_mb", "rss_out_mb"):
                 self.assertIn(key, values)
             self.assertEqual(values["rows"], "20000")
             self.assertGreater(float(values["ratio_metrics"]), 0)
+            self.assertGreater(float(values["start_s"]), 0)
+            # The process start is a part of the whole replay's time.
+            self.assertLess(float(values["ratio_metrics_no_start"]), float(values["ratio_metrics"]))
             self.assertRegex(text, r"metrics only .* the parse limit")
             with open(f"{d}/decisions.csv") as f:
                 self.assertEqual(sum(1 for _ in f), 20001)  # every row decided, plus the header

@@ -2,9 +2,11 @@
 
 #include <nlohmann/json.hpp>
 
+#include <bit>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <sstream>
 #include <utility>
 
@@ -112,9 +114,6 @@ void append_double(std::string& line, double v) {
   const auto [ptr, ec] = std::to_chars(b, b + sizeof b, v);
   if (ec == std::errc()) line.append(b, ptr);
 }
-void append_number_or_empty(std::string& line, double v) {
-  if (!std::isnan(v)) append_double(line, v);
-}
 template <typename Int>
 void append_integer(std::string& line, Int v) {
   char b[24];
@@ -122,6 +121,48 @@ void append_integer(std::string& line, Int v) {
   if (ec == std::errc()) line.append(b, ptr);
 }
 constexpr std::size_t kFlushBytes = std::size_t{1} << 16;
+
+// The numbers of one row as formatted so far: a value with the same bits as
+// one already in the row is copied, not formatted again. Formatting doubles
+// is most of the writer's time, and rows repeat values: u = theta_hat on
+// EXECUTE, and the proxies' columns repeat area and sigma.
+class RowNumbers {
+ public:
+  explicit RowNumbers(std::string& line) : line_(line) {}
+  // append_number_or_empty(), reusing; NaN is written (as nothing) and never remembered.
+  void append_number_or_empty(double v) {
+    if (!std::isnan(v)) append(v);
+  }
+  void append(double v) {
+    if (std::isnan(v)) {
+      append_double(line_, v);
+      return;
+    }
+    const auto bits = std::bit_cast<std::uint64_t>(v);
+    for (std::size_t k = 0; k < count_; ++k)
+      if (bits_[k] == bits) {
+        char text[32];
+        std::memcpy(text, line_.data() + at_[k], length_[k]);
+        line_.append(text, length_[k]);
+        return;
+      }
+    const std::size_t at = line_.size();
+    append_double(line_, v);
+    if (count_ < kRemembered && line_.size() - at <= 32) {
+      bits_[count_] = bits;
+      at_[count_] = at;
+      length_[count_] = line_.size() - at;
+      ++count_;
+    }
+  }
+
+ private:
+  static constexpr std::size_t kRemembered = 6;
+  std::string& line_;
+  std::uint64_t bits_[kRemembered];
+  std::size_t at_[kRemembered], length_[kRemembered];
+  std::size_t count_ = 0;
+};
 }  // namespace
 
 DecisionsWriter::DecisionsWriter(const std::filesystem::path& file, const std::vector<std::string>& proxy_ids,
@@ -148,21 +189,22 @@ void DecisionsWriter::write(const ReplayInput& input, const ReplayRows& rows) {
     const auto& obs = input.rows[r];
     const Decision& d = rows.decisions[r];
     const double* values = rows.proxy_values.data() + r * proxies;
+    RowNumbers numbers(line);
     append_integer(line, obs.frame);
     line += ',';
-    append_number_or_empty(line, obs.theta_hat);
+    numbers.append_number_or_empty(obs.theta_hat);
     line += ',';
-    append_number_or_empty(line, input.theta_gt[r]);
+    numbers.append_number_or_empty(input.theta_gt[r]);
     line += ',';
-    append_double(line, obs.area);
+    numbers.append(obs.area);
     line += ',';
-    if (sigma_index_ < proxies) append_number_or_empty(line, values[sigma_index_]);
+    if (sigma_index_ < proxies) numbers.append_number_or_empty(values[sigma_index_]);
     line += ',';
     line += action_name(d.action);
     line += ',';
     append_integer(line, d.hold_count);
     line += ',';
-    if (d.has_command) append_double(line, d.command);
+    if (d.has_command) numbers.append(d.command);
     line += ',';
     append_csv_field(line, input.streams[input.stream_of_row[r]]);
     line += ',';
@@ -181,7 +223,7 @@ void DecisionsWriter::write(const ReplayInput& input, const ReplayRows& rows) {
     if (rejection != SampleRejection::kNone) line += sample_rejection_key(rejection);
     for (std::size_t i = 0; i < proxies; ++i) {
       line += ',';
-      append_number_or_empty(line, values[i]);
+      numbers.append_number_or_empty(values[i]);
     }
     line += '\n';
     if (line.size() >= kFlushBytes) {
