@@ -61,6 +61,7 @@ gtest_discover_tests(confgate_unit_tests DISCOVERY_TIMEOUT 30)
 # The DDS layer: keystore documents, security properties, the impaired link.
 add_executable(confgate_dds_tests
   dds/test_diagnostics.cpp
+  dds/test_endpoints.cpp
   dds/test_ros_graph.cpp
   dds/test_impaired_transport.cpp
   dds/test_keystore.cpp

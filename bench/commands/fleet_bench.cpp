@@ -60,6 +60,7 @@ void sleep_until_wall(double t) {
 struct LoadOptions {
   int domain = 0;
   std::string transport = "udp";
+  bool offer_deadlines = true;
   int pairs = 0, index = 0, count = 1;  // this generator: pairs index, index + count, ...
   double rate = 30.0, seconds = 10.0;
   std::string dir;  // ready_<index>, go, load_<index>.json, rtt_<index>.bin
@@ -92,7 +93,9 @@ std::int64_t steady_ns() {
 }
 
 void run_load(const LoadOptions& o) {
-  dds::Participant p("fleet-load-" + std::to_string(o.index), loopback(o.domain, o.transport));
+  dds::DdsSettings settings = loopback(o.domain, o.transport);
+  settings.offer_deadlines = o.offer_deadlines;
+  dds::Participant p("fleet-load-" + std::to_string(o.index), settings);
   std::vector<std::unique_ptr<LoadPair>> pairs;
   const auto expected = static_cast<std::size_t>(o.rate * o.seconds) + 16;
   // Command readers on a port per 32 pairs, as a gate's inputs (Participant::reserve_receive_port).
@@ -197,12 +200,14 @@ struct FleetOptions {
   double rate = 30.0;
   double seconds = 10.0;
   std::string transport = "udp";
+  bool offer_deadlines = true;  // node.offer_deadlines of the gates, and the generators' writers alike
   std::string out = "bench-output";
 };
 
 void write_gate_config(const fs::path& file, const FleetOptions& o, int domain, int shard) {
   std::ofstream f(file);
   f << "node:\n  name: fleet-gate-" << shard << "\n  domain: " << domain << "\n  transport: " << o.transport
+    << "\n  offer_deadlines: " << (o.offer_deadlines ? "true" : "false")
     << "\n  interfaces: [127.0.0.1]\n  duration_s: 0\n  report: fleet_gate_" << shard
     << ".json\n  gate:\n    namespaces: [";
   for (int i = 0; i < o.pairs; ++i) f << (i ? ", " : "") << pair_name(i);
@@ -238,9 +243,9 @@ void run_fleet(const FleetOptions& o) {
   const int domain = static_cast<int>(getpid() % 100) + 20;
   std::printf(
       "confgate-bench fleet: %d UAV-UGV pairs at %.0f Hz for %.0f s through %d gate process%s, load from %d "
-      "process%s, transport %s\n",
+      "process%s, transport %s, %s\n",
       o.pairs, o.rate, o.seconds, o.gates, o.gates > 1 ? "es" : "", loaders, loaders > 1 ? "es" : "",
-      o.transport.c_str());
+      o.transport.c_str(), o.offer_deadlines ? "writers offer deadlines" : "no deadlines offered");
   std::fflush(stdout);
   std::vector<pid_t> gates, loads;
   for (int g = 0; g < o.gates; ++g) {
@@ -250,11 +255,27 @@ void run_fleet(const FleetOptions& o) {
                           dir / ("fleet_gate_" + std::to_string(g) + ".log")));
   }
   for (int l = 0; l < loaders; ++l)
-    loads.push_back(
-        spawn({self_binary(), "fleet-load", "--domain", std::to_string(domain), "--transport", o.transport, "--pairs",
-               std::to_string(o.pairs), "--index", std::to_string(l), "--count", std::to_string(loaders), "--rate",
-               std::to_string(o.rate), "--seconds", std::to_string(o.seconds), "--dir", dir.string()},
-              dir / ("fleet_load_" + std::to_string(l) + ".log")));
+    loads.push_back(spawn({self_binary(),
+                           "fleet-load",
+                           "--domain",
+                           std::to_string(domain),
+                           "--transport",
+                           o.transport,
+                           "--offer-deadlines",
+                           o.offer_deadlines ? "true" : "false",
+                           "--pairs",
+                           std::to_string(o.pairs),
+                           "--index",
+                           std::to_string(l),
+                           "--count",
+                           std::to_string(loaders),
+                           "--rate",
+                           std::to_string(o.rate),
+                           "--seconds",
+                           std::to_string(o.seconds),
+                           "--dir",
+                           dir.string()},
+                          dir / ("fleet_load_" + std::to_string(l) + ".log")));
   std::vector<pid_t> everyone = gates;
   everyone.insert(everyone.end(), loads.begin(), loads.end());
   const auto discovery_start = Clock::now();
@@ -370,6 +391,10 @@ void add_fleet_bench_commands(CLI::App& app) {
   fleet->add_option("--transport", fo->transport, "udp or default (UDP + shared memory)")
       ->check(CLI::IsMember({"default", "udp"}))
       ->capture_default_str();
+  fleet
+      ->add_option("--offer-deadlines", fo->offer_deadlines,
+                   "writers offer a deadline (node.offer_deadlines; false: cheaper, see the README)")
+      ->capture_default_str();
   fleet->add_option("--out", fo->out, "output directory")->capture_default_str();
   fleet->callback([fo] { run_fleet(*fo); });
 
@@ -378,6 +403,7 @@ void add_fleet_bench_commands(CLI::App& app) {
   load->group("");
   load->add_option("--domain", lo->domain)->required();
   load->add_option("--transport", lo->transport);
+  load->add_option("--offer-deadlines", lo->offer_deadlines);
   load->add_option("--pairs", lo->pairs)->required();
   load->add_option("--index", lo->index);
   load->add_option("--count", lo->count);

@@ -51,8 +51,10 @@ class Bench(unittest.TestCase):
         self.assertIn("| gate processes (shards) / namespaces gated | 1 / 70 |", out)
 
     def test_fleet_sharded_over_two_gates(self):
+        # Without offered deadlines (node.offer_deadlines: false), gates and generators alike.
         out, (pairs, gates, sent, handled, lost, *_rest) = self.run_fleet(
-            "--pairs", "20", "--gates", "2", "--seconds", "2")
+            "--pairs", "20", "--gates", "2", "--seconds", "2", "--offer-deadlines", "false")
+        self.assertIn("no deadlines offered", out)
         self.assertEqual((pairs, gates), (20, 2))
         self.assertEqual(handled, sent)  # every detection reached the one shard that gates it
         self.assertEqual(lost, 0)

@@ -48,6 +48,18 @@ TEST(NodeConfig, WithoutAShardTheGateTakesTheWholeListAndItsWorkers) {
   EXPECT_EQ(config.dds.transport, "udp");  // the measured default (confgate-bench latency)
 }
 
+TEST(NodeConfig, WritersOfferDeadlinesUnlessTurnedOff) {
+  EXPECT_TRUE(read_node_config(write_config(gate_with(""))).dds.offer_deadlines);
+  const auto off = read_node_config(write_config("node:\n  offer_deadlines: false\n  gate:\n    namespaces: [a]\n"));
+  EXPECT_FALSE(off.dds.offer_deadlines);
+  try {
+    read_node_config(write_config("node:\n  offer_deadlines: sometimes\n"));
+    ADD_FAILURE() << "accepted offer_deadlines: sometimes";
+  } catch (const confgate::runtime::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("node.offer_deadlines"), std::string::npos) << e.what();
+  }
+}
+
 TEST(NodeConfig, ABadShardIsNamed) {
   const std::pair<std::string, std::string> cases[] = {
       {"    shard: {index: 2, count: 2}\n", "node.gate.shard.index"},

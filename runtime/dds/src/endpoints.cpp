@@ -4,6 +4,7 @@
 #include <fastdds/rtps/common/Locator.h>
 #include <fastrtps/utils/IPLocator.h>
 
+#include <cmath>
 #include <limits>
 #include <sstream>
 
@@ -31,7 +32,8 @@ void apply(Qos& q, QosKind kind, const QosTiming& t) {
 DataWriterQos writer_qos(QosKind kind, const QosTiming& timing) {
   DataWriterQos q = DATAWRITER_QOS_DEFAULT;
   apply(q, kind, timing);
-  q.deadline().period = duration(timing.deadline_s);
+  q.deadline().period =
+      std::isfinite(timing.deadline_s) ? duration(timing.deadline_s) : eprosima::fastrtps::c_TimeInfinite;
   q.liveliness().kind = AUTOMATIC_LIVELINESS_QOS;
   q.liveliness().lease_duration = duration(timing.liveliness_lease_s);
   q.liveliness().announcement_period = duration(timing.liveliness_lease_s / 3.0);

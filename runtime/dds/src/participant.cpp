@@ -288,7 +288,8 @@ class DiscoveryListener : public DomainParticipantListener {
   std::map<std::string, std::string> names_;
 };
 
-Participant::Participant(const std::string& name, const DdsSettings& settings) {
+Participant::Participant(const std::string& name, const DdsSettings& settings)
+    : offer_deadlines_(settings.offer_deadlines) {
   DomainParticipantQos qos = PARTICIPANT_QOS_DEFAULT;
   auto* factory = DomainParticipantFactory::get_instance();
   if (!settings.profiles_file.empty()) {

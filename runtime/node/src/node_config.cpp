@@ -89,13 +89,15 @@ NodeConfig read_node_config(const fs::path& file) {
     only(file, n, "node",
          {"name", "domain", "transport", "discovery_server", "interfaces", "profiles", "participant_profile",
           "duration_s", "report", "impairment", "security", "camera", "gate", "consumer", "record", "ros_graph",
-          "xcdr2_readers"});
+          "xcdr2_readers", "offer_deadlines"});
     NodeConfig c;
     if (n["name"]) c.name = get<std::string>(file, n["name"], "node.name", "a name");
     if (n["domain"]) c.dds.domain = static_cast<int>(yaml_integer(file, n["domain"], "node.domain", 0, 232));
     if (n["transport"]) c.dds.transport = get<std::string>(file, n["transport"], "node.transport", "default or udp");
     if (c.dds.transport != "default" && c.dds.transport != "udp")
       throw InputError(file, yaml_line(n["transport"]), "node.transport", "must be default or udp");
+    if (n["offer_deadlines"])
+      c.dds.offer_deadlines = get<bool>(file, n["offer_deadlines"], "node.offer_deadlines", "true or false");
     if (n["discovery_server"])
       c.dds.discovery_server = get<std::string>(file, n["discovery_server"], "node.discovery_server", "IP:PORT");
     if (const YAML::Node i = n["interfaces"]) {

@@ -6,6 +6,7 @@
 #include <array>
 #include <atomic>
 #include <functional>
+#include <limits>
 #include <mutex>
 #include <sstream>
 #include <string>
@@ -37,7 +38,7 @@ namespace confgate::dds {
 enum class QosKind { kSensor, kReliable };
 
 struct QosTiming {
-  double deadline_s = 0.5;
+  double deadline_s = 0.5;  // writers only (offered); infinity: none
   double liveliness_lease_s = 1.0;
   /// Keep-last depth; 0 = the kind's ROS 2 default (sensor 5, reliable 10).
   /// Depth is not matched between endpoints, so a deeper one stays ROS 2 compatible.
@@ -81,7 +82,9 @@ class Writer : private eprosima::fastdds::dds::DataWriterListener {
   Writer(Participant& p, const std::string& topic, QosKind kind, const QosTiming& timing)
       : diagnostics_(p.diagnostics()), topic_(topic) {
     auto& t = p.topic(topic, eprosima::fastdds::dds::TypeSupport(new RosType<PubSubType>()));
-    const auto qos = writer_qos(kind, timing);
+    QosTiming offered = timing;
+    if (!p.offers_deadlines()) offered.deadline_s = std::numeric_limits<double>::infinity();
+    const auto qos = writer_qos(kind, offered);
     writer_ = p.publisher().create_datawriter(&t, qos, this, incompatible_qos_mask());
     if (writer_ == nullptr)
       throw std::runtime_error("cannot create a DDS writer on " + topic + p.refusal_hint(topic, "publishing"));

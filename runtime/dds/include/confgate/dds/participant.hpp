@@ -42,6 +42,14 @@ struct DdsSettings {
   LinkImpairment impairment;
   /// DDS Security from a `confgate security init` keystore; off when keystore is empty.
   SecuritySettings security;
+  /// Writers offer a finite deadline (and readers request none), so that a
+  /// peer's reader that requests a deadline still matches. The price: Fast
+  /// DDS 2.9 restarts a deadline timer on every write, and each restart
+  /// re-sorts all of the participant's timers on its event thread; with
+  /// hundreds of writers in one participant that was 27-39% of a gate's CPU.
+  /// false: writers offer an infinite deadline, which matches every reader
+  /// that requests none (stock ROS 2's default) and no reader that requests one.
+  bool offer_deadlines = true;
 };
 
 /// ROS 2 topic naming: rt/<namespace>/<name>.
@@ -120,8 +128,11 @@ class Participant {
     std::vector<std::string> addresses;
   };
   ReceivePort reserve_receive_port() const;
+  /// DdsSettings::offer_deadlines.
+  bool offers_deadlines() const noexcept { return offer_deadlines_; }
 
  private:
+  bool offer_deadlines_ = true;
   std::vector<std::string> receive_addresses_;  // empty: no ports of our own
   Diagnostics diagnostics_;
   SampleTap* tap_ = nullptr;

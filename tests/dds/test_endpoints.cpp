@@ -1,0 +1,69 @@
+// What confgate's writers offer: a deadline unless the participant is told not to.
+#include "confgate/dds/endpoints.hpp"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <thread>
+
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+
+#include "confgate/dds/participant.hpp"
+#include "confgate_msgs/msg/DetectionPubSubTypes.h"
+
+namespace confgate::dds {
+namespace {
+using confgate_msgs::msg::Detection;
+using confgate_msgs::msg::DetectionPubSubType;
+using eprosima::fastdds::dds::DataReaderQos;
+
+DdsSettings loopback(bool offer_deadlines) {
+  DdsSettings s;
+  s.domain = 170 + static_cast<int>(getpid() % 20);
+  s.transport = "udp";
+  s.interfaces = {"127.0.0.1"};
+  s.offer_deadlines = offer_deadlines;
+  return s;
+}
+
+// Whether a reader with this QoS on the writer's topic matches it within 5 s.
+bool matches(Participant& p, const std::string& topic, const DataReaderQos& qos) {
+  auto& t = p.topic(topic, eprosima::fastdds::dds::TypeSupport(new RosType<DetectionPubSubType>()));
+  auto* reader = p.subscriber().create_datareader(&t, qos);
+  EXPECT_NE(reader, nullptr);
+  eprosima::fastdds::dds::SubscriptionMatchedStatus m;
+  for (int i = 0; i < 100 && m.current_count == 0; ++i) {
+    reader->get_subscription_matched_status(m);
+    if (m.current_count == 0) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  p.subscriber().delete_datareader(reader);
+  return m.current_count > 0;
+}
+
+TEST(WriterQos, OffersTheTimingsDeadlineByDefault) {
+  Participant p("offers", loopback(true));
+  Writer<Detection, DetectionPubSubType> writer(p, "rt/offers/detections", QosKind::kSensor, QosTiming{0.5, 1.0});
+  const auto period = writer.get().get_qos().deadline().period;
+  EXPECT_EQ(period.seconds, 0);
+  EXPECT_EQ(period.nanosec, 500000000u);
+  // A reader that requests a deadline of a second matches: 0.5 s is offered.
+  DataReaderQos asks = reader_qos(QosKind::kSensor, QosTiming{});
+  asks.deadline().period = {1, 0};
+  EXPECT_TRUE(matches(p, "rt/offers/detections", asks));
+}
+
+TEST(WriterQos, WithoutOfferedDeadlinesMatchesStockReadersOnly) {
+  Participant p("no-deadlines", loopback(false));
+  Writer<Detection, DetectionPubSubType> writer(p, "rt/nodeadline/detections", QosKind::kSensor, QosTiming{0.5, 1.0});
+  EXPECT_EQ(writer.get().get_qos().deadline().period, eprosima::fastrtps::c_TimeInfinite);
+  // Stock ROS 2 requests no deadline: it matches; a reader that requests one does not.
+  EXPECT_TRUE(matches(p, "rt/nodeadline/detections", reader_qos(QosKind::kSensor, QosTiming{})));
+  DataReaderQos asks = reader_qos(QosKind::kSensor, QosTiming{});
+  asks.deadline().period = {1, 0};
+  EXPECT_FALSE(matches(p, "rt/nodeadline/detections", asks));
+}
+
+}  // namespace
+}  // namespace confgate::dds
