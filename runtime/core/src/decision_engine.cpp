@@ -71,18 +71,17 @@ void DecisionEngine::isolate_throw(std::size_t i) noexcept {
   raw_proxies_[i]->reset();  // its state may be half updated: start its history again
 }
 
-double DecisionEngine::call_policy(const sdk::Observation& observation, double dt, double prediction,
-                                   double previous_command, bool has_previous, Action action, Reason reason,
-                                   std::uint32_t hold_count, bool& threw) noexcept {
+double DecisionEngine::call_policy(const sdk::Observation& observation, double dt, double prediction, Action action,
+                                   Reason reason, bool& threw) noexcept {
   sdk::PolicyContext context;
   context.observation = &observation;
   context.dt = dt;
   context.prediction = prediction;
-  context.previous_command = previous_command;
-  context.has_previous = has_previous;
+  context.previous_command = previous_command_;
+  context.has_previous = has_command_;
   context.action = action;
   context.reason = reason;
-  context.hold_count = hold_count;
+  context.hold_count = action == Action::kExecute ? 0 : hold_count_ + 1;
   context.verdicts = readings_;
   try {
     return sdk::wrap_deg(policy_->issue(context));

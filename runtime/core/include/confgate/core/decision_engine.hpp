@@ -141,8 +141,6 @@ class DecisionEngine {
   bool has_command_ = false;
   static constexpr std::size_t kChunk = 256;
   std::vector<sdk::ProxyVerdict> chunk_verdicts_;  // kChunk per proxy, proxy-major
-  std::uint32_t chunk_failed_[kChunk] = {};        // per frame of the chunk: the failed and not_ready masks
-  std::uint32_t chunk_not_ready_[kChunk] = {};
   FaultCounts faults_;
   PluginFault frame_fault_ = PluginFault::kNone;  // of the frame being decided
 
@@ -167,14 +165,8 @@ class DecisionEngine {
   [[gnu::cold, gnu::noinline]] void isolate_throw(std::size_t i) noexcept;
   [[gnu::cold, gnu::noinline]] void note_policy_fault(PluginFault fault) noexcept;
   // Out of line: keeps decide() small where the paper's policies need no call.
-  // The stream state comes as arguments so that callers may keep it in registers.
-  [[gnu::noinline]] double call_policy(const sdk::Observation& observation, double dt, double prediction,
-                                       double previous_command, bool has_previous, Action action, Reason reason,
-                                       std::uint32_t hold_count, bool& threw) noexcept;
-  // step_batch() on a chunk whose verdicts are all finite and whose proxies
-  // did not throw, for a kHoldFramesOnly policy: decide() with the stream
-  // state in locals.
-  void decide_hold_frames_only(std::span<const sdk::Observation> chunk, std::span<Decision> out) noexcept;
+  [[gnu::noinline]] double call_policy(const sdk::Observation& observation, double dt, double prediction, Action action,
+                                       Reason reason, bool& threw) noexcept;
   bool check_verdict(std::size_t i, sdk::ProxyVerdict& v) noexcept {
     if (!v.ready || std::isfinite(v.value)) return true;
     v.pass = false;
@@ -284,8 +276,7 @@ inline Decision DecisionEngine::decide(const sdk::Observation& observation, doub
     fill_readings();
     bool threw = false;
     // dt: NaN when either stamp is unknown.
-    command = call_policy(observation, observation.stamp - previous_stamp, prediction, previous_command_, has_command_,
-                          action, reason, action == Action::kExecute ? 0 : hold_count_ + 1, threw);
+    command = call_policy(observation, observation.stamp - previous_stamp, prediction, action, reason, threw);
     if (!std::isfinite(command)) [[unlikely]] {
       // A misbehaving policy never yields NaN: HOLD on the previous command
       // (none before the stream's first: NO_COMMAND_YET).
@@ -323,7 +314,8 @@ inline void DecisionEngine::step_batch(std::span<const sdk::Observation> in, std
     bool all_in_range = true;  // finite and already wrapped (false for NaN)
     for (const auto& o : chunk) all_in_range &= (o.theta_hat >= -180.0) & (o.theta_hat < 180.0);
     // The next chunk's frames come into the cache while this one is judged
-    // (measured: a seventh less time per frame on inputs beyond the cache).
+    // (interleaved A/B runs of bench_decision: 1.54-1.57x the fused loop
+    // against 1.68-1.69x without).
     for (std::size_t f = start + kChunk; f < std::min(in.size(), start + 2 * kChunk); ++f)
       __builtin_prefetch(&in[f].theta_hat);
     if (!all_in_range) {
@@ -342,94 +334,26 @@ inline void DecisionEngine::step_batch(std::span<const sdk::Observation> in, std
       chunk_threw |= static_cast<std::uint32_t>(faults_.proxy_threw != before) << i;
     }
     frame_fault_ = PluginFault::kNone;
-    // The masks a column at a time, without branches.
-    bool non_finite = false;
-    std::fill_n(chunk_failed_, count, 0u);
-    std::fill_n(chunk_not_ready_, count, 0u);
-    for (std::size_t i = 0; i < n; ++i) {
-      const sdk::ProxyVerdict* column = chunk_verdicts_.data() + i * kChunk;
-      for (std::size_t f = 0; f < count; ++f) {
-        const sdk::ProxyVerdict& v = column[f];
-        const bool finite = (v.value - v.value) == 0.0;  // false for NaN and +-Inf
-        chunk_failed_[f] |= static_cast<std::uint32_t>(!(v.ready & v.pass & finite)) << i;
-        chunk_not_ready_[f] |= static_cast<std::uint32_t>(!v.ready) << i;
-        non_finite |= v.ready & !finite;
+    for (std::size_t f = 0; f < count; ++f) {
+      std::uint32_t failed = 0, not_ready = 0;
+      for (std::size_t i = 0; i < n; ++i) {
+        sdk::ProxyVerdict& v = chunk_verdicts_[i * kChunk + f];
+        const bool finite = (v.value - v.value) == 0.0;  // false for NaN and +-Inf, without a branch
+        failed |= static_cast<std::uint32_t>(!(v.ready && v.pass && finite)) << i;
+        not_ready |= static_cast<std::uint32_t>(!v.ready) << i;
+        if (v.ready && !finite) [[unlikely]]
+          check_verdict(i, v);
       }
-    }
-    if (hold_frames_only_ && chunk_threw == 0 && !non_finite) {
-      decide_hold_frames_only(chunk, out.subspan(start, count));
-    } else {
-      // A fault in the chunk, or a policy that shapes every frame.
-      for (std::size_t f = 0; f < count; ++f) {
-        if (non_finite)
-          for (std::size_t i = 0; i < n; ++i) {
-            sdk::ProxyVerdict& v = chunk_verdicts_[i * kChunk + f];
-            if (v.ready && !((v.value - v.value) == 0.0)) check_verdict(i, v);
-          }
-        if (chunk_threw) frame_fault_ = PluginFault::kProxyThrew;
-        out[start + f] = decide(chunk[f], chunk[f].theta_hat, chunk_failed_[f], chunk_not_ready_[f], [this, f, n] {
-          for (std::size_t i = 0; i < n; ++i) set_reading(i, chunk_verdicts_[i * kChunk + f]);
-        });
-      }
+      if (chunk_threw) frame_fault_ = PluginFault::kProxyThrew;
+      out[start + f] = decide(chunk[f], chunk[f].theta_hat, failed, not_ready, [this, f, n] {
+        for (std::size_t i = 0; i < n; ++i) set_reading(i, chunk_verdicts_[i * kChunk + f]);
+      });
     }
     if (!verdicts_out.empty())
       for (std::size_t f = 0; f < count; ++f)
         for (std::size_t i = 0; i < n; ++i) verdicts_out[(start + f) * n + i] = chunk_verdicts_[i * kChunk + f];
     for (std::size_t i = 0; i < n; ++i) verdicts_[i] = chunk_verdicts_[i * kChunk + count - 1];
   }
-}
-
-inline void DecisionEngine::decide_hold_frames_only(std::span<const sdk::Observation> chunk,
-                                                    std::span<Decision> out) noexcept {
-  double previous_command = previous_command_, previous_stamp = previous_stamp_;
-  std::uint32_t hold_count = hold_count_, passing_run = passing_run_;
-  bool has_command = has_command_;
-  const std::uint32_t debounce = options_.debounce_frames;
-  const std::size_t n = raw_proxies_.size();
-  for (std::size_t f = 0; f < chunk.size(); ++f) {
-    const sdk::Observation& o = chunk[f];
-    const std::uint32_t failed = chunk_failed_[f];
-    const double prediction = o.theta_hat;
-    Decision d;
-    d.failed_mask = failed;
-    d.has_command = true;  // the prediction is finite, and a policy fault repeats an existing command
-    double command = prediction;
-    if (failed == 0) {
-      ++passing_run;
-      const bool resumed = hold_count == 0 || passing_run >= debounce;
-      d.action = resumed ? Action::kExecute : Action::kHold;
-      d.reason = resumed ? Reason::kExecuted : Reason::kDebouncing;
-    } else {
-      passing_run = 0;
-      d.action = Action::kHold;
-      d.reason = (failed & ~chunk_not_ready_[f]) != 0 ? Reason::kProxyFailed : Reason::kNotReady;
-    }
-    if (d.action == Action::kHold && has_command) {
-      for (std::size_t i = 0; i < n; ++i) set_reading(i, chunk_verdicts_[i * kChunk + f]);
-      bool threw = false;
-      command = call_policy(o, o.stamp - previous_stamp, prediction, previous_command, true, d.action, d.reason,
-                            hold_count + 1, threw);
-      if (!std::isfinite(command)) [[unlikely]] {
-        note_policy_fault(threw ? PluginFault::kPolicyThrew : PluginFault::kPolicyNonFinite);
-        d.fault = frame_fault_;
-        frame_fault_ = PluginFault::kNone;
-        d.reason = Reason::kPluginFault;
-        command = previous_command;
-      }
-    }
-    previous_stamp = o.stamp;
-    hold_count = d.action == Action::kExecute ? 0 : hold_count + 1;
-    d.hold_count = hold_count;
-    d.command = command;
-    previous_command = command;
-    has_command = true;
-    out[f] = d;
-  }
-  previous_command_ = previous_command;
-  previous_stamp_ = previous_stamp;
-  hold_count_ = hold_count;
-  passing_run_ = passing_run;
-  has_command_ = has_command;
 }
 
 inline void DecisionEngine::decide_batch(std::span<const sdk::Observation> in,
