@@ -30,8 +30,14 @@ class ReplayBench(unittest.TestCase):
             self.assertEqual(values["rows"], "20000")
             self.assertGreater(float(values["ratio_metrics"]), 0)
             self.assertGreater(float(values["start_s"]), 0)
-            # The process start is a part of the whole replay's time.
-            self.assertLess(float(values["ratio_metrics_no_start"]), float(values["ratio_metrics"]))
+            # The ratios follow from the printed times, within their rounding
+            # (seconds to 3 decimals, ratios to 2).
+            parse, start = float(values["parse_s"]), float(values["start_s"])
+            for ratio, seconds in (("ratio_metrics", "replay_s"), ("ratio_out", "replay_out_s")):
+                for key, t in ((ratio, float(values[seconds])), (ratio + "_no_start", float(values[seconds]) - start)):
+                    expected = t / parse
+                    slack = 0.006 + expected * 0.0005 * (2 / t + 1 / parse)
+                    self.assertAlmostEqual(float(values[key]), expected, delta=slack, msg=key)
             self.assertRegex(text, r"metrics only .* the parse limit")
             with open(f"{d}/decisions.csv") as f:
                 self.assertEqual(sum(1 for _ in f), 20001)  # every row decided, plus the header

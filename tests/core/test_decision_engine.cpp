@@ -332,8 +332,8 @@ TEST(DecisionEngineIsolation, PolicyThatThrowsOrReturnsNaNFreezes) {
 }
 
 TEST(DecisionEngineIsolation, BatchPathIsolatesPolicyFaultsLikeStep) {
-  // Policy faults on some hold frames, for both scopes (step_batch has its
-  // own loop for kHoldFramesOnly): every field of every decision agrees.
+  // Policy faults on some hold frames, for both scopes (a kHoldFramesOnly
+  // policy is asked on hold frames only): every field of every decision agrees.
   for (const char* mode : {"throw", "nan"})
     for (const char* hold_frames_only : {"0", "1"}) {
       GateConfig c;

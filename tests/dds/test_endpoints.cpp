@@ -28,18 +28,32 @@ DdsSettings loopback(bool offer_deadlines) {
   return s;
 }
 
-// Whether a reader with this QoS on the writer's topic matches it within 5 s.
-bool matches(Participant& p, const std::string& topic, const DataReaderQos& qos) {
+// What a reader with this QoS on the writer's topic sees: a match, or Fast
+// DDS's refusal naming the policy. Either is positive evidence, so the wait
+// (up to 20 s, for a loaded machine) ends as soon as one arrives.
+enum class Outcome { kMatched, kIncompatibleDeadline, kIncompatibleOther, kNothing };
+Outcome reader_outcome(Participant& p, const std::string& topic, const DataReaderQos& qos) {
   auto& t = p.topic(topic, eprosima::fastdds::dds::TypeSupport(new RosType<DetectionPubSubType>()));
   auto* reader = p.subscriber().create_datareader(&t, qos);
   EXPECT_NE(reader, nullptr);
-  eprosima::fastdds::dds::SubscriptionMatchedStatus m;
-  for (int i = 0; i < 100 && m.current_count == 0; ++i) {
-    reader->get_subscription_matched_status(m);
-    if (m.current_count == 0) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  Outcome outcome = Outcome::kNothing;
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (outcome == Outcome::kNothing && std::chrono::steady_clock::now() < until) {
+    eprosima::fastdds::dds::SubscriptionMatchedStatus matched;
+    eprosima::fastdds::dds::RequestedIncompatibleQosStatus refused;
+    reader->get_subscription_matched_status(matched);
+    reader->get_requested_incompatible_qos_status(refused);
+    if (matched.current_count > 0)
+      outcome = Outcome::kMatched;
+    else if (refused.total_count > 0)
+      outcome = refused.last_policy_id == eprosima::fastdds::dds::DEADLINE_QOS_POLICY_ID
+                    ? Outcome::kIncompatibleDeadline
+                    : Outcome::kIncompatibleOther;
+    else
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   p.subscriber().delete_datareader(reader);
-  return m.current_count > 0;
+  return outcome;
 }
 
 TEST(WriterQos, OffersTheTimingsDeadlineByDefault) {
@@ -51,7 +65,7 @@ TEST(WriterQos, OffersTheTimingsDeadlineByDefault) {
   // A reader that requests a deadline of a second matches: 0.5 s is offered.
   DataReaderQos asks = reader_qos(QosKind::kSensor, QosTiming{});
   asks.deadline().period = {1, 0};
-  EXPECT_TRUE(matches(p, "rt/offers/detections", asks));
+  EXPECT_EQ(reader_outcome(p, "rt/offers/detections", asks), Outcome::kMatched);
 }
 
 TEST(WriterQos, WithoutOfferedDeadlinesMatchesStockReadersOnly) {
@@ -59,10 +73,11 @@ TEST(WriterQos, WithoutOfferedDeadlinesMatchesStockReadersOnly) {
   Writer<Detection, DetectionPubSubType> writer(p, "rt/nodeadline/detections", QosKind::kSensor, QosTiming{0.5, 1.0});
   EXPECT_EQ(writer.get().get_qos().deadline().period, eprosima::fastrtps::c_TimeInfinite);
   // Stock ROS 2 requests no deadline: it matches; a reader that requests one does not.
-  EXPECT_TRUE(matches(p, "rt/nodeadline/detections", reader_qos(QosKind::kSensor, QosTiming{})));
+  EXPECT_EQ(reader_outcome(p, "rt/nodeadline/detections", reader_qos(QosKind::kSensor, QosTiming{})),
+            Outcome::kMatched);
   DataReaderQos asks = reader_qos(QosKind::kSensor, QosTiming{});
   asks.deadline().period = {1, 0};
-  EXPECT_FALSE(matches(p, "rt/nodeadline/detections", asks));
+  EXPECT_EQ(reader_outcome(p, "rt/nodeadline/detections", asks), Outcome::kIncompatibleDeadline);
 }
 
 }  // namespace

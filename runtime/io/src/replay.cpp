@@ -147,8 +147,8 @@ class RowNumbers {
         return;
       }
     const std::size_t at = line_.size();
-    append_double(line_, v);
-    if (count_ < kRemembered && line_.size() - at <= 32) {
+    append_double(line_, v);  // at most 24 characters: fits the copy buffer above
+    if (count_ < kRemembered) {
       bits_[count_] = bits;
       at_[count_] = at;
       length_[count_] = line_.size() - at;

@@ -209,7 +209,7 @@ std::chrono::nanoseconds Gate::plugin_budget() const {
 
 // A frame in progress gets its budget to finish; past that it counts as hung.
 bool Gate::finishes_within_budget(Stream& s) const {
-  const auto deadline = Clock::now() + std::chrono::duration<double, std::milli>(stage_.plugin_budget_ms);
+  const auto deadline = Clock::now() + plugin_budget();
   while (s.busy_since_ns.load() != 0 && Clock::now() < deadline)
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   return s.busy_since_ns.load() == 0;
