@@ -103,15 +103,81 @@ struct FusedGate {
   }
 };
 
+// The fused loop again, producing what the engine returns per frame: the
+// whole Decision record (action, typed reason, hold count, failed-proxy
+// mask), not only the command. Its difference to FusedGate is the price
+// of the record; the engine's difference to it is the price of the plugin
+// boundaries.
+struct FusedGateRecords {
+  FusedGate gate;
+
+  runtime::Decision step(const sdk::Observation& o) noexcept {
+    const double p = o.theta_hat;
+    auto& g = gate;
+    g.history[g.next] = p;
+    g.next = g.next + 1 == g.window ? 0 : g.next + 1;
+    if (g.seen < g.window) ++g.seen;
+    const bool ready = g.seen == g.window;
+    bool stable = false;
+    if (ready) {
+      double sum = 0.0, sq = 0.0;
+      for (std::size_t i = 0; i < g.window; ++i) {
+        const double d = sdk::wrap_deg(g.history[i] - p);
+        sum += d;
+        sq += d * d;
+      }
+      const double k = static_cast<double>(g.window);
+      const double mean = sum / k;
+      const double var = sq / k - mean * mean;
+      stable = (var > 0.0 ? std::sqrt(var) : 0.0) <= kTauSigma;
+    }
+    runtime::Decision d;
+    d.failed_mask = static_cast<std::uint32_t>(!(o.area >= kTauArea)) | static_cast<std::uint32_t>(!stable) << 1;
+    d.has_command = true;
+    if (d.failed_mask == 0) {
+      g.hold = 0;
+      d.action = sdk::Action::kExecute;
+      d.reason = sdk::Reason::kExecuted;
+      d.command = p;
+    } else {
+      ++g.hold;
+      d.action = sdk::Action::kHold;
+      // Only the stability proxy can be not ready, and it fails then.
+      d.reason = (o.area >= kTauArea) && !ready ? sdk::Reason::kNotReady : sdk::Reason::kProxyFailed;
+      if (!g.has_command) {
+        d.command = p;
+      } else {
+        const double b = g.hold <= kMaxHold ? kAlpha : kRho;
+        d.command = sdk::wrap_deg(g.previous + b * sdk::wrap_deg(p - g.previous));
+      }
+    }
+    d.hold_count = g.hold;
+    g.previous = d.command;
+    g.has_command = true;
+    return d;
+  }
+};
+
+bool same_record(const runtime::Decision& a, const runtime::Decision& b) {
+  return a.action == b.action && a.fault == b.fault && a.reason == b.reason && a.has_command == b.has_command &&
+         a.hold_count == b.hold_count && a.command == b.command && a.failed_mask == b.failed_mask;
+}
+
 void check_equivalence() {
   auto engine = make_engine();
   auto batch_engine = make_engine();
   std::vector<runtime::Decision> batch(frames().size());
   batch_engine.step_batch(frames(), batch);
   FusedGate fused;
+  FusedGateRecords fused_records;
   for (std::size_t i = 0; i < frames().size(); ++i) {
     const auto& o = frames()[i];
-    const double a = engine.step(o).command, b = fused.step(o), c = batch[i].command;
+    const runtime::Decision record = engine.step(o);
+    if (!same_record(record, batch[i]) || !same_record(record, fused_records.step(o))) {
+      std::fprintf(stderr, "engine, batch and fused records disagree at frame %lld\n", static_cast<long long>(o.frame));
+      std::exit(1);
+    }
+    const double a = record.command, b = fused.step(o), c = batch[i].command;
     if (a != b || a != c) {
       std::fprintf(stderr, "engine, fused loop and batch disagree at frame %lld: %.17g %.17g %.17g\n",
                    static_cast<long long>(o.frame), a, b, c);
@@ -162,6 +228,21 @@ void BM_FusedHandWrittenLoop(benchmark::State& state) {
 }
 BENCHMARK(BM_FusedHandWrittenLoop)->Unit(benchmark::kMillisecond);
 
+// The same-output baseline, stored like step_batch stores its records.
+void BM_FusedLoopDecisionRecords(benchmark::State& state) {
+  const auto& data = frames();
+  std::vector<runtime::Decision> decisions(data.size());
+  for (auto _ : state) {
+    FusedGateRecords fused;
+    for (std::size_t i = 0; i < data.size(); ++i) decisions[i] = fused.step(data[i]);
+    double acc = 0.0;
+    for (const auto& d : decisions) acc += d.command;
+    benchmark::DoNotOptimize(acc);
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * data.size()));
+}
+BENCHMARK(BM_FusedLoopDecisionRecords)->Unit(benchmark::kMillisecond);
+
 // Console output plus, at the end, each benchmark's time relative to the
 // fused loop measured in the same process: the ratio of the medians over
 // the repetitions (run interleaved in random order, so that a slow spell of
@@ -178,12 +259,16 @@ class RatioReporter : public benchmark::ConsoleReporter {
   }
   void Finalize() override {
     ConsoleReporter::Finalize();
-    const auto base = seconds_per_iteration_.find("BM_FusedHandWrittenLoop");
+    print_ratios("BM_FusedHandWrittenLoop", "the command only; targets: step_batch <= 1.1, per frame <= 1.3");
+    print_ratios("BM_FusedLoopDecisionRecords", "the same Decision records as the engine");
+  }
+
+ private:
+  void print_ratios(const std::string& baseline, const char* what) const {
+    const auto base = seconds_per_iteration_.find(baseline);
     if (base == seconds_per_iteration_.end()) return;
-    std::printf(
-        "\nratio to BM_FusedHandWrittenLoop (time per frame, median of %zu interleaved repetitions [range]; "
-        "targets: step_batch <= 1.1, per frame <= 1.3):\n",
-        base->second.size());
+    std::printf("\nratio to %s (%s; time per frame, median of %zu interleaved repetitions [range]):\n",
+                baseline.c_str(), what, base->second.size());
     for (const auto& [name, times] : seconds_per_iteration_) {
       std::vector<double> ratios;
       for (std::size_t k = 0; k < std::min(times.size(), base->second.size()); ++k)
@@ -193,8 +278,6 @@ class RatioReporter : public benchmark::ConsoleReporter {
                   ratios.back());
     }
   }
-
- private:
   static double median(std::vector<double> v) {
     std::sort(v.begin(), v.end());
     const std::size_t n = v.size();
