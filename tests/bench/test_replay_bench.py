@@ -3,6 +3,7 @@
 speed is measured by the bench, not by tests), and the property streaming
 replay exists for: its memory does not grow with the input's length.
 Usage: test_replay_bench.py CONFGATE_BENCH_BINARY"""
+import re
 import subprocess
 import sys
 import tempfile
@@ -11,13 +12,13 @@ import unittest
 BINARY = sys.argv[1]
 
 
-def bench(rows, directory):
-    r = subprocess.run([BINARY, "replay", "--rows", str(rows), "--repeats", "1", "--dir", directory, "--keep"],
+def bench(rows, directory, repeats=1):
+    r = subprocess.run([BINARY, "replay", "--rows", str(rows), "--repeats", str(repeats), "--dir", directory, "--keep"],
                        capture_output=True, text=True, timeout=600)
     if r.returncode != 0:
         raise AssertionError(r.stdout + r.stderr)
     last = r.stdout.strip().splitlines()[-1]
-    return dict(kv.split("=", 1) for kv in last.split()), r.stdout
+    return dict(kv.split("=", 1) for kv in last.split()), r.stdout + r.stderr
 
 
 class ReplayBench(unittest.TestCase):
@@ -25,7 +26,8 @@ class ReplayBench(unittest.TestCase):
         with tempfile.TemporaryDirectory() as d:
             values, text = bench(20000, d)
             for key in ("rows", "parse_s", "start_s", "replay_s", "replay_out_s", "ratio_metrics", "ratio_out",
-                        "ratio_metrics_no_start", "ratio_out_no_start", "rss_mb", "rss_out_mb"):
+                        "ratio_metrics_no_start", "ratio_out_no_start", "ratio_metrics_min", "ratio_metrics_max",
+                        "ratio_out_min", "ratio_out_max", "rss_mb", "rss_out_mb"):
                 self.assertIn(key, values)
             self.assertEqual(values["rows"], "20000")
             self.assertGreater(float(values["ratio_metrics"]), 0)
@@ -38,9 +40,32 @@ class ReplayBench(unittest.TestCase):
                     expected = t / parse
                     slack = 0.006 + expected * 0.0005 * (2 / t + 1 / parse)
                     self.assertAlmostEqual(float(values[key]), expected, delta=slack, msg=key)
-            self.assertRegex(text, r"metrics only .* the parse limit")
+            # One repeat: its ratio is the median and both ends of the range.
+            for ratio in ("ratio_metrics", "ratio_out"):
+                self.assertEqual(values[ratio + "_min"], values[ratio])
+                self.assertEqual(values[ratio + "_max"], values[ratio])
+            self.assertRegex(text, r"metrics only .* the parse limit \[")
             with open(f"{d}/decisions.csv") as f:
                 self.assertEqual(sum(1 for _ in f), 20001)  # every row decided, plus the header
+
+    def test_headline_ratio_is_the_median_of_the_repeats_ratios(self):
+        with tempfile.TemporaryDirectory() as d:
+            values, text = bench(20000, d, repeats=3)
+            # Each repeat's times, as printed on stderr (3 decimals).
+            repeats = [tuple(float(x) for x in m) for m in re.findall(
+                r"repeat \d+: process start ([\d.]+) s, parse ([\d.]+) s, replay ([\d.]+) s, replay --out ([\d.]+) s",
+                text)]
+            self.assertEqual(len(repeats), 3)
+            for ratio, column in (("ratio_metrics", 2), ("ratio_out", 3)):
+                own = sorted(r[column] / r[1] for r in repeats)
+                low, mid, high = (float(values[ratio + k]) for k in ("_min", "", "_max"))
+                slack = 0.006 + own[1] * 0.0005 * (1 / min(r[column] for r in repeats) + 1 / min(r[1] for r in repeats))
+                self.assertAlmostEqual(mid, own[1], delta=slack, msg=ratio)
+                self.assertAlmostEqual(low, own[0], delta=slack, msg=ratio)
+                self.assertAlmostEqual(high, own[2], delta=slack, msg=ratio)
+            row = next(line for line in text.splitlines() if "metrics only" in line)
+            self.assertIn(f"{float(values['ratio_metrics']):.2f}x the parse limit "
+                          f"[{float(values['ratio_metrics_min']):.2f}-{float(values['ratio_metrics_max']):.2f}]", row)
 
     def test_replay_memory_does_not_grow_with_the_input(self):
         # Held in memory, 20x the rows cost about 250 bytes each (95 MB here); streamed, nothing.
