@@ -41,7 +41,8 @@ set(CONFGATE_MSG_FILES ${CONFGATE_MSG_FILES} PARENT_SCOPE)
 set(CONFGATE_MSG_IDLS ${msg_idls} PARENT_SCOPE)
 set(CONFGATE_MSG_IDL_DIR ${CONFGATE_MSG_IDL_DIR} PARENT_SCOPE)
 
-set(generated_sources)
+set(generated_types)
+set(generated_pubsub_types)
 foreach(idl ${CONFGATE_IDL_FILES} ${CONFGATE_MSG_FILES})
   get_filename_component(dir ${idl} DIRECTORY)
   get_filename_component(name ${idl} NAME)
@@ -62,13 +63,19 @@ foreach(idl ${CONFGATE_IDL_FILES} ${CONFGATE_MSG_FILES})
     DEPENDS ${source} ${msg_idls}
     COMMENT "fastddsgen ${idl}.idl"
     VERBATIM)
-  list(APPEND generated_sources ${out}/${name}.cxx ${out}/${name}PubSubTypes.cxx)
+  list(APPEND generated_types ${out}/${name}.cxx)
+  list(APPEND generated_pubsub_types ${out}/${name}PubSubTypes.cxx)
 endforeach()
 
-add_library(confgate_msgs STATIC ${generated_sources})
+# The types alone need only Fast CDR (reading bags: node/bag_input.hpp); their
+# TopicDataTypes, Fast DDS too.
+add_library(confgate_msgs_types STATIC ${generated_types})
+set_target_properties(confgate_msgs_types PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_include_directories(confgate_msgs_types SYSTEM PUBLIC ${CONFGATE_IDL_GEN})
+target_link_libraries(confgate_msgs_types PUBLIC fastcdr)
+add_library(confgate_msgs STATIC ${generated_pubsub_types})
 set_target_properties(confgate_msgs PROPERTIES POSITION_INDEPENDENT_CODE ON)
-target_include_directories(confgate_msgs SYSTEM PUBLIC ${CONFGATE_IDL_GEN})
-target_link_libraries(confgate_msgs PUBLIC fastrtps fastcdr)
+target_link_libraries(confgate_msgs PUBLIC confgate_msgs_types fastrtps)
 
 # The same types for Cyclone DDS (compiled by its idlc), with ROS 2's DDS
 # type names spelled out (ros_idl.cmake; msg_to_idl.py --dds-names): the

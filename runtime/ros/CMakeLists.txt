@@ -29,4 +29,5 @@ add_custom_command(
 add_library(confgate_ros STATIC src/message_definition.cpp src/xcdr.cpp ${definitions_cpp})
 set_target_properties(confgate_ros PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(confgate_ros PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(confgate_ros PUBLIC fastcdr)  # cdr_decode.hpp
 confgate_set_warnings(confgate_ros)

@@ -7,10 +7,11 @@
 #include <set>
 
 #include "confgate/core/input_error.hpp"
-#include "confgate/dds/ros_type.hpp"
 #include "confgate/io/mcap.hpp"
-#include "confgate_msgs/msg/DetectionPubSubTypes.h"
-#include "vision_msgs/msg/Detection2DArrayPubSubTypes.h"
+#include "confgate/ros/cdr_decode.hpp"
+#include "confgate/ros/message_definition.hpp"
+#include "confgate_msgs/msg/Detection.h"
+#include "vision_msgs/msg/Detection2DArray.h"
 
 namespace confgate::node {
 namespace {
@@ -19,13 +20,12 @@ constexpr const char* kDetection = "confgate_msgs/msg/Detection";
 constexpr const char* kDetection2DArray = "vision_msgs/msg/Detection2DArray";
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-template <typename PubSub, typename T>
-bool decode(const mcap::Bytes& data, T& out) {
-  static dds::RosType<PubSub> type;
-  eprosima::fastrtps::rtps::SerializedPayload_t payload(static_cast<std::uint32_t>(data.size()));
-  std::memcpy(payload.data, data.data(), data.size());
-  payload.length = static_cast<std::uint32_t>(data.size());
-  return type.deserialize(&payload, &out);
+// Fast CDR alone (ros/cdr_decode.hpp): reading a bag needs no DDS library.
+template <typename T>
+bool decode(const mcap::Bytes& data, const char* message_name, T& out) {
+  static const ros::MessageDefinition* const definition = ros::MessageRegistry::builtin().find(message_name);
+  std::vector<std::uint8_t> scratch;  // used by XCDR2 payloads only
+  return ros::decode_cdr(std::span<const std::uint8_t>(data.data(), data.size()), definition, out, scratch).ok;
 }
 
 std::string type_of(const mcap::MessageView& m) {
@@ -93,7 +93,7 @@ runtime::ReplayInput read_bag_replay_input(const std::filesystem::path& file, co
     std::string stream = topic;
     if (t == kDetection) {
       confgate_msgs::msg::Detection d;
-      if (!decode<confgate_msgs::msg::DetectionPubSubType>(m.message.data, d))
+      if (!decode(m.message.data, kDetection, d))
         throw runtime::InputError(file, index, topic, "message does not decode as " + std::string(kDetection));
       o.frame = static_cast<std::int64_t>(d.sequence_number());
       o.stamp = d.header().stamp().sec() + d.header().stamp().nanosec() * 1e-9;
@@ -112,7 +112,7 @@ runtime::ReplayInput read_bag_replay_input(const std::filesystem::path& file, co
                                   topic + " carries " + kDetection2DArray +
                                       " (boxes in pixels): give the image size with --image-width and --image-height");
       vision_msgs::msg::Detection2DArray a;
-      if (!decode<vision_msgs::msg::Detection2DArrayPubSubType>(m.message.data, a))
+      if (!decode(m.message.data, kDetection2DArray, a))
         throw runtime::InputError(file, index, topic, "message does not decode as " + std::string(kDetection2DArray));
       runtime::Sample s;
       if (!select_detection(a, options.vision, index, s)) {

@@ -14,6 +14,7 @@
 
 #include <fastdds/rtps/common/SerializedPayload.h>
 
+#include "confgate/ros/cdr_decode.hpp"
 #include "confgate/ros/message_definition.hpp"
 #include "confgate/ros/xcdr.hpp"
 
@@ -35,42 +36,26 @@ class RosType : public Generated {
 
   bool deserialize(eprosima::fastrtps::rtps::SerializedPayload_t* payload, void* data) override {
     const std::span<const std::uint8_t> bytes(payload->data, payload->length);
-    const std::uint16_t encapsulation = ros::encapsulation_of(bytes);
-    if (!ros::is_xcdr2(encapsulation)) {
-      if (encapsulation > 0x0001) return reject("not a CDR payload (unknown encapsulation)");
-      ++counters_.xcdr1;
-      return read(payload, data);
+    auto& out = *static_cast<typename Generated::type*>(data);
+    ros::CdrDecodeResult result;
+    if (ros::is_xcdr2(ros::encapsulation_of(bytes))) {
+      std::lock_guard lock(scratch_mutex_);  // several readers of the topic may deserialize at once
+      result = ros::decode_cdr(bytes, definition_, out, scratch_);
+    } else {
+      result = ros::decode_cdr(bytes, definition_, out, scratch_);  // XCDR1 leaves scratch_ alone
     }
-    if (definition_ == nullptr) return reject("XCDR2 payload of a type without a .msg definition");
-    std::lock_guard lock(scratch_mutex_);  // several readers of the topic may deserialize at once
-    if (const char* problem = ros::xcdr2_to_xcdr1(ros::MessageRegistry::builtin(), *definition_, bytes, scratch_))
-      return reject(problem);
-    eprosima::fastrtps::rtps::SerializedPayload_t xcdr1;
-    xcdr1.data = scratch_.data();
-    xcdr1.length = xcdr1.max_size = static_cast<std::uint32_t>(scratch_.size());
-    const bool ok = read(&xcdr1, data);
-    xcdr1.data = nullptr;  // ours, not the payload's to free
-    xcdr1.max_size = 0;
-    if (ok) ++counters_.xcdr2;
-    return ok;
+    if (!result.ok) {
+      ++counters_.undecodable;
+      counters_.last_problem = result.problem;
+      return false;
+    }
+    ++(result.xcdr2 ? counters_.xcdr2 : counters_.xcdr1);
+    return true;
   }
 
   static PayloadCounters& counters() noexcept { return counters_; }
 
  private:
-  bool read(eprosima::fastrtps::rtps::SerializedPayload_t* payload, void* data) noexcept {
-    try {
-      if (Generated::deserialize(payload, data)) return true;
-      return reject("the payload is shorter than its type");
-    } catch (...) {  // fastcdr throws on malformed encapsulations and lengths
-      return reject("the payload does not read as its type");
-    }
-  }
-  bool reject(const char* why) noexcept {
-    ++counters_.undecodable;
-    counters_.last_problem = why;
-    return false;
-  }
   const ros::MessageDefinition* definition_;
   std::mutex scratch_mutex_;
   std::vector<std::uint8_t> scratch_;
