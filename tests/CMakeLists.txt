@@ -89,6 +89,9 @@ add_test(NAME cli.replay_matches_reference
           $<TARGET_FILE:confgate> ${PROJECT_SOURCE_DIR}/examples/data/sample_sequence.csv)
 add_test(NAME cli.plugins
   COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_plugins_cli.py $<TARGET_FILE:confgate>)
+add_test(NAME cli.command_modules
+  COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_command_modules_cli.py $<TARGET_FILE:confgate>
+          ${PROJECT_SOURCE_DIR}/examples/data/sample_sequence.csv)
 
 add_test(NAME cli.sim
   COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_sim_cli.py $<TARGET_FILE:confgate>)

@@ -179,7 +179,7 @@ void run(const ReplayBenchOptions& o) {
                                         "--policy",        "blend",  "--quiet"};
   std::vector<std::string> replay_out = replay;
   replay_out.insert(replay_out.end(), {"--out", decisions.string()});
-  // The process's start (loading its 40-odd shared libraries) and end, which
+  // The process's start (loading its dozen shared libraries) and end, which
   // the in-process parse limit does not pay: the same replay of one row.
   std::vector<std::string> replay_one_row = replay;
   replay_one_row[2] = one_row.string();

@@ -20,6 +20,7 @@
 #include "commands.hpp"
 #include "confgate/dds/keystore.hpp"
 #include "confgate/io/csv.hpp"
+#include "module_commands.hpp"
 
 extern char** environ;
 
@@ -155,7 +156,7 @@ void run(const DemoOptions& o) {
 
 void add_demo_command(CLI::App& app) {
   auto o = std::make_shared<DemoOptions>();
-  CLI::App* cmd = app.add_subcommand("demo", "UGV, UAV camera and gate as separate processes over DDS, then a report");
+  CLI::App* cmd = app.add_subcommand("demo", module_command_description("demo"));
   cmd->add_option("--out", o->out, "output directory")->capture_default_str();
   cmd->add_option("--duration", o->duration, "seconds of camera frames")
       ->capture_default_str()

@@ -16,6 +16,7 @@
 #include "confgate/evaluation/source_comparison.hpp"
 #include "confgate/io/csv.hpp"
 #include "confgate/io/output_file.hpp"
+#include "module_commands.hpp"
 
 namespace confgate::cli {
 namespace {
@@ -175,9 +176,7 @@ void run(const EvalOptions& o) {
 
 void add_eval_command(CLI::App& app) {
   auto o = std::make_shared<EvalOptions>();
-  CLI::App* cmd = app.add_subcommand("eval",
-                                     "Run the paper's experiments: calibration, clean and perturbed sweeps, "
-                                     "every gate x policy, tables and figures");
+  CLI::App* cmd = app.add_subcommand("eval", module_command_description("eval"));
   cmd->add_option("--config", o->config, "experiment YAML (see docs in README)")->check(CLI::ExistingFile);
   cmd->add_option("--data", o->data, "CSV with features and theta_gt; default: the embedded default dataset")
       ->check(CLI::ExistingFile);

@@ -27,6 +27,7 @@
 #include "confgate/io/csv.hpp"
 #include "confgate/node/node.hpp"
 #include "confgate/node/node_config.hpp"
+#include "module_commands.hpp"
 
 namespace confgate::cli {
 namespace {
@@ -144,7 +145,7 @@ int supervise(const NodeFlags& flags, const node::NodeConfig& config) {
 
 void add_node_command(CLI::App& app) {
   auto flags = std::make_shared<NodeFlags>();
-  CLI::App* cmd = app.add_subcommand("node", "Run one DDS node (camera, gate and/or consumer stages) from a YAML file");
+  CLI::App* cmd = app.add_subcommand("node", module_command_description("node"));
   cmd->add_option("--config", flags->file, "node YAML (see runtime/node/include/confgate/node/node_config.hpp)")
       ->required()
       ->check(CLI::ExistingFile);

@@ -5,6 +5,7 @@
 
 #include "commands.hpp"
 #include "confgate/dds/keystore.hpp"
+#include "module_commands.hpp"
 
 namespace confgate::cli {
 namespace {
@@ -42,8 +43,7 @@ void init(const SecurityOptions& o) {
 
 void add_security_command(CLI::App& app) {
   auto o = std::make_shared<SecurityOptions>();
-  CLI::App* cmd =
-      app.add_subcommand("security", "DDS Security: keystores for authenticated, access-controlled, encrypted nodes");
+  CLI::App* cmd = app.add_subcommand("security", module_command_description("security"));
   cmd->require_subcommand(1);
   CLI::App* in =
       cmd->add_subcommand("init",

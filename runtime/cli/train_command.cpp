@@ -18,6 +18,7 @@
 #include "confgate/io/replay_input.hpp"
 #include "confgate/predictors/ann_model.hpp"
 #include "confgate/sdk/angles.hpp"
+#include "module_commands.hpp"
 
 namespace confgate::cli {
 namespace {
@@ -99,7 +100,7 @@ void run(const TrainOptions& o) {
 
 void add_train_command(CLI::App& app) {
   auto o = std::make_shared<TrainOptions>();
-  CLI::App* cmd = app.add_subcommand("train", "Train the `ann` heading predictor on the calibration part of a CSV");
+  CLI::App* cmd = app.add_subcommand("train", module_command_description("train"));
   cmd->add_option("input", o->input, "CSV with cx,cy,area,aspect_ratio,theta_gt")->required()->check(CLI::ExistingFile);
   cmd->add_option("--out", o->out, "model file (OpenCV FileStorage YAML)")->required();
   cmd->add_option("--calibration-fraction", o->calibration_fraction,
