@@ -1,7 +1,7 @@
 // Commands whose code lives in a library of their own, loaded only when the
 // command runs: the DDS commands load Fast DDS, Cyclone DDS and OpenSSL, the
 // evaluation commands OpenCV, and loading those took ~40 ms of every
-// `confgate` run (48 ms for --version, against 8 ms without them). The
+// `confgate` run (--version: 48 ms with them, 11 ms without). The
 // names and descriptions are here, once, so that `confgate --help` lists
 // these commands without loading anything.
 #pragma once

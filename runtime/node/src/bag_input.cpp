@@ -21,10 +21,10 @@ constexpr const char* kDetection2DArray = "vision_msgs/msg/Detection2DArray";
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // Fast CDR alone (ros/cdr_decode.hpp): reading a bag needs no DDS library.
+// scratch: the XCDR2 rewrite's buffer, reused from message to message.
 template <typename T>
-bool decode(const mcap::Bytes& data, const char* message_name, T& out) {
+bool decode(const mcap::Bytes& data, const char* message_name, T& out, std::vector<std::uint8_t>& scratch) {
   static const ros::MessageDefinition* const definition = ros::MessageRegistry::builtin().find(message_name);
-  std::vector<std::uint8_t> scratch;  // used by XCDR2 payloads only
   return ros::decode_cdr(std::span<const std::uint8_t>(data.data(), data.size()), definition, out, scratch).ok;
 }
 
@@ -83,6 +83,7 @@ runtime::ReplayInput read_bag_replay_input(const std::filesystem::path& file, co
     }
     return it->second;
   };
+  std::vector<std::uint8_t> scratch;
   mcap::for_each_message(file, [&](const mcap::MessageView& m) {
     if (m.channel.topic != topic) return;
     ++index;
@@ -93,7 +94,7 @@ runtime::ReplayInput read_bag_replay_input(const std::filesystem::path& file, co
     std::string stream = topic;
     if (t == kDetection) {
       confgate_msgs::msg::Detection d;
-      if (!decode(m.message.data, kDetection, d))
+      if (!decode(m.message.data, kDetection, d, scratch))
         throw runtime::InputError(file, index, topic, "message does not decode as " + std::string(kDetection));
       o.frame = static_cast<std::int64_t>(d.sequence_number());
       o.stamp = d.header().stamp().sec() + d.header().stamp().nanosec() * 1e-9;
@@ -112,7 +113,7 @@ runtime::ReplayInput read_bag_replay_input(const std::filesystem::path& file, co
                                   topic + " carries " + kDetection2DArray +
                                       " (boxes in pixels): give the image size with --image-width and --image-height");
       vision_msgs::msg::Detection2DArray a;
-      if (!decode(m.message.data, kDetection2DArray, a))
+      if (!decode(m.message.data, kDetection2DArray, a, scratch))
         throw runtime::InputError(file, index, topic, "message does not decode as " + std::string(kDetection2DArray));
       runtime::Sample s;
       if (!select_detection(a, options.vision, index, s)) {

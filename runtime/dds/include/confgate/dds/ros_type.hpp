@@ -37,13 +37,11 @@ class RosType : public Generated {
   bool deserialize(eprosima::fastrtps::rtps::SerializedPayload_t* payload, void* data) override {
     const std::span<const std::uint8_t> bytes(payload->data, payload->length);
     auto& out = *static_cast<typename Generated::type*>(data);
-    ros::CdrDecodeResult result;
-    if (ros::is_xcdr2(ros::encapsulation_of(bytes))) {
-      std::lock_guard lock(scratch_mutex_);  // several readers of the topic may deserialize at once
-      result = ros::decode_cdr(bytes, definition_, out, scratch_);
-    } else {
-      result = ros::decode_cdr(bytes, definition_, out, scratch_);  // XCDR1 leaves scratch_ alone
-    }
+    // Only XCDR2 is rewritten into scratch_, which several readers of the
+    // topic may want at once; XCDR1 leaves it alone and takes no lock.
+    std::unique_lock lock(scratch_mutex_, std::defer_lock);
+    if (ros::is_xcdr2(ros::encapsulation_of(bytes))) lock.lock();
+    const ros::CdrDecodeResult result = ros::decode_cdr(bytes, definition_, out, scratch_);
     if (!result.ok) {
       ++counters_.undecodable;
       counters_.last_problem = result.problem;
