@@ -6,4 +6,11 @@ target_link_libraries(confgate-bench PRIVATE confgate_node confgate_dds CLI11::C
 target_compile_definitions(confgate-bench PRIVATE CONFGATE_VERSION="${PROJECT_VERSION}")
 confgate_set_warnings(confgate-bench)
 add_dependencies(confgate-bench confgate)
-install(TARGETS confgate-bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# The fleet's default load generator: Cyclone DDS with rclcpp's stock QoS
+# (cyclone_load.c says why), started by `confgate-bench fleet` from beside itself.
+add_executable(confgate-bench-cyclone-load cyclone_load.c)
+target_include_directories(confgate-bench-cyclone-load PRIVATE ${CONFGATE_CYCLONE_GEN})
+target_link_libraries(confgate-bench-cyclone-load PRIVATE confgate_msgs_cyclone m)
+target_compile_options(confgate-bench-cyclone-load PRIVATE -Wall -Wextra -Wpedantic -Wshadow)
+add_dependencies(confgate-bench confgate-bench-cyclone-load)
+install(TARGETS confgate-bench confgate-bench-cyclone-load RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -119,7 +119,8 @@ void run_load(const LoadOptions& o) {
           if (node::wire::answers_no_new_detection(c.reason())) return;  // stale and timeout HOLDs: no detection
           const std::int64_t sent = raw->sent_at_ns[c.sequence_number() % 256].exchange(0);
           if (sent == 0) {
-            ++raw->late;  // its slot was reused: answered after 256 periods, or twice
+            // A stream that stopped is escalated to SAFE under its last sequence number: no answer.
+            if (c.reason() != node::wire::k::REASON_ESCALATED) ++raw->late;  // answered after 256 periods, or twice
             return;
           }
           ++raw->answered;
@@ -200,7 +201,8 @@ struct FleetOptions {
   double rate = 30.0;
   double seconds = 10.0;
   std::string transport = "udp";
-  bool offer_deadlines = true;  // node.offer_deadlines of the gates, and the generators' writers alike
+  bool offer_deadlines = true;   // node.offer_deadlines of the gates, and the generators' writers alike
+  std::string load = "cyclone";  // the generators' DDS: cyclone (cyclone_load.c) or fastdds (run_load)
   std::string out = "bench-output";
 };
 
@@ -243,9 +245,10 @@ void run_fleet(const FleetOptions& o) {
   const int domain = static_cast<int>(getpid() % 100) + 20;
   std::printf(
       "confgate-bench fleet: %d UAV-UGV pairs at %.0f Hz for %.0f s through %d gate process%s, load from %d "
-      "process%s, transport %s, %s\n",
-      o.pairs, o.rate, o.seconds, o.gates, o.gates > 1 ? "es" : "", loaders, loaders > 1 ? "es" : "",
-      o.transport.c_str(), o.offer_deadlines ? "writers offer deadlines" : "no deadlines offered");
+      "%s process%s, transport %s, %s\n",
+      o.pairs, o.rate, o.seconds, o.gates, o.gates > 1 ? "es" : "", loaders,
+      o.load == "cyclone" ? "Cyclone DDS" : "Fast DDS", loaders > 1 ? "es" : "", o.transport.c_str(),
+      o.offer_deadlines ? "writers offer deadlines" : "no deadlines offered");
   std::fflush(stdout);
   std::vector<pid_t> gates, loads;
   for (int g = 0; g < o.gates; ++g) {
@@ -254,28 +257,35 @@ void run_fleet(const FleetOptions& o) {
     gates.push_back(spawn({confgate_cli(), "node", "--config", config.string(), "--quiet"},
                           dir / ("fleet_gate_" + std::to_string(g) + ".log")));
   }
+  const std::string cyclone_load = (fs::path(self_binary()).parent_path() / "confgate-bench-cyclone-load").string();
   for (int l = 0; l < loaders; ++l)
-    loads.push_back(spawn({self_binary(),
-                           "fleet-load",
-                           "--domain",
-                           std::to_string(domain),
-                           "--transport",
-                           o.transport,
-                           "--offer-deadlines",
-                           o.offer_deadlines ? "true" : "false",
-                           "--pairs",
-                           std::to_string(o.pairs),
-                           "--index",
-                           std::to_string(l),
-                           "--count",
-                           std::to_string(loaders),
-                           "--rate",
-                           std::to_string(o.rate),
-                           "--seconds",
-                           std::to_string(o.seconds),
-                           "--dir",
-                           dir.string()},
-                          dir / ("fleet_load_" + std::to_string(l) + ".log")));
+    if (o.load == "cyclone")
+      loads.push_back(spawn(
+          {cyclone_load, std::to_string(domain), std::to_string(o.pairs), std::to_string(l), std::to_string(loaders),
+           std::to_string(o.rate), std::to_string(o.seconds), dir.string(), o.offer_deadlines ? "true" : "false"},
+          dir / ("fleet_load_" + std::to_string(l) + ".log")));
+    else
+      loads.push_back(spawn({self_binary(),
+                             "fleet-load",
+                             "--domain",
+                             std::to_string(domain),
+                             "--transport",
+                             o.transport,
+                             "--offer-deadlines",
+                             o.offer_deadlines ? "true" : "false",
+                             "--pairs",
+                             std::to_string(o.pairs),
+                             "--index",
+                             std::to_string(l),
+                             "--count",
+                             std::to_string(loaders),
+                             "--rate",
+                             std::to_string(o.rate),
+                             "--seconds",
+                             std::to_string(o.seconds),
+                             "--dir",
+                             dir.string()},
+                            dir / ("fleet_load_" + std::to_string(l) + ".log")));
   std::vector<pid_t> everyone = gates;
   everyone.insert(everyone.end(), loads.begin(), loads.end());
   const auto discovery_start = Clock::now();
@@ -394,6 +404,11 @@ void add_fleet_bench_commands(CLI::App& app) {
   fleet
       ->add_option("--offer-deadlines", fo->offer_deadlines,
                    "writers offer a deadline (node.offer_deadlines; false: cheaper, see the README)")
+      ->capture_default_str();
+  fleet
+      ->add_option("--load", fo->load,
+                   "the load generators' DDS: cyclone (stock rclcpp QoS, cheaper per detection here) or fastdds")
+      ->check(CLI::IsMember({"cyclone", "fastdds"}))
       ->capture_default_str();
   fleet->add_option("--out", fo->out, "output directory")->capture_default_str();
   fleet->callback([fo] { run_fleet(*fo); });

@@ -49,6 +49,16 @@ class Bench(unittest.TestCase):
         self.assertGreater(cpu, 0)
         self.assertGreater(rss, 10)
         self.assertIn("| gate processes (shards) / namespaces gated | 1 / 70 |", out)
+        self.assertIn("load from 1 Cyclone DDS process", out)  # the default generator
+
+    def test_fleet_with_fast_dds_load_generators(self):
+        # The other generator: Fast DDS, two processes, each its share of the pairs.
+        out, (pairs, gates, sent, handled, lost, *_rest) = self.run_fleet(
+            "--pairs", "12", "--loaders", "2", "--seconds", "2", "--load", "fastdds")
+        self.assertIn("load from 2 Fast DDS processes", out)
+        self.assertEqual(sent, 12 * 30 * 2)
+        self.assertEqual(handled, sent)
+        self.assertEqual(lost, 0)
 
     def test_fleet_sharded_over_two_gates(self):
         # Without offered deadlines (node.offer_deadlines: false), gates and generators alike.
