@@ -62,6 +62,7 @@ gtest_discover_tests(confgate_unit_tests DISCOVERY_TIMEOUT 30)
 add_executable(confgate_dds_tests
   dds/test_diagnostics.cpp
   dds/test_endpoints.cpp
+  dds/test_participant.cpp
   dds/test_ros_graph.cpp
   dds/test_impaired_transport.cpp
   dds/test_keystore.cpp

@@ -15,6 +15,7 @@
 #include <limits>
 #include <map>
 #include <mutex>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 
@@ -159,7 +160,12 @@ class DiscoveryListener : public DomainParticipantListener {
                                 eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
     try {
       std::lock_guard lock(mutex_);
-      names_[text_of(info.info.m_guid.guidPrefix)] = info.info.m_participantName.to_string();
+      const std::string prefix = text_of(info.info.m_guid.guidPrefix);
+      names_[prefix] = info.info.m_participantName.to_string();
+      const auto& user_data = info.info.m_userData.data_vec();
+      if (std::string_view(reinterpret_cast<const char*>(user_data.data()), user_data.size()) ==
+          kXcdr2CompanionUserData)
+        xcdr2_companions_.insert(prefix);
     } catch (...) {
     }
   }
@@ -227,11 +233,13 @@ class DiscoveryListener : public DomainParticipantListener {
                                "implementations do; confgate decodes either)");
           const auto policies =
               l.is_reader ? incompatible_policies(remote, l.qos) : incompatible_policies(l.qos, remote);
+          const bool companion = remote_is_reader && xcdr2_companions_.count(prefix) != 0;
           for (const auto& policy : policies)
-            problems.push_back(
-                std::string("incompatible QoS on ") + topic + ": " + peer +
-                (l.is_reader ? " offers less than our reader requests" : " requests more than our writer offers") +
-                " (policy " + policy + "); the endpoints do not match");
+            if (!(companion && policy == "DATA_REPRESENTATION"))  // kXcdr2CompanionUserData
+              problems.push_back(
+                  std::string("incompatible QoS on ") + topic + ": " + peer +
+                  (l.is_reader ? " offers less than our reader requests" : " requests more than our writer offers") +
+                  " (policy " + policy + "); the endpoints do not match");
         }
       }
       for (const auto& p : problems) diagnostics_.report(topic, p);
@@ -286,6 +294,7 @@ class DiscoveryListener : public DomainParticipantListener {
   std::vector<RemoteXcdr2> xcdr2_writers_;
   std::array<std::uint8_t, 12> own_prefix_{};
   std::map<std::string, std::string> names_;
+  std::set<std::string> xcdr2_companions_;  // prefixes of other nodes' XCDR2 participants
 };
 
 Participant::Participant(const std::string& name, const DdsSettings& settings)

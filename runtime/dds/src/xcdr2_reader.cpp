@@ -24,6 +24,7 @@ Xcdr2Participant::Xcdr2Participant(const std::string& name, const DdsSettings& s
                              " for the XCDR2 readers: " + dds_strretcode(-domain_));
   dds_qos_t* q = dds_create_qos();
   dds_qset_entity_name(q, (name + "_xcdr2").c_str());
+  dds_qset_userdata(q, kXcdr2CompanionUserData.data(), kXcdr2CompanionUserData.size());
   participant_ = dds_create_participant(domain, q, nullptr);
   dds_delete_qos(q);
   if (participant_ < 0)

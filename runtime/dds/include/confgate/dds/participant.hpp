@@ -6,6 +6,7 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <fastdds/rtps/common/Guid.h>
@@ -17,6 +18,12 @@
 #include "confgate/dds/security.hpp"
 
 namespace confgate::dds {
+
+/// USER_DATA of a node's Cyclone DDS participant for XCDR2 writers
+/// (xcdr2_reader.hpp). Its readers accept XCDR2 only, beside a Fast DDS
+/// reader on the same topic that takes XCDR1: another confgate process's
+/// XCDR1 writer not matching them is by design, not worth a warning.
+inline constexpr std::string_view kXcdr2CompanionUserData = "confgate.role=xcdr2_companion;";
 
 struct DdsSettings {
   int domain = 0;
