@@ -119,8 +119,7 @@ int main(int argc, char** argv) {
   const dds_entity_t dom =
       dds_create_domain(domain,
                         "<CycloneDDS><Domain id=\"any\"><General><Interfaces><NetworkInterface address=\"127.0.0.1\" "
-                        "multicast=\"true\"/></Interfaces></General><Internal><SocketReceiveBufferSize min=\"8MB\"/>"
-                        "</Internal></Domain></CycloneDDS>");
+                        "multicast=\"true\"/></Interfaces></General></Domain></CycloneDDS>");
   if (dom < 0) return fail("dds_create_domain", dom);
   const dds_entity_t participant = dds_create_participant(domain, NULL, NULL);
   if (participant < 0) return fail("dds_create_participant", participant);
