@@ -4,7 +4,8 @@
  * not keep a vehicle alive, in turn: NaN heading, heading 400, unknown action,
  * unknown reason, STALE hold, REJECTED_INPUT hold, PLUGIN_TIMEOUT hold,
  * NO_COMMAND_YET with a NaN heading; then, if asked, one SAFE command.
- * Usage: cyclone_commander DOMAIN NAMESPACE FRESH HOLD_S RATE_HZ [safe]
+ * Usage: cyclone_commander DOMAIN NAMESPACE FRESH HOLD_S RATE_HZ [safe] [xcdr2]
+ *   xcdr2: the writer offers XCDR2 only (as other vendors and appendable types do).
  * Prints {"fresh_sent", "malformed_sent", "non_fresh_sent", "safe_sent"}. */
 #include <math.h>
 #include <stdio.h>
@@ -22,15 +23,19 @@ static double wall_now(void) {
 }
 
 int main(int argc, char** argv) {
-  if (argc != 6 && argc != 7) {
-    fprintf(stderr, "usage: %s DOMAIN NAMESPACE FRESH HOLD_S RATE_HZ [safe]\n", argv[0]);
+  if (argc < 6 || argc > 8) {
+    fprintf(stderr, "usage: %s DOMAIN NAMESPACE FRESH HOLD_S RATE_HZ [safe] [xcdr2]\n", argv[0]);
     return 2;
+  }
+  int send_safe = 0, xcdr2 = 0;
+  for (int i = 6; i < argc; ++i) {
+    send_safe |= strcmp(argv[i], "safe") == 0;
+    xcdr2 |= strcmp(argv[i], "xcdr2") == 0;
   }
   const dds_domainid_t domain = (dds_domainid_t)atoi(argv[1]);
   const char* ns = argv[2];
   const int fresh = atoi(argv[3]);
   const double hold_s = atof(argv[4]), rate = atof(argv[5]);
-  const int send_safe = argc == 7 && strcmp(argv[6], "safe") == 0;
   char topic_name[256];
   snprintf(topic_name, sizeof topic_name, "rt/%s/heading_command", ns);
   const dds_entity_t participant = dds_create_participant(domain, NULL, NULL);
@@ -43,6 +48,10 @@ int main(int argc, char** argv) {
   dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
   dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
   dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 10);
+  if (xcdr2) {
+    const dds_data_representation_id_t xcdr2_only[1] = {DDS_DATA_REPRESENTATION_XCDR2};
+    dds_qset_data_representation(q, 1, xcdr2_only);
+  }
   const dds_entity_t writer = dds_create_writer(participant, topic, q, NULL);
   if (writer < 0) return 2;
   for (int i = 0; i < 200; ++i) {

@@ -64,6 +64,8 @@ class CyclonePeer(unittest.TestCase):
         self.assertGreater(result["statuses"], 20)  # GateStatus to a default-QoS subscriber (5 Hz for ~6 s)
         self.assertEqual(g["dds_diagnostics"]["count"], 0)
         self.assertEqual(g["input_payloads"]["undecodable"], 0)
+        # No XCDR2-only writer, no Cyclone reader: Fast DDS 2.9 would send it a copy of every sample.
+        self.assertFalse(g["xcdr2_reader_open"])
 
     def test_vision_msgs_detection2darray_in_commands_out(self):
         body = ("  record: gate.mcap\n"
@@ -106,6 +108,7 @@ class CyclonePeer(unittest.TestCase):
         result, g, out = self.run_peer("xcdr2")
         self.assertGreaterEqual(result["received"], 135)
         self.assertGreaterEqual(g["received"], 135)
+        self.assertTrue(g["xcdr2_reader_open"])  # opened when the writer was discovered
         self.assertEqual(g["xcdr2_only_samples"], g["received"])  # all through the XCDR2 reader, none twice
         self.assertGreaterEqual(g["input_payloads"]["xcdr2"], g["received"])
         self.assertEqual(g["input_payloads"]["undecodable"], 0)
@@ -240,6 +243,14 @@ class CyclonePeer(unittest.TestCase):
         self.assertTrue(u["safe_at_exit"])
         self.assertEqual(u["last_heading"], 30.0)
         self.assertEqual(u["commands_by_reason"]["EXECUTED"], 30)
+
+    def test_an_xcdr2_only_command_writer_reaches_the_consumer(self):
+        # The UGV node opens its Cyclone DDS command reader once it discovers
+        # such a writer (not before: Fast DDS writers would send it copies).
+        sent, u = self.run_consumer("30", "0", "30", "xcdr2")
+        self.assertEqual(sent["fresh_sent"], 30)
+        self.assertEqual(u["commands_by_reason"]["EXECUTED"], 30)
+        self.assertEqual(u["invalid_commands"], 0)
 
     def test_a_safe_command_enters_the_safe_behaviour_at_once(self):
         sent, u = self.run_consumer("60", "0", "30", "safe")

@@ -67,7 +67,8 @@ class Gate {
   };
 
   /// camera_in_process: a camera stage shares this participant (auto isolation then uses threads).
-  /// xcdr2: readers for XCDR2-only writers beside Fast DDS's (null: none).
+  /// xcdr2: readers for XCDR2-only writers beside Fast DDS's, each opened
+  /// when the first such writer on its topic is discovered (null: none).
   Gate(const GateStage& s, runtime::PluginLoader& loader, dds::Participant& p, bool camera_in_process,
        dds::Xcdr2Participant* xcdr2 = nullptr);
   ~Gate();
