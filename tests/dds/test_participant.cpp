@@ -51,21 +51,29 @@ TEST(ParticipantDiscovery, AnotherNodesXcdr2ReaderIsNoProblemAStockOneIs) {
   dds_delete_qos(q);
   ASSERT_GT(stock_reader, 0);
 
-  // Both Cyclone readers refused our writers (so both were discovered both
-  // ways), and the stock one was reported: then the check has run for both.
+  // Evidence that the check has run for both readers, without a sleep:
+  // Fast DDS 2.9 matches our XCDR1 writers with XCDR2-only readers (the
+  // reason node readers for XCDR2 open only when needed, LazyXcdr2Reader),
+  // and it tells the participant listener of a reader before it matches it;
+  // Cyclone's readers refuse our writers; the stock one was reported.
   const auto refused = [](dds_entity_t reader) {
-    dds_requested_incompatible_qos_status_t s{};
-    dds_get_requested_incompatible_qos_status(reader, &s);
-    return s.total_count > 0;
+    dds_requested_incompatible_qos_status_t st{};
+    dds_get_requested_incompatible_qos_status(reader, &st);
+    return st.total_count > 0;
   };
-  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(20);
-  while (
-      (!refused(companion_reader) || !refused(stock_reader) || camera.diagnostics().count("rt/cam2/detections") == 0) &&
-      std::chrono::steady_clock::now() < until)
+  const auto matched = [](Writer<Detection, DetectionPubSubType>& w) {
+    eprosima::fastdds::dds::PublicationMatchedStatus st;
+    w.get().get_publication_matched_status(st);
+    return st.current_count;
+  };
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while ((!refused(companion_reader) || !refused(stock_reader) || matched(to_gate) == 0 ||
+          camera.diagnostics().count("rt/cam2/detections") == 0) &&
+         std::chrono::steady_clock::now() < until)
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // any late report of cam1
   EXPECT_TRUE(refused(companion_reader));
   EXPECT_TRUE(refused(stock_reader));
+  EXPECT_EQ(matched(to_gate), 1);  // the companion reader, discovered by the camera's participant
   EXPECT_EQ(camera.diagnostics().count("rt/cam2/detections"), 1u);
   EXPECT_NE(camera.diagnostics()
                 .last({"rt/cam2/detections"})

@@ -25,28 +25,17 @@ dds::QosTiming command_timing(const ConsumerStage& s) {
 Consumer::Consumer(const ConsumerStage& s, dds::Participant& p, dds::Xcdr2Participant* xcdr2)
     : stage_(s),
       participant_(p),
-      xcdr2_(xcdr2),
       reader_(p, dds::ros_topic(s.ns, "heading_command"), dds::QosKind::kReliable, command_timing(s),
               [this](const HeadingCommand& c) { on_command(c); }) {
   latencies_.reserve(1 << 20);
   safe_events_.reserve(1024);
   recovery_events_.reserve(1024);
   if (!s.command_log.empty()) log_.reserve(1 << 20);  // never grows on the DDS thread
-}
-
-void Consumer::open_xcdr2_reader_when_needed() {
-  if (!xcdr2_ || xcdr2_reader_) return;
-  const std::string topic = dds::ros_topic(stage_.ns, "heading_command");
-  if (participant_.xcdr2_only_writers(topic).empty()) return;
-  try {
+  if (xcdr2)
     xcdr2_reader_ = std::make_unique<
-        dds::Xcdr2Reader<confgate_msgs::msg::HeadingCommand, confgate_msgs::msg::HeadingCommandPubSubType>>(
-        *xcdr2_, topic, true, kCommandHistory, [this](const HeadingCommand& c) { on_command(c); });
-  } catch (const std::exception& e) {
-    participant_.diagnostics().report(topic,
-                                      std::string("cannot read XCDR2-only writers on ") + topic + ": " + e.what());
-    xcdr2_ = nullptr;  // reported once
-  }
+        dds::LazyXcdr2ReaderOf<confgate_msgs::msg::HeadingCommand, confgate_msgs::msg::HeadingCommandPubSubType>>(
+        p, *xcdr2, dds::ros_topic(s.ns, "heading_command"), true, kCommandHistory,
+        [this](const HeadingCommand& c) { on_command(c); });
 }
 
 // The XCDR2 reader first: its callback uses members declared after it.
@@ -130,7 +119,7 @@ void Consumer::check_command_writers() {
 
 void Consumer::tick() {
   check_command_writers();
-  open_xcdr2_reader_when_needed();
+  if (xcdr2_reader_) xcdr2_reader_->open_when_needed();
   std::lock_guard lock(mutex_);
   if (fresh_seen_ && !safe_ && since(last_fresh_) > stage_.deadline_s) enter_safe(SafeCause::kDeadline);
   // The simulated vehicle: yaw turns towards the commanded heading at up to

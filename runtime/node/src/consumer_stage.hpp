@@ -48,18 +48,13 @@ class Consumer {
   };
   void enter_safe(SafeCause cause);
   void check_command_writers();
-  // Opens xcdr2_reader_ once an XCDR2-only command writer is discovered (as
-  // the gate's inputs: Fast DDS 2.9 would otherwise send every command twice).
-  void open_xcdr2_reader_when_needed();
 
   std::vector<LoggedCommand> log_;
   ConsumerStage stage_;
   dds::Participant& participant_;
-  dds::Xcdr2Participant* xcdr2_ = nullptr;  // null: no XCDR2 readers (DDS Security, or turned off)
   std::mutex mutex_;
   dds::Reader<confgate_msgs::msg::HeadingCommand, confgate_msgs::msg::HeadingCommandPubSubType> reader_;
-  std::unique_ptr<dds::Xcdr2Reader<confgate_msgs::msg::HeadingCommand, confgate_msgs::msg::HeadingCommandPubSubType>>
-      xcdr2_reader_;
+  std::unique_ptr<dds::LazyXcdr2Reader> xcdr2_reader_;  // null: no XCDR2 readers (DDS Security, or turned off)
   std::vector<double> latencies_;
   std::uint64_t received_ = 0, fresh_ = 0, lost_ = 0, first_sequence_ = 0, last_sequence_ = 0, safe_entries_ = 0,
                 recoveries_ = 0, invalid_ = 0, safe_commands_ = 0;

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <functional>
 #include <sstream>
 
 #include "confgate/core/gate_builder.hpp"
@@ -70,20 +69,14 @@ struct Gate::Stream {
   Clock::time_point last_watchdog_hold;
   std::string input_topic;
   std::vector<std::array<std::uint8_t, 16>> xcdr2_matched, xcdr2_reported;  // status thread only
-  // Opens the Cyclone reader for XCDR2-only writers (null: none to open).
-  // Status thread, once such a writer is discovered: Fast DDS 2.9 matches
-  // its XCDR1 writers with an XCDR2-only reader anyway and sends it every
-  // sample (Cyclone drops them), so a reader opened up front would double
-  // what every Fast DDS camera sends this gate.
-  std::function<void()> open_xcdr2;
-  double xcdr2_opened_at = 0.0;                 // steady seconds
   std::vector<std::string> topics;              // every topic of the stream, for diagnostics
   std::atomic<std::uint64_t> vision_frames{0};  // Detection2DArray messages: their sequence numbers
   // Last: destroyed first, so no callback runs into a half-destroyed stream.
   std::unique_ptr<dds::Reader<Detection, DetectionPubSubType>> detections;
   std::unique_ptr<dds::Reader<Detection2DArray, Detection2DArrayPubSubType>> vision_detections;
-  std::unique_ptr<dds::Xcdr2Reader<Detection, DetectionPubSubType>> xcdr2_detections;
-  std::unique_ptr<dds::Xcdr2Reader<Detection2DArray, Detection2DArrayPubSubType>> xcdr2_vision_detections;
+  // The input's reader for XCDR2-only writers (null: this node has none),
+  // opened by the status thread once such a writer is discovered.
+  std::unique_ptr<dds::LazyXcdr2Reader> xcdr2_input;
   std::vector<std::string> input_writer_guids() const {
     return detections ? detections->matched_writer_guids() : vision_detections->matched_writer_guids();
   }
@@ -194,11 +187,8 @@ Gate::Gate(const GateStage& s, runtime::PluginLoader& loader, dds::Participant& 
       st->vision_detections = std::make_unique<dds::Reader<Detection2DArray, Detection2DArrayPubSubType>>(
           p, raw->input_topic, dds::QosKind::kSensor, input_timing(raw->lane), on_frame);
       if (xcdr2)
-        raw->open_xcdr2 = [raw, xcdr2, on_frame] {
-          raw->xcdr2_vision_detections =
-              std::make_unique<dds::Xcdr2Reader<Detection2DArray, Detection2DArrayPubSubType>>(*xcdr2, raw->input_topic,
-                                                                                               false, 5, on_frame);
-        };
+        st->xcdr2_input = std::make_unique<dds::LazyXcdr2ReaderOf<Detection2DArray, Detection2DArrayPubSubType>>(
+            p, *xcdr2, raw->input_topic, false, 5, on_frame);
     } else {
       raw->input_topic = dds::ros_topic(ns, "detections");
       raw->topics.push_back(raw->input_topic);
@@ -206,10 +196,8 @@ Gate::Gate(const GateStage& s, runtime::PluginLoader& loader, dds::Participant& 
       st->detections = std::make_unique<dds::Reader<Detection, DetectionPubSubType>>(
           p, raw->input_topic, dds::QosKind::kSensor, input_timing(raw->lane), on_detection);
       if (xcdr2)
-        raw->open_xcdr2 = [raw, xcdr2, on_detection] {
-          raw->xcdr2_detections = std::make_unique<dds::Xcdr2Reader<Detection, DetectionPubSubType>>(
-              *xcdr2, raw->input_topic, false, 5, on_detection);
-        };
+        st->xcdr2_input = std::make_unique<dds::LazyXcdr2ReaderOf<Detection, DetectionPubSubType>>(
+            p, *xcdr2, raw->input_topic, false, 5, on_detection);
     }
     streams_.push_back(std::move(st));
   }
@@ -237,8 +225,7 @@ bool Gate::stuck_on_dds_thread() {
 
 Gate::~Gate() {
   for (auto& s : streams_) {
-    s->xcdr2_detections.reset();
-    s->xcdr2_vision_detections.reset();
+    s->xcdr2_input.reset();
     s->detections.reset();
     s->vision_detections.reset();
   }
@@ -374,31 +361,17 @@ void Gate::check_input_writers(Stream& s) {
                          : std::string();
 }
 
-// The first XCDR2-only writer on the input opens the Cyclone reader (see
-// Stream::open_xcdr2). One it has not matched within 3 s has a type it
-// cannot match (appendable or mutable): nothing of it arrives. Say so.
+// The first XCDR2-only writer on the input opens its Cyclone reader
+// (dds::LazyXcdr2Reader). One that reader has not matched within 3 s has a
+// type it cannot match (appendable or mutable): nothing of it arrives. Say so.
 void Gate::check_xcdr2_writers(Stream& s) {
-  if (!s.open_xcdr2) return;
-  const auto writers = participant_.xcdr2_only_writers(s.input_topic);
-  if (!s.xcdr2_detections && !s.xcdr2_vision_detections) {
-    if (writers.empty()) return;
-    try {
-      s.open_xcdr2();
-      s.xcdr2_opened_at = steady_now();
-    } catch (const std::exception& e) {
-      participant_.diagnostics().report(
-          s.input_topic, std::string("cannot read XCDR2-only writers on ") + s.input_topic + ": " + e.what());
-      s.open_xcdr2 = nullptr;  // reported once
-      return;
-    }
-  }
+  if (!s.xcdr2_input || !s.xcdr2_input->open_when_needed()) return;
   // Once matched, a writer counts as reachable (it may be gone from Cyclone's view before Fast DDS's).
-  for (const auto& g :
-       s.xcdr2_detections ? s.xcdr2_detections->matched_writers() : s.xcdr2_vision_detections->matched_writers())
+  for (const auto& g : s.xcdr2_input->matched_writers())
     if (std::find(s.xcdr2_matched.begin(), s.xcdr2_matched.end(), g) == s.xcdr2_matched.end())
       s.xcdr2_matched.push_back(g);
-  for (const auto& w : writers) {
-    if (steady_now() - std::max(w.discovered_at, s.xcdr2_opened_at) < 3.0) continue;
+  for (const auto& w : participant_.xcdr2_only_writers(s.input_topic)) {
+    if (steady_now() - std::max(w.discovered_at, s.xcdr2_input->opened_at()) < 3.0) continue;
     if (std::find(s.xcdr2_matched.begin(), s.xcdr2_matched.end(), w.guid) != s.xcdr2_matched.end()) continue;
     if (std::find(s.xcdr2_reported.begin(), s.xcdr2_reported.end(), w.guid) != s.xcdr2_reported.end()) continue;
     s.xcdr2_reported.push_back(w.guid);  // one report per writer
@@ -530,10 +503,8 @@ nlohmann::ordered_json Gate::report() {
                              {"last_problem", problem ? problem : ""}};
     }
     o["input_topic"] = s.input_topic;
-    o["xcdr2_reader_open"] = s.xcdr2_detections != nullptr || s.xcdr2_vision_detections != nullptr;
-    o["xcdr2_only_samples"] = s.xcdr2_detections          ? s.xcdr2_detections->received()
-                              : s.xcdr2_vision_detections ? s.xcdr2_vision_detections->received()
-                                                          : 0;
+    o["xcdr2_reader_open"] = s.xcdr2_input && s.xcdr2_input->is_open();
+    o["xcdr2_only_samples"] = s.xcdr2_input ? s.xcdr2_input->received() : 0;
     {
       nlohmann::ordered_json diagnostics = nlohmann::ordered_json::object();
       std::uint64_t count = 0;

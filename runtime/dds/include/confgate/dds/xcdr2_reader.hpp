@@ -12,8 +12,10 @@
 
 #include <array>
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <vector>
@@ -99,6 +101,73 @@ class Xcdr2Reader {
   T sample_;
   std::atomic<std::uint64_t> received_{0}, undecodable_{0};
   dds_entity_t reader_ = 0;
+};
+
+/// The Xcdr2Reader of a topic, opened only once `fast_dds` has discovered
+/// a writer on it that offers XCDR2 only. Why not up front: Fast DDS 2.9
+/// matches its XCDR1 writers with an XCDR2-only reader anyway and sends it
+/// a copy of every sample (Cyclone drops them), so an open reader doubles
+/// what every Fast DDS writer on the topic sends this node.
+class LazyXcdr2Reader {
+ public:
+  LazyXcdr2Reader(Participant& fast_dds, Xcdr2Participant& xcdr2, std::string topic)
+      : fast_dds_(fast_dds), xcdr2_(xcdr2), topic_(std::move(topic)) {}
+  virtual ~LazyXcdr2Reader() = default;
+  LazyXcdr2Reader(const LazyXcdr2Reader&) = delete;
+  LazyXcdr2Reader& operator=(const LazyXcdr2Reader&) = delete;
+
+  /// Opens the reader when such a writer is known (a status tick's work, not
+  /// a DDS thread's). Cyclone's refusal is reported to the participant's
+  /// diagnostics, once. Returns whether the reader is open.
+  bool open_when_needed() noexcept {
+    if (open_ || refused_ || fast_dds_.xcdr2_only_writers(topic_).empty()) return open_;
+    try {
+      open(xcdr2_, topic_);
+      open_ = true;
+      opened_at_ = std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+    } catch (const std::exception& e) {
+      refused_ = true;
+      try {
+        fast_dds_.diagnostics().report(topic_, "cannot read XCDR2-only writers on " + topic_ + ": " + e.what());
+      } catch (...) {
+      }
+    }
+    return open_;
+  }
+  bool is_open() const noexcept { return open_; }
+  /// When it opened, in steady_clock seconds (0 before).
+  double opened_at() const noexcept { return opened_at_; }
+  virtual std::uint64_t received() const noexcept = 0;      // 0 before it opens
+  virtual std::vector<Guid16> matched_writers() const = 0;  // none before it opens
+
+ private:
+  virtual void open(Xcdr2Participant& p, const std::string& topic) = 0;
+  Participant& fast_dds_;
+  Xcdr2Participant& xcdr2_;
+  std::string topic_;
+  bool open_ = false, refused_ = false;
+  double opened_at_ = 0.0;
+};
+
+template <typename T, typename PubSubType>
+class LazyXcdr2ReaderOf final : public LazyXcdr2Reader {
+ public:
+  LazyXcdr2ReaderOf(Participant& fast_dds, Xcdr2Participant& xcdr2, const std::string& topic, bool reliable, int depth,
+                    typename Xcdr2Reader<T, PubSubType>::SampleCallback on_sample)
+      : LazyXcdr2Reader(fast_dds, xcdr2, topic), reliable_(reliable), depth_(depth), on_sample_(std::move(on_sample)) {}
+  std::uint64_t received() const noexcept override { return reader_ ? reader_->received() : 0; }
+  std::vector<Guid16> matched_writers() const override {
+    return reader_ ? reader_->matched_writers() : std::vector<Guid16>{};
+  }
+
+ private:
+  void open(Xcdr2Participant& p, const std::string& topic) override {
+    reader_ = std::make_unique<Xcdr2Reader<T, PubSubType>>(p, topic, reliable_, depth_, on_sample_);
+  }
+  bool reliable_;
+  int depth_;
+  typename Xcdr2Reader<T, PubSubType>::SampleCallback on_sample_;
+  std::unique_ptr<Xcdr2Reader<T, PubSubType>> reader_;  // last: closed before the callback goes
 };
 
 }  // namespace confgate::dds
