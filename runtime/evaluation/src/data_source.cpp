@@ -20,6 +20,7 @@
 #include "confgate/io/output_file.hpp"
 #include "confgate/io/replay_input.hpp"
 #include "confgate/sdk/detection_source.hpp"
+#include "fnv1a.hpp"
 
 namespace confgate::runtime {
 namespace fs = std::filesystem;
@@ -28,12 +29,6 @@ namespace {
 
 // Bump when what a cache entry holds, or how it is made, changes.
 constexpr int kCacheFormat = 1;
-
-std::uint64_t fnv1a(std::uint64_t h, const void* data, std::size_t n) noexcept {
-  const auto* p = static_cast<const unsigned char*>(data);
-  for (std::size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 0x100000001b3ULL;
-  return h;
-}
 
 std::uint64_t hash_file(std::uint64_t h, const fs::path& file) {
   std::ifstream in(file, std::ios::binary);
@@ -65,8 +60,7 @@ std::string hex(std::uint64_t v) {
 class CacheEntry {
  public:
   CacheEntry(const fs::path& cache, const std::string& id, const std::string& key_text)
-      : final_(cache / (id + "-" + hex(fnv1a(0xcbf29ce484222325ULL, key_text.data(), key_text.size())))),
-        key_text_(key_text) {}
+      : final_(cache / (id + "-" + hex(fnv1a(kFnv1aBasis, key_text.data(), key_text.size())))), key_text_(key_text) {}
   bool complete() const { return fs::exists(final_ / "complete"); }
   const fs::path& dir() const noexcept { return final_; }
   fs::path building() {
@@ -226,7 +220,7 @@ PreparedSource prepare_dut_source(const fs::path& dut_dir, int iterations, const
       for (const auto& e : fs::directory_iterator(dut_dir / sub))
         if (e.path().extension() == ".csv") inputs.push_back(e.path());
   std::sort(inputs.begin(), inputs.end());
-  std::uint64_t content = 0xcbf29ce484222325ULL;
+  std::uint64_t content = kFnv1aBasis;
   for (const auto& f : inputs) {
     const std::string name = f.lexically_relative(dut_dir).string();
     content = fnv1a(content, name.data(), name.size());

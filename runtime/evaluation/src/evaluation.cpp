@@ -22,6 +22,7 @@
 #include "confgate/evaluation/training_record.hpp"
 #include "confgate/io/csv.hpp"
 #include "confgate/io/predictor_runner.hpp"
+#include "fnv1a.hpp"
 
 namespace confgate::runtime {
 
@@ -421,7 +422,7 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
   const std::size_t G = gates.size(), P = cfg.policies.size(), B = result.baselines.size(), C = G * P + B;
   std::vector<Metrics> metrics(tasks.size() * C);  // [task][gate][policy], then [task][baseline]
   // Per task and gate: a hash of its actions, to find gates that decide alike.
-  std::vector<std::uint64_t> decision_hash(tasks.size() * G, 0xcbf29ce484222325ULL);
+  std::vector<std::uint64_t> decision_hash(tasks.size() * G, kFnv1aBasis);
   result.activity.resize(proxies.size());
   for (std::size_t j = 0; j < proxies.size(); ++j) result.activity[j].proxy = proxies[j].id;
 
@@ -547,8 +548,7 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
             engine.decide_batch(obs, columns, scratch);
             if (p == 0) {  // a gate's actions do not depend on the policy
               std::uint64_t& h = decision_hash[k * G + g];
-              for (std::size_t i = 0; i < n; ++i)
-                h = (h ^ static_cast<std::uint64_t>(scratch[i].action)) * 0x100000001b3ULL;
+              for (std::size_t i = 0; i < n; ++i) h = fnv1a(h, static_cast<unsigned char>(scratch[i].action));
             }
             MetricsAccumulator& m = acc[g * P + p];
             MetricsAccumulator stream;

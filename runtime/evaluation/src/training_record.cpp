@@ -6,15 +6,14 @@
 
 #include <opencv2/core/persistence.hpp>
 
+#include "fnv1a.hpp"
+
 namespace confgate::runtime {
 
 std::uint32_t row_fingerprint(const ReplayInput& input, std::size_t row) noexcept {
   const sdk::Observation& o = input.rows[row];
   const double values[5] = {o.cx, o.cy, o.area, o.aspect_ratio, input.theta_gt[row]};
-  std::uint64_t h = 0xcbf29ce484222325ULL;
-  unsigned char bytes[sizeof values];
-  std::memcpy(bytes, values, sizeof values);
-  for (unsigned char b : bytes) h = (h ^ b) * 0x100000001b3ULL;
+  const std::uint64_t h = fnv1a(kFnv1aBasis, values, sizeof values);
   return static_cast<std::uint32_t>(h ^ (h >> 32));
 }
 
