@@ -78,7 +78,7 @@ TEST(ParticipantDiscovery, AnotherNodesXcdr2ReaderIsNoProblemAStockOneIs) {
   EXPECT_NE(camera.diagnostics()
                 .last({"rt/cam2/detections"})
                 .find("requests more than our writer offers (policy "
-                      "DATA_REPRESENTATION)"),
+                      "DATA_REPRESENTATION); Fast DDS 2.9 matches them regardless and sends, but the peer drops"),
             std::string::npos);
   EXPECT_EQ(camera.diagnostics().count("rt/cam1/detections"), 0u) << camera.diagnostics().last({"rt/cam1/detections"});
   dds_delete(stock);

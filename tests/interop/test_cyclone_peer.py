@@ -133,7 +133,8 @@ class CyclonePeer(unittest.TestCase):
         # Its XCDR2-only command reader does not match our XCDR1 writer (ROS 2
         # readers accept XCDR1): said with topic, peer and policy.
         self.assertRegex(out, r"WARN: incompatible QoS on rt/peer1/heading_command: peer [0-9a-f.]+\|[0-9a-f.]+ "
-                              r"requests more than our writer offers \(policy DATA_REPRESENTATION\)")
+                              r"requests more than our writer offers \(policy DATA_REPRESENTATION\); Fast DDS 2.9 "
+                              r"matches them regardless and sends, but the peer drops every sample")
 
     def test_the_node_is_in_the_ros2_graph_with_its_endpoints(self):
         # ros_discovery_info as `ros2 node list` / `ros2 node info` read it; every

@@ -190,6 +190,16 @@ class DiscoveryListener : public DomainParticipantListener {
     EndpointQos qos;
   };
 
+  // What an incompatible policy does on the wire. Fast DDS 2.9 ignores
+  // DATA_REPRESENTATION when matching: it pairs our XCDR1 writer with an
+  // XCDR2-only reader and sends, and that reader drops every sample.
+  static const char* consequence_of(const std::string& policy, bool ours_is_reader) noexcept {
+    if (policy == "DATA_REPRESENTATION" && !ours_is_reader)
+      return "Fast DDS 2.9 matches them regardless and sends, but the peer drops every sample (let the peer's "
+             "reader accept XCDR1, as ROS 2 readers do)";
+    return "the endpoints do not match";
+  }
+
   // DDS thread: never throws.
   void check(const std::string& topic, const std::string& type, bool remote_is_reader, const EndpointQos& remote,
              const eprosima::fastrtps::rtps::GUID_t& guid, bool remember = true) noexcept {
@@ -239,7 +249,7 @@ class DiscoveryListener : public DomainParticipantListener {
               problems.push_back(
                   std::string("incompatible QoS on ") + topic + ": " + peer +
                   (l.is_reader ? " offers less than our reader requests" : " requests more than our writer offers") +
-                  " (policy " + policy + "); the endpoints do not match");
+                  " (policy " + policy + "); " + consequence_of(policy, l.is_reader));
         }
       }
       for (const auto& p : problems) diagnostics_.report(topic, p);
