@@ -14,6 +14,7 @@
 #include <cstdlib>
 #include <map>
 #include <random>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -186,8 +187,32 @@ void check_equivalence() {
   }
 }
 
-// Batch entry point: what replay and evaluation use.
+// Batch entry point, consumed as evaluation consumes it: a stretch of
+// frames decided into a scratch buffer that stays in cache, then read
+// (evaluation decides one segment, then accumulates its metrics).
+constexpr std::size_t kConsumerChunk = 4096;  // 96 KiB of Decision records
+
 void BM_DecisionEngineThroughPlugins(benchmark::State& state) {
+  auto engine = make_engine();
+  const std::span<const sdk::Observation> data = frames();
+  std::vector<runtime::Decision> decisions(kConsumerChunk);
+  for (auto _ : state) {
+    engine.reset();
+    double acc = 0.0;
+    for (std::size_t start = 0; start < data.size(); start += kConsumerChunk) {
+      const auto chunk = data.subspan(start, std::min(kConsumerChunk, data.size() - start));
+      engine.step_batch(chunk, std::span(decisions).first(chunk.size()));
+      for (std::size_t i = 0; i < chunk.size(); ++i) acc += decisions[i].command;
+    }
+    benchmark::DoNotOptimize(acc);
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * data.size()));
+}
+BENCHMARK(BM_DecisionEngineThroughPlugins)->Unit(benchmark::kMillisecond);
+
+// The whole input in one call into a 24 MiB array of records: the memory
+// traffic of writing and reading them back comes on top.
+void BM_DecisionEngineWholeArray(benchmark::State& state) {
   auto engine = make_engine();
   const auto& data = frames();
   std::vector<runtime::Decision> decisions(data.size());
@@ -200,7 +225,7 @@ void BM_DecisionEngineThroughPlugins(benchmark::State& state) {
   }
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * data.size()));
 }
-BENCHMARK(BM_DecisionEngineThroughPlugins)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DecisionEngineWholeArray)->Unit(benchmark::kMillisecond);
 
 // One frame at a time: what a live node does per received detection.
 void BM_DecisionEngineFrameByFrame(benchmark::State& state) {
@@ -228,15 +253,18 @@ void BM_FusedHandWrittenLoop(benchmark::State& state) {
 }
 BENCHMARK(BM_FusedHandWrittenLoop)->Unit(benchmark::kMillisecond);
 
-// The same-output baseline, stored like step_batch stores its records.
+// The same-output baseline, consumed like BM_DecisionEngineThroughPlugins.
 void BM_FusedLoopDecisionRecords(benchmark::State& state) {
   const auto& data = frames();
-  std::vector<runtime::Decision> decisions(data.size());
+  std::vector<runtime::Decision> decisions(kConsumerChunk);
   for (auto _ : state) {
     FusedGateRecords fused;
-    for (std::size_t i = 0; i < data.size(); ++i) decisions[i] = fused.step(data[i]);
     double acc = 0.0;
-    for (const auto& d : decisions) acc += d.command;
+    for (std::size_t start = 0; start < data.size(); start += kConsumerChunk) {
+      const std::size_t count = std::min(kConsumerChunk, data.size() - start);
+      for (std::size_t i = 0; i < count; ++i) decisions[i] = fused.step(data[start + i]);
+      for (std::size_t i = 0; i < count; ++i) acc += decisions[i].command;
+    }
     benchmark::DoNotOptimize(acc);
   }
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * data.size()));
