@@ -164,6 +164,15 @@ class DecisionEngine {
   // Out of line and cold: the catch blocks stay small in the hot loops.
   [[gnu::cold, gnu::noinline]] void isolate_throw(std::size_t i) noexcept;
   [[gnu::cold, gnu::noinline]] void note_policy_fault(PluginFault fault) noexcept;
+  // step() on a finite prediction already in [-180, 180).
+  Decision step_in_range(const sdk::Observation& observation) noexcept;
+  // step() on a prediction outside [-180, 180): a wrapped copy is judged.
+  // Out of line, so the common path builds no copy.
+  [[gnu::noinline]] Decision step_wrapped(const sdk::Observation& observation, double prediction) noexcept {
+    sdk::Observation wrapped = observation;
+    wrapped.theta_hat = prediction;
+    return step_in_range(wrapped);
+  }
   // Out of line: keeps decide() small where the paper's policies need no call.
   [[gnu::noinline]] double call_policy(const sdk::Observation& observation, double dt, double prediction, Action action,
                                        Reason reason, bool& threw) noexcept;
@@ -184,22 +193,21 @@ inline Decision DecisionEngine::step(const sdk::Observation& observation) noexce
     return hold_without_prediction(Reason::kRejectedInput);
   }
   const double prediction = sdk::wrap_deg(raw);
-  const sdk::Observation* judged = &observation;
-  sdk::Observation wrapped;
-  if (prediction != raw) [[unlikely]] {
-    wrapped = observation;
-    wrapped.theta_hat = prediction;
-    judged = &wrapped;
-  }
+  if (prediction != raw) [[unlikely]]
+    return step_wrapped(observation, prediction);
+  return step_in_range(observation);
+}
+
+inline Decision DecisionEngine::step_in_range(const sdk::Observation& observation) noexcept {
   std::uint32_t failed = 0, not_ready = 0;
   const std::size_t n = raw_proxies_.size();
   for (std::size_t i = 0; i < n; ++i) {
-    const sdk::ProxyVerdict verdict = guarded_evaluate(i, *judged);
+    const sdk::ProxyVerdict verdict = guarded_evaluate(i, observation);
     verdicts_[i] = verdict;
     failed |= static_cast<std::uint32_t>(!(verdict.ready && verdict.pass)) << i;
     not_ready |= static_cast<std::uint32_t>(!verdict.ready) << i;
   }
-  return decide(*judged, prediction, failed, not_ready, [this] {
+  return decide(observation, observation.theta_hat, failed, not_ready, [this] {
     for (std::size_t i = 0; i < verdicts_.size(); ++i) set_reading(i, verdicts_[i]);
   });
 }
