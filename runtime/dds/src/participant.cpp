@@ -10,7 +10,6 @@
 
 #include <algorithm>
 #include <atomic>
-#include <chrono>
 #include <cstring>
 #include <limits>
 #include <map>
@@ -231,8 +230,7 @@ class DiscoveryListener : public DomainParticipantListener {
             std::memcpy(w.writer.guid.data(), guid.guidPrefix.value, 12);
             std::memcpy(w.writer.guid.data() + 12, guid.entityId.value, 4);
             w.writer.text = peer;
-            w.writer.discovered_at =
-                std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+            w.writer.discovered_at = steady_seconds();
             w.topic = topic;
             xcdr2_writers_.push_back(w);
           }

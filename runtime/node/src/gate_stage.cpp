@@ -31,7 +31,7 @@ constexpr std::size_t kQueuePerNamespace = 32;
 std::int64_t now_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count();
 }
-double steady_now() { return std::chrono::duration<double>(Clock::now().time_since_epoch()).count(); }
+double steady_now() { return dds::steady_seconds(); }  // the clock of discovered_at and opened_at()
 runtime::GateClock clock_now() { return {steady_now(), wall_now()}; }
 }  // namespace
 

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <chrono>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -18,6 +19,12 @@
 #include "confgate/dds/security.hpp"
 
 namespace confgate::dds {
+
+/// steady_clock now, in seconds: the clock of RemoteWriter::discovered_at,
+/// LazyXcdr2Reader::opened_at() and the nodes' timers, which compare them.
+inline double steady_seconds() noexcept {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
 
 /// USER_DATA of a node's Cyclone DDS participant for XCDR2 writers
 /// (xcdr2_reader.hpp). Its readers accept XCDR2 only, beside a Fast DDS
@@ -112,7 +119,7 @@ class Participant {
   struct RemoteWriter {
     std::array<std::uint8_t, 16> guid;
     std::string text;      // as Fast DDS prints it, with the participant's name when known
-    double discovered_at;  // steady seconds
+    double discovered_at;  // steady_seconds()
   };
   /// Remote writers on `topic` that offer XCDR2 only (Fast DDS cannot reach them).
   std::vector<RemoteWriter> xcdr2_only_writers(const std::string& topic) const;

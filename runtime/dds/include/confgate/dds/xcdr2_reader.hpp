@@ -12,7 +12,6 @@
 
 #include <array>
 #include <atomic>
-#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -124,7 +123,7 @@ class LazyXcdr2Reader {
     try {
       open(xcdr2_, topic_);
       open_ = true;
-      opened_at_ = std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+      opened_at_ = steady_seconds();
     } catch (const std::exception& e) {
       refused_ = true;
       try {
@@ -135,7 +134,7 @@ class LazyXcdr2Reader {
     return open_;
   }
   bool is_open() const noexcept { return open_; }
-  /// When it opened, in steady_clock seconds (0 before).
+  /// When it opened, in steady_seconds() (0 before).
   double opened_at() const noexcept { return opened_at_; }
   virtual std::uint64_t received() const noexcept = 0;      // 0 before it opens
   virtual std::vector<Guid16> matched_writers() const = 0;  // none before it opens
