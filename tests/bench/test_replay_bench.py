@@ -57,12 +57,17 @@ class ReplayBench(unittest.TestCase):
                 text)]
             self.assertEqual(len(repeats), 3)
             for ratio, column in (("ratio_metrics", 2), ("ratio_out", 3)):
-                own = sorted(r[column] / r[1] for r in repeats)
-                low, mid, high = (float(values[ratio + k]) for k in ("_min", "", "_max"))
-                slack = 0.006 + own[1] * 0.0005 * (1 / min(r[column] for r in repeats) + 1 / min(r[1] for r in repeats))
-                self.assertAlmostEqual(mid, own[1], delta=slack, msg=ratio)
-                self.assertAlmostEqual(low, own[0], delta=slack, msg=ratio)
-                self.assertAlmostEqual(high, own[2], delta=slack, msg=ratio)
+                # The true ratio of each repeat lies between the ratios of its
+                # printed times moved by their rounding (0.0005 s each); the
+                # k-th smallest true ratio then lies between the k-th smallest
+                # of those ends. 0.006: the printed ratio's own rounding.
+                lower = sorted((r[column] - 0.0005) / (r[1] + 0.0005) for r in repeats)
+                upper = sorted((r[column] + 0.0005) / max(r[1] - 0.0005, 1e-9) for r in repeats)
+                own = [r[column] / r[1] for r in repeats]
+                for k, key in enumerate(("_min", "", "_max")):
+                    printed = float(values[ratio + key])
+                    self.assertGreaterEqual(printed, lower[k] - 0.006, msg=(ratio + key, own))
+                    self.assertLessEqual(printed, upper[k] + 0.006, msg=(ratio + key, own))
             row = next(line for line in text.splitlines() if "metrics only" in line)
             self.assertIn(f"{float(values['ratio_metrics']):.2f}x the parse limit "
                           f"[{float(values['ratio_metrics_min']):.2f}-{float(values['ratio_metrics_max']):.2f}]", row)
