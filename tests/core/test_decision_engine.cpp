@@ -34,6 +34,21 @@ std::vector<Decision> run(DecisionEngine& engine, const std::vector<Frame>& fram
   return out;
 }
 
+// Every field of two decisions (batch against step and the like).
+::testing::AssertionResult same_decision(const Decision& got, const Decision& want) {
+  const bool same_command = got.command == want.command || (std::isnan(got.command) && std::isnan(want.command));
+  if (got.action == want.action && got.reason == want.reason && got.fault == want.fault &&
+      got.hold_count == want.hold_count && got.has_command == want.has_command && got.failed_mask == want.failed_mask &&
+      same_command)
+    return ::testing::AssertionSuccess();
+  const auto text = [](const Decision& d) {
+    return std::string(confgate::sdk::reason_name(d.reason)) + " action " + std::to_string(static_cast<int>(d.action)) +
+           " fault " + plugin_fault_name(d.fault) + " hold " + std::to_string(d.hold_count) + " mask " +
+           std::to_string(d.failed_mask) + " command " + std::to_string(d.command) + (d.has_command ? "" : " (none)");
+  };
+  return ::testing::AssertionFailure() << "got " << text(got) << ", want " << text(want);
+}
+
 // 7 frames, full gate (window 2), tau_area 0.025583, tau_sigma 0.256323.
 const std::vector<Frame> kSequence = {
     {0.05, 10.0, 10.0}, {0.05, 11.0, 10.0}, {0.05, 10.0, 10.0}, {0.01, 10.1, 10.0},
@@ -356,13 +371,7 @@ TEST(DecisionEngineIsolation, BatchPathIsolatesPolicyFaultsLikeStep) {
       for (std::size_t i = 0; i < in.size(); ++i) {
         const Decision d = a.step(in[i]);
         SCOPED_TRACE(std::string(mode) + " hold_frames_only=" + hold_frames_only + " frame " + std::to_string(i));
-        ASSERT_EQ(out[i].action, d.action);
-        ASSERT_EQ(out[i].reason, d.reason);
-        ASSERT_EQ(out[i].fault, d.fault);
-        ASSERT_EQ(out[i].hold_count, d.hold_count);
-        ASSERT_EQ(out[i].has_command, d.has_command);
-        ASSERT_EQ(out[i].failed_mask, d.failed_mask);
-        ASSERT_EQ(out[i].command, d.command);
+        ASSERT_TRUE(same_decision(out[i], d));
         policy_faults += d.fault != PluginFault::kNone;
       }
       EXPECT_GT(policy_faults, 50u);  // every third policy call on about 280 held frames
@@ -586,5 +595,83 @@ TEST(DecisionEngine, DecideBatchOnSharedVerdictsEqualsStepBatch) {
   }
   EXPECT_EQ(rejected, 6u);  // i = 50, 147, ..., 535
   EXPECT_GT(debouncing, 0u);
+}
+}  // namespace
+
+namespace {
+// A stream fed as uneven batches, single steps and stale-stream holds in
+// between carries its state (debounce run, hold count, last command, the
+// policy's dt) across every boundary exactly as step() on each frame does.
+TEST(DecisionEngine, BatchesOfAnySizeMixedWithStepsContinueOneStream) {
+  const auto frame_at = [](int i) {
+    confgate::sdk::Observation o;
+    o.frame = i;
+    o.stamp = 0.05 * i;
+    o.area = i % 13 == 4 || i % 29 == 0 ? 0.01 : 0.05;
+    o.theta_hat = i == 300 ? std::numeric_limits<double>::quiet_NaN() : i % 41 == 9 ? 200.0 : 10.0 + 0.04 * (i % 6);
+    return o;
+  };
+  const std::size_t pieces[] = {1, 7, 255, 256, 257, 0, 3, 40};  // 0: one step(); then a stale hold
+  auto check = [&](DecisionEngine& reference, DecisionEngine& mixed) {
+    int i = 0;
+    std::size_t rounds = 0, executes = 0, debouncing = 0;
+    for (int round = 0; round < 3; ++round)
+      for (const std::size_t piece : pieces) {
+        std::vector<confgate::sdk::Observation> in;
+        for (std::size_t k = 0; k < std::max<std::size_t>(piece, 1); ++k) in.push_back(frame_at(i++));
+        std::vector<Decision> got(in.size());
+        if (piece == 0)
+          got[0] = mixed.step(in[0]);
+        else
+          mixed.step_batch(in, got);
+        for (std::size_t k = 0; k < in.size(); ++k) {
+          const Decision want = reference.step(in[k]);
+          SCOPED_TRACE("frame " + std::to_string(in[k].frame));
+          ASSERT_TRUE(same_decision(got[k], want));
+          executes += want.action == Action::kExecute;
+          debouncing += want.reason == Reason::kDebouncing;
+        }
+        if (piece == 0) {  // the stream goes stale once: both hold without a prediction
+          const Decision want = reference.hold_without_prediction(Reason::kStale);
+          const Decision got_stale = mixed.hold_without_prediction(Reason::kStale);
+          ASSERT_EQ(got_stale.hold_count, want.hold_count);
+          ASSERT_EQ(got_stale.command, want.command);
+        }
+        ++rounds;
+      }
+    EXPECT_EQ(rounds, 24u);
+    EXPECT_GT(executes, 500u);  // of 3 x 820 frames: both branches and the debounce run
+    EXPECT_GT(debouncing, 20u);
+  };
+  GateConfig config = full_gate(plugin("hold_policy", kBlendHoldClass, {}));
+  config.debounce_frames = 2;
+  auto reference = build_engine(confgate::test::builtin_loader(), config);
+  auto mixed = build_engine(confgate::test::builtin_loader(), config);
+  check(reference, mixed);
+
+  // The policy's context, dt included, is the same across the boundaries.
+  RecordingPolicy seen_by_step, seen_by_batch;
+  auto by_step = engine_with(seen_by_step);
+  auto by_batch = engine_with(seen_by_batch);
+  std::vector<confgate::sdk::Observation> in;
+  for (int i = 0; i < 600; ++i) in.push_back(frame_at(i));
+  for (const auto& o : in) by_step.step(o);
+  std::vector<Decision> out(in.size());
+  for (std::size_t start = 0; start < in.size(); start += 97)
+    by_batch.step_batch(std::span(in).subspan(start, std::min<std::size_t>(97, in.size() - start)),
+                        std::span(out).subspan(start, std::min<std::size_t>(97, in.size() - start)));
+  ASSERT_EQ(seen_by_batch.seen.size(), seen_by_step.seen.size());
+  for (std::size_t k = 0; k < seen_by_step.seen.size(); ++k) {
+    const auto& a = seen_by_step.seen[k];
+    const auto& b = seen_by_batch.seen[k];
+    SCOPED_TRACE("call " + std::to_string(k));
+    ASSERT_EQ(a.frame, b.frame);
+    ASSERT_TRUE(a.dt == b.dt || (std::isnan(a.dt) && std::isnan(b.dt)));
+    ASSERT_EQ(a.hold_count, b.hold_count);
+    ASSERT_EQ(a.has_previous, b.has_previous);
+    ASSERT_TRUE(a.previous == b.previous || (std::isnan(a.previous) && std::isnan(b.previous)));
+    ASSERT_EQ(a.values, b.values);
+  }
+  EXPECT_EQ(seen_by_step.seen.size(), 599u);  // every frame but the rejected NaN
 }
 }  // namespace
