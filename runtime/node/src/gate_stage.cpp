@@ -80,6 +80,9 @@ struct Gate::Stream {
   std::vector<std::string> input_writer_guids() const {
     return detections ? detections->matched_writer_guids() : vision_detections->matched_writer_guids();
   }
+  std::size_t input_writer_count() const {
+    return detections ? detections->matched_writer_count() : vision_detections->matched_writer_count();
+  }
 };
 
 namespace {
@@ -344,6 +347,13 @@ void Gate::watch() {
 
 // A second writer on the input: a second camera, a replayed bag, or an intruder.
 void Gate::check_input_writers(Stream& s) {
+  const std::size_t matched = s.input_writer_count();
+  if (matched < 2) {  // the common case, every tick for every stream: no strings built
+    s.input_writers = matched;
+    s.max_input_writers = std::max(s.max_input_writers, matched);
+    s.writer_warning.clear();
+    return;
+  }
   const std::vector<std::string> guids = s.input_writer_guids();
   s.input_writers = guids.size();
   s.max_input_writers = std::max(s.max_input_writers, guids.size());
