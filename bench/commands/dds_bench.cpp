@@ -182,7 +182,7 @@ struct LatencyOptions {
 void run_latency(const LatencyOptions& o) {
   fs::create_directories(o.out);
   const std::vector<std::string> transports =
-      o.transport == "both" ? std::vector<std::string>{"udp", "default"} : std::vector<std::string>{o.transport};
+      o.transport == "both" ? std::vector<std::string>{"udp", "udp+shm"} : std::vector<std::string>{o.transport};
   std::printf(
       "confgate-bench latency: %d round trips per peer, in turn: a minimal Fast DDS ping-pong, a raw echo "
       "through confgate's DDS layer and a gate node; transport %s, loopback\n",
@@ -239,7 +239,7 @@ void run_latency(const LatencyOptions& o) {
     std::printf("gate / minimal ping-pong, %s: %.3f (target <= 1.2)\n", transports[t].c_str(), gate_ratio[t]);
   if (transports.size() == 2)
     std::printf("faster transport here (minimal ping-pong p50): %s\n",
-                minimal_p50[0] <= minimal_p50[1] ? "udp" : "default (UDP + shared memory)");
+                minimal_p50[0] <= minimal_p50[1] ? "udp" : "udp+shm (UDP + shared memory)");
   std::ofstream(fs::path(o.out) / "latency.md") << table;
 }
 
@@ -308,8 +308,8 @@ void add_dds_bench_commands(CLI::App& app) {
       cmd->add_subcommand("latency", "Round trip through a gate node vs a raw echo and a minimal Fast DDS ping-pong");
   lat->add_option("--samples", lo->samples, "detections per run")->capture_default_str();
   lat->add_option("--rate", lo->rate, "detections per second")->capture_default_str();
-  lat->add_option("--transport", lo->transport, "udp, default (UDP + shared memory) or both")
-      ->check(CLI::IsMember({"default", "udp", "both"}))
+  lat->add_option("--transport", lo->transport, "udp, udp+shm (UDP + shared memory) or both")
+      ->check(CLI::IsMember({"udp", "udp+shm", "default", "both"}))
       ->capture_default_str();
   lat->add_option("--isolation", lo->isolation,
                   "the gate's plugin isolation: auto (inline for its one namespace), thread or inline")
@@ -324,7 +324,7 @@ void add_dds_bench_commands(CLI::App& app) {
   sec->add_option("--out", so->out, "output directory")->capture_default_str();
   sec->callback([so] { run_security_bench(*so); });
   auto domain = std::make_shared<int>(0);
-  auto transport = std::make_shared<std::string>("default");
+  auto transport = std::make_shared<std::string>("udp+shm");
   CLI::App* echo = cmd->add_subcommand("echo", "(internal) raw echo peer for `confgate-bench latency`");
   echo->group("");
   echo->add_option("--domain", *domain);

@@ -398,8 +398,8 @@ void add_fleet_bench_commands(CLI::App& app) {
       ->capture_default_str();
   fleet->add_option("--rate", fo->rate, "Hz per pair")->capture_default_str();
   fleet->add_option("--seconds", fo->seconds, "measured duration")->capture_default_str();
-  fleet->add_option("--transport", fo->transport, "udp or default (UDP + shared memory)")
-      ->check(CLI::IsMember({"default", "udp"}))
+  fleet->add_option("--transport", fo->transport, "udp or udp+shm (UDP + shared memory)")
+      ->check(CLI::IsMember({"udp", "udp+shm", "default"}))
       ->capture_default_str();
   fleet
       ->add_option("--offer-deadlines", fo->offer_deadlines,

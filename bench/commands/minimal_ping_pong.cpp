@@ -48,7 +48,7 @@ struct Endpoints {
     auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
     udp->interfaceWhiteList.push_back("127.0.0.1");
     qos.transport().user_transports.push_back(udp);
-    if (transport == "default")
+    if (transport == "udp+shm" || transport == "default")
       qos.transport().user_transports.push_back(
           std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
     participant = DomainParticipantFactory::get_instance()->create_participant(domain, qos);

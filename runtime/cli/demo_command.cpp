@@ -162,8 +162,8 @@ void add_demo_command(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   cmd->add_option("--domain", o->domain, "DDS domain id (default: derived from the process id)");
-  cmd->add_option("--transport", o->transport, "udp (the default) or default (Fast DDS's: UDP + shared memory)")
-      ->check(CLI::IsMember({"default", "udp"}));
+  cmd->add_option("--transport", o->transport, "udp (the default) or udp+shm (Fast DDS's own: UDP + shared memory)")
+      ->check(CLI::IsMember({"udp", "udp+shm", "default"}));
   cmd->add_option("--gate-config", o->gate_config, "gate YAML for the gate node")->check(CLI::ExistingFile);
   cmd->add_flag("--secure", o->secure,
                 "DDS Security: authenticated, access-controlled, encrypted (keystore in OUT/keystore)");

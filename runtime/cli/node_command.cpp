@@ -82,9 +82,9 @@ int supervise(const NodeFlags& flags, const node::NodeConfig& config) {
   const ssize_t n = ::readlink("/proc/self/exe", exe, sizeof exe - 1);
   if (n <= 0) throw std::runtime_error("--respawn: cannot find this executable (/proc/self/exe)");
   exe[n] = '\0';
-  if (config.dds.transport == "default")
+  if (config.dds.transport == "udp+shm")
     std::fprintf(stderr,
-                 "confgate node: WARN: --respawn with transport: default (shared memory): a node killed inside a "
+                 "confgate node: WARN: --respawn with transport: udp+shm (shared memory): a node killed inside a "
                  "shared-memory read can leave its port unusable for the restarted node (Fast DDS 2.9), which then "
                  "hears nothing; use transport: udp for supervised nodes\n");
   const auto start = std::chrono::steady_clock::now();

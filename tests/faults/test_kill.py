@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Faults with real processes (loopback, default transport with shared memory):
+"""Faults with real processes (loopback, transport udp+shm: UDP with shared memory):
 - kill -9 of the UAV camera mid-stream: the gate reports the stream stale
   within 1 s and HOLDs; the UGV enters its safe behaviour within its deadline
   plus one tick and stays safe (stale HOLDs never revive it); the gate
@@ -30,7 +30,7 @@ BINARY = sys.argv[1]
 DOMAIN = 60 + os.getpid() % 100
 
 
-def node_yaml(name, duration, body, report, transport="default"):
+def node_yaml(name, duration, body, report, transport="udp+shm"):
     return (f"node:\n  name: {name}\n  domain: {DOMAIN}\n  transport: {transport}\n  interfaces: [127.0.0.1]\n"
             f"  duration_s: {duration}\n  report: {report}\n" + body)
 
@@ -73,7 +73,7 @@ class Kill(ProcessTest):
     def test_kill_uav_then_restart(self):
         # UDP: a camera killed in the middle of a shared-memory write can leave the
         # gate's shared-memory port deaf to the restarted camera (Fast DDS 2.9; seen
-        # in 1 of 6 runs). The gate-kill test below keeps the default transport.
+        # in 1 of 6 runs). The gate-kill test below keeps udp+shm.
         udp = "udp"
         gate = self.start("gate", node_yaml("gate", 10, "  gate:\n    namespaces: [uav1]\n"
                                             "    escalation: {after_s: 1.0, resume_frames: 5}\n", "gate.json", udp))

@@ -60,6 +60,25 @@ TEST(NodeConfig, WritersOfferDeadlinesUnlessTurnedOff) {
   }
 }
 
+TEST(NodeConfig, TransportIsUdpOrUdpPlusShmAndDefaultIsTheOlderSpellingOfTheLatter) {
+  const auto read = [](const std::string& transport) {
+    return read_node_config(write_config("node:\n  transport: " + transport + "\n  gate:\n    namespaces: [a]\n"))
+        .dds.transport;
+  };
+  EXPECT_EQ(read("udp"), "udp");
+  EXPECT_EQ(read("udp+shm"), "udp+shm");
+  EXPECT_EQ(read("default"), "udp+shm");  // Fast DDS's own default, never confgate's
+  try {
+    read("shm");
+    ADD_FAILURE() << "accepted transport: shm";
+  } catch (const confgate::runtime::InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("node.transport"), std::string::npos) << what;
+    EXPECT_NE(what.find("must be udp or udp+shm"), std::string::npos) << what;
+    EXPECT_NE(what.find("'shm'"), std::string::npos) << what;
+  }
+}
+
 TEST(NodeConfig, ABadShardIsNamed) {
   const std::pair<std::string, std::string> cases[] = {
       {"    shard: {index: 2, count: 2}\n", "node.gate.shard.index"},

@@ -14,6 +14,7 @@
 #include <limits>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -52,41 +53,57 @@ std::string ros_namespace_problem(const std::string& ns) {
   return "";
 }
 
-std::string local_interface_problem(const std::string& address) {
-  in_addr wanted{};
-  if (::inet_pton(AF_INET, address.c_str(), &wanted) != 1) return "is not an IPv4 address";
+namespace {
+struct Ipv4Interface {
+  std::string name, address;
+  in_addr_t raw = 0;  // network byte order
+  bool up = false;
+};
+
+// The host's IPv4 interfaces, down ones too; nullopt when the host cannot tell.
+std::optional<std::vector<Ipv4Interface>> ipv4_interfaces() {
   ifaddrs* list = nullptr;
-  if (::getifaddrs(&list) != 0) return "";  // cannot tell: let DDS decide
-  std::string present;
-  bool found = false;
+  if (::getifaddrs(&list) != 0) return std::nullopt;
+  std::vector<Ipv4Interface> out;
   for (ifaddrs* i = list; i; i = i->ifa_next) {
     if (!i->ifa_addr || i->ifa_addr->sa_family != AF_INET) continue;
     const in_addr a = reinterpret_cast<const sockaddr_in*>(i->ifa_addr)->sin_addr;
     char text[INET_ADDRSTRLEN] = {};
     ::inet_ntop(AF_INET, &a, text, sizeof text);
-    present += (present.empty() ? "" : ", ") + std::string(text) + " (" + i->ifa_name + ")";
-    found |= a.s_addr == wanted.s_addr;
-  }
-  ::freeifaddrs(list);
-  return found ? "" : "is not an address of this host (it has: " + present + ")";
-}
-
-namespace {
-// IPv4 addresses of the interfaces that are up (loopback too).
-std::vector<std::string> local_ipv4_addresses() {
-  std::vector<std::string> out;
-  ifaddrs* list = nullptr;
-  if (::getifaddrs(&list) != 0) return out;
-  for (ifaddrs* i = list; i; i = i->ifa_next) {
-    if (!i->ifa_addr || i->ifa_addr->sa_family != AF_INET || !(i->ifa_flags & IFF_UP)) continue;
-    char text[INET_ADDRSTRLEN] = {};
-    ::inet_ntop(AF_INET, &reinterpret_cast<const sockaddr_in*>(i->ifa_addr)->sin_addr, text, sizeof text);
-    if (std::find(out.begin(), out.end(), text) == out.end()) out.emplace_back(text);
+    out.push_back({i->ifa_name ? i->ifa_name : "", text, a.s_addr, (i->ifa_flags & IFF_UP) != 0});
   }
   ::freeifaddrs(list);
   return out;
 }
+
+// IPv4 addresses of the interfaces that are up (loopback too), each once.
+std::vector<std::string> local_ipv4_addresses() {
+  std::vector<std::string> out;
+  for (const auto& i : ipv4_interfaces().value_or(std::vector<Ipv4Interface>{}))
+    if (i.up && std::find(out.begin(), out.end(), i.address) == out.end()) out.push_back(i.address);
+  return out;
+}
 }  // namespace
+
+std::string canonical_transport(std::string_view name) {
+  if (name == "udp") return "udp";
+  if (name == "udp+shm" || name == "default") return "udp+shm";
+  return "";
+}
+
+std::string local_interface_problem(const std::string& address) {
+  in_addr wanted{};
+  if (::inet_pton(AF_INET, address.c_str(), &wanted) != 1) return "is not an IPv4 address";
+  const auto interfaces = ipv4_interfaces();
+  if (!interfaces) return "";  // cannot tell: let DDS decide
+  std::string present;
+  bool found = false;
+  for (const auto& i : *interfaces) {
+    present += (present.empty() ? "" : ", ") + i.address + " (" + i.name + ")";
+    found |= i.raw == wanted.s_addr;
+  }
+  return found ? "" : "is not an address of this host (it has: " + present + ")";
+}
 
 Participant::ReceivePort Participant::reserve_receive_port() const {
   ReceivePort r;
@@ -329,16 +346,17 @@ Participant::Participant(const std::string& name, const DdsSettings& settings)
     discovery.leaseDuration = duration(settings.lease_duration_s);
     discovery.leaseDuration_announcementperiod = duration(settings.lease_duration_s / 4.0);
   }
-  if (settings.transport != "default" && settings.transport != "udp")
-    throw std::runtime_error("transport must be 'default' (UDP + shared memory) or 'udp', got '" + settings.transport +
+  const std::string transport = canonical_transport(settings.transport);
+  if (transport.empty())
+    throw std::runtime_error("transport must be 'udp' or 'udp+shm' (UDP + shared memory), got '" + settings.transport +
                              "'");
-  if ((settings.transport == "udp" || !settings.interfaces.empty()) &&
+  if ((transport == "udp" || !settings.interfaces.empty()) &&
       (settings.profiles_file.empty() || !settings.interfaces.empty())) {
     qos.transport().use_builtin_transports = false;
     auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
     for (const auto& address : settings.interfaces) udp->interfaceWhiteList.push_back(address);
     qos.transport().user_transports.push_back(udp);
-    if (settings.transport == "default")
+    if (transport == "udp+shm")
       qos.transport().user_transports.push_back(
           std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
   }

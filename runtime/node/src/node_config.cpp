@@ -93,9 +93,13 @@ NodeConfig read_node_config(const fs::path& file) {
     NodeConfig c;
     if (n["name"]) c.name = get<std::string>(file, n["name"], "node.name", "a name");
     if (n["domain"]) c.dds.domain = static_cast<int>(yaml_integer(file, n["domain"], "node.domain", 0, 232));
-    if (n["transport"]) c.dds.transport = get<std::string>(file, n["transport"], "node.transport", "default or udp");
-    if (c.dds.transport != "default" && c.dds.transport != "udp")
-      throw InputError(file, yaml_line(n["transport"]), "node.transport", "must be default or udp");
+    if (n["transport"]) {
+      const auto name = get<std::string>(file, n["transport"], "node.transport", "udp or udp+shm");
+      c.dds.transport = dds::canonical_transport(name);
+      if (c.dds.transport.empty())
+        throw InputError(file, yaml_line(n["transport"]), "node.transport",
+                         "must be udp or udp+shm (UDP + shared memory), got '" + name + "'");
+    }
     if (n["offer_deadlines"])
       c.dds.offer_deadlines = get<bool>(file, n["offer_deadlines"], "node.offer_deadlines", "true or false");
     if (n["discovery_server"])

@@ -36,9 +36,9 @@ struct DdsSettings {
   int domain = 0;
   /// udp (the default): UDPv4 only, what ROS 2 and other DDS peers can
   /// reach, and on loopback the faster of the two for confgate's small
-  /// messages (`confgate-bench latency` measures both); default: Fast DDS's
-  /// own defaults, UDPv4 + shared memory (which Fast DDS 2.9 speaks only
-  /// to itself).
+  /// messages (`confgate-bench latency` measures both); udp+shm: Fast DDS's
+  /// own default transports, UDPv4 + shared memory (which Fast DDS 2.9
+  /// speaks only to itself). See canonical_transport().
   std::string transport = "udp";
   /// "IP:PORT" of a Fast DDS Discovery Server (`fastdds discovery -i 0 -p PORT`)
   /// to use instead of multicast discovery; empty = multicast.
@@ -79,6 +79,11 @@ std::string ros_namespace_problem(const std::string& ns);
 /// Empty when `address` is an IPv4 address assigned to an interface of this
 /// host; otherwise why not (with the addresses it has).
 std::string local_interface_problem(const std::string& address);
+
+/// The transport's canonical name, "udp" or "udp+shm"; "default" (Fast
+/// DDS's own default, the older spelling) is taken for "udp+shm". Empty for
+/// anything else.
+std::string canonical_transport(std::string_view name);
 
 class DiscoveryListener;
 
