@@ -15,6 +15,19 @@
 extern char** environ;
 
 namespace confgate::bench {
+
+CLI::Validator transport_option(const std::string& also) {
+  return CLI::Validator(
+      [also](std::string& value) {
+        if (!also.empty() && value == also) return std::string();
+        const std::string canonical = dds::canonical_transport(value);
+        if (canonical.empty())
+          return "must be udp or udp+shm" + (also.empty() ? std::string() : " or " + also) + ", got '" + value + "'";
+        value = canonical;
+        return std::string();
+      },
+      also.empty() ? "udp|udp+shm" : "udp|udp+shm|" + also);
+}
 namespace fs = std::filesystem;
 
 dds::DdsSettings loopback(int domain, const std::string& transport) {

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include <CLI/CLI.hpp>
+
 #include "confgate/dds/endpoints.hpp"
 #include "confgate/dds/participant.hpp"
 #include "confgate_msgs/msg/Detection.h"
@@ -17,6 +19,10 @@ namespace confgate::bench {
 
 /// The timing every benchmark endpoint offers: a 0.5 s deadline, a 1 s lease.
 inline const dds::QosTiming kSensor{0.5, 1.0}, kReliable{0.5, 1.0};
+
+/// --transport: udp or udp+shm, spelled canonically (dds::canonical_transport);
+/// `also`, when given, is one more value taken as it is (latency's "both").
+CLI::Validator transport_option(const std::string& also = "");
 
 /// DDS settings for one benchmark participant on 127.0.0.1 only.
 dds::DdsSettings loopback(int domain, const std::string& transport);

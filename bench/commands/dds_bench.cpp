@@ -309,7 +309,7 @@ void add_dds_bench_commands(CLI::App& app) {
   lat->add_option("--samples", lo->samples, "detections per run")->capture_default_str();
   lat->add_option("--rate", lo->rate, "detections per second")->capture_default_str();
   lat->add_option("--transport", lo->transport, "udp, udp+shm (UDP + shared memory) or both")
-      ->check(CLI::IsMember({"udp", "udp+shm", "default", "both"}))
+      ->transform(transport_option("both"))
       ->capture_default_str();
   lat->add_option("--isolation", lo->isolation,
                   "the gate's plugin isolation: auto (inline for its one namespace), thread or inline")

@@ -399,7 +399,7 @@ void add_fleet_bench_commands(CLI::App& app) {
   fleet->add_option("--rate", fo->rate, "Hz per pair")->capture_default_str();
   fleet->add_option("--seconds", fo->seconds, "measured duration")->capture_default_str();
   fleet->add_option("--transport", fo->transport, "udp or udp+shm (UDP + shared memory)")
-      ->check(CLI::IsMember({"udp", "udp+shm", "default"}))
+      ->transform(transport_option())
       ->capture_default_str();
   fleet
       ->add_option("--offer-deadlines", fo->offer_deadlines,

@@ -9,6 +9,8 @@
 #include <stdexcept>
 #include <thread>
 
+#include "confgate/dds/participant.hpp"
+
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
@@ -48,7 +50,7 @@ struct Endpoints {
     auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
     udp->interfaceWhiteList.push_back("127.0.0.1");
     qos.transport().user_transports.push_back(udp);
-    if (transport == "udp+shm" || transport == "default")
+    if (dds::canonical_transport(transport) == "udp+shm")
       qos.transport().user_transports.push_back(
           std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
     participant = DomainParticipantFactory::get_instance()->create_participant(domain, qos);

@@ -19,6 +19,7 @@
 
 #include "commands.hpp"
 #include "confgate/dds/keystore.hpp"
+#include "confgate/dds/participant.hpp"
 #include "confgate/io/csv.hpp"
 #include "module_commands.hpp"
 
@@ -163,7 +164,9 @@ void add_demo_command(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   cmd->add_option("--domain", o->domain, "DDS domain id (default: derived from the process id)");
   cmd->add_option("--transport", o->transport, "udp (the default) or udp+shm (Fast DDS's own: UDP + shared memory)")
-      ->check(CLI::IsMember({"udp", "udp+shm", "default"}));
+      ->check([](const std::string& v) {
+        return dds::canonical_transport(v).empty() ? "must be udp or udp+shm, got '" + v + "'" : std::string();
+      });
   cmd->add_option("--gate-config", o->gate_config, "gate YAML for the gate node")->check(CLI::ExistingFile);
   cmd->add_flag("--secure", o->secure,
                 "DDS Security: authenticated, access-controlled, encrypted (keystore in OUT/keystore)");
