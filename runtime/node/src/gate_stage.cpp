@@ -347,16 +347,12 @@ void Gate::watch() {
 
 // A second writer on the input: a second camera, a replayed bag, or an intruder.
 void Gate::check_input_writers(Stream& s) {
+  // Runs every tick for every stream: the GUID strings only when there is a second writer to name.
   const std::size_t matched = s.input_writer_count();
-  if (matched < 2) {  // the common case, every tick for every stream: no strings built
-    s.input_writers = matched;
-    s.max_input_writers = std::max(s.max_input_writers, matched);
-    s.writer_warning.clear();
-    return;
-  }
-  const std::vector<std::string> guids = s.input_writer_guids();
-  s.input_writers = guids.size();
-  s.max_input_writers = std::max(s.max_input_writers, guids.size());
+  const std::vector<std::string> guids = matched > 1 ? s.input_writer_guids() : std::vector<std::string>();
+  const std::size_t writers = matched > 1 ? guids.size() : matched;
+  s.input_writers = writers;
+  s.max_input_writers = std::max(s.max_input_writers, writers);
   for (std::size_t i = 1; i < guids.size(); ++i) {
     if (std::find(s.extra_writer_guids.begin(), s.extra_writer_guids.end(), guids[i]) != s.extra_writer_guids.end())
       continue;
