@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <limits>
+#include <sstream>
 #include <vector>
 
 #include "confgate/core/gate_builder.hpp"
@@ -42,9 +43,12 @@ std::vector<Decision> run(DecisionEngine& engine, const std::vector<Frame>& fram
       same_command)
     return ::testing::AssertionSuccess();
   const auto text = [](const Decision& d) {
-    return std::string(confgate::sdk::reason_name(d.reason)) + " action " + std::to_string(static_cast<int>(d.action)) +
-           " fault " + plugin_fault_name(d.fault) + " hold " + std::to_string(d.hold_count) + " mask " +
-           std::to_string(d.failed_mask) + " command " + std::to_string(d.command) + (d.has_command ? "" : " (none)");
+    std::ostringstream out;
+    out.precision(17);  // commands that differ in the last bit must print differently
+    out << confgate::sdk::reason_name(d.reason) << " action " << static_cast<int>(d.action) << " fault "
+        << plugin_fault_name(d.fault) << " hold " << d.hold_count << " mask " << d.failed_mask << " command "
+        << d.command << (d.has_command ? "" : " (none)");
+    return out.str();
   };
   return ::testing::AssertionFailure() << "got " << text(got) << ", want " << text(want);
 }
@@ -611,43 +615,36 @@ TEST(DecisionEngine, BatchesOfAnySizeMixedWithStepsContinueOneStream) {
     o.theta_hat = i == 300 ? std::numeric_limits<double>::quiet_NaN() : i % 41 == 9 ? 200.0 : 10.0 + 0.04 * (i % 6);
     return o;
   };
-  const std::size_t pieces[] = {1, 7, 255, 256, 257, 0, 3, 40};  // 0: one step(); then a stale hold
-  auto check = [&](DecisionEngine& reference, DecisionEngine& mixed) {
-    int i = 0;
-    std::size_t rounds = 0, executes = 0, debouncing = 0;
-    for (int round = 0; round < 3; ++round)
-      for (const std::size_t piece : pieces) {
-        std::vector<confgate::sdk::Observation> in;
-        for (std::size_t k = 0; k < std::max<std::size_t>(piece, 1); ++k) in.push_back(frame_at(i++));
-        std::vector<Decision> got(in.size());
-        if (piece == 0)
-          got[0] = mixed.step(in[0]);
-        else
-          mixed.step_batch(in, got);
-        for (std::size_t k = 0; k < in.size(); ++k) {
-          const Decision want = reference.step(in[k]);
-          SCOPED_TRACE("frame " + std::to_string(in[k].frame));
-          ASSERT_TRUE(same_decision(got[k], want));
-          executes += want.action == Action::kExecute;
-          debouncing += want.reason == Reason::kDebouncing;
-        }
-        if (piece == 0) {  // the stream goes stale once: both hold without a prediction
-          const Decision want = reference.hold_without_prediction(Reason::kStale);
-          const Decision got_stale = mixed.hold_without_prediction(Reason::kStale);
-          ASSERT_EQ(got_stale.hold_count, want.hold_count);
-          ASSERT_EQ(got_stale.command, want.command);
-        }
-        ++rounds;
-      }
-    EXPECT_EQ(rounds, 24u);
-    EXPECT_GT(executes, 500u);  // of 3 x 820 frames: both branches and the debounce run
-    EXPECT_GT(debouncing, 20u);
-  };
   GateConfig config = full_gate(plugin("hold_policy", kBlendHoldClass, {}));
   config.debounce_frames = 2;
   auto reference = build_engine(confgate::test::builtin_loader(), config);
   auto mixed = build_engine(confgate::test::builtin_loader(), config);
-  check(reference, mixed);
+  const std::size_t pieces[] = {1, 7, 255, 256, 257, 0, 3, 40};  // 0: one step(), then a stale hold
+  int next_frame = 0;
+  std::size_t executes = 0, debouncing = 0;
+  for (int round = 0; round < 3; ++round)
+    for (const std::size_t piece : pieces) {
+      std::vector<confgate::sdk::Observation> in;
+      for (std::size_t k = 0; k < std::max<std::size_t>(piece, 1); ++k) in.push_back(frame_at(next_frame++));
+      std::vector<Decision> got(in.size());
+      if (piece == 0)
+        got[0] = mixed.step(in[0]);
+      else
+        mixed.step_batch(in, got);
+      for (std::size_t k = 0; k < in.size(); ++k) {
+        const Decision want = reference.step(in[k]);
+        SCOPED_TRACE("frame " + std::to_string(in[k].frame));
+        ASSERT_TRUE(same_decision(got[k], want));
+        executes += want.action == Action::kExecute;
+        debouncing += want.reason == Reason::kDebouncing;
+      }
+      if (piece == 0) {  // the stream goes stale once: both hold without a prediction
+        ASSERT_TRUE(same_decision(mixed.hold_without_prediction(Reason::kStale),
+                                  reference.hold_without_prediction(Reason::kStale)));
+      }
+    }
+  EXPECT_GT(executes, 500u);  // of 3 x 820 frames: both branches and the debounce run
+  EXPECT_GT(debouncing, 20u);
 
   // The policy's context, dt included, is the same across the boundaries.
   RecordingPolicy seen_by_step, seen_by_batch;
@@ -657,9 +654,10 @@ TEST(DecisionEngine, BatchesOfAnySizeMixedWithStepsContinueOneStream) {
   for (int i = 0; i < 600; ++i) in.push_back(frame_at(i));
   for (const auto& o : in) by_step.step(o);
   std::vector<Decision> out(in.size());
-  for (std::size_t start = 0; start < in.size(); start += 97)
-    by_batch.step_batch(std::span(in).subspan(start, std::min<std::size_t>(97, in.size() - start)),
-                        std::span(out).subspan(start, std::min<std::size_t>(97, in.size() - start)));
+  for (std::size_t start = 0; start < in.size(); start += 97) {
+    const std::size_t count = std::min<std::size_t>(97, in.size() - start);
+    by_batch.step_batch(std::span(in).subspan(start, count), std::span(out).subspan(start, count));
+  }
   ASSERT_EQ(seen_by_batch.seen.size(), seen_by_step.seen.size());
   for (std::size_t k = 0; k < seen_by_step.seen.size(); ++k) {
     const auto& a = seen_by_step.seen[k];
