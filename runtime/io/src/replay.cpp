@@ -129,15 +129,20 @@ constexpr std::size_t kFlushBytes = std::size_t{1} << 16;
 class RowNumbers {
  public:
   explicit RowNumbers(std::string& line) : line_(line) {}
-  // append_number_or_empty(), reusing; NaN is written (as nothing) and never remembered.
+  // A NaN is written as an empty field here and as "nan" by append(); it is
+  // never remembered.
   void append_number_or_empty(double v) {
-    if (!std::isnan(v)) append(v);
+    if (!std::isnan(v)) append_not_nan(v);
   }
   void append(double v) {
-    if (std::isnan(v)) {
+    if (std::isnan(v))
       append_double(line_, v);
-      return;
-    }
+    else
+      append_not_nan(v);
+  }
+
+ private:
+  void append_not_nan(double v) {
     const auto bits = std::bit_cast<std::uint64_t>(v);
     for (std::size_t k = 0; k < count_; ++k)
       if (bits_[k] == bits) {
@@ -156,7 +161,6 @@ class RowNumbers {
     }
   }
 
- private:
   static constexpr std::size_t kRemembered = 6;
   std::string& line_;
   std::uint64_t bits_[kRemembered];
