@@ -12,6 +12,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "load_detection.h"
+
 extern char** environ;
 
 namespace confgate::bench {
@@ -75,14 +77,14 @@ void fill_detection(confgate_msgs::msg::Detection& d, const std::string& ns, std
     d.header().frame_id(ns + "/camera");
   }
   d.sequence_number(seq);
-  d.cx(0.5 + 0.05 * std::sin(static_cast<double>(seq) / 20.0));
-  d.cy(0.5);
-  d.area(0.05);
-  d.aspect_ratio(0.8);
-  d.score(0.9);
-  d.image_width(640);
-  d.image_height(640);
-  d.prediction(90.0 + std::sin(static_cast<double>(seq) / 30.0));
+  d.cx(load_cx(seq));
+  d.cy(kLoadCy);
+  d.area(kLoadArea);
+  d.aspect_ratio(kLoadAspectRatio);
+  d.score(kLoadScore);
+  d.image_width(kLoadImageSide);
+  d.image_height(kLoadImageSide);
+  d.prediction(load_prediction(seq));
   d.has_prediction(true);
   d.ground_truth(d.prediction());
 }

@@ -27,6 +27,7 @@
 #include "confgate_msgs/msg/Detection.h"
 #include "confgate_msgs/msg/HeadingCommand.h"
 #include "dds/dds.h"
+#include "load_detection.h"
 
 enum { kRing = 256, kTake = 16 };
 
@@ -165,12 +166,12 @@ int main(int argc, char** argv) {
     if (p->writer < 0 || p->reader < 0) return fail("create writer/reader", p->writer < 0 ? p->writer : p->reader);
     p->detection.stream_id = p->ns;
     p->detection.header.frame_id = p->frame_id;
-    p->detection.cy = 0.5;
-    p->detection.area = 0.05;
-    p->detection.aspect_ratio = 0.8;
-    p->detection.score = 0.9;
-    p->detection.image_width = 640;
-    p->detection.image_height = 640;
+    p->detection.cy = kLoadCy;
+    p->detection.area = kLoadArea;
+    p->detection.aspect_ratio = kLoadAspectRatio;
+    p->detection.score = kLoadScore;
+    p->detection.image_width = kLoadImageSide;
+    p->detection.image_height = kLoadImageSide;
     p->detection.has_prediction = true;
   }
   dds_delete_qos(wq);
@@ -227,8 +228,8 @@ int main(int argc, char** argv) {
       d->header.stamp.sec = (int32_t)floor(now);
       d->header.stamp.nanosec = (uint32_t)((now - floor(now)) * 1e9);
       d->sequence_number = frame;
-      d->cx = 0.5 + 0.05 * sin((double)frame / 20.0);
-      d->prediction = 90.0 + sin((double)frame / 30.0);
+      d->cx = load_cx(frame);
+      d->prediction = load_prediction(frame);
       d->ground_truth = d->prediction;
       __atomic_store_n(&p->sent_at_ns[frame % kRing], steady_ns(), __ATOMIC_RELEASE);
       dds_write(p->writer, d);
