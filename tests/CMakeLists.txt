@@ -32,6 +32,7 @@ add_executable(confgate_unit_tests
   core/test_parameter_input.cpp
   core/test_sample_validation.cpp
   io/test_csv.cpp
+  io/test_detections_csv.cpp
   io/test_mcap.cpp
   io/test_output_file.cpp
   io/test_replay.cpp

@@ -18,6 +18,7 @@
 #include "confgate/core/loader.hpp"
 #include "confgate/core/paths.hpp"
 #include "confgate/io/csv.hpp"
+#include "confgate/io/detections_csv.hpp"
 #include "confgate/io/output_file.hpp"
 #include "confgate/io/predictor_runner.hpp"
 #include "confgate/sdk/angles.hpp"
@@ -150,17 +151,9 @@ void run(const SimOptions& o) {
 
   runtime::OutputFile writer(o.out);
   auto& out = writer.stream();
-  out << "frame,stamp,cx,cy,area,aspect_ratio,score" << (has_truth ? ",theta_gt" : "")
-      << (predictor ? ",theta_hat" : "") << "\n";
-  const auto num = [](double v) { return std::isfinite(v) ? runtime::format_double(v) : std::string(); };
-  for (const Row& r : rows) {
-    out << r.d.frame << "," << num(r.d.stamp) << "," << runtime::format_double(r.f.cx) << ","
-        << runtime::format_double(r.f.cy) << "," << runtime::format_double(r.f.area) << ","
-        << runtime::format_double(r.f.aspect_ratio) << "," << num(r.d.score);
-    if (has_truth) out << "," << num(r.d.theta_gt);
-    if (predictor) out << "," << num(r.theta_hat);
-    out << "\n";
-  }
+  const runtime::DetectionCsvColumns columns{.theta_gt = has_truth, .theta_hat = static_cast<bool>(predictor)};
+  runtime::write_detection_csv_header(out, columns);
+  for (const Row& r : rows) runtime::write_detection_csv_row(out, r.d, r.f, columns, r.theta_hat);
   writer.commit();
   if (!o.quiet)
     std::printf("confgate sim: %lld frames (%lld without a box, not written), %.0f frames/s -> %s\n",

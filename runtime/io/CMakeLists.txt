@@ -2,6 +2,7 @@
 # importer, predictor runs over a table, output files.
 add_library(confgate_io STATIC
   src/csv.cpp
+  src/detections_csv.cpp
   src/dut_import.cpp
   src/mcap.cpp
   src/output_file.cpp

@@ -16,6 +16,7 @@
 #include "confgate/core/text.hpp"
 #include "confgate/evaluation/ann_training.hpp"
 #include "confgate/io/csv.hpp"
+#include "confgate/io/detections_csv.hpp"
 #include "confgate/io/dut_import.hpp"
 #include "confgate/io/output_file.hpp"
 #include "confgate/io/replay_input.hpp"
@@ -105,9 +106,7 @@ void train_on_every_row(const fs::path& training_csv, int iterations, const fs::
   train_ann_model(input, rows, training_options(iterations), model_file);
 }
 
-std::string num(double v) { return std::isfinite(v) ? format_double(v) : std::string(); }
-
-// One vision-mode tour, as `confgate sim --mode vision` writes it (frames without a box are left out).
+// One vision-mode tour, the rows `confgate sim --mode vision` writes (frames without a box are left out).
 void simulate_vision(PluginLoader& loader, int frames, std::uint64_t seed, const fs::path& out_csv) {
   ParameterInputs p;
   const auto set = [&](const char* k, const std::string& v) { p[k] = ParameterInput{v, "experiment.vision"}; };
@@ -118,17 +117,14 @@ void simulate_vision(PluginLoader& loader, int frames, std::uint64_t seed, const
   auto source = loader.create<sdk::DetectionSource>("confgate/SimulatedCamera", p);
   OutputFile writer(out_csv);
   auto& out = writer.stream();
-  out << "frame,stamp,cx,cy,area,aspect_ratio,score,theta_gt\n";
+  const DetectionCsvColumns columns{.theta_gt = true, .theta_hat = false};
+  write_detection_csv_header(out, columns);
   sdk::Detection d;
   for (;;) {
     const sdk::SourceStatus status = source->next(d);
     if (status == sdk::SourceStatus::kEnd) break;
     if (status == sdk::SourceStatus::kError) throw std::runtime_error(source->error_message());
-    if (!has_box(d)) continue;
-    const sdk::BoxFeatures f = features_of(d);
-    out << d.frame << "," << num(d.stamp) << "," << format_double(f.cx) << "," << format_double(f.cy) << ","
-        << format_double(f.area) << "," << format_double(f.aspect_ratio) << "," << num(d.score) << ","
-        << num(d.theta_gt) << "\n";
+    if (has_box(d)) write_detection_csv_row(out, d, features_of(d), columns, std::nan(""));
   }
   writer.commit();
 }
