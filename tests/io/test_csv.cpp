@@ -3,7 +3,11 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdlib>
+#include <limits>
 #include <random>
+#include <string>
 
 #include "confgate/core/input_error.hpp"
 #include "test_support.hpp"
@@ -52,6 +56,28 @@ TEST(ParseDouble, StrictWholeField) {
   EXPECT_FALSE(parse_double("1.5x"));
   EXPECT_FALSE(parse_double("abc"));
   EXPECT_TRUE(std::isnan(*parse_double("nan")));  // parsed; callers reject non-finite
+}
+
+// Numbers beyond the range of double: from_chars refuses them, strtod (the
+// independent reference here, in the "C" locale) rounds them to +-inf or +-0.
+TEST(ParseDouble, OutOfRangeRoundsAsStrtodDoes) {
+  const std::string four_hundred_digits = "1" + std::string(400, '0');
+  const std::string tiny_fraction = "0." + std::string(400, '0') + "7";
+  for (const std::string& text :
+       {std::string("1e400"), std::string("-1e400"), std::string("1.8e308"), std::string("123456789e300"),
+        std::string("1e-400"), std::string("-1e-400"), std::string("2e-324"), std::string("0.000001e-320"),
+        std::string("1e+99999999999999999999"), std::string("1e-99999999999999999999"), four_hundred_digits,
+        tiny_fraction, "-" + tiny_fraction, four_hundred_digits + "e-80", tiny_fraction + "e90"}) {
+    SCOPED_TRACE(text);
+    const auto value = parse_double(text);
+    ASSERT_TRUE(value.has_value());
+    const double reference = std::strtod(text.c_str(), nullptr);
+    EXPECT_EQ(*value, reference);
+    EXPECT_EQ(std::signbit(*value), std::signbit(reference));
+  }
+  EXPECT_EQ(*parse_double(" +1e400 "), std::numeric_limits<double>::infinity());  // the checked path too
+  EXPECT_EQ(*parse_double("4e-324"), 4.9406564584124654e-324);                    // subnormal: in range
+  EXPECT_FALSE(parse_double("1e400x"));
 }
 
 TEST(FormatDouble, RoundTripsExactly) {

@@ -1,10 +1,45 @@
 #include "confgate/core/text.hpp"
 
+#include <algorithm>
 #include <array>
 #include <charconv>
+#include <cmath>
+#include <limits>
 #include <system_error>
 
 namespace confgate::runtime {
+namespace {
+
+// A decimal number that from_chars read whole but found outside the range
+// of double: it rounds to +-inf (|x| > DBL_MAX) or to +-0 (|x| below half
+// the smallest subnormal), as strtod rounds it. Which one follows from the
+// decimal exponent of its first significant digit: no number in between is
+// out of range.
+double out_of_range_value(std::string_view text) noexcept {
+  const bool negative = !text.empty() && text.front() == '-';
+  if (negative) text.remove_prefix(1);
+  const std::size_t mantissa_end = std::min(text.find_first_of("eE"), text.size());
+  const std::string_view mantissa = text.substr(0, mantissa_end);
+  const std::size_t point = std::min(mantissa.find('.'), mantissa.size());
+  const std::size_t first = mantissa.find_first_of("123456789");
+  // 10^magnitude <= |mantissa| < 10^(magnitude + 1)
+  long long magnitude = first == std::string_view::npos ? 0
+                        : first < point                 ? static_cast<long long>(point - first) - 1
+                                                        : -static_cast<long long>(first - point);
+  long long exponent = 0;
+  bool exponent_negative = false;
+  std::string_view digits = mantissa_end < text.size() ? text.substr(mantissa_end + 1) : std::string_view();
+  if (!digits.empty() && (digits.front() == '-' || digits.front() == '+')) {
+    exponent_negative = digits.front() == '-';
+    digits.remove_prefix(1);
+  }
+  for (const char c : digits) exponent = std::min(exponent * 10 + (c - '0'), 1'000'000'000LL);  // saturates
+  magnitude += exponent_negative ? -exponent : exponent;
+  const double value = magnitude >= 0 ? std::numeric_limits<double>::infinity() : 0.0;
+  return negative ? -value : value;
+}
+
+}  // namespace
 
 std::string quote_field(std::string_view text, std::size_t max_chars, bool quotes) {
   if (text.size() <= max_chars) return quotes ? "'" + std::string(text) + "'" : std::string(text);
@@ -18,7 +53,9 @@ std::optional<double> parse_double(std::string_view text) noexcept {
     if (f != ' ' && f != '\t' && f != '+' && l != ' ' && l != '\t') {
       double value = 0.0;
       const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
-      if (ec == std::errc() && ptr == text.data() + text.size()) return value;
+      if (ptr != text.data() + text.size()) return std::nullopt;
+      if (ec == std::errc()) return value;
+      if (ec == std::errc::result_out_of_range) return out_of_range_value(text);
       return std::nullopt;
     }
   }
@@ -29,8 +66,10 @@ std::optional<double> parse_double(std::string_view text) noexcept {
   if (!text.empty() && text.front() == '+') text.remove_prefix(1);
   double value = 0.0;
   const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
-  if (ec != std::errc() || ptr != text.data() + text.size() || text.empty()) return std::nullopt;
-  return value;
+  if (text.empty() || ptr != text.data() + text.size()) return std::nullopt;
+  if (ec == std::errc()) return value;
+  if (ec == std::errc::result_out_of_range) return out_of_range_value(text);
+  return std::nullopt;
 }
 
 std::string format_double(double value) {

@@ -14,7 +14,9 @@ namespace confgate::runtime {
 std::string quote_field(std::string_view text, std::size_t max_chars = 40, bool quotes = true);
 
 /// Parses a whole field as a double (surrounding blanks allowed); nullopt if
-/// it is not a number. "nan"/"inf" parse (callers reject non-finite values).
+/// it is not a number. "nan"/"inf" parse (callers reject non-finite values);
+/// a number beyond the range of double reads as +-inf ("1e400"), one too
+/// small for it as +-0 ("1e-400"), as strtod rounds them.
 std::optional<double> parse_double(std::string_view text) noexcept;
 
 /// Shortest text that reads back as the same double.
