@@ -60,6 +60,7 @@ TEST(ParseDouble, StrictWholeField) {
 
 // Numbers beyond the range of double: from_chars refuses them, strtod (the
 // independent reference here, in the "C" locale) rounds them to +-inf or +-0.
+// The last one, 7e-311 written with 400 zeros, is a subnormal in range.
 TEST(ParseDouble, OutOfRangeRoundsAsStrtodDoes) {
   const std::string four_hundred_digits = "1" + std::string(400, '0');
   const std::string tiny_fraction = "0." + std::string(400, '0') + "7";

@@ -39,6 +39,16 @@ double out_of_range_value(std::string_view text) noexcept {
   return negative ? -value : value;
 }
 
+// The whole text as one number (from_chars' grammar).
+std::optional<double> whole_number(std::string_view text) noexcept {
+  double value = 0.0;
+  const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (text.empty() || ptr != text.data() + text.size()) return std::nullopt;
+  if (ec == std::errc()) return value;
+  if (ec == std::errc::result_out_of_range) return out_of_range_value(text);
+  return std::nullopt;
+}
+
 }  // namespace
 
 std::string quote_field(std::string_view text, std::size_t max_chars, bool quotes) {
@@ -50,26 +60,14 @@ std::optional<double> parse_double(std::string_view text) noexcept {
   // Fast path, the common case of a replay CSV: nothing to trim, no '+'.
   if (!text.empty()) {
     const char f = text.front(), l = text.back();
-    if (f != ' ' && f != '\t' && f != '+' && l != ' ' && l != '\t') {
-      double value = 0.0;
-      const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
-      if (ptr != text.data() + text.size()) return std::nullopt;
-      if (ec == std::errc()) return value;
-      if (ec == std::errc::result_out_of_range) return out_of_range_value(text);
-      return std::nullopt;
-    }
+    if (f != ' ' && f != '\t' && f != '+' && l != ' ' && l != '\t') return whole_number(text);
   }
   const auto b = text.find_first_not_of(" \t");
   if (b == std::string_view::npos) return std::nullopt;
   const auto e = text.find_last_not_of(" \t");
   text = text.substr(b, e - b + 1);
   if (!text.empty() && text.front() == '+') text.remove_prefix(1);
-  double value = 0.0;
-  const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
-  if (text.empty() || ptr != text.data() + text.size()) return std::nullopt;
-  if (ec == std::errc()) return value;
-  if (ec == std::errc::result_out_of_range) return out_of_range_value(text);
-  return std::nullopt;
+  return whole_number(text);
 }
 
 std::string format_double(double value) {
