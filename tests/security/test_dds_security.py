@@ -26,8 +26,13 @@ BINARY = sys.argv[1]
 BENCH = sys.argv[2]
 BASE_DOMAIN = 20 + (os.getpid() % 40) * 5
 
+# A camera publishes its frames (duration_s) once a reader has matched, or
+# after this wait. The PKI-DH handshake usually takes a second or two, but
+# once took over 8 s in CI with the suite running beside it: the wait is a
+# margin, and costs nothing when the handshake is quick.
+CAMERA_WAIT_S = 20
 CAMERA = ("  camera:\n    namespace: uav1\n    rate_hz: 30\n    source: {plugin: confgate/SimulatedCamera, frames: 100000}\n"
-          "    predictor: {name: pinhole}\n    wait_for_subscribers_s: 5\n")
+          f"    predictor: {{name: pinhole}}\n    wait_for_subscribers_s: {CAMERA_WAIT_S}\n")
 GATE = "  gate:\n    namespaces: [uav1]\n"
 CONSUMER = "  consumer:\n    namespace: uav1\n    deadline_s: 1.0\n"
 
@@ -116,11 +121,13 @@ class Security(unittest.TestCase):
 
     def test_outsiders_cannot_read_detections(self):
         d = BASE_DOMAIN
-        # The gate outlives the camera's wait for it (up to 5 s) plus its 3 s
-        # of frames: a slow handshake on a loaded machine (once over 5 s in
-        # CI) still leaves frames to count.
-        procs = self.secure_trio(d, gate_s=11)
-        procs += [self.start("plain-listener", d, 11, GATE), self.start("gate-other-ca", d, 11, GATE, self.fake, "gate")]
+        # The gate outlives the camera's start (1.5 s), its longest wait for
+        # the gate and its 3 s of frames: a slow handshake on a loaded machine
+        # still leaves every frame to count.
+        listen_s = 1.5 + CAMERA_WAIT_S + 3 + 1.5
+        procs = self.secure_trio(d, gate_s=listen_s)
+        procs += [self.start("plain-listener", d, listen_s, GATE),
+                  self.start("gate-other-ca", d, listen_s, GATE, self.fake, "gate")]
         time.sleep(1.5)
         procs.append(self.start("uav1-camera", d, 3, CAMERA, self.ks))
         self.finish(procs)
