@@ -28,8 +28,9 @@ BASE_DOMAIN = 20 + (os.getpid() % 40) * 5
 
 # A camera publishes its frames (duration_s) once a reader has matched, or
 # after this wait. The PKI-DH handshake usually takes a second or two, but
-# once took over 8 s in CI with the suite running beside it: the wait is a
-# margin, and costs nothing when the handshake is quick.
+# once took over 8 s in CI with the suite running beside it. The wait is a
+# margin that ends as soon as a reader matches (the nodes' fixed durations
+# still have to cover it).
 CAMERA_WAIT_S = 20
 CAMERA = ("  camera:\n    namespace: uav1\n    rate_hz: 30\n    source: {plugin: confgate/SimulatedCamera, frames: 100000}\n"
           f"    predictor: {{name: pinhole}}\n    wait_for_subscribers_s: {CAMERA_WAIT_S}\n")
