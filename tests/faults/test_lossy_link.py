@@ -27,6 +27,17 @@ def node_yaml(name, duration, body):
 
 
 LOSSY = "  impairment: {loss_percent: 20, reorder_percent: 20, seed: 7}\n"
+# Discovery over a lossy link retries on the builtin endpoints' heartbeats
+# (seconds apart), so matching the camera can take several seconds beside a
+# busy suite. In one CI run the gate got 1 of the camera's 149 frames: with
+# a 5 s wait and an 8 s gate, a camera that matched late streamed after the
+# gate had stopped. The camera waits up to CAMERA_WAIT_S and then streams for
+# CAMERA_S; gate and UGV outlive both.
+DISCOVERY_S = 3.0
+CAMERA_WAIT_S = 12.0
+CAMERA_S = 5.0
+GATE_S = DISCOVERY_S + CAMERA_WAIT_S + CAMERA_S + 2.0
+UGV_S = GATE_S + 2.0
 
 
 class LossyLink(unittest.TestCase):
@@ -38,13 +49,14 @@ class LossyLink(unittest.TestCase):
                     f.write(text)
                 return subprocess.Popen([BINARY, "node", "--config", path, "-q"], stdout=subprocess.PIPE,
                                         stderr=subprocess.STDOUT, text=True)
-            procs = [start("gate", node_yaml("gate", 8, gate_impairment + "  gate:\n    namespaces: [uav1]\n")),
-                     start("ugv", node_yaml("ugv", 10, ugv_impairment + "  consumer:\n    namespace: uav1\n    deadline_s: 1.0\n"
+            procs = [start("gate", node_yaml("gate", GATE_S, gate_impairment + "  gate:\n    namespaces: [uav1]\n")),
+                     start("ugv", node_yaml("ugv", UGV_S, ugv_impairment + "  consumer:\n    namespace: uav1\n    deadline_s: 1.0\n"
                                         f"    command_log: {d}/commands.csv\n"))]
-            time.sleep(3.0)  # discovery over the lossy link takes longer
-            procs.append(start("cam", node_yaml("cam", 5, "  camera:\n    namespace: uav1\n    rate_hz: 30\n"
+            time.sleep(DISCOVERY_S)  # discovery over the lossy link takes longer
+            procs.append(start("cam", node_yaml("cam", CAMERA_S, "  camera:\n    namespace: uav1\n    rate_hz: 30\n"
                                                 "    source: {plugin: confgate/SimulatedCamera, frames: 100000}\n"
-                                                "    predictor: {name: pinhole}\n    wait_for_subscribers_s: 5\n")))
+                                                "    predictor: {name: pinhole}\n"
+                                                f"    wait_for_subscribers_s: {CAMERA_WAIT_S}\n")))
             finish_all(self, procs)
             reports = {}
             for n in ("gate", "ugv", "cam"):
@@ -57,7 +69,10 @@ class LossyLink(unittest.TestCase):
     def test_twenty_percent_loss_and_reordering_lose_no_command(self):
         r = self.run_link(ugv_impairment=LOSSY)
         g, u, link = r["gate"]["gate"][0], r["ugv"]["consumer"], r["ugv"]["impairment"]
-        print(json.dumps({"impairment": link, "latency_ms": u["latency_ms"], "commands": g["executed"] + g["held"],
+        # Every command the gate published: after the camera stops, the gate
+        # goes on publishing (stale HOLDs, then SAFE once it escalates).
+        published = g["executed"] + g["held"] + g["safe_commands"]
+        print(json.dumps({"impairment": link, "latency_ms": u["latency_ms"], "commands": published,
                           "received": u["received"], "first_sequence": [g["first_sequence"], u["first_sequence"]]}))
         # The link really was bad: about a fifth of the datagrams lost each way, some swapped.
         self.assertGreater(link["receive_dropped"], 0.12 * link["received"])
@@ -72,7 +87,7 @@ class LossyLink(unittest.TestCase):
         self.assertEqual(u["lost_on_topic"], 0)  # RTPS sequence numbers of the command writer: no gap
         self.assertEqual(u["lost"], 0)           # detection sequence numbers carried by the commands: no gap
         self.assertEqual(u["fresh"], g["received"] - g["rejected"] - startup_gap)
-        self.assertEqual(u["received"], g["executed"] + g["held"] - startup_gap)
+        self.assertEqual(u["received"], published - startup_gap)
         # Latency once discovery is done: commands written before the UGV's reader
         # matched wait in the 100-deep history and arrive in one late burst
         # (about 3 s when discovery over the lossy link is slow, with the cores busy).
@@ -88,7 +103,8 @@ class LossyLink(unittest.TestCase):
         # reliable commands still all reach the UGV.
         r = self.run_link(gate_impairment=LOSSY)
         g, u, published = r["gate"]["gate"][0], r["ugv"]["consumer"], r["cam"]["camera"]["published"]
-        print(json.dumps({"published": published, "gate_received": g["received"], "ugv_received": u["received"]}))
+        print(json.dumps({"published": published, "gate_received": g["received"], "ugv_received": u["received"],
+                          "camera_waited_s": r["cam"]["camera"]["waited_for_subscribers_s"]}))
         self.assertLess(g["received"], 0.9 * published)
         # Commands carry the detection's sequence number, so lost detections
         # show as gaps there; the command topic itself lost nothing.
