@@ -47,4 +47,13 @@ TEST(ParameterInput, WrongTypesAndRanges) {
   EXPECT_THAT(error_of({{"count", {"0", "w"}}}), HasSubstr("outside its range"));
   EXPECT_THAT(error_of({{"on", {"yes please", "w"}}}), HasSubstr("true or false"));
 }
+
+TEST(ParameterInput, ValuesBeyondTheTypesRangeAreNamedAsSuch) {
+  EXPECT_THAT(error_of({{"gain", {"1e400", "w"}}}), HasSubstr("is '1e400', beyond what a double holds"));
+  EXPECT_THAT(error_of({{"gain", {"-1e-400", "w"}}}), HasSubstr("is '-1e-400', beyond what a double holds"));
+  EXPECT_THAT(error_of({{"count", {"99999999999999999999", "w"}}}), HasSubstr("beyond the range of a 64-bit integer"));
+  // The smallest subnormal is in range: refused by the spec's range, not as unreadable.
+  EXPECT_THAT(error_of({{"gain", {"-4.9e-324", "w"}}}), HasSubstr("outside its range [0, 1]"));
+  EXPECT_DOUBLE_EQ(build_parameter_set("lab/P", kSpecs, 4, {{"gain", {"4.9e-324", ""}}}).number("gain"), 4.9e-324);
+}
 }  // namespace

@@ -10,6 +10,7 @@
 namespace {
 using namespace confgate::runtime;
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 const char* kHeader = "frame,cx,cy,area,aspect_ratio,theta_hat,theta_gt\n";
 
@@ -88,6 +89,9 @@ TEST(ReplayInput, NonNumberNamesLineAndColumn) {
 TEST(ReplayInput, NonFiniteRejected) {
   EXPECT_THAT(error_of("1,0.5,0.5,0.1,1,nan,10\n"), HasSubstr("in.csv:2: column 'theta_hat': nan is not finite"));
   EXPECT_THAT(error_of("1,0.5,0.5,0.1,1,10,inf\n"), HasSubstr("column 'theta_gt'"));
+  EXPECT_THAT(error_of("1,0.5,0.5,0.1,1,-1e400,10\n"),
+              HasSubstr("column 'theta_hat': -inf is not finite (a number beyond +-1.8e308 reads as inf)"));
+  EXPECT_THAT(error_of("1,0.5,0.5,0.1,1,nan,10\n"), Not(HasSubstr("reads as inf")));
 }
 
 TEST(ReplayInput, AreaOutsideUnitInterval) {

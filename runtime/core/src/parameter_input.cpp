@@ -18,13 +18,17 @@ std::string format_bound(double v) {
   return out.str();
 }
 
+enum class NumberText { kOk, kNotANumber, kOutOfRange };
+
 template <typename T>
-bool parse_number(const std::string& text, T& value) {
+NumberText parse_number(const std::string& text, T& value) {
   const char* begin = text.data();
   const char* end = text.data() + text.size();
   if (begin != end && *begin == '+') ++begin;
   auto [ptr, ec] = std::from_chars(begin, end, value);
-  return ec == std::errc() && ptr == end && begin != end;
+  if (ptr != end || begin == end) return NumberText::kNotANumber;
+  if (ec == std::errc::result_out_of_range) return NumberText::kOutOfRange;
+  return ec == std::errc() ? NumberText::kOk : NumberText::kNotANumber;
 }
 
 sdk::ParameterSet::Value parse_value(const std::string& class_name, const confgate_param_spec& spec,
@@ -42,14 +46,23 @@ sdk::ParameterSet::Value parse_value(const std::string& class_name, const confga
   switch (spec.kind) {
     case CONFGATE_PARAM_NUMBER: {
       double v = 0.0;
-      if (!parse_number(text, v) || !std::isfinite(v))
+      const NumberText read = parse_number(text, v);
+      // A setting is refused rather than rounded to +-inf or 0 (as strtod
+      // would): such a value in a configuration is a typo, not an intent.
+      if (read == NumberText::kOutOfRange)
+        throw complain("is " + quote_field(text) +
+                       ", beyond what a double holds (magnitudes from about 4.9e-324 to 1.8e308, or 0)");
+      if (read != NumberText::kOk || !std::isfinite(v))
         throw complain("expects a finite number, got " + quote_field(text));
       check_range(v);
       return v;
     }
     case CONFGATE_PARAM_INTEGER: {
       std::int64_t v = 0;
-      if (!parse_number(text, v)) throw complain("expects an integer, got " + quote_field(text));
+      const NumberText read = parse_number(text, v);
+      if (read == NumberText::kOutOfRange)
+        throw complain("is " + quote_field(text) + ", beyond the range of a 64-bit integer");
+      if (read != NumberText::kOk) throw complain("expects an integer, got " + quote_field(text));
       check_range(static_cast<double>(v));
       return v;
     }
