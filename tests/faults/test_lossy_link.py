@@ -27,15 +27,16 @@ def node_yaml(name, duration, body):
 
 
 LOSSY = "  impairment: {loss_percent: 20, reorder_percent: 20, seed: 7}\n"
-# Discovery over a lossy link retries on the builtin endpoints' heartbeats
-# (seconds apart), so matching the camera can take several seconds beside a
-# busy suite. In one CI run the gate got 1 of the camera's 149 frames: with
-# a 5 s wait and an 8 s gate, a camera that matched late streamed after the
-# gate had stopped. The camera waits up to CAMERA_WAIT_S and then streams for
-# CAMERA_S; gate and UGV outlive both.
+# Discovery over a lossy link recovers a lost announcement on the builtin
+# endpoints' next heartbeat, a second apart: the gate matched the camera's
+# writer 0, 1 or 2 s into the stream in ten runs here, and in two CI runs not
+# within its 5 s (the gate got 1 and 0 of 149 frames). The camera waits up to
+# CAMERA_WAIT_S for a matched reader and then streams for CAMERA_S; gate and
+# UGV outlive both, and detection loss is counted from the first frame the
+# gate received.
 DISCOVERY_S = 3.0
-CAMERA_WAIT_S = 12.0
-CAMERA_S = 5.0
+CAMERA_WAIT_S = 8.0
+CAMERA_S = 12.0
 GATE_S = DISCOVERY_S + CAMERA_WAIT_S + CAMERA_S + 2.0
 UGV_S = GATE_S + 2.0
 
@@ -97,15 +98,25 @@ class LossyLink(unittest.TestCase):
         self.assertGreater(len(steady), 60)
         self.assertLess(steady[len(steady) // 2], 100.0)
 
-    def test_best_effort_detections_do_lose_a_fifth_on_the_same_link(self):
+    def test_best_effort_detections_go_missing_on_the_same_link(self):
         # The gate's own link impaired: sensor-data detections are best effort
         # and really go missing (the impairment bites user data), while its
         # reliable commands still all reach the UGV.
         r = self.run_link(gate_impairment=LOSSY)
         g, u, published = r["gate"]["gate"][0], r["ugv"]["consumer"], r["cam"]["camera"]["published"]
-        print(json.dumps({"published": published, "gate_received": g["received"], "ugv_received": u["received"],
-                          "camera_waited_s": r["cam"]["camera"]["waited_for_subscribers_s"]}))
-        self.assertLess(g["received"], 0.9 * published)
+        self.assertGreater(g["received"], 0, "the gate never matched the camera's writer over the lossy link")
+        # Frames before the gate's first one went out before the gate had
+        # matched the camera's writer: not losses on the link.
+        offered = published - g["first_sequence"] + 1
+        print(json.dumps({"published": published, "offered": offered, "gate_received": g["received"],
+                          "ugv_received": u["received"], "camera_waited_s": r["cam"]["camera"]["waited_for_subscribers_s"]}))
+        self.assertGreater(offered, 150)  # at least 5 s of the stream after discovery
+        # A fifth is lost, and a best-effort reader also drops a swapped
+        # (older) frame arriving after its successor: 0.64-0.76 of the frames
+        # arrived in ten runs here (149 offered; the binomial spread at ~300
+        # offered frames is +-0.03).
+        self.assertLess(g["received"], 0.9 * offered)
+        self.assertGreater(g["received"], 0.5 * offered)
         # Commands carry the detection's sequence number, so lost detections
         # show as gaps there; the command topic itself lost nothing.
         self.assertGreater(u["lost"], 0)
