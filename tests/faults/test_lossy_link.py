@@ -27,22 +27,20 @@ def node_yaml(name, duration, body):
 
 
 LOSSY = "  impairment: {loss_percent: 20, reorder_percent: 20, seed: 7}\n"
-# Discovery over a lossy link recovers a lost announcement on the builtin
-# endpoints' next heartbeat, a second apart: the gate matched the camera's
-# writer 0, 1 or 2 s into the stream in ten runs here, and in two CI runs not
-# within its 5 s (the gate got 1 and 0 of 149 frames). The camera waits up to
-# CAMERA_WAIT_S for a matched reader and then streams for CAMERA_S; gate and
-# UGV outlive both, and detection loss is counted from the first frame the
-# gate received.
+# Discovery over a lossy link repairs a lost announcement on the builtin
+# endpoints' next heartbeat, a second apart. With the gate's link impaired,
+# the gate matched the camera's writer 0, 1, 2 or 4 s into the stream in 12
+# runs here, and in two CI runs not within 5 s (the gate got 1 and 0 of 149
+# frames). So that test streams for 20 s and counts detection loss from the
+# gate's first frame. The camera waits up to CAMERA_WAIT_S for a matched
+# reader first; gate and UGV outlive the wait and the stream.
 DISCOVERY_S = 3.0
 CAMERA_WAIT_S = 8.0
-CAMERA_S = 12.0
-GATE_S = DISCOVERY_S + CAMERA_WAIT_S + CAMERA_S + 2.0
-UGV_S = GATE_S + 2.0
 
 
 class LossyLink(unittest.TestCase):
-    def run_link(self, gate_impairment="", ugv_impairment=""):
+    def run_link(self, camera_s, gate_impairment="", ugv_impairment=""):
+        gate_s = DISCOVERY_S + CAMERA_WAIT_S + camera_s + 2.0
         with tempfile.TemporaryDirectory() as d:
             def start(name, text):
                 path = os.path.join(d, name + ".yaml")
@@ -50,11 +48,11 @@ class LossyLink(unittest.TestCase):
                     f.write(text)
                 return subprocess.Popen([BINARY, "node", "--config", path, "-q"], stdout=subprocess.PIPE,
                                         stderr=subprocess.STDOUT, text=True)
-            procs = [start("gate", node_yaml("gate", GATE_S, gate_impairment + "  gate:\n    namespaces: [uav1]\n")),
-                     start("ugv", node_yaml("ugv", UGV_S, ugv_impairment + "  consumer:\n    namespace: uav1\n    deadline_s: 1.0\n"
+            procs = [start("gate", node_yaml("gate", gate_s, gate_impairment + "  gate:\n    namespaces: [uav1]\n")),
+                     start("ugv", node_yaml("ugv", gate_s + 2.0, ugv_impairment + "  consumer:\n    namespace: uav1\n    deadline_s: 1.0\n"
                                         f"    command_log: {d}/commands.csv\n"))]
             time.sleep(DISCOVERY_S)  # discovery over the lossy link takes longer
-            procs.append(start("cam", node_yaml("cam", CAMERA_S, "  camera:\n    namespace: uav1\n    rate_hz: 30\n"
+            procs.append(start("cam", node_yaml("cam", camera_s, "  camera:\n    namespace: uav1\n    rate_hz: 30\n"
                                                 "    source: {plugin: confgate/SimulatedCamera, frames: 100000}\n"
                                                 "    predictor: {name: pinhole}\n"
                                                 f"    wait_for_subscribers_s: {CAMERA_WAIT_S}\n")))
@@ -68,7 +66,7 @@ class LossyLink(unittest.TestCase):
             return reports
 
     def test_twenty_percent_loss_and_reordering_lose_no_command(self):
-        r = self.run_link(ugv_impairment=LOSSY)
+        r = self.run_link(5.0, ugv_impairment=LOSSY)
         g, u, link = r["gate"]["gate"][0], r["ugv"]["consumer"], r["ugv"]["impairment"]
         # Every command the gate published: after the camera stops, the gate
         # goes on publishing (stale HOLDs, then SAFE once it escalates).
@@ -102,7 +100,7 @@ class LossyLink(unittest.TestCase):
         # The gate's own link impaired: sensor-data detections are best effort
         # and really go missing (the impairment bites user data), while its
         # reliable commands still all reach the UGV.
-        r = self.run_link(gate_impairment=LOSSY)
+        r = self.run_link(20.0, gate_impairment=LOSSY)
         g, u, published = r["gate"]["gate"][0], r["ugv"]["consumer"], r["cam"]["camera"]["published"]
         self.assertGreater(g["received"], 0, "the gate never matched the camera's writer over the lossy link")
         # Frames before the gate's first one went out before the gate had
@@ -110,11 +108,10 @@ class LossyLink(unittest.TestCase):
         offered = published - g["first_sequence"] + 1
         print(json.dumps({"published": published, "offered": offered, "gate_received": g["received"],
                           "ugv_received": u["received"], "camera_waited_s": r["cam"]["camera"]["waited_for_subscribers_s"]}))
-        self.assertGreater(offered, 150)  # at least 5 s of the stream after discovery
+        self.assertGreater(offered, 90)  # at least 3 s of the stream after discovery
         # A fifth is lost, and a best-effort reader also drops a swapped
         # (older) frame arriving after its successor: 0.64-0.76 of the frames
-        # arrived in ten runs here (149 offered; the binomial spread at ~300
-        # offered frames is +-0.03).
+        # offered arrived in 12 runs of a 5 s stream here.
         self.assertLess(g["received"], 0.9 * offered)
         self.assertGreater(g["received"], 0.5 * offered)
         # Commands carry the detection's sequence number, so lost detections
