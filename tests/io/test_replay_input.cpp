@@ -90,8 +90,8 @@ TEST(ReplayInput, NonFiniteRejected) {
   EXPECT_THAT(error_of("1,0.5,0.5,0.1,1,nan,10\n"), HasSubstr("in.csv:2: column 'theta_hat': nan is not finite"));
   EXPECT_THAT(error_of("1,0.5,0.5,0.1,1,10,inf\n"), HasSubstr("column 'theta_gt'"));
   EXPECT_THAT(error_of("1,0.5,0.5,0.1,1,-1e400,10\n"),
-              HasSubstr("column 'theta_hat': -inf is not finite (a number beyond +-1.8e308 reads as inf)"));
-  EXPECT_THAT(error_of("1,0.5,0.5,0.1,1,nan,10\n"), Not(HasSubstr("reads as inf")));
+              HasSubstr("column 'theta_hat': -inf is not finite (inf itself, or a number beyond +-1.8e308)"));
+  EXPECT_THAT(error_of("1,0.5,0.5,0.1,1,nan,10\n"), Not(HasSubstr("beyond")));
 }
 
 TEST(ReplayInput, AreaOutsideUnitInterval) {
