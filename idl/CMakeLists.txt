@@ -41,31 +41,48 @@ set(CONFGATE_MSG_FILES ${CONFGATE_MSG_FILES} PARENT_SCOPE)
 set(CONFGATE_MSG_IDLS ${msg_idls} PARENT_SCOPE)
 set(CONFGATE_MSG_IDL_DIR ${CONFGATE_MSG_IDL_DIR} PARENT_SCOPE)
 
+# fastddsgen also generates code for every file an IDL file includes, and it
+# preprocesses through fixed names in its temporary directory
+# (/tmp/<Name>.idl.cc by default). Runs in parallel over files that include
+# one another therefore truncate each other's inputs and rewrite each other's
+# outputs (a CI build once read Quaternion.idl as empty). So one command runs
+# fastddsgen over the files one after another, with a temporary directory of
+# its own, and nothing compiles until all of them are written.
+set(fastddsgen_tmp ${CMAKE_CURRENT_BINARY_DIR}/fastddsgen_tmp)
 set(generated_types)
 set(generated_pubsub_types)
+set(generated_files)
+set(generate_commands COMMAND ${CMAKE_COMMAND} -E make_directory ${fastddsgen_tmp})
+set(generate_depends ${msg_idls})
 foreach(idl ${CONFGATE_IDL_FILES} ${CONFGATE_MSG_FILES})
   get_filename_component(dir ${idl} DIRECTORY)
   get_filename_component(name ${idl} NAME)
   set(out ${CONFGATE_IDL_GEN}/${dir})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${idl}.idl)
     set(source ${CMAKE_CURRENT_SOURCE_DIR}/${idl}.idl)
+    list(APPEND generate_depends ${source})
   else()
     set(source ${CONFGATE_MSG_IDL_DIR}/${idl}.idl)
   endif()
-  set(files ${out}/${name}.cxx ${out}/${name}.h ${out}/${name}PubSubTypes.cxx ${out}/${name}PubSubTypes.h)
-  add_custom_command(
-    OUTPUT ${files}
-    COMMAND ${CMAKE_COMMAND} -E make_directory ${out}
-    # -typeros2: ROS 2 type names (pkg::msg::dds_::Type_); -cs: case sensitive;
-    # no -typeobject, which ROS-facing types must not carry.
-    COMMAND ${FASTDDSGEN} -typeros2 -cs -replace -d ${out} -I ${CMAKE_CURRENT_SOURCE_DIR} -I ${CONFGATE_MSG_IDL_DIR}
-            ${source}
-    DEPENDS ${source} ${msg_idls}
-    COMMENT "fastddsgen ${idl}.idl"
-    VERBATIM)
+  # -typeros2: ROS 2 type names (pkg::msg::dds_::Type_); -cs: case sensitive;
+  # no -typeobject, which ROS-facing types must not carry.
+  list(APPEND generate_commands COMMAND ${CMAKE_COMMAND} -E make_directory ${out}
+       COMMAND ${FASTDDSGEN} -typeros2 -cs -replace -t ${fastddsgen_tmp} -d ${out} -I ${CMAKE_CURRENT_SOURCE_DIR}
+               -I ${CONFGATE_MSG_IDL_DIR} ${source})
+  list(APPEND generated_files ${out}/${name}.cxx ${out}/${name}.h ${out}/${name}PubSubTypes.cxx
+       ${out}/${name}PubSubTypes.h)
   list(APPEND generated_types ${out}/${name}.cxx)
   list(APPEND generated_pubsub_types ${out}/${name}PubSubTypes.cxx)
 endforeach()
+add_custom_command(
+  OUTPUT ${generated_files}
+  ${generate_commands}
+  DEPENDS ${generate_depends}
+  COMMENT "fastddsgen: the DDS types"
+  VERBATIM)
+# The one owner of that command: both libraries below wait for it, so make
+# never runs it twice at once.
+add_custom_target(confgate_msgs_generate DEPENDS ${generated_files})
 
 # The types alone need only Fast CDR (reading bags: node/bag_input.hpp); their
 # TopicDataTypes, Fast DDS too.
@@ -73,9 +90,11 @@ add_library(confgate_msgs_types STATIC ${generated_types})
 set_target_properties(confgate_msgs_types PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(confgate_msgs_types SYSTEM PUBLIC ${CONFGATE_IDL_GEN})
 target_link_libraries(confgate_msgs_types PUBLIC fastcdr)
+add_dependencies(confgate_msgs_types confgate_msgs_generate)
 add_library(confgate_msgs STATIC ${generated_pubsub_types})
 set_target_properties(confgate_msgs PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_link_libraries(confgate_msgs PUBLIC confgate_msgs_types fastrtps)
+add_dependencies(confgate_msgs confgate_msgs_generate)
 
 # The same types for Cyclone DDS (compiled by its idlc), with ROS 2's DDS
 # type names spelled out (ros_idl.cmake; msg_to_idl.py --dds-names): the
