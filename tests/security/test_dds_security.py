@@ -122,17 +122,26 @@ class Security(unittest.TestCase):
 
     def test_outsiders_cannot_read_detections(self):
         d = BASE_DOMAIN
-        # The gate outlives the camera's start (1.5 s), its longest wait for
-        # the gate and its 3 s of frames: a slow handshake on a loaded machine
-        # still leaves every frame to count.
-        listen_s = 1.5 + CAMERA_WAIT_S + 3 + 1.5
+        # The camera's wait ends when its writer has matched a reader; the
+        # gate's reader may match the camera's writer a second or more later
+        # (frames sent before are lost to it). So the camera streams 6 s and
+        # the gate's share is counted from the first frame it got. The gate
+        # outlives the camera's start (1.5 s), its longest wait and its frames.
+        stream_s = 6
+        listen_s = 1.5 + CAMERA_WAIT_S + stream_s + 1.5
         procs = self.secure_trio(d, gate_s=listen_s)
         procs += [self.start("plain-listener", d, listen_s, GATE),
                   self.start("gate-other-ca", d, listen_s, GATE, self.fake, "gate")]
         time.sleep(1.5)
-        procs.append(self.start("uav1-camera", d, 3, CAMERA, self.ks))
+        procs.append(self.start("uav1-camera", d, stream_s, CAMERA, self.ks))
         self.finish(procs)
-        self.assertGreater(self.report("gate")["gate"][0]["received"], 60, self.report("uav1-camera")["camera"])
+        gate, camera = self.report("gate")["gate"][0], self.report("uav1-camera")["camera"]
+        offered = camera["published"] - gate["first_sequence"] + 1 if gate["received"] else 0
+        print(json.dumps({"published": camera["published"], "first_sequence": gate["first_sequence"],
+                          "offered": offered, "received": gate["received"]}))
+        self.assertGreater(gate["received"], 0, "the secure gate never matched the camera's writer")
+        self.assertGreater(offered, 90, camera)  # at least 3 s of frames after the gate's match
+        self.assertGreaterEqual(gate["received"], 0.9 * offered)  # loopback: best effort loses next to nothing
         self.assertEqual(self.report("plain-listener")["gate"][0]["received"], 0)
         self.assertEqual(self.report("gate-other-ca")["gate"][0]["received"], 0)
         self.assertEqual(self.report("ugv1")["consumer"]["lost"], 0)
