@@ -138,14 +138,15 @@ std::string describe_rejection(const SampleCheck& c, const Sample& s, const Stre
         return 0.0;
     }
   };
-  const std::string v = format_double(value());
+  const double raw = value();
+  const std::string v = format_double(raw);
   switch (c.reason) {
     case SampleRejection::kNone:
       return "";
     case SampleRejection::kNonFinite:
       // A CSV field such as 1e400 reads as inf: say so, since the file may not show inf.
       return v + " is not finite" +
-             (csv && std::isinf(value()) ? std::string(" (inf itself, or a number beyond +-1.8e308)") : "");
+             (csv && std::isinf(raw) ? std::string(" (inf itself, or a number beyond +-1.8e308)") : "");
     case SampleRejection::kArea:
       return v + " is outside (0, 1]: area is the box area divided by the image area";
     case SampleRejection::kAspectRatio:
