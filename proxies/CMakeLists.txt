@@ -4,9 +4,12 @@ confgate_add_plugin(confgate_area_proxy
   MANIFEST area/confgate_area_proxy.xml
   INSTALL_DESTINATION ${CONFGATE_PLUGIN_SUBDIR})
 confgate_add_plugin(confgate_stability_proxy
-  SOURCES stability/stability_proxy.cpp
+  SOURCES stability/stability_proxy.cpp stability/window_spread.cpp
   MANIFEST stability/confgate_stability_proxy.xml
   INSTALL_DESTINATION ${CONFGATE_PLUGIN_SUBDIR})
+# Its block kernel must round as its frame-by-frame path does, whatever -march
+# a user builds with: no fused multiply-add in either.
+target_compile_options(confgate_stability_proxy PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>)
 confgate_add_plugin(confgate_score_proxy
   SOURCES score/score_proxy.cpp
   MANIFEST score/confgate_score_proxy.xml

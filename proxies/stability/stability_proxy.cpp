@@ -4,7 +4,9 @@
 // Measuring deviations from the newest prediction makes the statistic
 // continuous across the +-180 seam; for predictions that do not straddle it,
 // it equals the plain rolling std (shift invariance).
+#include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <limits>
 #include <vector>
@@ -12,6 +14,7 @@
 #include "confgate/sdk/angles.hpp"
 #include "confgate/sdk/export.hpp"
 #include "confgate/sdk/reliability_proxy.hpp"
+#include "window_spread.hpp"
 
 namespace confgate::proxies {
 
@@ -20,7 +23,12 @@ class StabilityProxy final : public sdk::ReliabilityProxy {
   void configure(const sdk::ParameterSet& parameters) override {
     window_ = static_cast<std::size_t>(parameters.integer("window"));
     tau_sigma_ = parameters.number("tau_sigma");
-    history_.assign(window_, 0.0);  // the only allocation, off the hot path
+    history_.assign(window_, 0.0);  // the allocations, off the hot path
+    by_block_ = window_ <= kMaxBlockWindow && WindowSpread::vectorised();
+    if (by_block_) {
+      spread_.configure(window_);
+      before_.assign(window_ - 1, 0.0);
+    }
     reset();
   }
 
@@ -29,8 +37,19 @@ class StabilityProxy final : public sdk::ReliabilityProxy {
     next_ = 0;
   }
 
+  // Frame by frame until the window is full, then blocks through
+  // WindowSpread (the same verdicts, four frames per instruction).
   void evaluate_batch(std::span<const sdk::Observation> in, std::span<sdk::ProxyVerdict> out) noexcept override {
-    sdk::evaluate_each(*this, in, out);
+    if (!by_block_) return sdk::evaluate_each(*this, in, out);
+    std::size_t f = 0;
+    for (; f < in.size() && seen_ + 1 < window_; ++f) out[f] = StabilityProxy::evaluate(in[f]);
+    while (f < in.size()) {
+      const std::size_t count = std::min(WindowSpread::kBlock, in.size() - f);
+      const auto block_in = in.subspan(f, count);
+      const auto block_out = out.subspan(f, count);
+      if (!spread_block(block_in, block_out)) sdk::evaluate_each(*this, block_in, block_out);
+      f += count;
+    }
   }
 
   sdk::ProxyVerdict evaluate(const sdk::Observation& observation) noexcept override {
@@ -60,11 +79,33 @@ class StabilityProxy final : public sdk::ReliabilityProxy {
   }
 
  private:
+  // Beyond this the per-frame work is long anyway, and few frames share a phase.
+  static constexpr std::size_t kMaxBlockWindow = 64;
+
+  // The window is full (seen_ >= window_ - 1 before the block). False, with
+  // nothing changed, when a prediction in the block or the window before it
+  // lies outside [-180, 180) (or is NaN): evaluate() wraps those itself.
+  bool spread_block(std::span<const sdk::Observation> in, std::span<sdk::ProxyVerdict> out) noexcept {
+    const std::size_t k = window_, count = in.size();
+    for (std::size_t age = k - 1; age >= 1; --age)  // the k-1 predictions before the block, oldest first
+      before_[k - 1 - age] = history_[next_ >= age ? next_ - age : next_ + k - age];
+    if (!spread_.load(before_.data(), in.data(), count)) return false;
+    spread_.spread(next_, tau_sigma_, out.data());
+    // The ring as evaluate() would have left it.
+    for (std::size_t f = count > k ? count - k : 0; f < count; ++f) history_[(next_ + f) % k] = in[f].theta_hat;
+    next_ = (next_ + count) % k;
+    seen_ = k;
+    return true;
+  }
+
   std::size_t window_ = 2;
   double tau_sigma_ = 0.0;
   std::vector<double> history_;
   std::size_t seen_ = 0;
   std::size_t next_ = 0;
+  bool by_block_ = false;  // evaluate_batch() goes through spread_
+  WindowSpread spread_;
+  std::vector<double> before_;  // the k-1 predictions before a block, oldest first
 };
 
 namespace {

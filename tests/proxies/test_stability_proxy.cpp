@@ -1,9 +1,14 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
+#include <limits>
+#include <random>
+#include <span>
 #include <vector>
 
 #include "confgate/core/loader.hpp"
+#include "confgate/sdk/angles.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -85,6 +90,54 @@ TEST(StabilityProxy, MatchesPlainRollingStdOnLongSequence) {
     double var = 0.0;
     for (std::size_t j = 0; j < 5; ++j) var += (p[t - j] - mean) * (p[t - j] - mean) / 5.0;
     EXPECT_NEAR(v[t].value, std::sqrt(var), 1e-11) << t;
+  }
+}
+
+// evaluate_batch() runs blocks of frames through a vector kernel (on CPUs
+// with AVX2): its verdicts must be the frame-by-frame ones to the last bit,
+// for any window, any split into batches, across the seam, after a reset,
+// and around predictions the kernel does not take (out of range, NaN).
+TEST(StabilityProxy, BatchesAreBitIdenticalToFrameByFrame) {
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> noise(0.0, 0.2);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<Observation> frames(3000);
+  double heading = 170.0;
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    heading = confgate::sdk::wrap_deg(heading + 0.05);  // crosses the seam near frame 200
+    frames[i].theta_hat = confgate::sdk::wrap_deg(heading + noise(rng) * (u(rng) < 0.05 ? 20.0 : 1.0));
+  }
+  frames[1500].theta_hat = 200.0;  // not wrapped: evaluate() wraps it, the kernel must not see it
+  frames[2100].theta_hat = std::numeric_limits<double>::quiet_NaN();
+  frames[2101].theta_hat = -180.0;  // the range's closed end
+  const std::size_t splits[] = {1, 3, 255, 256, 257, 1000};
+  for (int window : {2, 3, 5, 7, 16, 64, 65}) {
+    auto reference = make(window, 0.3);
+    auto batched = make(window, 0.3);
+    std::vector<ProxyVerdict> expected(frames.size()), got(frames.size());
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+      if (i == 2500) reference->reset();
+      expected[i] = reference->evaluate(frames[i]);
+    }
+    std::size_t start = 0, turn = 0;
+    while (start < frames.size()) {
+      std::size_t count = std::min(splits[turn++ % std::size(splits)], frames.size() - start);
+      if (start < 2500 && start + count > 2500) count = 2500 - start;  // the reset falls between batches
+      if (start == 2500) batched->reset();
+      if (turn % 5 == 0) {
+        got[start] = batched->evaluate(frames[start]);  // frame-by-frame calls in between
+        count = 1;
+      } else {
+        batched->evaluate_batch(std::span(frames).subspan(start, count), std::span(got).subspan(start, count));
+      }
+      start += count;
+    }
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+      ASSERT_EQ(expected[i].ready, got[i].ready) << "window " << window << ", frame " << i;
+      ASSERT_EQ(expected[i].pass, got[i].pass) << "window " << window << ", frame " << i;
+      ASSERT_EQ(std::memcmp(&expected[i].value, &got[i].value, sizeof(double)), 0)
+          << "window " << window << ", frame " << i << ": " << expected[i].value << " vs " << got[i].value;
+    }
   }
 }
 
