@@ -321,11 +321,6 @@ inline void DecisionEngine::step_batch(std::span<const sdk::Observation> in, std
     const auto chunk = in.subspan(start, count);
     bool all_in_range = true;  // finite and already wrapped (false for NaN)
     for (const auto& o : chunk) all_in_range &= (o.theta_hat >= -180.0) & (o.theta_hat < 180.0);
-    // The next chunk's frames come into the cache while this one is judged
-    // (interleaved A/B runs of bench_decision: 1.54-1.57x the fused loop
-    // against 1.68-1.69x without).
-    for (std::size_t f = start + kChunk; f < std::min(in.size(), start + 2 * kChunk); ++f)
-      __builtin_prefetch(&in[f].theta_hat);
     if (!all_in_range) {
       // Rare: step() wraps and keeps non-finite predictions from the proxies.
       for (std::size_t f = 0; f < count; ++f) {
@@ -342,7 +337,13 @@ inline void DecisionEngine::step_batch(std::span<const sdk::Observation> in, std
       chunk_threw |= static_cast<std::uint32_t>(faults_.proxy_threw != before) << i;
     }
     frame_fault_ = PluginFault::kNone;
+    // The next chunk's frames come into the cache while this one is decided,
+    // a frame's prefetch per decided frame (interleaved A/B runs of
+    // bench_decision: 1.15-1.17x the fused loop, against 1.24-1.27x with the
+    // whole next chunk prefetched at once before the proxies run).
+    const std::size_t ahead = std::min(kChunk, in.size() - std::min(in.size(), start + kChunk));
     for (std::size_t f = 0; f < count; ++f) {
+      if (f < ahead) __builtin_prefetch(&in[start + kChunk + f].theta_hat);
       std::uint32_t failed = 0, not_ready = 0;
       for (std::size_t i = 0; i < n; ++i) {
         sdk::ProxyVerdict& v = chunk_verdicts_[i * kChunk + f];
