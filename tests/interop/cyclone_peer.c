@@ -178,6 +178,31 @@ int main(int argc, char** argv) {
               incompatible.total_count, incompatible.last_policy_id);
   }
 
+  /* The writer's match is this side's view. The gate's reader may match it
+     a second or more later (its own side of discovery), and best effort
+     drops what it sends before then. The gate's status says when it has:
+     wait (up to 3 s) for one naming an input writer, as a stock subscriber
+     of the status topic could. */
+  int gate_heard_writer = 0;
+  {
+    dds_publication_matched_status_t pub;
+    dds_get_publication_matched_status(writer, &pub);
+    void* status_samples[16] = {NULL};
+    dds_sample_info_t status_infos[16];
+    for (int i = 0; pub.current_count > 0 && !gate_heard_writer && i < 60; ++i) {
+      const int n = dds_take(status_reader, status_samples, status_infos, 16, 16);
+      for (int k = 0; k < n; ++k) {
+        if (!status_infos[k].valid_data) continue;
+        ++statuses;
+        const confgate_msgs_msg_dds__GateStatus_* st = status_samples[k];
+        if (st->input_writers > 0) gate_heard_writer = 1;
+      }
+      if (n > 0) dds_return_loan(status_reader, status_samples, n);
+      status_samples[0] = NULL;
+      if (!gate_heard_writer) dds_sleepfor(DDS_MSECS(50));
+    }
+  }
+
   double* latency = calloc((size_t)count + 1, sizeof(double));
   char* seen = calloc((size_t)count + 2, 1);
   int received = 0, invalid = 0, latencies = 0;
@@ -301,9 +326,10 @@ int main(int argc, char** argv) {
   printf(
       "{\"sent\": %d, \"bad_sent\": %d, \"received\": %d, \"invalid\": %d, \"rejected_holds\": %d, "
       "\"executes\": %d, \"no_command\": %d, \"no_detection_holds\": %d, \"absent_sent\": %d, \"statuses\": %d, "
-      "\"latency_ms_p50\": %.4f, \"latency_ms_p99\": %.4f}\n",
+      "\"latency_ms_p50\": %.4f, \"latency_ms_p99\": %.4f, \"gate_heard_writer\": %s}\n",
       count, bad_sent, received, invalid, rejected_holds, executes, no_command, no_detection_holds, absent_sent,
-      statuses, latencies ? latency[latencies / 2] : -1.0, latencies ? latency[(int)(0.99 * (latencies - 1))] : -1.0);
+      statuses, latencies ? latency[latencies / 2] : -1.0, latencies ? latency[(int)(0.99 * (latencies - 1))] : -1.0,
+      gate_heard_writer ? "true" : "false");
   dds_delete(participant);
   return (invalid == 0 && (huge_mode || received >= 0.9 * (count - bad_sent))) ? 0 : 1;
 }

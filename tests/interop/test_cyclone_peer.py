@@ -215,6 +215,9 @@ class CyclonePeer(unittest.TestCase):
     # Issue 9, finding 2 over DDS: before the first valid detection, no heading.
     def test_first_sample_rejected_gives_no_heading(self):
         result, g, _ = self.run_peer("first_bad")
+        # The peer sends only once the gate's status names its writer: the bad first frame is heard.
+        self.assertTrue(result["gate_heard_writer"])
+        self.assertEqual(g["rejected"], 1)
         self.assertEqual(g["commands_by_reason"]["NO_COMMAND_YET"], 1)
         self.assertEqual(result["no_command"], 1)
         self.assertGreaterEqual(result["received"], 135)
