@@ -83,7 +83,7 @@ TEST(GateCore, ExecutesHoldsAndRejectsByHand) {
   EXPECT_EQ(core.counters().rejected, 2u);
   EXPECT_EQ(core.counters().rejected_by[static_cast<std::size_t>(SampleRejection::kSequenceOrder)], 1u);
   EXPECT_EQ(core.counters().rejected_by[static_cast<std::size_t>(SampleRejection::kPredictionRange)], 1u);
-  EXPECT_EQ(core.counters().skipped_sequences, 1u);  // 3 was rejected: 2 -> 4 skips it
+  EXPECT_EQ(core.counters().skipped_sequences, 0u);  // 3 was rejected, so heard: 2 -> 4 skips nothing
 }
 
 TEST(GateCore, EveryContentRejectionHasItsReasonAndField) {
@@ -163,6 +163,51 @@ TEST(GateCore, StaleAfterTheTimeoutThenARestartedSourceResumes) {
   EXPECT_EQ(core.counters().source_restarts, 2u);
   EXPECT_EQ(core.counters().unheard_at_start, 41u);
   EXPECT_EQ(core.counters().skipped_sequences, 2u);  // a restart is no gap
+}
+
+// A rejected frame was heard: frames before it are the unheard ones, at
+// the start and after a restart alike.
+TEST(GateCore, ARejectedFirstFrameIsHeardNotUnheard) {
+  GateCoreOptions o;
+  o.stale_timeout_s = 0.5;
+  GateCore core = core_of(area_gate_with(kBlendHoldClass), o);
+  EXPECT_FALSE(core.on_sample(sample(9, kNaN), {0.0, 100.0}).rejection.ok());  // no predictor: rejected
+  core.on_sample(sample(10, 20.0), {0.033, 100.033});
+  EXPECT_EQ(core.counters().first_sequence, 10u);
+  EXPECT_EQ(core.counters().unheard_at_start, 8u);  // 1..8; 9 was heard
+  // Stale, then the source restarts: 4 rejected, then 3 (late) and 5 accepted.
+  ASSERT_TRUE(core.on_idle({1.0, 101.0}));
+  EXPECT_FALSE(core.on_sample(sample(4, 20.0, kNaN, 50.0), {1.1, 101.1}).rejection.ok());
+  EXPECT_TRUE(core.on_sample(sample(3, 21.0, 0.1, 50.1), {1.2, 101.2}).rejection.ok());
+  EXPECT_EQ(core.counters().source_restarts, 1u);
+  EXPECT_EQ(core.counters().unheard_at_start, 8u + 2u);  // and 1, 2 of the restarted source
+  core.on_sample(sample(5, 22.0, 0.1, 50.2), {1.3, 101.3});
+  EXPECT_EQ(core.counters().skipped_sequences, 0u);  // 4 was heard (rejected) before 3 arrived
+  // Stale without a restart: the frames the outage lost are skipped ones.
+  ASSERT_TRUE(core.on_idle({2.0, 102.0}));
+  core.on_sample(sample(9, 22.0, 0.1, 50.3), {2.1, 102.1});
+  EXPECT_EQ(core.counters().source_restarts, 1u);
+  EXPECT_EQ(core.counters().skipped_sequences, 3u);  // 6, 7, 8
+  // received + skipped + unheard = every number up to the last one heard:
+  // 6 + 3 + 10 = 19, that is 1..10 and then 1..9 of the restarted source.
+  EXPECT_EQ(core.counters().received + core.counters().skipped_sequences + core.counters().unheard_at_start, 10u + 9u);
+  // A new stream: the lowest number heard counts, even when it came later.
+  core.reset();
+  EXPECT_FALSE(core.on_sample(sample(7, 20.0, kNaN), {3.0, 103.0}).rejection.ok());
+  EXPECT_FALSE(core.on_sample(sample(6, kNaN), {3.01, 103.01}).rejection.ok());
+  core.on_sample(sample(8, 20.0), {3.1, 103.1});
+  EXPECT_EQ(core.counters().unheard_at_start, 5u);  // 1..5
+  EXPECT_EQ(core.counters().skipped_sequences, 0u);
+  // More rejections in a row than the gate keeps numbers of (16): the rest
+  // are counted inside the next gap. 9..28 rejected, 29 accepted: no gap;
+  // then 30..49 rejected and 60 accepted: 50..59 skipped.
+  for (std::uint64_t n = 9; n <= 28; ++n) core.on_sample(sample(n, 20.0, kNaN), {4.0, 104.0});
+  core.on_sample(sample(29, 20.0), {4.1, 104.1});
+  EXPECT_EQ(core.counters().skipped_sequences, 0u);
+  for (std::uint64_t n = 30; n <= 49; ++n) core.on_sample(sample(n, 20.0, kNaN), {4.2, 104.2});
+  core.on_sample(sample(60, 20.0), {4.3, 104.3});
+  EXPECT_EQ(core.counters().skipped_sequences, 10u);
+  EXPECT_EQ(core.counters().rejected, 2u + 40u);
 }
 
 // Issue 9, finding 4: reasons travelled as strings in failed_proxy, so a

@@ -191,7 +191,9 @@ class CyclonePeer(unittest.TestCase):
         self.assertEqual(by["timestamp_backwards"], 2)
         self.assertEqual(by["sequence_repeated_or_back"], 2)
         self.assertEqual(g["rejected"], 15)
-        self.assertEqual(g["skipped_sequences"], 15)  # each rejected frame leaves a gap in the accepted numbers
+        # A rejected frame was heard, so it is no gap; but the two frames sent
+        # with the previous frame's number left their own numbers unsent.
+        self.assertEqual(g["skipped_sequences"], 2)
         # Each rejection made the gate HOLD, and the peer got that HOLD, by its typed reason.
         self.assertEqual(g["commands_by_reason"]["REJECTED_INPUT"], 15)
         self.assertEqual(result["rejected_holds"], 15)

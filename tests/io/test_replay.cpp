@@ -137,13 +137,15 @@ TEST(Replay, BadSamplesAreRejectedByReasonAndTheStreamGoesOn) {
                                        "3,0.5,0.5,0.1,1,12,10\n"     // frame repeated
                                        "4,2.0,0.5,0.1,1,12,10\n"     // cx far outside
                                        "5,0.5,0.5,0.1,0,12,10\n"     // zero-height box
-                                       "9,0.5,0.5,0.1,1,13,10\n"));  // ok; frames 4..8 never accepted: 5 skipped
+                                       "9,0.5,0.5,0.1,1,13,10\n"));  // ok; frames 6..8 never in the file
   const auto out = run_replay(input, confgate::test::builtin_loader(), default_gate_config());
   using R = SampleRejection;
   EXPECT_EQ(out.rejection_of_row, (std::vector<R>{R::kNone, R::kArea, R::kNonFinite, R::kNone, R::kSequenceOrder,
                                                   R::kCentre, R::kAspectRatio, R::kNone}));
   EXPECT_EQ(out.rejected, 5u);
-  EXPECT_EQ(out.skipped_frames, 1u + 5u);  // 1 -> 3 and 3 -> 9
+  // Skipped: the numbers no row carried. Rejected rows were read, so the
+  // gap 1 -> 3 skips nothing (2 was rejected) and 3 -> 9 skips 6, 7 and 8.
+  EXPECT_EQ(out.skipped_frames, 3u);
   // Rejected rows repeat the last command: 10, then bounded blend 10 + 0.1 * (12 - 10) on the valid frame 3.
   const double expected[] = {10, 10, 10, 10.2, 10.2, 10.2, 10.2, 10.2 + 0.1 * (13 - 10.2)};
   for (std::size_t r = 0; r < 8; ++r) {

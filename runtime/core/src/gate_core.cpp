@@ -1,5 +1,6 @@
 #include "confgate/core/gate_core.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <exception>
 
@@ -16,6 +17,8 @@ GateCore::GateCore(DecisionEngine engine, PluginPtr<sdk::HeadingPredictor> predi
 void GateCore::reset() noexcept {
   engine_.reset();
   order_ = StreamOrder{};
+  rejected_numbers_size_ = 0;
+  rejected_numbers_dropped_ = 0;
   last_accepted_steady_ = std::numeric_limits<double>::quiet_NaN();
   stale_ = false;
   counters_ = GateCounters{};
@@ -37,6 +40,10 @@ void GateCore::note_error(std::string message) noexcept {
 
 GateOutput GateCore::reject(const SampleCheck& check, const Sample& sample) noexcept {
   ++counters_.rejected;
+  if (rejected_numbers_size_ < rejected_numbers_.size())
+    rejected_numbers_[rejected_numbers_size_++] = sample.sequence;
+  else
+    ++rejected_numbers_dropped_;
   ++counters_.rejected_by[static_cast<std::size_t>(check.reason)];
   try {
     note_error(std::string(sample_field_name(check.field, options_.naming)) + ": " +
@@ -52,11 +59,34 @@ GateOutput GateCore::reject(const SampleCheck& check, const Sample& sample) noex
 
 void GateCore::note_sequence(std::uint64_t sequence, bool was_stale) noexcept {
   const bool restart = order_.seen && was_stale && sequence <= order_.last_sequence;
+  const bool start = !order_.seen || restart;
   if (!order_.seen) counters_.first_sequence = sequence;
   if (restart) ++counters_.source_restarts;
-  if ((!order_.seen || restart) && sequence > 1) counters_.unheard_at_start += sequence - 1;
-  if (order_.seen && !was_stale && sequence > order_.last_sequence + 1)
-    counters_.skipped_sequences += sequence - order_.last_sequence - 1;
+  // Rejected frames were heard: at a start the lowest number heard counts,
+  // and a gap is only the numbers neither accepted nor rejected. Rejected
+  // numbers beyond this one stay for the next gap.
+  const std::uint64_t previous = start ? 0 : order_.last_sequence;
+  std::uint64_t first_heard = sequence, heard_in_gap = 0;
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < rejected_numbers_size_; ++i) {
+    const std::uint64_t number = rejected_numbers_[i];
+    if (number > sequence) {
+      rejected_numbers_[kept++] = number;
+      continue;
+    }
+    if (number == 0) continue;
+    first_heard = std::min(first_heard, number);
+    if (number > previous && number < sequence) ++heard_in_gap;  // a repeated rejected number may count twice: clamped
+  }
+  rejected_numbers_size_ = kept;
+  if (start && first_heard > 1) counters_.unheard_at_start += first_heard - 1;
+  // After a stale spell without a restart the gap is what the outage lost.
+  if (!start && sequence > order_.last_sequence + 1) {
+    const std::uint64_t gap = sequence - order_.last_sequence - 1;
+    heard_in_gap += rejected_numbers_dropped_;
+    counters_.skipped_sequences += gap - std::min(gap, heard_in_gap);
+  }
+  rejected_numbers_dropped_ = 0;
 }
 
 void GateCore::accept(const Sample& sample, const GateClock& now) noexcept {

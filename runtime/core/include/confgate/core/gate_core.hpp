@@ -106,6 +106,14 @@ class GateCore {
   PluginPtr<sdk::HeadingPredictor> predictor_;
   GateCoreOptions options_;
   StreamOrder order_;
+  // Sequence numbers rejected since the last accepted sample: those frames
+  // were heard, so they are neither unheard at a start nor skipped in a gap.
+  // Kept in a fixed array (no allocation); beyond it only counted, and
+  // counted as inside the next gap.
+  static constexpr std::size_t kRejectedNumbersKept = 16;
+  std::array<std::uint64_t, kRejectedNumbersKept> rejected_numbers_{};
+  std::size_t rejected_numbers_size_ = 0;
+  std::uint64_t rejected_numbers_dropped_ = 0;
   double last_accepted_steady_ = std::numeric_limits<double>::quiet_NaN();
   bool stale_ = false;
   GateCounters counters_;
