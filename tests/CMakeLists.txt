@@ -31,6 +31,7 @@ add_executable(confgate_unit_tests
   core/test_metrics.cpp
   core/test_parameter_input.cpp
   core/test_sample_validation.cpp
+  core/test_text.cpp
   io/test_csv.cpp
   io/test_detections_csv.cpp
   io/test_mcap.cpp

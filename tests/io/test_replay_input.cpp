@@ -86,6 +86,16 @@ TEST(ReplayInput, NonNumberNamesLineAndColumn) {
               HasSubstr("in.csv:3: column 'cy': 'abc' is not a number"));
 }
 
+// A field's bytes reach the terminal escaped: no ESC, no forged line.
+TEST(ReplayInput, ControlBytesInAFieldAreEscapedInTheMessage) {
+  const auto msg = error_of("1,0.5,\x1b[2J\n");
+  EXPECT_THAT(msg, HasSubstr("has 3 fields"));
+  EXPECT_EQ(msg.find('\x1b'), std::string::npos);
+  const auto field = error_of("1,0.5,0.5\x1b]0;owned\x07,0.1,1,10,10\n");
+  EXPECT_THAT(field, HasSubstr("column 'cy': '0.5\\x1b]0;owned\\x07' is not a number"));
+  EXPECT_EQ(field.find('\x1b'), std::string::npos);
+}
+
 TEST(ReplayInput, NonFiniteRejected) {
   EXPECT_THAT(error_of("1,0.5,0.5,0.1,1,nan,10\n"), HasSubstr("in.csv:2: column 'theta_hat': nan is not finite"));
   EXPECT_THAT(error_of("1,0.5,0.5,0.1,1,10,inf\n"), HasSubstr("column 'theta_gt'"));

@@ -51,9 +51,38 @@ std::optional<double> whole_number(std::string_view text) noexcept {
 
 }  // namespace
 
+namespace {
+// Values from input files end up on terminals and in logs: a control byte
+// (C0, DEL, or a C1 control in UTF-8) is written as \xHH, never raw, so a
+// crafted field cannot move the cursor, recolour or forge lines.
+void append_printable(std::string& out, std::string_view text) {
+  static constexpr char kHex[] = "0123456789abcdef";
+  const auto hex = [&out](unsigned char byte) {
+    out += "\\x";
+    out += kHex[byte >> 4];
+    out += kHex[byte & 0xf];
+  };
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const auto byte = static_cast<unsigned char>(text[i]);
+    const bool c1 = byte == 0xc2 && i + 1 < text.size() && (static_cast<unsigned char>(text[i + 1]) & 0xe0) == 0x80;
+    if (byte >= 0x20 && byte != 0x7f && !c1) {
+      out += static_cast<char>(byte);
+      continue;
+    }
+    hex(byte);
+    if (c1) hex(static_cast<unsigned char>(text[++i]));
+  }
+}
+}  // namespace
+
 std::string quote_field(std::string_view text, std::size_t max_chars, bool quotes) {
-  if (text.size() <= max_chars) return quotes ? "'" + std::string(text) + "'" : std::string(text);
-  return "'" + std::string(text.substr(0, max_chars)) + "...' (" + std::to_string(text.size()) + " bytes)";
+  std::string out;
+  const bool cut = text.size() > max_chars;
+  if (quotes || cut) out += '\'';
+  append_printable(out, cut ? text.substr(0, max_chars) : text);
+  if (cut) return out + "...' (" + std::to_string(text.size()) + " bytes)";
+  if (quotes) out += '\'';
+  return out;
 }
 
 std::optional<double> parse_double(std::string_view text) noexcept {

@@ -11,6 +11,7 @@ namespace confgate::runtime {
 
 /// 'text' for messages, cut to a short prefix (with the full length) when
 /// long; quotes=false leaves a short value bare (numbers read better so).
+/// Control bytes (C0, DEL, UTF-8 C1) are shown as \xHH.
 std::string quote_field(std::string_view text, std::size_t max_chars = 40, bool quotes = true);
 
 /// Parses a whole field as a double (surrounding blanks allowed); nullopt if
