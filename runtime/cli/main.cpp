@@ -10,6 +10,7 @@
 
 #include "commands.hpp"
 #include "confgate/core/paths.hpp"
+#include "confgate/core/text.hpp"
 #include "module_commands.hpp"
 
 namespace {
@@ -67,7 +68,8 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const std::exception& e) {
     // Configuration and input errors end here: one clear line, non-zero exit.
-    std::fprintf(stderr, "confgate: error: %s\n", e.what());
+    // Printable, as a message may quote a file's or a path's bytes.
+    std::fprintf(stderr, "confgate: error: %s\n", confgate::runtime::printable(e.what()).c_str());
     return 2;
   }
   return 0;

@@ -150,6 +150,26 @@ class ReplayCli(unittest.TestCase):
                 self.assertFalse(os.path.exists(met))
                 self.assertEqual(os.listdir(self.dir), ["bad.csv"])
 
+    def test_error_messages_carry_no_control_bytes(self):
+        # A crafted file name, column name or field cannot drive the terminal
+        # (ESC [2J clears it) or forge a second line in a log.
+        cases = {
+            "field": ("bad.csv", HEADER + "1,0.5,0.5,0.1\x1b[2J,1,10,10\n", "'0.1\\x1b[2J' is not a number"),
+            "column": ("bad.csv", "frame,cx,cy,area,aspect_ratio,\x1b]0;x\x07\n1,0.5,0.5,0.1,1,2\n",
+                       "aspect_ratio,\\x1b]0;x\\x07"),  # the missing-column message lists the header
+            "file name": ("bad\x1b[31m\nFAKE.csv", HEADER + "1,0.5,0.5,0.1,1,NaN,10\n", "bad\\x1b[31m\\x0aFAKE.csv"),
+        }
+        for name, (file_name, text, expect) in cases.items():
+            with self.subTest(name):
+                src = self.write(file_name, text)
+                r = run("replay", src, "--out", os.path.join(self.dir, "d.csv"), "--strict")
+                self.assertEqual(r.returncode, 2, r.stderr)
+                self.assertIn(expect, r.stderr)
+                self.assertNotIn("\x1b", r.stderr)
+                self.assertNotIn("\x07", r.stderr)
+                self.assertEqual(r.stderr.count("\n"), 1, r.stderr)  # one line
+                os.remove(src)
+
     # Issue 9, finding 6: outputs that destroyed data.
     def test_output_equal_to_an_input_or_another_output_is_refused(self):
         src = self.write("in.csv", SEQUENCE)

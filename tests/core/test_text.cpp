@@ -6,6 +6,7 @@
 #include <string>
 
 namespace {
+using confgate::runtime::printable;
 using confgate::runtime::quote_field;
 
 TEST(QuoteField, ShortValuesAreQuotedOrBare) {
@@ -36,6 +37,13 @@ TEST(QuoteField, ControlBytesAreShownAsHex) {
   // The cut counts input bytes; the escapes come after it.
   EXPECT_EQ(quote_field("\x1b\x1b\x1b\x1b", 2), "'\\x1b\\x1b...' (4 bytes)");
   EXPECT_EQ(quote_field("\x1b", 40, false), "\\x1b");
+}
+
+TEST(Printable, EscapesControlBytesOnlyAndKeepsLength) {
+  EXPECT_EQ(printable("in.csv:3: column 'cy'"), "in.csv:3: column 'cy'");
+  EXPECT_EQ(printable("a\nb\x1b"), "a\\x0ab\\x1b");
+  EXPECT_EQ(printable(std::string(300, 'x')).size(), 300u);  // no cut: a message stays whole
+  EXPECT_EQ(printable("\xc2\x85"), "\\xc2\\x85");            // NEL, a C1 line break
 }
 
 }  // namespace

@@ -75,6 +75,13 @@ void append_printable(std::string& out, std::string_view text) {
 }
 }  // namespace
 
+std::string printable(std::string_view text) {
+  std::string out;
+  out.reserve(text.size());
+  append_printable(out, text);
+  return out;
+}
+
 std::string quote_field(std::string_view text, std::size_t max_chars, bool quotes) {
   std::string out;
   const bool cut = text.size() > max_chars;

@@ -7,6 +7,7 @@
 #include <tuple>
 
 #include "confgate/core/input_error.hpp"
+#include "confgate/core/text.hpp"
 #include "confgate/io/csv.hpp"
 #include "confgate/sdk/angles.hpp"
 
@@ -22,7 +23,7 @@ struct ClipInfo {
 double number(const CsvReader& r, const std::vector<std::string_view>& f, std::size_t i) {
   const auto v = parse_double(f[i]);
   if (!v || !std::isfinite(*v))
-    throw InputError(r.file(), r.line(), r.header()[i], "'" + std::string(f[i]) + "' is not a finite number");
+    throw InputError(r.file(), r.line(), r.header()[i], quote_field(f[i]) + " is not a finite number");
   return *v;
 }
 

@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "confgate/core/text.hpp"
+
 namespace confgate::runtime {
 
 class InputError : public std::runtime_error {
@@ -21,7 +23,7 @@ class InputError : public std::runtime_error {
     // append() rather than operator+ chains: GCC 12 warns falsely (-Wrestrict) on the latter.
     std::string out = file.string();
     if (line > 0) out.append(":").append(std::to_string(line));
-    if (!column.empty()) out.append(": column '").append(column).append("'");
+    if (!column.empty()) out.append(": column '").append(printable(column)).append("'");  // a file's header bytes
     out.append(": ").append(what);
     return out;
   }

@@ -14,6 +14,10 @@ namespace confgate::runtime {
 /// Control bytes (C0, DEL, UTF-8 C1) are shown as \xHH.
 std::string quote_field(std::string_view text, std::size_t max_chars = 40, bool quotes = true);
 
+/// text with every control byte (C0, DEL, UTF-8 C1) written as \xHH, for
+/// messages that carry bytes from files or peers to a terminal or a log.
+std::string printable(std::string_view text);
+
 /// Parses a whole field as a double (surrounding blanks allowed); nullopt if
 /// it is not a number. "nan"/"inf" parse (callers reject non-finite values);
 /// a number beyond the range of double reads as +-inf ("1e400"), one too
