@@ -49,9 +49,6 @@ std::optional<double> whole_number(std::string_view text) noexcept {
   return std::nullopt;
 }
 
-}  // namespace
-
-namespace {
 // Values from input files end up on terminals and in logs: a control byte
 // (C0, DEL, or a C1 control in UTF-8) is written as \xHH, never raw, so a
 // crafted field cannot move the cursor, recolour or forge lines.
@@ -73,6 +70,7 @@ void append_printable(std::string& out, std::string_view text) {
     if (c1) hex(static_cast<unsigned char>(text[++i]));
   }
 }
+
 }  // namespace
 
 std::string printable(std::string_view text) {
