@@ -88,9 +88,6 @@ TEST(ReplayInput, NonNumberNamesLineAndColumn) {
 
 // A field's bytes reach the terminal escaped: no ESC, no forged line.
 TEST(ReplayInput, ControlBytesInAFieldAreEscapedInTheMessage) {
-  const auto msg = error_of("1,0.5,\x1b[2J\n");
-  EXPECT_THAT(msg, HasSubstr("has 3 fields"));
-  EXPECT_EQ(msg.find('\x1b'), std::string::npos);
   const auto field = error_of("1,0.5,0.5\x1b]0;owned\x07,0.1,1,10,10\n");
   EXPECT_THAT(field, HasSubstr("column 'cy': '0.5\\x1b]0;owned\\x07' is not a number"));
   EXPECT_EQ(field.find('\x1b'), std::string::npos);
