@@ -7,6 +7,22 @@ set(CONFGATE_SHARED_DIR ${PROJECT_SOURCE_DIR}/../shared CACHE PATH "shared/ fold
 
 add_subdirectory(fixtures)
 
+# Tests that start DDS processes run side by side (ctest -j) and beside other
+# DDS processes: each gets a block of domain ids of its own, first:count in
+# CONFGATE_TEST_DOMAINS (tests/node_processes.py: test_domain()), and within
+# it the process id picks one. Blocks (Fast DDS 2.9 takes 0-232):
+#   0-9 faults.respawn, 10-57 security.dds_security, 60-79 faults.kill,
+#   80-99 faults.plugin_isolation, 100-119 cli.node, 120-139 interop.cyclone_peer,
+#   140-159 io.mcap_reference, 160-169 faults.lossy_link, 170-209 the DDS
+#   gtests (endpoints 170-179, participant 180-189, impaired link 190-199,
+#   XCDR2 samples 200-209; in the code), 210-231 bench.dds_commands;
+#   net.netns_veth uses 7 inside network namespaces of its own.
+# COST is the test's seconds on the 2-core machine, so the longest start first.
+function(confgate_process_test name domains cost)
+  set_property(TEST ${name} APPEND PROPERTY ENVIRONMENT "CONFGATE_TEST_DOMAINS=${domains}")
+  set_tests_properties(${name} PROPERTIES COST ${cost})
+endfunction()
+
 # One binary for the unit tests; files mirror the source tree.
 add_executable(confgate_unit_tests
   plugins/predictors/test_ann_model.cpp
@@ -81,7 +97,9 @@ set(CONFGATE_DDS_TEST_ENV "")
 if(CONFGATE_SANITIZE)
   set(CONFGATE_DDS_TEST_ENV "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1:strict_string_checks=1:new_delete_type_mismatch=0")
 endif()
-gtest_discover_tests(confgate_dds_tests DISCOVERY_TIMEOUT 30 PROPERTIES RUN_SERIAL TRUE ENVIRONMENT "${CONFGATE_DDS_TEST_ENV}")
+# One at a time among themselves (a family shares its domain ids), beside anything else.
+gtest_discover_tests(confgate_dds_tests DISCOVERY_TIMEOUT 30 PROPERTIES RESOURCE_LOCK confgate_dds_gtests
+                     ENVIRONMENT "${CONFGATE_DDS_TEST_ENV}")
 
 # The CLI end to end, and the replay against an independent Python reference.
 add_test(NAME cli.replay
@@ -104,7 +122,7 @@ add_test(NAME cli.dataset_import_dut
           ${CONFGATE_SHARED_DIR}/datasets/dut)
 add_test(NAME cli.eval
   COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_eval_cli.py $<TARGET_FILE:confgate>)
-set_tests_properties(cli.eval PROPERTIES TIMEOUT 600)
+set_tests_properties(cli.eval PROPERTIES TIMEOUT 600 COST 30)
 # tests/data/eval_golden holds the bytes of a plain Release build.
 if(NOT CONFGATE_SANITIZE AND CMAKE_BUILD_TYPE STREQUAL "Release")
   set_property(TEST cli.eval APPEND PROPERTY ENVIRONMENT CONFGATE_EVAL_GOLDEN=1)
@@ -112,10 +130,11 @@ endif()
 add_test(NAME cli.eval_sources
   COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_eval_sources_cli.py $<TARGET_FILE:confgate>
           ${CONFGATE_SHARED_DIR}/datasets/dut)
-set_tests_properties(cli.eval_sources PROPERTIES TIMEOUT 900)
+set_tests_properties(cli.eval_sources PROPERTIES TIMEOUT 900 COST 23)
 add_test(NAME cli.node
   COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_node_cli.py $<TARGET_FILE:confgate>)
-set_tests_properties(cli.node PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+set_tests_properties(cli.node PROPERTIES TIMEOUT 300)
+confgate_process_test(cli.node 100:20 46)
 add_test(NAME plugins.onnx_predictor
   COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/plugins/predictors/test_onnx_predictor.py $<TARGET_FILE:confgate>)
 
@@ -124,6 +143,7 @@ add_test(NAME io.mcap_reference
   COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/io/test_mcap_interop.py $<TARGET_FILE:confgate>
           ${CMAKE_CURRENT_SOURCE_DIR}/io/mcap_js ${CMAKE_CURRENT_BINARY_DIR}/mcap_js)
 set_tests_properties(io.mcap_reference PROPERTIES TIMEOUT 900 ENVIRONMENT "${CONFGATE_DDS_TEST_ENV}")
+confgate_process_test(io.mcap_reference 140:20 17)
 
 add_test(NAME idl.msg_in_step
   COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/idl/test_msg_idl_in_step.py ${PROJECT_SOURCE_DIR})
@@ -200,20 +220,23 @@ add_test(NAME interop.cyclone_peer
   COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/interop/test_cyclone_peer.py $<TARGET_FILE:confgate>
           $<TARGET_FILE:confgate_cyclone_peer> $<TARGET_FILE:confgate_cyclone_commander>
           $<TARGET_FILE:confgate_cyclone_peer_appendable> $<TARGET_FILE:confgate_cyclone_graph_reader>)
-set_tests_properties(interop.cyclone_peer PROPERTIES TIMEOUT 400 RUN_SERIAL TRUE)
+set_tests_properties(interop.cyclone_peer PROPERTIES TIMEOUT 400)
+confgate_process_test(interop.cyclone_peer 120:20 180)
 
 add_test(NAME bench.replay
   COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/bench/test_replay_bench.py $<TARGET_FILE:confgate-bench>)
 set_tests_properties(bench.replay PROPERTIES TIMEOUT 600)
 add_test(NAME bench.dds_commands
   COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/bench/test_dds_bench.py $<TARGET_FILE:confgate-bench>)
-set_tests_properties(bench.dds_commands PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+set_tests_properties(bench.dds_commands PROPERTIES TIMEOUT 300)
+confgate_process_test(bench.dds_commands 210:22 44)
 add_test(NAME faults.kill
   COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/faults/test_kill.py $<TARGET_FILE:confgate>)
-set_tests_properties(faults.kill PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE)
+set_tests_properties(faults.kill PROPERTIES TIMEOUT 180)
+confgate_process_test(faults.kill 60:20 30)
 add_test(NAME net.netns_veth
   COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/net/test_netns.py $<TARGET_FILE:confgate>)
-set_tests_properties(net.netns_veth PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE)
+set_tests_properties(net.netns_veth PROPERTIES TIMEOUT 120 COST 7)
 
 # The out-of-tree example built against a temporary install prefix.
 add_test(NAME examples.custom_proxy
@@ -224,20 +247,24 @@ add_test(NAME examples.custom_proxy
 set_tests_properties(examples.custom_proxy PROPERTIES TIMEOUT 300)
 add_test(NAME faults.lossy_link
   COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/faults/test_lossy_link.py $<TARGET_FILE:confgate>)
-set_tests_properties(faults.lossy_link PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE)
+set_tests_properties(faults.lossy_link PROPERTIES TIMEOUT 120)
+confgate_process_test(faults.lossy_link 160:10 56)
 add_test(NAME security.dds_security
   COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/security/test_dds_security.py $<TARGET_FILE:confgate>
           $<TARGET_FILE:confgate-bench>)
-set_tests_properties(security.dds_security PROPERTIES TIMEOUT 240 RUN_SERIAL TRUE)
+set_tests_properties(security.dds_security PROPERTIES TIMEOUT 240)
+confgate_process_test(security.dds_security 10:48 44)
 add_test(NAME faults.plugin_isolation
   COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/faults/test_plugin_isolation.py $<TARGET_FILE:confgate>
           ${CONFGATE_FIXTURE_DIR}/misbehaving)
-set_tests_properties(faults.plugin_isolation PROPERTIES TIMEOUT 240 RUN_SERIAL TRUE ENVIRONMENT "${CONFGATE_DDS_TEST_ENV}")
+set_tests_properties(faults.plugin_isolation PROPERTIES TIMEOUT 240 ENVIRONMENT "${CONFGATE_DDS_TEST_ENV}")
+confgate_process_test(faults.plugin_isolation 80:20 37)
 add_test(NAME faults.respawn
   COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/faults/test_respawn.py $<TARGET_FILE:confgate>
           ${CONFGATE_FIXTURE_DIR}/misbehaving)
-set_tests_properties(faults.respawn PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE ENVIRONMENT "${CONFGATE_DDS_TEST_ENV}")
+set_tests_properties(faults.respawn PROPERTIES TIMEOUT 180 ENVIRONMENT "${CONFGATE_DDS_TEST_ENV}")
+confgate_process_test(faults.respawn 0:10 12)
 
 # The sources are formatted with the project's .clang-format.
 add_test(NAME style.clang_format COMMAND ${PROJECT_SOURCE_DIR}/scripts/check_format.sh)
-set_tests_properties(style.clang_format PROPERTIES SKIP_RETURN_CODE 2)
+set_tests_properties(style.clang_format PROPERTIES SKIP_RETURN_CODE 2 COST 20)

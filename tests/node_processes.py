@@ -1,4 +1,5 @@
 """Shared by the Python tests that start `confgate node` processes."""
+import os
 import tempfile
 import unittest
 
@@ -33,3 +34,15 @@ class ProcessTest(unittest.TestCase):
                 p.kill()
                 p.wait()
         self.tmp.cleanup()
+
+
+def test_domain(first, count, width=1):
+    """A DDS domain id for this test: from the block CMake gives the test in
+    CONFGATE_TEST_DOMAINS ("first:count", disjoint from every other DDS
+    test's, so ctest may run them side by side), else from [first, first +
+    count). The process id picks a slot of `width` consecutive ids within
+    it, so two runs of the same test rarely meet either."""
+    spec = os.environ.get("CONFGATE_TEST_DOMAINS")
+    if spec:
+        first, count = (int(v) for v in spec.split(":"))
+    return first + (os.getpid() % max(1, count // width)) * width

@@ -13,4 +13,5 @@ target_include_directories(confgate-bench-cyclone-load PRIVATE ${CONFGATE_CYCLON
 target_link_libraries(confgate-bench-cyclone-load PRIVATE confgate_msgs_cyclone m)
 target_compile_options(confgate-bench-cyclone-load PRIVATE -Wall -Wextra -Wpedantic -Wshadow)
 add_dependencies(confgate-bench confgate-bench-cyclone-load)
-install(TARGETS confgate-bench confgate-bench-cyclone-load RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# OPTIONAL: a build of only what the tests need (the sanitizer tree) installs without them.
+install(TARGETS confgate-bench confgate-bench-cyclone-load RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} OPTIONAL)

@@ -177,6 +177,7 @@ struct LatencyOptions {
   std::string transport = "both";
   std::string isolation = "auto";
   std::string out = "bench-output";
+  int domain = -1;  // first of the 3 domains per transport; -1: picked by the process id
 };
 
 void run_latency(const LatencyOptions& o) {
@@ -188,7 +189,7 @@ void run_latency(const LatencyOptions& o) {
       "through confgate's DDS layer and a gate node; transport %s, loopback\n",
       o.samples, o.transport.c_str());
   std::fflush(stdout);
-  const int base = static_cast<int>(getpid() % 90) + 120;
+  const int base = o.domain >= 0 ? o.domain : static_cast<int>(getpid() % 90) + 120;
   std::vector<pid_t> peers;
   std::vector<std::unique_ptr<MinimalPinger>> minimal;
   std::vector<std::unique_ptr<Pinger>> pingers;
@@ -248,6 +249,7 @@ struct SecurityBenchOptions {
   int samples = 2000;
   double rate = 200.0;
   std::string out = "bench-output";
+  int domain = -1;  // the plain gate's; the secure one's is the next; -1: picked by the process id
 };
 
 void run_security_bench(const SecurityBenchOptions& o) {
@@ -255,7 +257,8 @@ void run_security_bench(const SecurityBenchOptions& o) {
   const fs::path keystore = fs::absolute(fs::path(o.out) / "keystore");
   dds::create_keystore(
       keystore, {{"gate", {dds::Role::kGate}}, {"bench-pinger", {dds::Role::kCamera, dds::Role::kConsumer}}}, {});
-  const int plain_domain = static_cast<int>(getpid() % 100) + 20, secure_domain = plain_domain + 1;
+  const int plain_domain = o.domain >= 0 ? o.domain : static_cast<int>(getpid() % 100) + 20;
+  const int secure_domain = plain_domain + 1;
   std::printf(
       "confgate-bench security: %d alternating round trips through a plain and a secure gate node, loopback UDP\n",
       o.samples);
@@ -316,12 +319,17 @@ void add_dds_bench_commands(CLI::App& app) {
       ->check(CLI::IsMember({"auto", "thread", "inline"}))
       ->capture_default_str();
   lat->add_option("--out", lo->out, "output directory")->capture_default_str();
+  lat->add_option("--domain", lo->domain, "first DDS domain id (3 per transport; default: from the process id)")
+      ->check(CLI::Range(0, 232 - 6));
   lat->callback([lo] { run_latency(*lo); });
   auto so = std::make_shared<SecurityBenchOptions>();
   CLI::App* sec = cmd->add_subcommand("security", "Round trip through a secure gate node vs a plain one");
   sec->add_option("--samples", so->samples, "detections per side")->capture_default_str();
   sec->add_option("--rate", so->rate, "detections per second")->capture_default_str();
   sec->add_option("--out", so->out, "output directory")->capture_default_str();
+  sec->add_option("--domain", so->domain,
+                  "the plain gate's DDS domain id, the secure one's the next (default: from the process id)")
+      ->check(CLI::Range(0, 231));
   sec->callback([so] { run_security_bench(*so); });
   auto domain = std::make_shared<int>(0);
   auto transport = std::make_shared<std::string>("udp+shm");

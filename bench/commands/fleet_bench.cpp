@@ -204,6 +204,7 @@ struct FleetOptions {
   bool offer_deadlines = true;   // node.offer_deadlines of the gates, and the generators' writers alike
   std::string load = "cyclone";  // the generators' DDS: cyclone (cyclone_load.c) or fastdds (run_load)
   std::string out = "bench-output";
+  int domain = -1;  // -1: picked by the process id
 };
 
 void write_gate_config(const fs::path& file, const FleetOptions& o, int domain, int shard) {
@@ -242,7 +243,7 @@ void run_fleet(const FleetOptions& o) {
       fs::remove(e.path());
   }
   const int loaders = o.loaders > 0 ? o.loaders : std::max(1, (o.pairs + 249) / 250);
-  const int domain = static_cast<int>(getpid() % 100) + 20;
+  const int domain = o.domain >= 0 ? o.domain : static_cast<int>(getpid() % 100) + 20;
   std::printf(
       "confgate-bench fleet: %d UAV-UGV pairs at %.0f Hz for %.0f s through %d gate process%s, load from %d "
       "%s process%s, transport %s, %s\n",
@@ -411,6 +412,7 @@ void add_fleet_bench_commands(CLI::App& app) {
       ->check(CLI::IsMember({"cyclone", "fastdds"}))
       ->capture_default_str();
   fleet->add_option("--out", fo->out, "output directory")->capture_default_str();
+  fleet->add_option("--domain", fo->domain, "DDS domain id (default: from the process id)")->check(CLI::Range(0, 232));
   fleet->callback([fo] { run_fleet(*fo); });
 
   auto lo = std::make_shared<LoadOptions>();

@@ -2,12 +2,17 @@
 // calibration part only.
 #include <unistd.h>
 
+#include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
+#include <optional>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "commands.hpp"
@@ -23,11 +28,34 @@
 namespace confgate::cli {
 namespace {
 
+// A single RPROP run reports nothing until it ends (OpenCV has no callback):
+// a line every `period` on standard error says it is still fitting.
+class Heartbeat {
+ public:
+  Heartbeat(std::string what, std::chrono::seconds period)
+      : start_(clock::now()), thread_([this, what = std::move(what), period](const std::stop_token& stop) {
+          std::mutex mutex;
+          std::condition_variable_any never_notified;  // wakes on the stop request or the period
+          std::unique_lock lock(mutex);
+          while (!never_notified.wait_for(lock, stop, period, [] { return false; }))
+            std::fprintf(stderr, "confgate train: %s, %.0f s so far\n", what.c_str(), seconds());
+        }) {}
+  double seconds() const { return std::chrono::duration<double>(clock::now() - start_).count(); }
+
+ private:
+  using clock = std::chrono::steady_clock;
+  clock::time_point start_;
+  std::jthread thread_;  // its destructor asks the loop to stop and joins it
+};
+
 struct TrainOptions {
   std::string input, out, hidden = "48,48";
   double calibration_fraction = 0.5;
-  int iterations = 10000;
-  double epsilon = 1e-7;
+  predictors::AnnTrainingOptions defaults;
+  int iterations = defaults.max_iterations;
+  double epsilon = defaults.epsilon;
+  double validation_fraction = defaults.validation_fraction;
+  int patience = defaults.patience;
   long long seed = 1;
   bool quiet = false;
 };
@@ -53,17 +81,36 @@ void run(const TrainOptions& o) {
   }
   options.max_iterations = o.iterations;
   options.epsilon = o.epsilon;
+  options.validation_fraction = o.validation_fraction;
+  options.patience = o.patience;
   options.seed = static_cast<unsigned long long>(o.seed);
+  // Progress on standard error: standard output may be the model itself (--out -).
+  if (!o.quiet)
+    options.progress = [](const predictors::AnnTrainingProgress& p) {
+      std::fprintf(stderr, "confgate train: iteration %6d  training MAE %.4f deg  held-out MAE %.4f deg%s\n",
+                   p.iteration, p.training_mae_deg, p.validation_mae_deg, p.best ? "  (best so far)" : "");
+    };
   std::vector<std::size_t> trained_rows;
   for (std::size_t r = 0; r < input.rows.size(); ++r)
     if (calibration[r]) trained_rows.push_back(r);
+  predictors::AnnTrainingResult result;
+  std::string layout = "4";
+  for (int h : options.hidden_layers) layout += "-" + std::to_string(h);
+  layout += "-1";
+  std::optional<Heartbeat> heartbeat;
+  if (!o.quiet) {
+    std::fprintf(stderr, "confgate train: fitting %zu frames, layers %s, up to %d RPROP iterations%s\n",
+                 trained_rows.size(), layout.c_str(), options.max_iterations,
+                 options.validation_fraction > 0 ? ", early stopping on held-out blocks" : "");
+    if (options.validation_fraction == 0) heartbeat.emplace("fitting (one RPROP run)", std::chrono::seconds(10));
+  }
   predictors::AnnModel model;
   if (runtime::is_stream_target(o.out)) {
     // OpenCV writes models by file name: write a temporary file, then copy it
     // into the device, FIFO or standard output as it is.
     const auto temporary =
         std::filesystem::temp_directory_path() / ("confgate_model_" + std::to_string(::getpid()) + ".yml");
-    model = runtime::train_ann_model(input, trained_rows, options, temporary);
+    model = runtime::train_ann_model(input, trained_rows, options, temporary, &result);
     {
       std::ifstream in(temporary, std::ios::binary);
       runtime::OutputFile out(o.out);
@@ -72,7 +119,20 @@ void run(const TrainOptions& o) {
     }
     std::filesystem::remove(temporary);
   } else {
-    model = runtime::train_ann_model(input, trained_rows, options, o.out);
+    model = runtime::train_ann_model(input, trained_rows, options, o.out, &result);
+  }
+  if (!o.quiet) {
+    const double seconds = heartbeat ? heartbeat->seconds() : 0.0;
+    heartbeat.reset();
+    if (result.reason == predictors::AnnStopReason::kSinglePass)
+      std::fprintf(stderr, "confgate train: stopped after %.0f s: %s (at most %d iterations, epsilon %g)\n", seconds,
+                   predictors::describe(result.reason), result.iterations, options.epsilon);
+    else
+      std::fprintf(stderr,
+                   "confgate train: stopped after %d iterations: %s; kept the weights of iteration %d "
+                   "(held-out MAE %.4f deg on %zu frames)\n",
+                   result.iterations, predictors::describe(result.reason), result.best_iteration,
+                   result.best_validation_mae_deg, result.validation_rows);
   }
   if (o.out == "-") return;  // the model is on standard output: no report mixed into it
   if (o.quiet) return;
@@ -107,8 +167,18 @@ void add_train_command(CLI::App& app) {
                   "leading fraction of each stream used for training (1: every row)")
       ->capture_default_str();
   cmd->add_option("--hidden", o->hidden, "hidden layer sizes, comma-separated")->capture_default_str();
-  cmd->add_option("--iterations", o->iterations, "RPROP iterations at most")->capture_default_str();
-  cmd->add_option("--epsilon", o->epsilon, "stop when an iteration improves the error by less than this")
+  cmd->add_option("--iterations", o->iterations, "RPROP iterations at most")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--epsilon", o->epsilon, "end an RPROP run when an iteration improves the error by less than this")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--validation-fraction", o->validation_fraction,
+                  "share of the training rows held out (blocks of consecutive frames) to stop when their heading "
+                  "error no longer improves, keeping the best weights; 0: one run on every row to --iterations")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 0.5));
+  cmd->add_option("--patience", o->patience, "rounds of 500 iterations without a better held-out error before stopping")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   cmd->add_option("--seed", o->seed, "weight initialisation seed")->capture_default_str();

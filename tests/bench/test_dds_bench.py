@@ -4,11 +4,15 @@ ping gets its reply, every detection of the fleet gets its command back,
 and the printed figures add up. (The full-size numbers in the README come
 from the same commands with larger arguments.)
 Usage: test_dds_bench.py CONFGATE_BENCH_BINARY"""
+import os
 import re
 import subprocess
 import sys
 import tempfile
 import unittest
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+from node_processes import test_domain  # noqa: E402
 
 BINARY = sys.argv[1]
 LAST_LINE = re.compile(r"^pairs=(\d+) gates=(\d+) sent=(\d+) handled=(\d+) lost=(-?\d+) p50_ms=([\d.]+) "
@@ -18,7 +22,8 @@ LAST_LINE = re.compile(r"^pairs=(\d+) gates=(\d+) sent=(\d+) handled=(\d+) lost=
 class Bench(unittest.TestCase):
     def test_latency_small(self):
         with tempfile.TemporaryDirectory() as d:
-            r = subprocess.run([BINARY, "latency", "--samples", "100", "--transport", "udp", "--out", d],
+            r = subprocess.run([BINARY, "latency", "--samples", "100", "--transport", "udp", "--out", d,
+                                "--domain", str(test_domain(120, 90, width=3))],
                                capture_output=True, text=True, timeout=120)
             self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
             for peer in ("minimal Fast DDS ping-pong, udp", "raw echo \\(confgate DDS layer\\), udp",
@@ -30,7 +35,8 @@ class Bench(unittest.TestCase):
 
     def run_fleet(self, *args):
         with tempfile.TemporaryDirectory() as d:
-            r = subprocess.run([BINARY, "fleet", *args, "--out", d], capture_output=True, text=True, timeout=240)
+            r = subprocess.run([BINARY, "fleet", *args, "--out", d, "--domain", str(test_domain(20, 100))],
+                               capture_output=True, text=True, timeout=240)
             self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
             last = r.stdout.strip().splitlines()[-1]
             m = LAST_LINE.match(last)

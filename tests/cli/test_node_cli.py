@@ -10,7 +10,10 @@ import tempfile
 import unittest
 
 BINARY = sys.argv[1]
-DOMAIN = 100 + os.getpid() % 100
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+from node_processes import test_domain  # noqa: E402
+
+DOMAIN = test_domain(100, 100)
 
 
 def node_yaml(name, duration, body, report):

@@ -4,6 +4,7 @@
 import csv
 import math
 import os
+import re
 import subprocess
 import sys
 import tempfile
@@ -106,6 +107,30 @@ class SimCli(unittest.TestCase):
         r = run("sim", "--scenario", "zigzag", "--out", self.path("z.csv"))
         self.assertNotEqual(r.returncode, 0)
         self.assertIn("approach_retreat", r.stderr)
+
+    def test_train_reports_progress_and_why_it_stopped(self):
+        self.assertEqual(run("sim", "--frames", 3000, "--seed", 5, "--out", self.path("s.csv"), "-q").returncode, 0)
+        r = run("train", self.path("s.csv"), "--out", self.path("m.yml"), "--validation-fraction", 0.1,
+                "--iterations", 1200, "--patience", 5)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        fitted = int(re.search(r"fitting (\d+) frames, layers 4-48-48-1, up to 1200 RPROP iterations, early stopping",
+                               r.stderr).group(1))
+        self.assertAlmostEqual(fitted, 1500, delta=10)  # the leading half of 3000
+        # Held out: every 10th block of n // 100 consecutive frames (blocks 5, 15, ...).
+        block = fitted // 100
+        held_out = sum(1 for i in range(fitted) if (i // block) % 10 == 5)
+        rounds = re.findall(r"iteration +(\d+)  training MAE ([\d.]+) deg  held-out MAE ([\d.]+) deg", r.stderr)
+        self.assertEqual([int(i) for i, _, _ in rounds], [500, 1000, 1200])  # rounds of 500, the last cut to the limit
+        best = min(rounds, key=lambda x: float(x[2]))
+        self.assertIn("stopped after 1200 iterations: the iteration limit was reached", r.stderr)
+        self.assertIn(f"kept the weights of iteration {best[0]} (held-out MAE {best[2]} deg on {held_out} frames)", r.stderr)
+        self.assertNotIn("iteration", r.stdout)  # progress goes to standard error only
+        # -q: nothing at all
+        r = run("train", self.path("s.csv"), "--out", self.path("q.yml"), "--iterations", 50, "-q")
+        self.assertEqual((r.returncode, r.stdout, r.stderr), (0, "", ""))
+        r = run("train", self.path("s.csv"), "--out", self.path("x.yml"), "--validation-fraction", 0.9)
+        self.assertNotEqual(r.returncode, 0)
+        self.assertIn("--validation-fraction", r.stderr)
 
     def test_train_predict_replay_chain(self):
         self.assertEqual(run("sim", "--frames", 3000, "--seed", 4, "--out", self.path("s.csv"), "-q").returncode, 0)

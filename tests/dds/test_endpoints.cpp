@@ -21,7 +21,7 @@ using eprosima::fastdds::dds::DataReaderQos;
 
 DdsSettings loopback(bool offer_deadlines) {
   DdsSettings s;
-  s.domain = 170 + static_cast<int>(getpid() % 20);
+  s.domain = 170 + static_cast<int>(getpid() % 10);
   s.transport = "udp";
   s.interfaces = {"127.0.0.1"};
   s.offer_deadlines = offer_deadlines;

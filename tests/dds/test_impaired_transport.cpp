@@ -34,7 +34,7 @@ std::uint64_t send_through(QosKind kind, const LinkImpairment& impairment, int n
   eprosima::fastrtps::LibrarySettingsAttributes library;
   library.intraprocess_delivery = eprosima::fastrtps::INTRAPROCESS_OFF;
   eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings(library);
-  const int domain = 200 + static_cast<int>(getpid() % 30);
+  const int domain = 190 + static_cast<int>(getpid() % 10);
   DdsSettings impaired = loopback(domain);
   impaired.impairment = impairment;
   keep = std::make_unique<Participant>("impaired", impaired);

@@ -20,7 +20,7 @@ constexpr const char* kDetectionType = "confgate_msgs::msg::dds_::Detection_";
 
 DdsSettings loopback() {
   DdsSettings s;
-  s.domain = 190 + static_cast<int>(getpid() % 20);
+  s.domain = 180 + static_cast<int>(getpid() % 10);
   s.transport = "udp";
   s.interfaces = {"127.0.0.1"};
   return s;

@@ -20,6 +20,7 @@ TEST(TrainAnnModel, SavesTheModelWithTheRowsItWasFittedOn) {
   for (std::size_t r = 0; r < input.rows.size(); ++r) (r % 2 ? odd : even).push_back(r);
   confgate::predictors::AnnTrainingOptions options;
   options.hidden_layers = {8};
+  options.validation_fraction = 0.0;  // a single pass of 50 iterations
   options.max_iterations = 50;
   const auto file = dir.path() / "m.yml";
   const auto model = train_ann_model(input, even, options, file);

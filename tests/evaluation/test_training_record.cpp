@@ -65,6 +65,7 @@ TEST(TrainingRecord, RoundTripThroughAModelFileAndUnknownWithoutOne) {
   }
   confgate::predictors::AnnTrainingOptions options;
   options.hidden_layers = {4};
+  options.validation_fraction = 0.0;  // a single pass of 20 iterations
   options.max_iterations = 20;
   const auto model = confgate::predictors::AnnModel::train(features, headings, options);
   const auto file = dir.path() / "m.yml";

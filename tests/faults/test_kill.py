@@ -24,10 +24,10 @@ import time
 import unittest
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
-from node_processes import ProcessTest  # noqa: E402
+from node_processes import ProcessTest, test_domain  # noqa: E402
 
 BINARY = sys.argv[1]
-DOMAIN = 60 + os.getpid() % 100
+DOMAIN = test_domain(60, 100)
 
 
 def node_yaml(name, duration, body, report, transport="udp+shm"):

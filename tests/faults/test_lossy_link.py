@@ -15,10 +15,10 @@ import time
 import unittest
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
-from node_processes import finish_all  # noqa: E402
+from node_processes import finish_all, test_domain  # noqa: E402
 
 BINARY = sys.argv[1]
-DOMAIN = 160 + os.getpid() % 60
+DOMAIN = test_domain(160, 60)
 
 
 def node_yaml(name, duration, body):

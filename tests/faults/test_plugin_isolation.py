@@ -18,7 +18,10 @@ import tempfile
 import unittest
 
 BINARY, FIXTURES = sys.argv[1], sys.argv[2]
-DOMAIN = 90 + os.getpid() % 60
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+from node_processes import test_domain  # noqa: E402
+
+DOMAIN = test_domain(90, 60)
 
 
 def gate_yaml(proxy_params, policy="plugin: confgate/FreezeHold"):

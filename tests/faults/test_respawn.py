@@ -12,10 +12,10 @@ import time
 import unittest
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
-from node_processes import ProcessTest  # noqa: E402
+from node_processes import ProcessTest, test_domain  # noqa: E402
 
 BINARY, FIXTURES = sys.argv[1], sys.argv[2]
-DOMAIN = 20 + os.getpid() % 10
+DOMAIN = test_domain(20, 10)
 
 
 class Respawn(ProcessTest):

@@ -18,7 +18,10 @@ import time
 import unittest
 
 BINARY, PEER, COMMANDER, PEER_APPENDABLE, GRAPH_READER = sys.argv[1:6]
-DOMAIN = 30 + os.getpid() % 100
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+from node_processes import test_domain  # noqa: E402
+
+DOMAIN = test_domain(30, 100)
 CYCLONE_LOOPBACK = ('<CycloneDDS><Domain id="any"><General><Interfaces>'
                     '<NetworkInterface address="127.0.0.1" multicast="true"/>'
                     '</Interfaces></General></Domain></CycloneDDS>')

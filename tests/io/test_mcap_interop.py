@@ -16,7 +16,10 @@ import tempfile
 import unittest
 
 BINARY, JS_SOURCE, WORK = sys.argv[1], sys.argv[2], sys.argv[3]
-DOMAIN = 150 + os.getpid() % 50
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+from node_processes import test_domain  # noqa: E402
+
+DOMAIN = test_domain(150, 50)
 TOPICS = {"/uav1/detections": "confgate_msgs/msg/Detection",
           "/uav1/heading_command": "confgate_msgs/msg/HeadingCommand",
           "/uav1/gate_status": "confgate_msgs/msg/GateStatus"}

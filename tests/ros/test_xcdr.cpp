@@ -36,7 +36,7 @@ std::filesystem::path cyclone_samples(const std::string& variant) {
   const std::string command =
       "CYCLONEDDS_URI='<CycloneDDS><Domain id=\"any\"><General><Interfaces><NetworkInterface address=\"127.0.0.1\"/>"
       "</Interfaces></General></Domain></CycloneDDS>' " +
-      program + " " + std::to_string(200 + getpid() % 30) + " " + dir.string();
+      program + " " + std::to_string(200 + getpid() % 10) + " " + dir.string();
   EXPECT_EQ(std::system(command.c_str()), 0) << command;
   return dir;
 }

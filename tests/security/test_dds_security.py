@@ -20,11 +20,11 @@ import time
 import unittest
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
-from node_processes import finish_all  # noqa: E402
+from node_processes import finish_all, test_domain  # noqa: E402
 
 BINARY = sys.argv[1]
 BENCH = sys.argv[2]
-BASE_DOMAIN = 20 + (os.getpid() % 40) * 5
+BASE_DOMAIN = test_domain(20, 198, width=6)  # +0..+3 the nodes, +4 and +5 the bench
 
 # A camera publishes its frames (duration_s) once a reader has matched, or
 # after this wait. The PKI-DH handshake usually takes a second or two, but
@@ -201,7 +201,7 @@ class Security(unittest.TestCase):
         self.assertIn("unknown role 'pilot'", r.stderr)
 
     def test_latency_cost_of_the_secure_profile(self):
-        r = subprocess.run([BENCH, "security", "--samples", "300", "--out", self.run_dir],
+        r = subprocess.run([BENCH, "security", "--samples", "300", "--out", self.run_dir, "--domain", str(BASE_DOMAIN + 4)],
                            capture_output=True, text=True, timeout=120)
         self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
         print(r.stdout)

@@ -39,11 +39,67 @@ void extract(const cv::Ptr<cv::ml::ANN_MLP>& ann, std::vector<int>& layers, std:
 
 }  // namespace
 
+const char* describe(AnnStopReason reason) noexcept {
+  switch (reason) {
+    case AnnStopReason::kSinglePass:
+      return "one RPROP run on every row ended (the iteration limit, or an iteration improved the error by less than "
+             "epsilon)";
+    case AnnStopReason::kValidationPlateau:
+      return "the held-out heading error stopped improving";
+    case AnnStopReason::kIterationLimit:
+      return "the iteration limit was reached while the held-out error still improved (raise --iterations)";
+  }
+  return "unknown";
+}
+
+namespace {
+
+// Mean absolute heading error of the network on rows x against headings.
+double heading_mae_deg(const cv::Ptr<cv::ml::ANN_MLP>& ann, const cv::Mat& x, const std::vector<double>& headings,
+                       double centre_deg) {
+  cv::Mat out;
+  ann->predict(x, out);
+  double sum = 0.0;
+  for (int i = 0; i < x.rows; ++i)
+    sum += sdk::angular_error_deg(headings[static_cast<std::size_t>(i)], centre_deg + out.at<float>(i, 0));
+  return sum / x.rows;
+}
+
+std::string serialise(const cv::Ptr<cv::ml::ANN_MLP>& ann) {
+  cv::FileStorage fs(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
+  fs << "ann"
+     << "{";
+  ann->write(fs);
+  fs << "}";
+  return fs.releaseAndGetString();
+}
+
+cv::Ptr<cv::ml::ANN_MLP> deserialise(const std::string& text) {
+  cv::FileStorage fs(text, cv::FileStorage::READ | cv::FileStorage::MEMORY);
+  auto ann = cv::ml::ANN_MLP::create();
+  ann->read(fs["ann"]);
+  return ann;
+}
+
+// RPROP restarts its step sizes at every train() call; a continued round
+// starts them small, so the first steps do not throw a fitted net off.
+constexpr double kFirstStep = 0.1;
+constexpr double kContinuedStep = 1e-3;
+
+}  // namespace
+
 AnnModel AnnModel::train(const std::vector<double>& features, const std::vector<double>& headings,
-                         const AnnTrainingOptions& options) {
+                         const AnnTrainingOptions& options, AnnTrainingResult* result) {
   const std::size_t n = headings.size();
   if (n < 10 || features.size() != 4 * n)
     throw std::invalid_argument("training needs at least 10 frames with ground truth, got " + std::to_string(n));
+  const bool early_stopping = options.validation_fraction > 0.0;
+  if (!(options.validation_fraction >= 0.0 && options.validation_fraction <= 0.5))
+    throw std::invalid_argument("the validation fraction must be in [0, 0.5], got " +
+                                std::to_string(options.validation_fraction));
+  if (options.max_iterations < 1) throw std::invalid_argument("the iteration limit must be at least 1");
+  if (early_stopping && (options.round_iterations < 1 || options.patience < 1))
+    throw std::invalid_argument("early stopping needs rounds of at least 1 iteration and a patience of at least 1");
   // Circular mean of the targets: the network regresses the offset from it.
   double s = 0.0, c = 0.0;
   for (double h : headings) {
@@ -52,11 +108,33 @@ AnnModel AnnModel::train(const std::vector<double>& features, const std::vector<
   }
   AnnModel model;
   model.centre_deg_ = std::atan2(s, c) * 180.0 / M_PI;
+  // Held-out rows: every k-th block of consecutive rows.
+  std::vector<bool> held_out(n, false);
+  if (early_stopping) {
+    const std::size_t block = std::clamp<std::size_t>(n / 100, 1, 200);
+    const auto period = static_cast<std::size_t>(std::max(2.0, std::round(1.0 / options.validation_fraction)));
+    for (std::size_t i = 0; i < n; ++i) held_out[i] = (i / block) % period == period / 2;
+  }
+  const auto validation_rows = static_cast<std::size_t>(std::count(held_out.begin(), held_out.end(), true));
+  if (early_stopping && (validation_rows == 0 || n - validation_rows < 10))
+    throw std::invalid_argument("too few frames (" + std::to_string(n) +
+                                ") to hold some out for early stopping; train with validation fraction 0");
   // cv::ml::TrainData takes float samples; the network itself computes in double.
-  cv::Mat x(static_cast<int>(n), 4, CV_32F), y(static_cast<int>(n), 1, CV_32F);
-  for (std::size_t i = 0; i < n; ++i) {
-    for (int j = 0; j < 4; ++j) x.at<float>(static_cast<int>(i), j) = static_cast<float>(features[4 * i + j]);
-    y.at<float>(static_cast<int>(i), 0) = static_cast<float>(sdk::wrap_deg(headings[i] - model.centre_deg_));
+  const int fitted = static_cast<int>(n - validation_rows);
+  cv::Mat x(fitted, 4, CV_32F), y(fitted, 1, CV_32F), xv(static_cast<int>(validation_rows), 4, CV_32F);
+  std::vector<double> fitted_headings, validation_headings;
+  fitted_headings.reserve(static_cast<std::size_t>(fitted));
+  validation_headings.reserve(validation_rows);
+  for (std::size_t i = 0, a = 0, b = 0; i < n; ++i) {
+    cv::Mat& dest = held_out[i] ? xv : x;
+    const int row = static_cast<int>(held_out[i] ? b++ : a++);
+    for (int j = 0; j < 4; ++j) dest.at<float>(row, j) = static_cast<float>(features[4 * i + j]);
+    if (held_out[i]) {
+      validation_headings.push_back(headings[i]);
+    } else {
+      y.at<float>(row, 0) = static_cast<float>(sdk::wrap_deg(headings[i] - model.centre_deg_));
+      fitted_headings.push_back(headings[i]);
+    }
   }
   std::vector<int> layers{4};
   layers.insert(layers.end(), options.hidden_layers.begin(), options.hidden_layers.end());
@@ -67,18 +145,52 @@ AnnModel AnnModel::train(const std::vector<double>& features, const std::vector<
   model.alpha_ = 1.0;
   model.beta_ = 1.0;
   ann->setActivationFunction(cv::ml::ANN_MLP::SIGMOID_SYM, model.alpha_, model.beta_);
-  ann->setTrainMethod(cv::ml::ANN_MLP::RPROP, 0.1, FLT_EPSILON);
-  ann->setTermCriteria({cv::TermCriteria::COUNT + cv::TermCriteria::EPS, options.max_iterations, options.epsilon});
-  if (!ann->train(cv::ml::TrainData::create(x, cv::ml::ROW_SAMPLE, y)))
-    throw std::invalid_argument("cv::ml::ANN_MLP did not train (degenerate data?)");
+  ann->setTrainMethod(cv::ml::ANN_MLP::RPROP, kFirstStep, FLT_EPSILON);
+  const auto data = cv::ml::TrainData::create(x, cv::ml::ROW_SAMPLE, y);
+  AnnTrainingResult outcome;
+  outcome.validation_rows = validation_rows;
+  if (!early_stopping) {
+    ann->setTermCriteria({cv::TermCriteria::COUNT + cv::TermCriteria::EPS, options.max_iterations, options.epsilon});
+    if (!ann->train(data)) throw std::invalid_argument("cv::ml::ANN_MLP did not train (degenerate data?)");
+    outcome.iterations = outcome.best_iteration = options.max_iterations;
+    outcome.best_validation_mae_deg = std::nan("");
+  } else {
+    double best = INFINITY;
+    int stale_rounds = 0, flags = 0;
+    std::string best_net;
+    outcome.reason = AnnStopReason::kIterationLimit;
+    while (outcome.iterations < options.max_iterations) {
+      const int round = std::min(options.round_iterations, options.max_iterations - outcome.iterations);
+      ann->setTermCriteria({cv::TermCriteria::COUNT + cv::TermCriteria::EPS, round, options.epsilon});
+      if (!ann->train(data, flags)) throw std::invalid_argument("cv::ml::ANN_MLP did not train (degenerate data?)");
+      if (flags == 0) ann->setRpropDW0(kContinuedStep);
+      flags = cv::ml::ANN_MLP::UPDATE_WEIGHTS;
+      outcome.iterations += round;
+      AnnTrainingProgress p;
+      p.iteration = outcome.iterations;
+      p.validation_mae_deg = heading_mae_deg(ann, xv, validation_headings, model.centre_deg_);
+      p.training_mae_deg = heading_mae_deg(ann, x, fitted_headings, model.centre_deg_);
+      const bool improved = p.validation_mae_deg < best - options.min_improvement_deg;
+      if (p.validation_mae_deg < best) {
+        best = p.validation_mae_deg;
+        best_net = serialise(ann);
+        outcome.best_iteration = outcome.iterations;
+        p.best = true;
+      }
+      if (options.progress) options.progress(p);
+      stale_rounds = improved ? 0 : stale_rounds + 1;
+      if (stale_rounds >= options.patience) {
+        outcome.reason = AnnStopReason::kValidationPlateau;
+        break;
+      }
+    }
+    outcome.best_validation_mae_deg = best;
+    ann = deserialise(best_net);
+  }
   extract(ann, model.layers_, model.weights_, model.in_scale_, model.in_shift_, model.out_scale_, model.out_shift_);
   model.size_scratch();
-  cv::FileStorage fs(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
-  fs << "ann"
-     << "{";
-  ann->write(fs);
-  fs << "}";
-  model.opencv_node_ = fs.releaseAndGetString();
+  model.opencv_node_ = serialise(ann);
+  if (result) *result = outcome;
   return model;
 }
 

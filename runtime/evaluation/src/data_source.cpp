@@ -93,6 +93,7 @@ class CacheEntry {
 
 predictors::AnnTrainingOptions training_options(int iterations) {
   predictors::AnnTrainingOptions o;  // as the embedded default's: 48-48, fitted to convergence
+  o.validation_fraction = 0.0;       // one run to `iterations`, as the embedded model's
   o.max_iterations = iterations;
   o.epsilon = 1e-10;
   o.seed = 1;

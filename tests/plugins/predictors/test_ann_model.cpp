@@ -3,6 +3,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -29,7 +30,9 @@ AnnModel small_model() {
   synthetic(x, y, 2000, 1);
   AnnTrainingOptions o;
   o.hidden_layers = {16, 16};
+  o.validation_fraction = 0.0;  // a single pass
   o.max_iterations = 2000;
+  o.epsilon = 1e-7;
   return AnnModel::train(x, y, o);
 }
 
@@ -92,5 +95,90 @@ TEST(AnnModel, BatchPathsAgreeWithFrameByFrame) {
     EXPECT_NEAR(dbl[i], one, 1e-9) << i;
     EXPECT_NEAR(sgl[i], one, 1e-3) << i;
   }
+}
+}  // namespace
+
+namespace {
+using confgate::predictors::AnnStopReason;
+using confgate::predictors::AnnTrainingProgress;
+using confgate::predictors::AnnTrainingResult;
+
+// Early stopping: the weights kept are those of the round with the lowest
+// held-out error, as the progress reports give it; the held-out rows are every
+// 10th block of 20 rows (2000 rows: blocks 5, 15, ..., 95, i.e. 200 rows).
+TEST(AnnModel, EarlyStoppingKeepsTheBestRoundAndSaysWhy) {
+  std::vector<double> x, y;
+  synthetic(x, y, 2000, 1);
+  AnnTrainingOptions o;
+  o.hidden_layers = {16, 16};
+  o.validation_fraction = 0.1;
+  o.round_iterations = 100;
+  o.patience = 2;
+  o.min_improvement_deg = 0.05;  // coarse, so the plateau comes within the limit
+  o.max_iterations = 6000;
+  std::vector<AnnTrainingProgress> rounds;
+  o.progress = [&](const AnnTrainingProgress& p) { rounds.push_back(p); };
+  AnnTrainingResult result;
+  const AnnModel m = AnnModel::train(x, y, o, &result);
+  ASSERT_FALSE(rounds.empty());
+  EXPECT_EQ(result.validation_rows, 200u);
+  EXPECT_EQ(result.reason, AnnStopReason::kValidationPlateau);
+  EXPECT_EQ(result.iterations, rounds.back().iteration);
+  EXPECT_EQ(result.iterations, 100 * static_cast<int>(rounds.size()));
+  const auto best = std::min_element(rounds.begin(), rounds.end(), [](const auto& a, const auto& b) {
+    return a.validation_mae_deg < b.validation_mae_deg;
+  });
+  EXPECT_EQ(result.best_iteration, best->iteration);
+  EXPECT_TRUE(best->best);
+  EXPECT_EQ(result.best_validation_mae_deg, best->validation_mae_deg);
+  // The kept weights give that error on the held-out rows, recomputed here in
+  // double precision (the reports come from OpenCV's single-precision predict).
+  double mae = 0.0;
+  for (int i = 0; i < 2000; ++i)
+    if ((i / 20) % 10 == 5) mae += confgate::sdk::angular_error_deg(m.predict(&x[4 * i]), y[i]) / 200.0;
+  EXPECT_NEAR(mae, result.best_validation_mae_deg, 1e-3);
+  // The rule replayed on the reports: a round improves when it beats the best
+  // so far by min_improvement_deg; training stops at the second such miss in a row.
+  double best_so_far = INFINITY;
+  int misses = 0;
+  for (std::size_t r = 0; r < rounds.size(); ++r) {
+    misses = rounds[r].validation_mae_deg < best_so_far - 0.05 ? 0 : misses + 1;
+    best_so_far = std::min(best_so_far, rounds[r].validation_mae_deg);
+    EXPECT_EQ(misses >= 2, r + 1 == rounds.size()) << "round " << r;
+  }
+}
+
+TEST(AnnModel, EarlyStoppingAtTheIterationLimitSaysSo) {
+  std::vector<double> x, y;
+  synthetic(x, y, 500, 2);
+  AnnTrainingOptions o;
+  o.hidden_layers = {8};
+  o.validation_fraction = 0.1;
+  o.round_iterations = 100;
+  o.patience = 10;
+  o.max_iterations = 250;  // rounds of 100, 100 and the remaining 50
+  std::vector<int> iterations;
+  o.progress = [&](const AnnTrainingProgress& p) { iterations.push_back(p.iteration); };
+  AnnTrainingResult result;
+  (void)AnnModel::train(x, y, o, &result);
+  EXPECT_EQ(result.reason, AnnStopReason::kIterationLimit);
+  EXPECT_EQ(iterations, (std::vector<int>{100, 200, 250}));
+  EXPECT_EQ(result.iterations, 250);
+}
+
+TEST(AnnModel, EarlyStoppingRefusesTooFewRowsAndBadFractions) {
+  std::vector<double> x, y;
+  synthetic(x, y, 10, 3);  // 1 row held out leaves 9 to fit
+  AnnTrainingOptions o;
+  o.hidden_layers = {4};
+  o.max_iterations = 10;
+  o.validation_fraction = 0.1;
+  EXPECT_THROW((void)AnnModel::train(x, y, o), std::invalid_argument);
+  o.validation_fraction = 0.0;  // a single pass fits all 10
+  EXPECT_NO_THROW((void)AnnModel::train(x, y, o));
+  o.validation_fraction = 0.7;
+  EXPECT_THROW((void)AnnModel::train(x, y, o), std::invalid_argument);
+  o.validation_fraction = std::nan("");
+  EXPECT_THROW((void)AnnModel::train(x, y, o), std::invalid_argument);
 }
 }  // namespace

@@ -17,6 +17,7 @@ namespace confgate::runtime {
 /// std::invalid_argument when there is nothing to fit.
 predictors::AnnModel train_ann_model(const ReplayInput& input, const std::vector<std::size_t>& rows,
                                      const predictors::AnnTrainingOptions& options,
-                                     const std::filesystem::path& model_file);
+                                     const std::filesystem::path& model_file,
+                                     predictors::AnnTrainingResult* result = nullptr);
 
 }  // namespace confgate::runtime

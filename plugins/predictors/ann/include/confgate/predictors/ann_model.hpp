@@ -19,11 +19,53 @@ class FileStorage;
 
 namespace confgate::predictors {
 
+/// One early-stopping round's figures, handed to AnnTrainingOptions::progress.
+struct AnnTrainingProgress {
+  int iteration = 0;                // RPROP iterations so far
+  double training_mae_deg = 0.0;    // on the rows fitted
+  double validation_mae_deg = 0.0;  // on the held-out rows
+  bool best = false;                // the best validation error so far (these weights are kept)
+};
+
+/// Why training stopped.
+enum class AnnStopReason {
+  kSinglePass,         // validation_fraction 0: one RPROP run to max_iterations or epsilon
+  kValidationPlateau,  // the held-out error did not improve for `patience` rounds
+  kIterationLimit,     // max_iterations reached while the held-out error still improved
+};
+
+struct AnnTrainingResult {
+  AnnStopReason reason = AnnStopReason::kSinglePass;
+  int iterations = 0;                    // RPROP iterations run (a single pass: at most max_iterations)
+  int best_iteration = 0;                // the iteration whose weights were kept
+  double best_validation_mae_deg = 0.0;  // NaN for a single pass
+  std::size_t validation_rows = 0;
+};
+
+/// Human-readable reason, for reports ("the held-out error stopped improving").
+const char* describe(AnnStopReason reason) noexcept;
+
 struct AnnTrainingOptions {
   std::vector<int> hidden_layers{48, 48};
-  int max_iterations = 10000;
-  double epsilon = 1e-7;
+  /// 0 (the default): one RPROP run on every row, to max_iterations or until
+  /// an iteration improves the squared error by less than epsilon: the fit
+  /// of the embedded model, converged on simulated tours.
+  /// Above 0, early stopping: this share of the rows, in blocks of
+  /// consecutive rows (neighbouring frames are near copies of each other), is
+  /// held out; RPROP runs in rounds of `round_iterations` and stops when the
+  /// held-out heading error has not improved by `min_improvement_deg` for
+  /// `patience` rounds, keeping the best round's weights. On a tour whose
+  /// held-out blocks are poses the rest does not show, it stops earlier than
+  /// the single run converges (see docs: training).
+  double validation_fraction = 0.0;
+  int round_iterations = 500;
+  int patience = 4;
+  double min_improvement_deg = 1e-3;
+  int max_iterations = 15000;
+  double epsilon = 1e-10;
   unsigned long long seed = 1;
+  /// Called after every round (early stopping only); must not throw.
+  std::function<void(const AnnTrainingProgress&)> progress;
 };
 
 /// Forward pass of a trained network without OpenCV objects on the hot path.
@@ -31,7 +73,7 @@ class AnnModel {
  public:
   /// Trains on features (rows of 4) -> headings [deg]. Throws std::invalid_argument.
   static AnnModel train(const std::vector<double>& features, const std::vector<double>& headings,
-                        const AnnTrainingOptions& options);
+                        const AnnTrainingOptions& options, AnnTrainingResult* result = nullptr);
   /// Throws std::runtime_error naming the file and what is wrong with it.
   static AnnModel load(const std::filesystem::path& file);
   /// `extra` writes more top-level keys into the same file (e.g. which rows trained it).
