@@ -47,6 +47,7 @@ add_executable(confgate_unit_tests
   core/test_metrics.cpp
   core/test_parameter_input.cpp
   core/test_sample_validation.cpp
+  core/test_stamp.cpp
   core/test_text.cpp
   io/test_csv.cpp
   io/test_detections_csv.cpp
@@ -65,13 +66,10 @@ add_executable(confgate_unit_tests
   evaluation/test_statistics.cpp
   evaluation/test_training_record.cpp
   evaluation/test_vehicle_model.cpp)
+configure_file(test_paths.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/test_paths.cpp @ONLY)
+target_sources(confgate_unit_tests PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/test_paths.cpp)
 target_include_directories(confgate_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(confgate_unit_tests PRIVATE confgate_evaluation yaml-cpp nlohmann_json::nlohmann_json confgate_vision confgate_ann_model GTest::gmock GTest::gtest GTest::gtest_main ${CMAKE_DL_LIBS})
-target_compile_definitions(confgate_unit_tests PRIVATE
-  CONFGATE_TEST_PLUGIN_DIR="${CONFGATE_BUILD_PLUGIN_DIR}"
-  CONFGATE_TEST_FIXTURE_DIR="${CONFGATE_FIXTURE_DIR}"
-  CONFGATE_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  CONFGATE_TEST_SHARED_DIR="${CONFGATE_SHARED_DIR}")
 confgate_set_warnings(confgate_unit_tests)
 add_dependencies(confgate_unit_tests ${CONFGATE_FIXTURE_TARGETS} ${CONFGATE_BUILTIN_PLUGINS})
 gtest_discover_tests(confgate_unit_tests DISCOVERY_TIMEOUT 30)

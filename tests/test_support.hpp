@@ -16,11 +16,18 @@
 
 namespace confgate::test {
 
-inline std::filesystem::path builtin_plugin_dir() { return CONFGATE_TEST_PLUGIN_DIR; }
-inline std::filesystem::path fixture_dir(const std::string& name) {
-  return std::filesystem::path(CONFGATE_TEST_FIXTURE_DIR) / name;
-}
-inline std::filesystem::path source_dir() { return CONFGATE_TEST_SOURCE_DIR; }
+// The build's paths, in one generated file (test_paths.cpp.in), so that no
+// other test file's compile depends on where the checkout is (ccache hits
+// across clones).
+extern const char* const kBuildPluginDir;
+extern const char* const kFixtureDir;
+extern const char* const kSourceDir;
+extern const char* const kSharedDir;
+
+inline std::filesystem::path builtin_plugin_dir() { return kBuildPluginDir; }
+inline std::filesystem::path fixture_dir(const std::string& name) { return std::filesystem::path(kFixtureDir) / name; }
+inline std::filesystem::path source_dir() { return kSourceDir; }
+inline std::filesystem::path shared_dir() { return kSharedDir; }
 
 /// The message of the Error that fn throws; a test failure (and "") when it
 /// throws nothing or something else.

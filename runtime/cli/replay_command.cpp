@@ -1,6 +1,7 @@
 // confgate replay INPUT.csv [...]: run a recorded sequence through a gate.
 #include <cstdio>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -9,6 +10,7 @@
 #include "confgate/core/gate_config.hpp"
 #include "confgate/core/loader.hpp"
 #include "confgate/core/paths.hpp"
+#include "confgate/core/text.hpp"
 #include "confgate/io/csv.hpp"
 #include "confgate/io/output_file.hpp"
 #include "confgate/io/predictor_runner.hpp"
@@ -62,10 +64,15 @@ void run(const ReplayFlags& o) {
   // Refused before anything is read or written: an output that is an input or another output.
   const NamedPath inputs[] = {{"the input", file}, {"--config", o.config}, {"--model", o.model}};
   const NamedPath outputs[] = {{"--out", o.decisions_out}, {"--metrics", o.metrics_out}};
+  if (o.decisions_out == "-" && o.metrics_out == "-")
+    throw std::invalid_argument(
+        "--out - and --metrics - would mix CSV rows and JSON on standard output; send one "
+        "of them to a file");
   check_distinct_paths(inputs, outputs);
   runtime::ReplayOptions replay;
   replay.limits.prediction_limit_deg = o.prediction_limit_deg;
   if (o.escalate_after_s) replay.escalation = {*o.escalate_after_s, true, o.resume_frames};
+  node::check_named_mcap_is_mcap(file);
   const bool bag = node::is_mcap_file(file);
   if (!bag && (!o.topic.empty() || o.vision.image_width > 0 || o.vision.image_height > 0 || !o.vision.class_id.empty()))
     throw std::invalid_argument("--topic, --image-width, --image-height and --class-id are for MCAP (rosbag2) input; " +
@@ -161,8 +168,14 @@ void add_replay_command(CLI::App& app) {
   cmd->add_option("--out", options->decisions_out, "write per-frame decisions (CSV; - for standard output)");
   cmd->add_option("--metrics", options->metrics_out, "write metrics (JSON; - for standard output)");
   cmd->add_option("--prediction-limit", options->prediction_limit_deg,
-                  "reject predictions with |theta_hat| above this [deg] instead of wrapping them")
-      ->check(CLI::Range(0.0, 1e6));
+                  "reject predictions with |theta_hat| above this [deg] instead of wrapping them (180 to 1e6)")
+      ->check([](const std::string& text) {
+        // 180 at least: a tighter limit rejects real headings (and NaN or 0 would reject every frame).
+        const std::optional<double> v = runtime::parse_double(text);
+        return v && *v >= 180.0 && *v <= 1e6
+                   ? std::string()
+                   : "--prediction-limit takes a number of degrees from 180 to 1e6, got " + runtime::quote_field(text);
+      });
   cmd->add_option("--escalate-after", options->escalate_after_s,
                   "a HOLD period longer than this (by the stamp column) becomes SAFE, as in a gate node [s]")
       ->check(CLI::Range(0.0, 1e9));

@@ -37,7 +37,8 @@ class Heartbeat {
           std::mutex mutex;
           std::condition_variable_any never_notified;  // wakes on the stop request or the period
           std::unique_lock lock(mutex);
-          while (!never_notified.wait_for(lock, stop, period, [] { return false; }))
+          // true once stop is requested; false when the period passed.
+          while (!never_notified.wait_for(lock, stop, period, [&stop] { return stop.stop_requested(); }))
             std::fprintf(stderr, "confgate train: %s, %.0f s so far\n", what.c_str(), seconds());
         }) {}
   double seconds() const { return std::chrono::duration<double>(clock::now() - start_).count(); }

@@ -20,6 +20,7 @@ add_library(confgate_core SHARED
   src/parameter_input.cpp
   src/paths.cpp
   src/sample_validation.cpp
+  src/stamp.cpp
   src/text.cpp)
 add_library(confgate::core ALIAS confgate_core)
 set_target_properties(confgate_core PROPERTIES EXPORT_NAME core VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})

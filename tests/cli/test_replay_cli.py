@@ -170,6 +170,37 @@ class ReplayCli(unittest.TestCase):
                 self.assertEqual(r.stderr.count("\n"), 1, r.stderr)  # one line
                 os.remove(src)
 
+    def test_prediction_limit_and_standard_output_are_checked(self):
+        src = self.write("in.csv", SEQUENCE)
+        for bad in ("nan", "0", "179.9", "1e7", "inf", "x"):
+            with self.subTest(bad):
+                r = run("replay", src, "--prediction-limit", bad, "-q")
+                self.assertNotEqual(r.returncode, 0)
+                self.assertIn("--prediction-limit takes a number of degrees from 180 to 1e6", r.stderr)
+        self.assertEqual(run("replay", src, "--prediction-limit", "180", "-q").returncode, 0)
+        r = run("replay", src, "--out", "-", "--metrics", "-")
+        self.assertEqual(r.returncode, 2, r.stderr)
+        self.assertIn("would mix CSV rows and JSON on standard output", r.stderr)
+        self.assertEqual(r.stdout, "")
+
+    def test_a_file_named_mcap_that_is_not_one_is_said_so(self):
+        # A git-lfs pointer, as some of the format's published test vectors are when fetched without LFS.
+        pointer = ("version https://git-lfs.github.com/spec/v1\n"
+                   "oid sha256:4d7a214614ab2935c943f9e0ff69d22eadbb8f32b1258daaa5e2ca24d17e2393\nsize 1234\n")
+        for name, text, expect in (("OneMessage.mcap", pointer, "(a git-lfs pointer: fetch the file itself"),
+                                   ("empty.MCAP", "", "is not an MCAP file: it is empty"),
+                                   ("rows.mcap", SEQUENCE, "it starts with 'frame,cx,cy,area")):
+            with self.subTest(name):
+                src = self.write(name, text)
+                out = os.path.join(self.dir, "d.csv")
+                r = run("replay", src, "--out", out)
+                self.assertEqual(r.returncode, 2, r.stderr)
+                self.assertIn(f"{name} is not an MCAP file", r.stderr)
+                self.assertIn(expect, r.stderr)
+                self.assertFalse(os.path.exists(out))  # not read as a CSV
+        # The same rows under a CSV name replay.
+        self.assertEqual(run("replay", self.write("rows.csv", SEQUENCE), "-q").returncode, 0)
+
     # Issue 9, finding 6: outputs that destroyed data.
     def test_output_equal_to_an_input_or_another_output_is_refused(self):
         src = self.write("in.csv", SEQUENCE)

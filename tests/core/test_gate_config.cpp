@@ -3,12 +3,16 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <string>
+
 #include "confgate/core/gate_builder.hpp"
 #include "confgate/core/input_error.hpp"
 #include "test_support.hpp"
 
 namespace {
 using namespace confgate::runtime;
+using ::testing::AllOf;
 using ::testing::HasSubstr;
 
 std::string error_of(const std::string& yaml) {
@@ -106,5 +110,42 @@ TEST(GateConfig, NonScalarKeysAreInputErrors) {
   // Found by fuzz_config: a mapping key that is a list.
   EXPECT_THAT(error_of("gate:\n  ? [a, b]\n  : 1\n"), HasSubstr("g.yaml:"));
   EXPECT_THAT(error_of("? {x: 1}\n: 2\n"), HasSubstr("keys must be plain names"));
+}
+}  // namespace
+
+namespace {
+// Aliases: a node that holds itself is refused (it crashed every reader),
+// and so is an alias bomb, in well under a second either way; plain
+// aliases still read.
+TEST(GateConfig, AliasCyclesAndBombsAreRefusedWithTheLine) {
+  EXPECT_THAT(error_of("gate:\n  proxies: &p [area, *p]\n"), AllOf(HasSubstr("g.yaml:2"), HasSubstr("a cycle")));
+  EXPECT_THAT(error_of("gate: &g\n  proxies: [area]\n  again: *g\n"), HasSubstr("a cycle"));
+  // 10 levels of 9 aliases each: 9^10 nodes once expanded, from about 440 bytes.
+  std::string bomb = "a0: &a0 [x, x, x, x, x, x, x, x, x]\n";
+  for (int level = 1; level < 10; ++level) {
+    const std::string prev = "*a" + std::to_string(level - 1);
+    bomb += "a" + std::to_string(level) + ": &a" + std::to_string(level) + " [" + prev;
+    for (int i = 1; i < 9; ++i) bomb += ", " + prev;
+    bomb += "]\n";
+  }
+  const auto start = std::chrono::steady_clock::now();
+  EXPECT_THAT(error_of(bomb + "gate:\n  proxies: [area]\n"), HasSubstr("expand to more than 100000 nodes"));
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 1.0);
+  std::string deep = "gate:\n  proxies: [area]\n  x: ";
+  for (int i = 0; i < 100; ++i) deep += "[";
+  for (int i = 0; i < 100; ++i) deep += "]";
+  EXPECT_THAT(error_of(deep + "\n"), HasSubstr("nested deeper than 64 levels"));
+  // An alias that repeats a proxy's parameters reads as written out.
+  confgate::test::TempDir dir;
+  const GateConfig c = read_gate_config(dir.write("alias.yaml",
+                                                  "gate:\n"
+                                                  "  proxies: [near, far]\n"
+                                                  "  near: &area\n"
+                                                  "    plugin: confgate/AreaProxy\n"
+                                                  "    tau_area: 0.03\n"
+                                                  "  far: *area\n"));
+  ASSERT_EQ(c.proxies.size(), 2u);
+  EXPECT_EQ(c.proxies[1].class_name, "confgate/AreaProxy");
+  EXPECT_EQ(c.proxies[1].parameters.at("tau_area").text, "0.03");
 }
 }  // namespace

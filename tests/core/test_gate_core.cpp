@@ -297,3 +297,70 @@ TEST(GateCore, AFrameWithoutTheObjectHoldsWithNoDetection) {
   EXPECT_EQ(core.counters().rejected, 2u);
 }
 }  // namespace
+
+namespace {
+// Stamps are echoed as the integers they came as: a sample's own answer
+// carries its stamp; a rejected, stale or timed-out hold (which carries the
+// last accepted sequence number) carries that sample's stamp; before any
+// accepted sample, none. 2^31 - 1 s + 999,999,999 ns is the last stamp ROS 2
+// can send; as a double of seconds it would read back 128 ns off.
+TEST(GateCore, StampsAreEchoedBitForBit) {
+  GateCoreOptions o;
+  o.stale_timeout_s = 0.5;
+  GateCore core = core_of(area_gate_with(kBlendHoldClass), o);
+  Sample bad = sample(1, 10.0);
+  bad.cx = kNaN;
+  bad.stamp_ns = 5;
+  EXPECT_EQ(core.on_sample(bad, {0.0, kNaN}).stamp_ns, kNoStamp);  // nothing accepted yet
+  const std::int64_t last = stamp_from_ros(2147483647, 999999999);
+  EXPECT_EQ(last, 2147483647999999999);
+  Sample a = sample(2, 10.0);
+  a.stamp_ns = last - 1;
+  EXPECT_EQ(core.on_sample(a, {0.0, kNaN}).stamp_ns, last - 1);
+  Sample b = sample(3, 11.0);
+  b.stamp_ns = last;
+  const GateOutput answer = core.on_sample(b, {0.03, kNaN});
+  EXPECT_EQ(answer.stamp_ns, last);
+  EXPECT_EQ(answer.sequence, 3u);
+  Sample rejected = sample(4, 12.0);
+  rejected.area = -1.0;
+  rejected.stamp_ns = 77;
+  const GateOutput held = core.on_sample(rejected, {0.06, kNaN});
+  EXPECT_EQ(held.decision.reason, Reason::kRejectedInput);
+  EXPECT_EQ(held.sequence, 3u);
+  EXPECT_EQ(held.stamp_ns, last);  // the last accepted sample's, like its sequence
+  const std::optional<GateOutput> stale = core.on_idle({1.0, kNaN});
+  ASSERT_TRUE(stale.has_value());
+  EXPECT_EQ(stale->decision.reason, Reason::kStale);
+  EXPECT_EQ(stale->stamp_ns, last);
+  const GateOutput absent = core.on_no_detection(5, kNaN, {1.1, kNaN}, -1);
+  EXPECT_EQ(absent.decision.reason, Reason::kNoDetection);
+  EXPECT_EQ(absent.stamp_ns, -1);  // before the epoch: still exact
+}
+}  // namespace
+
+namespace {
+// A forged 2^64-1 between real frames: rejected as a jump, counted, and the
+// stream's order is unmoved, so the real frames after it are accepted and no
+// counter wraps (it took 127 real frames and 1.8e19 "skipped" before).
+TEST(GateCore, AnImplausibleSequenceJumpIsRejectedWithoutMovingTheStream) {
+  GateCoreOptions o;
+  o.limits.max_sequence_jump = 1000;
+  GateCore core = core_of(area_gate_with(kBlendHoldClass), o);
+  EXPECT_EQ(core.on_sample(sample(1, 10.0), {0.0, kNaN}).decision.action, Action::kExecute);
+  const GateOutput forged = core.on_sample(sample(UINT64_MAX, 170.0), {0.01, kNaN});
+  EXPECT_EQ(forged.decision.reason, Reason::kRejectedInput);
+  EXPECT_EQ(forged.rejection.reason, SampleRejection::kSequenceJump);
+  EXPECT_EQ(forged.sequence, 1u);
+  EXPECT_THAT(core.last_error(), HasSubstr("18446744073709551615 is more than 1000 ahead of the previous one (1)"));
+  const GateOutput next = core.on_sample(sample(2, 11.0), {0.03, kNaN});
+  EXPECT_EQ(next.decision.action, Action::kExecute);
+  EXPECT_EQ(next.sequence, 2u);
+  // 1001 ahead is a jump, 1000 ahead a gap of 999 skipped frames.
+  EXPECT_EQ(core.on_sample(sample(1003, 12.0), {0.06, kNaN}).rejection.reason, SampleRejection::kSequenceJump);
+  EXPECT_EQ(core.on_sample(sample(1002, 12.0), {0.09, kNaN}).decision.action, Action::kExecute);
+  EXPECT_EQ(core.counters().skipped_sequences, 999u);
+  EXPECT_EQ(core.counters().rejected_by[static_cast<std::size_t>(SampleRejection::kSequenceJump)], 2u);
+  EXPECT_EQ(core.counters().rejected, 2u);
+}
+}  // namespace

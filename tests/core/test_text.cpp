@@ -46,4 +46,18 @@ TEST(Printable, EscapesControlBytesOnlyAndKeepsLength) {
   EXPECT_EQ(printable("\xc2\x85"), "\\xc2\\x85");            // NEL, a C1 line break
 }
 
+// Bytes that are no well-formed UTF-8: a raw 0x9b is CSI to a terminal in
+// 8-bit mode, so it and every other stray byte >= 0x80 is escaped, while
+// well-formed multi-byte characters (2, 3 and 4 bytes) pass whole.
+TEST(Printable, StrayHighBytesAreEscapedWellFormedUtf8Passes) {
+  EXPECT_EQ(printable("\x9b"
+                      "2J"),
+            "\\x9b2J");
+  EXPECT_EQ(printable("a\x80\xbf\xff\xfe"), "a\\x80\\xbf\\xff\\xfe");
+  EXPECT_EQ(printable("\xc3"), "\\xc3");           // a lead byte at the end
+  EXPECT_EQ(printable("\xe2\x82"), "\\xe2\\x82");  // a 3-byte character cut short
+  EXPECT_EQ(printable("\xe2\x82\xac \xf0\x9f\x9a\x97"), "\xe2\x82\xac \xf0\x9f\x9a\x97");  // euro sign, a car
+  EXPECT_EQ(printable("\xc0\xaf"), "\\xc0\\xaf");  // an overlong '/': C0 is never a lead byte
+}
+
 }  // namespace

@@ -4,6 +4,7 @@
 
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <set>
 #include <string>
 
@@ -50,7 +51,7 @@ TEST(DefaultCacheDirectory, FollowsXdgThenHome) {
 // row lost, the model records exactly the training file's rows, and a second
 // call reuses the cache entry.
 TEST(PrepareDutSource, SplitsByClipRecordsTrainingRowsAndCaches) {
-  const auto dut = std::filesystem::path(CONFGATE_TEST_SHARED_DIR) / "datasets" / "dut";
+  const auto dut = confgate::test::shared_dir() / "datasets" / "dut";
   confgate::test::TempDir cache;
   const PreparedSource first = prepare_dut_source(dut, 5, cache.path());
   EXPECT_FALSE(first.from_cache);
@@ -75,6 +76,19 @@ TEST(PrepareDutSource, SplitsByClipRecordsTrainingRowsAndCaches) {
   const PreparedSource second = prepare_dut_source(dut, 5, cache.path());
   EXPECT_TRUE(second.from_cache);
   EXPECT_EQ(second.data, first.data);
+  // A cached file changed since (a poisoned data.csv, same size) is never served: the entry is made again.
+  std::string original;
+  {
+    std::ifstream in(first.data, std::ios::binary);
+    original.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  std::string poisoned = original;
+  poisoned[poisoned.size() / 2] = poisoned[poisoned.size() / 2] == '1' ? '2' : '1';
+  std::ofstream(first.data, std::ios::binary) << poisoned;
+  const PreparedSource remade = prepare_dut_source(dut, 5, cache.path());
+  EXPECT_FALSE(remade.from_cache);
+  std::ifstream in(remade.data, std::ios::binary);
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), {}), original);
   const PreparedSource other = prepare_dut_source(dut, 6, cache.path());  // another fit: another entry
   EXPECT_FALSE(other.from_cache);
   EXPECT_NE(other.model, first.model);

@@ -88,3 +88,27 @@ TEST(TrainingRecord, RoundTripThroughAModelFileAndUnknownWithoutOne) {
   EXPECT_FALSE(read_training_record(dir.write("bad.yml", "%YAML:1.0\n: : :\n")).known);
 }
 }  // namespace
+
+namespace {
+// Forged or broken records: never "disjoint", never a garbage count.
+TEST(TrainingRecord, EmptyOrInconsistentRecordsAreNotChecked) {
+  confgate::test::TempDir dir;
+  const auto record_of = [&](const std::string& training) {
+    return read_training_record(
+        dir.write("m.yml", "%YAML:1.0\n---\nkind: confgate_heading_ann\ntraining:\n" + training));
+  };
+  const TrainingRecord nan_rows = record_of("   data: t.csv\n   rows: .nan\n   row_fingerprints: []\n");
+  EXPECT_FALSE(nan_rows.known);
+  EXPECT_EQ(nan_rows.problem, "its training record gives no whole number of rows");
+  const TrainingRecord empty = record_of("   data: t.csv\n   rows: 3\n   row_fingerprints: []\n");
+  EXPECT_FALSE(empty.known);
+  EXPECT_EQ(empty.problem, "its training record lists 0 row fingerprints for 3 rows");
+  EXPECT_FALSE(record_of("   data: t.csv\n   rows: 0\n   row_fingerprints: []\n").problem.empty());
+  EXPECT_FALSE(record_of("   data: t.csv\n   rows: -2\n   row_fingerprints: [1, 2]\n").problem.empty());
+  EXPECT_FALSE(record_of("   data: t.csv\n   rows: 2.5\n   row_fingerprints: [1, 2]\n").problem.empty());
+  const TrainingRecord good = record_of("   data: t.csv\n   rows: 2\n   row_fingerprints: [7, 3]\n");
+  EXPECT_TRUE(good.known);
+  EXPECT_TRUE(good.problem.empty());
+  EXPECT_EQ(good.fingerprints, (std::vector<std::uint32_t>{3, 7}));
+}
+}  // namespace

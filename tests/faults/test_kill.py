@@ -145,7 +145,7 @@ class Kill(ProcessTest):
 
     def test_standby_gate_takes_over_with_exclusive_ownership(self):
         # Both gates judge every detection; only the strongest live one owns the command topic.
-        exclusive = "    command_ownership: exclusive\n"
+        exclusive = "    command_ownership: exclusive\n    unsecured_ownership: accept_takeover_risk\n"
         ugv = self.start("ugv", node_yaml("ugv", 9, "  consumer:\n    namespace: uav1\n    deadline_s: 0.3\n"
                                           + exclusive + f"    command_log: {self.dir}/commands.csv\n", "ugv.json"))
         primary = self.start("primary", node_yaml("primary", 0, "  gate:\n    namespaces: [uav1]\n" + exclusive

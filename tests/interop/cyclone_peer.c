@@ -207,6 +207,11 @@ int main(int argc, char** argv) {
   char* seen = calloc((size_t)count + 2, 1);
   int received = 0, invalid = 0, latencies = 0;
   double* stamps = calloc((size_t)count + 2, sizeof(double));
+  /* The stamps sent, per sequence number, as integers: every command must carry
+     the exact header.stamp of the detection whose sequence number it carries. */
+  int32_t* sent_sec = calloc((size_t)count + 2, sizeof(int32_t));
+  uint32_t* sent_nanosec = calloc((size_t)count + 2, sizeof(uint32_t));
+  int stamp_mismatches = 0, stamps_checked = 0;
 
   void* samples[64];
   dds_sample_info_t infos[64];
@@ -270,6 +275,10 @@ int main(int argc, char** argv) {
         }
         ++bad_sent;
       }
+      if (d.sequence_number == (uint64_t)(i + 1)) {
+        sent_sec[i + 1] = d.header.stamp.sec;
+        sent_nanosec[i + 1] = d.header.stamp.nanosec;
+      }
       if (vision) {
         const int with_ugv = i % 10 != 7;
         if (!with_ugv) ++absent_sent;
@@ -296,6 +305,17 @@ int main(int argc, char** argv) {
       if (!ok) {
         ++invalid;
         continue;
+      }
+      if (c->sequence_number >= 1) {
+        ++stamps_checked;
+        if (c->header.stamp.sec != sent_sec[c->sequence_number] ||
+            c->header.stamp.nanosec != sent_nanosec[c->sequence_number]) {
+          if (stamp_mismatches == 0)
+            fprintf(stderr, "stamp mismatch: sequence %llu sent %d.%09u, command %d.%09u\n",
+                    (unsigned long long)c->sequence_number, sent_sec[c->sequence_number],
+                    sent_nanosec[c->sequence_number], c->header.stamp.sec, c->header.stamp.nanosec);
+          ++stamp_mismatches;
+        }
       }
       if (no_heading) ++no_command;
       if (c->action == confgate_msgs_msg_dds__HeadingCommand_Constants_EXECUTE) ++executes;
@@ -326,10 +346,11 @@ int main(int argc, char** argv) {
   printf(
       "{\"sent\": %d, \"bad_sent\": %d, \"received\": %d, \"invalid\": %d, \"rejected_holds\": %d, "
       "\"executes\": %d, \"no_command\": %d, \"no_detection_holds\": %d, \"absent_sent\": %d, \"statuses\": %d, "
-      "\"latency_ms_p50\": %.4f, \"latency_ms_p99\": %.4f, \"gate_heard_writer\": %s}\n",
+      "\"latency_ms_p50\": %.4f, \"latency_ms_p99\": %.4f, \"gate_heard_writer\": %s, "
+      "\"stamps_checked\": %d, \"stamp_mismatches\": %d}\n",
       count, bad_sent, received, invalid, rejected_holds, executes, no_command, no_detection_holds, absent_sent,
       statuses, latencies ? latency[latencies / 2] : -1.0, latencies ? latency[(int)(0.99 * (latencies - 1))] : -1.0,
-      gate_heard_writer ? "true" : "false");
+      gate_heard_writer ? "true" : "false", stamps_checked, stamp_mismatches);
   dds_delete(participant);
   return (invalid == 0 && (huge_mode || received >= 0.9 * (count - bad_sent))) ? 0 : 1;
 }

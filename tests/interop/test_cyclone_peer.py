@@ -51,6 +51,11 @@ class CyclonePeer(unittest.TestCase):
             if expect_ok:
                 self.assertEqual(run.returncode, 0, run.stdout + run.stderr)
             self.assertEqual(result["invalid"], 0)  # every command finite, in [-180, 180), well formed
+            # Every command carries, bit for bit, the header.stamp of the detection whose sequence number it
+            # carries (its own, or for a rejected, stale or timed-out hold the last accepted one's).
+            if expect_ok:
+                self.assertGreater(result["stamps_checked"], 0, run.stderr)
+            self.assertEqual(result["stamp_mismatches"], 0, run.stderr)
             with open(os.path.join(d, "gate.json")) as f:
                 g = json.load(f)["gate"][0]
             print(f"cyclone peer: {result}")

@@ -12,12 +12,14 @@
 #include <map>
 #include <string>
 
+#include "test_support.hpp"
+
 namespace {
 namespace mcap = confgate::io::mcap;
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-const fs::path kShared = CONFGATE_TEST_SHARED_DIR;
+const fs::path kShared = confgate::test::shared_dir();
 
 json bytes_json(const mcap::Bytes& b) {
   json a = json::array();

@@ -99,3 +99,41 @@ TEST(NodeConfig, ABadShardIsNamed) {
 }
 
 }  // namespace
+
+namespace {
+std::string error_of(const std::string& text) {
+  try {
+    read_node_config(write_config(text));
+  } catch (const confgate::runtime::InputError& e) {
+    return e.what();
+  }
+  return "(accepted)";
+}
+
+// Exclusive ownership without DDS Security is a hijack waiting to happen:
+// refused on either side unless the config accepts the risk in words.
+TEST(NodeConfig, ExclusiveOwnershipWithoutSecurityNeedsTheRiskAccepted) {
+  EXPECT_NE(error_of(gate_with("    command_ownership: exclusive\n"))
+                .find("node.gate.command_ownership': exclusive without node.security lets any writer"),
+            std::string::npos);
+  EXPECT_NE(error_of("node:\n  consumer:\n    namespace: a\n    command_ownership: exclusive\n")
+                .find("node.consumer.command_ownership"),
+            std::string::npos);
+  EXPECT_NE(error_of(gate_with("    command_ownership: exclusive\n    unsecured_ownership: yes\n"))
+                .find("unsecured_ownership: accept_takeover_risk"),
+            std::string::npos);
+  EXPECT_NE(error_of(gate_with("    unsecured_ownership: accept_takeover_risk\n"))
+                .find("only goes with command_ownership: exclusive"),
+            std::string::npos);
+  const auto accepted = read_node_config(
+      write_config(gate_with("    command_ownership: exclusive\n    unsecured_ownership: accept_takeover_risk\n")));
+  EXPECT_TRUE(accepted.gate->exclusive_ownership);
+  EXPECT_FALSE(read_node_config(write_config(gate_with("    command_ownership: shared\n"))).gate->exclusive_ownership);
+}
+
+TEST(NodeConfig, MaxSequenceJumpIsAGateKey) {
+  EXPECT_EQ(read_node_config(write_config(gate_with(""))).gate->max_sequence_jump, 1000000u);
+  EXPECT_EQ(read_node_config(write_config(gate_with("    max_sequence_jump: 50\n"))).gate->max_sequence_jump, 50u);
+  EXPECT_NE(error_of(gate_with("    max_sequence_jump: 0\n")).find("node.gate.max_sequence_jump"), std::string::npos);
+}
+}  // namespace

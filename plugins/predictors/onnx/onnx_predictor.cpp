@@ -19,6 +19,15 @@ void pack(float* x, const sdk::BoxFeatures& f) noexcept {
   x[2] = static_cast<float>(f.area);
   x[3] = static_cast<float>(f.aspect_ratio);
 }
+
+// The output a batch of n rows must come back as: n float headings, one per
+// row ([n], [n, 1] or [n, 1, 1, ...]), in one block. Anything else (a model
+// that lies about its batch, another type) is never read.
+bool is_heading_column(const cv::Mat& y, std::size_t n) noexcept {
+  if (y.empty() || y.depth() != CV_32F || y.channels() != 1 || !y.isContinuous() || y.total() != n) return false;
+  if (y.dims < 1 || static_cast<std::size_t>(y.size[0]) != n) return n == 1 && y.total() == 1;
+  return true;
+}
 }  // namespace
 
 class OnnxPredictor final : public sdk::HeadingPredictor {
@@ -44,15 +53,21 @@ class OnnxPredictor final : public sdk::HeadingPredictor {
       throw sdk::ConfigError("ONNX model " + file +
                              " does not accept a 1x4 input [cx, cy, area, aspect_ratio]: " + e.err);
     }
-    if (out.total() != 1)
-      throw sdk::ConfigError("ONNX model " + file + " returns " + std::to_string(out.total()) +
-                             " values for one frame; expected exactly 1 (the heading in degrees)");
-    cv::Mat probe2(2, 4, CV_32F, cv::Scalar(0.5f));
-    try {
-      net_.setInput(probe2);
-      batched_ = net_.forward().total() == 2;
-    } catch (const cv::Exception&) {
-      batched_ = false;  // fixed batch of 1: predict frame by frame
+    if (!is_heading_column(out, 1))
+      throw sdk::ConfigError("ONNX model " + file + " returns " + std::to_string(out.total()) + " values of type " +
+                             cv::typeToString(out.type()) +
+                             " for one frame; expected exactly 1 float (the heading in degrees)");
+    // Batched only if batches of 2 and 3 come back as 2 and 3 headings; a
+    // fixed batch of 1 (or an output that ignores the batch) goes frame by frame.
+    batched_ = true;
+    for (const int rows : {2, 3}) {
+      cv::Mat probe_rows(rows, 4, CV_32F, cv::Scalar(0.5f));
+      try {
+        net_.setInput(probe_rows);
+        batched_ = batched_ && is_heading_column(net_.forward(), static_cast<std::size_t>(rows));
+      } catch (const cv::Exception&) {
+        batched_ = false;
+      }
     }
     input_.create(1, 4, CV_32F);
   }
@@ -62,6 +77,7 @@ class OnnxPredictor final : public sdk::HeadingPredictor {
       pack(input_.ptr<float>(), f);
       net_.setInput(input_);
       const cv::Mat y = net_.forward();
+      if (!is_heading_column(y, 1)) return std::numeric_limits<double>::quiet_NaN();  // a fault, held by the gate
       return static_cast<double>(y.ptr<float>()[0]);
     } catch (...) {
       return std::numeric_limits<double>::quiet_NaN();
@@ -81,6 +97,10 @@ class OnnxPredictor final : public sdk::HeadingPredictor {
         for (std::size_t i = 0; i < n; ++i) pack(batch_.ptr<float>(static_cast<int>(i)), in[s + i]);
         net_.setInput(batch_);
         const cv::Mat y = net_.forward();
+        if (!is_heading_column(y, n)) {  // short or oddly shaped: no row of this chunk is read from it
+          for (std::size_t i = 0; i < n; ++i) out[s + i] = std::numeric_limits<double>::quiet_NaN();
+          continue;
+        }
         const float* v = y.ptr<float>();
         for (std::size_t i = 0; i < n; ++i) out[s + i] = static_cast<double>(v[i]);
       }

@@ -59,7 +59,7 @@ std::optional<GateOutput> Escalator::timeout_hold(double busy_since) const noexc
   out.decision.hold_count += 1;
   out.decision.failed_mask = 0;
   out.decision.fault = PluginFault::kNone;
-  out.stamp = std::numeric_limits<double>::quiet_NaN();
+  out.stamp = std::numeric_limits<double>::quiet_NaN();  // stamp_ns stays: the last sample's, as its sequence
   out.prediction = std::numeric_limits<double>::quiet_NaN();
   out.condition_since = busy_since;
   out.rejection = {};

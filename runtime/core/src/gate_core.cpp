@@ -40,10 +40,12 @@ void GateCore::note_error(std::string message) noexcept {
 
 GateOutput GateCore::reject(const SampleCheck& check, const Sample& sample) noexcept {
   ++counters_.rejected;
-  if (rejected_numbers_size_ < rejected_numbers_.size())
-    rejected_numbers_[rejected_numbers_size_++] = sample.sequence;
-  else
-    ++rejected_numbers_dropped_;
+  if (check.reason != SampleRejection::kSequenceJump) {  // a forged number is no frame the source sent: no gap's
+    if (rejected_numbers_size_ < rejected_numbers_.size())
+      rejected_numbers_[rejected_numbers_size_++] = sample.sequence;
+    else
+      ++rejected_numbers_dropped_;
+  }
   ++counters_.rejected_by[static_cast<std::size_t>(check.reason)];
   try {
     note_error(std::string(sample_field_name(check.field, options_.naming)) + ": " +
@@ -53,6 +55,7 @@ GateOutput GateCore::reject(const SampleCheck& check, const Sample& sample) noex
   GateOutput out;
   out.decision = engine_.hold_without_prediction(Reason::kRejectedInput);
   out.sequence = order_.last_sequence;
+  out.stamp_ns = order_.last_stamp_ns;
   out.rejection = check;
   return out;
 }
@@ -102,18 +105,20 @@ void GateCore::accept(const Sample& sample, const GateClock& now) noexcept {
   ++counters_.accepted;
 }
 
-GateOutput GateCore::on_no_detection(std::uint64_t sequence, double stamp, const GateClock& now) noexcept {
+GateOutput GateCore::on_no_detection(std::uint64_t sequence, double stamp, const GateClock& now,
+                                     std::int64_t stamp_ns) noexcept {
   ++counters_.received;
   // Placeholder features that pass: only the stamp and the sequence are the frame's.
   Sample frame;
   frame.sequence = sequence;
   frame.stamp = stamp;
+  frame.stamp_ns = stamp_ns;
   frame.cx = frame.cy = 0.5;
   frame.area = 0.5;
   frame.aspect_ratio = 1.0;
   SampleCheck check = check_sample_content(frame, options_.limits, now.wall);
   const bool was_stale = stale_at(now.steady);
-  if (check.ok() && !was_stale) check = check_order(frame, order_);
+  if (check.ok() && !was_stale) check = check_order(frame, order_, options_.limits.max_sequence_jump);
   if (!check.ok()) return reject(check, frame);
   note_sequence(sequence, was_stale);
   accept(frame, now);
@@ -121,6 +126,7 @@ GateOutput GateCore::on_no_detection(std::uint64_t sequence, double stamp, const
   GateOutput out;
   out.sequence = sequence;
   out.stamp = stamp;
+  out.stamp_ns = stamp_ns;
   out.new_sample = true;
   out.decision = engine_.hold_without_prediction(Reason::kNoDetection);
   return out;
@@ -132,7 +138,7 @@ GateOutput GateCore::on_sample(const Sample& sample, const GateClock& now) noexc
   // A stale stream accepts any sequence number and stamp: its source may have
   // restarted (counting from 1 again), and that must resume without a restart here.
   const bool was_stale = stale_at(now.steady);
-  if (check.ok() && !was_stale) check = check_order(sample, order_);
+  if (check.ok() && !was_stale) check = check_order(sample, order_, options_.limits.max_sequence_jump);
   const bool predict = std::isnan(sample.prediction);
   if (check.ok() && predict && (options_.prediction_required || !predictor_))
     check = {options_.prediction_required ? SampleRejection::kNonFinite : SampleRejection::kNoPrediction,
@@ -145,6 +151,7 @@ GateOutput GateCore::on_sample(const Sample& sample, const GateClock& now) noexc
   GateOutput out;
   out.sequence = sample.sequence;
   out.stamp = sample.stamp;
+  out.stamp_ns = sample.stamp_ns;
   out.new_sample = true;
   double prediction = sample.prediction;
   if (predict) {
@@ -199,6 +206,7 @@ std::optional<GateOutput> GateCore::on_idle(const GateClock& now) noexcept {
   GateOutput out;
   out.decision = engine_.hold_without_prediction(Reason::kStale);
   out.sequence = order_.last_sequence;
+  out.stamp_ns = order_.last_stamp_ns;
   out.condition_since = last_accepted_steady_;
   return out;
 }

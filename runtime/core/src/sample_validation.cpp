@@ -44,9 +44,11 @@ SampleCheck check_prediction(double prediction, const SampleLimits& limits) noex
   return {};
 }
 
-SampleCheck check_order(const Sample& s, const StreamOrder& order) noexcept {
+SampleCheck check_order(const Sample& s, const StreamOrder& order, std::uint64_t max_sequence_jump) noexcept {
   if (!order.seen) return {};
   if (s.sequence <= order.last_sequence) return reject(SampleRejection::kSequenceOrder, SampleField::kSequence);
+  if (s.sequence - order.last_sequence > max_sequence_jump)
+    return reject(SampleRejection::kSequenceJump, SampleField::kSequence);
   if (std::isfinite(s.stamp) && std::isfinite(order.last_stamp) && s.stamp < order.last_stamp)
     return reject(SampleRejection::kStampBackwards, SampleField::kStamp);
   return {};
@@ -76,6 +78,8 @@ const char* sample_rejection_key(SampleRejection r) noexcept {
       return "timestamp_too_old";
     case SampleRejection::kSequenceOrder:
       return "sequence_repeated_or_back";
+    case SampleRejection::kSequenceJump:
+      return "sequence_jump";
     case SampleRejection::kStampBackwards:
       return "timestamp_backwards";
     case SampleRejection::kCount:
@@ -174,6 +178,10 @@ std::string describe_rejection(const SampleCheck& c, const Sample& s, const Stre
                        std::to_string(order.last_sequence) + ")";
     case SampleRejection::kStampBackwards:
       return v + " is earlier than the stream's previous stamp " + format_double(order.last_stamp);
+    case SampleRejection::kSequenceJump:
+      return std::to_string(s.sequence) + " is more than " + std::to_string(limits.max_sequence_jump) +
+             " ahead of the previous one (" + std::to_string(order.last_sequence) +
+             "): implausible, a forged or corrupt number";
     case SampleRejection::kCount:
       break;
   }

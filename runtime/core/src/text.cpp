@@ -59,15 +59,37 @@ void append_printable(std::string& out, std::string_view text) {
     out += kHex[byte >> 4];
     out += kHex[byte & 0xf];
   };
+  const auto at = [&text](std::size_t i) { return static_cast<unsigned char>(text[i]); };
   for (std::size_t i = 0; i < text.size(); ++i) {
-    const auto byte = static_cast<unsigned char>(text[i]);
-    const bool c1 = byte == 0xc2 && i + 1 < text.size() && (static_cast<unsigned char>(text[i + 1]) & 0xe0) == 0x80;
-    if (byte >= 0x20 && byte != 0x7f && !c1) {
-      out += static_cast<char>(byte);
+    const unsigned char byte = at(i);
+    if (byte < 0x80) {
+      if (byte >= 0x20 && byte != 0x7f)
+        out += static_cast<char>(byte);
+      else
+        hex(byte);
       continue;
     }
-    hex(byte);
-    if (c1) hex(static_cast<unsigned char>(text[++i]));
+    // Other UTF-8 passes through whole; a byte outside a well-formed sequence
+    // (a raw 0x9b is CSI to an 8-bit terminal) and the C1 code points
+    // U+0080-U+009F (C2 80-C2 9F) are escaped.
+    const std::size_t tail = byte >= 0xc2 && byte <= 0xdf   ? 1
+                             : byte >= 0xe0 && byte <= 0xef ? 2
+                             : byte >= 0xf0 && byte <= 0xf4 ? 3
+                                                            : 0;
+    bool well_formed = tail > 0;
+    for (std::size_t k = 1; well_formed && k <= tail; ++k)
+      well_formed = i + k < text.size() && (at(i + k) & 0xc0) == 0x80;
+    if (!well_formed) {
+      hex(byte);
+      continue;
+    }
+    if (byte == 0xc2 && at(i + 1) < 0xa0) {
+      hex(byte);
+      hex(at(++i));
+      continue;
+    }
+    out.append(text.substr(i, tail + 1));
+    i += tail;
   }
 }
 

@@ -29,7 +29,8 @@ namespace fs = std::filesystem;
 namespace {
 
 // Bump when what a cache entry holds, or how it is made, changes.
-constexpr int kCacheFormat = 1;
+constexpr int kCacheFormat = 2;
+constexpr const char* kChecksums = "checksums.txt";
 
 std::uint64_t hash_file(std::uint64_t h, const fs::path& file) {
   std::ifstream in(file, std::ios::binary);
@@ -39,20 +40,19 @@ std::uint64_t hash_file(std::uint64_t h, const fs::path& file) {
   return h;
 }
 
-// A build is known by its files' size and modification time: a rebuilt
-// simulator or trainer makes a new cache entry instead of reusing stale data.
-std::string build_identity(const fs::path& file) {
-  std::error_code ec;
-  const auto size = fs::file_size(file, ec);
-  const auto time = fs::last_write_time(file, ec);
-  if (ec) return file.string() + ":unknown";
-  return file.string() + ":" + std::to_string(size) + ":" + std::to_string(time.time_since_epoch().count());
-}
-
 std::string hex(std::uint64_t v) {
   char b[17];
   std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(v));
   return b;
+}
+
+// A build is known by its files' content: a rebuilt (or tampered) simulator
+// or trainer makes a new cache entry instead of reusing data it did not make,
+// whatever its size and modification time.
+std::string build_identity(const fs::path& file) {
+  std::error_code ec;
+  if (!fs::is_regular_file(file, ec)) return file.string() + ":unknown";
+  return file.string() + ":" + hex(hash_file(kFnv1aBasis, file));
 }
 
 /// A cache entry: complete when its marker exists. Built in a private
@@ -63,14 +63,39 @@ class CacheEntry {
   CacheEntry(const fs::path& cache, const std::string& id, const std::string& key_text)
       : final_(cache / (id + "-" + hex(fnv1a(kFnv1aBasis, key_text.data(), key_text.size())))), key_text_(key_text) {}
   bool complete() const { return fs::exists(final_ / "complete"); }
+  /// Complete, and every file as it was when the entry was made (the
+  /// checksums it was published with): a cached file changed since is never
+  /// served.
+  bool usable() const {
+    if (!complete()) return false;
+    std::ifstream sums(final_ / kChecksums);
+    std::string name, sum;
+    int files = 0;
+    while (sums >> name >> sum) {
+      ++files;
+      std::error_code ec;
+      if (!fs::is_regular_file(final_ / name, ec) || hex(hash_file(kFnv1aBasis, final_ / name)) != sum) return false;
+    }
+    return files > 0;
+  }
   const fs::path& dir() const noexcept { return final_; }
   fs::path building() {
+    if (fs::exists(final_) && !usable()) fs::remove_all(final_);  // a changed or half-made entry is made again
     building_ = final_.string() + ".building-" + std::to_string(::getpid());
     fs::remove_all(building_);
     fs::create_directories(building_);
     return building_;
   }
   void publish() {
+    {
+      std::vector<fs::path> files;
+      for (const auto& e : fs::directory_iterator(building_))
+        if (e.is_regular_file()) files.push_back(e.path().filename());
+      std::sort(files.begin(), files.end());
+      std::ofstream sums(building_ / kChecksums);
+      for (const auto& f : files) sums << f.string() << " " << hex(hash_file(kFnv1aBasis, building_ / f)) << "\n";
+      if (!sums) throw std::runtime_error("cannot write the cache entry " + building_.string());
+    }
     {
       std::ofstream key(building_ / "key.txt");
       key << key_text_;
@@ -170,7 +195,9 @@ PreparedSource prepare_vision_source(const VisionSourceSettings& s, int iteratio
   out.training_rule = "a vision-mode tour of its own (seed " + std::to_string(s.training_seed) + ", " +
                       std::to_string(s.training_frames) + " frames); evaluated: seed " + std::to_string(s.seed) + ", " +
                       std::to_string(s.frames) + " frames";
-  if (!entry.complete()) {
+  if (!entry.usable()) {
+    if (say && entry.complete())
+      say("vision: the cache entry " + entry.dir().string() + " changed since it was made: making it again");
     const fs::path dir = entry.building();
     if (say)
       say("vision: rendering and detecting the training tour (" + std::to_string(s.training_frames) + " frames)");
@@ -230,7 +257,9 @@ PreparedSource prepare_dut_source(const fs::path& dut_dir, int iterations, const
   PreparedSource out;
   out.id = "dut";
   out.title = "DUT (real drone-view tracks)";
-  if (!entry.complete()) {
+  if (!entry.usable()) {
+    if (say && entry.complete())
+      say("dut: the cache entry " + entry.dir().string() + " changed since it was made: making it again");
     const fs::path dir = entry.building();
     if (say) say("dut: importing " + dut_dir.string());
     const auto clips = import_dut(dut_dir, dir / "clips");

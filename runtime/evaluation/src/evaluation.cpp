@@ -393,6 +393,10 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
     t.predictor = cfg.predictor;
     t.model = perturb ? model : "";
     const TrainingRecord record = perturb && !model.empty() ? read_training_record(model) : TrainingRecord{};
+    if (!record.problem.empty())
+      throw std::invalid_argument("model " + model + ": " + record.problem +
+                                  "; whether it was trained on the evaluated rows cannot be checked (train it "
+                                  "again with `confgate train`)");
     t.known = record.known;
     t.data = record.data;
     t.rows = record.rows;

@@ -5,6 +5,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cstdlib>
 #include <set>
 
@@ -53,6 +54,19 @@ void only_keys(const fs::path& file, const YAML::Node& map, const std::string& w
       throw InputError(file, yaml_line(item.first), where + k, "unknown key; expected one of: " + list);
     }
   }
+}
+
+// Ids name columns, files and figures (results.csv, centroid_<id>.png): a
+// word of [A-Za-z0-9_.-], never a path or a control byte.
+std::string checked_id(const fs::path& file, const YAML::Node& n, const std::string& key, std::string id) {
+  const bool ok =
+      !id.empty() && id.size() <= 64 && id != "." && id != ".." && std::all_of(id.begin(), id.end(), [](char ch) {
+        return std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '.' || ch == '-';
+      });
+  if (!ok)
+    throw InputError(file, yaml_line(n), key,
+                     quote_field(id) + " is not an id: use 1 to 64 of A-Z a-z 0-9 _ . - (it names files and columns)");
+  return id;
 }
 
 PluginConfig builtin(const char* id, const char* cls) { return PluginConfig{id, cls, {}, "built-in default"}; }
@@ -189,7 +203,7 @@ ExperimentConfig read_experiment_config(const fs::path& file) {
                          "expected a mapping of proxy ids, e.g. {area: {plugin: confgate/AreaProxy}}");
       c.proxies.clear();
       for (const auto& item : list) {
-        const std::string id = item.first.as<std::string>();
+        const std::string id = checked_id(file, item.first, "experiment.proxies", item.first.as<std::string>());
         c.proxies.push_back(read_plugin_config(file, id, "experiment.proxies." + id, item.second));
       }
     }
@@ -263,7 +277,8 @@ ExperimentConfig read_experiment_config(const fs::path& file) {
                            "each entry needs id and proxies, e.g. {id: full, proxies: [area, stability]}");
         only_keys(file, g, "experiment.gates.", {"id", "proxies", "debounce_frames"});
         GateSpec gate;
-        gate.id = scalar<std::string>(file, g["id"], "experiment.gates.id", "a name");
+        gate.id = checked_id(file, g["id"], "experiment.gates.id",
+                             scalar<std::string>(file, g["id"], "experiment.gates.id", "a name"));
         gate.where = file.string() + ":" + std::to_string(yaml_line(g));
         if (!ids.insert(gate.id).second)
           throw InputError(file, yaml_line(g), "experiment.gates", "gate id '" + gate.id + "' twice");
@@ -311,7 +326,8 @@ ExperimentConfig read_experiment_config(const fs::path& file) {
           throw InputError(file, yaml_line(p), "experiment.policies",
                            "each entry needs id and plugin, e.g. {id: blend, plugin: confgate/BoundedBlendHold}");
         PluginConfig pc;
-        pc.id = scalar<std::string>(file, p["id"], "experiment.policies.id", "a name");
+        pc.id = checked_id(file, p["id"], "experiment.policies.id",
+                           scalar<std::string>(file, p["id"], "experiment.policies.id", "a name"));
         pc.class_name = scalar<std::string>(file, p["plugin"], "experiment.policies.plugin", "a class name");
         pc.where = file.string() + ":" + std::to_string(yaml_line(p));
         if (!ids.insert(pc.id).second)

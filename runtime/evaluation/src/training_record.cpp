@@ -1,6 +1,7 @@
 #include "confgate/evaluation/training_record.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <stdexcept>
 
@@ -51,7 +52,19 @@ TrainingRecord read_training_record(const std::filesystem::path& model_file) noe
     std::vector<int> bits;
     node["row_fingerprints"] >> bits;
     r.data = static_cast<std::string>(node["data"]);
-    r.rows = static_cast<std::uint64_t>(static_cast<double>(node["rows"]));
+    // A count that is not a whole number in range (.nan, -1, 1e300) is a
+    // forged or broken record, never a number to print or compare.
+    const double rows = node["rows"].isReal() || node["rows"].isInt() ? static_cast<double>(node["rows"]) : -1.0;
+    if (!(rows >= 1.0 && rows <= 9007199254740992.0 && rows == std::floor(rows))) {
+      r.problem = "its training record gives no whole number of rows";
+      return r;
+    }
+    r.rows = static_cast<std::uint64_t>(rows);
+    if (bits.size() != r.rows) {
+      r.problem = "its training record lists " + std::to_string(bits.size()) + " row fingerprints for " +
+                  std::to_string(r.rows) + " rows";
+      return r;
+    }
     r.fingerprints.resize(bits.size());
     std::memcpy(r.fingerprints.data(), bits.data(), bits.size() * sizeof(int));
     std::sort(r.fingerprints.begin(), r.fingerprints.end());

@@ -11,6 +11,7 @@
 #include <utility>
 
 #include "confgate/core/gate_builder.hpp"
+#include "confgate/core/text.hpp"
 #include "confgate/io/csv.hpp"
 #include "job_thread.hpp"
 
@@ -188,6 +189,8 @@ DecisionsWriter::DecisionsWriter(const std::filesystem::path& file, const std::v
 
 void DecisionsWriter::write(const ReplayInput& input, const ReplayRows& rows) {
   const std::size_t proxies = proxy_ids_.size();
+  while (stream_fields_.size() < input.streams.size())
+    stream_fields_.push_back(printable(input.streams[stream_fields_.size()]));
   std::string& line = buffer_;
   for (std::size_t r = 0; r < input.rows.size(); ++r) {
     const auto& obs = input.rows[r];
@@ -210,7 +213,7 @@ void DecisionsWriter::write(const ReplayInput& input, const ReplayRows& rows) {
     line += ',';
     if (d.has_command) numbers.append(d.command);
     line += ',';
-    append_csv_field(line, input.streams[input.stream_of_row[r]]);
+    append_csv_field(line, stream_fields_[input.stream_of_row[r]]);
     line += ',';
     // The failing proxies' ids joined by '|', one field (a reused buffer: no allocation per row).
     failed_.clear();

@@ -241,6 +241,11 @@ bool ReplayInputReader::next(ReplayInput& input, std::size_t max_rows) {
       st.stream_name.assign(name);
       auto it = st.stream_index.find(st.stream_name);
       if (it == st.stream_index.end()) {
+        if (st.streams.size() >= kMaxReplayStreams)
+          throw InputError(file, line, "stream",
+                           quote_field(name) + " would be stream number " + std::to_string(kMaxReplayStreams + 1) +
+                               ": a replay holds at most " + std::to_string(kMaxReplayStreams) +
+                               " streams (a gate each); split the file by stream");
         it = st.stream_index.emplace(st.stream_name, static_cast<std::uint32_t>(st.streams.size())).first;
         st.streams.push_back(st.stream_name);
         st.order.emplace_back();

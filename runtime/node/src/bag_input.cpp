@@ -1,12 +1,16 @@
 #include "confgate/node/bag_input.hpp"
 
+#include <cctype>
 #include <cmath>
 #include <cstring>
 #include <fstream>
 #include <limits>
 #include <set>
+#include <stdexcept>
+#include <string_view>
 
 #include "confgate/core/input_error.hpp"
+#include "confgate/core/text.hpp"
 #include "confgate/io/mcap.hpp"
 #include "confgate/ros/cdr_decode.hpp"
 #include "confgate/ros/message_definition.hpp"
@@ -38,6 +42,26 @@ bool is_mcap_file(const std::filesystem::path& file) {
   char magic[8] = {};
   in.read(magic, 8);
   return in.gcount() == 8 && std::memcmp(magic, "\x89MCAP0\r\n", 8) == 0;
+}
+
+void check_named_mcap_is_mcap(const std::filesystem::path& file) {
+  std::string extension = file.extension().string();
+  for (char& c : extension) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (extension != ".mcap" || is_mcap_file(file)) return;
+  std::ifstream in(file, std::ios::binary);
+  if (!in) return;  // missing or unreadable: the reader that opens it says so
+  char start[48] = {};
+  in.read(start, sizeof start);
+  const auto n = static_cast<std::size_t>(in.gcount());
+  std::string message = file.string() + " is not an MCAP file: ";
+  if (n == 0) {
+    message += "it is empty";
+  } else {
+    message += "it starts with " + runtime::quote_field(std::string_view(start, n), 48) + ", not the MCAP magic";
+    if (std::string_view(start, n).starts_with("version https://git-lfs"))
+      message += " (a git-lfs pointer: fetch the file itself with `git lfs pull`)";
+  }
+  throw std::invalid_argument(message);
 }
 
 runtime::ReplayInput read_bag_replay_input(const std::filesystem::path& file, const BagInputOptions& options) {

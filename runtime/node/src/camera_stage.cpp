@@ -64,7 +64,7 @@ void Camera::run(const std::atomic<bool>& stop, double duration_s) {
     }
     if (runtime::has_box(d)) {
       const sdk::BoxFeatures f = runtime::features_of(d);
-      set_stamp(msg.header().stamp(), wall_now());
+      set_stamp_ns(msg.header().stamp(), wall_now_ns());
       msg.header().frame_id(stage_.ns + "/camera");
       msg.sequence_number(++sequence_);
       msg.cx(f.cx);

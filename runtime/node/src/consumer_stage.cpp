@@ -59,12 +59,17 @@ void Consumer::on_command(const HeadingCommand& c) {
   const Action action = wire::to_action(c.action());
   const Reason reason = wire::to_reason(c.reason());
   // A heading is required except where the gate says there is none to apply.
-  const bool valid =
-      known && (has_heading || (std::isnan(h) && (action == Action::kSafe || reason == Reason::kNoCommandYet)));
+  // A number further ahead than any gap the gate could leave is forged or
+  // corrupt: never applied, and the sequence (and the lost count) stay put.
+  const bool plausible = !have_sequence_ || c.sequence_number() <= last_sequence_ ||
+                         c.sequence_number() - last_sequence_ <= kMaxSequenceJump;
+  const bool valid = plausible && known &&
+                     (has_heading || (std::isnan(h) && (action == Action::kSafe || reason == Reason::kNoCommandYet)));
   const bool new_sample = !have_sequence_ || c.sequence_number() > last_sequence_;
   if (valid && new_sample) {
     ++fresh_;
-    if (have_sequence_ && c.sequence_number() > last_sequence_ + 1) lost_ += c.sequence_number() - last_sequence_ - 1;
+    if (have_sequence_ && c.sequence_number() > last_sequence_ + 1)
+      lost_ += c.sequence_number() - last_sequence_ - 1;  // <= kMaxSequenceJump
     if (!have_sequence_) first_sequence_ = c.sequence_number();
     last_sequence_ = c.sequence_number();
     have_sequence_ = true;

@@ -56,6 +56,9 @@ class Consumer {
   dds::Reader<confgate_msgs::msg::HeadingCommand, confgate_msgs::msg::HeadingCommandPubSubType> reader_;
   std::unique_ptr<dds::LazyXcdr2Reader> xcdr2_reader_;  // null: no XCDR2 readers (DDS Security, or turned off)
   std::vector<double> latencies_;
+  /// As the gate's node.gate.max_sequence_jump default: a command numbered
+  /// further ahead of the last one is forged or corrupt (counted invalid).
+  static constexpr std::uint64_t kMaxSequenceJump = 1'000'000;
   std::uint64_t received_ = 0, fresh_ = 0, lost_ = 0, first_sequence_ = 0, last_sequence_ = 0, safe_entries_ = 0,
                 recoveries_ = 0, invalid_ = 0, safe_commands_ = 0;
   std::array<std::uint64_t, 2> safe_entries_by_cause_{};

@@ -91,6 +91,7 @@ Gate::InputFrame frame_of(const Detection& d) noexcept {
   runtime::Sample& sample = f.sample;
   sample.sequence = d.sequence_number();
   sample.stamp = seconds(d.header().stamp());
+  sample.stamp_ns = stamp_ns(d.header().stamp());
   sample.cx = d.cx();
   sample.cy = d.cy();
   sample.area = d.area();
@@ -123,6 +124,7 @@ Gate::Gate(const GateStage& s, runtime::PluginLoader& loader, dds::Participant& 
   options.limits.prediction_limit_deg = s.prediction_limit_deg;
   options.limits.max_clock_skew_s = s.max_clock_skew_s;
   options.limits.max_age_s = s.max_sample_age_s;
+  options.limits.max_sequence_jump = s.max_sequence_jump;
   options.stale_timeout_s = s.stale_timeout_s;
   options.naming = runtime::FieldNaming::kDetectionMessage;
   // auto: inline only when nothing else can stall: one namespace, and no
@@ -184,6 +186,7 @@ Gate::Gate(const GateStage& s, runtime::PluginLoader& loader, dds::Participant& 
           f.no_detection = true;
           f.sample.sequence = sequence;
           f.sample.stamp = seconds(a.header().stamp());
+          f.sample.stamp_ns = stamp_ns(a.header().stamp());
         }
         deliver(f);
       };
@@ -256,7 +259,7 @@ void Gate::gate_one(Stream& s, const InputFrame& f) noexcept {
   s.busy_since_ns = now_ns();
   runtime::GateCore& core = *s.core;
   const runtime::GateClock now = clock_now();
-  runtime::GateOutput out = f.no_detection ? core.on_no_detection(sample.sequence, sample.stamp, now)
+  runtime::GateOutput out = f.no_detection ? core.on_no_detection(sample.sequence, sample.stamp, now, sample.stamp_ns)
                                            : core.on_sample(sample, now);  // the plugins run here
   s.core_rejected = core.counters().rejected;
   if (out.decision.fault != runtime::PluginFault::kNone) ++s.faults_seen;
@@ -274,7 +277,7 @@ void Gate::publish(Stream& s, runtime::GateOutput& out, double steady,
   s.escalator.apply(out, steady);
   const runtime::Decision& d = out.decision;
   HeadingCommand& c = s.command;
-  set_stamp(c.header().stamp(), std::isfinite(out.stamp) ? out.stamp : wall_now());
+  set_stamp_ns(c.header().stamp(), out.stamp_ns);  // the detection's, bit for bit (this host's clock when none)
   c.sequence_number(out.sequence);
   c.heading(d.has_command ? d.command : kNaN);
   c.prediction(out.prediction);
@@ -396,7 +399,7 @@ void Gate::tick() {
     check_input_writers(s);
     check_xcdr2_writers(s);
     GateStatus st;
-    set_stamp(st.header().stamp(), wall_now());
+    set_stamp_ns(st.header().stamp(), wall_now_ns());
     st.header().frame_id(s.ns + "/gate");
     st.stream_id(s.ns);
     std::string error;

@@ -215,11 +215,49 @@ NodeConfig read_node_config(const fs::path& file) {
             yaml_number(file, s["wait_for_subscribers_s"], "node.camera.wait_for_subscribers_s", 0, 3600, false, "s");
       c.camera = cam;
     }
+    // Exclusive ownership hands the commands to the strongest live writer on
+    // the topic: without DDS Security, any process on the domain can be it
+    // (a forged writer of strength 100 took 150 of 155 commands). Refused
+    // unless the config accepts that in words.
+    const auto exclusive_ownership = [&](const YAML::Node& s, const std::string& section) {
+      const YAML::Node risk = s["unsecured_ownership"];
+      const bool exclusive =
+          s["command_ownership"] &&
+          one_of(file, s["command_ownership"], section + ".command_ownership", {"shared", "exclusive"}) == "exclusive";
+      const bool secured = !c.dds.security.keystore.empty();
+      if (risk && (!exclusive || secured))
+        throw InputError(file, yaml_line(risk), section + ".unsecured_ownership",
+                         "only goes with command_ownership: exclusive and no node.security");
+      if (exclusive && !secured &&
+          (!risk || get<std::string>(file, risk, section + ".unsecured_ownership", "a word") != "accept_takeover_risk"))
+        throw InputError(file, yaml_line(s["command_ownership"]), section + ".command_ownership",
+                         "exclusive without node.security lets any writer on the domain with a higher "
+                         "ownership_strength take over the commands; configure node.security (confgate security "
+                         "init), or accept the risk in words: unsecured_ownership: accept_takeover_risk");
+      return exclusive;
+    };
     if (const YAML::Node s = n["gate"]) {
       only(file, s, "node.gate",
-           {"namespaces", "config", "debounce_frames", "predictor", "stale_timeout_s", "status_period_s",
-            "plugin_budget_ms", "max_clock_skew_s", "max_sample_age_s", "isolation", "prediction_limit_deg",
-            "escalation", "command_ownership", "ownership_strength", "input", "vision_msgs", "workers", "shard",
+           {"namespaces",
+            "config",
+            "debounce_frames",
+            "predictor",
+            "stale_timeout_s",
+            "status_period_s",
+            "plugin_budget_ms",
+            "max_clock_skew_s",
+            "max_sample_age_s",
+            "isolation",
+            "prediction_limit_deg",
+            "max_sequence_jump",
+            "escalation",
+            "command_ownership",
+            "ownership_strength",
+            "unsecured_ownership",
+            "input",
+            "vision_msgs",
+            "workers",
+            "shard",
             "namespaces_per_receive_port"});
       GateStage g;
       if (s["input"])
@@ -281,6 +319,9 @@ NodeConfig read_node_config(const fs::path& file) {
       number("stale_timeout_s", g.stale_timeout_s, 0, 3600, "s");
       // The gate offers a 0.5 s command deadline and publishes at least once per status period.
       number("status_period_s", g.status_period_s, 0, 0.5, "s");
+      if (s["max_sequence_jump"])
+        g.max_sequence_jump = static_cast<std::uint64_t>(
+            yaml_integer(file, s["max_sequence_jump"], "node.gate.max_sequence_jump", 1, std::int64_t{1} << 62));
       if (s["prediction_limit_deg"])
         g.prediction_limit_deg =
             yaml_number(file, s["prediction_limit_deg"], "node.gate.prediction_limit_deg", 180, 1e6, false, "deg");
@@ -297,9 +338,7 @@ NodeConfig read_node_config(const fs::path& file) {
           g.escalation.resume_frames = static_cast<std::uint32_t>(
               yaml_integer(file, e["resume_frames"], "node.gate.escalation.resume_frames", 1, 1000000));
       }
-      if (s["command_ownership"])
-        g.exclusive_ownership =
-            one_of(file, s["command_ownership"], "node.gate.command_ownership", {"shared", "exclusive"}) == "exclusive";
+      g.exclusive_ownership = exclusive_ownership(s, "node.gate");
       if (s["ownership_strength"]) {
         if (!g.exclusive_ownership)
           throw InputError(file, yaml_line(s["ownership_strength"]), "node.gate.ownership_strength",
@@ -339,7 +378,8 @@ NodeConfig read_node_config(const fs::path& file) {
     }
     if (const YAML::Node s = n["consumer"]) {
       only(file, s, "node.consumer",
-           {"namespace", "deadline_s", "max_yaw_rate_deg_s", "command_log", "safe_behaviour", "command_ownership"});
+           {"namespace", "deadline_s", "max_yaw_rate_deg_s", "command_log", "safe_behaviour", "command_ownership",
+            "unsecured_ownership"});
       ConsumerStage k;
       if (s["namespace"]) k.ns = ros_namespace(file, s["namespace"], "node.consumer.namespace");
       // A deadline that never expires would switch the safe behaviour off.
@@ -351,9 +391,7 @@ NodeConfig read_node_config(const fs::path& file) {
       if (s["safe_behaviour"])
         k.stop_when_safe =
             one_of(file, s["safe_behaviour"], "node.consumer.safe_behaviour", {"keep_heading", "stop"}) == "stop";
-      if (s["command_ownership"])
-        k.exclusive_ownership = one_of(file, s["command_ownership"], "node.consumer.command_ownership",
-                                       {"shared", "exclusive"}) == "exclusive";
+      k.exclusive_ownership = exclusive_ownership(s, "node.consumer");
       if (s["command_log"]) {
         k.command_log = get<std::string>(file, s["command_log"], "node.consumer.command_log", "a file name");
         if (k.command_log.is_relative()) k.command_log = file.parent_path() / k.command_log;

@@ -8,6 +8,7 @@
 #include <exception>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -15,6 +16,7 @@
 #include "confgate/core/gate_core.hpp"
 #include "confgate/core/loader.hpp"
 #include "confgate/core/paths.hpp"
+#include "confgate/core/stamp.hpp"
 #include "confgate/io/csv.hpp"
 #include "confgate/io/predictor_runner.hpp"
 #include "confgate/node/node_config.hpp"
@@ -29,11 +31,23 @@ inline double wall_now() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
 inline double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
-inline void set_stamp(builtin_interfaces::msg::Time& t, double s) {
-  const double whole = std::floor(s);
-  t.sec(static_cast<std::int32_t>(whole));
-  t.nanosec(static_cast<std::uint32_t>((s - whole) * 1e9));
+/// This host's clock in whole nanoseconds, for stamps (never through a double).
+inline std::int64_t wall_now_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
 }
+/// Writes an integer stamp exactly; one outside ROS 2's int32 seconds (or
+/// none) gets this host's clock instead.
+inline void set_stamp_ns(builtin_interfaces::msg::Time& t, std::int64_t ns) {
+  std::optional<runtime::RosTime> ros = runtime::ros_from_stamp(ns);
+  if (!ros) ros = runtime::ros_from_stamp(wall_now_ns());
+  t.sec(ros ? ros->sec : 0);
+  t.nanosec(ros ? ros->nanosec : 0);
+}
+inline std::int64_t stamp_ns(const builtin_interfaces::msg::Time& t) {
+  return runtime::stamp_from_ros(t.sec(), t.nanosec());
+}
+/// Seconds for arithmetic (latency, age); never written back into a stamp.
 inline double seconds(const builtin_interfaces::msg::Time& t) { return t.sec() + t.nanosec() * 1e-9; }
 /// A report value: finite numbers as numbers, NaN/Inf as null.
 inline nlohmann::ordered_json num(double v) {

@@ -35,6 +35,7 @@ bool select_detection(const vision_msgs::msg::Detection2DArray& frame, const Vis
   out = runtime::Sample{};
   out.sequence = sequence;
   out.stamp = frame.header().stamp().sec() + frame.header().stamp().nanosec() * 1e-9;
+  out.stamp_ns = runtime::stamp_from_ros(frame.header().stamp().sec(), frame.header().stamp().nanosec());
   out.cx = box.center().position().x() / w;
   out.cy = box.center().position().y() / h;
   out.area = box.size_x() * box.size_y() / (w * h);

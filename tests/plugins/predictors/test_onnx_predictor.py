@@ -64,6 +64,27 @@ def make_linear(path, inputs, outputs):
     save(graph, path)
 
 
+def make_first_rows(path, rows):
+    """The hand-checked network on the first `rows` rows of the batch only: a
+    model whose output lies about the batch (rows headings for any batch)."""
+    graph = helper.make_graph(
+        [helper.make_node("Slice", ["x", "starts", "ends", "axes"], ["x_head"]),
+         helper.make_node("Gemm", ["x_head", "w1", "b1"], ["h"], transB=1),
+         helper.make_node("Tanh", ["h"], ["t"]),
+         helper.make_node("Gemm", ["t", "w2", "b2"], ["y"], transB=1)],
+        "liar",
+        [helper.make_tensor_value_info("x", TensorProto.FLOAT, ["N", 4])],
+        [helper.make_tensor_value_info("y", TensorProto.FLOAT, ["M", 1])],
+        [numpy_helper.from_array(np.array([0], dtype=np.int64), "starts"),
+         numpy_helper.from_array(np.array([rows], dtype=np.int64), "ends"),
+         numpy_helper.from_array(np.array([0], dtype=np.int64), "axes"),
+         numpy_helper.from_array(np.array(W1, dtype=np.float32).T.copy(), "w1"),
+         numpy_helper.from_array(np.array(B1, dtype=np.float32), "b1"),
+         numpy_helper.from_array(np.array(W2, dtype=np.float32).T.copy(), "w2"),
+         numpy_helper.from_array(np.array(B2, dtype=np.float32), "b2")])
+    save(graph, path)
+
+
 class OnnxPredictor(unittest.TestCase):
     def setUp(self):
         self.tmp = tempfile.TemporaryDirectory()
@@ -102,6 +123,32 @@ class OnnxPredictor(unittest.TestCase):
         self.assertNotEqual(r.returncode, 0)
         self.assertIn("two.onnx", r.stderr)
         self.assertIn("expected exactly 1", r.stderr)
+
+    def test_an_output_that_lies_about_the_batch_is_never_read(self):
+        # Two headings for any batch: found at configure time (batches of 2 and 3 probed), so the
+        # model runs frame by frame and every heading is its own frame's.
+        model = os.path.join(self.dir, "two_rows.onnx")
+        make_first_rows(model, 2)
+        r, out = self.predict(model)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        with open(out) as f:
+            got = [float(row["theta_hat"]) for row in csv.DictReader(f)]
+        for g, x in zip(got, self.rows):
+            self.assertAlmostEqual(g, by_hand(x), delta=1e-3)
+        os.remove(out)
+        # Three headings for any batch passes the probes and lies at 39 rows: no row is read from that
+        # output, the run stops with the row named, and no output is written (no garbage heading at all).
+        model = os.path.join(self.dir, "three_rows.onnx")
+        make_first_rows(model, 3)
+        r, out = self.predict(model)
+        self.assertEqual(r.returncode, 2, r.stderr)
+        self.assertIn("the predictor returned no finite heading", r.stderr)
+        self.assertFalse(os.path.exists(out))
+        decisions = os.path.join(self.dir, "d.csv")
+        r = subprocess.run([BINARY, "replay", self.data, "--predictor", "onnx", "--model", model, "--out", decisions],
+                           capture_output=True, text=True)
+        self.assertEqual(r.returncode, 2, r.stderr)
+        self.assertFalse(os.path.exists(decisions))
 
     def test_wrong_input_shape_is_refused(self):
         model = os.path.join(self.dir, "five.onnx")

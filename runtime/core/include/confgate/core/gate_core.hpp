@@ -42,7 +42,12 @@ struct GateCoreOptions {
 struct GateOutput {
   Decision decision;
   std::uint64_t sequence = 0;  // the sample's; the last accepted one's when it answers no new sample
-  double stamp = std::numeric_limits<double>::quiet_NaN();       // capture time; NaN: stamp it when published
+  double stamp = std::numeric_limits<double>::quiet_NaN();  // capture time; NaN: stamp it when published
+  /// The capture stamp to publish, exactly as the detection carried it: the
+  /// sample's for its own answer; the last accepted sample's for a rejected,
+  /// stale, timed-out or escalated output; kNoStamp before any (the
+  /// publisher stamps those with its clock).
+  std::int64_t stamp_ns = kNoStamp;
   double prediction = std::numeric_limits<double>::quiet_NaN();  // wrapped prediction decided on; NaN if none
   /// Steady time at which the condition behind a HOLD began (stale: the
   /// last sample's arrival); NaN: the moment it is published.
@@ -75,7 +80,8 @@ class GateCore {
   /// result): only its stamp and sequence are checked. The stream is alive,
   /// nothing is judged, the last command is held with reason NO_DETECTION.
   /// Never throws.
-  GateOutput on_no_detection(std::uint64_t sequence, double stamp, const GateClock& now) noexcept;
+  GateOutput on_no_detection(std::uint64_t sequence, double stamp, const GateClock& now,
+                             std::int64_t stamp_ns = kNoStamp) noexcept;
   /// No sample: a STALE hold when the stream is stale at `now` (after its
   /// first sample); nothing otherwise.
   std::optional<GateOutput> on_idle(const GateClock& now) noexcept;

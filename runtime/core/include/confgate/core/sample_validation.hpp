@@ -7,15 +7,18 @@
 #include <limits>
 #include <string>
 
+#include "confgate/core/stamp.hpp"
+
 namespace confgate::runtime {
 
 /// One detection as the gate sees it, before any prediction is made.
 struct Sample {
-  std::uint64_t sequence = 0;                                      // +1 per frame of a stream
-  double stamp = std::numeric_limits<double>::quiet_NaN();         // capture time [s]; NaN if unknown
-  double cx = 0.0, cy = 0.0;                                       // box centre / image size
-  double area = 0.0;                                               // box area / image area
-  double aspect_ratio = 0.0;                                       // box height / width
+  std::uint64_t sequence = 0;                               // +1 per frame of a stream
+  double stamp = std::numeric_limits<double>::quiet_NaN();  // capture time [s] for arithmetic; NaN if unknown
+  std::int64_t stamp_ns = kNoStamp;  // the same capture time as the input gave it, echoed exactly (stamp.hpp)
+  double cx = 0.0, cy = 0.0;         // box centre / image size
+  double area = 0.0;                 // box area / image area
+  double aspect_ratio = 0.0;         // box height / width
   double score = std::numeric_limits<double>::quiet_NaN();         // detector confidence in [0, 1]; NaN if unknown
   double prediction = std::numeric_limits<double>::quiet_NaN();    // heading [deg]; NaN: the gate predicts
   double ground_truth = std::numeric_limits<double>::quiet_NaN();  // [deg]; NaN if unknown
@@ -44,6 +47,7 @@ enum class SampleRejection : std::uint8_t {
   kStampTooOld,      // stamp further behind the receive time than max_age_s: stale perception
   kSequenceOrder,    // sequence number repeated or going back within the stream
   kStampBackwards,   // stamp going back within the stream
+  kSequenceJump,     // sequence number further ahead than SampleLimits::max_sequence_jump: forged or corrupt
   kCount
 };
 
@@ -71,6 +75,13 @@ struct SampleLimits {
   /// perception, however they got here (a replayed bag, a stamp left at 0).
   double max_age_s = std::numeric_limits<double>::infinity();
   bool ground_truth_required = false;  // reject a non-finite ground truth (a replay file with theta_gt)
+  /// A sequence number further ahead of the stream's last one than this is
+  /// implausible (a forged 2^64-1, a corrupt field): rejected, and the
+  /// stream's order and counters stay where they were. A source that
+  /// restarts with other numbers is taken after a stale spell, as before.
+  /// No limit by default (replay frames are the user's numbers); nodes set
+  /// node.gate.max_sequence_jump.
+  std::uint64_t max_sequence_jump = std::numeric_limits<std::uint64_t>::max();
 };
 
 struct SampleCheck {
@@ -84,10 +95,12 @@ struct StreamOrder {
   bool seen = false;
   std::uint64_t last_sequence = 0;
   double last_stamp = std::numeric_limits<double>::quiet_NaN();
+  std::int64_t last_stamp_ns = kNoStamp;  // the last accepted sample's, as it came (kNoStamp: it had none)
   void advance(const Sample& s) noexcept {
     seen = true;
     last_sequence = s.sequence;
     if (s.stamp == s.stamp) last_stamp = s.stamp;
+    last_stamp_ns = s.stamp_ns;
   }
 };
 
@@ -98,7 +111,8 @@ SampleCheck check_sample_content(const Sample& sample, const SampleLimits& limit
 /// A prediction to be gated: finite and within the limit.
 SampleCheck check_prediction(double prediction, const SampleLimits& limits) noexcept;
 /// Sequence and stamp against the stream's last accepted sample.
-SampleCheck check_order(const Sample& sample, const StreamOrder& order) noexcept;
+SampleCheck check_order(const Sample& sample, const StreamOrder& order,
+                        std::uint64_t max_sequence_jump = std::numeric_limits<std::uint64_t>::max()) noexcept;
 
 /// Stable key for reports and CSV ("area_out_of_range", ...).
 const char* sample_rejection_key(SampleRejection reason) noexcept;

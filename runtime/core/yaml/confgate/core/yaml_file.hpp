@@ -16,6 +16,7 @@
 
 #include "confgate/core/input_error.hpp"
 #include "confgate/core/text.hpp"
+#include "confgate/core/yaml_alias_check.hpp"
 
 namespace confgate::runtime {
 
@@ -47,7 +48,8 @@ inline void refuse_duplicate_keys(const std::filesystem::path& file, const YAML:
 }  // namespace detail
 
 /// Throws InputError for a missing, oversized or non-text file, a syntax
-/// error (with its line) and a key repeated within one mapping.
+/// error (with its line), an alias cycle or bomb (yaml_alias_check.hpp) and
+/// a key repeated within one mapping.
 inline YAML::Node load_yaml_file(const std::filesystem::path& file) {
   std::ifstream in(file, std::ios::binary);
   if (!in || std::filesystem::is_directory(file))
@@ -63,6 +65,7 @@ inline YAML::Node load_yaml_file(const std::filesystem::path& file) {
   if (text.find('\0') != std::string::npos) throw InputError(file, 0, "", "contains NUL bytes: not a YAML text file");
   YAML::Node root;
   try {
+    check_yaml_aliases(file, text);  // before the node graph exists: cycles and bombs are refused, not walked
     root = YAML::Load(text);
   } catch (const YAML::ParserException& e) {
     throw InputError(file, static_cast<std::size_t>(e.mark.line + 1), "", "YAML syntax error: " + e.msg);

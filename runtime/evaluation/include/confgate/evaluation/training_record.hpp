@@ -23,6 +23,11 @@ struct TrainingRecord {
   std::string data;                         // the training file's name, as given to `confgate train`
   std::uint64_t rows = 0;                   // rows fitted on
   std::vector<std::uint32_t> fingerprints;  // sorted, one per training row
+  /// Non-empty when the file holds a training record that cannot be trusted
+  /// (no rows, a count that is not a whole number, fingerprints that do not
+  /// match the count): known is then false, "not checked", and an evaluation
+  /// refuses the model with this message.
+  std::string problem;
 };
 
 /// 32 bits of FNV-1a over cx, cy, area, aspect_ratio and theta_gt.
@@ -36,7 +41,8 @@ TrainingRecord training_record_of(const ReplayInput& input, const std::vector<st
 void write_training_record(cv::FileStorage& fs, const TrainingRecord& record);
 
 /// The record in a model file; known = false when the file has none or is
-/// not an OpenCV YAML/XML file (an ONNX model, say). Never throws.
+/// not an OpenCV YAML/XML file (an ONNX model, say), and with `problem` set
+/// when its record is empty or inconsistent. Never throws.
 TrainingRecord read_training_record(const std::filesystem::path& model_file) noexcept;
 
 /// Rows among `rows` of `input` whose fingerprint is a training row's.

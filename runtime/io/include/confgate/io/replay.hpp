@@ -117,6 +117,7 @@ class DecisionsWriter {
   std::vector<std::string> proxy_ids_;
   std::size_t sigma_index_;
   std::string buffer_, failed_;
+  std::vector<std::string> stream_fields_;  // each stream id once, control bytes as \xHH (a `cat` runs no escape)
   // write_async's hand-over: one chunk in flight.
   ReplayInput pending_chunk_;
   ReplayRows pending_rows_;

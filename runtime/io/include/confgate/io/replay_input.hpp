@@ -34,6 +34,11 @@ struct ReplayInput {
 /// Row r as the gate sees it.
 Sample sample_of_row(const ReplayInput& input, std::size_t r) noexcept;
 
+/// Distinct streams one replay input may hold: each has a gate of its own
+/// (a few KB), so a file of made-up stream ids must not grow memory without
+/// bound. Beyond it, reading stops with an InputError naming the line.
+inline constexpr std::size_t kMaxReplayStreams = 10'000;
+
 struct ReplayInputOptions {
   /// When false, theta_hat is not required (a predictor fills it in later).
   bool require_theta_hat = true;

@@ -27,5 +27,9 @@ runtime::ReplayInput read_bag_replay_input(const std::filesystem::path& file, co
 
 /// True when `file` starts with the MCAP magic.
 bool is_mcap_file(const std::filesystem::path& file);
+/// Throws std::invalid_argument when `file` is named like a bag (.mcap, any
+/// case) but does not start with the MCAP magic, quoting the bytes it starts
+/// with (a git-lfs pointer, say), instead of letting it be read as a CSV.
+void check_named_mcap_is_mcap(const std::filesystem::path& file);
 
 }  // namespace confgate::node

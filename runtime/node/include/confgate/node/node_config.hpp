@@ -32,9 +32,11 @@
 //       shard: {index: 0, count: 2} # gate every 2nd namespace of the list, from the first (several processes)
 //       namespaces_per_receive_port: 32   # input readers share a UDP port per this many namespaces (0: one port)
 //       prediction_limit_deg: 360   # |prediction| beyond this is rejected input (not wrapped)
+//       max_sequence_jump: 1000000  # a sequence number further ahead is forged or corrupt: rejected
 //       escalation: {after_s: 2.0, action: safe, resume_frames: 5}   # HOLD/stale longer than after_s -> SAFE
 //       command_ownership: shared   # shared (ROS 2 default) | exclusive: DDS OWNERSHIP EXCLUSIVE, with
 //       ownership_strength: 10      # the strongest live gate owning the command topic (primary/standby)
+//       unsecured_ownership: accept_takeover_risk  # exclusive without node.security: refused unless said so
 //     consumer:                     # UGV side: heading commands in
 //       namespace: uav1
 //       deadline_s: 0.3             # no command for this long: safe behaviour
@@ -91,6 +93,9 @@ struct GateStage {
   double max_clock_skew_s = 0.5;
   // Detections captured longer ago than this are stale perception: rejected.
   double max_sample_age_s = 1.0;
+  // A detection numbered further ahead of the stream's last one is forged or
+  // corrupt (9 h at 30 Hz without a stale spell): rejected, the stream unmoved.
+  std::uint64_t max_sequence_jump = 1'000'000;
   // thread: plugins run on a worker per namespace (a hang stalls only its
   // namespace); inline: on the DDS thread (about 40 us less per detection,
   // but a hang also stalls the node's other namespaces); auto: inline for

@@ -1,0 +1,77 @@
+// Integer stamps: ROS 2 Time <-> nanoseconds <-> CSV decimal text, exact at
+// the edges (2^31 s, nanosec 999,999,999, before the epoch), checked against
+// values worked out by hand.
+#include "confgate/core/stamp.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <random>
+#include <string>
+
+namespace {
+using namespace confgate::runtime;
+
+std::string text_of(std::int64_t ns) {
+  char buffer[32];
+  return std::string(buffer, format_stamp_decimal(ns, buffer));
+}
+
+TEST(Stamp, RosTimeRoundTripsAtTheEdges) {
+  EXPECT_EQ(stamp_from_ros(0, 0), 0);
+  EXPECT_EQ(stamp_from_ros(1797752457, 617372484), 1797752457617372484);
+  EXPECT_EQ(stamp_from_ros(2147483647, 999999999), 2147483647999999999);
+  EXPECT_EQ(stamp_from_ros(-1, 999999999), -1);
+  EXPECT_EQ(stamp_from_ros(-2147483647 - 1, 0), -2147483648000000000);
+  EXPECT_EQ(stamp_from_ros(5, 1500000000), 6500000000);  // nanosec beyond a second carries
+  for (const std::int64_t ns : {std::int64_t{0}, std::int64_t{1}, std::int64_t{-1}, std::int64_t{1797752457617372484},
+                                std::int64_t{2147483647999999999}, std::int64_t{-2147483648000000000}}) {
+    const auto ros = ros_from_stamp(ns);
+    ASSERT_TRUE(ros.has_value()) << ns;
+    EXPECT_LT(ros->nanosec, 1000000000u);
+    EXPECT_EQ(stamp_from_ros(ros->sec, ros->nanosec), ns);
+  }
+  const auto minus_one = ros_from_stamp(-1);
+  EXPECT_EQ(minus_one->sec, -1);
+  EXPECT_EQ(minus_one->nanosec, 999999999u);
+  EXPECT_FALSE(ros_from_stamp(2147483648000000000).has_value());  // 2^31 s: beyond int32 seconds
+  EXPECT_FALSE(ros_from_stamp(kNoStamp).has_value());
+}
+
+TEST(Stamp, DecimalTextIsExact) {
+  EXPECT_EQ(text_of(1797752457617372484), "1797752457.617372484");
+  EXPECT_EQ(text_of(2147483647999999999), "2147483647.999999999");
+  EXPECT_EQ(text_of(12000000000), "12");
+  EXPECT_EQ(text_of(12500000000), "12.5");
+  EXPECT_EQ(text_of(-1), "-0.000000001");
+  EXPECT_EQ(text_of(0), "0");
+  EXPECT_EQ(parse_stamp_decimal("1797752457.617372484"), 1797752457617372484);
+  EXPECT_EQ(parse_stamp_decimal("2147483647.999999999"), 2147483647999999999);
+  EXPECT_EQ(parse_stamp_decimal("+2.25"), 2250000000);
+  EXPECT_EQ(parse_stamp_decimal("-0.5"), -500000000);
+  EXPECT_EQ(parse_stamp_decimal(".5"), 500000000);
+  EXPECT_EQ(parse_stamp_decimal("7."), 7000000000);
+  // A tenth decimal rounds half away from zero: what a double-formatted stamp gives.
+  EXPECT_EQ(parse_stamp_decimal("0.03333333333333333"), 33333333);
+  EXPECT_EQ(parse_stamp_decimal("0.0666666666666"), 66666667);
+  EXPECT_EQ(parse_stamp_decimal("-0.0666666666666"), -66666667);
+  EXPECT_EQ(parse_stamp_decimal("1.9999999995"), 2000000000);
+  for (const char* bad : {"", ".", "-", "1e9", "inf", "nan", "0x10", "1.5.2", " 1", "1 ", "12345678901", "9300000000"})
+    EXPECT_FALSE(parse_stamp_decimal(bad).has_value()) << bad;
+  // Written, read back: the same integer, for random stamps of every size.
+  std::mt19937_64 rng(7);
+  for (int i = 0; i < 100000; ++i) {
+    const std::int64_t ns = static_cast<std::int64_t>(rng() % 4000000000000000000ull) - 2000000000000000000;
+    EXPECT_EQ(parse_stamp_decimal(text_of(ns)), ns) << text_of(ns);
+  }
+}
+
+TEST(Stamp, SecondsAreForArithmetic) {
+  EXPECT_DOUBLE_EQ(stamp_seconds(1500000000), 1.5);
+  EXPECT_DOUBLE_EQ(stamp_seconds(-1500000000), -1.5);
+  EXPECT_TRUE(std::isnan(stamp_seconds(kNoStamp)));
+  // Why stamps stay integers: at 2^31 s a double of seconds cannot tell these apart.
+  EXPECT_EQ(stamp_seconds(2147483647999999999), stamp_seconds(2147483647999999990));
+}
+}  // namespace
