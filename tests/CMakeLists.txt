@@ -263,6 +263,12 @@ add_test(NAME faults.respawn
 set_tests_properties(faults.respawn PROPERTIES TIMEOUT 180 ENVIRONMENT "${CONFGATE_DDS_TEST_ENV}")
 confgate_process_test(faults.respawn 0:10 12)
 
+# What the sanitizer build (scripts/test_sanitized.sh) needs for the tests it
+# runs: one goal, so its build shows one percentage.
+add_custom_target(confgate_sanitizer_targets)
+add_dependencies(confgate_sanitizer_targets confgate confgate_default_dataset confgate_unit_tests confgate_dds_tests
+                 confgate_ros_tests)
+
 # The sources are formatted with the project's .clang-format.
 add_test(NAME style.clang_format COMMAND ${PROJECT_SOURCE_DIR}/scripts/check_format.sh)
 set_tests_properties(style.clang_format PROPERTIES SKIP_RETURN_CODE 2 COST 20)

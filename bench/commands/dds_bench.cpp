@@ -24,6 +24,7 @@
 #include <functional>
 #include <memory>
 #include <mutex>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
@@ -190,6 +191,11 @@ void run_latency(const LatencyOptions& o) {
       o.samples, o.transport.c_str());
   std::fflush(stdout);
   const int base = o.domain >= 0 ? o.domain : static_cast<int>(getpid() % 90) + 120;
+  // Fast DDS 2.9 takes domain ids 0-232; each transport needs 3 from base on.
+  if (base + 3 * static_cast<int>(transports.size()) - 1 > 232)
+    throw std::invalid_argument("--domain " + std::to_string(base) + ": " + std::to_string(transports.size()) +
+                                " transports need 3 domain ids each, beyond 232; give at most " +
+                                std::to_string(233 - 3 * static_cast<int>(transports.size())));
   std::vector<pid_t> peers;
   std::vector<std::unique_ptr<MinimalPinger>> minimal;
   std::vector<std::unique_ptr<Pinger>> pingers;
@@ -320,7 +326,7 @@ void add_dds_bench_commands(CLI::App& app) {
       ->capture_default_str();
   lat->add_option("--out", lo->out, "output directory")->capture_default_str();
   lat->add_option("--domain", lo->domain, "first DDS domain id (3 per transport; default: from the process id)")
-      ->check(CLI::Range(0, 232 - 6));
+      ->check(CLI::Range(0, 232 - 2));
   lat->callback([lo] { run_latency(*lo); });
   auto so = std::make_shared<SecurityBenchOptions>();
   CLI::App* sec = cmd->add_subcommand("security", "Round trip through a secure gate node vs a plain one");

@@ -4,6 +4,7 @@
 # loading Fast DDS, Cyclone DDS, OpenSSL or OpenCV.
 add_executable(confgate
   main.cpp
+  bag_command.cpp
   dataset_command.cpp
   plugins_command.cpp
   predict_command.cpp

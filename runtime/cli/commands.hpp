@@ -11,6 +11,7 @@ void add_sim_command(CLI::App& app);
 void add_train_command(CLI::App& app);
 void add_predict_command(CLI::App& app);
 void add_dataset_command(CLI::App& app);
+void add_bag_command(CLI::App& app);
 void add_eval_command(CLI::App& app);
 void add_node_command(CLI::App& app);
 void add_demo_command(CLI::App& app);

@@ -52,6 +52,7 @@ int main(int argc, char** argv) {
     add_sim_command(app);
     add_predict_command(app);
     add_dataset_command(app);
+    add_bag_command(app);
     const std::string_view chosen = chosen_command(argc, argv);
     for (const auto& command : kModuleCommands) {
       if (chosen == command.name) {

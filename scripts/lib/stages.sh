@@ -58,6 +58,7 @@ _build_progress() {
     { print >> logfile; fflush(logfile) }
     match($0, /^\[ *[0-9]+%\]/) {
       p = substr($0, RSTART + 1, RLENGTH - 3) + 0
+      if (p + 20 < shown) shown = -5  # the count restarted (make runs several goals one after another)
       if (p >= shown + 5 || (p == 100 && shown < 100)) { printf "    building: %d%%\n", p; fflush(); shown = p }
     }
     /Generating the embedded default dataset/ {

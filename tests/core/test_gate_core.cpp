@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <string>
 
 #include "confgate/core/gate_builder.hpp"
 #include "confgate/core/gate_config.hpp"
@@ -240,6 +241,20 @@ class ScriptedPredictor final : public confgate::sdk::HeadingPredictor {
   double next = 0.0;
   bool throws = false;
 };
+
+// The evaluation and the closed loop call the predictor through
+// guarded_predict without asking why it failed: a throw is NaN, not a crash.
+TEST(GateCore, GuardedPredictTurnsAThrowIntoNaNWithOrWithoutAMessage) {
+  ScriptedPredictor predictor;
+  predictor.throws = true;
+  EXPECT_TRUE(std::isnan(guarded_predict(predictor, {0.5, 0.5, 0.1, 1.0}, nullptr)));
+  std::string why;
+  EXPECT_TRUE(std::isnan(guarded_predict(predictor, {0.5, 0.5, 0.1, 1.0}, &why)));
+  EXPECT_EQ(why, "predictor threw: scripted failure");
+  predictor.throws = false;
+  predictor.next = 12.5;
+  EXPECT_EQ(guarded_predict(predictor, {0.5, 0.5, 0.1, 1.0}, nullptr), 12.5);
+}
 
 TEST(GateCore, PredictorFaultsHoldWithTheirOwnReason) {
   ScriptedPredictor predictor;

@@ -7,6 +7,7 @@ confgate replays every version; the replay of the recorded detections
 reproduces the commands the node issued live.
 Usage: test_mcap_interop.py CONFGATE_BINARY JS_SOURCE_DIR WORK_DIR"""
 import csv
+import glob
 import json
 import os
 import shutil
@@ -16,6 +17,7 @@ import tempfile
 import unittest
 
 BINARY, JS_SOURCE, WORK = sys.argv[1], sys.argv[2], sys.argv[3]
+SHARED = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "..", "shared")
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 from node_processes import test_domain  # noqa: E402
 
@@ -83,6 +85,36 @@ class McapInterop(unittest.TestCase):
     @classmethod
     def tearDownClass(cls):
         cls.tmp.cleanup()
+
+    def test_bag_info_agrees_with_the_reference_on_real_rosbag2_bags(self):
+        bags = sorted(glob.glob(os.path.join(SHARED, "datasets", "mcap", "rosbag2", "**", "*.mcap"), recursive=True))
+        self.assertGreater(len(bags), 5, SHARED)
+        for bag in bags:
+            with self.subTest(os.path.relpath(bag, SHARED)):
+                ref = js("info", bag)
+                r = subprocess.run([BINARY, "bag", "info", bag, "--json"], capture_output=True, text=True)
+                self.assertEqual(r.returncode, 0, r.stderr)
+                mine = json.loads(r.stdout)
+                self.assertEqual(set(mine["topics"]), set(ref["topics"]))
+                for topic, t in ref["topics"].items():
+                    self.assertEqual(mine["topics"][topic]["count"], t["indexed_count"], topic)
+                    self.assertEqual(mine["topics"][topic]["type"], t["schema_name"], topic)
+                    self.assertEqual(mine["topics"][topic]["serialization"], t["message_encoding"], topic)
+                self.assertEqual(mine["messages"], sum(t["indexed_count"] for t in ref["topics"].values()))
+                if ref["message_count"] is not None:
+                    self.assertEqual(mine["messages"], ref["message_count"])
+                self.assertEqual(mine["chunks"], ref["chunks"])
+                self.assertEqual(set(mine["compressions"]), {c or "none" for c in ref["compressions"]})
+                text = subprocess.run([BINARY, "bag", "info", bag], capture_output=True, text=True)
+                self.assertEqual(text.returncode, 0, text.stderr)
+                self.assertIn(f"Messages:      {mine['messages']}\n", text.stdout)
+        # A git-lfs pointer named .mcap (as the conformance vectors are here) is said to be one.
+        pointers = [f for f in glob.glob(os.path.join(SHARED, "datasets", "mcap", "conformance", "**", "*.mcap"),
+                                         recursive=True) if open(f, "rb").read(8) != b"\x89MCAP0\r\n"]
+        if pointers:
+            r = subprocess.run([BINARY, "bag", "info", pointers[0]], capture_output=True, text=True)
+            self.assertEqual(r.returncode, 2, r.stderr)
+            self.assertIn("is not an MCAP file", r.stderr)
 
     def test_the_reference_reads_a_recording_as_rosbag2_lays_it_out(self):
         info = js("info", self.bag)

@@ -216,12 +216,12 @@ double guarded_predict(sdk::HeadingPredictor& predictor, const sdk::BoxFeatures&
     return predictor.predict(f);
   } catch (const std::exception& e) {
     try {
-      *error = std::string("predictor threw: ") + e.what();
+      if (error) *error = std::string("predictor threw: ") + e.what();
     } catch (...) {
     }
   } catch (...) {
     try {
-      *error = "predictor threw a non-standard exception";
+      if (error) *error = "predictor threw a non-standard exception";
     } catch (...) {
     }
   }

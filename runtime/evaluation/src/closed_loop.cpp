@@ -8,6 +8,7 @@
 #include "closed_loop_run.hpp"
 #include "confgate/core/features.hpp"
 #include "confgate/core/gate_builder.hpp"
+#include "confgate/core/gate_core.hpp"
 #include "confgate/evaluation/normal_sampler.hpp"
 #include "confgate/io/predictor_runner.hpp"
 #include "confgate/sdk/angles.hpp"
@@ -124,7 +125,8 @@ ClosedLoopResult run_closed_loop(const ClosedLoopPlan& plan, PluginLoader& loade
             o.aspect_ratio = b.aspect_ratio;
             o.score = d.score;
             const sdk::BoxFeatures noisy{o.cx, o.cy, o.area, o.aspect_ratio};
-            o.theta_hat = w.predictor->predict(noisy);
+            // A predictor that throws is a fault of its frame (held), as in a gate: never the end of the run.
+            o.theta_hat = guarded_predict(*w.predictor, noisy, nullptr);
             decision = engine.step(o);
           } else {
             decision = engine.hold_without_prediction(Reason::kNoDetection);

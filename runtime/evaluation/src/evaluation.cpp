@@ -6,6 +6,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <random>
@@ -267,7 +268,11 @@ void perturb_segments(const std::vector<Segment>& clean, int condition, double s
       const auto& o = out[s][i];
       features[i] = {o.cx, o.cy, o.area, o.aspect_ratio};
     }
-    predictor->predict_batch(features, headings);
+    try {
+      predictor->predict_batch(features, headings);
+    } catch (...) {  // a predictor that throws: these frames have no prediction (held), as in a gate
+      std::fill(headings.begin(), headings.end(), std::numeric_limits<double>::quiet_NaN());
+    }
     for (std::size_t i = 0; i < features.size(); ++i) out[s][i].theta_hat = headings[i];
   }
 }

@@ -128,7 +128,8 @@ class GateCore {
 };
 
 /// A predictor that throws is treated as one that returned NaN; the reason
-/// goes to *error (only then, so the call allocates only on a fault).
+/// goes to *error when error is not null (only then, so the call allocates
+/// only on a fault).
 double guarded_predict(sdk::HeadingPredictor& predictor, const sdk::BoxFeatures& features, std::string* error) noexcept;
 
 }  // namespace confgate::runtime
