@@ -16,7 +16,7 @@ export CONFGATE_BUILD_DIR=build-asan CONFGATE_BUILD_TYPE=RelWithDebInfo
 export CONFGATE_CMAKE_ARGS="-DCONFGATE_SANITIZE=address,undefined -DCONFGATE_BUILD_BENCHMARKS=OFF -DCONFGATE_DEFAULT_DATASET_FROM=${CONFGATE_DEFAULT_DATASET_FROM:-}"
 # What the tests below run; the DDS process peers and the bench commands are
 # for the tests that run in the plain build only.
-export CONFGATE_BUILD_TARGETS=confgate_sanitizer_targets  # tests/CMakeLists.txt
+export CONFGATE_BUILD_TARGETS="confgate confgate_default_dataset confgate_unit_tests confgate_dds_tests confgate_ros_tests"
 export ASAN_OPTIONS=detect_leaks=0:abort_on_error=1:strict_string_checks=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 bash scripts/bootstrap.sh

@@ -191,6 +191,10 @@ target_link_libraries(confgate_cyclone_xcdr2_final PRIVATE confgate_msgs_cyclone
 add_executable(confgate_cyclone_xcdr2_appendable interop/cyclone_xcdr2_samples.c ${peer_sources_appendable})
 target_include_directories(confgate_cyclone_xcdr2_appendable PRIVATE ${ros_gen_appendable})
 target_link_libraries(confgate_cyclone_xcdr2_appendable PRIVATE CycloneDDS::ddsc m)
+# The appendable IDL is made from idl/'s rewritten files, which confgate_msgs_cyclone's
+# build makes: a target of another folder must be waited for by name.
+add_dependencies(confgate_cyclone_peer_appendable confgate_msgs_cyclone)
+add_dependencies(confgate_cyclone_xcdr2_appendable confgate_msgs_cyclone)
 # .msg definitions and XCDR2 reading, against Cyclone DDS's serializer.
 add_executable(confgate_ros_tests ros/test_message_definition.cpp ros/test_xcdr.cpp)
 target_link_libraries(confgate_ros_tests PRIVATE confgate_dds confgate_ros GTest::gtest GTest::gtest_main)
@@ -262,12 +266,6 @@ add_test(NAME faults.respawn
           ${CONFGATE_FIXTURE_DIR}/misbehaving)
 set_tests_properties(faults.respawn PROPERTIES TIMEOUT 180 ENVIRONMENT "${CONFGATE_DDS_TEST_ENV}")
 confgate_process_test(faults.respawn 0:10 12)
-
-# What the sanitizer build (scripts/test_sanitized.sh) needs for the tests it
-# runs: one goal, so its build shows one percentage.
-add_custom_target(confgate_sanitizer_targets)
-add_dependencies(confgate_sanitizer_targets confgate confgate_default_dataset confgate_unit_tests confgate_dds_tests
-                 confgate_ros_tests)
 
 # The sources are formatted with the project's .clang-format.
 add_test(NAME style.clang_format COMMAND ${PROJECT_SOURCE_DIR}/scripts/check_format.sh)
