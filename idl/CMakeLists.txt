@@ -137,7 +137,61 @@ foreach(idl ${ros_idl_names})
     VERBATIM)
   list(APPEND cyclone_sources ${cyclone_gen}/${idl}.c)
 endforeach()
-add_library(confgate_msgs_cyclone STATIC ${cyclone_sources} cyclone/confgate_cyclone_types.c)
+# The same types without @final, as idlc reads them by default (-x
+# appendable): what rosidl's IDL is to a vendor that reads it as written.
+# The node serves such peers too (xcdr2_reader.hpp, xcdr2_writer.hpp).
+set(ros_idl_appendable ${CMAKE_CURRENT_BINARY_DIR}/ros_idl_appendable)
+set(cyclone_gen_appendable ${CMAKE_CURRENT_BINARY_DIR}/cyclone_appendable)
+set(appendable_idls)
+set(appendable_commands)
+foreach(idl ${ros_idl_names})
+  list(APPEND appendable_idls ${ros_idl_appendable}/${idl}.idl)
+  list(APPEND appendable_commands COMMAND ${CMAKE_COMMAND} -DIN=${ros_idl}/${idl}.idl
+       -DOUT=${ros_idl_appendable}/${idl}.idl -P ${CMAKE_CURRENT_SOURCE_DIR}/strip_final.cmake)
+endforeach()
+add_custom_command(
+  OUTPUT ${appendable_idls}
+  ${appendable_commands}
+  DEPENDS ${mangled} ${CMAKE_CURRENT_SOURCE_DIR}/strip_final.cmake
+  COMMENT "IDL with appendable types for Cyclone DDS"
+  VERBATIM)
+set(cyclone_sources_appendable)
+foreach(idl ${ros_idl_names})
+  get_filename_component(dir ${idl} DIRECTORY)
+  add_custom_command(
+    OUTPUT ${cyclone_gen_appendable}/${idl}.c ${cyclone_gen_appendable}/${idl}.h
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${cyclone_gen_appendable}/${dir}
+    COMMAND ${IDLC} -x appendable -I ${ros_idl_appendable} -b ${ros_idl_appendable} -o ${cyclone_gen_appendable}
+            ${ros_idl_appendable}/${idl}.idl
+    DEPENDS ${appendable_idls}
+    COMMENT "idlc -x appendable ${idl}.idl"
+    VERBATIM)
+  list(APPEND cyclone_sources_appendable ${cyclone_gen_appendable}/${idl}.c)
+endforeach()
+# Only the topic types' descriptors are linked into the node, renamed (the
+# generated names are those of the final types').
+set(appendable_topic_types confgate_msgs/msg/Detection confgate_msgs/msg/HeadingCommand confgate_msgs/msg/GateStatus
+    vision_msgs/msg/Detection2DArray)
+set(appendable_objects)
+foreach(type ${appendable_topic_types})
+  string(REPLACE "/" "_" symbol ${type})
+  string(REPLACE "_msg_" "_msg_dds__" symbol ${symbol})
+  list(APPEND appendable_objects ${cyclone_gen_appendable}/${type}.c)
+  set_source_files_properties(${cyclone_gen_appendable}/${type}.c PROPERTIES
+    COMPILE_DEFINITIONS "${symbol}__desc=${symbol}__appendable_desc")
+endforeach()
+# Every generated file, for the tests' appendable peers (another folder's
+# targets can wait for a target, not for a file).
+set(appendable_headers ${cyclone_sources_appendable})
+list(TRANSFORM appendable_headers REPLACE "[.]c$" ".h")
+add_custom_target(confgate_msgs_cyclone_appendable_sources DEPENDS ${cyclone_sources_appendable} ${appendable_headers})
+add_library(confgate_msgs_cyclone_appendable OBJECT ${appendable_objects})
+set_target_properties(confgate_msgs_cyclone_appendable PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_include_directories(confgate_msgs_cyclone_appendable SYSTEM PRIVATE ${cyclone_gen_appendable})
+target_link_libraries(confgate_msgs_cyclone_appendable PRIVATE CycloneDDS::ddsc)
+add_dependencies(confgate_msgs_cyclone_appendable confgate_msgs_cyclone_appendable_sources)  # headers they include
+add_library(confgate_msgs_cyclone STATIC ${cyclone_sources} cyclone/confgate_cyclone_types.c
+            $<TARGET_OBJECTS:confgate_msgs_cyclone_appendable>)
 set_target_properties(confgate_msgs_cyclone PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # Private: the generated headers share names with Fast DDS's; users see confgate_cyclone_types.h.
 target_include_directories(confgate_msgs_cyclone SYSTEM PRIVATE ${cyclone_gen})
@@ -145,5 +199,7 @@ target_include_directories(confgate_msgs_cyclone PUBLIC ${CMAKE_CURRENT_SOURCE_D
 target_link_libraries(confgate_msgs_cyclone PUBLIC CycloneDDS::ddsc)
 set(CONFGATE_ROS_IDL_DIR ${ros_idl} PARENT_SCOPE)
 set(CONFGATE_CYCLONE_GEN ${cyclone_gen} PARENT_SCOPE)
+set(CONFGATE_CYCLONE_GEN_APPENDABLE ${cyclone_gen_appendable} PARENT_SCOPE)
+set(CONFGATE_CYCLONE_SOURCES_APPENDABLE ${cyclone_sources_appendable} PARENT_SCOPE)
 set(CONFGATE_ROS_IDLS ${mangled} PARENT_SCOPE)
 set(CONFGATE_ROS_IDL_NAMES ${ros_idl_names} PARENT_SCOPE)

@@ -84,6 +84,7 @@ add_executable(confgate_dds_tests
   dds/test_keystore.cpp
   dds/test_security.cpp
   node/test_vision_input.cpp
+  node/test_bag_input.cpp
   node/test_node_config.cpp
   node/test_worker_pool.cpp)
 target_link_libraries(confgate_dds_tests PRIVATE confgate_dds confgate_node GTest::gtest GTest::gtest_main)
@@ -149,52 +150,33 @@ add_test(NAME idl.msg_in_step
 # An independent DDS peer: Cyclone DDS, types from the same IDL with ROS 2's
 # type names (idl/: confgate_msgs_cyclone), compiled by Cyclone's idlc.
 set(ros_gen ${CMAKE_CURRENT_BINARY_DIR}/interop/gen)
-set(ros_idl_appendable ${CMAKE_CURRENT_BINARY_DIR}/interop/ros_idl_appendable)
-set(ros_gen_appendable ${CMAKE_CURRENT_BINARY_DIR}/interop/gen_appendable)
-# The same types without @final, for a peer whose types are appendable
-# (idlc -x appendable): what rosidl's IDL is to a vendor that reads it as written.
-set(appendable_idls)
-set(appendable_commands)
-foreach(idl ${CONFGATE_ROS_IDL_NAMES})
-  list(APPEND appendable_idls ${ros_idl_appendable}/${idl}.idl)
-  list(APPEND appendable_commands COMMAND ${CMAKE_COMMAND} -DIN=${CONFGATE_ROS_IDL_DIR}/${idl}.idl
-       -DOUT=${ros_idl_appendable}/${idl}.idl -P ${CMAKE_CURRENT_SOURCE_DIR}/interop/strip_final.cmake)
-endforeach()
-add_custom_command(
-  OUTPUT ${appendable_idls}
-  ${appendable_commands}
-  DEPENDS ${CONFGATE_ROS_IDLS} ${CMAKE_CURRENT_SOURCE_DIR}/interop/strip_final.cmake
-  COMMENT "IDL with appendable types for the Cyclone DDS peer"
-  VERBATIM)
-set(peer_sources_appendable)
-foreach(idl ${CONFGATE_ROS_IDL_NAMES})
-  get_filename_component(dir ${idl} DIRECTORY)
-  add_custom_command(
-    OUTPUT ${ros_gen_appendable}/${idl}.c ${ros_gen_appendable}/${idl}.h
-    COMMAND ${CMAKE_COMMAND} -E make_directory ${ros_gen_appendable}/${dir}
-    COMMAND ${IDLC} -x appendable -I ${ros_idl_appendable} -b ${ros_idl_appendable} -o ${ros_gen_appendable}
-            ${ros_idl_appendable}/${idl}.idl
-    DEPENDS ${appendable_idls}
-    COMMENT "idlc -x appendable ${idl}.idl"
-    VERBATIM)
-  list(APPEND peer_sources_appendable ${ros_gen_appendable}/${idl}.c)
-endforeach()
+# The appendable variants (idl/: idlc -x appendable) for a peer whose types are appendable.
+set(ros_gen_appendable ${CONFGATE_CYCLONE_GEN_APPENDABLE})
+set(peer_sources_appendable ${CONFGATE_CYCLONE_SOURCES_APPENDABLE})
+set_source_files_properties(${peer_sources_appendable} PROPERTIES GENERATED TRUE)
 add_executable(confgate_cyclone_peer interop/cyclone_peer.c)
 target_include_directories(confgate_cyclone_peer PRIVATE ${CONFGATE_CYCLONE_GEN})
 target_link_libraries(confgate_cyclone_peer PRIVATE confgate_msgs_cyclone m)
 add_executable(confgate_cyclone_peer_appendable interop/cyclone_peer.c ${peer_sources_appendable})
 target_include_directories(confgate_cyclone_peer_appendable PRIVATE ${ros_gen_appendable})
 target_link_libraries(confgate_cyclone_peer_appendable PRIVATE CycloneDDS::ddsc m)
+add_executable(confgate_cyclone_listener interop/cyclone_listener.c)
+target_include_directories(confgate_cyclone_listener PRIVATE ${CONFGATE_CYCLONE_GEN})
+target_link_libraries(confgate_cyclone_listener PRIVATE confgate_msgs_cyclone m)
+add_executable(confgate_cyclone_listener_appendable interop/cyclone_listener.c ${peer_sources_appendable})
+target_include_directories(confgate_cyclone_listener_appendable PRIVATE ${ros_gen_appendable})
+target_link_libraries(confgate_cyclone_listener_appendable PRIVATE CycloneDDS::ddsc m)
+add_dependencies(confgate_cyclone_listener_appendable confgate_msgs_cyclone_appendable_sources)
 add_executable(confgate_cyclone_xcdr2_final interop/cyclone_xcdr2_samples.c)
 target_include_directories(confgate_cyclone_xcdr2_final PRIVATE ${CONFGATE_CYCLONE_GEN})
 target_link_libraries(confgate_cyclone_xcdr2_final PRIVATE confgate_msgs_cyclone m)
 add_executable(confgate_cyclone_xcdr2_appendable interop/cyclone_xcdr2_samples.c ${peer_sources_appendable})
 target_include_directories(confgate_cyclone_xcdr2_appendable PRIVATE ${ros_gen_appendable})
 target_link_libraries(confgate_cyclone_xcdr2_appendable PRIVATE CycloneDDS::ddsc m)
-# The appendable IDL is made from idl/'s rewritten files, which confgate_msgs_cyclone's
-# build makes: a target of another folder must be waited for by name.
-add_dependencies(confgate_cyclone_peer_appendable confgate_msgs_cyclone)
-add_dependencies(confgate_cyclone_xcdr2_appendable confgate_msgs_cyclone)
+# The appendable sources are generated in idl/ (a target of another folder
+# must be waited for by name).
+add_dependencies(confgate_cyclone_peer_appendable confgate_msgs_cyclone_appendable_sources)
+add_dependencies(confgate_cyclone_xcdr2_appendable confgate_msgs_cyclone_appendable_sources)
 # .msg definitions and XCDR2 reading, against Cyclone DDS's serializer.
 add_executable(confgate_ros_tests ros/test_message_definition.cpp ros/test_xcdr.cpp)
 target_link_libraries(confgate_ros_tests PRIVATE confgate_dds confgate_ros GTest::gtest GTest::gtest_main)
@@ -221,7 +203,8 @@ target_link_libraries(confgate_cyclone_commander PRIVATE confgate_msgs_cyclone m
 add_test(NAME interop.cyclone_peer
   COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/interop/test_cyclone_peer.py $<TARGET_FILE:confgate>
           $<TARGET_FILE:confgate_cyclone_peer> $<TARGET_FILE:confgate_cyclone_commander>
-          $<TARGET_FILE:confgate_cyclone_peer_appendable> $<TARGET_FILE:confgate_cyclone_graph_reader>)
+          $<TARGET_FILE:confgate_cyclone_peer_appendable> $<TARGET_FILE:confgate_cyclone_graph_reader>
+          $<TARGET_FILE:confgate_cyclone_listener> $<TARGET_FILE:confgate_cyclone_listener_appendable>)
 set_tests_properties(interop.cyclone_peer PROPERTIES TIMEOUT 400)
 confgate_process_test(interop.cyclone_peer 120:20 180)
 

@@ -12,6 +12,9 @@ extern "C" {
 
 /* "confgate_msgs::msg::dds_::Detection_" -> its descriptor; NULL when unknown. */
 const dds_topic_descriptor_t* confgate_cyclone_type(const char* dds_type_name);
+/* The same type as appendable (no @final: the extensibility other vendors
+ * give rosidl's IDL), which a final type's endpoint does not match. */
+const dds_topic_descriptor_t* confgate_cyclone_type_appendable(const char* dds_type_name);
 
 #ifdef __cplusplus
 }

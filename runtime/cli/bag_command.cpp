@@ -27,6 +27,7 @@ namespace mcap = io::mcap;
 struct TopicInfo {
   std::string type, schema_encoding, serialization;
   std::uint64_t count = 0;
+  mcap::StringMap metadata;  // the channel's: rosbag2's offered_qos_profiles, confgate's image size
 };
 
 struct BagInfo {
@@ -69,6 +70,7 @@ BagInfo read_bag_info(const std::filesystem::path& file) {
       t.type = schema == schemas.end() ? "" : schema->second.name;
       t.schema_encoding = schema == schemas.end() ? "" : schema->second.encoding;
       t.serialization = c->message_encoding;
+      t.metadata = c->metadata;
       topic_of_channel[c->id] = &t;
     } else if (const auto* m = std::get_if<mcap::Message>(&*record)) {
       const auto t = topic_of_channel.find(m->channel_id);
@@ -107,7 +109,8 @@ nlohmann::ordered_json to_json(const std::filesystem::path& file, const BagInfo&
     topics[name] = {{"type", t.type},
                     {"schema_encoding", t.schema_encoding},
                     {"serialization", t.serialization},
-                    {"count", t.count}};
+                    {"count", t.count},
+                    {"metadata", t.metadata}};
   j["topics"] = topics;
   return j;
 }

@@ -77,26 +77,33 @@ void run(const ReplayFlags& o) {
   if (!bag && (!o.topic.empty() || o.vision.image_width > 0 || o.vision.image_height > 0 || !o.vision.class_id.empty()))
     throw std::invalid_argument("--topic, --image-width, --image-height and --class-id are for MCAP (rosbag2) input; " +
                                 file + " is not an MCAP file");
-  PluginPtr<sdk::HeadingPredictor> predictor;
-  if (!o.predictor.empty()) {
-    const std::string model =
-        o.model == "default" ? (runtime::data_directory() / "models" / "default_ann.yml").string() : o.model;
-    predictor = load_predictor(loader, o.predictor, model, o.predictor_params);
-  }
   // CSV input streams through in chunks: read, predict, decide, write, with
   // memory bounded whatever the file's length. A bag is one chunk.
   std::optional<ReplayInputReader> reader;
   ReplayInput chunk;
+  std::string predictor_name = o.predictor, model_name = o.model;
   if (bag) {
     chunk = node::read_bag_replay_input(file, {o.topic, o.vision});
-    if (!chunk.has_theta_hat && o.predictor.empty())
-      throw std::invalid_argument(file +
-                                  ": the detections of the bag carry no prediction: name a --predictor (e.g. "
-                                  "--predictor ann --model default)");
+    // A ROS 2 detector's boxes (Detection2DArray) carry no heading: what a
+    // gate node does then, predict with the embedded model, unless told otherwise.
+    if (!chunk.has_theta_hat && predictor_name.empty()) {
+      predictor_name = "ann";
+      model_name = "default";
+      if (!o.quiet)
+        std::fprintf(stderr,
+                     "confgate replay: the bag's detections carry no prediction: predicting with the "
+                     "embedded model (--predictor ann --model default; name another with --predictor)\n");
+    }
   } else {
     reader.emplace(
         file, ReplayInputOptions{
                   .require_theta_hat = o.predictor.empty(), .validate_samples = o.strict, .limits = replay.limits});
+  }
+  PluginPtr<sdk::HeadingPredictor> predictor;
+  if (!predictor_name.empty()) {
+    const std::string model =
+        model_name == "default" ? (runtime::data_directory() / "models" / "default_ann.yml").string() : model_name;
+    predictor = load_predictor(loader, predictor_name, model, o.predictor_params);
   }
   constexpr std::size_t kChunkRows = 16384;
   // The next chunk is parsed on a second core while this one is decided.
@@ -105,7 +112,8 @@ void run(const ReplayFlags& o) {
   bool more = bag || prefetcher->next(chunk);
   ReplayRunner runner(loader, config, replay, chunk.has_ground_truth);
   std::optional<DecisionsWriter> decisions;
-  if (!o.decisions_out.empty()) decisions.emplace(o.decisions_out, runner.proxy_ids(), runner.proxy_classes());
+  if (!o.decisions_out.empty())
+    decisions.emplace(o.decisions_out, runner.proxy_ids(), runner.proxy_classes(), chunk.has_stamp);
   ReplayRows rows;
   for (; more; more = prefetcher && prefetcher->next(chunk)) {
     if (predictor) predict_into(*predictor, chunk);

@@ -220,6 +220,29 @@ class ReplayCli(unittest.TestCase):
                     self.assertEqual(f.read(), SEQUENCE)  # untouched
                 self.assertFalse(os.path.exists(os.path.join(self.dir, "x")))
 
+    def test_stamps_come_back_to_the_nanosecond(self):
+        # The decisions CSV's stamp column is each row's stamp as written, and
+        # reads back (as a replay input's stamp) to the same integer nanoseconds.
+        stamps = ["1797752457.617372484", "1797752457.650705817", "2147483647.999999999", "2147483648",
+                  "2147483648.000000001", "4294967295.999999999", "4294967296.5"]
+        text = "frame,stamp,cx,cy,area,aspect_ratio,theta_hat\n" + "".join(
+            f"{i + 1},{s},0.5,0.5,0.05,1,10\n" for i, s in enumerate(stamps))
+        src = self.write("stamped.csv", text)
+        out = os.path.join(self.dir, "d.csv")
+        r = run("replay", src, "--out", out, "-q")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        with open(out) as f:
+            rows = list(csv.DictReader(f))
+        self.assertEqual([x["stamp"] for x in rows], stamps)
+        again = os.path.join(self.dir, "again.csv")
+        with open(again, "w") as f:
+            f.write("frame,stamp,cx,cy,area,aspect_ratio,theta_hat\n" + "".join(
+                f"{x['frame']},{x['stamp']},0.5,0.5,0.05,1,10\n" for x in rows))
+        out2 = os.path.join(self.dir, "d2.csv")
+        self.assertEqual(run("replay", again, "--out", out2, "-q").returncode, 0)
+        with open(out2) as f:
+            self.assertEqual([x["stamp"] for x in csv.DictReader(f)], stamps)
+
     def test_devices_fifos_and_stdout_are_written_in_place(self):
         src = self.write("in.csv", SEQUENCE)
         r = run("replay", src, "--out", "-")

@@ -82,3 +82,35 @@ TEST(WriterQos, WithoutOfferedDeadlinesMatchesStockReadersOnly) {
 
 }  // namespace
 }  // namespace confgate::dds
+
+namespace {
+// An open domain lets anyone send a sample: a huge one is refused before it
+// is decoded (decoding nested sequences costs far more than the bytes).
+template <typename PubSubType, typename T>
+bool decodes(std::size_t payload_bytes, const T& sample, T& out) {
+  confgate::dds::RosType<PubSubType> type;
+  auto* data = const_cast<T*>(&sample);
+  eprosima::fastrtps::rtps::SerializedPayload_t payload(
+      std::max<std::uint32_t>(type.getSerializedSizeProvider(data)(), static_cast<std::uint32_t>(payload_bytes)));
+  EXPECT_TRUE(type.serialize(data, &payload));
+  if (payload_bytes > payload.length) payload.length = static_cast<std::uint32_t>(payload_bytes);  // trailing bytes
+  return type.deserialize(&payload, &out);
+}
+}  // namespace
+
+TEST(RosType, RefusesPayloadsBeyondTheMessagesLimitBeforeDecoding) {
+  using confgate_msgs::msg::Detection;
+  using confgate_msgs::msg::DetectionPubSubType;
+  auto& counters = confgate::dds::RosType<DetectionPubSubType>::counters();
+  const auto oversized = counters.oversized.load();
+  Detection d, out;
+  d.cx(0.5);
+  EXPECT_TRUE((decodes<DetectionPubSubType>(0, d, out)));
+  EXPECT_DOUBLE_EQ(out.cx(), 0.5);
+  EXPECT_EQ(counters.oversized.load(), oversized);
+  EXPECT_TRUE((decodes<DetectionPubSubType>(64 << 10, d, out)));  // at the limit: still read
+  EXPECT_FALSE((decodes<DetectionPubSubType>((64 << 10) + 1, d, out)));
+  EXPECT_EQ(counters.oversized.load(), oversized + 1);
+  EXPECT_EQ(confgate::dds::max_payload_bytes("vision_msgs/msg/Detection2DArray"), std::size_t{1} << 20);
+  EXPECT_EQ(confgate::dds::max_payload_bytes("confgate_msgs/msg/HeadingCommand"), std::size_t{64} << 10);
+}

@@ -37,8 +37,8 @@ TEST(ParticipantDiscovery, AnotherNodesXcdr2ReaderIsNoProblemAStockOneIs) {
   Writer<Detection, DetectionPubSubType> to_stock(camera, "rt/cam2/detections", QosKind::kSensor, QosTiming{});
 
   Xcdr2Participant other_gate("other-gate", settings);  // announces kXcdr2CompanionUserData
-  const dds_entity_t companion_reader =
-      create_xcdr2_reader(other_gate, "rt/cam1/detections", kDetectionType, false, 5, nullptr);
+  const dds_entity_t companion_reader = create_xcdr2_reader(
+      other_gate, "rt/cam1/detections", dds::xcdr2_descriptors(kDetectionType)[0], false, 5, nullptr);
   // A stock Cyclone participant in the same (already created) domain: no mark.
   const dds_entity_t stock = dds_create_participant(static_cast<dds_domainid_t>(settings.domain), nullptr, nullptr);
   ASSERT_GT(stock, 0);

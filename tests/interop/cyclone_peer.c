@@ -7,6 +7,7 @@
  * the default QoS (reliable, volatile, keep last 10) for the commands.
  * It also reads rt/<ns>/gate_status with the default QoS.
  * Usage: cyclone_peer DOMAIN NAMESPACE COUNT RATE_HZ [bad|huge|first_bad] [xcdr2] [vision] [transient_local]
+ *        [deadline|deadline_liveliness]
  *   bad: every 10th frame has one defect in turn (NaN, area, centre, stamps, sequence, aspect);
  *   huge: predictions 10, 10, 10, then +-1e308 (issue 9, finding 1: these EXECUTEd);
  *   first_bad: the first frame has a NaN centre (issue 9, finding 2: a heading out of nowhere);
@@ -17,6 +18,8 @@
  *     "ugv" box; every 10th frame, i % 10 == 7, has no "ugv" at all);
  *   wrong_type: confgate Detection messages on rt/<ns>/detections_2d (the
  *     gate there reads Detection2DArray: a type mismatch it must report);
+ *   deadline: the detection writer offers a 500 ms deadline;
+ *   deadline_liveliness: that and automatic liveliness with a 1 s lease;
  *   transient_local: the command reader requests TRANSIENT_LOCAL durability
  *     (more than the gate's volatile writer offers: it must not match, and
  *     the gate must say so).
@@ -141,6 +144,12 @@ int main(int argc, char** argv) {
     const dds_data_representation_id_t xcdr2_only[1] = {DDS_DATA_REPRESENTATION_XCDR2};
     dds_qset_data_representation(wq, 1, xcdr2_only);
   }
+  /* A publisher that offers a deadline (rclcpp QoS::deadline()), and one that
+     also offers automatic liveliness with a finite lease: the gate's reader
+     requests neither, so both match. */
+  if (has_word(argc, argv, "deadline") || has_word(argc, argv, "deadline_liveliness"))
+    dds_qset_deadline(wq, DDS_MSECS(500));
+  if (has_word(argc, argv, "deadline_liveliness")) dds_qset_liveliness(wq, DDS_LIVELINESS_AUTOMATIC, DDS_SECS(1));
   const dds_entity_t writer = dds_create_writer(participant, det_topic, wq, NULL);
   /* rclcpp's default QoS (rmw_qos_profile_default): reliable, volatile, keep last 10. */
   dds_qos_t* rq = dds_create_qos();

@@ -6,8 +6,9 @@ rclcpp's profiles (sensor data in, default out), as rmw_cyclonedds_cpp sets
 them: nothing configured to suit confgate. Loopback only.
 A second Cyclone program plays a foreign gate publishing commands to a
 confgate consumer.
+A third plays a ROS 2 subscriber of a confgate camera node.
 Usage: test_cyclone_peer.py CONFGATE_BINARY CYCLONE_PEER CYCLONE_COMMANDER CYCLONE_PEER_APPENDABLE
-       CYCLONE_GRAPH_READER"""
+       CYCLONE_GRAPH_READER CYCLONE_LISTENER CYCLONE_LISTENER_APPENDABLE"""
 import csv
 import json
 import os
@@ -17,7 +18,7 @@ import tempfile
 import time
 import unittest
 
-BINARY, PEER, COMMANDER, PEER_APPENDABLE, GRAPH_READER = sys.argv[1:6]
+BINARY, PEER, COMMANDER, PEER_APPENDABLE, GRAPH_READER, LISTENER, LISTENER_APPENDABLE = sys.argv[1:8]
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 from node_processes import test_domain  # noqa: E402
 
@@ -75,6 +76,16 @@ class CyclonePeer(unittest.TestCase):
         # No XCDR2-only writer, no Cyclone reader: Fast DDS 2.9 would send it a copy of every sample.
         self.assertFalse(g["xcdr2_reader_open"])
 
+    def test_deadline_and_liveliness_offering_publishers_are_served(self):
+        # rclcpp publishers with QoS::deadline() (and liveliness with a lease):
+        # the gate's reader requests neither, so they match like stock ones.
+        for mode in ("deadline", "deadline_liveliness"):
+            with self.subTest(mode=mode):
+                result, g, out = self.run_peer(mode)
+                self.assertGreaterEqual(result["received"], 135)
+                self.assertGreaterEqual(g["received"], 135)
+                self.assertEqual(g["dds_diagnostics"]["count"], 0, out)
+
     def test_vision_msgs_detection2darray_in_commands_out(self):
         body = ("  record: gate.mcap\n"
                 "  gate:\n    namespaces: [peer1]\n    input: vision_msgs\n"
@@ -82,12 +93,20 @@ class CyclonePeer(unittest.TestCase):
                 "    predictor: {name: ann, model: default}\n")
 
         def replay_the_recording(d, g):
-            # The bag holds the Detection2DArray messages as received: replayed offline, same decisions.
+            # The bag holds the Detection2DArray messages as received, and the gate's image size,
+            # class and minimum score: replayed offline with no flags, same decisions.
             out = os.path.join(d, "replayed.csv")
             r = subprocess.run([BINARY, "replay", os.path.join(d, "gate.mcap"), "--topic", "/peer1/detections_2d",
-                                "--image-width", "640", "--image-height", "640", "--class-id", "ugv",
-                                "--min-score", "0.5", "--predictor", "ann", "--model", "default", "--out", out, "-q"],
-                               capture_output=True, text=True, timeout=60)
+                                "--out", out, "-q"], capture_output=True, text=True, timeout=60)
+            info = subprocess.run([BINARY, "bag", "info", "--json", os.path.join(d, "gate.mcap")],
+                                  capture_output=True, text=True, timeout=60)
+            channel = json.loads(info.stdout)["topics"]["/peer1/detections_2d"]["metadata"]
+            self.assertEqual(channel["confgate.image_width"], "640")
+            self.assertEqual(channel["confgate.class_id"], "ugv")
+            # Only read by the node: recorded with what the peer's writer offers (SensorDataQoS:
+            # best effort = 2, volatile = 2), its history unknown (3) as rmw reports a peer's.
+            qos = channel["offered_qos_profiles"]
+            self.assertIn("- history: 3\n  depth: 0\n  reliability: 2\n  durability: 2\n", qos)
             self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
             with open(out) as f:
                 rows = list(csv.DictReader(f))
@@ -131,18 +150,22 @@ class CyclonePeer(unittest.TestCase):
         self.assertGreaterEqual(g["dds_diagnostics"]["count"], 1)
         self.assertIn("WARN: unreachable writer on rt/peer1/detections", out)
 
-    def test_appendable_types_of_another_vendor_are_diagnosed(self):
-        # Appendable XCDR2-only types match neither Fast DDS 2.9 nor the XCDR2
-        # reader's final types (tests/ros/test_xcdr.cpp decodes their payloads).
-        result, g, out = self.run_peer(peer=PEER_APPENDABLE, expect_ok=False)
-        self.assertEqual(g["received"], 0)
-        self.assertIn("WARN: unreachable writer on rt/peer1/detections", out)
-        self.assertIn("appendable or mutable", out)
-        # Its XCDR2-only command reader does not match our XCDR1 writer (ROS 2
-        # readers accept XCDR1): said with topic, peer and policy.
-        self.assertRegex(out, r"WARN: incompatible QoS on rt/peer1/heading_command: peer [0-9a-f.]+\|[0-9a-f.]+ "
-                              r"requests more than our writer offers \(policy DATA_REPRESENTATION\); Fast DDS 2.9 "
-                              r"matches them regardless and sends, but the peer drops every sample")
+    def test_appendable_types_of_another_vendor_are_served_both_ways(self):
+        # Types without @final and Cyclone's default representation for them:
+        # the peer's detection writer and its command and status readers all
+        # take XCDR2 only. The node's Cyclone readers and writers of the
+        # appendable types serve them (each opened once such a peer is seen).
+        result, g, out = self.run_peer(peer=PEER_APPENDABLE)
+        self.assertGreaterEqual(result["received"], 135)  # one command per detection, in XCDR2
+        self.assertGreaterEqual(g["received"], 135)
+        self.assertTrue(g["xcdr2_reader_open"])
+        self.assertEqual(g["xcdr2_only_samples"], g["received"])
+        self.assertTrue(g["xcdr2_writers_open"])
+        self.assertGreaterEqual(g["xcdr2_commands"], result["received"])
+        self.assertGreater(result["statuses"], 20)
+        self.assertGreaterEqual(g["xcdr2_statuses"], result["statuses"])
+        self.assertEqual(g["rejected"], 0)
+        self.assertNotIn("WARN", out)
 
     def test_the_node_is_in_the_ros2_graph_with_its_endpoints(self):
         # ros_discovery_info as `ros2 node list` / `ros2 node info` read it; every
@@ -232,6 +255,56 @@ class CyclonePeer(unittest.TestCase):
         self.assertEqual(result["no_command"], 1)
         self.assertGreaterEqual(result["received"], 135)
 
+
+    def run_camera(self, output, listener, seconds=4):
+        with tempfile.TemporaryDirectory() as d:
+            body = (f"  record: camera.mcap\n  camera:\n    namespace: peer1\n    rate_hz: 30\n    output: {output}\n"
+                    "    wait_for_subscribers_s: 5\n")
+            cam = start_node(d, "camera", seconds, body)
+            env = dict(os.environ, CYCLONEDDS_URI=CYCLONE_LOOPBACK)
+            args = [listener, str(DOMAIN), "peer1", str(seconds + 2)] + (["vision"] if output == "vision_msgs" else [])
+            r = subprocess.run(args, capture_output=True, text=True, timeout=60, env=env)
+            out, _ = cam.communicate(timeout=60)
+            self.assertEqual(cam.returncode, 0, out)
+            self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+            heard = json.loads(r.stdout.strip().splitlines()[-1])
+            with open(os.path.join(d, "camera.json")) as f:
+                c = json.load(f)["camera"]
+            print(f"camera -> {os.path.basename(listener)}: {heard}; camera: {c}")
+            # Replayed with no flags: the recording holds the image size and class.
+            replay = subprocess.run([BINARY, "replay", os.path.join(d, "camera.mcap"), "--out",
+                                     os.path.join(d, "replayed.csv")], capture_output=True, text=True, timeout=60)
+            return heard, c, out, replay
+
+    def test_a_camera_node_reaches_a_ros2_subscriber(self):
+        # confgate Detection to a stock subscriber (final types, XCDR1 accepted).
+        heard, c, out, replay = self.run_camera("confgate", LISTENER)
+        self.assertGreaterEqual(heard["messages"], 0.9 * c["published"])
+        self.assertEqual(heard["not_finite"], 0)
+        self.assertEqual(heard["out_of_order"], 0)  # stamps strictly increase, integer nanoseconds
+        self.assertEqual(c["xcdr2_copies"], 0)  # nobody needed one
+        self.assertNotIn("WARN", out)
+
+    def test_a_camera_node_publishes_detection2darray_for_ros2_and_its_recording_replays_without_flags(self):
+        for listener, copies in ((LISTENER, False), (LISTENER_APPENDABLE, True)):
+            with self.subTest(listener=os.path.basename(listener)):
+                heard, c, out, replay = self.run_camera("vision_msgs", listener)
+                self.assertEqual(c["output"], "vision_msgs")
+                self.assertEqual(c["topic"], "rt/peer1/detections_2d")
+                self.assertGreaterEqual(heard["messages"], 0.9 * c["published"])
+                self.assertEqual(heard["boxes"] + heard["empty"], heard["messages"])
+                self.assertEqual(heard["wrong_class"], 0)  # one "ugv" hypothesis per box
+                self.assertEqual(heard["not_finite"], 0)
+                self.assertEqual(heard["out_of_order"], 0)
+                # The appendable subscriber takes XCDR2 only: served by the camera's XCDR2 writer.
+                if copies:
+                    self.assertGreaterEqual(c["xcdr2_copies"], heard["messages"])
+                else:
+                    self.assertEqual(c["xcdr2_copies"], 0)
+                self.assertNotIn("WARN", out)
+                self.assertEqual(replay.returncode, 0, replay.stdout + replay.stderr)
+                self.assertIn("predicting with the embedded model", replay.stderr)
+                self.assertIn(f"{c['published']} frames)", replay.stdout)
 
     def run_consumer(self, *commander_args):
         with tempfile.TemporaryDirectory() as d:

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "confgate/core/input_error.hpp"
+#include "confgate/core/stamp.hpp"
 #include "confgate/io/csv.hpp"
 #include "test_support.hpp"
 
@@ -36,6 +37,32 @@ TEST(ReplayInput, ReadsStreamsAndOptionalColumns) {
   EXPECT_DOUBLE_EQ(in.rows[2].stamp, 0.033);
   EXPECT_TRUE(std::isnan(in.rows[1].stamp));
   EXPECT_EQ(in.line_of_row[2], 4u);
+}
+
+// A stamp is read to the nanosecond from its text, in place or field by
+// field; a double alone would be off by up to ~120 ns at today's epoch.
+TEST(ReplayInput, StampsAreReadExactlyInIntegerNanoseconds) {
+  confgate::test::TempDir dir;
+  const auto file = dir.write("in.csv",
+                              "frame,stamp,cx,cy,area,aspect_ratio,theta_hat\n"
+                              "1,1797752457.617372484,0.5,0.5,0.1,1,10\n"
+                              "2,2147483647.999999999,0.5,0.5,0.1,1,10\n"
+                              "3, 2147483648.000000001 ,0.5,0.5,0.1,1,10\n"  // padded: the checked path
+                              "4,1e10,0.5,0.5,0.1,1,10\n"                    // not plain decimal: no exact stamp
+                              "5,,0.5,0.5,0.1,1,10\n");
+  ReplayInputOptions lenient;
+  lenient.validate_samples = false;  // the order of stamps is the gate's business here
+  const auto in = read_replay_input(file, lenient);
+  ASSERT_EQ(in.stamp_ns.size(), 5u);
+  EXPECT_EQ(in.stamp_ns[0], 1797752457617372484);
+  EXPECT_EQ(in.stamp_ns[1], 2147483647999999999);
+  EXPECT_EQ(in.stamp_ns[2], 2147483648000000001);
+  EXPECT_EQ(in.stamp_ns[3], kNoStamp);
+  EXPECT_DOUBLE_EQ(in.rows[3].stamp, 1e10);
+  EXPECT_EQ(in.stamp_ns[4], kNoStamp);
+  EXPECT_EQ(sample_of_row(in, 0).stamp_ns, 1797752457617372484);
+  // The double that the arithmetic uses is not that exact.
+  EXPECT_NE(static_cast<std::int64_t>(in.rows[0].stamp * 1e9), 1797752457617372484);
 }
 
 // Bare rows are parsed in place, the others (padding, '+', quotes, an empty

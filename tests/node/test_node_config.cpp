@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
 #include <unistd.h>
 #include <algorithm>
 #include <filesystem>
@@ -135,5 +136,50 @@ TEST(NodeConfig, MaxSequenceJumpIsAGateKey) {
   EXPECT_EQ(read_node_config(write_config(gate_with(""))).gate->max_sequence_jump, 1000000u);
   EXPECT_EQ(read_node_config(write_config(gate_with("    max_sequence_jump: 50\n"))).gate->max_sequence_jump, 50u);
   EXPECT_NE(error_of(gate_with("    max_sequence_jump: 0\n")).find("node.gate.max_sequence_jump"), std::string::npos);
+}
+}  // namespace
+
+namespace {
+// Outputs never replace inputs, and a recording never blocks on a FIFO.
+TEST(NodeConfig, TheRecordingIsANewRegularFileNeverAnInput) {
+  const fs::path dir = fs::temp_directory_path() / ("confgate_record_" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  const fs::path model = dir / "model.yml";
+  std::ofstream(model) << "not read here\n";
+  EXPECT_NE(error_of("node:\n  record: " + model.string() +
+                     "\n  gate:\n    namespaces: [a]\n    predictor: {name: ann, "
+                     "model: " +
+                     model.string() + "}\n")
+                .find("node.record"),
+            std::string::npos);
+  EXPECT_NE(error_of("node:\n  record: " + model.string() +
+                     "\n  camera:\n    predictor: {name: ann, model: " + model.string() + "}\n")
+                .find("node.camera.predictor.model"),
+            std::string::npos);
+  const fs::path fifo = dir / "record.fifo";
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  EXPECT_NE(
+      error_of("node:\n  record: " + fifo.string() + "\n  gate:\n    namespaces: [a]\n").find("is not a regular file"),
+      std::string::npos);
+  EXPECT_NE(
+      error_of("node:\n  record: " + dir.string() + "\n  gate:\n    namespaces: [a]\n").find("not a regular file"),
+      std::string::npos);
+  EXPECT_EQ(error_of("node:\n  record: " + (dir / "new.mcap").string() + "\n  gate:\n    namespaces: [a]\n"),
+            "(accepted)");
+  fs::remove_all(dir);
+}
+
+TEST(NodeConfig, ACameraPublishesDetection2DArrayWithAClassAndNoPrediction) {
+  const auto c = read_node_config(write_config("node:\n  camera:\n    output: vision_msgs\n    class_id: car\n"));
+  EXPECT_EQ(c.camera->output, confgate::node::CameraStage::Output::kVisionMsgs);
+  EXPECT_EQ(c.camera->class_id, "car");
+  EXPECT_EQ(read_node_config(write_config("node:\n  camera: {}\n")).camera->class_id, "ugv");
+  EXPECT_NE(error_of("node:\n  camera:\n    class_id: car\n").find("only means something with output: vision_msgs"),
+            std::string::npos);
+  EXPECT_NE(error_of("node:\n  camera:\n    output: ros\n").find("expected confgate or vision_msgs"),
+            std::string::npos);
+  EXPECT_NE(
+      error_of("node:\n  camera:\n    output: vision_msgs\n    predictor: {name: ann}\n").find("carries no prediction"),
+      std::string::npos);
 }
 }  // namespace

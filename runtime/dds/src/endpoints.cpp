@@ -133,6 +133,10 @@ std::string guid_text(const eprosima::fastrtps::rtps::GUID_t& guid) {
   return o.str();
 }
 
+std::size_t max_payload_bytes(const std::string& message_name) noexcept {
+  return message_name == "vision_msgs/msg/Detection2DArray" ? std::size_t{1} << 20 : std::size_t{64} << 10;
+}
+
 std::string message_name_of_dds_type(const std::string& dds_name) {
   // pkg::msg::dds_::Type_ -> pkg/msg/Type
   std::string s = dds_name;

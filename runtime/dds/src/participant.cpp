@@ -186,13 +186,16 @@ class DiscoveryListener : public DomainParticipantListener {
     }
   }
   void on_subscriber_discovery(DomainParticipant*, eprosima::fastrtps::rtps::ReaderDiscoveryInfo&& info) override {
-    if (info.status == eprosima::fastrtps::rtps::ReaderDiscoveryInfo::REMOVED_READER) return;
+    if (info.status == eprosima::fastrtps::rtps::ReaderDiscoveryInfo::REMOVED_READER) {
+      forget_endpoint(info.info.guid());
+      return;
+    }
     check(info.info.topicName().to_string(), info.info.typeName().to_string(), true, summary(info.info.m_qos),
           info.info.guid());
   }
   void on_publisher_discovery(DomainParticipant*, eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
     if (info.status == eprosima::fastrtps::rtps::WriterDiscoveryInfo::REMOVED_WRITER) {
-      forget_writer(info.info.guid());
+      forget_endpoint(info.info.guid());
       return;
     }
     check(info.info.topicName().to_string(), info.info.typeName().to_string(), false, summary(info.info.m_qos),
@@ -241,15 +244,24 @@ class DiscoveryListener : public DomainParticipantListener {
           // Fast DDS 2.9 leaves DATA_REPRESENTATION out of its discovery data, so a
           // peer takes our readers for XCDR1-only and an XCDR2 writer never sends,
           // although Fast DDS reports the writer matched.
-          const bool xcdr2_only = !remote.representations.empty() && remote.representations.front() == 2;
-          if (l.is_reader && xcdr2_only && remember) {
+          // A writer sends in the first representation it offers; a reader takes any it lists.
+          const auto& reps = remote.representations;
+          const bool xcdr2_only =
+              !reps.empty() &&
+              (remote_is_reader ? std::find(reps.begin(), reps.end(), 0) == reps.end() : reps.front() == 2);
+          // Another node's companion copies a Fast DDS endpoint we hear or serve already.
+          const bool from_companion = xcdr2_companions_.count(prefix) != 0;
+          if (xcdr2_only && !from_companion) {
             RemoteXcdr2 w;
             std::memcpy(w.writer.guid.data(), guid.guidPrefix.value, 12);
             std::memcpy(w.writer.guid.data() + 12, guid.entityId.value, 4);
             w.writer.text = peer;
             w.writer.discovered_at = steady_seconds();
             w.topic = topic;
-            xcdr2_writers_.push_back(w);
+            w.is_reader = remote_is_reader;
+            if (std::none_of(xcdr2_endpoints_.begin(), xcdr2_endpoints_.end(),
+                             [&](const RemoteXcdr2& e) { return e.writer.guid == w.writer.guid && e.topic == topic; }))
+              xcdr2_endpoints_.push_back(w);
           }
           if (l.is_reader && !xcdr2_served && xcdr2_only)
             problems.push_back("unreachable writer on " + topic + ": " + peer +
@@ -259,8 +271,10 @@ class DiscoveryListener : public DomainParticipantListener {
           const auto policies =
               l.is_reader ? incompatible_policies(remote, l.qos) : incompatible_policies(l.qos, remote);
           const bool companion = remote_is_reader && xcdr2_companions_.count(prefix) != 0;
+          // An XCDR2-only reader is served by the writer's Xcdr2Outlet when the node has one.
+          const bool outlet = !l.is_reader && xcdr2_served;
           for (const auto& policy : policies)
-            if (!(companion && policy == "DATA_REPRESENTATION"))  // kXcdr2CompanionUserData
+            if (!((companion || outlet) && policy == "DATA_REPRESENTATION"))  // kXcdr2CompanionUserData
               problems.push_back(
                   std::string("incompatible QoS on ") + topic + ": " + peer +
                   (l.is_reader ? " offers less than our reader requests" : " requests more than our writer offers") +
@@ -292,31 +306,44 @@ class DiscoveryListener : public DomainParticipantListener {
  public:
   struct RemoteXcdr2 {
     std::string topic;
-    Participant::RemoteWriter writer;
+    Participant::RemoteWriter writer;  // a reader's too
+    bool is_reader = false;
   };
   void set_own_prefix(const std::array<std::uint8_t, 12>& p) noexcept {
     std::lock_guard lock(mutex_);
     own_prefix_ = p;
   }
-  void forget_writer(const eprosima::fastrtps::rtps::GUID_t& guid) noexcept {
+  void forget_endpoint(const eprosima::fastrtps::rtps::GUID_t& guid) noexcept {
     std::lock_guard lock(mutex_);
     std::array<std::uint8_t, 16> g{};
     std::memcpy(g.data(), guid.guidPrefix.value, 12);
     std::memcpy(g.data() + 12, guid.entityId.value, 4);
-    xcdr2_writers_.erase(std::remove_if(xcdr2_writers_.begin(), xcdr2_writers_.end(),
-                                        [&](const RemoteXcdr2& w) { return w.writer.guid == g; }),
-                         xcdr2_writers_.end());
+    xcdr2_endpoints_.erase(std::remove_if(xcdr2_endpoints_.begin(), xcdr2_endpoints_.end(),
+                                          [&](const RemoteXcdr2& w) { return w.writer.guid == g; }),
+                           xcdr2_endpoints_.end());
   }
-  std::vector<Participant::RemoteWriter> xcdr2_writers(const std::string& topic) {
+  std::vector<EndpointQos> remote_writer_qos(const std::string& topic) {
+    std::lock_guard lock(mutex_);
+    std::vector<EndpointQos> out;
+    std::set<std::string> seen;
+    for (const Remote& r : remote_) {
+      if (r.is_reader || r.topic != topic || std::memcmp(r.guid.guidPrefix.value, own_prefix_.data(), 12) == 0)
+        continue;
+      if (xcdr2_companions_.count(text_of(r.guid.guidPrefix)) != 0) continue;  // copies of a Fast DDS writer
+      if (seen.insert(text_of(r.guid)).second) out.push_back(r.qos);
+    }
+    return out;
+  }
+  std::vector<Participant::RemoteWriter> xcdr2_endpoints(const std::string& topic, bool readers) {
     std::lock_guard lock(mutex_);
     std::vector<Participant::RemoteWriter> out;
-    for (const auto& w : xcdr2_writers_)
-      if (w.topic == topic) out.push_back(w.writer);
+    for (const auto& w : xcdr2_endpoints_)
+      if (w.topic == topic && w.is_reader == readers) out.push_back(w.writer);
     return out;
   }
 
  private:
-  std::vector<RemoteXcdr2> xcdr2_writers_;
+  std::vector<RemoteXcdr2> xcdr2_endpoints_;
   std::array<std::uint8_t, 12> own_prefix_{};
   std::map<std::string, std::string> names_;
   std::set<std::string> xcdr2_companions_;  // prefixes of other nodes' XCDR2 participants
@@ -434,7 +461,15 @@ void Participant::set_xcdr2_served(bool served, const std::array<std::uint8_t, 1
 }
 
 std::vector<Participant::RemoteWriter> Participant::xcdr2_only_writers(const std::string& topic) const {
-  return listener_->xcdr2_writers(topic);
+  return listener_->xcdr2_endpoints(topic, false);
+}
+
+std::vector<EndpointQos> Participant::remote_writer_qos(const std::string& topic) const {
+  return listener_->remote_writer_qos(topic);
+}
+
+std::vector<Participant::RemoteWriter> Participant::xcdr2_only_readers(const std::string& topic) const {
+  return listener_->xcdr2_endpoints(topic, true);
 }
 
 std::vector<Participant::LocalEndpoint> Participant::local_endpoints() const {

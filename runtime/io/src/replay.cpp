@@ -1,5 +1,7 @@
 #include "confgate/io/replay.hpp"
 
+#include "confgate/core/stamp.hpp"
+
 #include <nlohmann/json.hpp>
 
 #include <bit>
@@ -171,15 +173,16 @@ class RowNumbers {
 }  // namespace
 
 DecisionsWriter::DecisionsWriter(const std::filesystem::path& file, const std::vector<std::string>& proxy_ids,
-                                 const std::vector<std::string>& proxy_classes)
-    : writer_(file), proxy_ids_(proxy_ids), sigma_index_(proxy_ids.size()) {
+                                 const std::vector<std::string>& proxy_classes, bool with_stamp)
+    : writer_(file), proxy_ids_(proxy_ids), sigma_index_(proxy_ids.size()), with_stamp_(with_stamp) {
   for (std::size_t i = 0; i < proxy_ids.size(); ++i)  // the stability proxy's value is the sigma column
     if (proxy_classes[i] == kStabilityProxyClass) {
       sigma_index_ = i;
       break;
     }
   buffer_.reserve(kFlushBytes + 4096);
-  buffer_ = "frame,theta_hat,theta_gt,area,sigma,action,hold_count,u,stream,failed,reason,rejection";
+  buffer_ = with_stamp ? "frame,stamp,theta_hat,theta_gt,area,sigma,action,hold_count,u,stream,failed,reason,rejection"
+                       : "frame,theta_hat,theta_gt,area,sigma,action,hold_count,u,stream,failed,reason,rejection";
   for (const auto& id : proxy_ids_) {
     buffer_ += ',';
     append_csv_field(buffer_, "proxy." + id);
@@ -199,6 +202,17 @@ void DecisionsWriter::write(const ReplayInput& input, const ReplayRows& rows) {
     RowNumbers numbers(line);
     append_integer(line, obs.frame);
     line += ',';
+    if (with_stamp_) {
+      // The row's own stamp, exactly as it came (reads back to the same nanoseconds).
+      const std::int64_t ns = r < input.stamp_ns.size() ? input.stamp_ns[r] : kNoStamp;
+      if (ns != kNoStamp) {
+        char text[32];
+        line.append(text, format_stamp_decimal(ns, text));
+      } else if (std::isfinite(obs.stamp)) {
+        numbers.append(obs.stamp);
+      }
+      line += ',';
+    }
     numbers.append_number_or_empty(obs.theta_hat);
     line += ',';
     numbers.append_number_or_empty(input.theta_gt[r]);
@@ -258,7 +272,7 @@ void DecisionsWriter::commit() {
 }
 
 void write_decisions_csv(const std::filesystem::path& file, const ReplayInput& input, const ReplayOutcome& outcome) {
-  DecisionsWriter writer(file, outcome.proxy_ids, outcome.proxy_classes);
+  DecisionsWriter writer(file, outcome.proxy_ids, outcome.proxy_classes, input.has_stamp);
   writer.write(input, outcome);
   writer.commit();
 }

@@ -9,6 +9,7 @@
 #include <unordered_map>
 
 #include "confgate/core/input_error.hpp"
+#include "confgate/core/stamp.hpp"
 #include "confgate/io/csv.hpp"
 
 namespace confgate::runtime {
@@ -57,7 +58,7 @@ std::vector<Field> field_plan(const Columns& c, std::size_t columns) {
 // error), which the checked path then parses or names: the two paths give
 // the same values wherever both apply.
 bool parse_in_place(std::string_view row, const std::vector<Field>& plan, sdk::Observation& obs, double& truth,
-                    std::string_view& stream) noexcept {
+                    std::string_view& stream, std::int64_t& stamp_ns) noexcept {
   if (std::memchr(row.data(), '"', row.size())) return false;
   const char* p = row.data();
   const char* const end = p + row.size();
@@ -75,6 +76,7 @@ bool parse_in_place(std::string_view row, const std::vector<Field>& plan, sdk::O
       p = q;
     } else {
       double v;
+      const char* const start = p;
       const auto [q, ec] = std::from_chars(p, end, v);
       if (ec != std::errc()) return false;
       p = q;
@@ -99,6 +101,9 @@ bool parse_in_place(std::string_view row, const std::vector<Field>& plan, sdk::O
           break;
         case Field::kStamp:
           obs.stamp = v;
+          // The same instant to the nanosecond, from the text (a double holds ~240 ns at today's epoch).
+          stamp_ns =
+              parse_stamp_decimal(std::string_view(start, static_cast<std::size_t>(q - start))).value_or(kNoStamp);
           break;
         default:
           obs.score = v;
@@ -122,6 +127,7 @@ Sample sample_of_row(const ReplayInput& input, std::size_t r) noexcept {
   Sample s;
   s.sequence = sequence_of_frame(o.frame);
   s.stamp = o.stamp;
+  s.stamp_ns = r < input.stamp_ns.size() ? input.stamp_ns[r] : kNoStamp;
   s.cx = o.cx;
   s.cy = o.cy;
   s.area = o.area;
@@ -193,6 +199,7 @@ bool ReplayInputReader::next(ReplayInput& input, std::size_t max_rows) {
   input.theta_gt.clear();
   input.stream_of_row.clear();
   input.line_of_row.clear();
+  input.stamp_ns.clear();
   input.no_detection.clear();
   auto& fields = st.fields;
   std::string_view row;
@@ -202,7 +209,8 @@ bool ReplayInputReader::next(ReplayInput& input, std::size_t max_rows) {
     obs.theta_hat = obs.stamp = obs.score = kNaN;
     double truth = kNaN;
     std::string_view name;
-    if (!parse_in_place(row, st.plan, obs, truth, name)) {
+    std::int64_t stamp_ns = kNoStamp;
+    if (!parse_in_place(row, st.plan, obs, truth, name, stamp_ns)) {
       st.reader.split_row(fields);
       const auto column_name = [&](std::size_t i) { return st.reader.header()[i]; };
       // "nan"/"inf" parse; whether such a value is acceptable is the validator's call.
@@ -231,6 +239,13 @@ bool ReplayInputReader::next(ReplayInput& input, std::size_t max_rows) {
       obs.aspect_ratio = number(c.aspect_ratio);
       obs.theta_hat = c.theta_hat ? number(*c.theta_hat) : kNaN;
       obs.stamp = optional_number(c.stamp);
+      stamp_ns = kNoStamp;
+      if (c.stamp) {
+        std::string_view text = fields[*c.stamp];
+        while (!text.empty() && (text.front() == ' ' || text.front() == '\t')) text.remove_prefix(1);
+        while (!text.empty() && (text.back() == ' ' || text.back() == '\t')) text.remove_suffix(1);
+        stamp_ns = parse_stamp_decimal(text).value_or(kNoStamp);
+      }
       obs.score = optional_number(c.score);
       truth = c.theta_gt ? number(*c.theta_gt) : kNaN;
       name = c.stream ? fields[*c.stream] : std::string_view();
@@ -257,6 +272,7 @@ bool ReplayInputReader::next(ReplayInput& input, std::size_t max_rows) {
     input.rows.push_back(obs);
     input.theta_gt.push_back(truth);
     input.line_of_row.push_back(line);
+    if (st.has_stamp) input.stamp_ns.push_back(stamp_ns);
     if (st.options.validate_samples) {
       const Sample sample = sample_of_row(input, input.rows.size() - 1);
       StreamOrder& o = st.order[st.last_stream];

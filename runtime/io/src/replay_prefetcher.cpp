@@ -21,6 +21,7 @@ bool ReplayPrefetcher::next(ReplayInput& chunk) {
     chunk.theta_gt.clear();
     chunk.stream_of_row.clear();
     chunk.line_of_row.clear();
+    chunk.stamp_ns.clear();
     chunk.no_detection.clear();
     return false;
   }

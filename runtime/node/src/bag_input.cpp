@@ -1,15 +1,18 @@
 #include "confgate/node/bag_input.hpp"
 
 #include <cctype>
+#include <charconv>
 #include <cmath>
 #include <cstring>
 #include <fstream>
 #include <limits>
+#include <optional>
 #include <set>
 #include <stdexcept>
 #include <string_view>
 
 #include "confgate/core/input_error.hpp"
+#include "confgate/core/stamp.hpp"
 #include "confgate/core/text.hpp"
 #include "confgate/io/mcap.hpp"
 #include "confgate/ros/cdr_decode.hpp"
@@ -64,6 +67,43 @@ void check_named_mcap_is_mcap(const std::filesystem::path& file) {
   throw std::invalid_argument(message);
 }
 
+namespace {
+// A number a confgate recording wrote into the channel metadata; absent or not a number: 0.
+double metadata_number(const mcap::StringMap& metadata, const char* key) {
+  const auto it = metadata.find(key);
+  if (it == metadata.end()) return 0.0;
+  double v = 0.0;
+  const auto r = std::from_chars(it->second.data(), it->second.data() + it->second.size(), v);
+  return r.ec == std::errc() && r.ptr == it->second.data() + it->second.size() && std::isfinite(v) ? v : 0.0;
+}
+}  // namespace
+
+VisionInput vision_input_of(const std::filesystem::path& file, const std::string& topic, const mcap::Channel& channel,
+                            const VisionInput& flags) {
+  VisionInput v = flags;
+  const double width = metadata_number(channel.metadata, "confgate.image_width");
+  const double height = metadata_number(channel.metadata, "confgate.image_height");
+  if (!(v.image_width > 0) && width > 0 && width <= 1e6) v.image_width = width;
+  if (!(v.image_height > 0) && height > 0 && height <= 1e6) v.image_height = height;
+  if (v.class_id.empty()) {
+    const auto it = channel.metadata.find("confgate.class_id");
+    if (it != channel.metadata.end()) v.class_id = it->second;
+  }
+  const double min_score = metadata_number(channel.metadata, "confgate.min_score");
+  if (!(v.min_score > 0) && min_score > 0 && min_score <= 1) v.min_score = min_score;
+  std::vector<std::string> missing;
+  if (!(v.image_width > 0)) missing.push_back("--image-width PX");
+  if (!(v.image_height > 0)) missing.push_back("--image-height PX");
+  if (!missing.empty()) {
+    std::string flags_text;
+    for (const auto& f : missing) flags_text += (flags_text.empty() ? "" : " and ") + f;
+    throw std::invalid_argument(file.string() + ": " + topic + " carries " + kDetection2DArray +
+                                " (boxes in pixels) and the bag does not record the camera's image size: give " +
+                                flags_text);
+  }
+  return v;
+}
+
 runtime::ReplayInput read_bag_replay_input(const std::filesystem::path& file, const BagInputOptions& options) {
   // Which topic: the one asked for, or the only one of a detection type.
   std::set<std::string> candidates, all;
@@ -108,6 +148,7 @@ runtime::ReplayInput read_bag_replay_input(const std::filesystem::path& file, co
     return it->second;
   };
   std::vector<std::uint8_t> scratch;
+  std::optional<VisionInput> vision;  // a Detection2DArray topic's, from its first message on
   mcap::for_each_message(file, [&](const mcap::MessageView& m) {
     if (m.channel.topic != topic) return;
     ++index;
@@ -115,13 +156,15 @@ runtime::ReplayInput read_bag_replay_input(const std::filesystem::path& file, co
     sdk::Observation o;
     double gt = kNaN;
     bool empty_frame = false;
+    std::int64_t stamp_ns_of_row = runtime::kNoStamp;
     std::string stream = topic;
     if (t == kDetection) {
       confgate_msgs::msg::Detection d;
       if (!decode(m.message.data, kDetection, d, scratch))
         throw runtime::InputError(file, index, topic, "message does not decode as " + std::string(kDetection));
       o.frame = static_cast<std::int64_t>(d.sequence_number());
-      o.stamp = d.header().stamp().sec() + d.header().stamp().nanosec() * 1e-9;
+      stamp_ns_of_row = runtime::stamp_from_ros(d.header().stamp().sec(), d.header().stamp().nanosec());
+      o.stamp = runtime::stamp_seconds(stamp_ns_of_row);
       o.cx = d.cx();
       o.cy = d.cy();
       o.area = d.area();
@@ -132,15 +175,12 @@ runtime::ReplayInput read_bag_replay_input(const std::filesystem::path& file, co
       gt = d.ground_truth();
       if (!d.stream_id().empty()) stream = d.stream_id();
     } else {
-      if (!(options.vision.image_width > 0 && options.vision.image_height > 0))
-        throw runtime::InputError(file, index, "--image-width",
-                                  topic + " carries " + kDetection2DArray +
-                                      " (boxes in pixels): give the image size with --image-width and --image-height");
+      if (!vision) vision = vision_input_of(file, topic, m.channel, options.vision);
       vision_msgs::msg::Detection2DArray a;
       if (!decode(m.message.data, kDetection2DArray, a, scratch))
         throw runtime::InputError(file, index, topic, "message does not decode as " + std::string(kDetection2DArray));
       runtime::Sample s;
-      if (!select_detection(a, options.vision, index, s)) {
+      if (!select_detection(a, *vision, index, s)) {
         empty_frame = true;
         s.sequence = index;
         s.stamp = a.header().stamp().sec() + a.header().stamp().nanosec() * 1e-9;
@@ -149,6 +189,7 @@ runtime::ReplayInput read_bag_replay_input(const std::filesystem::path& file, co
         s.aspect_ratio = 1.0;
       }
       o.frame = static_cast<std::int64_t>(index);
+      stamp_ns_of_row = runtime::stamp_from_ros(a.header().stamp().sec(), a.header().stamp().nanosec());
       o.stamp = s.stamp;
       o.cx = s.cx;
       o.cy = s.cy;
@@ -162,6 +203,7 @@ runtime::ReplayInput read_bag_replay_input(const std::filesystem::path& file, co
     input.theta_gt.push_back(gt);
     input.has_ground_truth = input.has_ground_truth || std::isfinite(gt);
     input.line_of_row.push_back(index);
+    input.stamp_ns.push_back(stamp_ns_of_row);
     input.stream_of_row.push_back(stream_of(stream));
     input.no_detection.push_back(empty_frame ? 1 : 0);
   });

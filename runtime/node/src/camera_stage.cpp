@@ -17,25 +17,101 @@ namespace {
 dds::QosTiming timing(const CameraStage& s) { return {std::max(0.5, 5.0 / s.rate_hz), 1.0}; }
 }  // namespace
 
-Camera::Camera(const CameraStage& s, runtime::PluginLoader& loader, dds::Participant& p)
-    : stage_(s), writer_(p, dds::ros_topic(s.ns, "detections"), dds::QosKind::kSensor, timing(s)) {
+Camera::Camera(const CameraStage& s, runtime::PluginLoader& loader, dds::Participant& p) : stage_(s), participant_(p) {
+  if (s.output == CameraStage::Output::kVisionMsgs) {
+    topic_ = dds::ros_topic(s.ns, "detections_2d");
+    vision_writer_ =
+        std::make_unique<dds::Writer<vision_msgs::msg::Detection2DArray, vision_msgs::msg::Detection2DArrayPubSubType>>(
+            p, topic_, dds::QosKind::kSensor, timing(s));
+    vision_msg_.detections().resize(1);
+    auto& box = vision_msg_.detections()[0];
+    box.results().resize(1);
+    box.results()[0].hypothesis().class_id(s.class_id);
+    box.results()[0].pose().pose().orientation().w(1.0);  // a valid (identity) quaternion
+  } else {
+    topic_ = dds::ros_topic(s.ns, "detections");
+    writer_ = std::make_unique<dds::Writer<Detection, confgate_msgs::msg::DetectionPubSubType>>(
+        p, topic_, dds::QosKind::kSensor, timing(s));
+    msg_.stream_id(stage_.ns);
+  }
   try {
     source_ = loader.create<sdk::DetectionSource>(s.source, s.source_params);
   } catch (const runtime::PluginError& e) {
     throw std::runtime_error("camera source " + s.source + ": " + e.what());
   }
-  if (s.predictor) predictor_ = make_predictor(loader, *s.predictor);
+  if (s.predictor) predictor_ = make_predictor(loader, *s.predictor);  // node_config: never with vision_msgs
 }
+
+eprosima::fastdds::dds::DataWriter& Camera::dds_writer() { return writer_ ? writer_->get() : vision_writer_->get(); }
 
 void Camera::wait_for_subscribers(const std::atomic<bool>& stop) {
   const auto begin = Clock::now();
   eprosima::fastdds::dds::PublicationMatchedStatus matched;
   while (!stop && since(begin) < stage_.wait_for_subscribers_s) {
-    writer_.get().get_publication_matched_status(matched);
+    dds_writer().get_publication_matched_status(matched);
     if (matched.current_count > 0) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   waited_s_ = since(begin);
+}
+
+bool Camera::publish_detection(const sdk::Detection& d) {
+  const sdk::BoxFeatures f = runtime::features_of(d);
+  set_stamp_ns(msg_.header().stamp(), wall_now_ns());
+  msg_.header().frame_id(stage_.ns + "/camera");
+  msg_.sequence_number(++sequence_);
+  msg_.cx(f.cx);
+  msg_.cy(f.cy);
+  msg_.area(f.area);
+  msg_.aspect_ratio(f.aspect_ratio);
+  msg_.score(d.score);
+  msg_.image_width(static_cast<std::uint32_t>(d.image_width));
+  msg_.image_height(static_cast<std::uint32_t>(d.image_height));
+  // A failing predictor sends NaN: the gate then predicts itself or holds.
+  double prediction = predictor_ ? guarded_predict(*predictor_, f, &last_predictor_error_) : kNaN;
+  if (predictor_ && !std::isfinite(prediction)) ++predictor_faults_;
+  msg_.prediction(prediction);
+  msg_.has_prediction(std::isfinite(prediction));  // a failed UAV prediction: the gate may predict itself
+  msg_.ground_truth(d.theta_gt);
+  return writer_->write(msg_);
+}
+
+// One Detection2D in pixels, or none when the source saw no box (a ROS 2
+// detector publishes empty arrays too: the gate holds NO_DETECTION).
+bool Camera::publish_vision(const sdk::Detection& d) {
+  if (!described_ && d.image_width > 0 && d.image_height > 0) {
+    // What `confgate replay` needs to normalise the boxes, in the recording.
+    if (dds::SampleTap* tap = participant_.tap()) {
+      tap->describe(topic_, "confgate.image_width", std::to_string(d.image_width));
+      tap->describe(topic_, "confgate.image_height", std::to_string(d.image_height));
+      tap->describe(topic_, "confgate.class_id", stage_.class_id);
+    }
+    described_ = true;
+  }
+  set_stamp_ns(vision_msg_.header().stamp(), wall_now_ns());
+  vision_msg_.header().frame_id(stage_.ns + "/camera");
+  const bool box = runtime::has_box(d);
+  vision_msg_.detections().resize(box ? 1 : 0);
+  if (box) {
+    auto& det = vision_msg_.detections()[0];
+    det.header() = vision_msg_.header();
+    det.id(stage_.class_id + "_1");
+    auto& bbox = det.bbox();
+    bbox.center().position().x(0.5 * (d.x1 + d.x2));
+    bbox.center().position().y(0.5 * (d.y1 + d.y2));
+    bbox.center().theta(0.0);  // axis-aligned
+    bbox.size_x(d.x2 - d.x1);
+    bbox.size_y(d.y2 - d.y1);
+    if (det.results().size() != 1) {
+      det.results().resize(1);
+      det.results()[0].hypothesis().class_id(stage_.class_id);
+      det.results()[0].pose().pose().orientation().w(1.0);
+    }
+    det.results()[0].hypothesis().score(std::isfinite(d.score) ? d.score : 1.0);
+  } else {
+    ++empty_frames_;
+  }
+  return vision_writer_->write(vision_msg_);
 }
 
 void Camera::run(const std::atomic<bool>& stop, double duration_s) {
@@ -43,9 +119,14 @@ void Camera::run(const std::atomic<bool>& stop, double duration_s) {
   const auto period = std::chrono::duration<double>(1.0 / stage_.rate_hz);
   auto next = Clock::now();
   const auto start = Clock::now();
-  Detection msg;
-  msg.stream_id(stage_.ns);
+  auto next_xcdr2_check = start;
   while (!stop && (duration_s <= 0 || since(start) < duration_s)) {
+    // Readers that take XCDR2 only get a copy in XCDR2, once seen (twice a second).
+    if (Clock::now() >= next_xcdr2_check) {
+      if (writer_) writer_->serve_xcdr2_readers();
+      if (vision_writer_) vision_writer_->serve_xcdr2_readers();
+      next_xcdr2_check = Clock::now() + std::chrono::milliseconds(500);
+    }
     sdk::Detection d;
     sdk::SourceStatus status;
     try {
@@ -62,25 +143,10 @@ void Camera::run(const std::atomic<bool>& stop, double duration_s) {
       error_ = source_->error_message();
       break;
     }
-    if (runtime::has_box(d)) {
-      const sdk::BoxFeatures f = runtime::features_of(d);
-      set_stamp_ns(msg.header().stamp(), wall_now_ns());
-      msg.header().frame_id(stage_.ns + "/camera");
-      msg.sequence_number(++sequence_);
-      msg.cx(f.cx);
-      msg.cy(f.cy);
-      msg.area(f.area);
-      msg.aspect_ratio(f.aspect_ratio);
-      msg.score(d.score);
-      msg.image_width(static_cast<std::uint32_t>(d.image_width));
-      msg.image_height(static_cast<std::uint32_t>(d.image_height));
-      // A failing predictor sends NaN: the gate then predicts itself or holds.
-      double prediction = predictor_ ? guarded_predict(*predictor_, f, &last_predictor_error_) : kNaN;
-      if (predictor_ && !std::isfinite(prediction)) ++predictor_faults_;
-      msg.prediction(prediction);
-      msg.has_prediction(std::isfinite(prediction));  // a failed UAV prediction: the gate may predict itself
-      msg.ground_truth(d.theta_gt);
-      if (writer_.write(msg)) ++published_;
+    if (vision_writer_) {
+      if (publish_vision(d)) ++published_;
+    } else if (runtime::has_box(d)) {
+      if (publish_detection(d)) ++published_;
     } else {
       ++no_box_;
     }
@@ -91,8 +157,12 @@ void Camera::run(const std::atomic<bool>& stop, double duration_s) {
 
 nlohmann::ordered_json Camera::report() const {
   return {{"namespace", stage_.ns},
+          {"output", writer_ ? "confgate" : "vision_msgs"},
+          {"topic", topic_},
           {"published", published_},
           {"no_box", no_box_},
+          {"empty_frames", empty_frames_},  // vision_msgs: arrays published without a box
+          {"xcdr2_copies", writer_ ? writer_->xcdr2_written() : vision_writer_->xcdr2_written()},
           {"predictor_faults", predictor_faults_},
           {"last_predictor_error", last_predictor_error_},
           {"waited_for_subscribers_s", waited_s_},

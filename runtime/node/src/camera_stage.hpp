@@ -1,5 +1,6 @@
 // UAV side of a node: a detection source (+ optional predictor) published as
-// rt/<ns>/detections at a fixed rate.
+// rt/<ns>/detections at a fixed rate, or as a ROS 2 detector would publish
+// it (vision_msgs/Detection2DArray on rt/<ns>/detections_2d).
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -13,6 +14,7 @@
 #include "confgate/sdk/detection_source.hpp"
 #include "confgate/sdk/heading_predictor.hpp"
 #include "confgate_msgs/msg/DetectionPubSubTypes.h"
+#include "vision_msgs/msg/Detection2DArrayPubSubTypes.h"
 
 namespace confgate::node {
 
@@ -26,12 +28,22 @@ class Camera {
 
  private:
   void wait_for_subscribers(const std::atomic<bool>& stop);
+  bool publish_detection(const sdk::Detection& d);
+  bool publish_vision(const sdk::Detection& d);
+  eprosima::fastdds::dds::DataWriter& dds_writer();
 
   CameraStage stage_;
-  dds::Writer<confgate_msgs::msg::Detection, confgate_msgs::msg::DetectionPubSubType> writer_;
+  dds::Participant& participant_;
+  std::string topic_;
+  std::unique_ptr<dds::Writer<confgate_msgs::msg::Detection, confgate_msgs::msg::DetectionPubSubType>> writer_;
+  std::unique_ptr<dds::Writer<vision_msgs::msg::Detection2DArray, vision_msgs::msg::Detection2DArrayPubSubType>>
+      vision_writer_;
+  confgate_msgs::msg::Detection msg_;
+  vision_msgs::msg::Detection2DArray vision_msg_;
+  bool described_ = false;  // the recording knows the image size
   runtime::PluginPtr<sdk::DetectionSource> source_;
   runtime::PluginPtr<sdk::HeadingPredictor> predictor_;
-  std::uint64_t sequence_ = 0, published_ = 0, no_box_ = 0, predictor_faults_ = 0;
+  std::uint64_t sequence_ = 0, published_ = 0, no_box_ = 0, predictor_faults_ = 0, empty_frames_ = 0;
   double waited_s_ = 0.0;
   std::string error_, last_predictor_error_;
 };

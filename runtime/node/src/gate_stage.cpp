@@ -1,6 +1,7 @@
 #include "gate_stage.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -86,6 +87,12 @@ struct Gate::Stream {
 };
 
 namespace {
+std::string shortest_text(double v) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
 Gate::InputFrame frame_of(const Detection& d) noexcept {
   Gate::InputFrame f;
   runtime::Sample& sample = f.sample;
@@ -192,6 +199,14 @@ Gate::Gate(const GateStage& s, runtime::PluginLoader& loader, dds::Participant& 
       };
       st->vision_detections = std::make_unique<dds::Reader<Detection2DArray, Detection2DArrayPubSubType>>(
           p, raw->input_topic, dds::QosKind::kSensor, input_timing(raw->lane), on_frame);
+      // A recording then replays with no flags (confgate replay reads these).
+      if (dds::SampleTap* tap = p.tap()) {
+        tap->describe(raw->input_topic, "confgate.image_width", shortest_text(vision.image_width));
+        tap->describe(raw->input_topic, "confgate.image_height", shortest_text(vision.image_height));
+        if (!vision.class_id.empty()) tap->describe(raw->input_topic, "confgate.class_id", vision.class_id);
+        if (vision.min_score > 0)
+          tap->describe(raw->input_topic, "confgate.min_score", shortest_text(vision.min_score));
+      }
       if (xcdr2)
         st->xcdr2_input = std::make_unique<dds::LazyXcdr2ReaderOf<Detection2DArray, Detection2DArrayPubSubType>>(
             p, *xcdr2, raw->input_topic, false, 5, on_frame);
@@ -372,7 +387,8 @@ void Gate::check_input_writers(Stream& s) {
 
 // The first XCDR2-only writer on the input opens its Cyclone reader
 // (dds::LazyXcdr2Reader). One that reader has not matched within 3 s has a
-// type it cannot match (appendable or mutable): nothing of it arrives. Say so.
+// type neither of its types (final, appendable) matches (a mutable one, a
+// different layout): nothing of it arrives. Say so.
 void Gate::check_xcdr2_writers(Stream& s) {
   if (!s.xcdr2_input || !s.xcdr2_input->open_when_needed()) return;
   // Once matched, a writer counts as reachable (it may be gone from Cyclone's view before Fast DDS's).
@@ -386,9 +402,9 @@ void Gate::check_xcdr2_writers(Stream& s) {
     s.xcdr2_reported.push_back(w.guid);  // one report per writer
     participant_.diagnostics().report(
         s.input_topic, "unreachable writer on " + s.input_topic + ": " + w.text +
-                           " writes XCDR2 only with a type confgate's XCDR2 reader cannot match (appendable or "
-                           "mutable; Fast DDS 2.9 cannot announce XCDR2): configure its writer for XCDR1, as ROS 2's "
-                           "rmw implementations do");
+                           " writes XCDR2 only with a type neither of confgate's XCDR2 readers (final, appendable) "
+                           "matches (mutable, or another layout; Fast DDS 2.9 cannot announce XCDR2): configure its "
+                           "writer for XCDR1, as ROS 2's rmw implementations do");
   }
 }
 
@@ -398,6 +414,9 @@ void Gate::tick() {
     Stream& s = *sp;
     check_input_writers(s);
     check_xcdr2_writers(s);
+    // Readers that take XCDR2 only (another vendor's appendable types) get a copy in XCDR2.
+    s.commands->serve_xcdr2_readers();
+    s.status->serve_xcdr2_readers();
     GateStatus st;
     set_stamp_ns(st.header().stamp(), wall_now_ns());
     st.header().frame_id(s.ns + "/gate");
@@ -509,11 +528,16 @@ nlohmann::ordered_json Gate::report() {
       o["input_payloads"] = {{"xcdr1", pc.xcdr1.load()},
                              {"xcdr2", pc.xcdr2.load()},
                              {"undecodable", pc.undecodable.load()},
+                             {"oversized", pc.oversized.load()},
                              {"last_problem", problem ? problem : ""}};
     }
     o["input_topic"] = s.input_topic;
     o["xcdr2_reader_open"] = s.xcdr2_input && s.xcdr2_input->is_open();
     o["xcdr2_only_samples"] = s.xcdr2_input ? s.xcdr2_input->received() : 0;
+    // Commands and statuses also sent in XCDR2, to readers that take nothing else.
+    o["xcdr2_writers_open"] = s.commands->serves_xcdr2_readers() || s.status->serves_xcdr2_readers();
+    o["xcdr2_commands"] = s.commands->xcdr2_written();
+    o["xcdr2_statuses"] = s.status->xcdr2_written();
     {
       nlohmann::ordered_json diagnostics = nlohmann::ordered_json::object();
       std::uint64_t count = 0;

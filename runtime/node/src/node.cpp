@@ -12,6 +12,7 @@
 #include "confgate/core/loader.hpp"
 #include "confgate/dds/participant.hpp"
 #include "confgate/dds/ros_graph.hpp"
+#include "confgate/dds/xcdr2_writer.hpp"
 #include "confgate/io/csv.hpp"
 #include "confgate/node/recorder.hpp"
 #include "consumer_stage.hpp"
@@ -28,15 +29,20 @@ std::string run_node(const NodeConfig& config, const std::atomic<bool>& stop) {
   if (!config.record.empty()) recorder = std::make_unique<Recorder>(config.record, config.record_compression);
   dds::Participant participant(config.name, config.dds);
   participant.set_tap(recorder.get());
+  if (recorder)
+    recorder->set_peer_writers(
+        [&participant](const std::string& topic) { return participant.remote_writer_qos(topic); });
   std::unique_ptr<Gate> gate;
   std::unique_ptr<Consumer> consumer;
   std::unique_ptr<Camera> camera;
-  // Readers for XCDR2-only writers (Fast DDS 2.9 cannot announce XCDR2). Not
-  // with DDS Security: that Cyclone participant would bypass it.
+  // Readers for XCDR2-only writers (Fast DDS 2.9 cannot announce XCDR2) and
+  // writers for XCDR2-only readers (it sends them XCDR1, which they drop).
+  // Not with DDS Security: that Cyclone participant would bypass it.
   std::unique_ptr<dds::Xcdr2Participant> xcdr2;
-  if (config.xcdr2_readers && !config.dds.security.enabled() && (config.gate || config.consumer)) {
+  if (config.xcdr2_readers && !config.dds.security.enabled() && (config.gate || config.consumer || config.camera)) {
     xcdr2 = std::make_unique<dds::Xcdr2Participant>(config.name, config.dds);
     participant.set_xcdr2_served(true, xcdr2->guid_prefix());
+    participant.set_xcdr2_outlets(dds::xcdr2_outlets(participant, *xcdr2));
   }
   if (config.gate)
     gate = std::make_unique<Gate>(*config.gate, loader, participant, config.camera.has_value(), xcdr2.get());

@@ -8,6 +8,7 @@
 
 #include "confgate/core/gate_config.hpp"
 #include "confgate/core/input_error.hpp"
+#include "confgate/core/text.hpp"
 #include "confgate/core/yaml_file.hpp"
 #include "confgate/dds/participant.hpp"
 #include "confgate/io/output_file.hpp"
@@ -192,7 +193,8 @@ NodeConfig read_node_config(const fs::path& file) {
       if (c.report.is_relative()) c.report = file.parent_path() / c.report;
     }
     if (const YAML::Node s = n["camera"]) {
-      only(file, s, "node.camera", {"namespace", "rate_hz", "source", "predictor", "wait_for_subscribers_s"});
+      only(file, s, "node.camera",
+           {"namespace", "rate_hz", "source", "predictor", "wait_for_subscribers_s", "output", "class_id"});
       CameraStage cam;
       if (s["namespace"]) cam.ns = ros_namespace(file, s["namespace"], "node.camera.namespace");
       if (s["rate_hz"]) cam.rate_hz = yaml_number(file, s["rate_hz"], "node.camera.rate_hz", 0, 10000, true, "Hz");
@@ -213,6 +215,25 @@ NodeConfig read_node_config(const fs::path& file) {
       if (s["wait_for_subscribers_s"])
         cam.wait_for_subscribers_s =
             yaml_number(file, s["wait_for_subscribers_s"], "node.camera.wait_for_subscribers_s", 0, 3600, false, "s");
+      if (s["output"]) {
+        const std::string output = get<std::string>(file, s["output"], "node.camera.output", "confgate or vision_msgs");
+        if (output == "vision_msgs")
+          cam.output = CameraStage::Output::kVisionMsgs;
+        else if (output != "confgate")
+          throw InputError(file, yaml_line(s["output"]), "node.camera.output",
+                           "'" + runtime::printable(output) + "': expected confgate or vision_msgs");
+      }
+      if (s["class_id"]) {
+        if (cam.output != CameraStage::Output::kVisionMsgs)
+          throw InputError(file, yaml_line(s["class_id"]), "node.camera.class_id",
+                           "only means something with output: vision_msgs");
+        cam.class_id = get<std::string>(file, s["class_id"], "node.camera.class_id", "a class name");
+        if (cam.class_id.empty() || cam.class_id.size() > 256)
+          throw InputError(file, yaml_line(s["class_id"]), "node.camera.class_id", "expected 1 to 256 characters");
+      }
+      if (cam.output == CameraStage::Output::kVisionMsgs && cam.predictor)
+        throw InputError(file, yaml_line(s["predictor"]), "node.camera.predictor",
+                         "output: vision_msgs carries no prediction: drop it (the gate predicts: node.gate.predictor)");
       c.camera = cam;
     }
     // Exclusive ownership hands the commands to the strongest live writer on
@@ -400,14 +421,32 @@ NodeConfig read_node_config(const fs::path& file) {
     }
     if (!c.camera && !c.gate && !c.consumer)
       throw InputError(file, yaml_line(n), "node", "runs nothing: add a camera, gate or consumer section");
-    const runtime::NamedPath inputs[] = {{"the node config", file},
-                                         {"node.gate.config", c.gate ? c.gate->config : fs::path()},
-                                         {"node.profiles", c.dds.profiles_file}};
+    const auto model_of = [](const std::optional<PredictorSpec>& p) {
+      return p && p->model != "default" ? fs::path(p->model) : fs::path();
+    };
+    // Outputs never replace inputs: a recording over the model would truncate it.
+    const runtime::NamedPath inputs[] = {
+        {"the node config", file},
+        {"node.gate.config", c.gate ? c.gate->config : fs::path()},
+        {"node.profiles", c.dds.profiles_file},
+        {"node.gate.predictor.model", c.gate ? model_of(c.gate->predictor) : fs::path()},
+        {"node.camera.predictor.model", c.camera ? model_of(c.camera->predictor) : fs::path()}};
     const runtime::NamedPath outputs[] = {
         {"node.report", c.report},
         {"node.consumer.command_log", c.consumer ? c.consumer->command_log : fs::path()},
         {"node.record", c.record}};
     runtime::check_distinct_paths(inputs, outputs);
+    // A FIFO or device would block the node before DDS starts (a recording is
+    // written from DDS threads and must never wait on a reader).
+    if (!c.record.empty()) {
+      std::error_code ec;
+      const auto status = fs::status(c.record, ec);
+      if (!ec && fs::exists(status) && !fs::is_regular_file(status))
+        throw InputError(file, yaml_line(n["record"]), "node.record",
+                         c.record.string() +
+                             " is not a regular file (a FIFO, device or directory): a recording is "
+                             "written to a regular file");
+    }
     return c;
   });
 }

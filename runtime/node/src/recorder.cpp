@@ -30,9 +30,9 @@ std::uint64_t now_ns() {
 
 }  // namespace
 
-std::string rosbag2_qos_yaml(const dds::EndpointQos& qos, int history_depth) {
+std::string rosbag2_qos_yaml(const dds::EndpointQos& qos, int history_depth, bool history_unknown) {
   std::ostringstream o;
-  o << "- history: 1\n";  // keep last
+  o << "- history: " << (history_unknown ? 3 : 1) << "\n";  // 1 keep last, 3 unknown (a peer's)
   o << "  depth: " << history_depth << "\n";
   o << "  reliability: " << (qos.reliable ? 1 : 2) << "\n";       // 1 reliable, 2 best effort
   o << "  durability: " << (qos.durability > 0 ? 1 : 2) << "\n";  // 1 transient local, 2 volatile
@@ -92,14 +92,32 @@ void Recorder::sample(const std::string& topic, bool is_writer, const std::uint8
         const io::mcap::Bytes text(t.schema.begin(), t.schema.end());
         schema = schemas_.emplace(t.type, writer_->add_schema(t.type, "ros2msg", text)).first;
       }
-      t.channel =
-          writer_->add_channel(schema->second, ros_topic_name(topic), "cdr", {{"offered_qos_profiles", t.offered_qos}});
+      if (t.offered_qos.empty() && peer_writers_) {
+        // Read only: the offers of the writers that matched, as rosbag2 lists
+        // a subscription's publishers (their history is not in discovery data).
+        for (const dds::EndpointQos& q : peer_writers_(topic)) {
+          if (!t.offered_qos.empty()) t.offered_qos += "\n";
+          t.offered_qos += rosbag2_qos_yaml(q, 0, true);
+        }
+      }
+      io::mcap::StringMap metadata = t.metadata;
+      metadata["offered_qos_profiles"] = t.offered_qos;
+      t.channel = writer_->add_channel(schema->second, ros_topic_name(topic), "cdr", metadata);
     }
     const std::uint64_t now = now_ns();
     writer_->write(t.channel, t.sequence++, now, now, payload, size);
     ++recorded_;
   } catch (...) {
     ++failed_;
+  }
+}
+
+void Recorder::describe(const std::string& topic, const std::string& key, const std::string& value) noexcept {
+  try {
+    std::lock_guard lock(mutex_);
+    const auto it = topics_.find(topic);
+    if (it != topics_.end() && it->second.channel == 0) it->second.metadata[key] = value;
+  } catch (...) {
   }
 }
 

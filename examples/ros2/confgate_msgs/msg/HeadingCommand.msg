@@ -1,4 +1,9 @@
 # The gate's issued heading for one detection (topic <ns>/heading_command).
+# Which detection a command answers: its own for EXECUTE and a proxy HOLD;
+# for a REJECTED_INPUT hold, and for the timer-driven commands (a STALE
+# hold, PLUGIN_TIMEOUT, the escalated SAFE and its repeats), the last
+# accepted detection's stamp and sequence number (before any was
+# accepted, the stamp is this host's clock).
 uint8 EXECUTE=0
 uint8 HOLD=1
 uint8 SAFE=2
@@ -14,9 +19,9 @@ uint8 REASON_NO_COMMAND_YET=8
 uint8 REASON_RECOVERING=9
 uint8 REASON_DEBOUNCING=10
 uint8 REASON_NO_DETECTION=11
-std_msgs/Header header     # stamp = the detection's capture time
+std_msgs/Header header     # stamp = the answered detection's, to the nanosecond (see below)
 string stream_id
-uint64 sequence_number     # the detection's sequence number
+uint64 sequence_number     # the answered detection's sequence number
 float64 heading            # issued command [deg], in [-180, 180); NaN only with no heading to apply (NO_COMMAND_YET)
 float64 prediction         # the prediction it was decided on [deg]; NaN when none (stale, rejected, timeout)
 uint8 action               # EXECUTE, HOLD or SAFE (run the vehicle's safe behaviour)

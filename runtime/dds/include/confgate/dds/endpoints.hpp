@@ -91,6 +91,8 @@ class Writer : private eprosima::fastdds::dds::DataWriterListener {
     p.register_endpoint(topic, t.get_type_name(), false, endpoint_qos(qos), writer_->guid());
     tap_ = p.tap();
     if (tap_) tap_->declare(topic, t.get_type_name(), true, endpoint_qos(qos), qos.history().depth);
+    if (const auto& outlets = p.xcdr2_outlets())
+      outlet_ = outlets(topic, t.get_type_name(), kind == QosKind::kReliable, qos.history().depth);
   }
   ~Writer() override {
     if (writer_) writer_->set_listener(nullptr);
@@ -100,8 +102,15 @@ class Writer : private eprosima::fastdds::dds::DataWriterListener {
   bool write(T& sample) noexcept {
     const bool ok = writer_->write(&sample);
     if (tap_ && ok) tap_sample_as<PubSubType>(tap_, topic_, true, sample);
+    if (outlet_ && outlet_->is_open()) write_xcdr2(sample);
     return ok;
   }
+  /// Opens the writers for XCDR2-only readers when one is known (a status
+  /// tick's work). False when there is no such reader or no outlet.
+  bool serve_xcdr2_readers() noexcept { return outlet_ && outlet_->open_when_needed(); }
+  bool serves_xcdr2_readers() const noexcept { return outlet_ && outlet_->is_open(); }
+  std::uint64_t xcdr2_written() const noexcept { return outlet_ ? outlet_->written() : 0; }
+  std::size_t xcdr2_readers() const noexcept { return outlet_ ? outlet_->matched_readers() : 0; }
   eprosima::fastdds::dds::DataWriter& get() noexcept { return *writer_; }
 
  private:
@@ -121,9 +130,26 @@ class Writer : private eprosima::fastdds::dds::DataWriterListener {
     } catch (...) {
     }
   }
+  // Only once an XCDR2-only reader is served: the payload Fast DDS sends, for the outlet.
+  void write_xcdr2(T& sample) noexcept {
+    try {
+      std::lock_guard lock(xcdr2_mutex_);
+      const std::uint32_t size = xcdr2_type_.getSerializedSizeProvider(&sample)();
+      if (xcdr2_payload_.max_size < size) xcdr2_payload_.reserve(size);
+      xcdr2_payload_.length = 0;
+      xcdr2_payload_.pos = 0;
+      if (xcdr2_type_.serialize(&sample, &xcdr2_payload_))
+        outlet_->write_xcdr1(xcdr2_payload_.data, xcdr2_payload_.length);
+    } catch (...) {
+    }
+  }
   Diagnostics& diagnostics_;
   std::string topic_;
   SampleTap* tap_ = nullptr;
+  std::unique_ptr<Xcdr2Outlet> outlet_;
+  std::mutex xcdr2_mutex_;
+  RosType<PubSubType> xcdr2_type_;
+  eprosima::fastrtps::rtps::SerializedPayload_t xcdr2_payload_;
   eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
 };
 

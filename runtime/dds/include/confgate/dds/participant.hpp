@@ -4,6 +4,8 @@
 
 #include <array>
 #include <chrono>
+#include <cstdint>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -87,6 +89,24 @@ std::string canonical_transport(std::string_view name);
 
 class DiscoveryListener;
 
+/// Serves, beside a Fast DDS writer, the readers that accept XCDR2 only
+/// (xcdr2_writer.hpp). Fast DDS 2.9 matches its XCDR1 writer with them and
+/// sends, and they drop every sample; the outlet sends them XCDR2.
+class Xcdr2Outlet {
+ public:
+  virtual ~Xcdr2Outlet() = default;
+  /// Opens its writers once such a reader is discovered on the topic (a
+  /// status tick's work, not a DDS thread's or the hot path's). Returns
+  /// whether they are open. Never throws; a refusal is reported once.
+  virtual bool open_when_needed() noexcept = 0;
+  virtual bool is_open() const noexcept = 0;
+  /// `payload`: the sample as the Fast DDS writer serializes it (XCDR1
+  /// little endian, encapsulation header first). Never throws.
+  virtual void write_xcdr1(const std::uint8_t* payload, std::size_t size) noexcept = 0;
+  virtual std::uint64_t written() const noexcept = 0;  // samples sent in XCDR2
+  virtual std::size_t matched_readers() const noexcept = 0;
+};
+
 class Participant {
  public:
   /// Throws std::runtime_error if Fast DDS refuses the configuration.
@@ -126,8 +146,22 @@ class Participant {
     std::string text;      // as Fast DDS prints it, with the participant's name when known
     double discovered_at;  // steady_seconds()
   };
-  /// Remote writers on `topic` that offer XCDR2 only (Fast DDS cannot reach them).
+  /// Remote writers on `topic` that offer XCDR2 only (Fast DDS cannot reach
+  /// them), other confgate nodes' XCDR2 writers left out (they copy a Fast
+  /// DDS writer this participant hears).
   std::vector<RemoteWriter> xcdr2_only_writers(const std::string& topic) const;
+  /// Remote readers on `topic` that accept XCDR2 only (a Fast DDS writer's
+  /// samples never reach them), this node's and other nodes' companions left out.
+  std::vector<RemoteWriter> xcdr2_only_readers(const std::string& topic) const;
+  /// The QoS each remote writer on `topic` offers, as discovered (every writer
+  /// seen, a writer that left included; not this node's own).
+  std::vector<EndpointQos> remote_writer_qos(const std::string& topic) const;
+  using Xcdr2OutletFactory = std::function<std::unique_ptr<Xcdr2Outlet>(
+      const std::string& topic, const std::string& dds_type, bool reliable, int depth)>;
+  /// Every writer created after this call gets an outlet from `factory`
+  /// (empty: none). The node sets it when it has a Cyclone participant.
+  void set_xcdr2_outlets(Xcdr2OutletFactory factory) { xcdr2_outlets_ = std::move(factory); }
+  const Xcdr2OutletFactory& xcdr2_outlets() const noexcept { return xcdr2_outlets_; }
   /// Every endpoint created after this call copies its samples to `tap` (null: none).
   void set_tap(SampleTap* tap) noexcept { tap_ = tap; }
   SampleTap* tap() const noexcept { return tap_; }
@@ -155,6 +189,7 @@ class Participant {
   std::vector<std::string> receive_addresses_;  // empty: no ports of our own
   Diagnostics diagnostics_;
   SampleTap* tap_ = nullptr;
+  Xcdr2OutletFactory xcdr2_outlets_;
   mutable std::mutex endpoints_mutex_;
   std::vector<LocalEndpoint> endpoints_;
   std::unique_ptr<DiscoveryListener> listener_;

@@ -20,6 +20,13 @@ class SampleTap {
   /// on a DDS or worker thread. Must not throw.
   virtual void sample(const std::string& topic, bool is_writer, const std::uint8_t* payload,
                       std::size_t size) noexcept = 0;
+  /// What a reader of the copy needs beside the samples (a Detection2DArray
+  /// topic's image size and class), kept with the topic (a recording: its
+  /// channel metadata). Takes effect before the topic's first sample only.
+  /// Must not throw.
+  virtual void describe(const std::string& topic, const std::string& key, const std::string& value) noexcept {
+    (void)topic, (void)key, (void)value;
+  }
 };
 
 }  // namespace confgate::dds

@@ -41,16 +41,44 @@ class Xcdr2Participant {
   dds_entity_t domain_ = 0, participant_ = 0;
 };
 
+/// The Cyclone DDS descriptors of a ROS 2 DDS type name: final (as confgate
+/// declares it) and appendable (as other vendors read rosidl's IDL). A
+/// reader or writer of one does not match a peer of the other, so the node
+/// opens both. Throws std::runtime_error for a type confgate does not have.
+std::array<const dds_topic_descriptor_t*, 2> xcdr2_descriptors(const std::string& dds_type);
+
+/// Finds or creates the Cyclone topic of `type` (XCDR2 only, like every
+/// endpoint of the participant). Throws std::runtime_error if refused.
+dds_entity_t create_xcdr2_topic(Xcdr2Participant& p, const std::string& topic, const dds_topic_descriptor_t* type);
+
+/// QoS of the node's Cyclone endpoints: best effort or reliable, volatile,
+/// keep last `depth`, XCDR2 only. The caller deletes it (dds_delete_qos).
+dds_qos_t* xcdr2_endpoint_qos(bool reliable, int depth);
+
 /// Creates the Cyclone reader for `topic` (XCDR2 only; best effort or
 /// reliable, volatile, keep last `depth`); samples arrive as payload bytes.
-dds_entity_t create_xcdr2_reader(Xcdr2Participant& p, const std::string& topic, const std::string& dds_type,
+dds_entity_t create_xcdr2_reader(Xcdr2Participant& p, const std::string& topic, const dds_topic_descriptor_t* type,
                                  bool reliable, int depth, dds_listener_t* listener);
 using Guid16 = std::array<std::uint8_t, 16>;
 /// GUIDs of the writers `reader` has matched.
 std::vector<Guid16> matched_xcdr2_writers(dds_entity_t reader);
 
-/// Takes every sample of `reader`, calling on_payload(bytes, size) for each (never throws).
-void take_xcdr2_payloads(dds_entity_t reader, std::vector<std::uint8_t>& scratch,
+/// Which writers are another confgate node's (or this one's) XCDR2 writers
+/// (xcdr2_writer.hpp): they copy a Fast DDS writer that this node's Fast DDS
+/// reader hears already, so their samples are dropped. Remembers up to 64
+/// writers; past that it asks Cyclone again.
+class CompanionWriterFilter {
+ public:
+  bool is_companion(dds_entity_t reader, dds_instance_handle_t publication) noexcept;
+
+ private:
+  std::array<std::pair<dds_instance_handle_t, bool>, 64> known_{};
+  std::size_t count_ = 0;
+};
+
+/// Takes every sample of `reader`, calling on_payload(bytes, size) for each
+/// one not from a companion writer (never throws).
+void take_xcdr2_payloads(dds_entity_t reader, std::vector<std::uint8_t>& scratch, CompanionWriterFilter& filter,
                          const std::function<void(const std::uint8_t*, std::size_t)>& on_payload) noexcept;
 
 template <typename T, typename PubSubType>
@@ -61,21 +89,36 @@ class Xcdr2Reader {
       : on_sample_(std::move(on_sample)) {
     dds_listener_t* l = dds_create_listener(this);
     dds_lset_data_available(l, &Xcdr2Reader::on_data);
-    reader_ = create_xcdr2_reader(p, topic, type_.getName(), reliable, depth, l);
+    const auto types = xcdr2_descriptors(type_.getName());
+    try {
+      for (std::size_t i = 0; i < types.size(); ++i)
+        readers_[i] = create_xcdr2_reader(p, topic, types[i], reliable, depth, l);
+    } catch (...) {
+      dds_delete_listener(l);
+      for (const dds_entity_t r : readers_)
+        if (r > 0) dds_delete(r);
+      throw;
+    }
     dds_delete_listener(l);
   }
-  ~Xcdr2Reader() { dds_delete(reader_); }  // waits for a running callback
+  ~Xcdr2Reader() {
+    for (const dds_entity_t r : readers_) dds_delete(r);  // waits for a running callback
+  }
   Xcdr2Reader(const Xcdr2Reader&) = delete;
   Xcdr2Reader& operator=(const Xcdr2Reader&) = delete;
   std::uint64_t received() const noexcept { return received_.load(); }
-  std::vector<Guid16> matched_writers() const { return matched_xcdr2_writers(reader_); }
+  std::vector<Guid16> matched_writers() const {
+    auto out = matched_xcdr2_writers(readers_[0]);
+    for (const auto& g : matched_xcdr2_writers(readers_[1])) out.push_back(g);
+    return out;
+  }
   std::uint64_t undecodable() const noexcept { return undecodable_.load(); }
 
  private:
   static void on_data(dds_entity_t reader, void* arg) {
     auto* self = static_cast<Xcdr2Reader*>(arg);
     std::lock_guard lock(self->mutex_);
-    take_xcdr2_payloads(reader, self->scratch_, [self](const std::uint8_t* data, std::size_t size) {
+    take_xcdr2_payloads(reader, self->scratch_, self->filter_, [self](const std::uint8_t* data, std::size_t size) {
       eprosima::fastrtps::rtps::SerializedPayload_t payload;
       payload.data = const_cast<std::uint8_t*>(data);
       payload.length = payload.max_size = static_cast<std::uint32_t>(size);
@@ -97,9 +140,10 @@ class Xcdr2Reader {
   RosType<PubSubType> type_;
   std::mutex mutex_;
   std::vector<std::uint8_t> scratch_;
+  CompanionWriterFilter filter_;
   T sample_;
   std::atomic<std::uint64_t> received_{0}, undecodable_{0};
-  dds_entity_t reader_ = 0;
+  std::array<dds_entity_t, 2> readers_{};  // final, appendable
 };
 
 /// The Xcdr2Reader of a topic, opened only once `fast_dds` has discovered

@@ -98,8 +98,10 @@ class JobThread;
 
 class DecisionsWriter {
  public:
+  /// with_stamp: a `stamp` column after `frame`, each row's capture stamp
+  /// as the input gave it (exact decimal seconds; for an input with stamps).
   DecisionsWriter(const std::filesystem::path& file, const std::vector<std::string>& proxy_ids,
-                  const std::vector<std::string>& proxy_classes);
+                  const std::vector<std::string>& proxy_classes, bool with_stamp = false);
   ~DecisionsWriter();
   DecisionsWriter(const DecisionsWriter&) = delete;
   DecisionsWriter& operator=(const DecisionsWriter&) = delete;
@@ -116,6 +118,7 @@ class DecisionsWriter {
   OutputFile writer_;
   std::vector<std::string> proxy_ids_;
   std::size_t sigma_index_;
+  bool with_stamp_;
   std::string buffer_, failed_;
   std::vector<std::string> stream_fields_;  // each stream id once, control bytes as \xHH (a `cat` runs no escape)
   // write_async's hand-over: one chunk in flight.

@@ -23,6 +23,10 @@ struct ReplayInput {
   std::vector<sdk::Observation> rows;
   std::vector<double> theta_gt;          // NaN when the file has no theta_gt column
   std::vector<std::size_t> line_of_row;  // source line (a bag: message number), for messages
+  /// Each row's stamp in integer nanoseconds, exactly as written (a CSV's
+  /// decimal text, a bag's sec/nanosec); kNoStamp where a row has none or
+  /// its text is not a plain decimal. Empty when the input has no stamps.
+  std::vector<std::int64_t> stamp_ns;
   /// 1: a frame without the tracked object (a bag's empty Detection2DArray):
   /// gated as NO_DETECTION. Empty: no such rows.
   std::vector<std::uint8_t> no_detection;

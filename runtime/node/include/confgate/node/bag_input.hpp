@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <string>
 
+#include "confgate/io/mcap.hpp"
 #include "confgate/io/replay_input.hpp"
 #include "confgate/node/vision_input.hpp"
 
@@ -20,10 +21,18 @@ struct BagInputOptions {
 };
 
 /// Throws runtime::InputError (file, message number, what) for an unknown
-/// or ambiguous topic, a message that does not decode, or a
-/// Detection2DArray topic without an image size; io::mcap::FormatError for a
-/// malformed file.
+/// or ambiguous topic or a message that does not decode;
+/// std::invalid_argument for a Detection2DArray topic without an image size
+/// (vision_input_of); io::mcap::FormatError for a malformed file.
 runtime::ReplayInput read_bag_replay_input(const std::filesystem::path& file, const BagInputOptions& options);
+
+/// The Detection2DArray settings of a recorded topic: each flag given, else
+/// what a confgate recording stored in the channel metadata
+/// (confgate.image_width, .image_height, .class_id, .min_score). Throws
+/// std::invalid_argument naming every missing flag when the image size is
+/// known from neither.
+VisionInput vision_input_of(const std::filesystem::path& file, const std::string& topic,
+                            const io::mcap::Channel& channel, const VisionInput& flags);
 
 /// True when `file` starts with the MCAP magic.
 bool is_mcap_file(const std::filesystem::path& file);

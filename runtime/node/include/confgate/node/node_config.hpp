@@ -18,6 +18,8 @@
 //       source: {plugin: confgate/SimulatedCamera, scenario: tour, frames: 100000}
 //       predictor: {name: ann, model: default}   # optional; 'default' = the embedded model
 //       wait_for_subscribers_s: 0   # wait up to this long for a matched reader before the first frame
+//       output: confgate            # confgate (Detection) | vision_msgs (Detection2DArray on detections_2d,
+//       class_id: ugv               # boxes in pixels with this class id and the source's score)
 //     gate:                         # proxies, gate, HOLD policy; one engine per namespace
 //       namespaces: [uav1]
 //       config: gate.yaml           # optional, default: paper gate + bounded blend
@@ -73,6 +75,12 @@ struct CameraStage {
   // Frames sent before discovery has matched a reader are heard by nobody;
   // a camera may wait for its first subscriber (then streams regardless).
   double wait_for_subscribers_s = 0.0;
+  /// confgate: confgate_msgs/Detection on rt/NS/detections; vision_msgs:
+  /// vision_msgs/Detection2DArray on rt/NS/detections_2d (what a ROS 2
+  /// detector publishes: one Detection2D per box, in pixels, with class_id
+  /// and the detector's score; no prediction).
+  enum class Output { kConfgate, kVisionMsgs } output = Output::kConfgate;
+  std::string class_id = "ugv";
 };
 
 struct GateStage {

@@ -7,10 +7,12 @@
 
 #include <atomic>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <string>
+#include <vector>
 
 #include "confgate/dds/sample_tap.hpp"
 #include "confgate/io/mcap.hpp"
@@ -18,8 +20,9 @@
 namespace confgate::node {
 
 /// rosbag2's offered_qos_profiles YAML for one endpoint (rmw enum values,
-/// as Humble and later read them).
-std::string rosbag2_qos_yaml(const dds::EndpointQos& qos, int history_depth);
+/// as Humble and later read them). history_unknown: a peer's endpoint, whose
+/// history discovery does not carry (rmw reports it UNKNOWN, depth 0).
+std::string rosbag2_qos_yaml(const dds::EndpointQos& qos, int history_depth, bool history_unknown = false);
 /// "rt/uav1/detections" -> "/uav1/detections".
 std::string ros_topic_name(const std::string& dds_topic);
 
@@ -33,6 +36,12 @@ class Recorder : public dds::SampleTap {
                int history_depth) override;
   void sample(const std::string& topic, bool is_writer, const std::uint8_t* payload,
               std::size_t size) noexcept override;
+  /// Channel metadata of `topic` beside offered_qos_profiles (before its first sample).
+  void describe(const std::string& topic, const std::string& key, const std::string& value) noexcept override;
+  /// The QoS the peers' writers offer on a topic (discovery data): a topic the
+  /// node only reads is recorded with them, as rosbag2 records a subscription.
+  using PeerWriters = std::function<std::vector<dds::EndpointQos>(const std::string& topic)>;
+  void set_peer_writers(PeerWriters lookup) { peer_writers_ = std::move(lookup); }
   /// Finishes the file (summary, footer); later samples are dropped.
   void close();
 
@@ -49,7 +58,9 @@ class Recorder : public dds::SampleTap {
     std::uint16_t channel = 0;  // 0 until its first sample (every endpoint is declared by then)
     bool from_writer = false;   // recorded from our writer; received copies are skipped
     std::uint32_t sequence = 0;
+    io::mcap::StringMap metadata;  // describe()'s
   };
+  PeerWriters peer_writers_;
   std::filesystem::path file_;
   std::mutex mutex_;
   std::unique_ptr<io::mcap::Writer> writer_;
