@@ -85,6 +85,7 @@ add_executable(confgate_dds_tests
   dds/test_security.cpp
   node/test_vision_input.cpp
   node/test_bag_input.cpp
+  node/test_recorder.cpp
   node/test_node_config.cpp
   node/test_worker_pool.cpp)
 target_link_libraries(confgate_dds_tests PRIVATE confgate_dds confgate_node GTest::gtest GTest::gtest_main)

@@ -36,6 +36,7 @@ struct BagInfo {
   std::uint64_t messages = 0, chunks = 0, start_ns = std::numeric_limits<std::uint64_t>::max(), end_ns = 0;
   std::set<std::string> compressions;  // "" (uncompressed) spelled "none"
   std::map<std::string, TopicInfo> topics;
+  std::string cut;  // empty, or where a file cut short ends (its complete chunks are counted)
 };
 
 BagInfo read_bag_info(const std::filesystem::path& file) {
@@ -45,7 +46,7 @@ BagInfo read_bag_info(const std::filesystem::path& file) {
   BagInfo info;
   info.size_bytes = std::filesystem::file_size(file);
   {
-    mcap::Reader stored(file, {.expand_chunks = false, .check_crcs = false});
+    mcap::Reader stored(file, {.expand_chunks = false, .check_crcs = false, .read_cut_files = true});
     while (auto record = stored.next()) {
       if (const auto* h = std::get_if<mcap::Header>(&*record)) {
         info.profile = h->profile;
@@ -58,7 +59,7 @@ BagInfo read_bag_info(const std::filesystem::path& file) {
   }
   // Every record again with chunks expanded and CRCs checked: channels (with
   // or without messages) and each message's log time.
-  mcap::Reader records(file);
+  mcap::Reader records(file, {.read_cut_files = true});
   std::map<std::uint16_t, mcap::Schema> schemas;
   std::map<std::uint16_t, TopicInfo*> topic_of_channel;
   while (auto record = records.next()) {
@@ -83,6 +84,7 @@ BagInfo read_bag_info(const std::filesystem::path& file) {
       info.end_ns = std::max(info.end_ns, m->log_time);
     }
   }
+  info.cut = records.cut();
   return info;
 }
 
@@ -112,7 +114,16 @@ nlohmann::ordered_json to_json(const std::filesystem::path& file, const BagInfo&
                     {"count", t.count},
                     {"metadata", t.metadata}};
   j["topics"] = topics;
+  if (!info.cut.empty()) j["cut"] = info.cut;
   return j;
+}
+
+void warn_if_cut(const BagInfo& info) {
+  if (!info.cut.empty())
+    std::fprintf(stderr,
+                 "confgate bag info: warning: %s; what it shows is the complete chunks before the cut (as `mcap "
+                 "recover` reads it)\n",
+                 info.cut.c_str());
 }
 
 void print_text(const std::filesystem::path& file, const BagInfo& info) {
@@ -148,6 +159,7 @@ void add_bag_command(CLI::App& app) {
   info->add_flag("--json", *json, "print JSON instead of text");
   info->callback([file, json] {
     const BagInfo b = read_bag_info(*file);
+    warn_if_cut(b);
     if (*json)
       std::printf("%s\n", to_json(*file, b).dump(1).c_str());
     else

@@ -27,6 +27,7 @@
 #include "confgate/io/csv.hpp"
 #include "confgate/node/node.hpp"
 #include "confgate/node/node_config.hpp"
+#include "confgate/node/recorder.hpp"
 #include "module_commands.hpp"
 
 namespace confgate::cli {
@@ -43,6 +44,7 @@ struct NodeFlags {
   bool quiet = false, respawn = false;
   int max_restarts = 10;
   std::optional<double> duration_s;
+  int restart = 0;  // set by the supervisor for a restarted child
 };
 
 struct Crash {
@@ -95,6 +97,9 @@ int supervise(const NodeFlags& flags, const node::NodeConfig& config) {
   for (;;) {
     std::vector<std::string> args = {exe, "node", "--config", flags.file};
     if (flags.quiet) args.push_back("-q");
+    // A restarted node records to a file of its own (run.restart1.mcap): the
+    // recording of the run that died stays as it was.
+    if (restarts > 0) args.insert(args.end(), {"--restart", std::to_string(restarts)});
     if (duration > 0) {
       const double left = duration - seconds_since(start);
       if (left <= 0.05) break;
@@ -156,8 +161,13 @@ void add_node_command(CLI::App& app) {
       ->check(CLI::Range(0, 1000000));
   cmd->add_option("--duration", flags->duration_s, "run for this long instead of node.duration_s [s]")
       ->check(CLI::Range(0.0, 1e7));
+  cmd->add_option("--restart", flags->restart, "set by --respawn for a restarted child: its restart count")
+      ->check(CLI::Range(0, 1000000))
+      ->group("");  // internal
   cmd->callback([flags] {
     node::NodeConfig config = node::read_node_config(flags->file);
+    if (flags->restart > 0 && !config.record.empty())
+      config.record = node::restart_recording(config.record, flags->restart);
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
     if (flags->respawn) {

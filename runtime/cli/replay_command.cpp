@@ -84,6 +84,7 @@ void run(const ReplayFlags& o) {
   std::string predictor_name = o.predictor, model_name = o.model;
   if (bag) {
     chunk = node::read_bag_replay_input(file, {o.topic, o.vision});
+    if (!chunk.warning.empty()) std::fprintf(stderr, "confgate replay: warning: %s\n", chunk.warning.c_str());
     // A ROS 2 detector's boxes (Detection2DArray) carry no heading: what a
     // gate node does then, predict with the embedded model, unless told otherwise.
     if (!chunk.has_theta_hat && predictor_name.empty()) {

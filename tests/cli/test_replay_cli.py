@@ -243,6 +243,17 @@ class ReplayCli(unittest.TestCase):
         with open(out2) as f:
             self.assertEqual([x["stamp"] for x in csv.DictReader(f)], stamps)
 
+    def test_a_model_that_is_a_fifo_is_refused_not_waited_on(self):
+        # It used to hang the replay until something wrote to the FIFO.
+        fifo = os.path.join(self.dir, "model.onnx")
+        os.mkfifo(fifo)
+        src = self.write("in.csv", SEQUENCE)
+        for predictor in ("onnx", "ann"):
+            r = subprocess.run([BINARY, "replay", src, "--predictor", predictor, "--model", fifo, "-q"],
+                               capture_output=True, text=True, timeout=20)
+            self.assertNotEqual(r.returncode, 0)
+            self.assertIn("is not a regular file", r.stderr)
+
     def test_devices_fifos_and_stdout_are_written_in_place(self):
         src = self.write("in.csv", SEQUENCE)
         r = run("replay", src, "--out", "-")

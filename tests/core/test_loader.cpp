@@ -176,7 +176,7 @@ TEST(PluginLoader, ManifestAndDescriptorMustAgree) {
   EXPECT_THAT(msg, HasSubstr("name_mismatch.xml:2"));
 }
 
-TEST(PluginLoader, InstanceKeepsLibraryLoadedAfterLoaderIsGone) {
+TEST(PluginLoader, InstanceKeepsLibraryLoadedAfterLoaderIsGoneAndItStaysMapped) {
   const auto file = fixture_dir("configure_rejects") / "libfixture_configure_rejects.so";
   PluginPtr<HoldPolicy> policy;
   {
@@ -188,7 +188,11 @@ TEST(PluginLoader, InstanceKeepsLibraryLoadedAfterLoaderIsGone) {
   dlclose(still);
   EXPECT_EQ(policy->issue(confgate::test::hold_context(7.0, 1.0, 1)), 7.0);  // code still mapped
   policy.reset();
-  EXPECT_EQ(dlopen(file.c_str(), RTLD_NOW | RTLD_NOLOAD), nullptr) << "library not unloaded after last instance";
+  // And after the last instance too, until the process exits (RTLD_NODELETE):
+  // a thread the plugin left behind must never run unmapped code.
+  void* after = dlopen(file.c_str(), RTLD_NOW | RTLD_NOLOAD);
+  EXPECT_NE(after, nullptr) << "library unmapped while a thread of it may still run";
+  if (after != nullptr) dlclose(after);
 }
 
 TEST(PluginLoader, InstancesShareOneHandle) {

@@ -122,6 +122,8 @@ TEST(Experiment, CompositionErrorsNameTheKey) {
   EXPECT_THAT(error("experiment:\n  gates:\n    - {id: g, proxies: [area, area]}\n"), HasSubstr("listed twice"));
   EXPECT_THAT(error("experiment:\n  gates:\n    - {id: g, proxies: []}\n    - {id: g, proxies: [area]}\n"),
               HasSubstr("gate id 'g' twice"));
+  EXPECT_THAT(error("experiment:\n  gates:\n    - {id: always, proxies: [area]}\n"),
+              HasSubstr("'always' means always-execute (no proxies)"));
   EXPECT_THAT(error("experiment:\n  gates:\n    - {id: g, proxies: [], debounce_frames: 0}\n"),
               HasSubstr("experiment.gates.g.debounce_frames"));
   EXPECT_THAT(error("experiment:\n  proxies:\n    a: {tau_area: 0.1}\n"), HasSubstr("experiment.proxies.a.plugin"));

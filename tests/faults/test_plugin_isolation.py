@@ -83,6 +83,16 @@ class PluginIsolation(unittest.TestCase):
         self.assertIn("non-finite value", g["last_error"])
         self.assert_ugv_safe(u, g)
 
+    def test_a_thread_a_plugin_leaves_running_never_crashes_the_shutdown(self):
+        # The library stays mapped until exit (RTLD_NODELETE): unloading the
+        # plugin never pulls its code from under the thread (it was a SIGSEGV).
+        for isolation in ("thread", "inline"):
+            with self.subTest(isolation=isolation):
+                g, u, cam = self.run_node(gate_yaml("    mode: thread\n    first: 5\n    every: 1000000\n"),
+                                          duration=3, isolation=isolation)
+                self.assertGreater(g["executed"], 0)
+                self.assert_ugv_safe(u, g)
+
     def test_policy_that_throws(self):
         # The proxy fails every 2nd frame (NaN), so the gate HOLDs and asks the
         # policy, which throws every time: each HOLD freezes instead.

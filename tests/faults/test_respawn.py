@@ -45,7 +45,7 @@ class Respawn(ProcessTest):
 
     def test_a_gate_that_segfaults_is_restarted(self):
         ugv = self.start("ugv", "  consumer:\n    namespace: uav1\n    deadline_s: 0.3\n", 9)
-        gate = self.start("gate", self.gate_config("crash_once"), 8, "--respawn")
+        gate = self.start("gate", "  record: gate.mcap\n" + self.gate_config("crash_once"), 8, "--respawn")
         time.sleep(1.0)
         cam = self.start("cam", "  camera:\n    namespace: uav1\n    source: {plugin: confgate/SimulatedCamera, frames: 100000}\n"
                          "    predictor: {name: pinhole}\n    wait_for_subscribers_s: 5\n", 6.5)
@@ -63,6 +63,26 @@ class Respawn(ProcessTest):
         u = self.report("ugv")["consumer"]
         self.assertGreaterEqual(u["safe_entries"], 1)   # no commands while the gate was down
         self.assertGreaterEqual(u["recoveries"], 1)     # fresh commands again from the new gate
+        # The recording of the run that died keeps its closed chunks (one per second); the restart
+        # records to a file of its own instead of truncating it. Both read back.
+        self.assertEqual(g["record"]["file"], os.path.join(self.dir, "gate.restart1.mcap"))
+        cut = subprocess.run([BINARY, "bag", "info", "--json", os.path.join(self.dir, "gate.mcap")],
+                             capture_output=True, text=True, timeout=60)
+        self.assertEqual(cut.returncode, 0, cut.stderr)
+        self.assertIn("warning", cut.stderr)
+        before = json.loads(cut.stdout)
+        self.assertTrue(before["cut"].endswith("(no footer)") or "past the end" in before["cut"], before["cut"])
+        self.assertGreater(before["messages"], 0)
+        replayed = subprocess.run([BINARY, "replay", os.path.join(self.dir, "gate.mcap"), "--topic", "/uav1/detections",
+                                   "-q"], capture_output=True, text=True, timeout=60)
+        self.assertEqual(replayed.returncode, 0, replayed.stderr)
+        self.assertIn("read the complete chunks before the cut", replayed.stderr)
+        after = subprocess.run([BINARY, "bag", "info", "--json", os.path.join(self.dir, "gate.restart1.mcap")],
+                               capture_output=True, text=True, timeout=60)
+        self.assertEqual(after.returncode, 0, after.stderr)
+        self.assertNotIn("cut", json.loads(after.stdout))
+        self.assertEqual(json.loads(after.stdout)["messages"], g["record"]["messages"])
+        print(json.dumps({"recording of the run that died": before["messages"], "cut": before["cut"]}))
         recovery = u["recovery_events"][0] - u["safe_events"][0]
         print(json.dumps({"respawn": {"ugv_safe_for_s": recovery, "supervisor": sup}}))
         self.assertLess(recovery, 5.0)  # backoff 0.5 s + start-up + discovery

@@ -1,6 +1,8 @@
 // The MCAP reader on arbitrary bytes, streaming and through the summary, and
 // the bag replay input on top: each either returns or throws one of its
-// documented errors (FormatError, InputError), never crashes, never hangs.
+// documented errors (FormatError, InputError), never crashes, never hangs,
+// and (scripts/fuzz.sh: -malloc_limit_mb) never allocates more than its
+// bound for a chunk, however large a chunk claims to be.
 #include <cstdlib>
 #include <stdexcept>
 
@@ -29,6 +31,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (input.rows.size() != input.theta_gt.size() || input.rows.size() != input.no_detection.size()) std::abort();
   } catch (const mcap::FormatError&) {
   } catch (const confgate::runtime::InputError&) {
+  } catch (const std::invalid_argument&) {  // a Detection2DArray topic without an image size
   }
   return 0;
 }

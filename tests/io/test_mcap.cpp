@@ -226,6 +226,90 @@ TEST(McapReader, CorruptFilesFailWithWhereAndWhat) {
   fs::remove(path);
 }
 
+// A chunk's claimed size is checked against its compressed bytes before
+// anything is allocated: a small file never inflates to gigabytes.
+TEST(McapReader, DecompressionBombsAreRefusedBeforeTheyInflate) {
+  const fs::path path = fs::temp_directory_path() / ("confgate_mcap_bomb" + std::to_string(getpid()) + ".mcap");
+  {
+    mcap::WriterOptions o;
+    o.compression = "zstd";
+    mcap::Writer w(path, o);
+    const auto c = w.add_channel(0, "/x", "cdr", {});
+    const std::vector<std::uint8_t> zeros(4096, 0);
+    w.write(c, 0, 1, 1, zeros.data(), zeros.size());
+  }
+  std::string bytes;
+  {
+    std::ifstream in(path, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  // The first Chunk record (opcode 0x06) after the magic.
+  std::size_t at = 8;
+  while (at + 9 <= bytes.size() && static_cast<std::uint8_t>(bytes[at]) != 0x06) {
+    std::uint64_t length = 0;
+    for (int k = 0; k < 8; ++k) length |= std::uint64_t{static_cast<std::uint8_t>(bytes[at + 1 + k])} << (8 * k);
+    at += 9 + length;
+  }
+  ASSERT_LT(at + 9 + 24, bytes.size());
+  const auto claim = [&](std::uint64_t uncompressed) {
+    std::string patched = bytes;
+    for (int k = 0; k < 8; ++k) patched[at + 9 + 16 + k] = static_cast<char>((uncompressed >> (8 * k)) & 0xff);
+    std::ofstream(path, std::ios::binary | std::ios::trunc) << patched;
+    try {
+      mcap::Reader r(path);
+      while (r.next()) {
+      }
+    } catch (const mcap::FormatError& e) {
+      return std::string(e.what());
+    }
+    return std::string("(read)");
+  };
+  EXPECT_NE(claim(std::uint64_t{1} << 30).find("more than 128 MiB"), std::string::npos);
+  EXPECT_NE(claim(std::uint64_t{100} << 20).find("decompression bomb"), std::string::npos);
+  // Records that end early inside a chunk are said to be the chunk's, with the chunk's offset (not "file ends").
+  {
+    const auto u32 = [](std::string& o, std::uint32_t v) {
+      for (int k = 0; k < 4; ++k) o += static_cast<char>((v >> (8 * k)) & 0xff);
+    };
+    const auto u64 = [](std::string& o, std::uint64_t v) {
+      for (int k = 0; k < 8; ++k) o += static_cast<char>((v >> (8 * k)) & 0xff);
+    };
+    const auto record = [&](std::uint8_t op, const std::string& content) {
+      std::string r(1, static_cast<char>(op));
+      u64(r, content.size());
+      return r + content;
+    };
+    std::string header, chunk;
+    u32(header, 4);
+    header += "ros2";
+    u32(header, 0);
+    u64(chunk, 0);
+    u64(chunk, 0);
+    u64(chunk, 3);  // uncompressed size
+    u32(chunk, 0);  // no CRC
+    u32(chunk, 0);  // no compression
+    u64(chunk, 3);
+    chunk += std::string("\x03\x01\x00", 3);  // 3 bytes: less than a record header
+    const std::string magic("\x89MCAP0\r\n", 8);
+    const std::string file = magic + record(0x01, header) + record(0x06, chunk);
+    std::ofstream(path, std::ios::binary | std::ios::trunc) << file;
+    std::string message;
+    try {
+      mcap::Reader r(path);
+      while (r.next()) {
+      }
+    } catch (const mcap::FormatError& e) {
+      message = e.what();
+    }
+    EXPECT_NE(message.find("the records of the chunk at offset 29 end inside a record header, 0 bytes into the chunk"),
+              std::string::npos)
+        << message;
+  }
+  // Within the bound, a false size is still caught by zstd.
+  EXPECT_NE(claim(8192).find("does not inflate"), std::string::npos);
+  fs::remove(path);
+}
+
 }  // namespace
 
 namespace {

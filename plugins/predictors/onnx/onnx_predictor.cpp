@@ -9,6 +9,7 @@
 
 #include "confgate/sdk/export.hpp"
 #include "confgate/sdk/heading_predictor.hpp"
+#include "heading_output.hpp"
 
 namespace confgate::predictors {
 namespace {
@@ -20,14 +21,6 @@ void pack(float* x, const sdk::BoxFeatures& f) noexcept {
   x[3] = static_cast<float>(f.aspect_ratio);
 }
 
-// The output a batch of n rows must come back as: n float headings, one per
-// row ([n], [n, 1] or [n, 1, 1, ...]), in one block. Anything else (a model
-// that lies about its batch, another type) is never read.
-bool is_heading_column(const cv::Mat& y, std::size_t n) noexcept {
-  if (y.empty() || y.depth() != CV_32F || y.channels() != 1 || !y.isContinuous() || y.total() != n) return false;
-  if (y.dims < 1 || static_cast<std::size_t>(y.size[0]) != n) return n == 1 && y.total() == 1;
-  return true;
-}
 }  // namespace
 
 class OnnxPredictor final : public sdk::HeadingPredictor {
@@ -76,9 +69,9 @@ class OnnxPredictor final : public sdk::HeadingPredictor {
     try {
       pack(input_.ptr<float>(), f);
       net_.setInput(input_);
-      const cv::Mat y = net_.forward();
-      if (!is_heading_column(y, 1)) return std::numeric_limits<double>::quiet_NaN();  // a fault, held by the gate
-      return static_cast<double>(y.ptr<float>()[0]);
+      double heading;
+      (void)copy_headings(net_.forward(), 1, &heading);  // NaN when the output is not one heading: a fault
+      return heading;
     } catch (...) {
       return std::numeric_limits<double>::quiet_NaN();
     }
@@ -96,13 +89,7 @@ class OnnxPredictor final : public sdk::HeadingPredictor {
         batch_.create(static_cast<int>(n), 4, CV_32F);
         for (std::size_t i = 0; i < n; ++i) pack(batch_.ptr<float>(static_cast<int>(i)), in[s + i]);
         net_.setInput(batch_);
-        const cv::Mat y = net_.forward();
-        if (!is_heading_column(y, n)) {  // short or oddly shaped: no row of this chunk is read from it
-          for (std::size_t i = 0; i < n; ++i) out[s + i] = std::numeric_limits<double>::quiet_NaN();
-          continue;
-        }
-        const float* v = y.ptr<float>();
-        for (std::size_t i = 0; i < n; ++i) out[s + i] = static_cast<double>(v[i]);
+        (void)copy_headings(net_.forward(), n, out.data() + s);  // short or oddly shaped: NaN, never read
       }
     } catch (...) {
       for (std::size_t i = 0; i < in.size(); ++i) out[i] = std::numeric_limits<double>::quiet_NaN();

@@ -154,7 +154,9 @@ std::shared_ptr<PluginLibrary> PluginLoader::load(const Entry& entry) {
   if (auto cached = libraries_[file].lock()) return cached;
 
   dlerror();
-  void* handle = dlopen(file.c_str(), RTLD_NOW | RTLD_LOCAL);
+  // RTLD_NODELETE: a plugin library stays mapped until the process exits, so
+  // a thread a plugin left running never executes unmapped code at unload.
+  void* handle = dlopen(file.c_str(), RTLD_NOW | RTLD_LOCAL | RTLD_NODELETE);
   if (handle == nullptr) {
     const char* why = dlerror();
     throw LibraryLoadError("cannot load plugin library " + file.string() + " (class '" + entry.cls.name +

@@ -590,7 +590,12 @@ std::string plot_experiment(const fs::path& dir) {
   char buffer[512];
   while (std::fgets(buffer, sizeof buffer, pipe)) output += buffer;
   const int status = pclose(pipe);
-  if (status != 0) return "plotting failed (python3 with python3-matplotlib needed): " + output;
+  if (status != 0) {
+    // Name matplotlib only when it is what is missing; otherwise the script's own words.
+    if (output.find("No module named 'matplotlib'") != std::string::npos)
+      return "plotting needs python3-matplotlib (apt install python3-matplotlib): " + output;
+    return "plotting failed: " + output;
+  }
   return "";
 }
 

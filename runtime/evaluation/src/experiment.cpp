@@ -294,6 +294,11 @@ ExperimentConfig read_experiment_config(const fs::path& file) {
             throw InputError(file, yaml_line(id), key + ".proxies", "'" + name + "' is listed twice");
           gate.proxies.push_back(name);
         }
+        // Reports call the gate 'always' the paper's always-execute gate: it must be one.
+        if (gate.id == "always" && !gate.proxies.empty())
+          throw InputError(file, yaml_line(g["proxies"]), key + ".proxies",
+                           "the gate id 'always' means always-execute (no proxies) in every report; give a gate "
+                           "with proxies another id");
         if (g["debounce_frames"])
           gate.debounce_frames = static_cast<std::uint32_t>(
               yaml_integer(file, g["debounce_frames"], key + ".debounce_frames", 1, kMaxDebounceFrames));

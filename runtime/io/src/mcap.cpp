@@ -14,7 +14,14 @@ namespace confgate::io::mcap {
 namespace {
 
 constexpr std::uint8_t kMagic[8] = {0x89, 'M', 'C', 'A', 'P', '0', '\r', '\n'};
-constexpr std::uint64_t kMaxChunk = std::uint64_t{1} << 30;  // refuse to inflate a chunk beyond 1 GiB
+// Memory is bounded by one chunk: a record is read whole, a chunk inflated
+// whole. A chunk inflates to at most 128 MiB (rosbag2 writes ~1-4 MiB ones;
+// a chunk holds at least one message) and to at most 1 MiB + 256 times its
+// compressed bytes (real CDR compresses 2-20x; a 33 KB zstd chunk of zeros
+// would otherwise claim 1 GiB).
+constexpr std::uint64_t kMaxChunk = std::uint64_t{128} << 20;
+constexpr std::uint64_t kMaxInflation = 256;
+constexpr std::uint64_t kMaxRecord = kMaxChunk + 4096;  // a chunk record's header beside its records
 
 // --- encoding -----------------------------------------------------------------
 struct Out {
@@ -297,16 +304,41 @@ Record decode(std::uint8_t opcode, const Bytes& content, std::uint64_t at) {
   return Unknown{opcode, content};
 }
 
-Bytes decompress(const Chunk& k, std::uint64_t at) {
+// An istream over bytes already in memory (tellg works: read_record uses it).
+class MemoryBuffer : public std::streambuf {
+ public:
+  explicit MemoryBuffer(const Bytes& bytes) {
+    char* begin = const_cast<char*>(reinterpret_cast<const char*>(bytes.data()));
+    setg(begin, begin, begin + bytes.size());
+  }
+
+ protected:
+  pos_type seekoff(off_type off, std::ios_base::seekdir dir, std::ios_base::openmode which) override {
+    if (!(which & std::ios_base::in)) return pos_type(off_type(-1));
+    char* target = dir == std::ios_base::beg ? eback() + off : dir == std::ios_base::cur ? gptr() + off : egptr() + off;
+    if (target < eback() || target > egptr()) return pos_type(off_type(-1));
+    setg(eback(), target, egptr());
+    return pos_type(target - eback());
+  }
+  pos_type seekpos(pos_type pos, std::ios_base::openmode which) override {
+    return seekoff(off_type(pos), std::ios_base::beg, which);
+  }
+};
+
+Bytes decompress(Chunk& k, std::uint64_t at) {
   if (k.uncompressed_size > kMaxChunk)
     throw FormatError("chunk at offset " + std::to_string(at) + " claims " + std::to_string(k.uncompressed_size) +
-                      " bytes uncompressed (more than 1 GiB): refused");
+                      " bytes uncompressed (more than 128 MiB): refused");
+  if (!k.compression.empty() && k.uncompressed_size > (std::uint64_t{1} << 20) + kMaxInflation * k.records.size())
+    throw FormatError("chunk at offset " + std::to_string(at) + " claims " + std::to_string(k.uncompressed_size) +
+                      " bytes from " + std::to_string(k.records.size()) + " compressed (more than 1 MiB + " +
+                      std::to_string(kMaxInflation) + "x): refused as a decompression bomb");
   if (k.compression.empty()) {
     if (k.records.size() != k.uncompressed_size)
       throw FormatError("uncompressed chunk at offset " + std::to_string(at) + " has " +
                         std::to_string(k.records.size()) + " bytes, its header says " +
                         std::to_string(k.uncompressed_size));
-    return k.records;
+    return std::move(k.records);
   }
   Bytes out(k.uncompressed_size);
   if (k.compression == "zstd") {
@@ -564,10 +596,10 @@ void Writer::write(std::uint16_t channel_id, std::uint32_t sequence, std::uint64
     statistics_.message_end_time = log_time;
   ++statistics_.message_count;
   ++statistics_.channel_message_counts[channel_id];
-  if (chunk_.size() >= options_.chunk_size) flush_chunk();
+  if (chunk_.size() >= options_.chunk_size) close_chunk();
 }
 
-void Writer::flush_chunk() {
+void Writer::close_chunk() {
   if (chunk_.empty()) return;
   const Bytes stored = compress(options_.compression, chunk_);
   ChunkIndex index;
@@ -596,10 +628,12 @@ void Writer::flush_chunk() {
   ++statistics_.chunk_count;
   chunk_.clear();
   chunk_index_.clear();
+  out_.flush();
+  if (!out_) throw std::runtime_error("writing " + path_.string() + " failed (disk full?)");
 }
 
 void Writer::add_metadata(const std::string& name, const StringMap& metadata) {
-  flush_chunk();  // metadata lives outside chunks
+  close_chunk();  // metadata lives outside chunks
   MetadataIndex index{offset_, 0, name};
   write_out(encode(Metadata{name, metadata}));
   index.length = offset_ - index.offset;
@@ -610,7 +644,7 @@ void Writer::add_metadata(const std::string& name, const StringMap& metadata) {
 void Writer::close() {
   if (closed_) return;
   closed_ = true;
-  flush_chunk();
+  close_chunk();
   write_out(encode(DataEnd{data_crc_}));
   const std::uint64_t summary_start = offset_;
   std::uint32_t summary_crc = 0;
@@ -672,15 +706,29 @@ bool Reader::read_record(std::istream& in, std::uint64_t base, std::uint64_t end
   std::uint8_t head[9];
   in.read(reinterpret_cast<char*>(head), 9);
   if (in.gcount() == 0 && in_chunk) return false;
+  if (in.gcount() != 9 && !in_chunk)
+    throw TruncatedError(path_.string() + ": file ends inside a record header at offset " + std::to_string(at));
   if (in.gcount() != 9)
-    throw FormatError(path_.string() + ": file ends inside a record header at offset " + std::to_string(at));
+    throw FormatError(path_.string() +
+                      (in_chunk ? ": the records of the chunk at offset " + std::to_string(chunk_at_) +
+                                      " end inside a record header, " + std::to_string(at) + " bytes into the chunk"
+                                : ": file ends inside a record header at offset " + std::to_string(at)));
   std::uint64_t length = 0;
   for (int k = 0; k < 8; ++k) length |= std::uint64_t{head[1 + k]} << (8 * k);
   // The content must fit what is left: a corrupt length never becomes a huge allocation.
   const auto here = static_cast<std::uint64_t>(in.tellg());
+  if (length > end - here && !in_chunk && length <= kMaxRecord)
+    throw TruncatedError(path_.string() + ": record at offset " + std::to_string(at) + " claims " +
+                         std::to_string(length) + " bytes, past the end (" + std::to_string(end - here) +
+                         " bytes are left)");
   if (length > end - here)
-    throw FormatError(path_.string() + ": record at offset " + std::to_string(at) + " claims " +
-                      std::to_string(length) + " bytes, past the end");
+    throw FormatError(path_.string() + ": record at offset " + std::to_string(at) +
+                      (in_chunk ? " of the chunk at offset " + std::to_string(chunk_at_) : std::string()) + " claims " +
+                      std::to_string(length) + " bytes, past the end (" + std::to_string(end - here) +
+                      " bytes are left)");
+  if (length > kMaxRecord)
+    throw FormatError(path_.string() + ": record at offset " + std::to_string(at) + " is " + std::to_string(length) +
+                      " bytes, more than this reader takes at once (128 MiB)");
   Bytes content(length);
   in.read(reinterpret_cast<char*>(content.data()), static_cast<std::streamsize>(length));
   if (!in_chunk && !data_end_seen_ && head[0] != static_cast<std::uint8_t>(Opcode::kDataEnd)) {
@@ -699,14 +747,29 @@ std::optional<Record> Reader::next() {
     if (done_) return std::nullopt;
     Record r;
     const std::uint64_t at = offset_;
-    if (!read_record(file_, at, file_size_, r, false)) return std::nullopt;
+    if (options_.read_cut_files && at == file_size_ && !done_) {  // cut exactly between two records
+      cut_ = path_.string() + " is cut at offset " + std::to_string(at) + " (no footer)";
+      done_ = true;
+      return std::nullopt;
+    }
+    try {
+      if (!read_record(file_, at, file_size_, r, false)) return std::nullopt;
+    } catch (const TruncatedError& e) {
+      if (!options_.read_cut_files) throw;
+      cut_ = e.what();
+      done_ = true;
+      return std::nullopt;
+    }
     offset_ = static_cast<std::uint64_t>(file_.tellg());
     if (auto* chunk = std::get_if<Chunk>(&r); chunk && options_.expand_chunks) {
+      chunk_at_ = at;
       const Bytes inner = decompress(*chunk, at);
+      chunk->records = Bytes();  // one copy of the chunk at a time
       if (options_.check_crcs && chunk->uncompressed_crc != 0 &&
           crc32(inner.data(), inner.size()) != chunk->uncompressed_crc)
         throw FormatError(path_.string() + ": chunk at offset " + std::to_string(at) + " fails its CRC");
-      std::istringstream s(std::string(inner.begin(), inner.end()));
+      MemoryBuffer buffer(inner);  // read in place, not copied into a string stream
+      std::istream s(&buffer);
       Record x;
       std::uint64_t inner_at = 0;
       while (read_record(s, inner_at, inner.size(), x, true)) {

@@ -1,6 +1,7 @@
 #include "confgate/io/predictor_runner.hpp"
 
 #include <cmath>
+#include <filesystem>
 #include <limits>
 #include <stdexcept>
 
@@ -18,7 +19,14 @@ std::string predictor_class(const std::string& name) {
 PluginPtr<sdk::HeadingPredictor> load_predictor(PluginLoader& loader, const std::string& name, const std::string& model,
                                                 const std::vector<std::string>& settings) {
   ParameterInputs params;
-  if (!model.empty()) params["model"] = ParameterInput{model, "--model"};
+  if (!model.empty()) {
+    // A FIFO or device would block the load (and the process with it) until someone writes.
+    std::error_code ec;
+    const auto status = std::filesystem::status(model, ec);
+    if (!ec && std::filesystem::exists(status) && !std::filesystem::is_regular_file(status))
+      throw std::invalid_argument("--model " + model + " is not a regular file (a FIFO, device or directory)");
+    params["model"] = ParameterInput{model, "--model"};
+  }
   for (const auto& s : settings) {
     const auto eq = s.find('=');
     if (eq == std::string::npos || eq == 0) throw std::invalid_argument("--param expects key=value, got '" + s + "'");

@@ -108,11 +108,15 @@ runtime::ReplayInput read_bag_replay_input(const std::filesystem::path& file, co
   // Which topic: the one asked for, or the only one of a detection type.
   std::set<std::string> candidates, all;
   std::string topic = options.topic, type;
-  mcap::for_each_message(file, [&](const mcap::MessageView& m) {
-    all.insert(m.channel.topic);
-    const std::string t = type_of(m);
-    if (t == kDetection || t == kDetection2DArray) candidates.insert(m.channel.topic);
-  });
+  std::string cut;
+  mcap::for_each_message(
+      file,
+      [&](const mcap::MessageView& m) {
+        all.insert(m.channel.topic);
+        const std::string t = type_of(m);
+        if (t == kDetection || t == kDetection2DArray) candidates.insert(m.channel.topic);
+      },
+      &cut);
   const auto listing = [](const std::set<std::string>& s) {
     std::string out;
     for (const auto& x : s) out += (out.empty() ? "" : ", ") + x;
@@ -142,6 +146,12 @@ runtime::ReplayInput read_bag_replay_input(const std::filesystem::path& file, co
   const auto stream_of = [&](const std::string& name) {
     auto it = stream_index.find(name);
     if (it == stream_index.end()) {
+      // A gate each: made-up stream ids must not grow memory without bound.
+      if (input.streams.size() >= runtime::kMaxReplayStreams)
+        throw runtime::InputError(file, index, "stream_id",
+                                  runtime::quote_field(name) + " would be stream number " +
+                                      std::to_string(runtime::kMaxReplayStreams + 1) + ": a replay holds at most " +
+                                      std::to_string(runtime::kMaxReplayStreams) + " streams (a gate each)");
       it = stream_index.emplace(name, static_cast<std::uint32_t>(input.streams.size())).first;
       input.streams.push_back(name);
     }
@@ -149,64 +159,69 @@ runtime::ReplayInput read_bag_replay_input(const std::filesystem::path& file, co
   };
   std::vector<std::uint8_t> scratch;
   std::optional<VisionInput> vision;  // a Detection2DArray topic's, from its first message on
-  mcap::for_each_message(file, [&](const mcap::MessageView& m) {
-    if (m.channel.topic != topic) return;
-    ++index;
-    const std::string t = type_of(m);
-    sdk::Observation o;
-    double gt = kNaN;
-    bool empty_frame = false;
-    std::int64_t stamp_ns_of_row = runtime::kNoStamp;
-    std::string stream = topic;
-    if (t == kDetection) {
-      confgate_msgs::msg::Detection d;
-      if (!decode(m.message.data, kDetection, d, scratch))
-        throw runtime::InputError(file, index, topic, "message does not decode as " + std::string(kDetection));
-      o.frame = static_cast<std::int64_t>(d.sequence_number());
-      stamp_ns_of_row = runtime::stamp_from_ros(d.header().stamp().sec(), d.header().stamp().nanosec());
-      o.stamp = runtime::stamp_seconds(stamp_ns_of_row);
-      o.cx = d.cx();
-      o.cy = d.cy();
-      o.area = d.area();
-      o.aspect_ratio = d.aspect_ratio();
-      o.score = d.score();
-      o.theta_hat = d.has_prediction() ? d.prediction() : kNaN;
-      every_prediction = every_prediction && d.has_prediction();
-      gt = d.ground_truth();
-      if (!d.stream_id().empty()) stream = d.stream_id();
-    } else {
-      if (!vision) vision = vision_input_of(file, topic, m.channel, options.vision);
-      vision_msgs::msg::Detection2DArray a;
-      if (!decode(m.message.data, kDetection2DArray, a, scratch))
-        throw runtime::InputError(file, index, topic, "message does not decode as " + std::string(kDetection2DArray));
-      runtime::Sample s;
-      if (!select_detection(a, *vision, index, s)) {
-        empty_frame = true;
-        s.sequence = index;
-        s.stamp = a.header().stamp().sec() + a.header().stamp().nanosec() * 1e-9;
-        s.cx = s.cy = 0.5;  // placeholders: the gate reads only stamp and sequence
-        s.area = 0.5;
-        s.aspect_ratio = 1.0;
-      }
-      o.frame = static_cast<std::int64_t>(index);
-      stamp_ns_of_row = runtime::stamp_from_ros(a.header().stamp().sec(), a.header().stamp().nanosec());
-      o.stamp = s.stamp;
-      o.cx = s.cx;
-      o.cy = s.cy;
-      o.area = s.area;
-      o.aspect_ratio = s.aspect_ratio;
-      o.score = s.score;
-      o.theta_hat = kNaN;
-      every_prediction = false;
-    }
-    input.rows.push_back(o);
-    input.theta_gt.push_back(gt);
-    input.has_ground_truth = input.has_ground_truth || std::isfinite(gt);
-    input.line_of_row.push_back(index);
-    input.stamp_ns.push_back(stamp_ns_of_row);
-    input.stream_of_row.push_back(stream_of(stream));
-    input.no_detection.push_back(empty_frame ? 1 : 0);
-  });
+  mcap::for_each_message(
+      file,
+      [&](const mcap::MessageView& m) {
+        if (m.channel.topic != topic) return;
+        ++index;
+        const std::string t = type_of(m);
+        sdk::Observation o;
+        double gt = kNaN;
+        bool empty_frame = false;
+        std::int64_t stamp_ns_of_row = runtime::kNoStamp;
+        std::string stream = topic;
+        if (t == kDetection) {
+          confgate_msgs::msg::Detection d;
+          if (!decode(m.message.data, kDetection, d, scratch))
+            throw runtime::InputError(file, index, topic, "message does not decode as " + std::string(kDetection));
+          o.frame = static_cast<std::int64_t>(d.sequence_number());
+          stamp_ns_of_row = runtime::stamp_from_ros(d.header().stamp().sec(), d.header().stamp().nanosec());
+          o.stamp = runtime::stamp_seconds(stamp_ns_of_row);
+          o.cx = d.cx();
+          o.cy = d.cy();
+          o.area = d.area();
+          o.aspect_ratio = d.aspect_ratio();
+          o.score = d.score();
+          o.theta_hat = d.has_prediction() ? d.prediction() : kNaN;
+          every_prediction = every_prediction && d.has_prediction();
+          gt = d.ground_truth();
+          if (!d.stream_id().empty()) stream = d.stream_id();
+        } else {
+          if (!vision) vision = vision_input_of(file, topic, m.channel, options.vision);
+          vision_msgs::msg::Detection2DArray a;
+          if (!decode(m.message.data, kDetection2DArray, a, scratch))
+            throw runtime::InputError(file, index, topic,
+                                      "message does not decode as " + std::string(kDetection2DArray));
+          runtime::Sample s;
+          if (!select_detection(a, *vision, index, s)) {
+            empty_frame = true;
+            s.sequence = index;
+            s.stamp = a.header().stamp().sec() + a.header().stamp().nanosec() * 1e-9;
+            s.cx = s.cy = 0.5;  // placeholders: the gate reads only stamp and sequence
+            s.area = 0.5;
+            s.aspect_ratio = 1.0;
+          }
+          o.frame = static_cast<std::int64_t>(index);
+          stamp_ns_of_row = runtime::stamp_from_ros(a.header().stamp().sec(), a.header().stamp().nanosec());
+          o.stamp = s.stamp;
+          o.cx = s.cx;
+          o.cy = s.cy;
+          o.area = s.area;
+          o.aspect_ratio = s.aspect_ratio;
+          o.score = s.score;
+          o.theta_hat = kNaN;
+          every_prediction = false;
+        }
+        input.rows.push_back(o);
+        input.theta_gt.push_back(gt);
+        input.has_ground_truth = input.has_ground_truth || std::isfinite(gt);
+        input.line_of_row.push_back(index);
+        input.stamp_ns.push_back(stamp_ns_of_row);
+        input.stream_of_row.push_back(stream_of(stream));
+        input.no_detection.push_back(empty_frame ? 1 : 0);
+      },
+      &cut);
+  if (!cut.empty()) input.warning = cut + ": read the complete chunks before the cut (as `mcap recover` does)";
   if (input.rows.empty()) throw runtime::InputError(file, 0, topic, "no messages on this topic");
   input.has_theta_hat = every_prediction;
   return input;

@@ -105,9 +105,13 @@ std::string run_node(const NodeConfig& config, const std::atomic<bool>& stop) {
     o["gate_shard"] = gate->shard_report();
   }
   if (consumer) o["consumer"] = consumer->report();
+  if (recorder) recorder->drain(2.0);  // the counts below include what was still queued
   if (recorder)
     o["record"] = {
-        {"file", recorder->file().string()}, {"messages", recorder->recorded()}, {"failed", recorder->failed()}};
+        {"file", recorder->file().string()},
+        {"messages", recorder->recorded()},
+        {"failed", recorder->failed()},
+        {"dropped", recorder->dropped()}};  // the queue was full: the disk did not keep up (commands never wait)
   if (const dds::ImpairmentCounters* c = participant.impairment_counters())
     o["impairment"] = {{"sent", c->sent.load()},
                        {"send_dropped", c->send_dropped.load()},

@@ -70,6 +70,11 @@ PredictorSpec predictor(const fs::path& f, const YAML::Node& n, const std::strin
   if (n["model"]) {
     p.model = get<std::string>(f, n["model"], where + ".model", "a file name");
     if (p.model != "default" && fs::path(p.model).is_relative()) p.model = (f.parent_path() / p.model).string();
+    std::error_code ec;
+    const auto status = fs::status(p.model, ec);
+    if (p.model != "default" && !ec && fs::exists(status) && !fs::is_regular_file(status))
+      throw InputError(f, yaml_line(n["model"]), where + ".model",
+                       p.model + " is not a regular file (a FIFO, device or directory would block the load)");
   } else if (p.name == "ann") {
     p.model = "default";
   }

@@ -44,6 +44,12 @@ std::string rosbag2_qos_yaml(const dds::EndpointQos& qos, int history_depth, boo
   return o.str();
 }
 
+std::filesystem::path restart_recording(const std::filesystem::path& record, int restart) {
+  std::filesystem::path out = record;
+  out.replace_filename(record.stem().string() + ".restart" + std::to_string(restart) + record.extension().string());
+  return out;
+}
+
 std::string ros_topic_name(const std::string& dds_topic) {
   if (dds_topic.rfind("rt/", 0) == 0) return dds_topic.substr(2);
   return dds_topic;  // not a ROS topic (e.g. ros_discovery_info): as it is
@@ -55,6 +61,7 @@ Recorder::Recorder(const std::filesystem::path& file, const std::string& compres
   o.library = "confgate";
   o.compression = compression;
   writer_ = std::make_unique<io::mcap::Writer>(file, o);
+  thread_ = std::thread([this] { run(); });
 }
 
 Recorder::~Recorder() {
@@ -67,8 +74,9 @@ Recorder::~Recorder() {
 void Recorder::declare(const std::string& topic, const std::string& dds_type, bool is_writer,
                        const dds::EndpointQos& qos, int history_depth) {
   std::lock_guard lock(mutex_);
-  if (!writer_) return;
+  if (closing_) return;
   Topic& t = topics_[topic];
+  t.dds_topic = topic;
   t.type = dds::message_name_of_dds_type(dds_type);
   t.schema = ros::MessageRegistry::builtin().ros2msg_schema(t.type);  // an unknown type fails here, at configuration
   // Written and read here: the writer's copy (and QoS) is the one on the wire.
@@ -78,37 +86,25 @@ void Recorder::declare(const std::string& topic, const std::string& dds_type, bo
   }
 }
 
+// DDS and worker threads: a copy into the queue, or a counted drop. Never waits on the disk.
 void Recorder::sample(const std::string& topic, bool is_writer, const std::uint8_t* payload,
                       std::size_t size) noexcept {
   try {
-    std::lock_guard lock(mutex_);
-    if (!writer_) return;
+    const std::uint64_t now = now_ns();
+    std::unique_lock lock(mutex_);
+    if (closing_) return;
     const auto it = topics_.find(topic);
     if (it == topics_.end() || (it->second.from_writer && !is_writer)) return;
-    Topic& t = it->second;
-    if (t.channel == 0) {
-      auto schema = schemas_.find(t.type);
-      if (schema == schemas_.end()) {
-        const io::mcap::Bytes text(t.schema.begin(), t.schema.end());
-        schema = schemas_.emplace(t.type, writer_->add_schema(t.type, "ros2msg", text)).first;
-      }
-      if (t.offered_qos.empty() && peer_writers_) {
-        // Read only: the offers of the writers that matched, as rosbag2 lists
-        // a subscription's publishers (their history is not in discovery data).
-        for (const dds::EndpointQos& q : peer_writers_(topic)) {
-          if (!t.offered_qos.empty()) t.offered_qos += "\n";
-          t.offered_qos += rosbag2_qos_yaml(q, 0, true);
-        }
-      }
-      io::mcap::StringMap metadata = t.metadata;
-      metadata["offered_qos_profiles"] = t.offered_qos;
-      t.channel = writer_->add_channel(schema->second, ros_topic_name(topic), "cdr", metadata);
+    if (queued_bytes_ + size > kMaxQueuedBytes) {
+      ++dropped_;
+      return;
     }
-    const std::uint64_t now = now_ns();
-    writer_->write(t.channel, t.sequence++, now, now, payload, size);
-    ++recorded_;
+    queue_.push_back({&it->second, now, std::vector<std::uint8_t>(payload, payload + size)});
+    queued_bytes_ += size;
+    lock.unlock();
+    wake_.notify_one();
   } catch (...) {
-    ++failed_;
+    ++dropped_;
   }
 }
 
@@ -121,8 +117,105 @@ void Recorder::describe(const std::string& topic, const std::string& key, const 
   }
 }
 
+// The writing thread: channels on first use, messages, a chunk closed per second.
+void Recorder::write_one(Queued& q) {
+  Topic& t = *q.topic;
+  if (t.channel == 0) {
+    auto schema = schemas_.find(t.type);
+    if (schema == schemas_.end()) {
+      const io::mcap::Bytes text(t.schema.begin(), t.schema.end());
+      schema = schemas_.emplace(t.type, writer_->add_schema(t.type, "ros2msg", text)).first;
+    }
+    std::string offered_qos;
+    io::mcap::StringMap metadata;
+    {
+      std::lock_guard lock(mutex_);
+      offered_qos = t.offered_qos;
+      metadata = t.metadata;
+    }
+    if (offered_qos.empty() && peer_writers_) {
+      // Read only: the offers of the writers that matched, as rosbag2 lists
+      // a subscription's publishers (their history is not in discovery data).
+      for (const dds::EndpointQos& peer : peer_writers_(t.dds_topic)) {
+        if (!offered_qos.empty()) offered_qos += "\n";
+        offered_qos += rosbag2_qos_yaml(peer, 0, true);
+      }
+    }
+    metadata["offered_qos_profiles"] = offered_qos;
+    const std::uint16_t channel = writer_->add_channel(schema->second, ros_topic_name(t.dds_topic), "cdr", metadata);
+    std::lock_guard lock(mutex_);
+    t.channel = channel;
+  }
+  writer_->write(t.channel, t.sequence++, q.time_ns, q.time_ns, q.payload.data(), q.payload.size());
+}
+
+void Recorder::run() noexcept {
+  using Clock = std::chrono::steady_clock;
+  auto chunk_opened = Clock::now();
+  bool chunk_open = false, broken = false;
+  for (;;) {
+    std::deque<Queued> batch;
+    bool closing;
+    {
+      std::unique_lock lock(mutex_);
+      wake_.wait_for(lock, std::chrono::milliseconds(200), [this] { return closing_ || !queue_.empty(); });
+      batch.swap(queue_);
+      queued_bytes_ = 0;
+      closing = closing_;
+      writing_ = !batch.empty();
+    }
+    for (Queued& q : batch) {
+      if (broken) {
+        ++failed_;
+        continue;
+      }
+      try {
+        write_one(q);
+        ++recorded_;
+        if (!chunk_open) chunk_opened = Clock::now();
+        chunk_open = true;
+      } catch (...) {  // I/O error (disk full): the file stays as far as it got
+        ++failed_;
+        broken = true;
+      }
+    }
+    {
+      std::lock_guard lock(mutex_);
+      writing_ = false;
+    }
+    // Closed chunks reach the kernel at once: a killed node leaves them readable.
+    if (chunk_open && !broken && std::chrono::duration<double>(Clock::now() - chunk_opened).count() >= kChunkSeconds) {
+      try {
+        writer_->close_chunk();
+      } catch (...) {
+        broken = true;
+      }
+      chunk_open = false;
+    }
+    if (closing) return;
+  }
+}
+
+void Recorder::drain(double limit_s) noexcept {
+  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(limit_s);
+  for (;;) {
+    {
+      std::lock_guard lock(mutex_);
+      if (queue_.empty() && !writing_) return;
+    }
+    if (std::chrono::steady_clock::now() >= until) return;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+}
+
 void Recorder::close() {
-  std::lock_guard lock(mutex_);
+  {
+    std::lock_guard lock(mutex_);
+    if (closing_ && !thread_.joinable()) return;
+    closing_ = true;
+  }
+  wake_.notify_one();
+  if (thread_.joinable()) thread_.join();
   if (!writer_) return;
   auto w = std::move(writer_);
   w->close();

@@ -133,6 +133,12 @@ class FormatError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+/// The file ends early (a recording killed before it closed the file): what
+/// precedes the cut may still be read (ReaderOptions::read_cut_files).
+class TruncatedError : public FormatError {
+ public:
+  using FormatError::FormatError;
+};
 
 struct WriterOptions {
   std::string profile = "ros2";
@@ -160,11 +166,13 @@ class Writer {
   void write(std::uint16_t channel_id, std::uint32_t sequence, std::uint64_t log_time, std::uint64_t publish_time,
              const std::uint8_t* data, std::size_t size);
   void add_metadata(const std::string& name, const StringMap& metadata);
+  /// Closes the open chunk (if any) and hands the file's bytes so far to the
+  /// kernel: a process killed after this leaves a readable prefix.
+  void close_chunk();
   void close();
   std::uint64_t message_count() const noexcept { return statistics_.message_count; }
 
  private:
-  void flush_chunk();
   void write_out(const Bytes& bytes);
 
   std::ofstream out_;
@@ -188,6 +196,10 @@ struct ReaderOptions {
   bool expand_chunks = true;       // yield a chunk's records instead of the Chunk itself
   bool check_crcs = true;          // chunk, data section and summary CRCs (0 = not computed: not checked)
   bool skip_message_index = true;  // MessageIndex records are for seeking, not content
+  /// A file cut short (no footer; a record or chunk runs past its end): the
+  /// records before the cut are read, then next() ends and cut() says where,
+  /// as `mcap recover` does. false: a TruncatedError.
+  bool read_cut_files = false;
 };
 
 /// Reads every record in file order (streaming). Throws FormatError naming
@@ -198,6 +210,8 @@ class Reader {
   explicit Reader(const std::filesystem::path& path, ReaderOptions options = {});
   /// The next record; nullopt after the Footer and closing magic.
   std::optional<Record> next();
+  /// Empty, or (read_cut_files) why the file ended early and where.
+  const std::string& cut() const noexcept { return cut_; }
 
  private:
   bool read_record(std::istream& in, std::uint64_t base, std::uint64_t end, Record& out, bool in_chunk);
@@ -205,9 +219,11 @@ class Reader {
   std::filesystem::path path_;
   ReaderOptions options_;
   std::uint64_t offset_ = 0, file_size_ = 0;
+  std::uint64_t chunk_at_ = 0;  // the file offset of the chunk being expanded, for messages
   std::uint32_t data_crc_ = 0;
   bool data_end_seen_ = false, done_ = false;
   std::vector<Record> pending_;  // records of an expanded chunk
+  std::string cut_;
   std::size_t pending_at_ = 0;
 };
 
@@ -230,8 +246,10 @@ struct MessageView {
   const Schema* schema;  // null for schemaless channels (schema id 0)
   const Message& message;
 };
+/// cut: when not null, a file cut short is read up to its cut and *cut says
+/// where (ReaderOptions::read_cut_files); when null, a cut is an error.
 template <typename F>
-void for_each_message(const std::filesystem::path& path, F&& on_message);
+void for_each_message(const std::filesystem::path& path, F&& on_message, std::string* cut = nullptr);
 
 }  // namespace confgate::io::mcap
 

@@ -4,8 +4,10 @@
 namespace confgate::io::mcap {
 
 template <typename F>
-void for_each_message(const std::filesystem::path& path, F&& on_message) {
-  Reader reader(path);
+void for_each_message(const std::filesystem::path& path, F&& on_message, std::string* cut) {
+  ReaderOptions options;
+  options.read_cut_files = cut != nullptr;
+  Reader reader(path, options);
   std::map<std::uint16_t, Schema> schemas;
   std::map<std::uint16_t, Channel> channels;
   while (auto record = reader.next()) {
@@ -22,6 +24,7 @@ void for_each_message(const std::filesystem::path& path, F&& on_message) {
       on_message(MessageView{channel->second, schema == schemas.end() ? nullptr : &schema->second, *m});
     }
   }
+  if (cut) *cut = reader.cut();
 }
 
 }  // namespace confgate::io::mcap

@@ -33,6 +33,8 @@ struct ReplayInput {
   bool has_ground_truth = false;
   bool has_theta_hat = false;
   bool has_stamp = false;
+  /// Empty, or what the reader had to work around (a bag cut short) and the user should know.
+  std::string warning;
 };
 
 /// Row r as the gate sees it.

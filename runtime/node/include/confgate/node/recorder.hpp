@@ -6,12 +6,15 @@
 #pragma once
 
 #include <atomic>
+#include <condition_variable>
+#include <deque>
 #include <filesystem>
 #include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "confgate/dds/sample_tap.hpp"
@@ -23,11 +26,23 @@ namespace confgate::node {
 /// as Humble and later read them). history_unknown: a peer's endpoint, whose
 /// history discovery does not carry (rmw reports it UNKNOWN, depth 0).
 std::string rosbag2_qos_yaml(const dds::EndpointQos& qos, int history_depth, bool history_unknown = false);
+/// The recording of restart N of a node: run.mcap -> run.restart2.mcap.
+std::filesystem::path restart_recording(const std::filesystem::path& record, int restart);
+
 /// "rt/uav1/detections" -> "/uav1/detections".
 std::string ros_topic_name(const std::string& dds_topic);
 
+/// Records on a thread of its own: a DDS or worker thread only copies the
+/// sample into a bounded queue (kMaxQueuedBytes); when the disk is slow or
+/// full the queue fills and the recorder drops (and counts) its own
+/// records, never delaying a command. A chunk closes at 1 MiB or after
+/// kChunkSeconds, and each closed chunk is handed to the kernel at once: a
+/// node killed with SIGKILL leaves every chunk closed before it, which
+/// `confgate replay` and `bag info` read (a cut bag, as `mcap recover` does).
 class Recorder : public dds::SampleTap {
  public:
+  static constexpr std::size_t kMaxQueuedBytes = std::size_t{32} << 20;
+  static constexpr double kChunkSeconds = 1.0;
   /// Throws std::runtime_error when the file cannot be written.
   Recorder(const std::filesystem::path& file, const std::string& compression);
   ~Recorder() override;
@@ -42,16 +57,21 @@ class Recorder : public dds::SampleTap {
   /// node only reads is recorded with them, as rosbag2 records a subscription.
   using PeerWriters = std::function<std::vector<dds::EndpointQos>(const std::string& topic)>;
   void set_peer_writers(PeerWriters lookup) { peer_writers_ = std::move(lookup); }
-  /// Finishes the file (summary, footer); later samples are dropped.
+  /// Waits (at most `limit_s`) until every queued sample is written.
+  void drain(double limit_s) noexcept;
+  /// Writes what is queued and finishes the file (summary, footer); later samples are dropped.
   void close();
 
   std::uint64_t recorded() const noexcept { return recorded_.load(); }
   /// Samples that could not be written (I/O error), counted, never thrown.
   std::uint64_t failed() const noexcept { return failed_.load(); }
+  /// Samples dropped because the queue was full (the disk did not keep up).
+  std::uint64_t dropped() const noexcept { return dropped_.load(); }
   const std::filesystem::path& file() const noexcept { return file_; }
 
  private:
   struct Topic {
+    std::string dds_topic;      // "rt/uav1/detections"
     std::string type;           // "pkg/msg/Type"
     std::string schema;         // its ros2msg text, made once at declaration
     std::string offered_qos;    // our writer's, in rosbag2's YAML; empty when we only read it
@@ -60,13 +80,26 @@ class Recorder : public dds::SampleTap {
     std::uint32_t sequence = 0;
     io::mcap::StringMap metadata;  // describe()'s
   };
-  PeerWriters peer_writers_;
+  struct Queued {
+    Topic* topic;
+    std::uint64_t time_ns;
+    std::vector<std::uint8_t> payload;
+  };
+  void run() noexcept;
+  void write_one(Queued& q);
+
   std::filesystem::path file_;
-  std::mutex mutex_;
-  std::unique_ptr<io::mcap::Writer> writer_;
+  PeerWriters peer_writers_;
+  std::mutex mutex_;  // topics_ and the queue
+  std::condition_variable wake_;
+  std::deque<Queued> queue_;
+  std::size_t queued_bytes_ = 0;
+  bool closing_ = false, writing_ = false;
+  std::unique_ptr<io::mcap::Writer> writer_;  // the writing thread's (and close()'s after it ended)
   std::map<std::string, std::uint16_t, std::less<>> schemas_;
   std::map<std::string, Topic, std::less<>> topics_;
-  std::atomic<std::uint64_t> recorded_{0}, failed_{0};
+  std::atomic<std::uint64_t> recorded_{0}, failed_{0}, dropped_{0};
+  std::thread thread_;  // last: started when everything else exists
 };
 
 }  // namespace confgate::node

@@ -1,0 +1,1 @@
+proxies: &p [area, *p]

@@ -1,0 +1,4 @@
+node:
+  gate: &g
+    namespaces: [a]
+  consumer: *g
