@@ -15,7 +15,7 @@ PACKAGES=(
   libzstd-dev liblz4-dev nodejs
   libfastrtps-dev fastddsgen fastdds-tools cyclonedds-dev cyclonedds-tools
   libgtest-dev libgmock-dev libbenchmark-dev
-  python3-numpy python3-onnx python3-matplotlib python3-pandas python3-yaml
+  python3-numpy python3-onnx python3-matplotlib python3-pandas python3-yaml mkdocs
 )
 
 missing=()

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Runs the safety fault tests RUNS times and prints the range of each timing
-they report (the figures in README "Reliability"):
+they report (the figures in docs/reliability.md):
   camera kill -> UGV safe, gate SAFE, resume and recovery after a restart;
   a plugin hang -> SAFE; primary/standby takeover; respawn after a segfault.
 Usage: scripts/measure_safety.py [BUILD_DIR] [RUNS]   (default: build 3)"""

@@ -252,5 +252,12 @@ set_tests_properties(faults.respawn PROPERTIES TIMEOUT 180 ENVIRONMENT "${CONFGA
 confgate_process_test(faults.respawn 0:10 12)
 
 # The sources are formatted with the project's .clang-format.
+# The documentation site builds in strict mode (every page in the nav, no link to a missing page).
+find_program(CONFGATE_MKDOCS mkdocs)
+if(CONFGATE_MKDOCS)
+  add_test(NAME style.docs_site
+    COMMAND ${CONFGATE_MKDOCS} build --strict --quiet -f ${PROJECT_SOURCE_DIR}/mkdocs.yml
+            -d ${CMAKE_CURRENT_BINARY_DIR}/docs_site)
+endif()
 add_test(NAME style.clang_format COMMAND ${PROJECT_SOURCE_DIR}/scripts/check_format.sh)
 set_tests_properties(style.clang_format PROPERTIES SKIP_RETURN_CODE 2 COST 20)

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """`confgate-bench latency` and `fleet` on a small scale: they run, every
 ping gets its reply, every detection of the fleet gets its command back,
-and the printed figures add up. (The full-size numbers in the README come
+and the printed figures add up. (The full-size numbers in docs/performance.md come
 from the same commands with larger arguments.)
 Usage: test_dds_bench.py CONFGATE_BENCH_BINARY"""
 import os
