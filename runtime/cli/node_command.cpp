@@ -6,6 +6,7 @@
 // the supervisor forwards SIGINT/SIGTERM and adds its restart count to the
 // node's report. State of a crashed child (its counters) is lost with it:
 // the report is the last child's, plus the supervisor's record.
+#include <fcntl.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -18,6 +19,7 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <string_view>
 #include <thread>
 #include <vector>
 
@@ -63,7 +65,10 @@ void record_supervision(const node::NodeConfig& config, int restarts, int max_re
                                     {"max_restarts", max_restarts},
                                     {"outcome", outcome},
                                     {"crashes", nlohmann::ordered_json::array()}};
-  for (const Crash& c : crashes) supervisor["crashes"].push_back({{"signal", c.signal}, {"after_s", c.after_s}});
+  for (const Crash& c : crashes)  // signal 0: exited with status 0 before its run ended (a plugin's exit)
+    supervisor["crashes"].push_back({{"signal", c.signal},
+                                     {"cause", c.signal != 0 ? "signal" : "exited 0 before its run ended"},
+                                     {"after_s", c.after_s}});
   std::fprintf(stderr, "confgate node: supervisor: %s\n", supervisor.dump().c_str());
   if (config.report.empty()) return;
   nlohmann::ordered_json report;
@@ -106,29 +111,47 @@ int supervise(const NodeFlags& flags, const node::NodeConfig& config) {
       args.insert(args.end(), {"--duration", runtime::format_double(left)});
     }
     const auto started = std::chrono::steady_clock::now();
+    // The child says "finished" on this pipe when its run ends: an exit
+    // without it (a plugin calling exit or _Exit) is a fault, not an end.
+    int finished_pipe[2] = {-1, -1};
+    if (::pipe2(finished_pipe, O_CLOEXEC) != 0) throw std::runtime_error("--respawn: pipe failed");
     const pid_t pid = ::fork();
     if (pid < 0) throw std::runtime_error("--respawn: fork failed");
     if (pid == 0) {
+      const int fd = ::dup(finished_pipe[1]);  // without O_CLOEXEC: it survives execv
+      ::setenv("CONFGATE_SUPERVISOR_FD", std::to_string(fd).c_str(), 1);
       std::vector<char*> argv;
       for (auto& a : args) argv.push_back(a.data());
       argv.push_back(nullptr);
       ::execv(exe, argv.data());
       std::_Exit(127);
     }
+    ::close(finished_pipe[1]);
     g_child = pid;
     int status = 0;
     while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
     }
     g_child = 0;
-    if (!WIFSIGNALED(status) || g_stop) {
+    char said[16] = {};
+    const ssize_t said_bytes = ::read(finished_pipe[0], said, sizeof said - 1);
+    ::close(finished_pipe[0]);
+    const bool finished =
+        said_bytes > 0 && std::string_view(said, static_cast<std::size_t>(said_bytes)).starts_with("finished");
+    if (WIFEXITED(status) && WEXITSTATUS(status) == 0 && !finished && !g_stop) {
+      crashes.push_back({0, seconds_since(start)});
+      std::fprintf(stderr,
+                   "confgate node: the node exited with status 0 before its run ended (a plugin calling exit "
+                   "or _Exit?); ");
+    } else if (!WIFSIGNALED(status) || g_stop) {
       const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 1;
       record_supervision(config, restarts, flags.max_restarts, crashes,
                          code == 0 ? "finished" : "exited with an error");
       return code;
+    } else {
+      crashes.push_back({WTERMSIG(status), seconds_since(start)});
+      std::fprintf(stderr, "confgate node: the node died by signal %d (%s); ", WTERMSIG(status),
+                   strsignal(WTERMSIG(status)));
     }
-    crashes.push_back({WTERMSIG(status), seconds_since(start)});
-    std::fprintf(stderr, "confgate node: the node died by signal %d (%s); ", WTERMSIG(status),
-                 strsignal(WTERMSIG(status)));
     if (restarts >= flags.max_restarts) {
       std::fprintf(stderr, "not restarting: --max-restarts %d reached\n", flags.max_restarts);
       record_supervision(config, restarts, flags.max_restarts, crashes, "gave up");
@@ -178,6 +201,8 @@ void add_node_command(CLI::App& app) {
     if (flags->duration_s) config.duration_s = *flags->duration_s;
     const std::string report = node::run_node(config, g_stop);
     if (!flags->quiet) std::printf("%s\n", report.c_str());
+    std::fflush(nullptr);
+    node::tell_supervisor_finished();
   });
 }
 

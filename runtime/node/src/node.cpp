@@ -8,6 +8,8 @@
 #include <sstream>
 #include <thread>
 
+#include <unistd.h>
+
 #include "camera_stage.hpp"
 #include "confgate/core/loader.hpp"
 #include "confgate/dds/participant.hpp"
@@ -20,6 +22,13 @@
 #include "stage_support.hpp"
 
 namespace confgate::node {
+
+void tell_supervisor_finished() noexcept {
+  const char* fd = std::getenv("CONFGATE_SUPERVISOR_FD");
+  if (fd == nullptr) return;
+  const int n = std::atoi(fd);
+  if (n > 2) (void)!::write(n, "finished\n", 9);
+}
 using namespace detail;
 
 std::string run_node(const NodeConfig& config, const std::atomic<bool>& stop) {
@@ -133,6 +142,7 @@ std::string run_node(const NodeConfig& config, const std::atomic<bool>& stop) {
     std::fprintf(stderr, "confgate node: a plugin is still running on a DDS thread; exiting without DDS teardown\n");
     std::printf("%s\n", report.c_str());
     std::fflush(nullptr);
+    tell_supervisor_finished();
     std::_Exit(0);
   }
   // Endpoints first, so no sample reaches the recorder while it finishes the file.

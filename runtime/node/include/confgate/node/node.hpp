@@ -22,6 +22,12 @@
 
 namespace confgate::node {
 
+/// Under `confgate node --respawn` (CONFGATE_SUPERVISOR_FD set by the
+/// supervisor): tells the supervisor the run reached its end. A child that
+/// exits without saying so (a plugin calling exit or _Exit) is a fault to
+/// the supervisor, never "finished". Does nothing otherwise; never throws.
+void tell_supervisor_finished() noexcept;
+
 /// Returns the JSON report (also written to config.report when set).
 std::string run_node(const NodeConfig& config, const std::atomic<bool>& stop);
 
