@@ -40,6 +40,30 @@ confgate_add_plugin(confgate_pinhole_predictor
   INSTALL_DESTINATION ${CONFGATE_PLUGIN_SUBDIR})
 target_link_libraries(confgate_pinhole_predictor PRIVATE confgate_vision)
 
+# The ground track (homography + Kalman filter), header-only: the motion,
+# oriented-box and fusion predictors and the speed proxy each compile it in.
+add_library(confgate_ground_track INTERFACE)
+target_include_directories(confgate_ground_track INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/predictors/track/include)
+target_link_libraries(confgate_ground_track INTERFACE confgate_sdk Eigen3::Eigen)
+
+confgate_add_plugin(confgate_motion_predictor
+  SOURCES predictors/motion/motion_predictor.cpp
+  MANIFEST predictors/motion/confgate_motion_predictor.xml
+  INSTALL_DESTINATION ${CONFGATE_PLUGIN_SUBDIR})
+target_link_libraries(confgate_motion_predictor PRIVATE confgate_ground_track)
+
+confgate_add_plugin(confgate_oriented_box_predictor
+  SOURCES predictors/oriented_box/oriented_box_predictor.cpp
+  MANIFEST predictors/oriented_box/confgate_oriented_box_predictor.xml
+  INSTALL_DESTINATION ${CONFGATE_PLUGIN_SUBDIR})
+target_link_libraries(confgate_oriented_box_predictor PRIVATE confgate_ground_track)
+
+confgate_add_plugin(confgate_fusion_predictor
+  SOURCES predictors/fusion/fusion_predictor.cpp
+  MANIFEST predictors/fusion/confgate_fusion_predictor.xml
+  INSTALL_DESTINATION ${CONFGATE_PLUGIN_SUBDIR})
+target_link_libraries(confgate_fusion_predictor PRIVATE confgate_ground_track confgate_ann_model)
+
 confgate_add_plugin(confgate_simulated_camera
   SOURCES sources/sim/simulated_camera.cpp
   MANIFEST sources/sim/confgate_simulated_camera.xml
@@ -52,9 +76,24 @@ confgate_add_plugin(confgate_video_detector
   INSTALL_DESTINATION ${CONFGATE_PLUGIN_SUBDIR})
 target_link_libraries(confgate_video_detector PRIVATE confgate_vision opencv_imgcodecs opencv_videoio)
 
+# YOLO output decoding (static, PIC): the DnnDetector and its unit tests.
+add_library(confgate_yolo_decoder STATIC sources/dnn/yolo_decoder.cpp)
+set_target_properties(confgate_yolo_decoder PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_include_directories(confgate_yolo_decoder PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/sources/dnn)
+target_link_libraries(confgate_yolo_decoder PUBLIC opencv_core PRIVATE opencv_dnn opencv_imgproc)
+confgate_set_warnings(confgate_yolo_decoder)
+
+confgate_add_plugin(confgate_dnn_detector
+  SOURCES sources/dnn/dnn_detector.cpp
+  MANIFEST sources/dnn/confgate_dnn_detector.xml
+  INSTALL_DESTINATION ${CONFGATE_PLUGIN_SUBDIR})
+target_link_libraries(confgate_dnn_detector PRIVATE confgate_yolo_decoder opencv_dnn opencv_imgcodecs opencv_videoio)
+
 set(CONFGATE_BUILTIN_PLUGINS
   confgate_area_proxy confgate_stability_proxy confgate_score_proxy confgate_innovation_proxy
   confgate_freeze_hold confgate_blend_hold confgate_shaping_policies
+  confgate_uncertainty_proxy confgate_speed_proxy
   confgate_ann_predictor confgate_onnx_predictor confgate_pinhole_predictor
-  confgate_simulated_camera confgate_video_detector
+  confgate_motion_predictor confgate_oriented_box_predictor confgate_fusion_predictor
+  confgate_simulated_camera confgate_video_detector confgate_dnn_detector
   CACHE INTERNAL "every built-in plugin target")

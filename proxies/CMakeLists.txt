@@ -20,3 +20,12 @@ confgate_add_plugin(confgate_innovation_proxy
   MANIFEST innovation/confgate_innovation_proxy.xml
   INSTALL_DESTINATION ${CONFGATE_PLUGIN_SUBDIR})
 target_link_libraries(confgate_innovation_proxy PRIVATE Eigen3::Eigen)
+confgate_add_plugin(confgate_uncertainty_proxy
+  SOURCES uncertainty/uncertainty_proxy.cpp
+  MANIFEST uncertainty/confgate_uncertainty_proxy.xml
+  INSTALL_DESTINATION ${CONFGATE_PLUGIN_SUBDIR})
+confgate_add_plugin(confgate_speed_proxy
+  SOURCES speed/speed_proxy.cpp
+  MANIFEST speed/confgate_speed_proxy.xml
+  INSTALL_DESTINATION ${CONFGATE_PLUGIN_SUBDIR})
+target_link_libraries(confgate_speed_proxy PRIVATE confgate_ground_track)

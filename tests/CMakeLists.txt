@@ -26,13 +26,16 @@ endfunction()
 # One binary for the unit tests; files mirror the source tree.
 add_executable(confgate_unit_tests
   plugins/predictors/test_ann_model.cpp
+  plugins/predictors/test_track_predictors.cpp
   plugins/sdk/test_angles.cpp
+  plugins/sources/test_yolo_decoder.cpp
   plugins/vision/test_camera_model.cpp
   plugins/vision/test_simulator.cpp
   proxies/test_area_proxy.cpp
   proxies/test_innovation_proxy.cpp
   proxies/test_score_proxy.cpp
   proxies/test_stability_proxy.cpp
+  proxies/test_uncertainty_and_speed_proxies.cpp
   policies/test_blend_hold.cpp
   policies/test_freeze_hold.cpp
   policies/test_low_pass_hold.cpp
@@ -69,7 +72,7 @@ add_executable(confgate_unit_tests
 configure_file(test_paths.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/test_paths.cpp @ONLY)
 target_sources(confgate_unit_tests PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/test_paths.cpp)
 target_include_directories(confgate_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(confgate_unit_tests PRIVATE confgate_evaluation yaml-cpp nlohmann_json::nlohmann_json confgate_vision confgate_ann_model GTest::gmock GTest::gtest GTest::gtest_main ${CMAKE_DL_LIBS})
+target_link_libraries(confgate_unit_tests PRIVATE confgate_evaluation yaml-cpp nlohmann_json::nlohmann_json confgate_vision confgate_ann_model confgate_ground_track confgate_yolo_decoder GTest::gmock GTest::gtest GTest::gtest_main ${CMAKE_DL_LIBS})
 confgate_set_warnings(confgate_unit_tests)
 add_dependencies(confgate_unit_tests ${CONFGATE_FIXTURE_TARGETS} ${CONFGATE_BUILTIN_PLUGINS})
 gtest_discover_tests(confgate_unit_tests DISCOVERY_TIMEOUT 30)
@@ -137,6 +140,9 @@ set_tests_properties(cli.node PROPERTIES TIMEOUT 300)
 confgate_process_test(cli.node 100:20 46)
 add_test(NAME plugins.onnx_predictor
   COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/plugins/predictors/test_onnx_predictor.py $<TARGET_FILE:confgate>)
+# The ONNX detector source against hand-worked boxes (tiny graphs built with python3-onnx).
+add_test(NAME plugins.dnn_detector
+  COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/plugins/sources/test_dnn_detector.py $<TARGET_FILE:confgate>)
 
 # MCAP against the reference implementation (@mcap/core, installed from npm).
 add_test(NAME io.mcap_reference

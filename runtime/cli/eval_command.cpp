@@ -10,6 +10,7 @@
 
 #include "commands.hpp"
 #include "confgate/core/loader.hpp"
+#include "confgate/evaluation/dut_headings.hpp"
 #include "confgate/evaluation/eval_report.hpp"
 #include "confgate/evaluation/evaluation.hpp"
 #include "confgate/evaluation/experiment.hpp"
@@ -125,9 +126,18 @@ void run(const EvalOptions& o) {
     if (config.sources.vision.enabled)
       add(runtime::prepare_vision_source(config.sources.vision, config.sources.training_iterations, cache, loader, say),
           "not run: the closed loop steers the geometric simulator; rendering each trial's frames is not built");
-    if (!config.sources.dut.empty())
-      add(runtime::prepare_dut_source(config.sources.dut, config.sources.training_iterations, cache, say),
-          "not run: recorded tracks cannot be steered");
+    if (!config.sources.dut.empty()) {
+      const runtime::PreparedSource dut =
+          runtime::prepare_dut_source(config.sources.dut, config.sources.training_iterations, cache, say);
+      add(dut, "not run: recorded tracks cannot be steered");
+      // Every predictor family on the same clips, through the gate: headings.md beside the protocol's tables.
+      const runtime::DutHeadingSettings settings;
+      const runtime::DutHeadingResult headings =
+          runtime::run_dut_headings(loader, config.sources.dut, dut.model, settings, say);
+      runtime::write_dut_headings(headings, settings, out / dut.id);
+      say("dut: heading by predictor family -> " + (out / dut.id / "headings.md").string() + " (" +
+          runtime::format_double(std::round(headings.seconds * 10) / 10) + " s)");
+    }
     runtime::write_source_comparison(runs, out);
   } else {
     // A comparison left by an earlier run would be plotted and read as this run's.

@@ -35,8 +35,8 @@ void run(const PredictOptions& o) {
   runtime::check_distinct_paths(inputs, outputs);
   runtime::ReplayInput input = runtime::read_replay_input(o.input, {.require_theta_hat = false});
   runtime::PluginLoader loader(runtime::PluginLoader::default_search_path());
-  auto predictor = runtime::load_predictor(loader, o.predictor, o.model, o.params);
-  runtime::predict_into(*predictor, input);
+  runtime::StreamPredictors predictors(runtime::predictor_factory(loader, o.predictor, o.model, o.params));
+  predictors.predict_into(input);
 
   // Copy every input column through, then theta_hat.
   runtime::CsvReader reader(o.input);
@@ -49,7 +49,10 @@ void run(const PredictOptions& o) {
     out << (first ? "" : ",") << field(reader.header()[i]);
     first = false;
   }
-  out << ",theta_hat\n";
+  // Predictors that say how sure they are get a column for it.
+  bool with_sigma = false;
+  for (const auto& r : input.rows) with_sigma = with_sigma || std::isfinite(r.heading_sigma);
+  out << ",theta_hat" << (with_sigma ? ",heading_sigma" : "") << "\n";
   std::vector<std::string_view> fields;
   std::size_t row = 0;
   while (reader.next(fields)) {
@@ -59,7 +62,10 @@ void run(const PredictOptions& o) {
       out << (first ? "" : ",") << field(fields[i]);
       first = false;
     }
-    out << "," << runtime::format_double(input.rows[row++].theta_hat) << "\n";
+    out << "," << runtime::format_double(input.rows[row].theta_hat);
+    if (with_sigma) out << "," << runtime::format_double(input.rows[row].heading_sigma);
+    out << "\n";
+    ++row;
   }
   writer.commit();
   if (o.quiet) return;
@@ -67,13 +73,19 @@ void run(const PredictOptions& o) {
               runtime::predictor_class(o.predictor).c_str(), o.out.c_str());
   if (input.has_ground_truth) {
     double e = 0, s = 0;
+    std::size_t known = 0;
     for (std::size_t r = 0; r < input.rows.size(); ++r) {
+      if (!std::isfinite(input.rows[r].theta_hat)) continue;  // the predictor could not know
       const double x = sdk::angular_error_deg(input.theta_gt[r], input.rows[r].theta_hat);
       e += x;
       s += x * x;
+      ++known;
     }
-    const double n = static_cast<double>(input.rows.size());
-    std::printf("  against theta_gt: MAE %.4f deg, RMSE %.4f deg\n", e / n, std::sqrt(s / n));
+    const double n = static_cast<double>(known);
+    if (known < input.rows.size())
+      std::printf("  %zu of %zu frames have a heading (the predictor cannot know the others)\n", known,
+                  input.rows.size());
+    if (known > 0) std::printf("  against theta_gt: MAE %.4f deg, RMSE %.4f deg\n", e / n, std::sqrt(s / n));
   }
 }
 
@@ -85,7 +97,8 @@ void add_predict_command(CLI::App& app) {
   cmd->add_option("input", o->input, "CSV with cx,cy,area,aspect_ratio (frame, ...)")
       ->required()
       ->check(CLI::ExistingFile);
-  cmd->add_option("--predictor", o->predictor, "ann, onnx, pinhole or a plugin class name")->required();
+  cmd->add_option("--predictor", o->predictor, "ann, onnx, pinhole, motion, oriented, fusion or a plugin class name")
+      ->required();
   cmd->add_option("--model", o->model, "model file (ann: from `confgate train`; onnx: .onnx)");
   cmd->add_option("--param", o->params, "key=value for the predictor plugin");
   cmd->add_option("--out", o->out, "output CSV")->required();

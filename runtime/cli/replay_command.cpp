@@ -100,11 +100,11 @@ void run(const ReplayFlags& o) {
         file, ReplayInputOptions{
                   .require_theta_hat = o.predictor.empty(), .validate_samples = o.strict, .limits = replay.limits});
   }
-  PluginPtr<sdk::HeadingPredictor> predictor;
+  std::optional<StreamPredictors> predictors;
   if (!predictor_name.empty()) {
     const std::string model =
         model_name == "default" ? (runtime::data_directory() / "models" / "default_ann.yml").string() : model_name;
-    predictor = load_predictor(loader, predictor_name, model, o.predictor_params);
+    predictors.emplace(predictor_factory(loader, predictor_name, model, o.predictor_params));
   }
   constexpr std::size_t kChunkRows = 16384;
   // The next chunk is parsed on a second core while this one is decided.
@@ -117,7 +117,7 @@ void run(const ReplayFlags& o) {
     decisions.emplace(o.decisions_out, runner.proxy_ids(), runner.proxy_classes(), chunk.has_stamp);
   ReplayRows rows;
   for (; more; more = prefetcher && prefetcher->next(chunk)) {
-    if (predictor) predict_into(*predictor, chunk);
+    if (predictors) predictors->predict_into(chunk);
     runner.run(chunk, rows);
     if (decisions) decisions->write_async(chunk, rows);  // formatted on a second core while the next is decided
   }

@@ -66,7 +66,7 @@ runtime::ParameterInputs source_parameters(const SimOptions& o) {
     set("mode", o.mode, "--mode");
   } else {
     set("input", o.input, "--input");
-    set("detector", o.detector, "--detector");
+    if (o.detector != "dnn") set("detector", o.detector, "--detector");  // DnnDetector: --source-param model=...
   }
   for (const auto& s : o.source_params) {
     const auto eq = s.find('=');
@@ -82,7 +82,9 @@ void run(const SimOptions& o) {
   const runtime::NamedPath outputs[] = {{"--out", o.out}};
   runtime::check_distinct_paths(inputs, outputs);
   runtime::PluginLoader loader(runtime::PluginLoader::default_search_path());
-  const std::string source_class = o.input.empty() ? "confgate/SimulatedCamera" : "confgate/VideoDetector";
+  const std::string source_class = o.input.empty()       ? "confgate/SimulatedCamera"
+                                   : o.detector == "dnn" ? "confgate/DnnDetector"
+                                                         : "confgate/VideoDetector";
   runtime::PluginPtr<sdk::DetectionSource> source;
   try {
     source = loader.create<sdk::DetectionSource>(source_class, source_parameters(o));
@@ -110,6 +112,7 @@ void run(const SimOptions& o) {
   bool has_truth = false;
   const auto start = std::chrono::steady_clock::now();
   sdk::Detection d;
+  double previous_stamp = std::numeric_limits<double>::quiet_NaN();
   for (;;) {
     const sdk::SourceStatus status = source->next(d);
     if (status == sdk::SourceStatus::kEnd) break;
@@ -120,9 +123,19 @@ void run(const SimOptions& o) {
     std::optional<runtime::Decision> decision;
     if (runtime::has_box(d)) {
       const sdk::BoxFeatures f = runtime::features_of(d);
-      if (predictor) theta_hat = predictor->predict(f);
+      sdk::HeadingEstimate estimate;
+      if (predictor) {
+        sdk::PredictionContext context = runtime::context_of(d);
+        context.dt = d.stamp - previous_stamp;  // NaN for the first frame
+        previous_stamp = d.stamp;
+        estimate = predictor->predict(context);
+        theta_hat = estimate.heading;
+      }
       if (gate && std::isfinite(theta_hat)) {
         sdk::Observation obs{d.frame, f.cx, f.cy, f.area, f.aspect_ratio, theta_hat, d.stamp, d.score};
+        obs.box_angle = d.box_angle;
+        obs.box_elongation = d.box_elongation;
+        obs.heading_sigma = estimate.sigma;
         decision = gate->step(obs);
       }
       rows.push_back({d, f, theta_hat});
@@ -151,7 +164,10 @@ void run(const SimOptions& o) {
 
   runtime::OutputFile writer(o.out);
   auto& out = writer.stream();
-  const runtime::DetectionCsvColumns columns{.theta_gt = has_truth, .theta_hat = static_cast<bool>(predictor)};
+  bool oriented = false;
+  for (const Row& r : rows) oriented = oriented || std::isfinite(r.d.box_angle);
+  const runtime::DetectionCsvColumns columns{
+      .theta_gt = has_truth, .theta_hat = static_cast<bool>(predictor), .oriented = oriented};
   runtime::write_detection_csv_header(out, columns);
   for (const Row& r : rows) runtime::write_detection_csv_row(out, r.d, r.f, columns, r.theta_hat);
   writer.commit();
@@ -175,8 +191,10 @@ void add_sim_command(CLI::App& app) {
       ->check(CLI::IsMember({"geometric", "vision"}))
       ->capture_default_str();
   cmd->add_option("--input", o->input, "your footage instead of the simulator: video file, image folder or pattern");
-  cmd->add_option("--detector", o->detector, "pixel detector for --input")
-      ->check(CLI::IsMember({"color", "background"}));
+  cmd->add_option("--detector", o->detector,
+                  "pixel detector for --input: color, background, or dnn (your ONNX detector: --source-param "
+                  "model=FILE layout=yolov8 class_index=N, see plugins describe confgate/DnnDetector)")
+      ->check(CLI::IsMember({"color", "background", "dnn"}));
   cmd->add_option("--source-param", o->source_params, "key=value for the source plugin (see plugins describe)");
   cmd->add_option("--predictor", o->predictor, "add theta_hat: ann, onnx, pinhole or a class name");
   cmd->add_option("--model", o->model, "model file of the predictor");

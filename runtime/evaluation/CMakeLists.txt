@@ -5,6 +5,7 @@ add_library(confgate_evaluation STATIC
   src/calibration.cpp
   src/closed_loop.cpp
   src/data_source.cpp
+  src/dut_headings.cpp
   src/eval_report.cpp
   src/evaluation.cpp
   src/experiment.cpp

@@ -65,6 +65,14 @@ class DutImport(unittest.TestCase):
         self.assertAlmostEqual(float(row["area"]), (max(xs) - min(xs)) * (max(ys) - min(ys)) / (w * h), places=12)
         self.assertAlmostEqual(float(row["aspect_ratio"]), (max(ys) - min(ys)) / (max(xs) - min(xs)), places=12)
         self.assertAlmostEqual(float(row["theta_gt"]), math.degrees(1.6438917205750274), places=9)
+        # The oriented box: rear midpoint -> front midpoint is its long axis, undirected into [-90, 90).
+        fx, fy = (xs[0] + xs[1]) / 2, (ys[0] + ys[1]) / 2
+        bx, by = (xs[2] + xs[3]) / 2, (ys[2] + ys[3]) / 2
+        axis = math.degrees(math.atan2(fy - by, fx - bx))
+        self.assertAlmostEqual(float(row["box_angle"]), (axis + 90) % 180 - 90, places=9)
+        side = (math.hypot(xs[0] - xs[1], ys[0] - ys[1]) + math.hypot(xs[3] - xs[2], ys[3] - ys[2])) / 2
+        self.assertAlmostEqual(float(row["box_elongation"]), math.hypot(fx - bx, fy - by) / side, places=9)
+        self.assertTrue(math.isfinite(float(row["speed_gt"])))  # the EKF's vel_est
 
     def test_heading_agrees_with_the_corners(self):
         with open(os.path.join(DUT, "trajectories", "intersection_01_traj_veh.csv")) as f:
@@ -88,6 +96,50 @@ class DutImport(unittest.TestCase):
         os.remove(model)
         self.assertEqual(r.returncode, 0, r.stderr)
         self.assertIn("veh0", r.stdout)  # one stream per vehicle
+
+    def replay_decisions(self, name, predictor, *extra):
+        clip = os.path.join(self.out, name + ".csv")
+        out = os.path.join(self.out, "..", os.path.basename(self.out) + "_" + predictor + ".csv")
+        with open(os.path.join(DUT, "frames.csv")) as f:
+            info = next(r for r in csv.DictReader(f) if r["clip"] == name)
+        metres = str(1 / float(info["px_per_m"]))  # the homography's unit: the metre
+        r = subprocess.run([BINARY, "replay", clip, "--predictor", predictor, "--param",
+                            "image_width=" + info["width_px"], "--param", "image_height=" + info["height_px"],
+                            "--param", f"homography={metres} 0 0 0 {metres} 0 0 0 1", "--out", out, "-q", *extra],
+                           capture_output=True, text=True)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        with open(out) as f:
+            decisions = list(csv.DictReader(f))
+        os.remove(out)
+        with open(clip) as f:
+            speed = {(r["stream"], r["frame"]): float(r["speed_gt"]) for r in csv.DictReader(f)}
+        return decisions, speed
+
+    def test_the_motion_predictor_heads_moving_vehicles_and_holds_without_a_heading(self):
+        decisions, speed = self.replay_decisions("roundabout_01", "motion", "--gate", "always")
+        moving = [abs(wrap(float(d["theta_hat"]) - float(d["theta_gt"]))) for d in decisions
+                  if d["action"] == "EXECUTE" and speed[(d["stream"], d["frame"])] >= 1.0]
+        self.assertGreater(len(moving), 150)
+        self.assertLess(statistics.mean(moving), 4.0)  # 2.4 deg; the paper's ANN is ~60 deg off on these clips
+        # Every frame without a heading holds with a typed reason and no prediction.
+        for d in decisions:
+            if d["action"] != "EXECUTE":
+                self.assertIn(d["reason"], ("NO_HEADING", "NO_COMMAND_YET"), d)
+                self.assertEqual(d["theta_hat"], "", d)
+
+    def test_a_gate_on_the_predictors_own_sigma_executes_only_sure_oriented_headings(self):
+        with tempfile.TemporaryDirectory() as d:
+            config = os.path.join(d, "gate.yaml")
+            with open(config, "w") as f:
+                f.write("gate:\n  proxies: [sure]\n  sure: {plugin: confgate/UncertaintyProxy, max_sigma: 2.5}\n"
+                        "  hold_policy: {plugin: confgate/FreezeHold}\n")
+            decisions, speed = self.replay_decisions("intersection_01", "oriented", "--config", config)
+        executed = [abs(wrap(float(r["theta_hat"]) - float(r["theta_gt"]))) for r in decisions
+                    if r["action"] == "EXECUTE"]
+        self.assertGreater(len(executed), 200)
+        self.assertLess(statistics.mean(executed), 2.5)
+        reasons = {r["reason"] for r in decisions}
+        self.assertLessEqual(reasons, {"EXECUTED", "NO_HEADING", "NO_COMMAND_YET", "PROXY_FAILED"})
 
     def test_missing_layout_is_named(self):
         with tempfile.TemporaryDirectory() as d:

@@ -18,6 +18,7 @@ namespace {
 using namespace confgate::runtime;
 using ::testing::HasSubstr;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
 
 GateConfig area_gate_with(const char* policy) {
   GateConfig c = default_gate_config();
@@ -230,30 +231,41 @@ TEST(GateCore, AProxyNamedStaleIsNotAStaleStream) {
   EXPECT_EQ(stale->decision.failed_mask, 0u);  // no proxy is named for a stale hold
 }
 
-// A predictor under test control: returns `next`, or throws.
+// A predictor under test control: returns `next` (and `sigma`), or throws;
+// remembers what it was given.
 class ScriptedPredictor final : public confgate::sdk::HeadingPredictor {
  public:
   void configure(const confgate::sdk::ParameterSet&) override {}
-  double predict(const confgate::sdk::BoxFeatures&) override {
+  void reset() noexcept override { ++resets; }
+  confgate::sdk::HeadingEstimate predict(const confgate::sdk::PredictionContext& frame) override {
     if (throws) throw std::runtime_error("scripted failure");
-    return next;
+    last = frame;
+    return {next, sigma};
   }
-  double next = 0.0;
+  double next = 0.0, sigma = kNaN;
   bool throws = false;
+  int resets = 0;
+  confgate::sdk::PredictionContext last;
 };
+
+confgate::sdk::PredictionContext box_context() {
+  confgate::sdk::PredictionContext c;
+  c.box = {0.5, 0.5, 0.1, 1.0};
+  return c;
+}
 
 // The evaluation and the closed loop call the predictor through
 // guarded_predict without asking why it failed: a throw is NaN, not a crash.
 TEST(GateCore, GuardedPredictTurnsAThrowIntoNaNWithOrWithoutAMessage) {
   ScriptedPredictor predictor;
   predictor.throws = true;
-  EXPECT_TRUE(std::isnan(guarded_predict(predictor, {0.5, 0.5, 0.1, 1.0}, nullptr)));
+  EXPECT_TRUE(std::isnan(guarded_predict(predictor, box_context(), nullptr).heading));
   std::string why;
-  EXPECT_TRUE(std::isnan(guarded_predict(predictor, {0.5, 0.5, 0.1, 1.0}, &why)));
+  EXPECT_TRUE(std::isnan(guarded_predict(predictor, box_context(), &why).heading));
   EXPECT_EQ(why, "predictor threw: scripted failure");
   predictor.throws = false;
   predictor.next = 12.5;
-  EXPECT_EQ(guarded_predict(predictor, {0.5, 0.5, 0.1, 1.0}, nullptr), 12.5);
+  EXPECT_EQ(guarded_predict(predictor, box_context(), nullptr).heading, 12.5);
 }
 
 TEST(GateCore, PredictorFaultsHoldWithTheirOwnReason) {
@@ -263,21 +275,72 @@ TEST(GateCore, PredictorFaultsHoldWithTheirOwnReason) {
   GateCore core = core_of(area_gate_with(kFreezeHoldClass), {}, std::move(handle));
   predictor.next = 15.0;
   EXPECT_DOUBLE_EQ(core.on_sample(sample(1, kNaN), {0.0, 100.0}).decision.command, 15.0);
-  for (const double bad : {kNaN, 1e308}) {
+  for (const double bad : {kInf, 1e308}) {
     predictor.next = bad;
-    const GateOutput out = core.on_sample(sample(2 + (bad == bad), kNaN), {0.1, 100.1});
+    const GateOutput out = core.on_sample(sample(2 + (bad != kInf), kNaN), {0.1, 100.1});
     EXPECT_EQ(out.decision.reason, Reason::kPluginFault);
     EXPECT_EQ(out.decision.fault, PluginFault::kPredictorFailed);
     EXPECT_DOUBLE_EQ(out.decision.command, 15.0);
     EXPECT_TRUE(out.new_sample);  // the sample itself was fine
     EXPECT_FALSE(out.judged);
   }
+  predictor.next = 16.0;
+  predictor.sigma = -1.0;  // a negative spread is no spread: a fault too
+  EXPECT_EQ(core.on_sample(sample(4, kNaN), {0.15, 100.15}).decision.reason, Reason::kPluginFault);
+  predictor.sigma = kNaN;
   predictor.throws = true;
   EXPECT_EQ(core.on_sample(sample(9, kNaN), {0.2, 100.2}).decision.reason, Reason::kPluginFault);
   EXPECT_THAT(core.last_error(), HasSubstr("predictor threw: scripted failure"));
-  EXPECT_EQ(core.counters().predictor_faults, 3u);
+  EXPECT_EQ(core.counters().predictor_faults, 4u);
   // A prediction the detection carries is used as is; the predictor is not asked.
   EXPECT_DOUBLE_EQ(core.on_sample(sample(10, -20.0), {0.3, 100.3}).decision.command, -20.0);
+}
+
+// NaN is the predictor's "cannot know" (a standing vehicle): a HOLD of its
+// own, repeating the last command, and no fault.
+TEST(GateCore, APredictorThatCannotKnowHoldsWithNoHeading) {
+  ScriptedPredictor predictor;
+  PluginPtr<confgate::sdk::HeadingPredictor> handle(&predictor);
+  GateCore core = core_of(area_gate_with(kFreezeHoldClass), {}, std::move(handle));
+  predictor.next = kNaN;
+  GateOutput out = core.on_sample(sample(1, kNaN), {0.0, 100.0});
+  EXPECT_EQ(out.decision.reason, Reason::kNoCommandYet);  // nothing to repeat yet
+  EXPECT_FALSE(out.decision.has_command);
+  predictor.next = 30.0;
+  EXPECT_EQ(core.on_sample(sample(2, kNaN), {0.1, 100.1}).decision.action, Action::kExecute);
+  predictor.next = kNaN;
+  out = core.on_sample(sample(3, kNaN), {0.2, 100.2});
+  EXPECT_EQ(out.decision.action, Action::kHold);
+  EXPECT_EQ(out.decision.reason, Reason::kNoHeading);
+  EXPECT_DOUBLE_EQ(out.decision.command, 30.0);
+  EXPECT_EQ(core.counters().predictor_faults, 0u);
+}
+
+// The predictor sees the frame's oriented box, its integer stamp and the
+// seconds since the stream's previous accepted frame; a new stream resets it.
+TEST(GateCore, ThePredictorGetsTheFramesContextAndIsResetWithTheStream) {
+  ScriptedPredictor predictor;
+  PluginPtr<confgate::sdk::HeadingPredictor> handle(&predictor);
+  GateCore core = core_of(area_gate_with(kFreezeHoldClass), {}, std::move(handle));
+  predictor.next = 10.0;
+  predictor.sigma = 2.5;
+  Sample s = sample(1, kNaN, 0.1, 100.0);
+  s.stamp_ns = 100'000'000'000;
+  s.box_angle = -30.0;
+  s.box_elongation = 2.0;
+  (void)core.on_sample(s, {0.0, 100.0});
+  EXPECT_TRUE(std::isnan(predictor.last.dt));  // the first frame
+  EXPECT_EQ(predictor.last.box_angle, -30.0);
+  EXPECT_EQ(predictor.last.box_elongation, 2.0);
+  EXPECT_EQ(predictor.last.stamp_ns, 100'000'000'000);
+  s = sample(2, kNaN, 0.1, 100.04);
+  s.stamp_ns = 100'040'000'001;
+  (void)core.on_sample(s, {0.04, 100.04});
+  EXPECT_DOUBLE_EQ(predictor.last.dt, 0.040000001);  // from the integers, not the doubles
+  EXPECT_TRUE(std::isnan(predictor.last.box_angle));
+  const int resets = predictor.resets;
+  core.reset();
+  EXPECT_EQ(predictor.resets, resets + 1);
 }
 
 }  // namespace

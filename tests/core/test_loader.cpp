@@ -7,6 +7,7 @@
 
 #include <string>
 
+#include "confgate/sdk/heading_predictor.hpp"
 #include "confgate/sdk/hold_policy.hpp"
 #include "confgate/sdk/reliability_proxy.hpp"
 #include "confgate/sdk/toolchain.hpp"
@@ -25,12 +26,14 @@ TEST(PluginLoader, FindsBuiltinsInTheBuildTree) {
   PluginLoader loader({confgate::test::builtin_plugin_dir()});
   std::vector<std::string> names;
   for (const auto& c : loader.classes()) names.push_back(c.entry.name);
-  EXPECT_EQ(names,
-            (std::vector<std::string>{"confgate/AnnPredictor", "confgate/AreaProxy", "confgate/BoundedBlendHold",
-                                      "confgate/FreezeHold", "confgate/InnovationProxy", "confgate/LowPassHold",
-                                      "confgate/MedianHold", "confgate/OnnxPredictor", "confgate/PinholePredictor",
-                                      "confgate/RateLimitHold", "confgate/ScoreProxy", "confgate/SimulatedCamera",
-                                      "confgate/StabilityProxy", "confgate/VideoDetector"}));
+  EXPECT_EQ(
+      names,
+      (std::vector<std::string>{
+          "confgate/AnnPredictor", "confgate/AreaProxy", "confgate/BoundedBlendHold", "confgate/FreezeHold",
+          "confgate/FusionHeadingPredictor", "confgate/InnovationProxy", "confgate/LowPassHold", "confgate/MedianHold",
+          "confgate/MotionHeadingPredictor", "confgate/OnnxPredictor", "confgate/OrientedBoxPredictor",
+          "confgate/PinholePredictor", "confgate/RateLimitHold", "confgate/ScoreProxy", "confgate/SimulatedCamera",
+          "confgate/SpeedProxy", "confgate/StabilityProxy", "confgate/UncertaintyProxy", "confgate/VideoDetector"}));
   EXPECT_TRUE(loader.diagnostics().empty());
 }
 
@@ -80,6 +83,16 @@ TEST(PluginLoader, AbiMismatchSaysExpectedAndFound) {
   const auto msg = message_of<AbiMismatchError>([&] { loader.create<ReliabilityProxy>("fixture/FutureAbi"); });
   EXPECT_THAT(msg, HasSubstr("ABI version 999"));
   EXPECT_THAT(msg, HasSubstr("expects version " + std::to_string(CONFGATE_PLUGIN_ABI_VERSION)));
+}
+
+// SDK 3 gave predictors a per-stream context: a library of SDK 2 is refused
+// with the fix, never called through the old vtable.
+TEST(PluginLoader, ALibraryOfThePreviousSdkIsRefusedWithTheFix) {
+  PluginLoader loader({fixture_dir("abi_v2")});
+  const auto msg =
+      message_of<AbiMismatchError>([&] { loader.create<confgate::sdk::HeadingPredictor>("fixture/OldPredictorAbi"); });
+  EXPECT_THAT(msg, HasSubstr("ABI version 2, this runtime expects version 3"));
+  EXPECT_THAT(msg, HasSubstr("rebuild the plugin against this confgate SDK"));
 }
 
 TEST(PluginLoader, ToolchainMismatchNamesBothSides) {

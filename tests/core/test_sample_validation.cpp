@@ -90,3 +90,26 @@ TEST(SampleValidation, OrderWithinAStream) {
 }
 
 }  // namespace
+
+namespace {
+// The oriented box is optional (NaN); present, it must be an axis and an
+// elongation, and garbage there is rejected like garbage anywhere else.
+TEST(SampleValidation, TheOrientedBoxIsOptionalButNeverGarbage) {
+  using confgate::runtime::SampleField;
+  using confgate::runtime::SampleRejection;
+  Sample s = good();
+  EXPECT_TRUE(check_sample_content(s, {}, kNaN).ok());  // NaN: an axis-aligned detector
+  s.box_angle = -90.0;
+  s.box_elongation = 1.0;
+  EXPECT_TRUE(check_sample_content(s, {}, kNaN).ok());  // both bounds inclusive
+  s.box_angle = 90.5;
+  EXPECT_EQ(check_sample_content(s, {}, kNaN).reason, SampleRejection::kBoxAngleRange);
+  s.box_angle = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(check_sample_content(s, {}, kNaN).field, SampleField::kBoxAngle);
+  s.box_angle = 10.0;
+  s.box_elongation = 0.5;
+  const auto check = check_sample_content(s, {}, kNaN);
+  EXPECT_EQ(check.reason, SampleRejection::kElongationRange);
+  EXPECT_EQ(std::string(sample_field_name(check.field, confgate::runtime::FieldNaming::kReplayCsv)), "box_elongation");
+}
+}  // namespace

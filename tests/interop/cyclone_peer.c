@@ -309,7 +309,7 @@ int main(int argc, char** argv) {
                      (c->action == confgate_msgs_msg_dds__HeadingCommand_Constants_EXECUTE ||
                       c->action == confgate_msgs_msg_dds__HeadingCommand_Constants_HOLD ||
                       c->action == confgate_msgs_msg_dds__HeadingCommand_Constants_SAFE) &&
-                     c->reason <= confgate_msgs_msg_dds__HeadingCommand_Constants_REASON_NO_DETECTION &&
+                     c->reason <= confgate_msgs_msg_dds__HeadingCommand_Constants_REASON_NO_HEADING &&
                      c->sequence_number <= (uint64_t)count;
       if (!ok) {
         ++invalid;

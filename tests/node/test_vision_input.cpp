@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <string>
 
 #include "confgate/node/vision_input.hpp"
 
@@ -76,4 +78,58 @@ TEST(VisionInput, ADegenerateBoxIsPassedOnForTheGateToReject) {
   EXPECT_TRUE(std::isinf(s.aspect_ratio));  // non-finite at the gate
 }
 
+}  // namespace
+
+namespace {
+// center.theta (radians) turns the box: the gate's features are of the
+// axis-aligned box around it, and the oriented box goes to the predictor.
+TEST(VisionInput, AnOrientedBoxGivesItsAxisAndTheBoxAroundIt) {
+  vision_msgs::msg::Detection2DArray a;
+  auto d = box("ugv", 0.9, 320, 240, 64, 32);
+  d.bbox().center().theta(M_PI / 6);
+  a.detections().push_back(d);
+  confgate::runtime::Sample s;
+  ASSERT_TRUE(select_detection(a, VisionInput{640, 480, "ugv", 0.0}, 1, s));
+  const double w = 64 * std::cos(M_PI / 6) + 32 * 0.5, h = 64 * 0.5 + 32 * std::cos(M_PI / 6);
+  EXPECT_DOUBLE_EQ(s.area, w * h / (640.0 * 480.0));
+  EXPECT_DOUBLE_EQ(s.aspect_ratio, h / w);
+  EXPECT_NEAR(s.box_angle, 30.0, 1e-12);
+  EXPECT_DOUBLE_EQ(s.box_elongation, 2.0);
+  // The long side along y: the axis is theta + 90 deg, folded into [-90, 90).
+  a.detections()[0].bbox().size_x(20);
+  a.detections()[0].bbox().size_y(50);
+  a.detections()[0].bbox().center().theta(0.2);
+  ASSERT_TRUE(select_detection(a, VisionInput{640, 480, "ugv", 0.0}, 2, s));
+  EXPECT_NEAR(s.box_angle, 0.2 * 180 / M_PI + 90 - 180, 1e-12);
+  EXPECT_DOUBLE_EQ(s.box_elongation, 2.5);
+  // theta 0 (what an axis-aligned detector leaves): no orientation claimed.
+  a.detections()[0].bbox().center().theta(0.0);
+  ASSERT_TRUE(select_detection(a, VisionInput{640, 480, "ugv", 0.0}, 3, s));
+  EXPECT_TRUE(std::isnan(s.box_angle));
+  EXPECT_TRUE(std::isnan(s.box_elongation));
+}
+}  // namespace
+
+namespace {
+// A frame of more detections than max_detections is a flood (an open domain
+// lets anyone publish one): never searched, and rejected by the gate as such.
+TEST(VisionInput, AFloodOfDetectionsIsRejectedWholeAndCounted) {
+  vision_msgs::msg::Detection2DArray a;
+  a.header().stamp().sec(3);
+  for (int i = 0; i < 257; ++i) a.detections().push_back(box("ugv", 0.9, 10 + i, 10, 5, 5));
+  confgate::runtime::Sample s;
+  VisionInput config{640, 480, "ugv", 0.0};
+  ASSERT_EQ(config.max_detections, 256u);
+  ASSERT_TRUE(select_detection(a, config, 4, s));
+  EXPECT_EQ(s.detections_in_frame, 257u);
+  EXPECT_EQ(s.sequence, 4u);
+  EXPECT_EQ(s.stamp_ns, 3'000'000'000);
+  const auto check = confgate::runtime::check_sample_content(s, {}, std::numeric_limits<double>::quiet_NaN());
+  EXPECT_EQ(check.reason, confgate::runtime::SampleRejection::kTooManyDetections);
+  EXPECT_EQ(std::string(confgate::runtime::sample_rejection_key(check.reason)), "too_many_detections");
+  a.detections().resize(256);  // at the limit: an ordinary frame
+  ASSERT_TRUE(select_detection(a, config, 5, s));
+  EXPECT_EQ(s.detections_in_frame, 0u);
+  EXPECT_TRUE(confgate::runtime::check_sample_content(s, {}, std::numeric_limits<double>::quiet_NaN()).ok());
+}
 }  // namespace

@@ -276,6 +276,11 @@ void AnnModel::size_scratch() {
 }
 
 void AnnModel::predict_batch(const double* features, std::size_t n, double* out, bool single_precision) const noexcept {
+  predict_batch_strided(features, 4, n, out, 1, single_precision);
+}
+
+void AnnModel::predict_batch_strided(const double* features, std::size_t feature_stride, std::size_t n, double* out,
+                                     std::size_t out_stride, bool single_precision) const noexcept {
   if (single_precision) {
     for (std::size_t start = 0; start < n; start += kBatch) {
       const std::size_t rows = std::min(kBatch, n - start);
@@ -283,7 +288,7 @@ void AnnModel::predict_batch(const double* features, std::size_t n, double* out,
       float* next = batch_fb_.data();
       for (std::size_t r = 0; r < rows; ++r)
         for (int j = 0; j < 4; ++j)
-          in[r * 4 + j] = static_cast<float>(features[(start + r) * 4 + j] * in_scale_[j] + in_shift_[j]);
+          in[r * 4 + j] = static_cast<float>(features[(start + r) * feature_stride + j] * in_scale_[j] + in_shift_[j]);
       for (std::size_t l = 1; l < layers_.size(); ++l) {
         detail::dense_layer_f(in, rows, static_cast<std::size_t>(layers_[l - 1]), weights_f_[l - 1].data(),
                               static_cast<std::size_t>(layers_[l]), static_cast<float>(alpha_),
@@ -291,7 +296,8 @@ void AnnModel::predict_batch(const double* features, std::size_t n, double* out,
         std::swap(in, next);
       }
       for (std::size_t r = 0; r < rows; ++r)
-        out[start + r] = sdk::wrap_deg(static_cast<double>(in[r]) * out_scale_ + out_shift_ + centre_deg_);
+        out[(start + r) * out_stride] =
+            sdk::wrap_deg(static_cast<double>(in[r]) * out_scale_ + out_shift_ + centre_deg_);
     }
     return;
   }
@@ -300,14 +306,15 @@ void AnnModel::predict_batch(const double* features, std::size_t n, double* out,
     double* in = batch_a_.data();
     double* next = batch_b_.data();
     for (std::size_t r = 0; r < rows; ++r)
-      for (int j = 0; j < 4; ++j) in[r * 4 + j] = features[(start + r) * 4 + j] * in_scale_[j] + in_shift_[j];
+      for (int j = 0; j < 4; ++j)
+        in[r * 4 + j] = features[(start + r) * feature_stride + j] * in_scale_[j] + in_shift_[j];
     for (std::size_t l = 1; l < layers_.size(); ++l) {
       detail::dense_layer(in, rows, static_cast<std::size_t>(layers_[l - 1]), weights_[l - 1].data(),
                           static_cast<std::size_t>(layers_[l]), alpha_, beta_, next);
       std::swap(in, next);
     }
     for (std::size_t r = 0; r < rows; ++r)
-      out[start + r] = sdk::wrap_deg(in[r] * out_scale_ + out_shift_ + centre_deg_);
+      out[(start + r) * out_stride] = sdk::wrap_deg(in[r] * out_scale_ + out_shift_ + centre_deg_);
   }
 }
 

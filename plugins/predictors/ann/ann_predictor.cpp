@@ -1,3 +1,4 @@
+#include <cstddef>
 #include <limits>
 #include <optional>
 
@@ -8,6 +9,8 @@
 namespace confgate::predictors {
 
 class AnnPredictor final : public sdk::HeadingPredictor {
+  static constexpr double kNoSigma = std::numeric_limits<double>::quiet_NaN();
+
  public:
   void configure(const sdk::ParameterSet& p) override {
     const std::string& file = p.string("model");
@@ -22,14 +25,21 @@ class AnnPredictor final : public sdk::HeadingPredictor {
       throw sdk::ConfigError(e.what());
     }
   }
-  double predict(const sdk::BoxFeatures& f) noexcept override {
+  sdk::HeadingEstimate predict(const sdk::PredictionContext& frame) noexcept override {
+    const auto& f = frame.box;
     const double x[4] = {f.cx, f.cy, f.area, f.aspect_ratio};
-    return model_->predict(x);
+    return {model_->predict(x), kNoSigma};
   }
-  void predict_batch(std::span<const sdk::BoxFeatures> in, std::span<double> out) noexcept override {
-    // BoxFeatures is four doubles in the model's input order.
-    static_assert(sizeof(sdk::BoxFeatures) == 4 * sizeof(double));
-    model_->predict_batch(&in.data()->cx, in.size(), out.data(), single_);
+  void predict_batch(std::span<const sdk::PredictionContext> in,
+                     std::span<sdk::HeadingEstimate> out) noexcept override {
+    // Each context starts with its four features in the model's input order.
+    static_assert(offsetof(sdk::PredictionContext, box) == 0 && sizeof(sdk::BoxFeatures) == 4 * sizeof(double));
+    static_assert(sizeof(sdk::PredictionContext) % sizeof(double) == 0);
+    static_assert(offsetof(sdk::HeadingEstimate, heading) == 0 && sizeof(sdk::HeadingEstimate) == 2 * sizeof(double));
+    if (in.empty()) return;
+    for (auto& e : out) e.sigma = kNoSigma;
+    model_->predict_batch_strided(&in.data()->box.cx, sizeof(sdk::PredictionContext) / sizeof(double), in.size(),
+                                  &out.data()->heading, 2, single_);
   }
 
  private:

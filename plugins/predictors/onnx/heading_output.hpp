@@ -20,13 +20,14 @@ inline bool is_heading_column(const cv::Mat& y, std::size_t n) noexcept {
 
 /// out[0..n) = the model's headings when `y` has the shape of n rows,
 /// otherwise NaN for all n. Returns whether `y` was read. Never throws.
-inline bool copy_headings(const cv::Mat& y, std::size_t n, double* out) noexcept {
+/// Row i's heading goes to out[i * stride].
+inline bool copy_headings(const cv::Mat& y, std::size_t n, double* out, std::size_t stride = 1) noexcept {
   if (!is_heading_column(y, n)) {
-    for (std::size_t i = 0; i < n; ++i) out[i] = std::numeric_limits<double>::quiet_NaN();
+    for (std::size_t i = 0; i < n; ++i) out[i * stride] = std::numeric_limits<double>::quiet_NaN();
     return false;
   }
   const float* v = y.ptr<float>();
-  for (std::size_t i = 0; i < n; ++i) out[i] = static_cast<double>(v[i]);
+  for (std::size_t i = 0; i < n; ++i) out[i * stride] = static_cast<double>(v[i]);
   return true;
 }
 

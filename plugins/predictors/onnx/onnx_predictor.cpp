@@ -1,7 +1,9 @@
 // ONNX regressor through OpenCV DNN. The network runtime allocates
 // internally on every forward pass; predict_batch() amortises that over many
 // frames, which is how replay and evaluation call it.
+#include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <limits>
 #include <string>
 
@@ -24,6 +26,10 @@ void pack(float* x, const sdk::BoxFeatures& f) noexcept {
 }  // namespace
 
 class OnnxPredictor final : public sdk::HeadingPredictor {
+  // An output the network did not produce as a heading: a fault (the gate
+  // holds PLUGIN_FAULT), not "cannot know" (NaN).
+  static constexpr double kFault = std::numeric_limits<double>::infinity();
+
  public:
   void configure(const sdk::ParameterSet& p) override {
     const std::string& file = p.string("model");
@@ -65,34 +71,39 @@ class OnnxPredictor final : public sdk::HeadingPredictor {
     input_.create(1, 4, CV_32F);
   }
 
-  double predict(const sdk::BoxFeatures& f) noexcept override {
+  sdk::HeadingEstimate predict(const sdk::PredictionContext& frame) noexcept override {
+    sdk::HeadingEstimate estimate;  // sigma: the network gives none
     try {
-      pack(input_.ptr<float>(), f);
+      pack(input_.ptr<float>(), frame.box);
       net_.setInput(input_);
-      double heading;
-      (void)copy_headings(net_.forward(), 1, &heading);  // NaN when the output is not one heading: a fault
-      return heading;
+      if (!copy_headings(net_.forward(), 1, &estimate.heading)) estimate.heading = kFault;
     } catch (...) {
-      return std::numeric_limits<double>::quiet_NaN();
+      estimate.heading = kFault;
     }
+    return estimate;
   }
 
-  void predict_batch(std::span<const sdk::BoxFeatures> in, std::span<double> out) noexcept override {
+  void predict_batch(std::span<const sdk::PredictionContext> in,
+                     std::span<sdk::HeadingEstimate> out) noexcept override {
+    for (auto& e : out) e = {};
     if (!batched_) {
       for (std::size_t i = 0; i < in.size(); ++i) out[i] = OnnxPredictor::predict(in[i]);
       return;
     }
+    static_assert(offsetof(sdk::HeadingEstimate, heading) == 0 && sizeof(sdk::HeadingEstimate) == 2 * sizeof(double));
     constexpr std::size_t kChunk = 4096;
     try {
       for (std::size_t s = 0; s < in.size(); s += kChunk) {
         const std::size_t n = std::min(kChunk, in.size() - s);
         batch_.create(static_cast<int>(n), 4, CV_32F);
-        for (std::size_t i = 0; i < n; ++i) pack(batch_.ptr<float>(static_cast<int>(i)), in[s + i]);
+        for (std::size_t i = 0; i < n; ++i) pack(batch_.ptr<float>(static_cast<int>(i)), in[s + i].box);
         net_.setInput(batch_);
-        (void)copy_headings(net_.forward(), n, out.data() + s);  // short or oddly shaped: NaN, never read
+        // Short or oddly shaped: never read, and a fault for every row of the chunk.
+        if (!copy_headings(net_.forward(), n, &out[s].heading, 2))
+          for (std::size_t i = 0; i < n; ++i) out[s + i].heading = kFault;
       }
     } catch (...) {
-      for (std::size_t i = 0; i < in.size(); ++i) out[i] = std::numeric_limits<double>::quiet_NaN();
+      for (auto& e : out) e.heading = kFault;
     }
   }
 

@@ -21,8 +21,9 @@ class PinholePredictor final : public sdk::HeadingPredictor {
     camera_.yaw_deg = p.number("camera_yaw_deg");
     camera_.pitch_deg = p.number("camera_pitch_deg");
   }
-  double predict(const sdk::BoxFeatures& f) noexcept override {
-    return camera_.bearing_of_pixel(f.cx * camera_.width, f.cy * camera_.height);
+  sdk::HeadingEstimate predict(const sdk::PredictionContext& frame) noexcept override {
+    return {camera_.bearing_of_pixel(frame.box.cx * camera_.width, frame.box.cy * camera_.height),
+            std::numeric_limits<double>::quiet_NaN()};
   }
 
  private:

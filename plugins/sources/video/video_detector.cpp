@@ -1,29 +1,19 @@
 // DetectionSource over a user's footage.
-#include <algorithm>
-#include <filesystem>
 #include <limits>
 #include <memory>
 #include <string>
-#include <vector>
 
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/videoio.hpp>
-
+#include "../common/frame_reader.hpp"
 #include "confgate/sdk/detection_source.hpp"
 #include "confgate/sdk/export.hpp"
 #include "confgate/vision/detector.hpp"
 
 namespace confgate::sources {
-namespace fs = std::filesystem;
 
 class VideoDetector final : public sdk::DetectionSource {
  public:
   void configure(const sdk::ParameterSet& p) override {
     const std::string input = p.string("input");
-    if (input.empty())
-      throw sdk::ConfigError(
-          "parameter 'input' is empty: give a video file, an image folder or a pattern like frames/%05d.png");
-    fps_ = p.number("fps");
     const std::string& method = p.string("detector");
     vision::ColorDetectorConfig colour;
     colour.hue_center = p.number("hue_center");
@@ -38,64 +28,23 @@ class VideoDetector final : public sdk::DetectionSource {
     else
       throw sdk::ConfigError("detector must be 'color' or 'background', got '" + method + "'");
 
-    std::error_code ec;
-    if (fs::is_directory(input, ec)) {
-      for (const auto& e : fs::directory_iterator(input, ec)) {
-        std::string ext = e.path().extension().string();
-        std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
-        if (e.is_regular_file() &&
-            (ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".bmp" || ext == ".tif" || ext == ".tiff"))
-          files_.push_back(e.path());
-      }
-      std::sort(files_.begin(), files_.end());
-      if (files_.empty()) throw sdk::ConfigError("image folder " + input + " holds no .png/.jpg/.bmp/.tif images");
-      return;
-    }
-    if (input.find('%') == std::string::npos && !fs::exists(input, ec))
-      throw sdk::ConfigError("input " + input + " does not exist");
-    if (!capture_.open(input) || !capture_.isOpened())
-      throw sdk::ConfigError("cannot open " + input + " as a video or image sequence (unsupported or corrupt file?)");
-    input_ = input;
-    const double native = capture_.get(cv::CAP_PROP_FPS);
-    if (native > 0.0 && native < 1000.0 && p.number("fps") <= 0.0) fps_ = native;
-    if (fps_ <= 0.0) fps_ = 30.0;
+    frames_.open(input, p.number("fps"));
   }
 
   sdk::SourceStatus next(sdk::Detection& out) noexcept override {
     try {
-      if (!files_.empty()) {
-        if (index_ >= files_.size()) return sdk::SourceStatus::kEnd;
-        const fs::path& file = files_[index_];
-        image_ = cv::imread(file.string(), cv::IMREAD_COLOR);
-        if (image_.empty()) {
-          error_ = "cannot decode image " + file.string() + " (corrupt or not an image)";
-          return sdk::SourceStatus::kError;
-        }
-      } else if (!capture_.read(image_) || image_.empty()) {
-        if (index_ == 0) {
-          error_ = "no frame could be decoded from " + input_ + " (corrupt or empty video?)";
-          return sdk::SourceStatus::kError;
-        }
-        return sdk::SourceStatus::kEnd;
-      }
-      if (!first_size_.empty() && image_.size() != first_size_) {
-        error_ = "frame " + std::to_string(index_) + " is " + std::to_string(image_.cols) + "x" +
-                 std::to_string(image_.rows) + ", the first was " + std::to_string(first_size_.width) + "x" +
-                 std::to_string(first_size_.height) + (files_.empty() ? "" : " (" + files_[index_].string() + ")");
-        return sdk::SourceStatus::kError;
-      }
-      first_size_ = image_.size();
+      const sdk::SourceStatus status = frames_.next(image_, error_);
+      if (status != sdk::SourceStatus::kFrame) return status;
       const vision::PixelDetection d = colour_ ? colour_->detect(image_) : background_->detect(image_);
       out = sdk::Detection{};
-      out.frame = static_cast<std::int64_t>(index_);
-      out.stamp = static_cast<double>(index_) / (fps_ > 0.0 ? fps_ : 30.0);
+      out.frame = frames_.frame();
+      out.stamp = frames_.stamp();
       out.image_width = image_.cols;
       out.image_height = image_.rows;
       vision::apply(d, out);
-      ++index_;
       return sdk::SourceStatus::kFrame;
     } catch (const std::exception& e) {
-      error_ = std::string("OpenCV failed on frame ") + std::to_string(index_) + ": " + e.what();
+      error_ = std::string("OpenCV failed on frame ") + std::to_string(frames_.index()) + ": " + e.what();
       return sdk::SourceStatus::kError;
     }
   }
@@ -109,13 +58,8 @@ class VideoDetector final : public sdk::DetectionSource {
   }
 
  private:
-  std::vector<fs::path> files_;
-  std::size_t index_ = 0;
-  cv::VideoCapture capture_;
-  std::string input_;
-  double fps_ = 30.0;
+  FrameReader frames_;
   cv::Mat image_;
-  cv::Size first_size_;
   std::unique_ptr<vision::ColorBlobDetector> colour_;
   std::unique_ptr<vision::BackgroundDetector> background_;
   std::string error_;

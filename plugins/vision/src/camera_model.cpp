@@ -25,6 +25,16 @@ double CameraModel::bearing_of_pixel(double u, double v) const {
   return sdk::wrap_deg(std::atan2(ray_world[1], ray_world[0]) / kDeg);
 }
 
+cv::Matx33d CameraModel::ground_homography() const {
+  // Ground (x, y, z = 0) to image: K [r1 r2 t], r1 r2 the rotation's first two columns.
+  const cv::Matx33d r = rotation();
+  const cv::Vec3d t = translation();
+  const cv::Matx33d to_image =
+      intrinsics() * cv::Matx33d(r(0, 0), r(0, 1), t[0], r(1, 0), r(1, 1), t[1], r(2, 0), r(2, 1), t[2]);
+  cv::Matx33d to_ground = to_image.inv();
+  return to_ground * (1.0 / to_ground(2, 2));
+}
+
 double bearing_deg(const cv::Vec3d& from, double to_x, double to_y) {
   return sdk::wrap_deg(std::atan2(to_y - from[1], to_x - from[0]) / kDeg);
 }

@@ -1,5 +1,7 @@
 #include "confgate/vision/detector.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <limits>
 #include <vector>
 
@@ -22,6 +24,21 @@ PixelDetection largest_blob(const cv::Mat& mask, double min_area_px) {
     best.box = {static_cast<double>(r.x), static_cast<double>(r.y), static_cast<double>(r.x + r.width),
                 static_cast<double>(r.y + r.height)};
     best.score = area / std::max(1.0, static_cast<double>(r.area()));
+    // The oriented box: the blob's minimum-area rectangle, its longer edge the axis.
+    cv::Point2f corner[4];
+    cv::minAreaRect(c).points(corner);
+    const cv::Point2f a = corner[1] - corner[0], b = corner[2] - corner[1];
+    const double la = std::hypot(a.x, a.y), lb = std::hypot(b.x, b.y);
+    const cv::Point2f along = la >= lb ? a : b;
+    if (std::min(la, lb) >= 1.0) {
+      double angle = std::atan2(static_cast<double>(along.y), static_cast<double>(along.x)) * 180.0 / M_PI;
+      angle = std::fmod(angle + 90.0, 180.0);  // the undirected axis, in [-90, 90)
+      if (angle < 0.0) angle += 180.0;
+      best.box_angle = angle - 90.0 >= 90.0 ? -90.0 : angle - 90.0;
+      best.box_elongation = std::max(la, lb) / std::min(la, lb);
+    } else {
+      best.box_angle = best.box_elongation = std::numeric_limits<double>::quiet_NaN();
+    }
   }
   return best;
 }
@@ -35,6 +52,8 @@ void apply(const PixelDetection& found, sdk::Detection& out) noexcept {
   out.x2 = found.box.x2;
   out.y2 = found.box.y2;
   out.score = found.found ? found.score : std::numeric_limits<double>::quiet_NaN();
+  out.box_angle = found.found ? found.box_angle : std::numeric_limits<double>::quiet_NaN();
+  out.box_elongation = found.found ? found.box_elongation : std::numeric_limits<double>::quiet_NaN();
 }
 
 sdk::ImageView view_of(const cv::Mat& bgr) noexcept {

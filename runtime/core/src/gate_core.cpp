@@ -16,6 +16,7 @@ GateCore::GateCore(DecisionEngine engine, PluginPtr<sdk::HeadingPredictor> predi
 
 void GateCore::reset() noexcept {
   engine_.reset();
+  if (predictor_) predictor_->reset();
   order_ = StreamOrder{};
   rejected_numbers_size_ = 0;
   rejected_numbers_dropped_ = 0;
@@ -139,12 +140,14 @@ GateOutput GateCore::on_sample(const Sample& sample, const GateClock& now) noexc
   // restarted (counting from 1 again), and that must resume without a restart here.
   const bool was_stale = stale_at(now.steady);
   if (check.ok() && !was_stale) check = check_order(sample, order_, options_.limits.max_sequence_jump);
-  const bool predict = std::isnan(sample.prediction);
+  const bool predict = std::isnan(sample.prediction) && !sample.heading_unknown;
   if (check.ok() && predict && (options_.prediction_required || !predictor_))
     check = {options_.prediction_required ? SampleRejection::kNonFinite : SampleRejection::kNoPrediction,
              SampleField::kPrediction};
   if (!check.ok()) return reject(check, sample);
 
+  const std::uint64_t restarts_before = counters_.source_restarts;
+  const StreamOrder previous = order_;
   note_sequence(sample.sequence, was_stale);
   accept(sample, now);
 
@@ -154,10 +157,27 @@ GateOutput GateCore::on_sample(const Sample& sample, const GateClock& now) noexc
   out.stamp_ns = sample.stamp_ns;
   out.new_sample = true;
   double prediction = sample.prediction;
+  double sigma = sample.prediction_sigma;
+  if (sample.heading_unknown && std::isnan(prediction)) {
+    out.decision = engine_.hold_without_prediction(Reason::kNoHeading);
+    return out;
+  }
   if (predict) {
+    // A restarted source is a new track: the predictor's history is not its.
+    if (counters_.source_restarts != restarts_before) predictor_->reset();
+    const bool continues = previous.seen && counters_.source_restarts == restarts_before;
+    sdk::PredictionContext frame = prediction_context_of(sample);
+    frame.frame = static_cast<std::int64_t>(sample.sequence);
+    if (continues) frame.dt = seconds_between(previous, sample);
     std::string error;
-    prediction = guarded_predict(*predictor_, {sample.cx, sample.cy, sample.area, sample.aspect_ratio}, &error);
-    if (!check_prediction(prediction, options_.limits).ok()) {
+    const sdk::HeadingEstimate estimate = guarded_predict(*predictor_, frame, &error);
+    prediction = estimate.heading;
+    sigma = estimate.sigma;
+    if (std::isnan(prediction) && error.empty()) {  // the predictor cannot know: no fault
+      out.decision = engine_.hold_without_prediction(Reason::kNoHeading);
+      return out;
+    }
+    if (!check_prediction(prediction, options_.limits).ok() || std::isinf(sigma) || sigma < 0.0) {
       ++counters_.predictor_faults;
       try {
         note_error(error.empty() ? "predictor returned " + format_double(prediction) + ", not a heading within +-" +
@@ -180,6 +200,9 @@ GateOutput GateCore::on_sample(const Sample& sample, const GateClock& now) noexc
   o.theta_hat = prediction;
   o.stamp = sample.stamp;
   o.score = sample.score;
+  o.box_angle = sample.box_angle;
+  o.box_elongation = sample.box_elongation;
+  o.heading_sigma = sigma;
   out.decision = engine_.step(o);
   out.prediction = sdk::wrap_deg(prediction);
   out.judged = true;
@@ -211,9 +234,26 @@ std::optional<GateOutput> GateCore::on_idle(const GateClock& now) noexcept {
   return out;
 }
 
-double guarded_predict(sdk::HeadingPredictor& predictor, const sdk::BoxFeatures& f, std::string* error) noexcept {
+sdk::PredictionContext prediction_context_of(const Sample& sample) noexcept {
+  sdk::PredictionContext frame;
+  frame.box = {sample.cx, sample.cy, sample.area, sample.aspect_ratio};
+  frame.box_angle = sample.box_angle;
+  frame.box_elongation = sample.box_elongation;
+  frame.score = sample.score;
+  frame.stamp_ns = sample.stamp_ns;
+  return frame;
+}
+
+double seconds_between(const StreamOrder& previous, const Sample& sample) noexcept {
+  if (previous.last_stamp_ns != kNoStamp && sample.stamp_ns != kNoStamp)
+    return static_cast<double>(sample.stamp_ns - previous.last_stamp_ns) * 1e-9;
+  return sample.stamp - previous.last_stamp;  // NaN when either is unknown
+}
+
+sdk::HeadingEstimate guarded_predict(sdk::HeadingPredictor& predictor, const sdk::PredictionContext& frame,
+                                     std::string* error) noexcept {
   try {
-    return predictor.predict(f);
+    return predictor.predict(frame);
   } catch (const std::exception& e) {
     try {
       if (error) *error = std::string("predictor threw: ") + e.what();
@@ -225,7 +265,8 @@ double guarded_predict(sdk::HeadingPredictor& predictor, const sdk::BoxFeatures&
     } catch (...) {
     }
   }
-  return std::numeric_limits<double>::quiet_NaN();
+  if (error && error->empty()) *error = "predictor threw";  // a fault, never 'cannot know'
+  return {};
 }
 
 }  // namespace confgate::runtime

@@ -11,6 +11,8 @@ constexpr SampleCheck reject(SampleRejection r, SampleField f) noexcept { return
 }  // namespace
 
 SampleCheck check_sample_content(const Sample& s, const SampleLimits& limits, double receive_wall_time) noexcept {
+  if (s.detections_in_frame > s.max_detections_in_frame)
+    return reject(SampleRejection::kTooManyDetections, SampleField::kDetections);
   // Finite first: every comparison below is then meaningful.
   if (!std::isfinite(s.cx)) return reject(SampleRejection::kNonFinite, SampleField::kCx);
   if (!std::isfinite(s.cy)) return reject(SampleRejection::kNonFinite, SampleField::kCy);
@@ -19,6 +21,10 @@ SampleCheck check_sample_content(const Sample& s, const SampleLimits& limits, do
   if (std::isinf(s.stamp)) return reject(SampleRejection::kNonFinite, SampleField::kStamp);
   if (std::isinf(s.score)) return reject(SampleRejection::kNonFinite, SampleField::kScore);
   if (std::isinf(s.prediction)) return reject(SampleRejection::kNonFinite, SampleField::kPrediction);
+  if (std::isinf(s.box_angle)) return reject(SampleRejection::kNonFinite, SampleField::kBoxAngle);
+  if (std::isinf(s.box_elongation)) return reject(SampleRejection::kNonFinite, SampleField::kBoxElongation);
+  if (std::isinf(s.prediction_sigma) || s.prediction_sigma < 0.0)
+    return reject(SampleRejection::kNonFinite, SampleField::kPrediction);
   if (std::isinf(s.ground_truth) || (limits.ground_truth_required && std::isnan(s.ground_truth)))
     return reject(SampleRejection::kNonFinite, SampleField::kGroundTruth);
   if (!(s.area > 0.0 && s.area <= 1.0)) return reject(SampleRejection::kArea, SampleField::kArea);
@@ -27,6 +33,10 @@ SampleCheck check_sample_content(const Sample& s, const SampleLimits& limits, do
   if (!centre_plausible(0.5, s.cy)) return reject(SampleRejection::kCentre, SampleField::kCy);
   if (!std::isnan(s.score) && !(s.score >= 0.0 && s.score <= 1.0))
     return reject(SampleRejection::kScoreRange, SampleField::kScore);
+  if (!std::isnan(s.box_angle) && !(s.box_angle >= -90.0 && s.box_angle <= 90.0))
+    return reject(SampleRejection::kBoxAngleRange, SampleField::kBoxAngle);
+  if (!std::isnan(s.box_elongation) && !(s.box_elongation >= 1.0))
+    return reject(SampleRejection::kElongationRange, SampleField::kBoxElongation);
   if (!std::isnan(s.prediction) && !(std::fabs(s.prediction) <= limits.prediction_limit_deg))
     return reject(SampleRejection::kPredictionRange, SampleField::kPrediction);
   if (std::isfinite(receive_wall_time) && std::isfinite(s.stamp) &&
@@ -82,6 +92,12 @@ const char* sample_rejection_key(SampleRejection r) noexcept {
       return "sequence_jump";
     case SampleRejection::kStampBackwards:
       return "timestamp_backwards";
+    case SampleRejection::kBoxAngleRange:
+      return "box_angle_out_of_range";
+    case SampleRejection::kElongationRange:
+      return "box_elongation_below_1";
+    case SampleRejection::kTooManyDetections:
+      return "too_many_detections";
     case SampleRejection::kCount:
       break;
   }
@@ -111,6 +127,12 @@ const char* sample_field_name(SampleField f, FieldNaming naming) noexcept {
       return csv ? "theta_hat" : "prediction";
     case SampleField::kGroundTruth:
       return csv ? "theta_gt" : "ground_truth";
+    case SampleField::kBoxAngle:
+      return "box_angle";
+    case SampleField::kBoxElongation:
+      return "box_elongation";
+    case SampleField::kDetections:
+      return "detections";
     case SampleField::kCount:
       break;
   }
@@ -138,6 +160,10 @@ std::string describe_rejection(const SampleCheck& c, const Sample& s, const Stre
         return s.prediction;
       case SampleField::kGroundTruth:
         return s.ground_truth;
+      case SampleField::kBoxAngle:
+        return s.box_angle;
+      case SampleField::kBoxElongation:
+        return s.box_elongation;
       default:
         return 0.0;
     }
@@ -182,6 +208,13 @@ std::string describe_rejection(const SampleCheck& c, const Sample& s, const Stre
       return std::to_string(s.sequence) + " is more than " + std::to_string(limits.max_sequence_jump) +
              " ahead of the previous one (" + std::to_string(order.last_sequence) +
              "): implausible, a forged or corrupt number";
+    case SampleRejection::kBoxAngleRange:
+      return v + " deg is outside [-90, 90]: box_angle is the oriented box's long axis (NaN: no oriented box)";
+    case SampleRejection::kTooManyDetections:
+      return std::to_string(s.detections_in_frame) + " detections in one frame: more than max_detections (" +
+             std::to_string(s.max_detections_in_frame) + "), a flood rather than a detector's frame";
+    case SampleRejection::kElongationRange:
+      return v + " is below 1: box_elongation is the oriented box's long side / short side (NaN: none)";
     case SampleRejection::kCount:
       break;
   }

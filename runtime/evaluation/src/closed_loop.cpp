@@ -104,6 +104,8 @@ ClosedLoopResult run_closed_loop(const ClosedLoopPlan& plan, PluginLoader& loade
         std::int64_t settled_since = -1;  // frame a disturbance ended; -1: none pending
         bool was_disturbed = false, misaligned_in_episode = false;
         double command = std::numeric_limits<double>::quiet_NaN();
+        double previous_stamp = std::numeric_limits<double>::quiet_NaN();
+        w.predictor->reset();  // a new run: the predictor's track starts again
         for (std::int64_t f = first; f < first + frames; ++f) {
           vision::UgvPose pose;
           pose.x = vehicle.state()(0);
@@ -124,10 +126,17 @@ ClosedLoopResult run_closed_loop(const ClosedLoopPlan& plan, PluginLoader& loade
             o.area = condition == 2 ? std::clamp(b.area * (1.0 + sd * n1), 1e-12, 1.0) : b.area;
             o.aspect_ratio = b.aspect_ratio;
             o.score = d.score;
-            const sdk::BoxFeatures noisy{o.cx, o.cy, o.area, o.aspect_ratio};
+            sdk::PredictionContext context = context_of(d);
+            context.box = {o.cx, o.cy, o.area, o.aspect_ratio};
+            context.dt = o.stamp - previous_stamp;  // NaN on the first frame
+            previous_stamp = o.stamp;
             // A predictor that throws is a fault of its frame (held), as in a gate: never the end of the run.
-            o.theta_hat = guarded_predict(*w.predictor, noisy, nullptr);
-            decision = engine.step(o);
+            const sdk::HeadingEstimate estimate = guarded_predict(*w.predictor, context, nullptr);
+            o.theta_hat = estimate.heading;
+            o.heading_sigma = estimate.sigma;
+            o.box_angle = d.box_angle;
+            o.box_elongation = d.box_elongation;
+            decision = std::isnan(o.theta_hat) ? engine.hold_without_prediction(Reason::kNoHeading) : engine.step(o);
           } else {
             decision = engine.hold_without_prediction(Reason::kNoDetection);
           }

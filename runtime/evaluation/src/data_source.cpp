@@ -29,7 +29,7 @@ namespace fs = std::filesystem;
 namespace {
 
 // Bump when what a cache entry holds, or how it is made, changes.
-constexpr int kCacheFormat = 2;
+constexpr int kCacheFormat = 3;  // 3: DUT rows carry box_angle, box_elongation, speed_gt
 constexpr const char* kChecksums = "checksums.txt";
 
 std::uint64_t hash_file(std::uint64_t h, const fs::path& file) {

@@ -248,7 +248,7 @@ std::uint64_t task_seed(std::uint64_t seed, std::uint64_t condition, std::uint64
 /// features, the predictor re-run on them (when there is one).
 void perturb_segments(const std::vector<Segment>& clean, int condition, double sd, NormalSampler& normal,
                       sdk::HeadingPredictor* predictor, std::vector<std::vector<sdk::Observation>>& out,
-                      std::vector<sdk::BoxFeatures>& features, std::vector<double>& headings) {
+                      std::vector<sdk::PredictionContext>& features, std::vector<sdk::HeadingEstimate>& headings) {
   out.resize(clean.size());
   for (std::size_t s = 0; s < clean.size(); ++s) {
     out[s] = clean[s].obs;
@@ -266,14 +266,24 @@ void perturb_segments(const std::vector<Segment>& clean, int condition, double s
     headings.resize(out[s].size());
     for (std::size_t i = 0; i < features.size(); ++i) {
       const auto& o = out[s][i];
-      features[i] = {o.cx, o.cy, o.area, o.aspect_ratio};
+      features[i] = sdk::PredictionContext{};
+      features[i].box = {o.cx, o.cy, o.area, o.aspect_ratio};
+      features[i].box_angle = o.box_angle;
+      features[i].box_elongation = o.box_elongation;
+      features[i].score = o.score;
+      features[i].frame = o.frame;
+      if (i > 0) features[i].dt = o.stamp - out[s][i - 1].stamp;  // NaN without stamps
     }
+    predictor->reset();  // a segment is a track of its own
     try {
       predictor->predict_batch(features, headings);
     } catch (...) {  // a predictor that throws: these frames have no prediction (held), as in a gate
-      std::fill(headings.begin(), headings.end(), std::numeric_limits<double>::quiet_NaN());
+      std::fill(headings.begin(), headings.end(), sdk::HeadingEstimate{});
     }
-    for (std::size_t i = 0; i < features.size(); ++i) out[s][i].theta_hat = headings[i];
+    for (std::size_t i = 0; i < features.size(); ++i) {
+      out[s][i].theta_hat = headings[i].heading;
+      out[s][i].heading_sigma = headings[i].sigma;
+    }
   }
 }
 
@@ -315,8 +325,8 @@ void calibrate_baselines(const ExperimentConfig& cfg, PluginLoader& loader, cons
   for (double l : cfg.area_levels) levels.emplace_back(2, l);
   static const char* names[] = {"clean", "centroid", "area"};
   std::vector<std::vector<sdk::Observation>> noisy;
-  std::vector<sdk::BoxFeatures> features;
-  std::vector<double> headings;
+  std::vector<sdk::PredictionContext> features;
+  std::vector<sdk::HeadingEstimate> headings;
   std::vector<Decision> scratch;
   for (std::size_t l = 0; l < levels.size(); ++l) {
     const auto [condition, sd] = levels[l];
@@ -377,10 +387,17 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
     throw std::invalid_argument(
         "perturbed conditions re-run the predictor on perturbed features: configure "
         "experiment.predictor, or set centroid_levels and area_levels to []");
-  PluginPtr<sdk::HeadingPredictor> predictor;
+  PluginPtr<sdk::HeadingPredictor> predictor;  // the calibration's (perturbed baselines re-predict)
   if (perturb) {
     predictor = load_predictor(loader, cfg.predictor, model, cfg.predictor_params);
-    predict_into(*predictor, input);
+    StreamPredictors predictors(predictor_factory(loader, cfg.predictor, model, cfg.predictor_params));
+    predictors.predict_into(input);
+    const auto unknown = std::count(input.no_heading.begin(), input.no_heading.end(), std::uint8_t{1});
+    if (unknown > 0)
+      throw std::invalid_argument("experiment.predictor '" + cfg.predictor + "' cannot know the heading of " +
+                                  std::to_string(unknown) +
+                                  " rows (NaN): this protocol needs a heading on every frame (for predictors "
+                                  "that may abstain, see confgate eval --dut's heading table)");
   }
   const std::vector<bool> mask = calibration_mask(input, cfg.calibration_fraction);
   const std::vector<Segment> calib = segments(input, mask, true), test = segments(input, mask, false);
@@ -518,8 +535,8 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
   std::atomic<std::size_t> next{0}, done{0};
   const auto work = [&](Worker& w) {
     std::vector<std::vector<sdk::Observation>> perturbed(test.size());
-    std::vector<sdk::BoxFeatures> features;
-    std::vector<double> headings;
+    std::vector<sdk::PredictionContext> features;
+    std::vector<sdk::HeadingEstimate> headings;
     std::vector<Decision> scratch;
     std::vector<std::vector<sdk::ProxyVerdict>> verdicts(w.judges.size());
     std::vector<const sdk::ProxyVerdict*> columns;

@@ -19,7 +19,7 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 struct Columns {
   std::size_t frame, cx, cy, area, aspect_ratio;
-  std::optional<std::size_t> theta_hat, theta_gt, stream, stamp, score;
+  std::optional<std::size_t> theta_hat, theta_gt, stream, stamp, score, box_angle, box_elongation;
 };
 
 // What a column of the file feeds, in header order, for the in-place parse.
@@ -34,7 +34,9 @@ enum class Field : std::uint8_t {
   kThetaGt,
   kStamp,
   kScore,
-  kStream
+  kStream,
+  kBoxAngle,
+  kBoxElongation
 };
 
 std::vector<Field> field_plan(const Columns& c, std::size_t columns) {
@@ -49,6 +51,8 @@ std::vector<Field> field_plan(const Columns& c, std::size_t columns) {
   if (c.stamp) plan[*c.stamp] = Field::kStamp;
   if (c.score) plan[*c.score] = Field::kScore;
   if (c.stream) plan[*c.stream] = Field::kStream;
+  if (c.box_angle) plan[*c.box_angle] = Field::kBoxAngle;
+  if (c.box_elongation) plan[*c.box_elongation] = Field::kBoxElongation;
   return plan;
 }
 
@@ -105,6 +109,12 @@ bool parse_in_place(std::string_view row, const std::vector<Field>& plan, sdk::O
           stamp_ns =
               parse_stamp_decimal(std::string_view(start, static_cast<std::size_t>(q - start))).value_or(kNoStamp);
           break;
+        case Field::kBoxAngle:
+          obs.box_angle = v;
+          break;
+        case Field::kBoxElongation:
+          obs.box_elongation = v;
+          break;
         default:
           obs.score = v;
           break;
@@ -135,6 +145,10 @@ Sample sample_of_row(const ReplayInput& input, std::size_t r) noexcept {
   s.score = o.score;
   s.prediction = o.theta_hat;
   s.ground_truth = input.theta_gt[r];
+  s.box_angle = o.box_angle;
+  s.box_elongation = o.box_elongation;
+  s.prediction_sigma = o.heading_sigma;
+  s.heading_unknown = r < input.no_heading.size() && input.no_heading[r];
   return s;
 }
 
@@ -170,10 +184,18 @@ ReplayInputReader::ReplayInputReader(const std::filesystem::path& file, const Re
                          "). Required: frame,cx,cy,area,aspect_ratio" +
                          (options.require_theta_hat ? ",theta_hat (or name a --predictor)" : ""));
   };
-  st.c = Columns{required("frame"),         required("cx"),           required("cy"),
-                 required("area"),          required("aspect_ratio"), reader.column("theta_hat"),
-                 reader.column("theta_gt"), reader.column("stream"),  reader.column("stamp"),
-                 reader.column("score")};
+  st.c = Columns{required("frame"),
+                 required("cx"),
+                 required("cy"),
+                 required("area"),
+                 required("aspect_ratio"),
+                 reader.column("theta_hat"),
+                 reader.column("theta_gt"),
+                 reader.column("stream"),
+                 reader.column("stamp"),
+                 reader.column("score"),
+                 reader.column("box_angle"),
+                 reader.column("box_elongation")};
   if (options.require_theta_hat && !st.c.theta_hat) required("theta_hat");
   st.has_ground_truth = st.c.theta_gt.has_value();
   st.has_theta_hat = st.c.theta_hat.has_value();
@@ -201,6 +223,7 @@ bool ReplayInputReader::next(ReplayInput& input, std::size_t max_rows) {
   input.line_of_row.clear();
   input.stamp_ns.clear();
   input.no_detection.clear();
+  input.no_heading.clear();
   auto& fields = st.fields;
   std::string_view row;
   while (input.rows.size() < max_rows && st.reader.next_row(row)) {
@@ -247,6 +270,8 @@ bool ReplayInputReader::next(ReplayInput& input, std::size_t max_rows) {
         stamp_ns = parse_stamp_decimal(text).value_or(kNoStamp);
       }
       obs.score = optional_number(c.score);
+      obs.box_angle = optional_number(c.box_angle);
+      obs.box_elongation = optional_number(c.box_elongation);
       truth = c.theta_gt ? number(*c.theta_gt) : kNaN;
       name = c.stream ? fields[*c.stream] : std::string_view();
     }

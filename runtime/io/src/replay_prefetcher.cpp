@@ -23,6 +23,7 @@ bool ReplayPrefetcher::next(ReplayInput& chunk) {
     chunk.line_of_row.clear();
     chunk.stamp_ns.clear();
     chunk.no_detection.clear();
+    chunk.no_heading.clear();
     return false;
   }
   try {

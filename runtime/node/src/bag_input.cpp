@@ -158,6 +158,7 @@ runtime::ReplayInput read_bag_replay_input(const std::filesystem::path& file, co
     return it->second;
   };
   std::vector<std::uint8_t> scratch;
+  std::size_t floods = 0;
   std::optional<VisionInput> vision;  // a Detection2DArray topic's, from its first message on
   mcap::for_each_message(
       file,
@@ -185,6 +186,10 @@ runtime::ReplayInput read_bag_replay_input(const std::filesystem::path& file, co
           o.theta_hat = d.has_prediction() ? d.prediction() : kNaN;
           every_prediction = every_prediction && d.has_prediction();
           gt = d.ground_truth();
+          if (d.has_oriented_box()) {
+            o.box_angle = d.box_angle();
+            o.box_elongation = d.box_elongation();
+          }
           if (!d.stream_id().empty()) stream = d.stream_id();
         } else {
           if (!vision) vision = vision_input_of(file, topic, m.channel, options.vision);
@@ -193,7 +198,9 @@ runtime::ReplayInput read_bag_replay_input(const std::filesystem::path& file, co
             throw runtime::InputError(file, index, topic,
                                       "message does not decode as " + std::string(kDetection2DArray));
           runtime::Sample s;
-          if (!select_detection(a, *vision, index, s)) {
+          const bool found = select_detection(a, *vision, index, s);
+          if (s.detections_in_frame > 0) ++floods;  // more detections than max_detections: none looked at
+          if (!found || s.detections_in_frame > 0) {
             empty_frame = true;
             s.sequence = index;
             s.stamp = a.header().stamp().sec() + a.header().stamp().nanosec() * 1e-9;
@@ -209,6 +216,8 @@ runtime::ReplayInput read_bag_replay_input(const std::filesystem::path& file, co
           o.area = s.area;
           o.aspect_ratio = s.aspect_ratio;
           o.score = s.score;
+          o.box_angle = s.box_angle;
+          o.box_elongation = s.box_elongation;
           o.theta_hat = kNaN;
           every_prediction = false;
         }
@@ -222,6 +231,10 @@ runtime::ReplayInput read_bag_replay_input(const std::filesystem::path& file, co
       },
       &cut);
   if (!cut.empty()) input.warning = cut + ": read the complete chunks before the cut (as `mcap recover` does)";
+  if (floods > 0)
+    input.warning += (input.warning.empty() ? "" : "; ") + std::to_string(floods) +
+                     " Detection2DArray frames held more than " + std::to_string(options.vision.max_detections) +
+                     " detections: gated as frames without the object (NO_DETECTION)";
   if (input.rows.empty()) throw runtime::InputError(file, 0, topic, "no messages on this topic");
   input.has_theta_hat = every_prediction;
   return input;

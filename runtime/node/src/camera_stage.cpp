@@ -67,9 +67,25 @@ bool Camera::publish_detection(const sdk::Detection& d) {
   msg_.score(d.score);
   msg_.image_width(static_cast<std::uint32_t>(d.image_width));
   msg_.image_height(static_cast<std::uint32_t>(d.image_height));
+  const bool oriented = std::isfinite(d.box_angle) && std::isfinite(d.box_elongation);
+  msg_.has_oriented_box(oriented);
+  msg_.box_angle(oriented ? d.box_angle : 0.0);
+  msg_.box_elongation(oriented ? d.box_elongation : 0.0);
   // A failing predictor sends NaN: the gate then predicts itself or holds.
-  double prediction = predictor_ ? guarded_predict(*predictor_, f, &last_predictor_error_) : kNaN;
-  if (predictor_ && !std::isfinite(prediction)) ++predictor_faults_;
+  double prediction = kNaN;
+  if (predictor_) {
+    sdk::PredictionContext context = runtime::context_of(d);
+    context.stamp_ns = runtime::stamp_from_ros(msg_.header().stamp().sec(), msg_.header().stamp().nanosec());
+    context.dt = previous_stamp_ns_ == runtime::kNoStamp
+                     ? kNaN
+                     : static_cast<double>(context.stamp_ns - previous_stamp_ns_) * 1e-9;
+    previous_stamp_ns_ = context.stamp_ns;
+    context.frame = static_cast<std::int64_t>(sequence_);
+    last_predictor_error_.clear();
+    prediction = guarded_predict(*predictor_, context, &last_predictor_error_).heading;
+    // A fault is counted; "cannot know" (NaN without a fault) is the predictor's answer.
+    if (!last_predictor_error_.empty() || std::isinf(prediction)) ++predictor_faults_;
+  }
   msg_.prediction(prediction);
   msg_.has_prediction(std::isfinite(prediction));  // a failed UAV prediction: the gate may predict itself
   msg_.ground_truth(d.theta_gt);
@@ -99,9 +115,10 @@ bool Camera::publish_vision(const sdk::Detection& d) {
     auto& bbox = det.bbox();
     bbox.center().position().x(0.5 * (d.x1 + d.x2));
     bbox.center().position().y(0.5 * (d.y1 + d.y2));
-    bbox.center().theta(0.0);  // axis-aligned
-    bbox.size_x(d.x2 - d.x1);
-    bbox.size_y(d.y2 - d.y1);
+    const runtime::OrientedSides sides = runtime::oriented_sides_of(d);
+    bbox.center().theta(sides.theta_rad);  // 0: axis-aligned
+    bbox.size_x(sides.size_x);
+    bbox.size_y(sides.size_y);
     if (det.results().size() != 1) {
       det.results().resize(1);
       det.results()[0].hypothesis().class_id(stage_.class_id);

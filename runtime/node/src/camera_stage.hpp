@@ -9,6 +9,7 @@
 #include <string>
 
 #include "confgate/core/loader.hpp"
+#include "confgate/core/stamp.hpp"
 #include "confgate/dds/endpoints.hpp"
 #include "confgate/node/node_config.hpp"
 #include "confgate/sdk/detection_source.hpp"
@@ -43,6 +44,7 @@ class Camera {
   bool described_ = false;  // the recording knows the image size
   runtime::PluginPtr<sdk::DetectionSource> source_;
   runtime::PluginPtr<sdk::HeadingPredictor> predictor_;
+  std::int64_t previous_stamp_ns_ = runtime::kNoStamp;  // the last published detection's, for the predictor's dt
   std::uint64_t sequence_ = 0, published_ = 0, no_box_ = 0, predictor_faults_ = 0, empty_frames_ = 0;
   double waited_s_ = 0.0;
   std::string error_, last_predictor_error_;

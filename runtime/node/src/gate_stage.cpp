@@ -108,6 +108,10 @@ Gate::InputFrame frame_of(const Detection& d) noexcept {
   // that is "predict it", never a heading of 0 deg.
   sample.prediction = d.has_prediction() ? d.prediction() : kNaN;
   sample.ground_truth = d.ground_truth();
+  if (d.has_oriented_box()) {
+    sample.box_angle = d.box_angle();
+    sample.box_elongation = d.box_elongation();
+  }
   return f;
 }
 }  // namespace

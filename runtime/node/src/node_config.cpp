@@ -293,7 +293,8 @@ NodeConfig read_node_config(const fs::path& file) {
       if (const YAML::Node v = s["vision_msgs"]) {
         if (g.input != GateStage::Input::kVisionMsgs)
           throw InputError(file, yaml_line(v), "node.gate.vision_msgs", "only means something with input: vision_msgs");
-        only(file, v, "node.gate.vision_msgs", {"image_width", "image_height", "class_id", "min_score"});
+        only(file, v, "node.gate.vision_msgs",
+             {"image_width", "image_height", "class_id", "min_score", "max_detections"});
         if (v["image_width"])
           g.vision.image_width =
               yaml_number(file, v["image_width"], "node.gate.vision_msgs.image_width", 0, 1e6, true, "px");
@@ -304,6 +305,9 @@ NodeConfig read_node_config(const fs::path& file) {
           g.vision.class_id = get<std::string>(file, v["class_id"], "node.gate.vision_msgs.class_id", "a class name");
         if (v["min_score"])
           g.vision.min_score = yaml_number(file, v["min_score"], "node.gate.vision_msgs.min_score", 0, 1, false, "");
+        if (v["max_detections"])
+          g.vision.max_detections = static_cast<std::size_t>(
+              yaml_integer(file, v["max_detections"], "node.gate.vision_msgs.max_detections", 1, 65536));
       }
       if (g.input == GateStage::Input::kVisionMsgs) {
         // Detection2DArray carries boxes in pixels but not the image size.

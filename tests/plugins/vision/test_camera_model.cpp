@@ -52,6 +52,26 @@ TEST(CameraModel, BearingOfPixelInvertsProjection) {
   }
 }
 
+// The ground homography takes the pixel of a ground point (projected by the
+// independent path, project_ugv with cv::projectPoints) back to that point.
+TEST(CameraModel, TheGroundHomographyInvertsTheProjectionOfGroundPoints) {
+  CameraModel cam;
+  cam.yaw_deg = 60.0;
+  const cv::Matx33d h = cam.ground_homography();
+  EXPECT_DOUBLE_EQ(h(2, 2), 1.0);
+  UgvSize flat{0.001, 0.001, 0.001};
+  for (const auto& [ahead, lateral] : {std::pair{2.0, 0.0}, {3.5, -0.7}, {1.5, 0.4}}) {
+    const double psi = cam.yaw_deg * M_PI / 180.0;
+    const double x = cam.position[0] + ahead * std::cos(psi) + lateral * std::sin(psi);
+    const double y = cam.position[1] + ahead * std::sin(psi) - lateral * std::cos(psi);
+    const Projection p = project_ugv(cam, {x, y, 0.0}, flat);
+    ASSERT_TRUE(p.in_front);
+    const cv::Vec3d g = h * cv::Vec3d((p.box.x1 + p.box.x2) / 2, (p.box.y1 + p.box.y2) / 2, 1.0);
+    EXPECT_NEAR(g[0] / g[2], x, 2e-3) << ahead << " " << lateral;
+    EXPECT_NEAR(g[1] / g[2], y, 2e-3) << ahead << " " << lateral;
+  }
+}
+
 TEST(UgvModel, BoxStraightAheadIsCentredAndShrinksWithDistance) {
   CameraModel cam;
   const double psi = cam.yaw_deg * M_PI / 180.0;

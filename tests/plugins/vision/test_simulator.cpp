@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <opencv2/imgproc.hpp>
+
 #include <cmath>
 
 #include "confgate/sdk/angles.hpp"
@@ -137,5 +139,28 @@ TEST(Renderer, ColourDetectorRecoversTheProjectedBox) {
     ++frames;
   }
   EXPECT_EQ(frames, 200);
+}
+
+// A red rectangle 80 x 30 px turned by 25 deg (image axes, y down): the
+// detector's oriented box has that axis and an elongation of 80 / 30, the
+// blurring of rasterisation aside.
+TEST(Detector, TheBlobsMinimumAreaRectangleGivesTheOrientedBox) {
+  cv::Mat image(240, 320, CV_8UC3, cv::Scalar(40, 120, 40));
+  const double a = 25.0 * M_PI / 180.0;
+  const cv::Point2d centre(160, 120), along(std::cos(a), std::sin(a)), across(-std::sin(a), std::cos(a));
+  std::vector<cv::Point> corners;
+  for (const auto& [u, v] : {std::pair{40.0, 15.0}, {-40.0, 15.0}, {-40.0, -15.0}, {40.0, -15.0}}) {
+    const cv::Point2d p = centre + u * along + v * across;
+    corners.emplace_back(static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y)));
+  }
+  cv::fillConvexPoly(image, corners, cv::Scalar(0, 0, 255));
+  ColorBlobDetector detector;
+  const PixelDetection d = detector.detect(image);
+  ASSERT_TRUE(d.found);
+  EXPECT_NEAR(d.box_angle, 25.0, 1.5);
+  EXPECT_NEAR(d.box_elongation, 80.0 / 30.0, 0.15);
+  confgate::sdk::Detection out;
+  apply(d, out);
+  EXPECT_EQ(out.box_angle, d.box_angle);
 }
 }  // namespace

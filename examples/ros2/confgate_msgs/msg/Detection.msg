@@ -12,3 +12,6 @@ uint32 image_height
 bool has_prediction        # prediction holds the UAV's heading; false (the default): the gate predicts
 float64 prediction         # heading predicted on the UAV [deg]; read only with has_prediction
 float64 ground_truth       # simulator ground truth [deg], NaN in the field
+bool has_oriented_box     # the detector gave an oriented box; false (the default): axis-aligned only
+float64 box_angle          # its long axis [deg], image axes (x right, y down), in [-90, 90)
+float64 box_elongation     # its long side / short side (>= 1)

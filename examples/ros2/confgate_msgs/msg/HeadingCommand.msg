@@ -19,6 +19,7 @@ uint8 REASON_NO_COMMAND_YET=8
 uint8 REASON_RECOVERING=9
 uint8 REASON_DEBOUNCING=10
 uint8 REASON_NO_DETECTION=11
+uint8 REASON_NO_HEADING=12
 std_msgs/Header header     # stamp = the answered detection's, to the nanosecond (see below)
 string stream_id
 uint64 sequence_number     # the answered detection's sequence number

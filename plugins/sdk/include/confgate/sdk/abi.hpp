@@ -10,8 +10,10 @@ extern "C" {
 /// Bumped whenever a descriptor's layout or an interface's vtable changes.
 /// abi_version is the library descriptor's first field so a mismatch is
 /// detectable before any other field is read (version 1 returned a single
-/// class descriptor whose first field was also the version).
-#define CONFGATE_PLUGIN_ABI_VERSION 2u
+/// class descriptor whose first field was also the version; version 3 gave
+/// predictors a per-stream context and an uncertainty, and Observation the
+/// oriented box).
+#define CONFGATE_PLUGIN_ABI_VERSION 3u
 
 /// Name of the single exported entry point of every plugin library.
 #define CONFGATE_PLUGIN_ENTRY_SYMBOL "confgate_plugin_entry"

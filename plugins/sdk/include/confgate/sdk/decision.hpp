@@ -25,6 +25,7 @@ enum class Reason : std::uint8_t {
   kRecovering = 9,     // SAFE: fresh passing frames, but fewer in a row than needed to leave SAFE
   kDebouncing = 10,    // HOLD: every proxy passed, but fewer frames in a row than debounce_frames
   kNoDetection = 11,   // HOLD: a frame arrived without the tracked object in it: last command repeated
+  kNoHeading = 12,     // HOLD: the predictor cannot know the heading on this frame (e.g. a standing vehicle)
   kCount
 };
 
@@ -58,6 +59,8 @@ inline constexpr const char* reason_name(Reason reason) noexcept {
       return "DEBOUNCING";
     case Reason::kNoDetection:
       return "NO_DETECTION";
+    case Reason::kNoHeading:
+      return "NO_HEADING";
     case Reason::kCount:
       break;
   }

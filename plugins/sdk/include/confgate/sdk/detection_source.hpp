@@ -17,6 +17,10 @@ struct Detection {
   std::int32_t image_width = 0, image_height = 0;              // [px]
   double score = std::numeric_limits<double>::quiet_NaN();     // detector confidence in [0, 1]
   double theta_gt = std::numeric_limits<double>::quiet_NaN();  // ground-truth heading [deg], NaN if unknown
+  /// The oriented box when the detector finds one (x1..y2 then bound it):
+  /// long axis in image axes [deg, -90..90), long side / short side. NaN: none.
+  double box_angle = std::numeric_limits<double>::quiet_NaN();
+  double box_elongation = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// A view of the last frame's pixels (8-bit BGR, row stride in bytes).

@@ -17,6 +17,14 @@ struct Observation {
   double theta_hat = 0.0;                                   // predicted heading [deg]
   double stamp = std::numeric_limits<double>::quiet_NaN();  // [s], NaN if unknown
   double score = std::numeric_limits<double>::quiet_NaN();  // detector score, NaN if unknown
+  /// The oriented box, when the detector gives one: its long axis in image
+  /// axes (x right, y down) in [-90, 90) deg, and its long side over its
+  /// short side (>= 1). NaN for an axis-aligned detector.
+  double box_angle = std::numeric_limits<double>::quiet_NaN();
+  double box_elongation = std::numeric_limits<double>::quiet_NaN();
+  /// The predictor's own standard deviation of theta_hat [deg]; NaN when it
+  /// gives none.
+  double heading_sigma = std::numeric_limits<double>::quiet_NaN();
 };
 
 }  // namespace confgate::sdk

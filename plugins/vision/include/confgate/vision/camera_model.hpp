@@ -23,6 +23,9 @@ struct CameraModel {
   double horizon_row() const;
   /// World heading of the ray through pixel (u, v) projected on the ground plane.
   double bearing_of_pixel(double u, double v) const;
+  /// Image [px] to the ground plane z = 0 [m] (x east, y north), scaled so
+  /// its last entry is 1: the motion predictors' `homography`.
+  cv::Matx33d ground_homography() const;
 };
 
 /// Bearing from the camera to a world point, in degrees.

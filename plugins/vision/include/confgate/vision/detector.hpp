@@ -1,6 +1,8 @@
 // Detectors that find the UGV's bounding box in pixels.
 #pragma once
 
+#include <limits>
+
 #include <memory>
 #include <string>
 
@@ -16,6 +18,10 @@ struct PixelDetection {
   bool found = false;
   BoxPx box;
   double score = 0.0;  // fraction of the box covered by the blob
+  /// The blob's minimum-area rectangle: long axis [deg, -90..90, image axes]
+  /// and long / short side; NaN for a blob under a pixel wide.
+  double box_angle = std::numeric_limits<double>::quiet_NaN();
+  double box_elongation = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// Copies a pixel detection's box and score into a Detection (frame, stamp,

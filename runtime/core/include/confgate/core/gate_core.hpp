@@ -127,9 +127,18 @@ class GateCore {
   std::vector<double> stale_events_, resume_events_;
 };
 
-/// A predictor that throws is treated as one that returned NaN; the reason
-/// goes to *error when error is not null (only then, so the call allocates
-/// only on a fault).
-double guarded_predict(sdk::HeadingPredictor& predictor, const sdk::BoxFeatures& features, std::string* error) noexcept;
+/// A predictor that throws is a fault: the estimate is NaN and, when error
+/// is not null, *error says why (never empty then; only a fault allocates).
+sdk::HeadingEstimate guarded_predict(sdk::HeadingPredictor& predictor, const sdk::PredictionContext& frame,
+                                     std::string* error) noexcept;
+
+/// What a predictor sees of a sample: box, oriented box, score, stamp (the
+/// caller sets frame, dt and stream).
+sdk::PredictionContext prediction_context_of(const Sample& sample) noexcept;
+
+/// Seconds from the stream's last accepted sample to this one: by the
+/// integer stamps when both have them, else by the double ones; NaN when
+/// either is unknown.
+double seconds_between(const StreamOrder& previous, const Sample& sample) noexcept;
 
 }  // namespace confgate::runtime

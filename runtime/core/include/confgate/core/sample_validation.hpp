@@ -22,6 +22,18 @@ struct Sample {
   double score = std::numeric_limits<double>::quiet_NaN();         // detector confidence in [0, 1]; NaN if unknown
   double prediction = std::numeric_limits<double>::quiet_NaN();    // heading [deg]; NaN: the gate predicts
   double ground_truth = std::numeric_limits<double>::quiet_NaN();  // [deg]; NaN if unknown
+  /// The oriented box (sdk::Observation::box_angle, box_elongation); NaN
+  /// for an axis-aligned detector.
+  double box_angle = std::numeric_limits<double>::quiet_NaN();
+  double box_elongation = std::numeric_limits<double>::quiet_NaN();
+  /// With a prediction made before the gate (replay's batch): its sigma
+  /// [deg, NaN: none], and whether the predictor said it cannot know the
+  /// heading (prediction NaN; the frame HOLDs with NO_HEADING).
+  double prediction_sigma = std::numeric_limits<double>::quiet_NaN();
+  bool heading_unknown = false;
+  /// A vision_msgs frame with more detections than its input allows: the
+  /// count and the limit (0: not such a frame).
+  std::size_t detections_in_frame = 0, max_detections_in_frame = 0;
 };
 
 /// Replay frames are signed; sequences unsigned. This map keeps the order
@@ -36,18 +48,21 @@ constexpr std::int64_t frame_of_sequence(std::uint64_t sequence) noexcept {
 /// Why a sample was rejected.
 enum class SampleRejection : std::uint8_t {
   kNone,
-  kNonFinite,        // NaN/Inf in a field that must be finite
-  kArea,             // area outside (0, 1]
-  kAspectRatio,      // aspect_ratio <= 0 (zero or negative box size)
-  kCentre,           // cx or cy outside [-0.5, 1.5]: far outside the image
-  kPredictionRange,  // |prediction| above SampleLimits::prediction_limit_deg
-  kScoreRange,       // score outside [0, 1]
-  kNoPrediction,     // no prediction and no predictor to make one
-  kStampFuture,      // stamp further ahead of the receive time than max_clock_skew_s
-  kStampTooOld,      // stamp further behind the receive time than max_age_s: stale perception
-  kSequenceOrder,    // sequence number repeated or going back within the stream
-  kStampBackwards,   // stamp going back within the stream
-  kSequenceJump,     // sequence number further ahead than SampleLimits::max_sequence_jump: forged or corrupt
+  kNonFinite,          // NaN/Inf in a field that must be finite
+  kArea,               // area outside (0, 1]
+  kAspectRatio,        // aspect_ratio <= 0 (zero or negative box size)
+  kCentre,             // cx or cy outside [-0.5, 1.5]: far outside the image
+  kPredictionRange,    // |prediction| above SampleLimits::prediction_limit_deg
+  kScoreRange,         // score outside [0, 1]
+  kNoPrediction,       // no prediction and no predictor to make one
+  kStampFuture,        // stamp further ahead of the receive time than max_clock_skew_s
+  kStampTooOld,        // stamp further behind the receive time than max_age_s: stale perception
+  kSequenceOrder,      // sequence number repeated or going back within the stream
+  kStampBackwards,     // stamp going back within the stream
+  kSequenceJump,       // sequence number further ahead than SampleLimits::max_sequence_jump: forged or corrupt
+  kBoxAngleRange,      // box_angle outside [-90, 90]
+  kElongationRange,    // box_elongation below 1
+  kTooManyDetections,  // a Detection2DArray with more detections than vision_msgs.max_detections
   kCount
 };
 
@@ -62,6 +77,9 @@ enum class SampleField : std::uint8_t {
   kScore,
   kPrediction,
   kGroundTruth,
+  kBoxAngle,
+  kBoxElongation,
+  kDetections,
   kCount
 };
 

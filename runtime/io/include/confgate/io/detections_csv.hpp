@@ -10,13 +10,15 @@
 namespace confgate::runtime {
 
 /// Optional trailing columns: theta_gt when the source knows the true
-/// heading, theta_hat when a predictor ran.
+/// heading, theta_hat when a predictor ran, box_angle and box_elongation
+/// when the detector gives oriented boxes.
 struct DetectionCsvColumns {
   bool theta_gt = true;
   bool theta_hat = false;
+  bool oriented = false;
 };
 
-/// "frame,stamp,cx,cy,area,aspect_ratio,score[,theta_gt][,theta_hat]".
+/// "frame,stamp,cx,cy,area,aspect_ratio,score[,theta_gt][,theta_hat][,box_angle,box_elongation]".
 void write_detection_csv_header(std::ostream& out, DetectionCsvColumns columns);
 
 /// One frame with a box (f = features_of(d)); an unknown (NaN) stamp,

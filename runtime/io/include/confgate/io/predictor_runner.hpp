@@ -1,6 +1,10 @@
-// Loading a heading predictor by short or class name and running it over a table.
+// Loading a heading predictor by short or class name and running it over a
+// table, one predictor per stream (predictors keep per-stream state).
 #pragma once
 
+#include <cstdint>
+#include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -10,17 +14,45 @@
 
 namespace confgate::runtime {
 
-/// "ann", "onnx", "pinhole" -> their confgate/ class; anything else is taken
-/// as a class name.
+/// "ann", "onnx", "pinhole", "motion", "oriented", "fusion" -> their
+/// confgate/ class; anything else is taken as a class name.
 std::string predictor_class(const std::string& name);
 
+/// Makes a configured predictor; each call a new instance (a stream's).
+using PredictorFactory = std::function<PluginPtr<sdk::HeadingPredictor>()>;
+
 /// `model` (may be empty) becomes the "model" parameter; `settings` are
-/// "key=value" strings. Throws GateConfigError-style std::runtime_error.
+/// "key=value" strings. One instance is made at once, so a bad class,
+/// parameter or model fails here with std::runtime_error naming it.
+PredictorFactory predictor_factory(PluginLoader& loader, const std::string& name, const std::string& model,
+                                   const std::vector<std::string>& settings);
+
+/// One instance (predictor_factory(...)()).
 PluginPtr<sdk::HeadingPredictor> load_predictor(PluginLoader& loader, const std::string& name, const std::string& model,
                                                 const std::vector<std::string>& settings);
 
-/// Fills theta_hat of every row (batch). Throws InputError naming the line
-/// of the first row the predictor could not handle (NaN/Inf output).
-void predict_into(sdk::HeadingPredictor& predictor, ReplayInput& input);
+/// A predictor per stream of a replay, made on the stream's first row and
+/// kept across chunks, with the time of the stream's last predicted row
+/// (for PredictionContext::dt).
+class StreamPredictors {
+ public:
+  explicit StreamPredictors(PredictorFactory factory);
+  ~StreamPredictors();
+  StreamPredictors(StreamPredictors&&) noexcept;
+  StreamPredictors& operator=(StreamPredictors&&) noexcept;
+
+  /// Fills theta_hat and heading_sigma of every row the gate would not
+  /// reject for its content, stream by stream in order (rows of one stream
+  /// go to its predictor in batches). A row whose heading the predictor
+  /// cannot know (NaN) is marked in input.no_heading; a fault (an infinite
+  /// heading, a throw) is an InputError naming the row's line.
+  void predict_into(ReplayInput& input);
+  std::size_t streams() const noexcept;
+
+ private:
+  struct Stream;
+  PredictorFactory factory_;
+  std::vector<std::unique_ptr<Stream>> streams_;
+};
 
 }  // namespace confgate::runtime

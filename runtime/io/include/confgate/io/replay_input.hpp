@@ -30,6 +30,9 @@ struct ReplayInput {
   /// 1: a frame without the tracked object (a bag's empty Detection2DArray):
   /// gated as NO_DETECTION. Empty: no such rows.
   std::vector<std::uint8_t> no_detection;
+  /// 1: the predictor said it cannot know this row's heading (theta_hat
+  /// NaN): gated as NO_HEADING. Empty: no such rows.
+  std::vector<std::uint8_t> no_heading;
   bool has_ground_truth = false;
   bool has_theta_hat = false;
   bool has_stamp = false;

@@ -14,6 +14,10 @@ struct VisionInput {
   double image_width = 0.0, image_height = 0.0;  // [px]; Detection2DArray does not carry them
   std::string class_id;                          // the tracked object's class; empty: any class
   double min_score = 0.0;                        // hypotheses below this do not count
+  /// A frame with more detections than this is a flood, not a detector's
+  /// frame: rejected whole (TOO_MANY_DETECTIONS), its boxes never looked at.
+  std::size_t max_detections = kDefaultMaxDetections;
+  static constexpr std::size_t kDefaultMaxDetections = 256;
 };
 
 /// The highest-scoring detection of `config.class_id` in `frame` (a

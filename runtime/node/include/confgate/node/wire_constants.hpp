@@ -28,7 +28,8 @@ static_assert(k::REASON_NO_COMMAND_YET == static_cast<std::uint8_t>(Reason::kNoC
 static_assert(k::REASON_RECOVERING == static_cast<std::uint8_t>(Reason::kRecovering));
 static_assert(k::REASON_DEBOUNCING == static_cast<std::uint8_t>(Reason::kDebouncing));
 static_assert(k::REASON_NO_DETECTION == static_cast<std::uint8_t>(Reason::kNoDetection));
-static_assert(k::REASON_NO_DETECTION + 1 == static_cast<std::uint8_t>(Reason::kCount),
+static_assert(k::REASON_NO_HEADING == static_cast<std::uint8_t>(Reason::kNoHeading));
+static_assert(k::REASON_NO_HEADING + 1 == static_cast<std::uint8_t>(Reason::kCount),
               "a reason without a wire constant");
 
 constexpr std::uint8_t action(Action a) noexcept {
@@ -38,7 +39,7 @@ constexpr std::uint8_t reason(Reason r) noexcept { return static_cast<std::uint8
 
 /// A command as received: known action and reason, or nullopt-like false.
 constexpr bool known_action(std::uint8_t a) noexcept { return a == k::EXECUTE || a == k::HOLD || a == k::SAFE; }
-constexpr bool known_reason(std::uint8_t r) noexcept { return r <= k::REASON_NO_DETECTION; }
+constexpr bool known_reason(std::uint8_t r) noexcept { return r <= k::REASON_NO_HEADING; }
 constexpr Action to_action(std::uint8_t a) noexcept {
   return a == k::EXECUTE ? Action::kExecute : a == k::HOLD ? Action::kHold : Action::kSafe;
 }

@@ -85,6 +85,10 @@ class AnnModel {
   /// vectorised kernel; allocation-free. In double precision it equals
   /// predict() to ~1e-12 deg; in single precision (twice as fast) to ~1e-4 deg.
   void predict_batch(const double* features, std::size_t n, double* out, bool single_precision = false) const noexcept;
+  /// The same with row i's features at features[i * feature_stride] (four
+  /// doubles in a row) and its heading written to out[i * out_stride].
+  void predict_batch_strided(const double* features, std::size_t feature_stride, std::size_t n, double* out,
+                             std::size_t out_stride, bool single_precision = false) const noexcept;
   const std::vector<int>& layer_sizes() const noexcept { return layers_; }
   double centre_deg() const noexcept { return centre_deg_; }
   /// Reference evaluation through cv::ml::ANN_MLP::predict (tests compare).
