@@ -19,13 +19,13 @@ if command -v ccache > /dev/null && [ -z "${CONFGATE_NO_CCACHE:-}" ]; then
   export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$PWD} CCACHE_NOHASHDIR=${CCACHE_NOHASHDIR:-1} CCACHE_MAXSIZE=${CCACHE_MAXSIZE:-8G}
   LAUNCHER=(-DCMAKE_C_COMPILER_LAUNCHER=ccache -DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
 fi
-TARGETS=(csv config manifest engine mcap xcdr onnx_output)
+TARGETS=(csv config manifest engine mcap xcdr onnx_output yolo_output)
 stage "configuring build-fuzz (clang, libFuzzer, ASan + UBSan)" -- \
   env CC=clang CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCONFGATE_FUZZ=ON "${LAUNCHER[@]}" \
   -DCONFGATE_SANITIZE=fuzzer-no-link,address,undefined -DCONFGATE_BUILD_TESTS=OFF -DCONFGATE_BUILD_BENCHMARKS=OFF
 stage_build "building the fuzz targets" build-fuzz -j "${CONFGATE_JOBS:-$(nproc)}" --target "${TARGETS[@]/#/fuzz_}"
 export ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
-declare -A RUNS=([csv]=250000 [config]=60000 [manifest]=250000 [engine]=200000 [mcap]=100000 [xcdr]=300000 [onnx_output]=1000000)
+declare -A RUNS=([csv]=250000 [config]=60000 [manifest]=250000 [engine]=200000 [mcap]=100000 [xcdr]=300000 [onnx_output]=1000000 [yolo_output]=300000)
 # Bounds every target must keep: an input that takes 10 s (an alias bomb) or
 # 1 GB is a finding. The MCAP reader must also never allocate 64 MB at once
 # from an input of at most 64 KB (its chunks inflate to at most 1 MiB + 256x).

@@ -212,7 +212,7 @@ void run_latency(const LatencyOptions& o) {
                           << "\n  interfaces: [127.0.0.1]\n  duration_s: 0\n  gate:\n    namespaces: [bench]\n"
                           << "    status_period_s: 0.5\n    stale_timeout_s: 10\n    isolation: " << o.isolation
                           << "\n";
-    peers.push_back(spawn({confgate_cli(), "node", "--config", config.string(), "--quiet"},
+    peers.push_back(spawn({confgate_cli(), "node", "--config", config.string(), "--quiet", "--no-supervisor"},
                           fs::path(o.out) / ("gate_" + tr + ".log")));
     minimal.push_back(std::make_unique<MinimalPinger>(d_min, tr));
     pingers.push_back(std::make_unique<Pinger>(loopback(d_raw, tr), "bench"));
@@ -277,7 +277,7 @@ void run_security_bench(const SecurityBenchOptions& o) {
                           << "\n  transport: udp\n  interfaces: [127.0.0.1]\n  duration_s: 0\n"
                           << (secure ? "  security: {keystore: " + keystore.string() + ", identity: gate}\n" : "")
                           << "  gate:\n    namespaces: [bench]\n    status_period_s: 0.5\n    stale_timeout_s: 10\n";
-    gates.push_back(spawn({confgate_cli(), "node", "--config", config.string(), "--quiet"},
+    gates.push_back(spawn({confgate_cli(), "node", "--config", config.string(), "--quiet", "--no-supervisor"},
                           fs::path(o.out) / (secure ? "secure_gate.log" : "plain_gate.log")));
   }
   dds::DdsSettings plain = loopback(plain_domain, "udp"), secure = loopback(secure_domain, "udp");

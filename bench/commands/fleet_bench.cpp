@@ -255,7 +255,7 @@ void run_fleet(const FleetOptions& o) {
   for (int g = 0; g < o.gates; ++g) {
     const fs::path config = dir / ("fleet_gate_" + std::to_string(g) + ".yaml");
     write_gate_config(config, o, domain, g);
-    gates.push_back(spawn({confgate_cli(), "node", "--config", config.string(), "--quiet"},
+    gates.push_back(spawn({confgate_cli(), "node", "--config", config.string(), "--quiet", "--no-supervisor"},
                           dir / ("fleet_gate_" + std::to_string(g) + ".log")));
   }
   const std::string cyclone_load = (fs::path(self_binary()).parent_path() / "confgate-bench-cyclone-load").string();

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <mutex>
 #include <string>
 
@@ -14,6 +15,7 @@
 #include "confgate/evaluation/eval_report.hpp"
 #include "confgate/evaluation/evaluation.hpp"
 #include "confgate/evaluation/experiment.hpp"
+#include "confgate/evaluation/risk_validity.hpp"
 #include "confgate/evaluation/source_comparison.hpp"
 #include "confgate/io/csv.hpp"
 #include "confgate/io/output_file.hpp"
@@ -28,6 +30,7 @@ struct EvalOptions {
   std::optional<int> trials;
   std::optional<double> tau_area, tau_sigma;
   bool no_figures = false, quiet = false, no_closed_loop = false;
+  std::optional<int> risk_validity;  // pairs of simulated tours
 };
 
 // A progress bar with ETA on a terminal; nothing in CI or when piped.
@@ -87,6 +90,23 @@ void run(const EvalOptions& o) {
                                         {"--out (sources.csv)", out / "sources.csv"}};
   runtime::check_distinct_paths(inputs, outputs);
   runtime::PluginLoader loader(runtime::PluginLoader::default_search_path());
+  if (o.risk_validity) {
+    // Only the certificate's validity study: calibrate on one tour, test on another, pair after pair.
+    runtime::RiskValiditySettings settings;
+    settings.pairs = *o.risk_validity;
+    if (config.calibration.method == "risk") settings.risk = config.calibration.risk;
+    Progress progress(!o.quiet);
+    const runtime::RiskValidityResult r = runtime::run_risk_validity(
+        loader, settings, [&](int done, int total) { progress(static_cast<std::size_t>(done), total); });
+    runtime::write_risk_validity(r, out);
+    if (!o.quiet)
+      std::printf(
+          "confgate eval: risk validity: test risk above %g in %zu of %zu pairs (95%% interval %.1f-%.1f%%), "
+          "mean executed %.1f%% (hindsight bound %.1f%%) -> %s\n",
+          settings.risk.alpha, r.exceeded, r.pairs.size(), 100 * r.exceed_lo, 100 * r.exceed_hi, 100 * r.mean_exec,
+          100 * r.mean_hindsight, (out / "risk_validity.md").string().c_str());
+    return;
+  }
   const bool more_sources = config.sources.vision.enabled || !config.sources.dut.empty();
   if (more_sources && config.predictor != "ann")
     throw std::invalid_argument(
@@ -139,6 +159,12 @@ void run(const EvalOptions& o) {
           runtime::format_double(std::round(headings.seconds * 10) / 10) + " s)");
     }
     runtime::write_source_comparison(runs, out);
+    // The DUT's heading table, beside the protocol's comparison.
+    if (!config.sources.dut.empty()) {
+      std::ifstream headings(out / "dut" / "headings.md");
+      std::ofstream sources(out / "sources.md", std::ios::app);
+      sources << "\n#" << headings.rdbuf();
+    }
   } else {
     // A comparison left by an earlier run would be plotted and read as this run's.
     for (const char* stale : {"sources.md", "sources.csv", "sources.png"}) std::filesystem::remove(out / stale);
@@ -201,6 +227,11 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--dut", o->dut, "also run on the DUT tracks in this folder (imported once, then cached)")
       ->check(CLI::ExistingDirectory);
   cmd->add_option("--cache", o->cache, "cache folder for generated sources (default ~/.cache/confgate/eval)");
+  cmd->add_option("--risk-validity", o->risk_validity,
+                  "only the risk certificate's validity study: this many pairs of simulated tours, calibrated with "
+                  "method risk on one and tested on the other (risk_validity.md, .csv); the --config's "
+                  "calibration.error_deg/alpha/delta/block_frames when it sets method: risk")
+      ->check(CLI::Range(1, 100000));
   cmd->add_flag("-q,--quiet", o->quiet, "print nothing on success");
   cmd->callback([o] { run(*o); });
 }

@@ -1,13 +1,16 @@
 // confgate node --config node.yaml [--respawn]
 //
-// --respawn runs the node as a child process and restarts it when it dies
-// by a signal (a plugin that segfaults, an abort), with exponential backoff,
-// as ROS 2 launch's respawn does. The child gets the rest of node.duration_s;
+// The node always runs as a child of a small supervisor, so that a plugin
+// that ends the process (exit or _Exit with status 0 in a worker thread, a
+// segfault) is reported and exits non-zero instead of looking like the end
+// of the run. --respawn also restarts it when it dies, with exponential
+// backoff, as ROS 2 launch's respawn does. The child gets the rest of node.duration_s;
 // the supervisor forwards SIGINT/SIGTERM and adds its restart count to the
 // node's report. State of a crashed child (its counters) is lost with it:
 // the report is the last child's, plus the supervisor's record.
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -46,7 +49,9 @@ struct NodeFlags {
   bool quiet = false, respawn = false;
   int max_restarts = 10;
   std::optional<double> duration_s;
-  int restart = 0;  // set by the supervisor for a restarted child
+  int restart = 0;          // set by the supervisor for a restarted child
+  bool supervised = false;  // set by the supervisor for its child
+  bool no_supervisor = false;
 };
 
 struct Crash {
@@ -87,9 +92,9 @@ void record_supervision(const node::NodeConfig& config, int restarts, int max_re
 int supervise(const NodeFlags& flags, const node::NodeConfig& config) {
   char exe[4096];
   const ssize_t n = ::readlink("/proc/self/exe", exe, sizeof exe - 1);
-  if (n <= 0) throw std::runtime_error("--respawn: cannot find this executable (/proc/self/exe)");
+  if (n <= 0) throw std::runtime_error("confgate node: cannot find this executable (/proc/self/exe)");
   exe[n] = '\0';
-  if (config.dds.transport == "udp+shm")
+  if (flags.respawn && config.dds.transport == "udp+shm")
     std::fprintf(stderr,
                  "confgate node: WARN: --respawn with transport: udp+shm (shared memory): a node killed inside a "
                  "shared-memory read can leave its port unusable for the restarted node (Fast DDS 2.9), which then "
@@ -100,7 +105,7 @@ int supervise(const NodeFlags& flags, const node::NodeConfig& config) {
   int restarts = 0;
   double backoff = 0.5;
   for (;;) {
-    std::vector<std::string> args = {exe, "node", "--config", flags.file};
+    std::vector<std::string> args = {exe, "node", "--config", flags.file, "--supervised"};
     if (flags.quiet) args.push_back("-q");
     // A restarted node records to a file of its own (run.restart1.mcap): the
     // recording of the run that died stays as it was.
@@ -115,9 +120,13 @@ int supervise(const NodeFlags& flags, const node::NodeConfig& config) {
     // without it (a plugin calling exit or _Exit) is a fault, not an end.
     int finished_pipe[2] = {-1, -1};
     if (::pipe2(finished_pipe, O_CLOEXEC) != 0) throw std::runtime_error("--respawn: pipe failed");
+    const pid_t supervisor = ::getpid();
     const pid_t pid = ::fork();
     if (pid < 0) throw std::runtime_error("--respawn: fork failed");
     if (pid == 0) {
+      // A supervisor killed with SIGKILL takes its node with it: no orphan keeps publishing.
+      ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+      if (::getppid() != supervisor) std::_Exit(1);
       const int fd = ::dup(finished_pipe[1]);  // without O_CLOEXEC: it survives execv
       ::setenv("CONFGATE_SUPERVISOR_FD", std::to_string(fd).c_str(), 1);
       std::vector<char*> argv;
@@ -137,6 +146,29 @@ int supervise(const NodeFlags& flags, const node::NodeConfig& config) {
     ::close(finished_pipe[0]);
     const bool finished =
         said_bytes > 0 && std::string_view(said, static_cast<std::size_t>(said_bytes)).starts_with("finished");
+    if (!flags.respawn) {
+      // Supervised only to tell a plugin's exit from the end of the run.
+      if (WIFEXITED(status) && WEXITSTATUS(status) == 0 && !finished && !g_stop) {
+        crashes.push_back({0, seconds_since(start)});
+        std::fprintf(stderr,
+                     "confgate node: the node exited with status 0 before its run ended (a plugin calling exit or "
+                     "_Exit?): a fault\n");
+        record_supervision(config, 0, 0, crashes, "ended by a plugin");
+        return 3;
+      }
+      if (WIFSIGNALED(status) && !g_stop) {
+        crashes.push_back({WTERMSIG(status), seconds_since(start)});
+        std::fprintf(stderr, "confgate node: the node died by signal %d (%s)\n", WTERMSIG(status),
+                     strsignal(WTERMSIG(status)));
+        record_supervision(config, 0, 0, crashes, "died");
+        std::fflush(nullptr);
+        // End as the node ended, so a shell or launcher sees the same status.
+        std::signal(WTERMSIG(status), SIG_DFL);
+        ::raise(WTERMSIG(status));
+        return 128 + WTERMSIG(status);
+      }
+      return WIFEXITED(status) ? WEXITSTATUS(status) : 1;
+    }
     if (WIFEXITED(status) && WEXITSTATUS(status) == 0 && !finished && !g_stop) {
       crashes.push_back({0, seconds_since(start)});
       std::fprintf(stderr,
@@ -186,14 +218,21 @@ void add_node_command(CLI::App& app) {
       ->check(CLI::Range(0.0, 1e7));
   cmd->add_option("--restart", flags->restart, "set by --respawn for a restarted child: its restart count")
       ->check(CLI::Range(0, 1000000))
-      ->group("");  // internal
+      ->group("");                                                                                     // internal
+  cmd->add_flag("--supervised", flags->supervised, "set by the supervisor for its child")->group("");  // internal
+  cmd->add_flag("--no-supervisor", flags->no_supervisor,
+                "run the node in this process (its own PID for a process manager or a benchmark); a plugin that "
+                "calls exit(0) then ends the node with status 0 and no report");
   cmd->callback([flags] {
     node::NodeConfig config = node::read_node_config(flags->file);
     if (flags->restart > 0 && !config.record.empty())
       config.record = node::restart_recording(config.record, flags->restart);
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
-    if (flags->respawn) {
+    // The supervisor's child (--supervised) runs the node itself, as does --no-supervisor.
+    if (flags->respawn && flags->no_supervisor)
+      throw std::invalid_argument("--respawn needs the supervisor: drop --no-supervisor");
+    if (!flags->supervised && !flags->no_supervisor) {
       const int code = supervise(*flags, config);
       if (code != 0) std::exit(code);
       return;

@@ -2,6 +2,7 @@
 """`confgate eval` on the embedded default dataset: outputs, reproducibility,
 explicit thresholds, and the paper's claims. Usage: test_eval_cli.py CONFGATE_BINARY"""
 import csv
+import math
 import json
 import os
 import re
@@ -302,6 +303,44 @@ class Eval(unittest.TestCase):
         blend = self.closed("centroid", self.top(), "full", "blend")
         always = self.closed("centroid", self.top(), "always", "freeze")
         self.assertLess(float(blend["align_mae"]), float(always["align_mae"]))
+
+    def test_risk_calibration_certifies_and_its_validity_study_runs(self):
+        cfg = os.path.join(self.tmp.name, "risk.yaml")
+        with open(cfg, "w") as f:
+            f.write("experiment:\n  closed_loop: {enabled: false}\n"
+                    "  calibration: {method: risk, error_deg: 1, alpha: 0.1, delta: 0.1, block_frames: 30}\n")
+        out = os.path.join(self.tmp.name, "risk")
+        r = run("--config", cfg, "--out", out, "--no-figures", "-q")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        results = json.load(open(os.path.join(out, "results.json")))
+        risk = results["risk"]
+        self.assertTrue(risk["certified"])
+        self.assertGreaterEqual(risk["calibration_blocks"], 22)  # (1 - 0.1)^n <= 0.1 needs n >= 22
+        # The certificate on its own numbers: the exact binomial p-value and the Clopper-Pearson bound.
+        k, n = risk["calibration_errors"], risk["calibration_blocks"]
+        p = sum(math.comb(n, i) * 0.1 ** i * 0.9 ** (n - i) for i in range(k + 1))
+        self.assertAlmostEqual(risk["p_value"], p, delta=1e-9 + 1e-6 * p)
+        self.assertLessEqual(risk["p_value"], 0.1)
+        self.assertLessEqual(risk["bound"], 0.1 + 1e-9)
+        self.assertLessEqual(risk["test_risk"], 0.1)  # clean tours: ~2% of predictions more than 1 deg off
+        self.assertIn("risk:", results["threshold_selection"])
+        # The validity study: one row per pair, the summary beside it.
+        study = os.path.join(self.tmp.name, "study")
+        r = run("--config", cfg, "--risk-validity", "3", "--out", study, "-q")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        pairs = rows(os.path.join(study, "risk_validity.csv"))
+        self.assertEqual([int(p["test_seed"]) - int(p["calibration_seed"]) for p in pairs], [1, 1, 1])
+        for p in pairs:
+            self.assertGreater(float(p["ann_over_error"]), 0.1)  # centroid noise 0.01: ~22% more than 1 deg off
+            if p["certified"] == "0":
+                self.assertEqual(float(p["test_exec_frac"]), 0.0)  # nothing certified: nothing executes
+        self.assertIn("pairs whose test risk exceeds", open(os.path.join(study, "risk_validity.md")).read())
+        # Risk settings without the method are refused.
+        with open(cfg, "w") as f:
+            f.write("experiment:\n  calibration: {alpha: 0.1}\n")
+        r = run("--config", cfg, "--out", os.path.join(self.tmp.name, "x"))
+        self.assertNotEqual(r.returncode, 0)
+        self.assertIn("only means something with method: risk", r.stderr)
 
     def test_bad_config_is_named(self):
         cfg = os.path.join(self.tmp.name, "bad.yaml")

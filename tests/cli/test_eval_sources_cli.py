@@ -81,6 +81,21 @@ class Sources(unittest.TestCase):
         self.assertIn("recorded tracks cannot be steered", table)
         self.assertFalse(os.path.exists(os.path.join(self.out, "dut", "closed_loop.csv")))
 
+    def test_the_dut_heading_table_meets_its_targets_on_clips_never_trained_on(self):
+        self.assertEqual(self.first.returncode, 0, self.first.stderr)
+        got = {(r["family"], r["corner_noise_px"]): r for r in rows(os.path.join(self.out, "dut", "headings.csv"))
+               if r["split"] == "test" and r["chosen"] == "1"}
+        f = lambda family, noise, key: float(got[(family, noise)][key])
+        self.assertGreater(f("ann (paper, 4 features)", "0", "mae_moving"), 30)  # the paper's features alone
+        self.assertLessEqual(f("motion", "0", "mae_moving"), 8.0)  # axis-aligned boxes plus track motion
+        self.assertLessEqual(f("oriented", "2", "mae_moving"), 3.0)  # oriented boxes, 2 px on each corner
+        for gate, target in (("gate: motion + uncertainty", 4.0), ("gate: fusion motion+oriented + uncertainty", 2.5)):
+            self.assertGreaterEqual(f(gate, "0", "executed_moving"), 0.70, gate)
+            self.assertLessEqual(f(gate, "0", "mae_moving"), target, gate)
+        # Standing vehicles: motion cannot know, and holds (NO_HEADING) instead of guessing.
+        self.assertLess(f("motion", "0", "standing_executed"), 0.5)
+        self.assertIn("heading by predictor family", open(os.path.join(self.out, "sources.md")).read())
+
     def test_training_rows_are_disjoint_from_calibration_and_test(self):
         self.assertEqual(self.first.returncode, 0, self.first.stderr)
         for sub in ("vision", "dut"):

@@ -26,14 +26,16 @@ TEST(PluginLoader, FindsBuiltinsInTheBuildTree) {
   PluginLoader loader({confgate::test::builtin_plugin_dir()});
   std::vector<std::string> names;
   for (const auto& c : loader.classes()) names.push_back(c.entry.name);
-  EXPECT_EQ(
-      names,
-      (std::vector<std::string>{
-          "confgate/AnnPredictor", "confgate/AreaProxy", "confgate/BoundedBlendHold", "confgate/FreezeHold",
-          "confgate/FusionHeadingPredictor", "confgate/InnovationProxy", "confgate/LowPassHold", "confgate/MedianHold",
-          "confgate/MotionHeadingPredictor", "confgate/OnnxPredictor", "confgate/OrientedBoxPredictor",
-          "confgate/PinholePredictor", "confgate/RateLimitHold", "confgate/ScoreProxy", "confgate/SimulatedCamera",
-          "confgate/SpeedProxy", "confgate/StabilityProxy", "confgate/UncertaintyProxy", "confgate/VideoDetector"}));
+  EXPECT_EQ(names, (std::vector<std::string>{"confgate/AnnPredictor",     "confgate/AreaProxy",
+                                             "confgate/BoundedBlendHold", "confgate/DnnDetector",
+                                             "confgate/FreezeHold",       "confgate/FusionHeadingPredictor",
+                                             "confgate/InnovationProxy",  "confgate/LowPassHold",
+                                             "confgate/MedianHold",       "confgate/MotionHeadingPredictor",
+                                             "confgate/OnnxPredictor",    "confgate/OrientedBoxPredictor",
+                                             "confgate/PinholePredictor", "confgate/RateLimitHold",
+                                             "confgate/ScoreProxy",       "confgate/SimulatedCamera",
+                                             "confgate/SpeedProxy",       "confgate/StabilityProxy",
+                                             "confgate/UncertaintyProxy", "confgate/VideoDetector"}));
   EXPECT_TRUE(loader.diagnostics().empty());
 }
 

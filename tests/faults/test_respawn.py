@@ -87,14 +87,13 @@ class Respawn(ProcessTest):
         print(json.dumps({"respawn": {"ugv_safe_for_s": recovery, "supervisor": sup}}))
         self.assertLess(recovery, 5.0)  # backoff 0.5 s + start-up + discovery
 
-    def test_a_plugin_that_exits_with_status_0_is_a_fault_not_an_end(self):
-        # _Exit(0) inside a proxy: the child never says its run ended, so the
-        # supervisor restarts it (and here gives up) instead of calling it finished.
+    def run_gate_whose_plugin_exits(self, gate_extra, *flags):
+        """A gate whose proxy calls _Exit(0) from the 5th frame on, fed by a camera; its output."""
         with open(os.path.join(self.dir, "gate_plugins.yaml"), "w") as f:
             f.write("gate:\n  proxies: [bad]\n  bad:\n    plugin: fixture/MisbehavingProxy\n    mode: exit\n"
                     "    first: 5\n    every: 1\n")
-        gate = self.start("gate", "  gate:\n    namespaces: [uav1]\n    config: gate_plugins.yaml\n", 20,
-                          "--respawn", "--max-restarts", "1")
+        gate = self.start("gate", "  gate:\n    namespaces: [uav1]\n    config: gate_plugins.yaml\n" + gate_extra, 20,
+                          *flags)
         time.sleep(0.5)
         cam = self.start("cam", "  camera:\n    namespace: uav1\n    source: {plugin: confgate/SimulatedCamera, frames: 100000}\n"
                          "    predictor: {name: pinhole}\n", 12)
@@ -102,9 +101,22 @@ class Respawn(ProcessTest):
         cam.kill()
         self.assertEqual(gate.returncode, 3, out)
         self.assertIn("exited with status 0 before its run ended", out)
-        sup = self.report("gate")["supervisor"]
+        return self.report("gate")["supervisor"]
+
+    def test_a_plugin_that_exits_with_status_0_is_a_fault_not_an_end(self):
+        # _Exit(0) inside a proxy: the child never says its run ended, so the
+        # supervisor restarts it (and here gives up) instead of calling it finished.
+        sup = self.run_gate_whose_plugin_exits("", "--respawn", "--max-restarts", "1")
         self.assertEqual(sup["outcome"], "gave up")
         self.assertEqual([c["signal"] for c in sup["crashes"]], [0, 0])
+
+    def test_without_respawn_a_plugins_exit_is_still_a_fault(self):
+        # The node runs under its supervisor even without --respawn: _Exit(0)
+        # from a proxy (in a worker thread) ends it with status 3 and a report
+        # that says so, never with 0 as if the run had ended.
+        sup = self.run_gate_whose_plugin_exits("    isolation: thread\n")
+        self.assertEqual(sup["outcome"], "ended by a plugin")
+        self.assertEqual(sup["restarts"], 0)
 
     def test_a_node_that_keeps_dying_is_given_up_on(self):
         # crash_once with a marker that cannot be written: it crashes every time.

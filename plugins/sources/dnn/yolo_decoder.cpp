@@ -111,6 +111,30 @@ std::vector<YoloBox> decode_yolo(const cv::Mat& output, const YoloDecodeSettings
                         static_cast<float>(box.angle * 180.0 / M_PI));
     scores.push_back(static_cast<float>(score));
   }
+  // Non-maximum suppression is quadratic (rotated boxes especially): only the
+  // best candidates enter it, as YOLO's own exporters do, so a model that
+  // passes every one of its thousands of candidates costs milliseconds.
+  if (found.size() > kMaxNmsCandidates) {
+    std::vector<std::size_t> order(found.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::nth_element(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(kMaxNmsCandidates), order.end(),
+                     [&](std::size_t x, std::size_t y) { return found[x].score > found[y].score; });
+    order.resize(kMaxNmsCandidates);
+    std::vector<YoloBox> f2;
+    std::vector<cv::Rect2d> r2;
+    std::vector<cv::RotatedRect> t2;
+    std::vector<float> s2;
+    for (std::size_t i : order) {
+      f2.push_back(found[i]);
+      r2.push_back(rects[i]);
+      t2.push_back(turned[i]);
+      s2.push_back(scores[i]);
+    }
+    found.swap(f2);
+    rects.swap(r2);
+    turned.swap(t2);
+    scores.swap(s2);
+  }
   std::vector<int> keep;
   if (settings.layout == YoloLayout::kV8Obb) {
     cv::dnn::NMSBoxes(turned, scores, static_cast<float>(settings.score_threshold),

@@ -8,6 +8,7 @@
 // (cx, cy, w, h in the network input's pixels; scores in [0, 1].)
 #pragma once
 
+#include <cstddef>
 #include <optional>
 #include <string>
 #include <vector>
@@ -43,6 +44,11 @@ struct YoloDecodeSettings {
   double nms_threshold = 0.45;  // IoU above which the lower-scoring box is dropped
   int class_index = -1;         // -1: any class
 };
+
+/// Candidates above the threshold that enter non-maximum suppression, the
+/// best first (YOLO's exporters keep a few hundred; a model passing all of
+/// its thousands must not make a frame take seconds).
+inline constexpr std::size_t kMaxNmsCandidates = 1000;
 
 /// The boxes above the threshold, of the class, after NMS, best first.
 /// Empty with *error set when the output's shape is not the layout's

@@ -31,8 +31,10 @@ cv::Matx33d CameraModel::ground_homography() const {
   const cv::Vec3d t = translation();
   const cv::Matx33d to_image =
       intrinsics() * cv::Matx33d(r(0, 0), r(0, 1), t[0], r(1, 0), r(1, 1), t[1], r(2, 0), r(2, 1), t[2]);
-  cv::Matx33d to_ground = to_image.inv();
-  return to_ground * (1.0 / to_ground(2, 2));
+  const cv::Matx33d to_ground = to_image.inv();
+  // Scaled so a pixel on the ground in view (the bottom row's centre) has w > 0.
+  const cv::Vec3d bottom = to_ground * cv::Vec3d(cx, height - 1.0, 1.0);
+  return to_ground * ((bottom[2] > 0 ? 1.0 : -1.0) / std::fabs(to_ground(2, 2)));
 }
 
 double bearing_deg(const cv::Vec3d& from, double to_x, double to_y) {

@@ -1,5 +1,6 @@
 #include "confgate/evaluation/calibration.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -16,6 +17,63 @@ bool dominates(const GridPoint& a, const GridPoint& b) {
 }
 
 }  // namespace
+
+double binomial_cdf(std::size_t k, std::size_t n, double p) noexcept {
+  if (k >= n) return 1.0;
+  if (!(p > 0.0)) return 1.0;
+  if (!(p < 1.0)) return 0.0;
+  const double nn = static_cast<double>(n), lp = std::log(p), lq = std::log1p(-p);
+  double sum = 0.0;
+  for (std::size_t i = 0; i <= k; ++i) {
+    const double ii = static_cast<double>(i);
+    sum += std::exp(std::lgamma(nn + 1) - std::lgamma(ii + 1) - std::lgamma(nn - ii + 1) + ii * lp + (nn - ii) * lq);
+  }
+  return std::min(1.0, sum);
+}
+
+double risk_upper_bound(std::size_t k, std::size_t n, double delta) noexcept {
+  if (n == 0 || k >= n) return 1.0;
+  double lo = static_cast<double>(k) / static_cast<double>(n), hi = 1.0;  // cdf falls as p grows
+  for (int i = 0; i < 100; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (binomial_cdf(k, n, mid) > delta ? lo : hi) = mid;
+  }
+  return hi;
+}
+
+const GridPoint* select_risk_certified(std::vector<GridPoint>& grid, const std::vector<std::size_t>& order,
+                                       double alpha, double delta, std::string& how) {
+  const GridPoint* chosen = nullptr;
+  std::size_t tested = 0;
+  // A point with fewer tested blocks than this cannot be certified even
+  // without a single miss ((1 - alpha)^n > delta): it is left out of the
+  // sequence (n depends on the proxies alone, never on the errors), so a
+  // strict point that executes a handful of frames does not end the test.
+  const double needed = std::log(delta) / std::log1p(-alpha);
+  for (std::size_t i : order) {
+    GridPoint& p = grid[i];
+    if (static_cast<double>(p.risk_blocks) < needed) continue;
+    ++tested;
+    p.p_value = binomial_cdf(p.risk_errors, p.risk_blocks, alpha);
+    if (!(p.p_value <= delta)) break;
+    p.certified = true;
+    chosen = &p;
+  }
+  char buffer[320];
+  if (chosen)
+    std::snprintf(buffer, sizeof buffer,
+                  "risk: the loosest of %zu points on the path from the strictest to the loosest thresholds "
+                  "certified by fixed-sequence testing: P(error > E | EXECUTE) <= %.3g with probability >= %.3g "
+                  "(%zu blocks, %zu errors, p = %.3g)",
+                  order.size(), alpha, 1.0 - delta, chosen->risk_blocks, chosen->risk_errors, chosen->p_value);
+  else
+    std::snprintf(buffer, sizeof buffer,
+                  "risk: nothing certified (%zu of the %zu points on the path could be tested; the first fails p "
+                  "<= %.3g): the gate holds every frame",
+                  tested, order.size(), delta);
+  how = buffer;
+  return chosen;
+}
 
 void mark_pareto_front(std::vector<GridPoint>& grid) {
   for (auto& p : grid) {

@@ -20,6 +20,25 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// calibration.method risk: the certificate and how the test part kept it; null otherwise.
+nlohmann::ordered_json risk_json(const CalibrationResult& c) {
+  if (!c.risk) return nullptr;
+  const RiskCertificate& r = *c.risk;
+  nlohmann::ordered_json j{{"error_deg", r.error_deg},
+                           {"alpha", r.alpha},
+                           {"delta", r.delta},
+                           {"block_frames", r.block_frames},
+                           {"certified", r.certified},
+                           {"calibration_blocks", r.calibration_blocks},
+                           {"calibration_errors", r.calibration_errors},
+                           {"p_value", r.p_value},
+                           {"bound", r.bound},
+                           {"calibration_frames", c.frames},
+                           {"test_exec_frac", r.test_exec_frac}};
+  j["test_risk"] = r.test_risk ? nlohmann::ordered_json(*r.test_risk) : nlohmann::ordered_json(nullptr);
+  return j;
+}
+
 std::string num(const std::optional<double>& v) { return v ? format_double(*v) : std::string(); }
 
 const ResultRow* find(const ExperimentResult& r, const std::string& condition, double level, const std::string& gate,
@@ -357,6 +376,7 @@ void write_experiment(const ExperimentResult& r, const ExperimentConfig& cfg, co
                                          {"calibration_gate", r.calibration.gate},
                                          {"series_gate", r.series_gate},
                                          {"threshold_selection", r.calibration.how},
+                                         {"risk", risk_json(r.calibration)},
                                          {"seed", cfg.seed},
                                          {"gates", r.gates},
                                          {"policies", r.policies},

@@ -14,14 +14,17 @@
 #include <thread>
 
 #include "closed_loop_run.hpp"
+#include "confgate/core/features.hpp"
 #include "confgate/core/gate_builder.hpp"
 #include "confgate/core/input_error.hpp"
 #include "confgate/core/paths.hpp"
 #include "confgate/evaluation/calibration.hpp"
 #include "confgate/evaluation/normal_sampler.hpp"
+#include "confgate/evaluation/risk_validity.hpp"
 #include "confgate/evaluation/split.hpp"
 #include "confgate/evaluation/training_record.hpp"
 #include "confgate/io/csv.hpp"
+#include "confgate/io/output_file.hpp"
 #include "confgate/io/predictor_runner.hpp"
 #include "fnv1a.hpp"
 
@@ -71,7 +74,15 @@ void set_threshold(std::vector<PluginConfig>& proxies, const ThresholdSetting& t
 }
 
 // Calibration: one engine over the clean segments, metrics pooled.
-Metrics run_segments(DecisionEngine& engine, const std::vector<Segment>& segs, std::vector<Decision>& scratch) {
+/// Executed frames more than error_deg off, counted two ways: every one
+/// (frames, errors) and the first executed frame of each block of
+/// block_frames consecutive frames of a stream (blocks, block_errors).
+struct RiskCounts {
+  std::size_t frames = 0, errors = 0, blocks = 0, block_errors = 0;
+};
+
+Metrics run_segments(DecisionEngine& engine, const std::vector<Segment>& segs, std::vector<Decision>& scratch,
+                     const RiskSettings* risk = nullptr, RiskCounts* counts = nullptr) {
   MetricsAccumulator pooled;
   for (std::size_t s = 0; s < segs.size(); ++s) {
     const auto& obs = segs[s].obs;
@@ -79,8 +90,20 @@ Metrics run_segments(DecisionEngine& engine, const std::vector<Segment>& segs, s
     engine.reset();
     engine.step_batch(obs, scratch);
     MetricsAccumulator acc;
-    for (std::size_t i = 0; i < obs.size(); ++i)
-      acc.add(obs[i].theta_hat, segs[s].truth[i], scratch[i].command, scratch[i].action == Action::kExecute);
+    std::size_t counted_block = std::numeric_limits<std::size_t>::max();
+    for (std::size_t i = 0; i < obs.size(); ++i) {
+      const bool executed = scratch[i].action == Action::kExecute;
+      acc.add(obs[i].theta_hat, segs[s].truth[i], scratch[i].command, executed);
+      if (!risk || !executed) continue;
+      const bool miss = std::fabs(sdk::wrap_deg(scratch[i].command - segs[s].truth[i])) > risk->error_deg;
+      ++counts->frames;
+      counts->errors += miss ? 1 : 0;
+      const std::size_t block = i / static_cast<std::size_t>(risk->block_frames);
+      if (block == counted_block) continue;
+      counted_block = block;
+      ++counts->blocks;
+      counts->block_errors += miss ? 1 : 0;
+    }
     pooled.merge(acc);
   }
   return pooled.result();
@@ -107,7 +130,7 @@ std::vector<ThresholdSetting> thresholds_of(PluginLoader& loader, const std::vec
       if (spec.role != CONFGATE_ROLE_THRESHOLD_PASS_AT_OR_ABOVE &&
           spec.role != CONFGATE_ROLE_THRESHOLD_PASS_AT_OR_BELOW)
         continue;
-      ThresholdSetting t{p.id, spec.name, spec.role, 0.0, false};
+      ThresholdSetting t{p.id, spec.name, spec.role, 0.0, false, spec.min_value, spec.max_value};
       const auto given = p.parameters.find(spec.name);
       t.calibrated = given == p.parameters.end();
       const std::string text = t.calibrated ? std::string(spec.default_value) : given->second.text;
@@ -189,7 +212,11 @@ CalibrationResult calibrate(const ExperimentConfig& cfg, PluginLoader& loader, s
     const bool above = t.role == CONFGATE_ROLE_THRESHOLD_PASS_AT_OR_ABOVE;
     const auto axis_it = cfg.calibration.grid.find(t.proxy);
     const GridAxis axis = axis_it != cfg.calibration.grid.end() ? axis_it->second : GridAxis{};
-    axes.push_back(quantiles(values, axis.from.value_or(above ? 0.0 : 0.5), axis.to.value_or(above ? 0.3 : 1.0),
+    // A risk certificate may need thresholds far stricter than the Pareto
+    // rule's: its default axes span every value of the proxy.
+    const bool risk = cfg.calibration.method == "risk";
+    axes.push_back(quantiles(values, axis.from.value_or(above || risk ? 0.0 : 0.5),
+                             axis.to.value_or(above && !risk ? 0.3 : 1.0),
                              axis.points.value_or(cfg.calibration.points)));
     grid_size *= axes.back().size();
     if (grid_size > 1000000)
@@ -208,7 +235,11 @@ CalibrationResult calibrate(const ExperimentConfig& cfg, PluginLoader& loader, s
       set_threshold(trial, t, "calibration grid");
     }
     auto engine = build_engine(loader, gate_config(*gate, trial, *policy));
-    const Metrics m = run_segments(engine, calib, scratch);
+    const bool risk = cfg.calibration.method == "risk";
+    RiskCounts counts;
+    const Metrics m = run_segments(engine, calib, scratch, risk ? &cfg.calibration.risk : nullptr, &counts);
+    point.risk_blocks = counts.blocks;
+    point.risk_errors = counts.block_errors;
     point.exec_frac = m.exec_frac.value_or(0.0);
     point.mae_exec = m.mae_exec;
     point.mean_jerk = m.mean_jerk;
@@ -217,6 +248,59 @@ CalibrationResult calibrate(const ExperimentConfig& cfg, PluginLoader& loader, s
       if (++index[a] < axes[a].size()) break;
       index[a] = 0;
     }
+  }
+  if (cfg.calibration.method == "risk") {
+    const RiskSettings& r = cfg.calibration.risk;
+    RiskCertificate certificate;
+    certificate.error_deg = r.error_deg;
+    certificate.alpha = r.alpha;
+    certificate.delta = r.delta;
+    certificate.block_frames = r.block_frames;
+    // The path tested, fixed without looking at errors: the last swept
+    // threshold (the calibration gate's last proxy, the paper's stability)
+    // from its strictest grid value to its loosest, every other swept
+    // threshold at its loosest (path: last, the default), or every threshold
+    // moving together, the i-th of T steps on each axis (path: diagonal).
+    std::size_t steps = 1;
+    for (const auto& axis : axes) steps = std::max(steps, axis.size());
+    if (r.path == "last") steps = axes.back().size();
+    std::vector<std::size_t> path;
+    for (std::size_t t = 0; t < steps; ++t) {
+      std::size_t k = 0;
+      for (std::size_t a = 0; a < axes.size(); ++a) {
+        const std::size_t n = axes[a].size();
+        std::size_t loose_step = n - 1;
+        if (r.path == "diagonal" || a + 1 == axes.size())
+          loose_step = steps > 1
+                           ? static_cast<std::size_t>(std::lround(static_cast<double>(t) * static_cast<double>(n - 1) /
+                                                                  static_cast<double>(steps - 1)))
+                           : n - 1;
+        // Pass-at-or-above: a higher threshold is stricter; pass-at-or-below: a lower one.
+        const bool above = out.thresholds[out.swept[a]].role == CONFGATE_ROLE_THRESHOLD_PASS_AT_OR_ABOVE;
+        const std::size_t on_axis = above ? n - 1 - loose_step : loose_step;
+        k = k * n + on_axis;  // the first swept proxy varies slowest
+      }
+      if (path.empty() || path.back() != k) path.push_back(k);
+    }
+    const GridPoint* certified = select_risk_certified(out.grid, path, r.alpha, r.delta, out.how);
+    for (std::size_t a = 0; a < out.swept.size(); ++a) {
+      ThresholdSetting& t = out.thresholds[out.swept[a]];
+      // Nothing certified: thresholds no frame passes (the parameter's bound on the far side).
+      const bool above = t.role == CONFGATE_ROLE_THRESHOLD_PASS_AT_OR_ABOVE;
+      const double never = above ? (std::isfinite(t.max_value) ? t.max_value : 1e300)
+                                 : (std::isfinite(t.min_value) ? t.min_value : -1e300);
+      t.value = certified ? certified->thresholds[a] : never;
+      set_threshold(proxies, t, certified ? "calibration (risk certified)" : "calibration (nothing certified)");
+    }
+    if (certified) {
+      certificate.certified = true;
+      certificate.calibration_blocks = certified->risk_blocks;
+      certificate.calibration_errors = certified->risk_errors;
+      certificate.p_value = certified->p_value;
+      certificate.bound = risk_upper_bound(certified->risk_errors, certified->risk_blocks, r.delta);
+    }
+    out.risk = certificate;
+    return out;
   }
   const GridPoint& chosen = select_thresholds(out.grid, cfg.calibration, out.always_mae_exec, out.how);
   for (std::size_t a = 0; a < out.swept.size(); ++a) {
@@ -408,6 +492,21 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
     throw std::invalid_argument("both the calibration and the test part need frames; check calibration_fraction");
   std::vector<PluginConfig> proxies = resolved_proxies(cfg);
   result.calibration = calibrate(cfg, loader, proxies, calib);
+  if (result.calibration.risk) {
+    // The certificate against the clean test part: the calibration gate under the calibration policy.
+    RiskCertificate& risk = *result.calibration.risk;
+    for (const auto& g : cfg.gates)
+      for (const auto& p : cfg.policies)
+        if (g.id == result.calibration.gate && p.id == cfg.calibration.policy) {
+          auto engine = build_engine(loader, gate_config(g, proxies, p));
+          std::vector<Decision> scratch;
+          RiskCounts counts;
+          const Metrics m = run_segments(engine, test, scratch, &cfg.calibration.risk, &counts);
+          risk.test_exec_frac = m.exec_frac.value_or(0.0);
+          if (counts.frames > 0)
+            risk.test_risk = static_cast<double>(counts.errors) / static_cast<double>(counts.frames);
+        }
+  }
   calibrate_baselines(cfg, loader, proxies, calib, predictor.get(), result);
   {
     // Which rows trained the predictor: none of them should be calibrated or tested on.
@@ -685,6 +784,176 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
   }
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
+}
+
+namespace {
+
+// One simulated tour (the geometric camera), noise on the centre, the embedded ANN on the noisy boxes.
+ReplayInput noisy_tour(PluginLoader& loader, int frames, std::uint64_t seed, double centroid_sd,
+                       StreamPredictors& predictors) {
+  ParameterInputs p;
+  const auto set = [&](const char* k, const std::string& v) { p[k] = ParameterInput{v, "risk validity"}; };
+  set("scenario", "tour");
+  set("frames", std::to_string(frames));
+  set("seed", std::to_string(seed));
+  set("mode", "geometric");
+  auto source = loader.create<sdk::DetectionSource>("confgate/SimulatedCamera", p);
+  ReplayInput input;
+  input.file = "tour seed " + std::to_string(seed);
+  input.streams = {"tour"};
+  input.has_ground_truth = true;
+  NormalSampler normal(seed ^ 0x5eedULL);
+  sdk::Detection d;
+  for (;;) {
+    const sdk::SourceStatus status = source->next(d);
+    if (status == sdk::SourceStatus::kEnd) break;
+    if (status == sdk::SourceStatus::kError) throw std::runtime_error(source->error_message());
+    const double n1 = normal(), n2 = normal();  // drawn on every frame, box or not
+    if (!has_box(d)) continue;
+    const sdk::BoxFeatures f = features_of(d);
+    sdk::Observation o;
+    o.frame = d.frame;
+    o.stamp = d.stamp;
+    o.cx = f.cx + centroid_sd * n1;
+    o.cy = f.cy + centroid_sd * n2;
+    o.area = f.area;
+    o.aspect_ratio = f.aspect_ratio;
+    o.score = d.score;
+    o.theta_hat = std::numeric_limits<double>::quiet_NaN();
+    input.rows.push_back(o);
+    input.theta_gt.push_back(d.theta_gt);
+    input.stream_of_row.push_back(0);
+    input.line_of_row.push_back(input.rows.size());
+  }
+  predictors = StreamPredictors(
+      predictor_factory(loader, "ann", (data_directory() / "models" / "default_ann.yml").string(), {}));
+  predictors.predict_into(input);
+  return input;
+}
+
+// The largest fraction of the tour the stability score alone executes with
+// at most alpha of its executed frames more than error_deg off: frames by
+// score, most stable first, the longest prefix within the risk.
+double hindsight_fraction(PluginLoader& loader, const std::vector<PluginConfig>& proxies, const Segment& tour,
+                          const RiskSettings& risk) {
+  auto proxy = build_proxy(loader, proxy_config(proxies, "stability"));
+  std::vector<std::pair<double, bool>> scored;
+  for (std::size_t i = 0; i < tour.obs.size(); ++i) {
+    const auto v = proxy->evaluate(tour.obs[i]);
+    if (!v.ready || !std::isfinite(v.value)) continue;
+    scored.emplace_back(v.value, std::fabs(sdk::wrap_deg(tour.obs[i].theta_hat - tour.truth[i])) > risk.error_deg);
+  }
+  std::sort(scored.begin(), scored.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::size_t errors = 0, best = 0;
+  for (std::size_t m = 1; m <= scored.size(); ++m) {
+    errors += scored[m - 1].second ? 1 : 0;
+    if (static_cast<double>(errors) <= risk.alpha * static_cast<double>(m)) best = m;
+  }
+  return tour.obs.empty() ? 0.0 : static_cast<double>(best) / static_cast<double>(tour.obs.size());
+}
+
+}  // namespace
+
+RiskValidityResult run_risk_validity(PluginLoader& loader, const RiskValiditySettings& settings,
+                                     const std::function<void(int, int)>& progress) {
+  const auto start = std::chrono::steady_clock::now();
+  RiskValidityResult result;
+  result.settings = settings;
+  ExperimentConfig cfg = default_experiment();
+  cfg.calibration.method = "risk";
+  cfg.calibration.risk = settings.risk;
+  cfg.calibration.gate = "full";
+  cfg.calibration.policy = "freeze";
+  StreamPredictors predictors(PredictorFactory{});
+  for (int k = 0; k < settings.pairs; ++k) {
+    RiskValidityPair pair;
+    pair.calibration_seed = settings.seed + 2 * static_cast<std::uint64_t>(k);
+    pair.test_seed = pair.calibration_seed + 1;
+    const ReplayInput a = noisy_tour(loader, settings.frames, pair.calibration_seed, settings.centroid_sd, predictors);
+    const ReplayInput b = noisy_tour(loader, settings.frames, pair.test_seed, settings.centroid_sd, predictors);
+    const std::vector<Segment> calib = segments(a, std::vector<bool>(a.rows.size(), true), true);
+    const std::vector<Segment> test = segments(b, std::vector<bool>(b.rows.size(), false), false);
+    std::vector<PluginConfig> proxies = resolved_proxies(cfg);
+    const CalibrationResult c = calibrate(cfg, loader, proxies, calib);
+    pair.certified = c.risk && c.risk->certified;
+    pair.bound = c.risk ? c.risk->bound : 1.0;
+    pair.tau_area = c.value("area").value_or(0.0);
+    pair.tau_sigma = c.value("stability").value_or(0.0);
+    for (const auto& g : cfg.gates)
+      for (const auto& policy : cfg.policies)
+        if (g.id == "full" && policy.id == "freeze") {
+          auto engine = build_engine(loader, gate_config(g, proxies, policy));
+          std::vector<Decision> scratch;
+          RiskCounts counts;
+          const Metrics m = run_segments(engine, test, scratch, &settings.risk, &counts);
+          pair.test_exec_frac = m.exec_frac.value_or(0.0);
+          if (counts.frames > 0)
+            pair.test_risk = static_cast<double>(counts.errors) / static_cast<double>(counts.frames);
+        }
+    std::size_t over = 0;
+    for (std::size_t i = 0; i < b.rows.size(); ++i)
+      over += std::fabs(sdk::wrap_deg(b.rows[i].theta_hat - b.theta_gt[i])) > settings.risk.error_deg ? 1 : 0;
+    pair.ann_over_error = b.rows.empty() ? 0.0 : static_cast<double>(over) / static_cast<double>(b.rows.size());
+    pair.hindsight_exec_frac = test.empty() ? 0.0 : hindsight_fraction(loader, proxies, test.front(), settings.risk);
+    if (pair.test_risk && *pair.test_risk > settings.risk.alpha) ++result.exceeded;
+    result.mean_exec += pair.test_exec_frac;
+    result.mean_hindsight += pair.hindsight_exec_frac;
+    result.mean_over_error += pair.ann_over_error;
+    result.pairs.push_back(pair);
+    if (progress) progress(k + 1, settings.pairs);
+  }
+  const double n = static_cast<double>(result.pairs.size());
+  if (n > 0) {
+    result.mean_exec /= n;
+    result.mean_hindsight /= n;
+    result.mean_over_error /= n;
+    result.exceed_frac = static_cast<double>(result.exceeded) / n;
+    // 95% Clopper-Pearson: each side at 2.5%.
+    result.exceed_hi = risk_upper_bound(result.exceeded, result.pairs.size(), 0.025);
+    result.exceed_lo = result.exceeded == 0
+                           ? 0.0
+                           : 1.0 - risk_upper_bound(result.pairs.size() - result.exceeded, result.pairs.size(), 0.025);
+  }
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+void write_risk_validity(const RiskValidityResult& r, const std::filesystem::path& out_dir) {
+  std::filesystem::create_directories(out_dir);
+  {
+    OutputFile csv(out_dir / "risk_validity.csv");
+    csv.stream() << "pair,calibration_seed,test_seed,certified,tau_area,tau_sigma,bound,test_risk,test_exec_frac,"
+                    "hindsight_exec_frac,ann_over_error\n";
+    for (std::size_t k = 0; k < r.pairs.size(); ++k) {
+      const auto& p = r.pairs[k];
+      csv.stream() << k << "," << p.calibration_seed << "," << p.test_seed << "," << (p.certified ? 1 : 0) << ","
+                   << format_double(p.tau_area) << "," << format_double(p.tau_sigma) << "," << format_double(p.bound)
+                   << "," << (p.test_risk ? format_double(*p.test_risk) : "") << "," << format_double(p.test_exec_frac)
+                   << "," << format_double(p.hindsight_exec_frac) << "," << format_double(p.ann_over_error) << "\n";
+    }
+    csv.commit();
+  }
+  OutputFile md(out_dir / "risk_validity.md");
+  char b[1024];
+  std::snprintf(b, sizeof b,
+                "# Does the risk certificate hold?\n\n"
+                "The full gate (area + stability, freeze) calibrated with `calibration.method: risk` "
+                "(P(|error| > %g deg | EXECUTE) <= %g with probability >= %g; one executed frame per %d) on a "
+                "simulated tour and tested on another, %zu pairs of %d-frame tours (seeds %llu..), "
+                "centroid noise %g, the embedded ANN re-run on the noisy boxes (%.1f%% of its predictions more than "
+                "%g deg off).\n\n"
+                "| | value |\n|---|---:|\n"
+                "| pairs whose test risk exceeds %g | %zu of %zu (%.1f%%, 95%% interval %.1f-%.1f%%) |\n"
+                "| mean executed fraction (test) | %.1f%% |\n"
+                "| hindsight bound (stability alone, chosen on the test tour) | %.1f%% |\n\n"
+                "%.0f s.\n",
+                r.settings.risk.error_deg, r.settings.risk.alpha, 1 - r.settings.risk.delta,
+                r.settings.risk.block_frames, r.pairs.size(), r.settings.frames,
+                static_cast<unsigned long long>(r.settings.seed), r.settings.centroid_sd, 100 * r.mean_over_error,
+                r.settings.risk.error_deg, r.settings.risk.alpha, r.exceeded, r.pairs.size(), 100 * r.exceed_frac,
+                100 * r.exceed_lo, 100 * r.exceed_hi, 100 * r.mean_exec, 100 * r.mean_hindsight, r.seconds);
+  md.stream() << b;
+  md.commit();
 }
 
 }  // namespace confgate::runtime

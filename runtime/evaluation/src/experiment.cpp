@@ -211,7 +211,8 @@ ExperimentConfig read_experiment_config(const fs::path& file) {
     if (const YAML::Node cal = e["calibration"]) {
       if (!cal.IsMap()) throw InputError(file, yaml_line(cal), "experiment.calibration", "expected a mapping");
       only_keys(file, cal, "experiment.calibration.",
-                {"gate", "points", "grid", "area_quantiles", "sigma_quantiles", "policy", "rule", "mae_ratio"});
+                {"gate", "points", "grid", "area_quantiles", "sigma_quantiles", "policy", "rule", "mae_ratio", "method",
+                 "error_deg", "alpha", "delta", "block_frames", "path"});
       auto& s = c.calibration;
       const auto points = [&](const YAML::Node& n, const std::string& key) {
         return static_cast<int>(yaml_integer(file, n, key, 2, 10000));
@@ -252,6 +253,28 @@ ExperimentConfig read_experiment_config(const fs::path& file) {
         s.mae_ratio = yaml_number(file, cal["mae_ratio"], "experiment.calibration.mae_ratio", 0.0, 1e6, true);
       if (s.rule != "max_exec" && s.rule != "knee")
         throw InputError(file, yaml_line(cal["rule"]), "experiment.calibration.rule", "must be max_exec or knee");
+      if (cal["method"]) {
+        s.method = scalar<std::string>(file, cal["method"], "experiment.calibration.method", "pareto or risk");
+        if (s.method != "pareto" && s.method != "risk")
+          throw InputError(file, yaml_line(cal["method"]), "experiment.calibration.method", "must be pareto or risk");
+      }
+      for (const char* key : {"error_deg", "alpha", "delta", "block_frames", "path"})
+        if (cal[key] && s.method != "risk")
+          throw InputError(file, yaml_line(cal[key]), std::string("experiment.calibration.") + key,
+                           "only means something with method: risk");
+      if (cal["error_deg"])
+        s.risk.error_deg =
+            yaml_number(file, cal["error_deg"], "experiment.calibration.error_deg", 0.0, 180.0, true, "deg");
+      if (cal["alpha"]) s.risk.alpha = yaml_number(file, cal["alpha"], "experiment.calibration.alpha", 0.0, 1.0, true);
+      if (cal["delta"]) s.risk.delta = yaml_number(file, cal["delta"], "experiment.calibration.delta", 0.0, 1.0, true);
+      if (cal["path"]) {
+        s.risk.path = scalar<std::string>(file, cal["path"], "experiment.calibration.path", "last or diagonal");
+        if (s.risk.path != "last" && s.risk.path != "diagonal")
+          throw InputError(file, yaml_line(cal["path"]), "experiment.calibration.path", "must be last or diagonal");
+      }
+      if (cal["block_frames"])
+        s.risk.block_frames = static_cast<int>(
+            yaml_integer(file, cal["block_frames"], "experiment.calibration.block_frames", 1, 1000000));
     }
     std::vector<std::string> proxy_ids;
     for (const auto& p : c.proxies) proxy_ids.push_back(p.id);

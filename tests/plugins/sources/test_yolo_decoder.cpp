@@ -109,3 +109,21 @@ TEST(YoloDecoder, AnOutputOfAnotherLayoutOrGarbageIsNamedNotRead) {
 }
 
 }  // namespace
+
+namespace {
+// A model that passes every one of 8400 candidates (all overlapping, all
+// rotated) is decoded in bounded time: only the best 1000 enter NMS.
+TEST(YoloDecoder, AFloodOfCandidatesEntersNmsOnlyByItsBest) {
+  std::vector<std::vector<float>> rows;
+  for (int i = 0; i < 8400; ++i)
+    rows.push_back(
+        {16.0f + 0.001f * static_cast<float>(i), 14, 10, 6, 0.3f + 0.6f * static_cast<float>(i) / 8400, 0.5f});
+  YoloDecodeSettings s;
+  s.layout = YoloLayout::kV8Obb;
+  std::string why;
+  const auto boxes = decode_yolo(transposed(rows), s, {}, &why);
+  ASSERT_FALSE(boxes.empty());
+  EXPECT_LE(boxes.size(), confgate::sources::kMaxNmsCandidates);
+  EXPECT_NEAR(boxes[0].score, 0.3 + 0.6 * 8399 / 8400, 1e-6);  // the best survives
+}
+}  // namespace

@@ -58,7 +58,10 @@ TEST(CameraModel, TheGroundHomographyInvertsTheProjectionOfGroundPoints) {
   CameraModel cam;
   cam.yaw_deg = 60.0;
   const cv::Matx33d h = cam.ground_homography();
-  EXPECT_DOUBLE_EQ(h(2, 2), 1.0);
+  EXPECT_DOUBLE_EQ(std::fabs(h(2, 2)), 1.0);
+  // In view below the horizon w > 0, above it w < 0 (the predictors' horizon test).
+  EXPECT_GT((h * cv::Vec3d(cam.cx, cam.height - 1.0, 1.0))[2], 0.0);
+  EXPECT_LT((h * cv::Vec3d(cam.cx, cam.horizon_row() - 20.0, 1.0))[2], 0.0);
   UgvSize flat{0.001, 0.001, 0.001};
   for (const auto& [ahead, lateral] : {std::pair{2.0, 0.0}, {3.5, -0.7}, {1.5, 0.4}}) {
     const double psi = cam.yaw_deg * M_PI / 180.0;

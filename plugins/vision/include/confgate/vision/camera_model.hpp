@@ -24,7 +24,8 @@ struct CameraModel {
   /// World heading of the ray through pixel (u, v) projected on the ground plane.
   double bearing_of_pixel(double u, double v) const;
   /// Image [px] to the ground plane z = 0 [m] (x east, y north), scaled so
-  /// its last entry is 1: the motion predictors' `homography`.
+  /// its last entry is +-1 and pixels of the ground in view have w > 0
+  /// (those above the horizon w < 0): the motion predictors' `homography`.
   cv::Matx33d ground_homography() const;
 };
 

@@ -27,7 +27,22 @@ struct ThresholdSetting {
   std::string proxy, parameter;  // e.g. "area", "tau_area"
   std::uint32_t role = 0;        // confgate_param_role: which way the value passes
   double value = 0;
-  bool calibrated = false;  // swept on the grid; else fixed by the config
+  bool calibrated = false;              // swept on the grid; else fixed by the config
+  double min_value = 0, max_value = 0;  // the parameter's declared bounds
+};
+
+/// calibration.method risk: what was certified, and what the test part gives.
+struct RiskCertificate {
+  double error_deg = 0, alpha = 0, delta = 0;
+  int block_frames = 0;
+  bool certified = false;  // false: nothing could be, and the gate holds every frame
+  std::size_t calibration_blocks = 0, calibration_errors = 0;
+  double p_value = 1.0;
+  double bound = 1.0;  // Clopper-Pearson upper bound of the risk at 1 - delta, on the calibration blocks
+  /// The calibration gate under the calibration policy on the clean test part:
+  /// the fraction of executed frames more than error_deg off, and the executed fraction.
+  std::optional<double> test_risk;
+  double test_exec_frac = 0;
 };
 
 struct CalibrationResult {
@@ -44,6 +59,7 @@ struct CalibrationResult {
   }
   std::optional<double> always_mae_exec;  // always-execute on the calibration part
   std::size_t frames = 0;
+  std::optional<RiskCertificate> risk;  // calibration.method risk only
 };
 
 struct ResultRow {

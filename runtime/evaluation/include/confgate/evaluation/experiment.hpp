@@ -26,6 +26,11 @@
 //       policy: freeze                # policy whose jerk scores the grid
 //       rule: max_exec                # or knee
 //       mae_ratio: 0.95               # max_exec: mae_exec <= mae_ratio x always-execute's
+//       method: pareto                # or risk: certify P(|error| > error_deg | EXECUTE) <= alpha
+//       error_deg: 1                  #   with probability >= 1 - delta (Learn-then-Test, one
+//       alpha: 0.1                    #   executed frame per block_frames frames; results.json
+//       delta: 0.1                    #   "risk"); nothing certified: the gate holds every frame
+//       block_frames: 30
 //     policies:                       # HOLD policies, each run on every gate
 //       - {id: freeze, plugin: confgate/FreezeHold}
 //       - {id: blend, plugin: confgate/BoundedBlendHold, alpha: 0.1, rho: 0.3, max_hold: 15}
@@ -79,7 +84,23 @@ struct GateSpec {
   std::string where;  // file:line or "built-in default"
 };
 
+/// calibration.method risk: the loosest thresholds whose selective risk
+/// P(|error| > error_deg | EXECUTE) is at most alpha with probability at
+/// least 1 - delta (Learn-then-Test, calibration.hpp).
+struct RiskSettings {
+  double error_deg = 1.0, alpha = 0.1, delta = 0.1;
+  /// Frames of a stream are not independent: one executed frame per block
+  /// of this many consecutive frames enters the test (the first of each).
+  int block_frames = 30;
+  /// The thresholds tested, strict to loose: "last" (the calibration gate's
+  /// last free threshold, the others at their loosest) or "diagonal" (all
+  /// together).
+  std::string path = "last";
+};
+
 struct CalibrationSettings {
+  std::string method = "pareto";  // pareto (the paper's tables) | risk
+  RiskSettings risk;
   int points = 16;                       // per free threshold
   std::map<std::string, GridAxis> grid;  // by proxy id
   std::string gate;                      // empty: the gate with the most free thresholds

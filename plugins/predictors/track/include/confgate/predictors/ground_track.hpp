@@ -19,7 +19,9 @@
 
 namespace confgate::predictors {
 
-/// Image [px] -> ground [any unit]: (x, y) = (H [u v 1]')_xy / (H [u v 1]')_z.
+/// Image [px] -> ground [any unit]: (x, y) = (H [u v 1]')_xy / (H [u v 1]')_z,
+/// with H scaled so that image points on the ground have (H [u v 1]')_z > 0
+/// (points with z <= 0 lie on or beyond the horizon).
 class GroundMap {
  public:
   /// "h11 h12 h13 h21 h22 h23 h31 h32 h33" (spaces or commas), row-major.
