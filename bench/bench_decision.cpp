@@ -291,6 +291,29 @@ class RatioReporter : public benchmark::ConsoleReporter {
     print_ratios("BM_FusedLoopDecisionRecords", "the same Decision records as the engine");
   }
 
+  /// The regression check against the loop producing the same records:
+  /// step_batch at most 1.0x, per frame at most 1.5x (medians). Needs 5
+  /// repetitions or more; fewer (a smoke run) only prints that it skipped.
+  bool regression_check() const {
+    const auto base = seconds_per_iteration_.find("BM_FusedLoopDecisionRecords");
+    if (base == seconds_per_iteration_.end()) return true;
+    if (base->second.size() < 5) {
+      std::printf("\nregression check: skipped (%zu repetitions; it needs 5 or more)\n", base->second.size());
+      return true;
+    }
+    bool ok = true;
+    for (const auto& [name, limit] : {std::pair<std::string, double>{"BM_DecisionEngineThroughPlugins", 1.0},
+                                      std::pair<std::string, double>{"BM_DecisionEngineFrameByFrame", 1.5}}) {
+      const auto it = seconds_per_iteration_.find(name);
+      if (it == seconds_per_iteration_.end()) continue;
+      const double ratio = median(it->second) / median(base->second);
+      std::printf("regression check: %s %.2fx of the same-records loop (limit %.1fx): %s\n", name.c_str(), ratio, limit,
+                  ratio <= limit ? "ok" : "REGRESSION");
+      ok = ok && ratio <= limit;
+    }
+    return ok;
+  }
+
  private:
   void print_ratios(const std::string& baseline, const char* what) const {
     const auto base = seconds_per_iteration_.find(baseline);
@@ -331,5 +354,5 @@ int main(int argc, char** argv) {
   RatioReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
   benchmark::Shutdown();
-  return 0;
+  return reporter.regression_check() ? 0 : 1;
 }

@@ -70,15 +70,15 @@ void run_echo(int domain, const std::string& transport, const std::string& ns) {
   c.proxy_values({0.05, 0.1});
   c.policy("confgate/BoundedBlendHold");
   std::mutex m;
-  dds::Reader<Detection, DetectionPubSubType> in(p, dds::ros_topic(ns, "detections"), dds::QosKind::kSensor, kSensor,
-                                                 [&](const Detection& d) {
-                                                   std::lock_guard lock(m);
-                                                   c.header().stamp(d.header().stamp());
-                                                   c.sequence_number(d.sequence_number());
-                                                   c.heading(d.prediction());
-                                                   c.prediction(d.prediction());
-                                                   out.write(c);
-                                                 });
+  dds::Reader<Detection, DetectionPubSubType> in(
+      p, dds::ros_topic(ns, "detections"), dds::QosKind::kSensor, kSensor, [&](const Detection& d) {
+        std::lock_guard lock(m);
+        c.header().stamp(d.header().stamp());
+        c.sequence_number(d.sequence_number());
+        c.heading(d.prediction());
+        c.prediction(d.prediction());
+        (void)out.write(c);  // a refused echo is a lost round trip, timed as such
+      });
   while (!g_stop) std::this_thread::sleep_for(std::chrono::milliseconds(20));
 }
 
@@ -112,7 +112,7 @@ class Pinger {
     waiting_ = seq;
     got_ = false;
     const auto t0 = Clock::now();
-    out_.write(d_);
+    if (!out_.write(d_)) return std::nan("");  // refused: no round trip to time
     if (!cv_.wait_for(lock, std::chrono::milliseconds(200), [this] { return got_; })) return std::nan("");
     return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   }

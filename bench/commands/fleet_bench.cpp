@@ -166,7 +166,7 @@ void run_load(const LoadOptions& o) {
       LoadPair& pr = *pairs[k];
       fill_detection(pr.detection, pr.ns, frame);
       pr.sent_at_ns[frame % 256] = steady_ns();
-      pr.out->write(pr.detection);
+      if (!pr.out->write(pr.detection)) continue;  // refused by DDS: not sent, so never counted lost
       ++sent;
     }
   }

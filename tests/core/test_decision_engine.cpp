@@ -560,6 +560,35 @@ TEST(DecisionEngine, PolicyFaultOnAnExecuteFrameHoldsThePreviousCommand) {
 }  // namespace
 
 namespace {
+// A verdict column nobody filled (a short or null columns input) is a
+// failing, not-ready proxy: the frame HOLDs, it never EXECUTEs.
+TEST(DecisionEngine, DecideBatchWithAMissingVerdictColumnNeverExecutes) {
+  auto& loader = confgate::test::builtin_loader();
+  auto engine = build_engine(loader, full_gate(plugin("hold_policy", kFreezeHoldClass, {})));
+  std::vector<confgate::sdk::Observation> in(20);
+  for (int i = 0; i < 20; ++i) {
+    in[i].frame = i;
+    in[i].area = 0.05;
+    in[i].theta_hat = 10.0;
+  }
+  const std::vector<confgate::sdk::ProxyVerdict> passing(in.size(), confgate::sdk::ProxyVerdict{0.05, true, true});
+  std::vector<Decision> out(in.size());
+  const confgate::sdk::ProxyVerdict* one[] = {passing.data()};  // two proxies, one column
+  engine.decide_batch(in, one, out);
+  for (const auto& d : out) {
+    EXPECT_NE(d.action, Action::kExecute);
+    EXPECT_EQ(d.failed_mask & 2u, 2u);  // the stability proxy, never judged
+  }
+  const confgate::sdk::ProxyVerdict* null_column[] = {passing.data(), nullptr};
+  engine.reset();
+  engine.decide_batch(in, null_column, out);
+  for (const auto& d : out) EXPECT_NE(d.action, Action::kExecute);
+  const confgate::sdk::ProxyVerdict* both[] = {passing.data(), passing.data()};
+  engine.reset();
+  engine.decide_batch(in, both, out);
+  EXPECT_EQ(out.back().action, Action::kExecute);  // with both columns it does
+}
+
 // The evaluation's fast path against step_batch: proxies judged once, then
 // decided by the engine; wrapping, NaN frames and debounce included.
 TEST(DecisionEngine, DecideBatchOnSharedVerdictsEqualsStepBatch) {

@@ -314,6 +314,8 @@ TEST(GateCore, APredictorThatCannotKnowHoldsWithNoHeading) {
   EXPECT_EQ(out.decision.reason, Reason::kNoHeading);
   EXPECT_DOUBLE_EQ(out.decision.command, 30.0);
   EXPECT_EQ(core.counters().predictor_faults, 0u);
+  // A fresh frame: perception is alive, so it keeps the UGV's deadline (as NO_DETECTION does).
+  EXPECT_TRUE(built_on_fresh_perception(out.decision.action, out.decision.reason));
 }
 
 // The predictor sees the frame's oriented box, its integer stamp and the

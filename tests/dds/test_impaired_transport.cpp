@@ -54,7 +54,7 @@ std::uint64_t send_through(QosKind kind, const LinkImpairment& impairment, int n
   Detection d;
   for (int i = 1; i <= n; ++i) {
     d.sequence_number(static_cast<std::uint64_t>(i));
-    writer.write(d);
+    EXPECT_TRUE(writer.write(d)) << i;
     std::this_thread::sleep_for(std::chrono::microseconds(500));
   }
   if (kind == QosKind::kReliable) writer.get().wait_for_acknowledgments({10, 0});

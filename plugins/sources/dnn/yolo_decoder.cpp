@@ -136,12 +136,24 @@ std::vector<YoloBox> decode_yolo(const cv::Mat& output, const YoloDecodeSettings
     scores.swap(s2);
   }
   std::vector<int> keep;
-  if (settings.layout == YoloLayout::kV8Obb) {
-    cv::dnn::NMSBoxes(turned, scores, static_cast<float>(settings.score_threshold),
-                      static_cast<float>(settings.nms_threshold), keep);
-  } else {
-    cv::dnn::NMSBoxes(rects, scores, static_cast<float>(settings.score_threshold),
-                      static_cast<float>(settings.nms_threshold), keep);
+  const float score_threshold = static_cast<float>(settings.score_threshold);
+  const float nms_threshold = static_cast<float>(settings.nms_threshold);
+  try {
+    if (settings.layout == YoloLayout::kV8Obb)
+      cv::dnn::NMSBoxes(turned, scores, score_threshold, nms_threshold, keep);
+    else
+      cv::dnn::NMSBoxes(rects, scores, score_threshold, nms_threshold, keep);
+  } catch (const cv::Exception&) {
+    // OpenCV's rotated-rectangle intersection asserts on some degenerate
+    // boxes a model can produce (found by fuzz_yolo_output): suppress on the
+    // axis-aligned bounds instead, and keep every box if even that fails.
+    keep.clear();
+    try {
+      cv::dnn::NMSBoxes(rects, scores, score_threshold, nms_threshold, keep);
+    } catch (const cv::Exception&) {
+      keep.clear();
+      for (std::size_t i = 0; i < found.size(); ++i) keep.push_back(static_cast<int>(i));
+    }
   }
   std::vector<YoloBox> out;
   for (int k : keep) out.push_back(found[static_cast<std::size_t>(k)]);

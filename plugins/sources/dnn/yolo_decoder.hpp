@@ -52,7 +52,8 @@ inline constexpr std::size_t kMaxNmsCandidates = 1000;
 
 /// The boxes above the threshold, of the class, after NMS, best first.
 /// Empty with *error set when the output's shape is not the layout's
-/// (a model exported with another layout, or no classes).
+/// (a model exported with another layout, or no classes). Throws only on
+/// allocation failure (the DnnDetector's next() turns that into kError).
 std::vector<YoloBox> decode_yolo(const cv::Mat& output, const YoloDecodeSettings& settings, const Letterbox& box,
                                  std::string* error);
 

@@ -245,8 +245,10 @@ sdk::PredictionContext prediction_context_of(const Sample& sample) noexcept {
 }
 
 double seconds_between(const StreamOrder& previous, const Sample& sample) noexcept {
-  if (previous.last_stamp_ns != kNoStamp && sample.stamp_ns != kNoStamp)
-    return static_cast<double>(sample.stamp_ns - previous.last_stamp_ns) * 1e-9;
+  std::int64_t difference = 0;
+  if (previous.last_stamp_ns != kNoStamp && sample.stamp_ns != kNoStamp &&
+      !__builtin_sub_overflow(sample.stamp_ns, previous.last_stamp_ns, &difference))  // hostile stamps may overflow
+    return static_cast<double>(difference) * 1e-9;
   return sample.stamp - previous.last_stamp;  // NaN when either is unknown
 }
 

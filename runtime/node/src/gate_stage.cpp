@@ -56,6 +56,8 @@ struct Gate::Stream {
   std::atomic<std::uint8_t> last_reason{0};
   std::atomic<bool> safe{false}, escalated{false};
   std::atomic<std::uint64_t> escalations{0};
+  // Writes DDS refused (resource limits, a deleted writer): counted, reported, never silent.
+  std::atomic<std::uint64_t> failed_command_writes{0}, failed_status_writes{0};
   std::size_t lane = 0;                        // in the worker pool
   std::atomic<std::int64_t> busy_since_ns{0};  // 0 = idle
   std::atomic<std::uint64_t> busy_sequence{0};
@@ -321,7 +323,7 @@ void Gate::publish(Stream& s, runtime::GateOutput& out, double steady,
   s.safe = s.escalator.safe();
   s.escalated = s.escalator.escalated();
   s.escalations = s.escalator.escalations();
-  s.commands->write(c);
+  if (!s.commands->write(c)) ++s.failed_command_writes;
 }
 
 // Status thread, while the worker is stuck in a plugin: repeat the last
@@ -468,7 +470,7 @@ void Gate::tick() {
     st.safe(s.safe);
     st.escalations(s.escalations);
     st.input_writers(static_cast<std::uint32_t>(s.input_writers));
-    s.status->write(st);
+    if (!s.status->write(st)) ++s.failed_status_writes;
   }
 }
 
@@ -514,6 +516,11 @@ nlohmann::ordered_json Gate::report() {
     o["safe_commands"] = s.safe_commands.load();
     o["rejected"] = s.core_rejected + s.busy_rejected;
     o["stale_periods"] = s.stale_periods.load();
+    o["failed_command_writes"] = s.failed_command_writes.load();
+    o["failed_status_writes"] = s.failed_status_writes.load();
+    // Exceptions caught in the input's DDS callbacks (a sample the adapter could not take).
+    o["input_callback_errors"] = (s.detections ? s.detections->callback_errors() : 0) +
+                                 (s.vision_detections ? s.vision_detections->callback_errors() : 0);
     o["plugin_hangs"] = s.hangs;
     o["timeout_commands"] = s.timeout_commands;
     o["hang_events"] = list(s.hang_events);

@@ -7,7 +7,7 @@
 
 #include <cstddef>  // defines the standard library's version macros
 
-#define CONFGATE_SDK_VERSION "2"
+#define CONFGATE_SDK_VERSION "3"
 
 #define CONFGATE_STRINGIFY_(x) #x
 #define CONFGATE_STRINGIFY(x) CONFGATE_STRINGIFY_(x)

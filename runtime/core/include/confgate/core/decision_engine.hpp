@@ -95,7 +95,9 @@ class DecisionEngine {
   /// engine's proxy i; columns[i] points at its in.size() verdicts. The
   /// engine's own proxies are not consulted; the gate logic, debounce,
   /// policy and fault handling are step_batch()'s, so the results are too
-  /// (except that a proxy's throw is reported by judge_batch, not here).
+  /// (except that a proxy's throw is reported by judge_batch, not here). A
+  /// proxy whose column is missing (columns shorter than the engine's
+  /// proxies, or null) fails on every frame, not ready.
   void decide_batch(std::span<const sdk::Observation> in, std::span<const sdk::ProxyVerdict* const> columns,
                     std::span<Decision> out) noexcept;
 
@@ -368,7 +370,13 @@ inline void DecisionEngine::step_batch(std::span<const sdk::Observation> in, std
 inline void DecisionEngine::decide_batch(std::span<const sdk::Observation> in,
                                          std::span<const sdk::ProxyVerdict* const> columns,
                                          std::span<Decision> out) noexcept {
-  const std::size_t n = std::min(columns.size(), raw_proxies_.size());
+  const std::size_t n = raw_proxies_.size();
+  // A proxy without a verdict column (a short or null input) fails, not ready:
+  // a verdict nobody judged must never let a frame EXECUTE.
+  std::uint32_t missing = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    if (i >= columns.size() || columns[i] == nullptr) missing |= std::uint32_t{1} << i;
+  const sdk::ProxyVerdict unjudged{};
   for (std::size_t f = 0; f < in.size(); ++f) {
     const double raw = in[f].theta_hat;
     if (!std::isfinite(raw)) [[unlikely]] {
@@ -377,7 +385,7 @@ inline void DecisionEngine::decide_batch(std::span<const sdk::Observation> in,
     }
     std::uint32_t failed = 0, not_ready = 0, non_finite = 0;
     for (std::size_t i = 0; i < n; ++i) {
-      sdk::ProxyVerdict v = columns[i][f];
+      sdk::ProxyVerdict v = (missing >> i & 1u) ? unjudged : columns[i][f];
       const bool finite = (v.value - v.value) == 0.0;
       failed |= static_cast<std::uint32_t>(!(v.ready && v.pass && finite)) << i;
       not_ready |= static_cast<std::uint32_t>(!v.ready) << i;
@@ -387,9 +395,9 @@ inline void DecisionEngine::decide_batch(std::span<const sdk::Observation> in,
       }
     }
     // The policy sees a non-finite ready verdict as failing, as step_batch shows it.
-    const auto fill = [this, &columns, f, n, non_finite] {
+    const auto fill = [this, &columns, &unjudged, f, n, non_finite, missing] {
       for (std::size_t i = 0; i < n; ++i) {
-        sdk::ProxyVerdict v = columns[i][f];
+        sdk::ProxyVerdict v = (missing >> i & 1u) ? unjudged : columns[i][f];
         if (non_finite >> i & 1u) v.pass = false;
         set_reading(i, v);
       }

@@ -19,7 +19,7 @@ using sdk::reason_name;
 inline constexpr bool built_on_fresh_perception(Action action, Reason reason) noexcept {
   return action != Action::kSafe &&
          (reason == Reason::kExecuted || reason == Reason::kProxyFailed || reason == Reason::kNotReady ||
-          reason == Reason::kDebouncing || reason == Reason::kNoDetection);
+          reason == Reason::kDebouncing || reason == Reason::kNoDetection || reason == Reason::kNoHeading);
 }
 
 }  // namespace confgate::runtime

@@ -99,7 +99,8 @@ class Writer : private eprosima::fastdds::dds::DataWriterListener {
   }
   Writer(const Writer&) = delete;
   Writer& operator=(const Writer&) = delete;
-  bool write(T& sample) noexcept {
+  /// False when DDS refused the sample: callers count it.
+  [[nodiscard]] bool write(T& sample) noexcept {
     const bool ok = writer_->write(&sample);
     if (tap_ && ok) tap_sample_as<PubSubType>(tap_, topic_, true, sample);
     if (outlet_ && outlet_->is_open()) write_xcdr2(sample);
