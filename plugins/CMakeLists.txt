@@ -28,11 +28,18 @@ confgate_add_plugin(confgate_ann_predictor
   INSTALL_DESTINATION ${CONFGATE_PLUGIN_SUBDIR})
 target_link_libraries(confgate_ann_predictor PRIVATE confgate_ann_model)
 
+# ONNX files are loaded and probed first in a child with bounded memory and time.
+add_library(confgate_dnn_load STATIC dnn_load/bounded_load.cpp)
+set_target_properties(confgate_dnn_load PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_include_directories(confgate_dnn_load PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/dnn_load)
+target_link_libraries(confgate_dnn_load PUBLIC opencv_core opencv_dnn)
+confgate_set_warnings(confgate_dnn_load)
+
 confgate_add_plugin(confgate_onnx_predictor
   SOURCES predictors/onnx/onnx_predictor.cpp
   MANIFEST predictors/onnx/confgate_onnx_predictor.xml
   INSTALL_DESTINATION ${CONFGATE_PLUGIN_SUBDIR})
-target_link_libraries(confgate_onnx_predictor PRIVATE opencv_core opencv_dnn)
+target_link_libraries(confgate_onnx_predictor PRIVATE confgate_dnn_load opencv_core opencv_dnn)
 
 confgate_add_plugin(confgate_pinhole_predictor
   SOURCES predictors/pinhole/pinhole_predictor.cpp
@@ -87,7 +94,7 @@ confgate_add_plugin(confgate_dnn_detector
   SOURCES sources/dnn/dnn_detector.cpp
   MANIFEST sources/dnn/confgate_dnn_detector.xml
   INSTALL_DESTINATION ${CONFGATE_PLUGIN_SUBDIR})
-target_link_libraries(confgate_dnn_detector PRIVATE confgate_yolo_decoder opencv_dnn opencv_imgcodecs opencv_videoio)
+target_link_libraries(confgate_dnn_detector PRIVATE confgate_dnn_load confgate_yolo_decoder opencv_dnn opencv_imgcodecs opencv_videoio)
 
 set(CONFGATE_BUILTIN_PLUGINS
   confgate_area_proxy confgate_stability_proxy confgate_score_proxy confgate_innovation_proxy

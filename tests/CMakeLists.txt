@@ -29,6 +29,7 @@ add_executable(confgate_unit_tests
   plugins/predictors/test_track_predictors.cpp
   plugins/sdk/test_angles.cpp
   plugins/sources/test_yolo_decoder.cpp
+  plugins/dnn_load/test_bounded_load.cpp
   plugins/vision/test_camera_model.cpp
   plugins/vision/test_simulator.cpp
   proxies/test_area_proxy.cpp
@@ -72,7 +73,7 @@ add_executable(confgate_unit_tests
 configure_file(test_paths.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/test_paths.cpp @ONLY)
 target_sources(confgate_unit_tests PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/test_paths.cpp)
 target_include_directories(confgate_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(confgate_unit_tests PRIVATE confgate_evaluation yaml-cpp nlohmann_json::nlohmann_json confgate_vision confgate_ann_model confgate_ground_track confgate_yolo_decoder GTest::gmock GTest::gtest GTest::gtest_main ${CMAKE_DL_LIBS})
+target_link_libraries(confgate_unit_tests PRIVATE confgate_evaluation yaml-cpp nlohmann_json::nlohmann_json confgate_vision confgate_ann_model confgate_ground_track confgate_yolo_decoder confgate_dnn_load GTest::gmock GTest::gtest GTest::gtest_main ${CMAKE_DL_LIBS})
 confgate_set_warnings(confgate_unit_tests)
 add_dependencies(confgate_unit_tests ${CONFGATE_FIXTURE_TARGETS} ${CONFGATE_BUILTIN_PLUGINS})
 gtest_discover_tests(confgate_unit_tests DISCOVERY_TIMEOUT 30)

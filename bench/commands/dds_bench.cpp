@@ -178,7 +178,8 @@ struct LatencyOptions {
   std::string transport = "both";
   std::string isolation = "auto";
   std::string out = "bench-output";
-  int domain = -1;  // first of the 3 domains per transport; -1: picked by the process id
+  int domain = -1;     // first of the 3 domains per transport; -1: picked by the process id
+  std::string record;  // the gate node's recording (node.record); empty: none
 };
 
 void run_latency(const LatencyOptions& o) {
@@ -212,6 +213,9 @@ void run_latency(const LatencyOptions& o) {
                           << "\n  interfaces: [127.0.0.1]\n  duration_s: 0\n  gate:\n    namespaces: [bench]\n"
                           << "    status_period_s: 0.5\n    stale_timeout_s: 10\n    isolation: " << o.isolation
                           << "\n";
+    if (!o.record.empty())
+      std::ofstream(config, std::ios::app)
+          << "  record: " << (fs::path(o.record) / ("bench_gate_" + tr + ".mcap")).string() << "\n";
     peers.push_back(spawn({confgate_cli(), "node", "--config", config.string(), "--quiet", "--no-supervisor"},
                           fs::path(o.out) / ("gate_" + tr + ".log")));
     minimal.push_back(std::make_unique<MinimalPinger>(d_min, tr));
@@ -327,6 +331,9 @@ void add_dds_bench_commands(CLI::App& app) {
   lat->add_option("--out", lo->out, "output directory")->capture_default_str();
   lat->add_option("--domain", lo->domain, "first DDS domain id (3 per transport; default: from the process id)")
       ->check(CLI::Range(0, 232 - 2));
+  lat->add_option("--record", lo->record,
+                  "a directory: the gate node records to it (node.record), e.g. a full disk to show the recorder "
+                  "costs the command path nothing");
   lat->callback([lo] { run_latency(*lo); });
   auto so = std::make_shared<SecurityBenchOptions>();
   CLI::App* sec = cmd->add_subcommand("security", "Round trip through a secure gate node vs a plain one");

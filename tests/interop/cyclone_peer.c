@@ -13,6 +13,8 @@
  *   first_bad: the first frame has a NaN centre (issue 9, finding 2: a heading out of nowhere);
  *   xcdr2: the detection writer offers XCDR2 only (as other vendors and
  *     appendable types do);
+ *   flood (with vision): frames with i % 10 == 3 carry 20000 more
+ *     distractors (about 8 MB each; the gate must refuse them cheaply);
  *   vision: publish vision_msgs/Detection2DArray on rt/<ns>/detections_2d
  *     instead (640x640 px image; a "person" with a higher score beside the
  *     "ugv" box; every 10th frame, i % 10 == 7, has no "ugv" at all);
@@ -57,49 +59,54 @@ static int has_word(int argc, char** argv, const char* word) {
   return 0;
 }
 
-/* One Detection2DArray: the UGV's box (unless absent) and a distractor. */
-static void write_vision(dds_entity_t writer, const confgate_msgs_msg_dds__Detection_* d, int with_ugv) {
-  vision_msgs_msg_dds__Detection2D_ items[2];
-  vision_msgs_msg_dds__ObjectHypothesisWithPose_ hyp[2];
-  memset(items, 0, sizeof items);
-  memset(hyp, 0, sizeof hyp);
+/* A flood frame carries this many extra detections: about 8 MB on the wire. */
+#define FLOOD_DETECTIONS 20000
+
+/* One detection of one hypothesis. */
+static void set_item(vision_msgs_msg_dds__Detection2D_* item, vision_msgs_msg_dds__ObjectHypothesisWithPose_* hyp,
+                     const confgate_msgs_msg_dds__Detection_* d, char* class_id, double score, double x, double y,
+                     double size_x, double size_y, char* id) {
+  hyp->hypothesis.class_id = class_id;
+  hyp->hypothesis.score = score;
+  hyp->pose.pose.orientation.w = 1.0;
+  item->header = d->header;
+  item->results._buffer = hyp;
+  item->results._length = item->results._maximum = 1;
+  item->bbox.center.position.x = x;
+  item->bbox.center.position.y = y;
+  item->bbox.size_x = size_x;
+  item->bbox.size_y = size_y;
+  item->id = id;
+}
+
+/* One Detection2DArray: the UGV's box (unless absent) and a distractor; a
+ * flood frame adds FLOOD_DETECTIONS more distractors. */
+static void write_vision(dds_entity_t writer, const confgate_msgs_msg_dds__Detection_* d, int with_ugv, int flood) {
+  const size_t capacity = 2 + (flood ? FLOOD_DETECTIONS : 0);
+  vision_msgs_msg_dds__Detection2D_* items = calloc(capacity, sizeof *items);
+  vision_msgs_msg_dds__ObjectHypothesisWithPose_* hyp = calloc(capacity, sizeof *hyp);
+  if (items == NULL || hyp == NULL) abort();
   const double w = 640.0, h = 640.0;
   const double area_px = d->area * w * h;
   const double size_x = sqrt(area_px / d->aspect_ratio), size_y = d->aspect_ratio * size_x;
   uint32_t n = 0;
   /* A person elsewhere, more confident than the UGV: must not be picked. */
-  hyp[n].hypothesis.class_id = "person";
-  hyp[n].hypothesis.score = 0.99;
-  hyp[n].pose.pose.orientation.w = 1.0;
-  items[n].header = d->header;
-  items[n].results._buffer = &hyp[n];
-  items[n].results._length = items[n].results._maximum = 1;
-  items[n].bbox.center.position.x = 100.0;
-  items[n].bbox.center.position.y = 500.0;
-  items[n].bbox.size_x = 40.0;
-  items[n].bbox.size_y = 90.0;
-  items[n].id = "p1";
+  set_item(&items[n], &hyp[n], d, "person", 0.99, 100.0, 500.0, 40.0, 90.0, "p1");
   ++n;
   if (with_ugv) {
-    hyp[n].hypothesis.class_id = "ugv";
-    hyp[n].hypothesis.score = d->score;
-    hyp[n].pose.pose.orientation.w = 1.0;
-    items[n].header = d->header;
-    items[n].results._buffer = &hyp[n];
-    items[n].results._length = items[n].results._maximum = 1;
-    items[n].bbox.center.position.x = d->cx * w;
-    items[n].bbox.center.position.y = d->cy * h;
-    items[n].bbox.size_x = size_x;
-    items[n].bbox.size_y = size_y;
-    items[n].id = "u1";
+    set_item(&items[n], &hyp[n], d, "ugv", d->score, d->cx * w, d->cy * h, size_x, size_y, "u1");
     ++n;
   }
+  for (; flood && n < capacity; ++n)
+    set_item(&items[n], &hyp[n], d, "person", 0.9, (double)(n % 640), (double)(n / 640 % 640), 4.0, 4.0, "flood");
   vision_msgs_msg_dds__Detection2DArray_ a;
   memset(&a, 0, sizeof a);
   a.header = d->header;
   a.detections._buffer = items;
   a.detections._length = a.detections._maximum = n;
   dds_write(writer, &a);
+  free(items);
+  free(hyp);
 }
 
 int main(int argc, char** argv) {
@@ -111,7 +118,8 @@ int main(int argc, char** argv) {
   const int bad_mode = strcmp(mode, "bad") == 0, huge_mode = strcmp(mode, "huge") == 0,
             first_bad_mode = strcmp(mode, "first_bad") == 0;
   const int xcdr2 = has_word(argc, argv, "xcdr2"), vision = has_word(argc, argv, "vision"),
-            transient_local = has_word(argc, argv, "transient_local"), wrong_type = has_word(argc, argv, "wrong_type");
+            transient_local = has_word(argc, argv, "transient_local"), wrong_type = has_word(argc, argv, "wrong_type"),
+            flood = has_word(argc, argv, "flood");
   int statuses = 0;
   int bad_sent = 0, rejected_holds = 0, executes = 0, no_command = 0, no_detection_holds = 0, absent_sent = 0;
   const dds_domainid_t domain = (dds_domainid_t)atoi(argv[1]);
@@ -290,8 +298,10 @@ int main(int argc, char** argv) {
       }
       if (vision) {
         const int with_ugv = i % 10 != 7;
+        const int flood_frame = flood && i % 10 == 3;
         if (!with_ugv) ++absent_sent;
-        write_vision(writer, &d, with_ugv);
+        if (flood_frame) ++bad_sent; /* refused whole: no command expected */
+        write_vision(writer, &d, with_ugv, flood_frame);
       } else {
         dds_write(writer, &d);
       }
@@ -317,8 +327,14 @@ int main(int argc, char** argv) {
       }
       if (c->sequence_number >= 1) {
         ++stamps_checked;
-        if (c->header.stamp.sec != sent_sec[c->sequence_number] ||
-            c->header.stamp.nanosec != sent_nanosec[c->sequence_number]) {
+        /* A Detection2DArray has no sequence number: the gate counts the arrays
+         * it decoded, so once a flood frame is refused the numbers shift and the
+         * stamp need only be one that was sent. */
+        int stamp_sent = c->header.stamp.sec == sent_sec[c->sequence_number] &&
+                         c->header.stamp.nanosec == sent_nanosec[c->sequence_number];
+        for (int j = 1; flood && !stamp_sent && j <= count; ++j)
+          stamp_sent = c->header.stamp.sec == sent_sec[j] && c->header.stamp.nanosec == sent_nanosec[j];
+        if (!stamp_sent) {
           if (stamp_mismatches == 0)
             fprintf(stderr, "stamp mismatch: sequence %llu sent %d.%09u, command %d.%09u\n",
                     (unsigned long long)c->sequence_number, sent_sec[c->sequence_number],

@@ -64,6 +64,27 @@ class CyclonePeer(unittest.TestCase):
                 after(d, g)
             return result, g, gate_out
 
+    def test_a_flood_of_8_mb_detection_arrays_is_refused_cheaply(self):
+        # Every 10th frame carries 20000 more detections (about 8 MB): refused before decoding
+        # (max_payload_bytes, 1 MiB), counted, and the other frames served as before.
+        body = ("  gate:\n    namespaces: [peer1]\n    input: vision_msgs\n"
+                "    vision_msgs: {image_width: 640, image_height: 640, class_id: ugv, min_score: 0.5}\n"
+                "    predictor: {name: ann, model: default}\n")
+        report = {}
+
+        def keep_report(d, g):
+            with open(os.path.join(d, "gate.json")) as f:
+                report.update(json.load(f))
+
+        result, g, _ = self.run_peer("vision", "flood", gate_body=body, after=keep_report)
+        self.assertEqual(result["bad_sent"], 15)
+        # Best effort: under load most 8 MB samples lose a fragment and never surface; those that do
+        # are refused before decoding (RosType.RefusesPayloadsBeyondTheMessagesLimitBeforeDecoding).
+        self.assertLessEqual(g["input_payloads"]["oversized"], 15)
+        self.assertGreaterEqual(g["received"], 0.9 * 135)
+        print(f"flood: gate max RSS {report['max_rss_mb']:.1f} MB, oversized {g['input_payloads']['oversized']}")
+        self.assertLess(report["max_rss_mb"], 300)
+
     def test_cyclone_detections_in_commands_out(self):
         # Stock rclcpp profiles on the peer: sensor data in, default QoS out.
         result, g, _ = self.run_peer()

@@ -9,6 +9,7 @@
 
 #include <opencv2/dnn.hpp>
 
+#include "bounded_load.hpp"
 #include "confgate/sdk/export.hpp"
 #include "confgate/sdk/heading_predictor.hpp"
 #include "heading_output.hpp"
@@ -34,6 +35,12 @@ class OnnxPredictor final : public sdk::HeadingPredictor {
   void configure(const sdk::ParameterSet& p) override {
     const std::string& file = p.string("model");
     if (file.empty()) throw sdk::ConfigError("parameter 'model' is empty: name an .onnx file");
+    const auto limits = dnn_load::limits_from(p.number("max_load_memory_mb"), p.number("load_timeout_s"));
+    const std::string refused = dnn_load::probe_onnx_model(file, limits, [](cv::dnn::Net& net) {
+      net.setInput(cv::Mat(1, 4, CV_32F, cv::Scalar(0.5f)));
+      (void)net.forward();
+    });
+    if (!refused.empty()) throw sdk::ConfigError("cannot read ONNX model " + file + ": " + refused);
     try {
       net_ = cv::dnn::readNetFromONNX(file);
     } catch (const cv::Exception& e) {
@@ -118,6 +125,11 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 const confgate_param_spec kParams[] = {
     {"model", CONFGATE_PARAM_STRING, "", "", "ONNX file: input [N, 4] float features, output [N, 1] heading in degrees",
      -kInf, kInf, CONFGATE_ROLE_PLAIN},
+    {"max_load_memory_mb", CONFGATE_PARAM_NUMBER, "1024", "MiB",
+     "Memory the model's load and first forward pass may add; a model that needs more is refused", 16, 1048576,
+     CONFGATE_ROLE_PLAIN},
+    {"load_timeout_s", CONFGATE_PARAM_NUMBER, "60", "s", "Time the model's load and first forward pass may take", 0.1,
+     86400, CONFGATE_ROLE_PLAIN},
 };
 }  // namespace
 

@@ -13,6 +13,7 @@
 #include <opencv2/dnn.hpp>
 
 #include "../common/frame_reader.hpp"
+#include "bounded_load.hpp"
 #include "confgate/sdk/detection_source.hpp"
 #include "confgate/sdk/export.hpp"
 #include "yolo_decoder.hpp"
@@ -33,6 +34,14 @@ class DnnDetector final : public sdk::DetectionSource {
     settings_.class_index = static_cast<int>(p.integer("class_index"));
     size_ = static_cast<int>(p.integer("input_size"));
     nearest_previous_ = p.boolean("nearest_previous");
+    const auto limits = dnn_load::limits_from(p.number("max_load_memory_mb"), p.number("load_timeout_s"));
+    const int side = size_;
+    const std::string refused = dnn_load::probe_onnx_model(model, limits, [side](cv::dnn::Net& net) {
+      net.setInput(cv::dnn::blobFromImage(cv::Mat(side, side, CV_8UC3, cv::Scalar(114, 114, 114)), 1.0 / 255.0,
+                                          cv::Size(side, side), cv::Scalar(), true, false));
+      (void)net.forward();
+    });
+    if (!refused.empty()) throw sdk::ConfigError("cannot read ONNX detector " + model + ": " + refused);
     try {
       net_ = cv::dnn::readNetFromONNX(model);
     } catch (const cv::Exception& e) {
@@ -151,6 +160,11 @@ const confgate_param_spec kParams[] = {
      CONFGATE_ROLE_PLAIN},
     {"fps", CONFGATE_PARAM_NUMBER, "0", "Hz", "Frame rate for stamps; 0 = the video's own, else 30", 0, 1000,
      CONFGATE_ROLE_PLAIN},
+    {"max_load_memory_mb", CONFGATE_PARAM_NUMBER, "1024", "MiB",
+     "Memory the model's load and first forward pass may add; a model that needs more is refused", 16, 1048576,
+     CONFGATE_ROLE_PLAIN},
+    {"load_timeout_s", CONFGATE_PARAM_NUMBER, "60", "s", "Time the model's load and first forward pass may take", 0.1,
+     86400, CONFGATE_ROLE_PLAIN},
 };
 }  // namespace
 

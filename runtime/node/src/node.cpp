@@ -8,6 +8,7 @@
 #include <sstream>
 #include <thread>
 
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include "camera_stage.hpp"
@@ -108,6 +109,8 @@ std::string run_node(const NodeConfig& config, const std::atomic<bool>& stop) {
   nlohmann::ordered_json o;
   o["node"] = config.name;
   o["seconds"] = since(start);
+  rusage usage{};
+  if (getrusage(RUSAGE_SELF, &usage) == 0) o["max_rss_mb"] = static_cast<double>(usage.ru_maxrss) / 1024.0;
   if (camera) o["camera"] = camera->report();
   if (gate) {
     o["gate"] = gate->report();

@@ -8,9 +8,11 @@ Usage: test_onnx_predictor.py CONFGATE_BINARY"""
 import csv
 import math
 import os
+import resource
 import subprocess
 import sys
 import tempfile
+import time
 import unittest
 
 import numpy as np
@@ -64,6 +66,26 @@ def make_linear(path, inputs, outputs):
     save(graph, path)
 
 
+def make_constant_bomb(path, side):
+    """The hand-checked network beside a ConstantOfShape of side x side floats: 250 bytes on disk,
+    side * side * 4 bytes once OpenCV's importer folds it (25000: 2.5 GB)."""
+    graph = helper.make_graph(
+        [helper.make_node("ConstantOfShape", ["shape"], ["big"],
+                          value=numpy_helper.from_array(np.array([1.0], dtype=np.float32))),
+         helper.make_node("Gemm", ["x", "w1", "b1"], ["h"], transB=1),
+         helper.make_node("Tanh", ["h"], ["t"]),
+         helper.make_node("Gemm", ["t", "w2", "b2"], ["y"], transB=1)],
+        "bomb",
+        [helper.make_tensor_value_info("x", TensorProto.FLOAT, ["N", 4])],
+        [helper.make_tensor_value_info("y", TensorProto.FLOAT, ["N", 1])],
+        [numpy_helper.from_array(np.array([side, side], dtype=np.int64), "shape"),
+         numpy_helper.from_array(np.array(W1, dtype=np.float32).T.copy(), "w1"),
+         numpy_helper.from_array(np.array(B1, dtype=np.float32), "b1"),
+         numpy_helper.from_array(np.array(W2, dtype=np.float32).T.copy(), "w2"),
+         numpy_helper.from_array(np.array(B2, dtype=np.float32), "b2")])
+    save(graph, path)
+
+
 def make_first_rows(path, rows):
     """The hand-checked network on the first `rows` rows of the batch only: a
     model whose output lies about the batch (rows headings for any batch)."""
@@ -86,6 +108,14 @@ def make_first_rows(path, rows):
 
 
 class OnnxPredictor(unittest.TestCase):
+    def assert_hand_checked(self, out):
+        """Every heading in `out` is the hand-checked network's for its row."""
+        with open(out) as f:
+            got = [float(row["theta_hat"]) for row in csv.DictReader(f)]
+        self.assertEqual(len(got), len(self.rows))
+        for g, x in zip(got, self.rows):
+            self.assertAlmostEqual(g, by_hand(x), delta=1e-3)  # float32 inside the network
+
     def setUp(self):
         self.tmp = tempfile.TemporaryDirectory()
         self.dir = self.tmp.name
@@ -110,11 +140,7 @@ class OnnxPredictor(unittest.TestCase):
         make_model(model)
         r, out = self.predict(model)
         self.assertEqual(r.returncode, 0, r.stderr)
-        with open(out) as f:
-            got = [float(row["theta_hat"]) for row in csv.DictReader(f)]
-        self.assertEqual(len(got), len(self.rows))
-        for g, x in zip(got, self.rows):
-            self.assertAlmostEqual(g, by_hand(x), delta=1e-3)  # float32 inside the network
+        self.assert_hand_checked(out)
 
     def test_wrong_output_shape_is_refused(self):
         model = os.path.join(self.dir, "two.onnx")
@@ -131,10 +157,7 @@ class OnnxPredictor(unittest.TestCase):
         make_first_rows(model, 2)
         r, out = self.predict(model)
         self.assertEqual(r.returncode, 0, r.stderr)
-        with open(out) as f:
-            got = [float(row["theta_hat"]) for row in csv.DictReader(f)]
-        for g, x in zip(got, self.rows):
-            self.assertAlmostEqual(g, by_hand(x), delta=1e-3)
+        self.assert_hand_checked(out)
         os.remove(out)
         # Three headings for any batch passes the probes and lies at 39 rows: no row is read from that
         # output, the run stops with the row named, and no output is written (no garbage heading at all).
@@ -156,6 +179,29 @@ class OnnxPredictor(unittest.TestCase):
         r, _ = self.predict(model)
         self.assertNotEqual(r.returncode, 0)
         self.assertIn("five.onnx", r.stderr)
+
+    def test_a_huge_folded_constant_is_refused_in_bounded_memory_and_time(self):
+        # Before: OpenCV's importer allocated the 2.5 GB constant (2.4 GB max RSS, 5.4 s). The load is
+        # probed in a child whose address space may grow by max_load_memory_mb (1024 MiB).
+        model = os.path.join(self.dir, "bomb.onnx")
+        make_constant_bomb(model, 25000)
+        self.assertLess(os.path.getsize(model), 1024)
+        started = time.monotonic()
+        r, out = self.predict(model)
+        elapsed = time.monotonic() - started
+        self.assertEqual(r.returncode, 2, r.stderr)
+        self.assertIn("bomb.onnx", r.stderr)
+        self.assertIn("max_load_memory_mb", r.stderr)
+        self.assertFalse(os.path.exists(out))
+        self.assertLess(elapsed, 20.0)
+        # ru_maxrss of the children waited for so far (KiB): the predict run and its loader child.
+        self.assertLess(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss, 1200 * 1024)
+        # The same graph with a small constant loads and predicts as the plain network does.
+        small = os.path.join(self.dir, "small_constant.onnx")
+        make_constant_bomb(small, 8)
+        r, out = self.predict(small)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assert_hand_checked(out)
 
     def test_corrupt_file_is_refused(self):
         model = os.path.join(self.dir, "corrupt.onnx")

@@ -25,16 +25,23 @@ BINARY = sys.argv[1]
 SIZE = 32
 
 
-def constant_detector(path, output):
+def constant_detector(path, output, folded_side=0):
+    """folded_side > 0 adds a ConstantOfShape of folded_side x folded_side floats, which OpenCV's
+    importer allocates at load."""
     c = np.array(output, dtype=np.float32)
     nodes = [helper.make_node("Conv", ["images", "w", "b"], ["y"], kernel_shape=[SIZE, SIZE]),
              helper.make_node("Reshape", ["y", "shape"], ["output0"])]
+    extra = []
+    if folded_side:
+        nodes.insert(0, helper.make_node("ConstantOfShape", ["folded_shape"], ["folded"],
+                                         value=numpy_helper.from_array(np.array([1.0], dtype=np.float32))))
+        extra = [numpy_helper.from_array(np.array([folded_side, folded_side], dtype=np.int64), "folded_shape")]
     graph = helper.make_graph(
         nodes, "constant", [helper.make_tensor_value_info("images", TensorProto.FLOAT, [1, 3, SIZE, SIZE])],
         [helper.make_tensor_value_info("output0", TensorProto.FLOAT, list(c.shape))],
         [numpy_helper.from_array(np.zeros((c.size, 3, SIZE, SIZE), dtype=np.float32), "w"),
          numpy_helper.from_array(c.reshape(-1), "b"),
-         numpy_helper.from_array(np.array(c.shape, dtype=np.int64), "shape")])
+         numpy_helper.from_array(np.array(c.shape, dtype=np.int64), "shape")] + extra)
     model = helper.make_model(graph, opset_imports=[helper.make_opsetid("", 11)])
     model.ir_version = 7
     onnx.checker.check_model(model)
@@ -66,9 +73,9 @@ class DnnDetector(unittest.TestCase):
     def tearDown(self):
         self.tmp.cleanup()
 
-    def detect(self, output, *params):
+    def detect(self, output, *params, folded_side=0):
         model = os.path.join(self.tmp.name, "detector.onnx")
-        constant_detector(model, output)
+        constant_detector(model, output, folded_side)
         out = os.path.join(self.tmp.name, "detections.csv")
         args = [BINARY, "sim", "--input", self.frames, "--detector", "dnn", "--out", out, "-q",
                 "--source-param", "model=" + model, "--source-param", f"input_size={SIZE}"]
@@ -118,6 +125,21 @@ class DnnDetector(unittest.TestCase):
         r, _ = self.detect(v8([[16, 14, 10, 6, 0.9]]), "layout=yolov7")
         self.assertNotEqual(r.returncode, 0)
         self.assertIn("yolov5, yolov8 or yolov8-obb", r.stderr)
+
+    def test_a_model_that_needs_more_memory_to_load_than_allowed_is_refused(self):
+        # 25000 x 25000 floats (2.5 GB) folded at load: refused by the bounded probe (default 1024 MiB).
+        box = v8([[16, 14, 10, 6, 0.9]])
+        r, _ = self.detect(box, "layout=yolov8", folded_side=25000)
+        self.assertEqual(r.returncode, 2, r.stderr)
+        self.assertIn("max_load_memory_mb", r.stderr)
+        self.assertIn("1024 MiB", r.stderr)
+        # 3000 x 3000 floats (36 MB): loads under the default, refused under 16 MiB.
+        r, rows = self.detect(box, "layout=yolov8", folded_side=3000)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertEqual(len(rows), 3)
+        r, _ = self.detect(box, "layout=yolov8", "max_load_memory_mb=16", folded_side=3000)
+        self.assertEqual(r.returncode, 2, r.stderr)
+        self.assertIn("16 MiB", r.stderr)
 
 
 if __name__ == "__main__":
