@@ -63,6 +63,7 @@ add_executable(confgate_unit_tests
   evaluation/test_ann_training.cpp
   evaluation/test_calibration.cpp
   evaluation/test_data_source.cpp
+  evaluation/test_failure_models.cpp
   evaluation/test_eval_report.cpp
   evaluation/test_experiment.cpp
   evaluation/test_normal_sampler.cpp

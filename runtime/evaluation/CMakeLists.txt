@@ -8,6 +8,7 @@ add_library(confgate_evaluation STATIC
   src/dut_headings.cpp
   src/eval_report.cpp
   src/evaluation.cpp
+  src/failure_models.cpp
   src/experiment.cpp
   src/source_comparison.cpp
   src/training_record.cpp)

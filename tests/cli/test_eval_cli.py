@@ -55,7 +55,7 @@ class Eval(unittest.TestCase):
         self.assertEqual(self.result.returncode, 0, self.result.stderr)
         for name in OUTPUTS:
             self.assertTrue(os.path.getsize(os.path.join(self.full, name)) > 0, name)
-        self.assertEqual(len(self.rows), (1 + 6 + 5) * (4 * 2 + len(BASELINES)))
+        self.assertEqual(len(self.rows), (1 + 6 + 5 + 4 * 3) * (4 * 2 + len(BASELINES)))  # + 4 failure models x 3 rates
         self.assertEqual({r["policy"] for r in self.rows if r["policy"] in BASELINES} and
                          {r["gate"] for r in self.rows if r["policy"] in BASELINES}, {"always"})
         for col in ["condition", "level", "gate", "policy", "exec_frac", "mae_exec", "mae_issued", "mean_jerk",
@@ -132,7 +132,7 @@ class Eval(unittest.TestCase):
         self.assertEqual([b["id"] for b in j["baselines"]], BASELINES)
         self.assertEqual(j["baseline_reference"], "full / blend")
         for b in j["baselines"]:
-            self.assertEqual(len(b["choices"]), 1 + 6 + 5)
+            self.assertEqual(len(b["choices"]), 1 + 6 + 5 + 4 * 3)
             for c in b["choices"]:
                 if c["matched"]:
                     self.assertLessEqual(c["calibration_jerk"], c["reference_jerk"], (b["id"], c))
@@ -180,11 +180,63 @@ class Eval(unittest.TestCase):
         for f in GOLDEN:
             self.assertEqual(outputs[("default", f)], outputs[("spelled", f)], f)
 
-    def test_plugins_beyond_the_paper_are_calibrated_and_reported(self):
-        cfg = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "examples", "beyond_the_paper.yaml")
-        out = os.path.join(self.tmp.name, "beyond")
-        r = run("--config", cfg, "--trials", 2, "--out", out, "--no-figures")
+    def run_example(self, name, trials):
+        """`confgate eval` of examples/NAME at `trials` trials; returns its output folder."""
+        cfg = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "examples", name)
+        out = os.path.join(self.tmp.name, os.path.splitext(name)[0])
+        r = run("--config", cfg, "--trials", trials, "--out", out, "--no-figures")
         self.assertEqual(r.returncode, 0, r.stderr)
+        return out
+
+    def test_failure_models_leave_the_other_conditions_alone(self):
+        # Without perturbations the clean, centroid and area rows are the same numbers; with them,
+        # each failure model adds its rows at its levels.
+        cfg = os.path.join(self.tmp.name, "no_failures.yaml")
+        with open(cfg, "w") as f:
+            f.write("experiment:\n  trials: 2\n  perturbations: []\n")
+        rows = {}
+        for name, args in [("with", ["--trials", 2]), ("without", ["--config", cfg])]:
+            out = os.path.join(self.tmp.name, "failures-" + name)
+            r = run(*args, "--out", out, "--no-figures")
+            self.assertEqual(r.returncode, 0, r.stderr)
+            with open(os.path.join(out, "results.csv")) as f:
+                rows[name] = list(csv.DictReader(f))
+        plain = {"clean", "centroid", "area"}
+        self.assertEqual([x for x in rows["with"] if x["condition"] in plain], rows["without"])
+        failures = {(x["condition"], x["level"]) for x in rows["with"] if x["condition"] not in plain}
+        self.assertEqual(failures, {(c, l) for c in ("outlier_burst", "flip", "dropout", "occlusion")
+                                    for l in ("0.05", "0.2", "1")})
+        # A flip burst turns the always-execute command by 180 deg: its p95 error is far above clean.
+        flip = next(x for x in rows["with"] if x["condition"] == "flip" and x["level"] == "1"
+                    and x["gate"] == "always" and x["policy"] == "freeze")
+        clean = next(x for x in rows["with"] if x["condition"] == "clean" and x["gate"] == "always"
+                     and x["policy"] == "freeze")
+        self.assertGreater(float(flip["p95_issued"]), 90)
+        self.assertLess(float(clean["p95_issued"]), 5)
+
+    def test_an_innovation_gate_beats_every_filter_on_outlier_bursts_and_flips(self):
+        # examples/failure_gates.yaml at 10 trials: at 0.2 bursts per second the innovation gate's p95
+        # issued error is below every always-execute + filter baseline's (on flips by far: the median
+        # filter, the best of them, still passes the middle of an 8-frame flip).
+        out = self.run_example("failure_gates.yaml", 10)
+        with open(os.path.join(out, "results.csv")) as f:
+            rows = list(csv.DictReader(f))
+        baselines = {"ema", "rate_limit", "median", "freeze", "blend"}
+        for condition in ("outlier_burst", "flip"):
+            at = [x for x in rows if x["condition"] == condition and x["level"] == "0.2"]
+            gate = next(x for x in at if x["gate"] == "innovation" and x["policy"] == "freeze")
+            best = min((x for x in at if x["gate"] == "always" and x["policy"] in baselines),
+                       key=lambda x: float(x["p95_issued"]))
+            self.assertLess(float(gate["p95_issued"]), float(best["p95_issued"]), (condition, best["policy"]))
+            if condition == "flip":
+                self.assertLess(float(gate["p95_issued_ci_hi"]), float(best["p95_issued_ci_lo"]))
+        with open(os.path.join(out, "report.md")) as f:
+            report = f.read()
+        self.assertIn("## Failure models", report)
+        self.assertRegex(report, r"\| flip \| 0.2 \| `innovation` \+ freeze \|.*\*\*gate better\*\* \|")
+
+    def test_plugins_beyond_the_paper_are_calibrated_and_reported(self):
+        out = self.run_example("beyond_the_paper.yaml", 2)
         with open(os.path.join(out, "results.json")) as f:
             j = json.load(f)
         self.assertEqual(j["calibration_gate"], "all")

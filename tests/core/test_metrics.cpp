@@ -41,6 +41,23 @@ TEST(Metrics, JerkUsesWrappedDifferences) {
   EXPECT_DOUBLE_EQ(*m.exec_frac, 1.0);
 }
 
+// A missed detection has no prediction, and no command exists before the
+// first: neither adds an error (nor NaN) of its kind; both count as frames.
+TEST(Metrics, FramesWithoutAPredictionOrACommandAddNoError) {
+  MetricsAccumulator a;
+  a.add(kNaN, 10.0, kNaN, false);  // nothing yet
+  a.add(12.0, 10.0, 12.0, true);   // err 2
+  a.add(kNaN, 10.0, 12.0, false);  // dropped: the command held
+  a.add(16.0, 10.0, 16.0, true);   // err 6
+  const auto m = a.result();
+  EXPECT_EQ(m.frames, 4u);
+  EXPECT_DOUBLE_EQ(*m.exec_frac, 0.5);
+  EXPECT_DOUBLE_EQ(*m.mae_pred, 4.0);  // (2 + 6) / 2 predicted frames
+  EXPECT_DOUBLE_EQ(*m.mae_exec, 4.0);
+  EXPECT_DOUBLE_EQ(*m.mae_issued, (2.0 + 2.0 + 6.0) / 3);  // 3 frames with a command
+  EXPECT_DOUBLE_EQ(*m.mean_jerk, 4.0);                     // u = 12, 12, 16: |4 - 0|
+}
+
 TEST(Metrics, MergePoolsStreamsWithoutCrossStreamJerk) {
   MetricsAccumulator s1, s2;
   for (double u : {0.0, 1.0, 3.0}) s1.add(u, u, u, true);  // jerk |2-1| = 1

@@ -133,6 +133,39 @@ TEST(Experiment, CompositionErrorsNameTheKey) {
               HasSubstr("from must not exceed to"));
 }
 
+TEST(Experiment, ReadsFailureModels) {
+  const auto defaults = default_experiment().perturbations;
+  ASSERT_EQ(defaults.size(), 4u);
+  EXPECT_EQ(failure_name(defaults[1].kind), "flip");
+  EXPECT_EQ(defaults[1].levels, (std::vector<double>{0.05, 0.2, 1.0}));
+  confgate::test::TempDir dir;
+  const auto c = read_experiment_config(
+      dir.write("e.yaml",
+                "experiment:\n  perturbations:\n    - {kind: dropout, levels: [0.5, 2], mean_frames: 30}\n"
+                "    - {kind: flip, levels: [0.1]}\n"));
+  ASSERT_EQ(c.perturbations.size(), 2u);
+  EXPECT_EQ(c.perturbations[0].kind, FailureKind::kDropout);
+  EXPECT_EQ(c.perturbations[0].levels, (std::vector<double>{0.5, 2.0}));
+  EXPECT_EQ(c.perturbations[0].mean_frames, 30.0);
+  EXPECT_EQ(c.perturbations[1].mean_frames, 8.0);  // flip's default
+  EXPECT_THAT(c.perturbations[1].where, HasSubstr("e.yaml:4"));
+  EXPECT_TRUE(read_experiment_config(dir.write("n.yaml", "experiment:\n  perturbations: []\n")).perturbations.empty());
+  const auto error = [&](const std::string& yaml) {
+    return confgate::test::message_of<InputError>([&] { read_experiment_config(dir.write("e.yaml", yaml)); });
+  };
+  EXPECT_THAT(error("experiment:\n  perturbations:\n    - {kind: glare, levels: [1]}\n"),
+              HasSubstr("'glare' is not one of outlier_burst, flip, dropout, occlusion"));
+  EXPECT_THAT(
+      error("experiment:\n  perturbations:\n    - {kind: flip, levels: [1]}\n    - {kind: flip, levels: [2]}\n"),
+      HasSubstr("e.yaml:4: column 'experiment.perturbations.kind': 'flip' is listed twice"));
+  EXPECT_THAT(error("experiment:\n  perturbations:\n    - {kind: flip, levels: [0]}\n"),
+              HasSubstr("column 'experiment.perturbations.flip.levels': is 0, outside (0, 30]"));
+  EXPECT_THAT(error("experiment:\n  perturbations:\n    - {kind: flip, levels: [1], length: 3}\n"),
+              HasSubstr("unknown key"));
+  EXPECT_THAT(error("experiment:\n  perturbations:\n    - {kind: flip, levels: [1], mean_frames: .nan}\n"),
+              HasSubstr("experiment.perturbations.flip.mean_frames"));
+}
+
 TEST(Experiment, ErrorsNameFileLineAndKey) {
   confgate::test::TempDir dir;
   const auto error = [&](const std::string& yaml) {

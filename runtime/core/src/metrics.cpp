@@ -11,6 +11,7 @@ void MetricsAccumulator::merge(const MetricsAccumulator& other) noexcept {
   executed_ += other.executed_;
   truth_frames_ += other.truth_frames_;
   truth_executed_ += other.truth_executed_;
+  truth_issued_ += other.truth_issued_;
   sum_err_pred_ += other.sum_err_pred_;
   sum_sq_err_pred_ += other.sum_sq_err_pred_;
   sum_err_exec_ += other.sum_err_exec_;
@@ -29,7 +30,7 @@ Metrics MetricsAccumulator::result() const noexcept {
   };
   m.exec_frac = ratio(static_cast<double>(executed_), frames_);
   m.mae_exec = ratio(sum_err_exec_, truth_executed_);
-  m.mae_issued = ratio(sum_err_issued_, truth_frames_);
+  m.mae_issued = ratio(sum_err_issued_, truth_issued_);
   m.mean_jerk = ratio(sum_jerk_, jerk_terms_);
   m.mae_pred = ratio(sum_err_pred_, truth_frames_);
   if (auto ms = ratio(sum_sq_err_pred_, truth_frames_)) m.rmse_pred = std::sqrt(*ms);

@@ -90,6 +90,56 @@ std::string baseline_name(const BaselineResult& b, const std::string& condition,
   return "Always + " + b.id + (c ? " (" + b.parameter + " = " + format_double(c->value) + ")" : "");
 }
 
+// Per failure model and level: the gated composition with the lowest p95
+// issued error beside the best always-execute + filter baseline.
+std::string failure_table(const ExperimentResult& r) {
+  std::ostringstream out;
+  bool any = false;
+  for (const char* condition : {"outlier_burst", "flip", "dropout", "occlusion"}) {
+    std::vector<double> levels;
+    for (const auto& row : r.rows)
+      if (row.condition == condition && std::find(levels.begin(), levels.end(), row.level) == levels.end())
+        levels.push_back(row.level);
+    for (double level : levels) {
+      if (!any) {
+        out << "Bursts per second of each failure model (`experiment.perturbations`). The gated composition "
+               "(any gate with a proxy, any policy) with the lowest p95 issued error against the always-execute "
+               "+ filter baseline with the lowest; 95% intervals over trials. `results.csv` has every row.\n\n"
+               "| Failure | Bursts/s | Best gated | p95 issued (deg) | MAE issued (deg) | Exec. (%) | Best baseline "
+               "| p95 issued (deg) | MAE issued (deg) | Verdict |\n|---|---|---|---|---|---|---|---|---|---|\n";
+        any = true;
+      }
+      const ResultRow *gated = nullptr, *baseline = nullptr;
+      for (const auto& row : r.rows) {
+        if (row.condition != condition || std::fabs(row.level - level) > 1e-12 || !row.p95_issued.mean) continue;
+        const bool is_baseline = row.gate == r.baseline_gate;
+        const ResultRow*& best = is_baseline ? baseline : gated;
+        bool has_proxy = false;
+        for (const auto& [gate, proxies] : r.gate_proxies)
+          has_proxy = has_proxy || (gate == row.gate && !proxies.empty());
+        if (!is_baseline && !has_proxy) continue;
+        if (!best || *row.p95_issued.mean < *best->p95_issued.mean) best = &row;
+      }
+      if (!gated) continue;
+      out << "| " << condition << " | " << format_double(level) << " | " << mode_name(gated->gate) << " + "
+          << gated->policy << " | " << with_interval(gated->p95_issued, 3) << " | "
+          << with_interval(gated->mae_issued, 3) << " | " << fixed(gated->exec_frac.mean.value_or(0) * 100, 1) << " | ";
+      if (!baseline) {
+        out << "n/a | | | |\n";
+        continue;
+      }
+      std::string verdict = "no difference at 95%";
+      const Summary &g = gated->p95_issued, &b = baseline->p95_issued;
+      if (g.ci_hi && b.ci_lo && *g.ci_hi < *b.ci_lo) verdict = "**gate better**";
+      if (g.ci_lo && b.ci_hi && *b.ci_hi < *g.ci_lo) verdict = "**baseline better**";
+      const bool plain = std::find(r.policies.begin(), r.policies.end(), baseline->policy) != r.policies.end();
+      out << (plain ? std::string("Always-execute, no filter") : "Always + " + baseline->policy) << " | "
+          << with_interval(b, 3) << " | " << with_interval(baseline->mae_issued, 3) << " | " << verdict << " |\n";
+    }
+  }
+  return any ? out.str() + "\n" : std::string();
+}
+
 std::string condition_table(const ExperimentResult& r, const std::string& condition, double level,
                             const std::string& policy, const std::string& title) {
   std::ostringstream out;
@@ -311,10 +361,11 @@ std::vector<ClaimCheck> check_paper_claims(const ExperimentResult& r) {
 void write_experiment(const ExperimentResult& r, const ExperimentConfig& cfg, const fs::path& dir) {
   fs::create_directories(dir);
   const std::vector<std::string> findings = protocol_findings(r);  // results.json and report.md
-  static const char* metric_names[] = {"exec_frac", "mae_exec", "mae_issued", "mean_jerk", "mae_pred", "rmse_pred"};
+  static const char* metric_names[] = {"exec_frac", "mae_exec",  "mae_issued", "mean_jerk",
+                                       "mae_pred",  "rmse_pred", "p95_issued"};
   const auto summaries = [](const ResultRow& row) {
-    return std::array<const Summary*, 6>{&row.exec_frac, &row.mae_exec, &row.mae_issued,
-                                         &row.mean_jerk, &row.mae_pred, &row.rmse_pred};
+    return std::array<const Summary*, 7>{&row.exec_frac, &row.mae_exec,  &row.mae_issued, &row.mean_jerk,
+                                         &row.mae_pred,  &row.rmse_pred, &row.p95_issued};
   };
   {
     OutputFile w(dir / "results.csv");
@@ -347,7 +398,7 @@ void write_experiment(const ExperimentResult& r, const ExperimentConfig& cfg, co
                                {"policy", row.policy},
                                {"trials", row.trials}};
       const auto s = summaries(row);
-      for (int m = 0; m < 6; ++m) {
+      for (int m = 0; m < 7; ++m) {
         j[metric_names[m]] = value(s[m]->mean);
         j[std::string(metric_names[m]) + "_ci"] = {value(s[m]->ci_lo), value(s[m]->ci_hi)};
       }
@@ -546,6 +597,7 @@ void write_experiment(const ExperimentResult& r, const ExperimentConfig& cfg, co
     for (const auto& f : findings) out << "- " << f << "\n";
     out << "\n";
     out << "## Tables\n\n" << tables.str();
+    if (const std::string failures = failure_table(r); !failures.empty()) out << "## Failure models\n\n" << failures;
     out << "## Closed loop\n\n";
     if (!r.closed_loop.ran) {
       out << "Closed loop " << r.closed_loop.note << ".\n\n";

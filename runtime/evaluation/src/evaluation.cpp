@@ -19,6 +19,7 @@
 #include "confgate/core/input_error.hpp"
 #include "confgate/core/paths.hpp"
 #include "confgate/evaluation/calibration.hpp"
+#include "confgate/evaluation/failure_models.hpp"
 #include "confgate/evaluation/normal_sampler.hpp"
 #include "confgate/evaluation/risk_validity.hpp"
 #include "confgate/evaluation/split.hpp"
@@ -328,35 +329,81 @@ PluginConfig with_parameter(PluginConfig p, const std::string& name, double valu
 
 std::uint64_t task_seed(std::uint64_t seed, std::uint64_t condition, std::uint64_t level, std::uint64_t trial);
 
-/// Segments with noise of `condition` (1 centroid, 2 area) at `sd` on the
-/// features, the predictor re-run on them (when there is one).
-void perturb_segments(const std::vector<Segment>& clean, int condition, double sd, NormalSampler& normal,
-                      sdk::HeadingPredictor* predictor, std::vector<std::vector<sdk::Observation>>& out,
-                      std::vector<sdk::PredictionContext>& features, std::vector<sdk::HeadingEstimate>& headings) {
+/// Conditions: 0 clean, 1 centroid, 2 area, then kFirstFailureCondition + FailureKind.
+constexpr int kFirstFailureCondition = 3;
+
+std::string condition_name(int condition) {
+  static const char* names[] = {"clean", "centroid", "area"};
+  if (condition < kFirstFailureCondition) return names[condition];
+  return std::string(failure_name(static_cast<FailureKind>(condition - kFirstFailureCondition)));
+}
+
+/// One condition at one level: Gaussian noise (centroid, area) at `level`,
+/// or a failure model's bursts at `level` per second.
+struct Perturbation {
+  int condition = 0;
+  double level = 0;
+  const FailureModel* failure = nullptr;
+};
+
+/// Every condition and level of the experiment, in a fixed order (its
+/// "slots"): clean, the centroid levels, the area levels, each failure
+/// model's levels.
+std::vector<Perturbation> perturbation_slots(const ExperimentConfig& cfg) {
+  std::vector<Perturbation> out{{0, 0.0, nullptr}};
+  for (double l : cfg.centroid_levels) out.push_back({1, l, nullptr});
+  for (double l : cfg.area_levels) out.push_back({2, l, nullptr});
+  for (const auto& m : cfg.perturbations)
+    for (double l : m.levels) out.push_back({kFirstFailureCondition + static_cast<int>(m.kind), l, &m});
+  return out;
+}
+
+/// Segments perturbed by `p` (Gaussian noise from `normal`, or a failure
+/// model's bursts from `seed`), the predictor re-run on them (when there is
+/// one) on every frame that still has a detection.
+void perturb_segments(const std::vector<Segment>& clean, const Perturbation& p, NormalSampler& normal,
+                      std::uint64_t seed, sdk::HeadingPredictor* predictor,
+                      std::vector<std::vector<sdk::Observation>>& out, std::vector<sdk::PredictionContext>& features,
+                      std::vector<sdk::HeadingEstimate>& headings) {
   out.resize(clean.size());
+  std::vector<FrameFault> marks;
+  std::vector<std::size_t> seen;  // frames the predictor sees
   for (std::size_t s = 0; s < clean.size(); ++s) {
     out[s] = clean[s].obs;
-    if (condition == 0) continue;
-    for (auto& o : out[s]) {
-      if (condition == 1) {
-        o.cx += sd * normal();
-        o.cy += sd * normal();
-      } else {
-        o.area = std::clamp(o.area * (1.0 + sd * normal()), 1e-12, 1.0);
+    if (p.condition == 0) continue;
+    const double sd = p.level;
+    if (p.failure) {
+      inject_before_prediction(*p.failure, p.level, frames_per_second(out[s]), seed ^ (0x9E3779B97F4A7C15ULL * (s + 1)),
+                               out[s], marks);
+    } else {
+      for (auto& o : out[s]) {
+        if (p.condition == 1) {
+          o.cx += sd * normal();
+          o.cy += sd * normal();
+        } else {
+          o.area = std::clamp(o.area * (1.0 + sd * normal()), 1e-12, 1.0);
+        }
       }
     }
-    if (!predictor) continue;
-    features.resize(out[s].size());
-    headings.resize(out[s].size());
-    for (std::size_t i = 0; i < features.size(); ++i) {
+    if (!predictor) {
+      if (p.failure) inject_after_prediction(out[s], marks);
+      continue;
+    }
+    seen.clear();
+    for (std::size_t i = 0; i < out[s].size(); ++i)
+      if (!p.failure || marks[i] != FrameFault::kDropped) seen.push_back(i);
+    features.resize(seen.size());
+    headings.resize(seen.size());
+    for (std::size_t k = 0; k < seen.size(); ++k) {
+      const std::size_t i = seen[k];
       const auto& o = out[s][i];
-      features[i] = sdk::PredictionContext{};
-      features[i].box = {o.cx, o.cy, o.area, o.aspect_ratio};
-      features[i].box_angle = o.box_angle;
-      features[i].box_elongation = o.box_elongation;
-      features[i].score = o.score;
-      features[i].frame = o.frame;
-      if (i > 0) features[i].dt = o.stamp - out[s][i - 1].stamp;  // NaN without stamps
+      features[k] = sdk::PredictionContext{};
+      features[k].box = {o.cx, o.cy, o.area, o.aspect_ratio};
+      features[k].box_angle = o.box_angle;
+      features[k].box_elongation = o.box_elongation;
+      features[k].score = o.score;
+      features[k].frame = o.frame;
+      if (k > 0) features[k].dt = o.stamp - out[s][seen[k - 1]].stamp;  // NaN without stamps
     }
     predictor->reset();  // a segment is a track of its own
     try {
@@ -364,10 +411,11 @@ void perturb_segments(const std::vector<Segment>& clean, int condition, double s
     } catch (...) {  // a predictor that throws: these frames have no prediction (held), as in a gate
       std::fill(headings.begin(), headings.end(), sdk::HeadingEstimate{});
     }
-    for (std::size_t i = 0; i < features.size(); ++i) {
-      out[s][i].theta_hat = headings[i].heading;
-      out[s][i].heading_sigma = headings[i].sigma;
+    for (std::size_t k = 0; k < seen.size(); ++k) {
+      out[s][seen[k]].theta_hat = headings[k].heading;
+      out[s][seen[k]].heading_sigma = headings[k].sigma;
     }
+    if (p.failure) inject_after_prediction(out[s], marks);
   }
 }
 
@@ -404,24 +452,23 @@ void calibrate_baselines(const ExperimentConfig& cfg, PluginLoader& loader, cons
           loader,
           gate_config(always, proxies,
                       with_parameter(cfg.baselines[b].policy, cfg.baselines[b].parameter, v, "baseline grid"))));
-  std::vector<std::pair<int, double>> levels{{0, 0.0}};
-  for (double l : cfg.centroid_levels) levels.emplace_back(1, l);
-  for (double l : cfg.area_levels) levels.emplace_back(2, l);
-  static const char* names[] = {"clean", "centroid", "area"};
+  const std::vector<Perturbation> levels = perturbation_slots(cfg);
   std::vector<std::vector<sdk::Observation>> noisy;
   std::vector<sdk::PredictionContext> features;
   std::vector<sdk::HeadingEstimate> headings;
   std::vector<Decision> scratch;
   for (std::size_t l = 0; l < levels.size(); ++l) {
-    const auto [condition, sd] = levels[l];
+    const int condition = levels[l].condition;
+    const double sd = levels[l].level;
     // Its own seed: never one of the test trials' noise.
-    NormalSampler normal(task_seed(cfg.seed ^ 0xCA11B4A7E5ULL, static_cast<std::uint64_t>(condition), l, 0));
-    perturb_segments(calib, condition, sd, normal, predictor, noisy, features, headings);
+    const std::uint64_t seed = task_seed(cfg.seed ^ 0xCA11B4A7E5ULL, static_cast<std::uint64_t>(condition), l, 0);
+    NormalSampler normal(seed);
+    perturb_segments(calib, levels[l], normal, seed, predictor, noisy, features, headings);
     std::vector<Segment> segs = calib;
     for (std::size_t s = 0; s < segs.size(); ++s) segs[s].obs = noisy[s];
     const std::optional<double> target = run_segments(reference, segs, scratch).mean_jerk;
     for (std::size_t b = 0; b < cfg.baselines.size(); ++b) {
-      BaselineChoice c{names[condition], sd, cfg.baselines[b].values.back(), std::nullopt, target, false};
+      BaselineChoice c{condition_name(condition), sd, cfg.baselines[b].values.back(), std::nullopt, target, false};
       for (std::size_t v = 0; v < sweeps[b].size(); ++v) {
         const Metrics m = run_segments(sweeps[b][v], segs, scratch);
         c.value = cfg.baselines[b].values[v];
@@ -445,11 +492,29 @@ std::uint64_t task_seed(std::uint64_t seed, std::uint64_t condition, std::uint64
   return z ^ (z >> 31);
 }
 
+/// |error| of each issued (finite) command against the truth.
+void add_issued_errors(const std::vector<double>& truth, const std::vector<Decision>& decisions,
+                       std::vector<double>& out) {
+  for (std::size_t i = 0; i < truth.size() && i < decisions.size(); ++i)
+    if (std::isfinite(decisions[i].command) && !std::isnan(truth[i]))
+      out.push_back(sdk::angular_error_deg(truth[i], decisions[i].command));
+}
+
+/// The q-quantile (nearest rank) of `v`, reordered in place.
+std::optional<double> quantile_of(std::vector<double>& v, double q) {
+  if (v.empty()) return std::nullopt;
+  const std::size_t rank = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size())));
+  const auto nth = v.begin() + static_cast<std::ptrdiff_t>(std::clamp<std::size_t>(rank, 1, v.size()) - 1);
+  std::nth_element(v.begin(), nth, v.end());
+  return *nth;
+}
+
 struct Task {
-  int condition;  // 0 clean, 1 centroid, 2 area
+  int condition;  // 0 clean, 1 centroid, 2 area, kFirstFailureCondition + FailureKind
   int level_index;
   double level;
   int trial;
+  std::size_t slot = 0;  // index into perturbation_slots()
 };
 
 }  // namespace
@@ -467,10 +532,10 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
   if (model.empty() && cfg.predictor == "ann" && default_data)
     model = (data_directory() / "models" / "default_ann.yml").string();
   const bool perturb = !cfg.predictor.empty();
-  if (!perturb && (!cfg.centroid_levels.empty() || !cfg.area_levels.empty()))
+  if (!perturb && (!cfg.centroid_levels.empty() || !cfg.area_levels.empty() || !cfg.perturbations.empty()))
     throw std::invalid_argument(
         "perturbed conditions re-run the predictor on perturbed features: configure "
-        "experiment.predictor, or set centroid_levels and area_levels to []");
+        "experiment.predictor, or set centroid_levels, area_levels and perturbations to []");
   PluginPtr<sdk::HeadingPredictor> predictor;  // the calibration's (perturbed baselines re-predict)
   if (perturb) {
     predictor = load_predictor(loader, cfg.predictor, model, cfg.predictor_params);
@@ -537,15 +602,21 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
     throw std::invalid_argument("an experiment needs a gate and a policy");
   result.series_gate = result.calibration.gate.empty() ? result.gates.back() : result.calibration.gate;
 
-  std::vector<Task> tasks{{0, 0, 0.0, 0}};
-  for (std::size_t l = 0; l < cfg.centroid_levels.size(); ++l)
-    for (int t = 0; t < cfg.trials; ++t) tasks.push_back({1, static_cast<int>(l), cfg.centroid_levels[l], t});
-  for (std::size_t l = 0; l < cfg.area_levels.size(); ++l)
-    for (int t = 0; t < cfg.trials; ++t) tasks.push_back({2, static_cast<int>(l), cfg.area_levels[l], t});
+  const std::vector<Perturbation> slots = perturbation_slots(cfg);
+  std::vector<Task> tasks{{0, 0, 0.0, 0, 0}};
+  {
+    int level_index = 0;
+    for (std::size_t slot = 1; slot < slots.size(); ++slot) {
+      level_index = slots[slot].condition == slots[slot - 1].condition ? level_index + 1 : 0;
+      for (int t = 0; t < cfg.trials; ++t)
+        tasks.push_back({slots[slot].condition, level_index, slots[slot].level, t, slot});
+    }
+  }
 
   const auto& gates = result.gates;
   const std::size_t G = gates.size(), P = cfg.policies.size(), B = result.baselines.size(), C = G * P + B;
-  std::vector<Metrics> metrics(tasks.size() * C);  // [task][gate][policy], then [task][baseline]
+  std::vector<Metrics> metrics(tasks.size() * C);                   // [task][gate][policy], then [task][baseline]
+  std::vector<std::optional<double>> p95_issued(tasks.size() * C);  // the same layout
   // Per task and gate: a hash of its actions, to find gates that decide alike.
   std::vector<std::uint64_t> decision_hash(tasks.size() * G, kFnv1aBasis);
   result.activity.resize(proxies.size());
@@ -579,7 +650,7 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
       for (std::size_t j = 0; j < proxies.size(); ++j)
         if (proxies[j].id == id) gate_columns.back().push_back(j);
   }
-  const std::size_t levels = 1 + cfg.centroid_levels.size() + cfg.area_levels.size();
+  const std::size_t levels = slots.size();
   // The closed loop: every gate x policy and every baseline, in the simulator.
   ClosedLoopPlan plan;
   const bool closed_loop = cfg.closed_loop.enabled.value_or(default_data) && perturb;
@@ -612,11 +683,7 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
                  : "off (experiment.closed_loop.enabled; on by default for the embedded default data)";
   }
   const std::size_t total_tasks = tasks.size() + (closed_loop ? closed_loop_tasks(plan) : 0);
-  const auto slot_of = [&](const Task& t) -> std::size_t {
-    return t.condition == 0   ? 0
-           : t.condition == 1 ? 1 + static_cast<std::size_t>(t.level_index)
-                              : 1 + cfg.centroid_levels.size() + static_cast<std::size_t>(t.level_index);
-  };
+  const auto slot_of = [](const Task& t) -> std::size_t { return t.slot; };
   std::vector<Worker> workers(threads);
   for (auto& w : workers) {  // plugins are created here, outside the threads
     if (perturb) w.predictor = load_predictor(loader, cfg.predictor, model, cfg.predictor_params);
@@ -639,12 +706,15 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
     std::vector<Decision> scratch;
     std::vector<std::vector<sdk::ProxyVerdict>> verdicts(w.judges.size());
     std::vector<const sdk::ProxyVerdict*> columns;
+    std::vector<std::vector<double>> issued_errors(C);  // per column: |error| of every issued command
     for (std::size_t k; (k = next.fetch_add(1)) < tasks.size();) {
+      for (auto& e : issued_errors) e.clear();
       const Task& task = tasks[k];
-      NormalSampler normal(task_seed(cfg.seed, static_cast<std::uint64_t>(task.condition),
-                                     static_cast<std::uint64_t>(task.level_index),
-                                     static_cast<std::uint64_t>(task.trial)));
-      perturb_segments(test, task.condition, task.level, normal, w.predictor.get(), perturbed, features, headings);
+      const std::uint64_t seed =
+          task_seed(cfg.seed, static_cast<std::uint64_t>(task.condition), static_cast<std::uint64_t>(task.level_index),
+                    static_cast<std::uint64_t>(task.trial));
+      NormalSampler normal(seed);
+      perturb_segments(test, slots[task.slot], normal, seed, w.predictor.get(), perturbed, features, headings);
       const bool series = wants_series(task);
       TimeSeries ts;
       std::vector<MetricsAccumulator> acc(C);
@@ -680,6 +750,7 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
             for (std::size_t i = 0; i < n; ++i)
               stream.add(obs[i].theta_hat, test[s].truth[i], scratch[i].command, scratch[i].action == Action::kExecute);
             m.merge(stream);
+            add_issued_errors(test[s].truth, scratch, issued_errors[g * P + p]);
             if (!(series && s == 0 && gates[g] == result.series_gate)) continue;
             if (ts.frame.empty()) {
               ts.condition = task.condition == 0 ? "clean" : "centroid";
@@ -703,9 +774,13 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
           for (std::size_t i = 0; i < n; ++i)
             stream.add(obs[i].theta_hat, test[s].truth[i], scratch[i].command, scratch[i].action == Action::kExecute);
           acc[G * P + b].merge(stream);
+          add_issued_errors(test[s].truth, scratch, issued_errors[G * P + b]);
         }
       }
-      for (std::size_t j = 0; j < C; ++j) metrics[k * C + j] = acc[j].result();
+      for (std::size_t j = 0; j < C; ++j) {
+        metrics[k * C + j] = acc[j].result();
+        p95_issued[k * C + j] = quantile_of(issued_errors[j], 0.95);
+      }
       if (series) {
         std::lock_guard lock(series_mutex);
         result.series.push_back(std::move(ts));
@@ -724,17 +799,17 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
   // Aggregate trials of each (condition, level, gate, policy).
   std::map<std::tuple<int, int>, std::vector<std::size_t>> by_level;
   for (std::size_t k = 0; k < tasks.size(); ++k) by_level[{tasks[k].condition, tasks[k].level_index}].push_back(k);
-  static const char* condition_names[] = {"clean", "centroid", "area"};
   const auto add_row = [&](const std::vector<std::size_t>& ks, int condition, const std::string& gate,
                            const std::string& policy, std::size_t column) {
     ResultRow row;
-    row.condition = condition_names[condition];
+    row.condition = condition_name(condition);
     row.level = tasks[ks.front()].level;
     row.gate = gate;
     row.policy = policy;
     row.trials = static_cast<int>(ks.size());
-    std::vector<std::optional<double>> v[6];
+    std::vector<std::optional<double>> v[7];
     for (std::size_t k : ks) {
+      v[6].push_back(p95_issued[k * C + column]);
       const Metrics& m = metrics[k * C + column];
       v[0].push_back(m.exec_frac);
       v[1].push_back(m.mae_exec);
@@ -749,6 +824,7 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
     row.mean_jerk = summarize(v[3]);
     row.mae_pred = summarize(v[4]);
     row.rmse_pred = summarize(v[5]);
+    row.p95_issued = summarize(v[6]);
     result.rows.push_back(row);
   };
   for (const auto& [key, ks] : by_level) {

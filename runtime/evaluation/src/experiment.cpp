@@ -136,6 +136,7 @@ ExperimentConfig read_experiment_config(const fs::path& file) {
                "trials",
                "centroid_levels",
                "area_levels",
+               "perturbations",
                "predictor",
                "window",
                "thresholds",
@@ -168,6 +169,42 @@ ExperimentConfig read_experiment_config(const fs::path& file) {
     }
     if (e["centroid_levels"]) c.centroid_levels = levels(file, e["centroid_levels"], "experiment.centroid_levels");
     if (e["area_levels"]) c.area_levels = levels(file, e["area_levels"], "experiment.area_levels");
+    if (const YAML::Node list = e["perturbations"]) {
+      if (!list.IsSequence())
+        throw InputError(file, yaml_line(list), "experiment.perturbations",
+                         "expected a list of {kind, levels: [...], mean_frames} ([] for none)");
+      c.perturbations.clear();
+      bool seen[kFailureKinds] = {};
+      for (const auto& m : list) {
+        if (!m.IsMap() || !m["kind"] || !m["levels"])
+          throw InputError(file, yaml_line(m), "experiment.perturbations",
+                           "each entry needs kind and levels, e.g. {kind: flip, levels: [0.05, 0.2], mean_frames: 8}");
+        only_keys(file, m, "experiment.perturbations.", {"kind", "levels", "mean_frames"});
+        const std::string name = scalar<std::string>(file, m["kind"], "experiment.perturbations.kind", "a name");
+        const auto kind = parse_failure_kind(name);
+        if (!kind)
+          throw InputError(file, yaml_line(m["kind"]), "experiment.perturbations.kind",
+                           "'" + name + "' is not one of outlier_burst, flip, dropout, occlusion");
+        if (seen[static_cast<int>(*kind)])
+          throw InputError(file, yaml_line(m["kind"]), "experiment.perturbations.kind",
+                           "'" + name + "' is listed twice: give one entry with all its levels");
+        seen[static_cast<int>(*kind)] = true;
+        FailureModel model;
+        for (const FailureModel& d : default_failure_models())
+          if (d.kind == *kind) model = d;
+        const std::string key = "experiment.perturbations." + name;
+        if (!m["levels"].IsSequence())
+          throw InputError(file, yaml_line(m["levels"]), key + ".levels",
+                           "expected a list of rates, e.g. [0.05, 0.2, 1.0] (bursts per second)");
+        model.levels.clear();
+        for (const auto& v : m["levels"])
+          model.levels.push_back(yaml_number(file, v, key + ".levels", 0.0, 30.0, true, "bursts per second"));
+        if (m["mean_frames"])
+          model.mean_frames = yaml_number(file, m["mean_frames"], key + ".mean_frames", 1, 1e5, false, "frames");
+        model.where = file.string() + ":" + std::to_string(yaml_line(m));
+        c.perturbations.push_back(model);
+      }
+    }
     if (e["window"]) c.window = static_cast<int>(yaml_integer(file, e["window"], "experiment.window", 2, 100000));
     if (const YAML::Node p = e["predictor"]) {
       if (p.IsScalar() && p.Scalar() == "none") {

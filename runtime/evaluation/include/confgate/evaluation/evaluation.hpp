@@ -63,11 +63,12 @@ struct CalibrationResult {
 };
 
 struct ResultRow {
-  std::string condition;  // clean, centroid, area
-  double level = 0;
+  std::string condition;  // clean, centroid, area, outlier_burst, flip, dropout, occlusion
+  double level = 0;       // noise sd, or bursts per second
   std::string gate, policy;
   int trials = 0;
   Summary exec_frac, mae_exec, mae_issued, mean_jerk, mae_pred, rmse_pred;
+  Summary p95_issued;  // 95th percentile of the issued command's error, per trial
 };
 
 struct TimeSeries {

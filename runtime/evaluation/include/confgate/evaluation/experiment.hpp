@@ -8,6 +8,11 @@
 //     trials: 50                      # Monte Carlo trials per noise level
 //     centroid_levels: [0.001, 0.002, 0.005, 0.01, 0.015, 0.02]
 //     area_levels: [0.02, 0.04, 0.06, 0.08, 0.10]
+//     perturbations:                  # bursts of real perception failures (failure_models.hpp); [] for none
+//       - {kind: outlier_burst, levels: [0.05, 0.2, 1.0], mean_frames: 5}   # levels: bursts per second
+//       - {kind: flip, levels: [0.05, 0.2, 1.0], mean_frames: 8}
+//       - {kind: dropout, levels: [0.05, 0.2, 1.0], mean_frames: 15}
+//       - {kind: occlusion, levels: [0.05, 0.2, 1.0], mean_frames: 15}
 //     predictor: {name: ann, model: model.yml}   # re-run on perturbed features
 //     proxies:                        # id -> plugin and parameters, as in gate.yaml
 //       area: {plugin: confgate/AreaProxy}
@@ -66,6 +71,7 @@
 #include "confgate/core/gate_config.hpp"
 #include "confgate/evaluation/closed_loop.hpp"
 #include "confgate/evaluation/data_source.hpp"
+#include "confgate/evaluation/failure_models.hpp"
 
 namespace confgate::runtime {
 
@@ -126,6 +132,7 @@ struct ExperimentConfig {
   int trials = 50;
   std::vector<double> centroid_levels{0.001, 0.002, 0.005, 0.01, 0.015, 0.02};
   std::vector<double> area_levels{0.02, 0.04, 0.06, 0.08, 0.10};
+  std::vector<FailureModel> perturbations = default_failure_models();  // at most one per kind
   std::string predictor = "ann";  // empty: use the data's theta_hat (clean condition only)
   std::string predictor_model;    // empty with ann and the default data: the embedded model
   std::vector<std::string> predictor_params;
