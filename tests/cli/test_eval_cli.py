@@ -188,6 +188,27 @@ class Eval(unittest.TestCase):
         self.assertEqual(r.returncode, 0, r.stderr)
         return out
 
+    def test_each_gate_is_written_ready_for_replay(self):
+        # gates/<id>.yaml: the thresholds results.json reports, and confgate replay runs it as it is.
+        with open(os.path.join(self.full, "results.json")) as f:
+            thresholds = json.load(f)["thresholds"]
+        for gate in ("always", "area", "stability", "full"):
+            path = os.path.join(self.full, "gates", gate + ".yaml")
+            with open(path) as f:
+                text = f.read()
+            self.assertIn("# Gate '" + gate + "' as confgate eval ran it", text)
+            r = subprocess.run([BINARY, "replay", "--config", path, "--metrics", "-", "-q"], capture_output=True,
+                               text=True)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            self.assertIn("exec_frac", json.loads(r.stdout))
+        with open(os.path.join(self.full, "gates", "full.yaml")) as f:
+            full = f.read()
+        for proxy, t in thresholds.items():
+            self.assertIn(f"    {t['parameter']}: {t['value']!r}\n", full)
+        self.assertIn("  proxies: [area, stability]\n", full)
+        with open(os.path.join(self.full, "gates", "always.yaml")) as f:
+            self.assertIn("  proxies: []\n", f.read())
+
     def test_failure_models_leave_the_other_conditions_alone(self):
         # Without perturbations the clean, centroid and area rows are the same numbers; with them,
         # each failure model adds its rows at its levels.

@@ -87,6 +87,23 @@ class Nodes(unittest.TestCase):
         self.assertIn("end-to-end latency", r.stdout)
         self.assertLess(ugv["mean_yaw_tracking_error"], 5.0)  # the vehicle's yaw follows the commands
 
+    def test_a_gate_written_by_eval_runs_in_a_node(self):
+        ev = os.path.join(self.dir, "ev")
+        r = subprocess.run([BINARY, "eval", "--trials", "1", "--no-figures", "--out", ev, "-q"], capture_output=True,
+                           text=True, timeout=300)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        written = os.path.join(ev, "gates", "full.yaml")
+        gate = self.start("gate", node_yaml("gate", 3.5, f"  gate:\n    namespaces: [uav1]\n    config: {written}\n",
+                                            "gate.json"))
+        import time
+        time.sleep(0.8)
+        cam = self.start("cam", node_yaml("cam", 2, "  camera:\n    namespace: uav1\n    source: {plugin: "
+                                          "confgate/SimulatedCamera, frames: 60}\n    predictor: {name: pinhole}\n"
+                                          "    wait_for_subscribers_s: 5\n", "cam.json"))
+        self.wait(cam, gate)
+        g = self.report("gate.json")["gate"][0]
+        self.assertGreater(g["received"], 30)
+
     def test_one_gate_serves_two_namespaces(self):
         cam = "  camera:\n    namespace: {ns}\n    rate_hz: 30\n    source: {{plugin: confgate/SimulatedCamera, scenario: {sc}, frames: 400, seed: {seed}}}\n    predictor: {{name: pinhole}}\n    wait_for_subscribers_s: 5\n"
         gate = self.start("gate", node_yaml("gate", 5.5, "  gate:\n    namespaces: [uav1, uav2]\n", "gate.json"))

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <sstream>
 #include <string>
 
 #include "confgate/core/gate_builder.hpp"
@@ -43,6 +44,34 @@ TEST(GateConfig, ReadsNav2StyleConfig) {
   EXPECT_EQ(c.proxies[1].parameters.at("window").text, "7");
   EXPECT_EQ(c.hold_policy.class_name, "confgate/FreezeHold");
   EXPECT_NO_THROW(build_engine(confgate::test::builtin_loader(), c));
+}
+
+// What the evaluation writes as gates/<id>.yaml reads back as the same gate,
+// whatever the parameter texts hold.
+TEST(GateConfig, AWrittenGateReadsBackTheSame) {
+  GateConfig c;
+  c.proxies.push_back({"visibility", "confgate/AreaProxy", {{"tau_area", {"0.0003027979417322802", ""}}}, ""});
+  c.proxies.push_back(
+      {"odd",
+       "mylab/Odd",
+       {{"name", {"a: b # \"c\"\n\x1b", ""}}, {"n", {"null", ""}}, {"neg", {"-0.5", ""}}, {"dash", {"-x", ""}}},
+       ""});
+  c.hold_policy = {"hold_policy", "confgate/FreezeHold", {}, ""};
+  c.debounce_frames = 3;
+  std::ostringstream out;
+  write_gate_config(c, "written by a test\nsecond line", out);
+  EXPECT_THAT(out.str(), HasSubstr("# written by a test\n# second line\ngate:\n"));
+  confgate::test::TempDir dir;
+  const GateConfig back = read_gate_config(dir.write("g.yaml", out.str()));
+  ASSERT_EQ(back.proxies.size(), 2u);
+  for (std::size_t i = 0; i < 2; ++i) {
+    EXPECT_EQ(back.proxies[i].id, c.proxies[i].id);
+    EXPECT_EQ(back.proxies[i].class_name, c.proxies[i].class_name);
+    ASSERT_EQ(back.proxies[i].parameters.size(), c.proxies[i].parameters.size());
+    for (const auto& [k, v] : c.proxies[i].parameters) EXPECT_EQ(back.proxies[i].parameters.at(k).text, v.text) << k;
+  }
+  EXPECT_EQ(back.hold_policy.class_name, "confgate/FreezeHold");
+  EXPECT_EQ(back.debounce_frames, 3u);
 }
 
 TEST(GateConfig, DebounceFramesIsAGateKey) {

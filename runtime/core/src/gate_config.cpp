@@ -3,6 +3,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cstdio>
+#include <ostream>
 #include <set>
 #include <stdexcept>
 
@@ -62,6 +64,56 @@ GateConfig default_gate_config() {
   config.proxies = {builtin("area", kAreaProxyClass), builtin("stability", kStabilityProxyClass)};
   config.hold_policy = builtin("hold_policy", kBlendHoldClass);
   return config;
+}
+
+namespace {
+
+// A YAML scalar: plain when YAML reads it back as the same text, else double-quoted.
+std::string yaml_scalar(const std::string& text) {
+  static const char* const kSafe = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_./+-";
+  const bool numeric = !text.empty() && text.find_first_not_of("0123456789.-+eE") == std::string::npos;
+  const bool plain = !text.empty() && text.find_first_not_of(kSafe) == std::string::npos &&
+                     (numeric || (text.front() != '-' && text.front() != '.')) && text != "null" && text != "Null" &&
+                     text != "NULL";
+  if (plain) return text;
+  std::string out = "\"";
+  for (const unsigned char c : text) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += static_cast<char>(c);
+    } else if (c < 0x20 || c == 0x7f) {
+      char b[8];
+      std::snprintf(b, sizeof b, "\\x%02x", c);
+      out += b;
+    } else {
+      out += static_cast<char>(c);
+    }
+  }
+  return out + "\"";
+}
+
+void write_plugin(const PluginConfig& p, std::ostream& out) {
+  out << "  " << p.id << ":\n    plugin: " << yaml_scalar(p.class_name) << "\n";
+  for (const auto& [name, value] : p.parameters) out << "    " << name << ": " << yaml_scalar(value.text) << "\n";
+}
+
+}  // namespace
+
+void write_gate_config(const GateConfig& config, const std::string& comment, std::ostream& out) {
+  std::size_t start = 0;
+  while (start < comment.size()) {
+    const std::size_t end = std::min(comment.find('\n', start), comment.size());
+    out << "# " << comment.substr(start, end - start) << "\n";
+    start = end + 1;
+  }
+  out << "gate:\n  proxies: [";
+  for (std::size_t i = 0; i < config.proxies.size(); ++i) out << (i ? ", " : "") << config.proxies[i].id;
+  out << "]\n";
+  for (const auto& p : config.proxies) write_plugin(p, out);
+  PluginConfig policy = config.hold_policy;
+  policy.id = "hold_policy";
+  write_plugin(policy, out);
+  out << "  debounce_frames: " << config.debounce_frames << "\n";
 }
 
 GateConfig read_gate_config(const fs::path& file) {

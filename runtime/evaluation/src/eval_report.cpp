@@ -90,6 +90,43 @@ std::string baseline_name(const BaselineResult& b, const std::string& condition,
   return "Always + " + b.id + (c ? " (" + b.parameter + " = " + format_double(c->value) + ")" : "");
 }
 
+// gates/<id>.yaml: each gate as `confgate replay --config` and a gate node's
+// node.gate.config read it, with where its numbers come from.
+void write_field_gates(const ExperimentResult& r, const ExperimentConfig& cfg, const fs::path& dir) {
+  fs::create_directories(dir);
+  for (const FieldGate& f : r.field_gates) {
+    std::ostringstream comment;
+    comment << "Gate '" << f.gate << "' as confgate eval ran it on " << r.data << "\n"
+            << "(" << r.calibration_frames << " calibration frames, " << r.test_frames << " test frames, seed "
+            << cfg.seed << ").\n"
+            << "Policy '" << f.policy << "': of the configured policies, the lowest issued MAE on the clean test part ("
+            << fixed(f.clean_mae_issued, 4) << " deg, " << fixed(f.clean_exec_frac.value_or(0) * 100, 1)
+            << "% executed).\n";
+    for (const auto& t : r.calibration.thresholds) {
+      bool used = false;
+      for (const auto& p : f.config.proxies) used = used || p.id == t.proxy;
+      if (used)
+        comment << t.proxy << "." << t.parameter << " = " << format_double(t.value)
+                << (t.calibrated ? " (calibrated: " + r.calibration.how + ", on gate " + r.calibration.gate + ")"
+                                 : " (fixed by the experiment)")
+                << "\n";
+    }
+    if (const auto& risk = r.calibration.risk; risk && f.gate == r.calibration.gate) {
+      comment << "Risk certificate (" << cfg.calibration.policy << " policy): P(|error| > "
+              << format_double(risk->error_deg) << " deg | EXECUTE) <= " << format_double(risk->alpha)
+              << " with probability >= " << format_double(1 - risk->delta) << ": "
+              << (risk->certified ? "certified" : "NOT certified (the gate holds every frame)") << ", "
+              << risk->calibration_blocks << " calibration blocks of " << risk->block_frames << " frames, "
+              << risk->calibration_errors << " errors, upper bound " << format_double(risk->bound)
+              << (risk->test_risk ? ", test risk " + format_double(*risk->test_risk) : std::string()) << ".\n";
+    }
+    comment << "Run it: confgate replay DATA --config " << f.gate << ".yaml, or as node.gate.config.";
+    OutputFile w(dir / (f.gate + ".yaml"));
+    write_gate_config(f.config, comment.str(), w.stream());
+    w.commit();
+  }
+}
+
 // Per failure model and level: the gated composition with the lowest p95
 // issued error beside the best always-execute + filter baseline.
 std::string failure_table(const ExperimentResult& r) {
@@ -367,6 +404,7 @@ void write_experiment(const ExperimentResult& r, const ExperimentConfig& cfg, co
     return std::array<const Summary*, 7>{&row.exec_frac, &row.mae_exec,  &row.mae_issued, &row.mean_jerk,
                                          &row.mae_pred,  &row.rmse_pred, &row.p95_issued};
   };
+  write_field_gates(r, cfg, dir / "gates");
   {
     OutputFile w(dir / "results.csv");
     auto& out = w.stream();

@@ -833,6 +833,21 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
     for (std::size_t b = 0; b < B; ++b)
       add_row(ks, std::get<0>(key), result.baseline_gate, result.baselines[b].id, G * P + b);
   }
+  for (std::size_t g = 0; g < G; ++g) {
+    FieldGate field{gates[g], cfg.policies.front().id, {}, std::nullopt, std::nullopt};
+    std::size_t best = 0;
+    for (std::size_t p = 0; p < P; ++p) {
+      const Metrics& m = metrics[g * P + p];  // task 0: the clean test part
+      if (m.mae_issued && (!field.clean_mae_issued || *m.mae_issued < *field.clean_mae_issued)) {
+        field.clean_mae_issued = m.mae_issued;
+        field.clean_exec_frac = m.exec_frac;
+        best = p;
+      }
+    }
+    field.policy = cfg.policies[best].id;
+    field.config = gate_config(cfg.gates[g], proxies, cfg.policies[best]);
+    result.field_gates.push_back(std::move(field));
+  }
   // Gates whose actions agree on every test run (clean, every level, every trial).
   std::vector<bool> grouped(G, false);
   for (std::size_t a = 0; a < G; ++a) {

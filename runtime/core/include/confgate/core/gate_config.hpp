@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <iosfwd>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -49,6 +50,11 @@ GateConfig default_gate_config();
 
 /// Reads the YAML file; throws InputError naming file, line and key.
 GateConfig read_gate_config(const std::filesystem::path& file);
+
+/// Writes `config` as a gate YAML that read_gate_config() reads back to the
+/// same proxies, parameters, policy and debounce; `comment` (lines, may be
+/// empty) goes first, each line as a YAML comment.
+void write_gate_config(const GateConfig& config, const std::string& comment, std::ostream& out);
 
 /// Replaces the proxy list by the variant's built-in proxies, keeping the
 /// parameters of any built-in proxy already configured.

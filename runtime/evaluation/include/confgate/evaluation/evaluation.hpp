@@ -115,6 +115,15 @@ struct ProxyActivity {
   std::size_t frames = 0, ready = 0, failed = 0;
 };
 
+/// A gate ready for the field (gates/<gate>.yaml): its proxies with the
+/// thresholds as evaluated, and of the configured policies the one with the
+/// lowest issued MAE on the clean test part.
+struct FieldGate {
+  std::string gate, policy;
+  GateConfig config;
+  std::optional<double> clean_mae_issued, clean_exec_frac;
+};
+
 struct ExperimentResult {
   std::string data;
   TrainingOverlap training;
@@ -131,6 +140,7 @@ struct ExperimentResult {
   std::vector<ResultRow> rows;
   std::vector<TimeSeries> series;
   ClosedLoopResult closed_loop;
+  std::vector<FieldGate> field_gates;  // one per gate, in config order
   double seconds = 0;
   unsigned threads = 1;
 };
