@@ -188,6 +188,51 @@ class Eval(unittest.TestCase):
         self.assertEqual(r.returncode, 0, r.stderr)
         return out
 
+    def test_two_recordings_calibrate_on_one_and_test_on_the_other(self):
+        # The default data cut at the ordered split into two files gives the same evaluation as the
+        # one file split by calibration_fraction 0.5 (to the ANN's last bits: its vector kernel puts
+        # a row in another SIMD lane when the file starts elsewhere).
+        share = os.path.join(os.path.dirname(os.path.abspath(BINARY)), "..", "share", "confgate")
+        data, model = os.path.join(share, "datasets", "default.csv"), os.path.join(share, "models", "default_ann.yml")
+        with open(data) as f:
+            header, *body = f.read().splitlines()
+        half = len(body) // 2
+        files = {}
+        for name, part in (("day1.csv", body[:half]), ("day2.csv", body[half:])):
+            files[name] = os.path.join(self.tmp.name, name)
+            with open(files[name], "w") as f:
+                f.write("\n".join([header] + part) + "\n")
+        common = f"  trials: 2\n  predictor: {{name: ann, model: {model}}}\n"
+        outputs = {}
+        for name, data_key in (("one", f"  data: {data}\n"),
+                               ("two", f"  data: {{calibration: {files['day1.csv']}, test: {files['day2.csv']}}}\n")):
+            cfg = os.path.join(self.tmp.name, name + ".yaml")
+            with open(cfg, "w") as f:
+                f.write("experiment:\n" + data_key + common)
+            out = os.path.join(self.tmp.name, "recordings-" + name)
+            r = run("--config", cfg, "--out", out, "--no-figures")
+            self.assertEqual(r.returncode, 0, r.stderr)
+            outputs[name] = {f: open(os.path.join(out, f)).read() for f in ("results.csv", "calibration.csv")}
+            with open(os.path.join(out, "results.json")) as f:
+                outputs[name]["data"] = json.load(f)["data"]
+        for f in ("results.csv", "calibration.csv"):
+            one, two = (list(csv.reader(outputs[k][f].splitlines())) for k in ("one", "two"))
+            self.assertEqual(len(one), len(two), f)
+            for a, b in zip(one, two):
+                self.assertEqual(len(a), len(b), f)
+                for x, y in zip(a, b):
+                    try:
+                        self.assertAlmostEqual(float(x), float(y), delta=1e-6 * max(1.0, abs(float(x))), msg=f)
+                    except ValueError:
+                        self.assertEqual(x, y, f)
+        self.assertIn("day1.csv (calibration) + ", outputs["two"]["data"])
+        cfg = os.path.join(self.tmp.name, "both.yaml")
+        with open(cfg, "w") as f:
+            f.write(f"experiment:\n  data: {{calibration: {files['day1.csv']}}}\n")
+        r = run("--config", cfg, "--out", os.path.join(self.tmp.name, "x"), "--no-figures")
+        self.assertNotEqual(r.returncode, 0)
+        self.assertIn("need both", r.stderr)
+
     def test_each_gate_is_written_ready_for_replay(self):
         # gates/<id>.yaml: the thresholds results.json reports, and confgate replay runs it as it is.
         with open(os.path.join(self.full, "results.json")) as f:

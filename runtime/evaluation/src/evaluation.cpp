@@ -9,6 +9,7 @@
 #include <limits>
 #include <map>
 #include <mutex>
+#include <numeric>
 #include <random>
 #include <stdexcept>
 #include <thread>
@@ -525,9 +526,16 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
   ExperimentResult result;
   const bool default_data = cfg.data.empty();
   const std::filesystem::path data = default_data ? default_dataset() : cfg.data;
-  result.data = data.string();
-  ReplayInput input = read_replay_input(data, {.require_theta_hat = cfg.predictor.empty()});
-  if (!input.has_ground_truth) throw InputError(data, 1, "theta_gt", "is required for evaluation");
+  const bool two_files = !cfg.test_data.empty();
+  result.data = two_files ? data.string() + " (calibration) + " + cfg.test_data.string() + " (test)" : data.string();
+  const auto read_input = [&](const std::filesystem::path& file) {
+    ReplayInput in = read_replay_input(file, {.require_theta_hat = cfg.predictor.empty()});
+    if (!in.has_ground_truth) throw InputError(file, 1, "theta_gt", "is required for evaluation");
+    return in;
+  };
+  ReplayInput input = read_input(data);
+  // With two recordings the first is calibrated on whole and the second tested on whole.
+  ReplayInput test_input = two_files ? read_input(cfg.test_data) : ReplayInput{};
   std::string model = cfg.predictor_model;
   if (model.empty() && cfg.predictor == "ann" && default_data)
     model = (data_directory() / "models" / "default_ann.yml").string();
@@ -539,22 +547,31 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
   PluginPtr<sdk::HeadingPredictor> predictor;  // the calibration's (perturbed baselines re-predict)
   if (perturb) {
     predictor = load_predictor(loader, cfg.predictor, model, cfg.predictor_params);
-    StreamPredictors predictors(predictor_factory(loader, cfg.predictor, model, cfg.predictor_params));
-    predictors.predict_into(input);
-    const auto unknown = std::count(input.no_heading.begin(), input.no_heading.end(), std::uint8_t{1});
-    if (unknown > 0)
-      throw std::invalid_argument("experiment.predictor '" + cfg.predictor + "' cannot know the heading of " +
-                                  std::to_string(unknown) +
-                                  " rows (NaN): this protocol needs a heading on every frame (for predictors "
-                                  "that may abstain, see confgate eval --dut's heading table)");
+    for (ReplayInput* in : {&input, &test_input}) {
+      if (in->rows.empty()) continue;
+      StreamPredictors predictors(predictor_factory(loader, cfg.predictor, model, cfg.predictor_params));
+      predictors.predict_into(*in);
+      const auto unknown = std::count(in->no_heading.begin(), in->no_heading.end(), std::uint8_t{1});
+      if (unknown > 0)
+        throw std::invalid_argument("experiment.predictor '" + cfg.predictor + "' cannot know the heading of " +
+                                    std::to_string(unknown) + " rows of " + in->file.string() +
+                                    " (NaN): this protocol needs a heading on every frame (for predictors "
+                                    "that may abstain, see confgate eval --dut's heading table)");
+    }
   }
-  const std::vector<bool> mask = calibration_mask(input, cfg.calibration_fraction);
-  const std::vector<Segment> calib = segments(input, mask, true), test = segments(input, mask, false);
+  const std::vector<bool> mask =
+      two_files ? std::vector<bool>(input.rows.size(), true) : calibration_mask(input, cfg.calibration_fraction);
+  const std::vector<Segment> calib = segments(input, mask, true),
+                             test = two_files
+                                        ? segments(test_input, std::vector<bool>(test_input.rows.size(), false), false)
+                                        : segments(input, mask, false);
   for (const auto& s : calib) result.calibration_frames += s.obs.size();
   for (const auto& s : test) result.test_frames += s.obs.size();
-  result.streams = input.streams.size();
+  result.streams = input.streams.size() + test_input.streams.size();
   if (result.test_frames == 0 || result.calibration_frames == 0)
-    throw std::invalid_argument("both the calibration and the test part need frames; check calibration_fraction");
+    throw std::invalid_argument(two_files ? "both the calibration and the test file need frames"
+                                          : "both the calibration and the test part need frames; check "
+                                            "calibration_fraction");
   std::vector<PluginConfig> proxies = resolved_proxies(cfg);
   result.calibration = calibrate(cfg, loader, proxies, calib);
   if (result.calibration.risk) {
@@ -590,7 +607,13 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
       std::vector<std::size_t> calibration_rows, test_rows;
       for (std::size_t r = 0; r < input.rows.size(); ++r) (mask[r] ? calibration_rows : test_rows).push_back(r);
       t.calibration = overlapping_rows(record, input, calibration_rows);
-      t.test = overlapping_rows(record, input, test_rows);
+      if (two_files) {
+        test_rows.resize(test_input.rows.size());
+        std::iota(test_rows.begin(), test_rows.end(), std::size_t{0});
+        t.test = overlapping_rows(record, test_input, test_rows);
+      } else {
+        t.test = overlapping_rows(record, input, test_rows);
+      }
     }
   }
   for (const auto& g : cfg.gates) {

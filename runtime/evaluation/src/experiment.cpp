@@ -152,9 +152,22 @@ ExperimentConfig read_experiment_config(const fs::path& file) {
                "training_iterations",
                "cache"});
     ExperimentConfig c = default_experiment();
-    if (e["data"]) {
-      c.data = scalar<std::string>(file, e["data"], "experiment.data", "a file name");
-      if (c.data.is_relative()) c.data = file.parent_path() / c.data;
+    const auto data_file = [&](const YAML::Node& n, const std::string& key) {
+      fs::path path = scalar<std::string>(file, n, key, "a file name");
+      return path.is_relative() ? file.parent_path() / path : path;
+    };
+    if (const YAML::Node d = e["data"]; d && d.IsMap()) {
+      only_keys(file, d, "experiment.data.", {"calibration", "test"});
+      if (!d["calibration"] || !d["test"])
+        throw InputError(file, yaml_line(d), "experiment.data",
+                         "two recordings need both: {calibration: day1.csv, test: day2.csv}");
+      c.data = data_file(d["calibration"], "experiment.data.calibration");
+      c.test_data = data_file(d["test"], "experiment.data.test");
+      if (e["calibration_fraction"])
+        throw InputError(file, yaml_line(e["calibration_fraction"]), "experiment.calibration_fraction",
+                         "splits one data file: with separate calibration and test files there is nothing to split");
+    } else if (d) {
+      c.data = data_file(d, "experiment.data");
     }
     if (e["calibration_fraction"]) {
       c.calibration_fraction =

@@ -3,7 +3,8 @@
 //
 //   experiment:
 //     data: my.csv                    # default: the embedded default dataset
-//     calibration_fraction: 0.5       # ordered split, per stream
+//     # data: {calibration: day1.csv, test: day2.csv}   # two recordings: no split
+//     calibration_fraction: 0.5       # ordered split, per stream (one data file)
 //     seed: 2026
 //     trials: 50                      # Monte Carlo trials per noise level
 //     centroid_levels: [0.001, 0.002, 0.005, 0.01, 0.015, 0.02]
@@ -126,7 +127,8 @@ struct BaselineSpec {
 std::vector<BaselineSpec> default_baselines();
 
 struct ExperimentConfig {
-  std::filesystem::path data;  // empty: embedded default
+  std::filesystem::path data;       // empty: embedded default
+  std::filesystem::path test_data;  // set: `data` is calibrated on whole and this is the test part
   double calibration_fraction = 0.5;
   std::uint64_t seed = 2026;
   int trials = 50;
