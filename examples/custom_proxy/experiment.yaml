@@ -11,9 +11,9 @@ experiment:
     - {id: always, proxies: []}
     - {id: full, proxies: [area, stability]}
     - {id: full_jump, proxies: [area, stability, jump], debounce_frames: 3}
-  calibration:
-    gate: full_jump
-    points: 8
+  # The paper's two thresholds are calibrated on `full` as the paper does,
+  # then max_jump on `full_jump` with those two fixed (calibration.mode
+  # staged, the default; mode: joint sweeps all three on one gate).
   policies:
     - {id: freeze, plugin: confgate/FreezeHold}
     - {id: blend, plugin: confgate/BoundedBlendHold}

@@ -342,7 +342,8 @@ class Eval(unittest.TestCase):
         self.assertEqual(r.returncode, 0, r.stderr)
         with open(os.path.join(out, "results.json")) as f:
             j = json.load(f)
-        self.assertEqual(j["thresholds"]["area"], {"parameter": "tau_area", "value": 0.025583, "calibrated": False})
+        self.assertEqual(j["thresholds"]["area"], {"parameter": "tau_area", "value": 0.025583, "calibrated": False,
+                                                   "calibrated_on": None})
         self.assertEqual(j["thresholds"]["stability"]["value"], 0.256323)
         self.assertIn("explicitly", j["threshold_selection"])
         # Clean, full gate, blend equals what `confgate replay --gate full` gives on the test half.
@@ -474,13 +475,29 @@ class Eval(unittest.TestCase):
         self.assertNotEqual(r.returncode, 0)
         self.assertIn("proxy 'x' (confgate/FreezeHold, " + cfg + ":3)", r.stderr)
         self.assertIn("implements confgate::sdk::HoldPolicy", r.stderr)
-        # A free threshold outside the calibration gate is refused with the fix.
+        # Joint calibration: a free threshold outside the calibration gate is refused with the fix;
+        # staged (the default), each gate calibrates its own; a proxy in no gate is refused.
+        two_gates = ("experiment:\n  trials: 1\n  proxies:\n    a: {plugin: confgate/AreaProxy}\n"
+                     "    s: {plugin: confgate/ScoreProxy}\n  gates:\n    - {id: g1, proxies: [a]}\n")
         with open(cfg, "w") as f:
-            f.write("experiment:\n  proxies:\n    a: {plugin: confgate/AreaProxy}\n    s: {plugin: confgate/ScoreProxy}\n"
-                    "  gates:\n    - {id: g1, proxies: [a]}\n    - {id: g2, proxies: [s]}\n")
+            f.write(two_gates + "    - {id: g2, proxies: [s]}\n  calibration: {mode: joint}\n")
         r = run("--config", cfg, "--out", os.path.join(self.tmp.name, "x"))
         self.assertNotEqual(r.returncode, 0)
-        self.assertIn("proxy 's' has a free threshold (min_score)", r.stderr)
+        self.assertIn("proxy 's' has a free threshold (min_score) that the calibration gate", r.stderr)
+        self.assertIn("set experiment.calibration.gate", r.stderr)
+        with open(cfg, "w") as f:
+            f.write(two_gates + "    - {id: g2, proxies: [s]}\n")
+        out = os.path.join(self.tmp.name, "staged")
+        r = run("--config", cfg, "--out", out, "--no-figures")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        with open(os.path.join(out, "results.json")) as f:
+            t = json.load(f)["thresholds"]
+        self.assertEqual((t["a"]["calibrated_on"], t["s"]["calibrated_on"]), ("g1", "g2"))
+        with open(cfg, "w") as f:
+            f.write(two_gates)
+        r = run("--config", cfg, "--out", os.path.join(self.tmp.name, "x"))
+        self.assertNotEqual(r.returncode, 0)
+        self.assertIn("proxy 's' has a free threshold (min_score) that no gate uses", r.stderr)
 
 
 if __name__ == "__main__":

@@ -166,6 +166,30 @@ TEST(Experiment, ReadsFailureModels) {
               HasSubstr("experiment.perturbations.flip.mean_frames"));
 }
 
+TEST(Experiment, ThresholdsFixAnyProxysParameter) {
+  confgate::test::TempDir dir;
+  const auto c = read_experiment_config(
+      dir.write("e.yaml",
+                "experiment:\n  thresholds: {innovation.max_nis: 6.635, tau_sigma: 0.5}\n  proxies:\n"
+                "    area: {plugin: confgate/AreaProxy}\n"
+                "    innovation: {plugin: confgate/InnovationProxy}\n"));
+  ASSERT_EQ(c.fixed_parameters.size(), 1u);
+  EXPECT_EQ(c.fixed_parameters[0].proxy, "innovation");
+  EXPECT_EQ(c.fixed_parameters[0].parameter, "max_nis");
+  EXPECT_FALSE(c.tau_area);
+  EXPECT_DOUBLE_EQ(*c.tau_sigma, 0.5);
+  const auto resolved = resolved_proxies(c);
+  ASSERT_EQ(resolved.size(), 2u);
+  EXPECT_EQ(resolved[1].parameters.at("max_nis").text, "6.635");
+  EXPECT_THAT(resolved[1].parameters.at("max_nis").where, HasSubstr("experiment.thresholds.innovation.max_nis"));
+  const auto error = [&](const std::string& yaml) {
+    return confgate::test::message_of<InputError>([&] { read_experiment_config(dir.write("e.yaml", yaml)); });
+  };
+  EXPECT_THAT(error("experiment:\n  thresholds: {border.max: 1}\n"),
+              HasSubstr("e.yaml:2: column 'experiment.thresholds.border.max': 'border' is not a proxy id"));
+  EXPECT_THAT(error("experiment:\n  thresholds: {max_nis: 1}\n"), HasSubstr("proxy_id.parameter"));
+}
+
 TEST(Experiment, ErrorsNameFileLineAndKey) {
   confgate::test::TempDir dir;
   const auto error = [&](const std::string& yaml) {
@@ -184,5 +208,6 @@ TEST(Experiment, ErrorsNameFileLineAndKey) {
               HasSubstr("e.yaml:3: column 'experiment.trials': appears twice"));
   EXPECT_THAT(error("experiment:\n  calibration: {rule: best}\n"), HasSubstr("max_exec or knee"));
   EXPECT_THAT(error("experiment:\n  calibration: {policy: mine}\n"), HasSubstr("not one of the policies"));
+  EXPECT_THAT(error("experiment:\n  calibration: {mode: together}\n"), HasSubstr("must be staged or joint"));
 }
 }  // namespace

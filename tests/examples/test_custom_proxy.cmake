@@ -62,7 +62,8 @@ foreach(needle "Clean sequence, slew HOLD policy" "`full_jump`" "MAE Issued slew
     message(FATAL_ERROR "tables.md lacks '${needle}':\n${tables}")
   endif()
 endforeach()
-foreach(needle "slew = example/SlewLimitHold" "jump = example/CentroidJumpProxy" "jump.max_jump = [0-9.e-]+ \\(calibrated\\)"
+foreach(needle "slew = example/SlewLimitHold" "jump = example/CentroidJumpProxy" "jump.max_jump = [0-9.e-]+ \\(calibrated on `full_jump`\\)"
+        "stability.tau_sigma = 0.7433271941530054 \\(calibrated on Full gate\\)"
         "full_jump` = area \\+ stability \\+ jump, debounce 3 frames" "centroid_slew.png")
   if(NOT report MATCHES "${needle}")
     message(FATAL_ERROR "report.md lacks '${needle}':\n${report}")
@@ -71,7 +72,19 @@ endforeach()
 if(NOT results MATCHES "\nclean,0,full_jump,slew,")
   message(FATAL_ERROR "results.csv has no clean full_jump x slew row")
 endif()
-if(NOT calibration MATCHES "^tau_area,tau_sigma,max_jump,exec_frac")
-  message(FATAL_ERROR "calibration.csv does not sweep the three thresholds:\n${calibration}")
+# The paper's sweep (on full) is calibration.csv; max_jump's, on full_jump, is a stage of its own.
+if(NOT calibration MATCHES "^tau_area,tau_sigma,exec_frac")
+  message(FATAL_ERROR "calibration.csv is not the paper's sweep:\n${calibration}")
+endif()
+# calibration.mode joint: one sweep of all three on the gate with the most free thresholds, which
+# moves the paper's tau_sigma away from the value its own full gate calibrates.
+file(READ ${SOURCE_DIR}/examples/custom_proxy/experiment.yaml experiment)
+file(WRITE ${WORK_DIR}/joint.yaml "${experiment}  calibration: {mode: joint, points: 8}\n")
+run(${PREFIX}/bin/confgate eval --config ${WORK_DIR}/joint.yaml --out ${WORK_DIR}/joint --no-figures)
+file(READ ${WORK_DIR}/joint/report.md joint_report)
+if(NOT joint_report MATCHES "jump.max_jump = [0-9.e-]+ \\(calibrated on `full_jump`\\)" OR
+   NOT joint_report MATCHES "stability.tau_sigma = [0-9.e-]+ \\(calibrated on `full_jump`\\)" OR
+   joint_report MATCHES "tau_sigma = 0.7433271941530054")
+  message(FATAL_ERROR "joint calibration did not sweep the three on full_jump:\n${joint_report}")
 endif()
 file(REMOVE_RECURSE ${WORK_DIR})

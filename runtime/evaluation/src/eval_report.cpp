@@ -90,6 +90,13 @@ std::string baseline_name(const BaselineResult& b, const std::string& condition,
   return "Always + " + b.id + (c ? " (" + b.parameter + " = " + format_double(c->value) + ")" : "");
 }
 
+// How the calibration of `gate` chose its thresholds.
+std::string stage_how(const ExperimentResult& r, const std::string& gate) {
+  for (const auto& st : r.calibration.stages)
+    if (st.gate == gate) return st.how;
+  return r.calibration.how;
+}
+
 // gates/<id>.yaml: each gate as `confgate replay --config` and a gate node's
 // node.gate.config read it, with where its numbers come from.
 void write_field_gates(const ExperimentResult& r, const ExperimentConfig& cfg, const fs::path& dir) {
@@ -107,8 +114,9 @@ void write_field_gates(const ExperimentResult& r, const ExperimentConfig& cfg, c
       for (const auto& p : f.config.proxies) used = used || p.id == t.proxy;
       if (used)
         comment << t.proxy << "." << t.parameter << " = " << format_double(t.value)
-                << (t.calibrated ? " (calibrated: " + r.calibration.how + ", on gate " + r.calibration.gate + ")"
-                                 : " (fixed by the experiment)")
+                << (t.calibrated
+                        ? " (calibrated on gate " + t.calibrated_on + ": " + stage_how(r, t.calibrated_on) + ")"
+                        : " (fixed by the experiment)")
                 << "\n";
     }
     if (const auto& risk = r.calibration.risk; risk && f.gate == r.calibration.gate) {
@@ -427,7 +435,17 @@ void write_experiment(const ExperimentResult& r, const ExperimentConfig& cfg, co
     };
     nlohmann::ordered_json thresholds = nlohmann::ordered_json::object();
     for (const auto& t : r.calibration.thresholds)
-      thresholds[t.proxy] = {{"parameter", t.parameter}, {"value", t.value}, {"calibrated", t.calibrated}};
+      thresholds[t.proxy] = {{"parameter", t.parameter},
+                             {"value", t.value},
+                             {"calibrated", t.calibrated},
+                             {"calibrated_on", t.calibrated_on.empty() ? nlohmann::ordered_json()
+                                                                       : nlohmann::ordered_json(t.calibrated_on)}};
+    nlohmann::ordered_json stages = nlohmann::ordered_json::array();
+    for (const auto& st : r.calibration.stages) {
+      nlohmann::ordered_json swept = nlohmann::ordered_json::array();
+      for (std::size_t i : st.swept) swept.push_back(r.calibration.thresholds[i].proxy);
+      stages.push_back({{"gate", st.gate}, {"swept", swept}, {"grid_points", st.grid_points}, {"how", st.how}});
+    }
     nlohmann::ordered_json rows = nlohmann::ordered_json::array();
     for (const auto& row : r.rows) {
       nlohmann::ordered_json j{{"condition", row.condition},
@@ -463,6 +481,7 @@ void write_experiment(const ExperimentResult& r, const ExperimentConfig& cfg, co
                                          {"test_frames", r.test_frames},
                                          {"thresholds", thresholds},
                                          {"calibration_gate", r.calibration.gate},
+                                         {"calibration_stages", stages},
                                          {"series_gate", r.series_gate},
                                          {"threshold_selection", r.calibration.how},
                                          {"risk", risk_json(r.calibration)},
@@ -623,7 +642,8 @@ void write_experiment(const ExperimentResult& r, const ExperimentConfig& cfg, co
     out << "\n- thresholds:";
     for (const auto& t : r.calibration.thresholds)
       out << (&t == &r.calibration.thresholds.front() ? " " : ", ") << t.proxy << "." << t.parameter << " = "
-          << format_double(t.value) << (t.calibrated ? " (calibrated)" : " (fixed)");
+          << format_double(t.value)
+          << (t.calibrated ? " (calibrated on " + mode_name(t.calibrated_on) + ")" : std::string(" (fixed)"));
     out << " -- " << r.calibration.how;
     if (!r.calibration.gate.empty()) out << ", on gate " << mode_name(r.calibration.gate);
     out << "\n";

@@ -132,7 +132,7 @@ std::vector<ThresholdSetting> thresholds_of(PluginLoader& loader, const std::vec
       if (spec.role != CONFGATE_ROLE_THRESHOLD_PASS_AT_OR_ABOVE &&
           spec.role != CONFGATE_ROLE_THRESHOLD_PASS_AT_OR_BELOW)
         continue;
-      ThresholdSetting t{p.id, spec.name, spec.role, 0.0, false, spec.min_value, spec.max_value};
+      ThresholdSetting t{p.id, spec.name, spec.role, 0.0, false, spec.min_value, spec.max_value, {}};
       const auto given = p.parameters.find(spec.name);
       t.calibrated = given == p.parameters.end();
       const std::string text = t.calibrated ? std::string(spec.default_value) : given->second.text;
@@ -144,61 +144,29 @@ std::vector<ThresholdSetting> thresholds_of(PluginLoader& loader, const std::vec
   return out;
 }
 
-CalibrationResult calibrate(const ExperimentConfig& cfg, PluginLoader& loader, std::vector<PluginConfig>& proxies,
-                            const std::vector<Segment>& calib) {
-  CalibrationResult out;
-  for (const auto& s : calib) out.frames += s.obs.size();
-  out.thresholds = thresholds_of(loader, proxies);
-  const auto in_gate = [](const GateSpec& g, const std::string& id) {
-    return std::find(g.proxies.begin(), g.proxies.end(), id) != g.proxies.end();
-  };
-  // The calibration gate: as configured, else the one sweeping the most free thresholds.
-  const GateSpec* gate = nullptr;
-  std::size_t best = 0;
-  for (const auto& g : cfg.gates) {
-    std::size_t free = 0;
-    for (const auto& t : out.thresholds) free += t.calibrated && in_gate(g, t.proxy);
-    if (cfg.calibration.gate.empty() ? free > best : g.id == cfg.calibration.gate) {
-      gate = &g;
-      best = free;
-    }
-  }
-  bool any_free = false;
-  for (const auto& t : out.thresholds) any_free |= t.calibrated;
-  if (!any_free) {
-    out.how = "given explicitly (no calibration)";
-    return out;
-  }
-  for (std::size_t i = 0; i < out.thresholds.size(); ++i) {
-    const auto& t = out.thresholds[i];
-    if (!t.calibrated) continue;
-    if (!gate || !in_gate(*gate, t.proxy))
-      throw std::invalid_argument("proxy '" + t.proxy + "' has a free threshold (" + t.parameter +
-                                  ") that the calibration gate" + (gate ? " '" + gate->id + "'" : "") +
-                                  " does not use: give it a value in experiment.proxies." + t.proxy +
-                                  ", or set experiment.calibration.gate to a gate with that proxy");
-  }
-  out.gate = gate->id;
-  for (const auto& id : gate->proxies)  // grid order: the gate's proxy order
-    for (std::size_t i = 0; i < out.thresholds.size(); ++i)
-      if (out.thresholds[i].proxy == id && out.thresholds[i].calibrated) out.swept.push_back(i);
+/// One gate's sweep: the thresholds `out.swept` (indices into
+/// thresholds) over a grid on `gate`, every other threshold as it is in
+/// `proxies`; the chosen values are set in thresholds and in `proxies`.
+struct Stage {
+  std::string gate;
+  std::vector<std::size_t> swept;
+  std::vector<GridPoint> grid;
+  std::string how;
+  std::optional<RiskCertificate> risk;
+};
 
-  const PluginConfig* policy = nullptr;
-  for (const auto& p : cfg.policies)
-    if (p.id == cfg.calibration.policy) policy = &p;
-  if (!policy) throw std::invalid_argument("calibration policy '" + cfg.calibration.policy + "' is not configured");
+void calibrate_on_gate(const ExperimentConfig& cfg, PluginLoader& loader, std::vector<PluginConfig>& proxies,
+                       const std::vector<Segment>& calib, const GateSpec* gate, const PluginConfig* policy,
+                       const std::optional<double>& always_mae_exec, std::vector<ThresholdSetting>& thresholds,
+                       Stage& out) {
   std::vector<Decision> scratch;
-  {
-    auto always = build_engine(loader, gate_config(GateSpec{"always", {}, 1, ""}, proxies, *policy));
-    out.always_mae_exec = run_segments(always, calib, scratch).mae_exec;
-  }
   // Grid axes from the calibration data itself: quantiles of each proxy's
   // ready values, by default the 30% of frames a pass-at-or-above threshold
   // may gate away, or the upper half for pass-at-or-below.
   std::vector<std::vector<double>> axes;
   std::size_t grid_size = 1;
   for (std::size_t i : out.swept) {
-    const ThresholdSetting& t = out.thresholds[i];
+    const ThresholdSetting& t = thresholds[i];
     auto proxy = build_proxy(loader, proxy_config(proxies, t.proxy));
     std::vector<double> values;
     for (const auto& s : calib) {
@@ -231,7 +199,7 @@ CalibrationResult calibrate(const ExperimentConfig& cfg, PluginLoader& loader, s
     GridPoint point;
     std::vector<PluginConfig> trial = proxies;
     for (std::size_t a = 0; a < axes.size(); ++a) {
-      ThresholdSetting t = out.thresholds[out.swept[a]];
+      ThresholdSetting t = thresholds[out.swept[a]];
       t.value = axes[a][index[a]];
       point.thresholds.push_back(t.value);
       set_threshold(trial, t, "calibration grid");
@@ -278,7 +246,7 @@ CalibrationResult calibrate(const ExperimentConfig& cfg, PluginLoader& loader, s
                                                                   static_cast<double>(steps - 1)))
                            : n - 1;
         // Pass-at-or-above: a higher threshold is stricter; pass-at-or-below: a lower one.
-        const bool above = out.thresholds[out.swept[a]].role == CONFGATE_ROLE_THRESHOLD_PASS_AT_OR_ABOVE;
+        const bool above = thresholds[out.swept[a]].role == CONFGATE_ROLE_THRESHOLD_PASS_AT_OR_ABOVE;
         const std::size_t on_axis = above ? n - 1 - loose_step : loose_step;
         k = k * n + on_axis;  // the first swept proxy varies slowest
       }
@@ -286,7 +254,7 @@ CalibrationResult calibrate(const ExperimentConfig& cfg, PluginLoader& loader, s
     }
     const GridPoint* certified = select_risk_certified(out.grid, path, r.alpha, r.delta, out.how);
     for (std::size_t a = 0; a < out.swept.size(); ++a) {
-      ThresholdSetting& t = out.thresholds[out.swept[a]];
+      ThresholdSetting& t = thresholds[out.swept[a]];
       // Nothing certified: thresholds no frame passes (the parameter's bound on the far side).
       const bool above = t.role == CONFGATE_ROLE_THRESHOLD_PASS_AT_OR_ABOVE;
       const double never = above ? (std::isfinite(t.max_value) ? t.max_value : 1e300)
@@ -302,14 +270,105 @@ CalibrationResult calibrate(const ExperimentConfig& cfg, PluginLoader& loader, s
       certificate.bound = risk_upper_bound(certified->risk_errors, certified->risk_blocks, r.delta);
     }
     out.risk = certificate;
-    return out;
+    return;
   }
-  const GridPoint& chosen = select_thresholds(out.grid, cfg.calibration, out.always_mae_exec, out.how);
+  const GridPoint& chosen = select_thresholds(out.grid, cfg.calibration, always_mae_exec, out.how);
   for (std::size_t a = 0; a < out.swept.size(); ++a) {
-    ThresholdSetting& t = out.thresholds[out.swept[a]];
+    ThresholdSetting& t = thresholds[out.swept[a]];
     t.value = chosen.thresholds[a];
     set_threshold(proxies, t, "calibration");
   }
+}
+
+CalibrationResult calibrate(const ExperimentConfig& cfg, PluginLoader& loader, std::vector<PluginConfig>& proxies,
+                            const std::vector<Segment>& calib) {
+  CalibrationResult out;
+  for (const auto& s : calib) out.frames += s.obs.size();
+  out.thresholds = thresholds_of(loader, proxies);
+  const auto free_in = [&](const GateSpec& g) {
+    std::vector<std::size_t> swept;  // grid order: the gate's proxy order
+    for (const auto& id : g.proxies)
+      for (std::size_t i = 0; i < out.thresholds.size(); ++i)
+        if (out.thresholds[i].proxy == id && out.thresholds[i].calibrated && out.thresholds[i].calibrated_on.empty())
+          swept.push_back(i);
+    return swept;
+  };
+  const GateSpec* named = nullptr;
+  for (const auto& g : cfg.gates)
+    if (g.id == cfg.calibration.gate) named = &g;
+  // The gate sweeping the most free thresholds.
+  const GateSpec* widest = nullptr;
+  for (const auto& g : cfg.gates)
+    if (!free_in(g).empty() && (!widest || free_in(g).size() > free_in(*widest).size())) widest = &g;
+  bool any_free = false;
+  for (const auto& t : out.thresholds) any_free |= t.calibrated;
+  if (!any_free) {
+    out.how = "given explicitly (no calibration)";
+    return out;
+  }
+  const PluginConfig* policy = nullptr;
+  for (const auto& p : cfg.policies)
+    if (p.id == cfg.calibration.policy) policy = &p;
+  if (!policy) throw std::invalid_argument("calibration policy '" + cfg.calibration.policy + "' is not configured");
+  {
+    std::vector<Decision> scratch;
+    auto always = build_engine(loader, gate_config(GateSpec{"always", {}, 1, ""}, proxies, *policy));
+    out.always_mae_exec = run_segments(always, calib, scratch).mae_exec;
+  }
+  // joint: one gate sweeps every free threshold. staged (the default): the
+  // paper's two thresholds on the paper's full gate (one AreaProxy and one
+  // StabilityProxy, whatever else the experiment holds), then each other
+  // gate's still-free thresholds on that gate with the others fixed.
+  std::vector<const GateSpec*> order;
+  if (cfg.calibration.mode == "joint") {
+    order.push_back(named ? named : widest);
+  } else {
+    for (const auto& g : cfg.gates) {
+      std::size_t area = 0, stability = 0;
+      for (const auto& id : g.proxies)
+        for (const auto& p : proxies)
+          if (p.id == id) {
+            area += p.class_name == kAreaProxyClass;
+            stability += p.class_name == kStabilityProxyClass;
+          }
+      if (area == 1 && stability == 1 && g.proxies.size() == 2 && !free_in(g).empty()) {
+        order.push_back(&g);
+        break;
+      }
+    }
+    if (named && (order.empty() || order.front() != named)) order.push_back(named);
+    if (order.empty() && widest) order.push_back(widest);
+    for (const auto& g : cfg.gates)
+      if (std::find(order.begin(), order.end(), &g) == order.end()) order.push_back(&g);
+  }
+  for (const GateSpec* gate : order) {
+    if (!gate) continue;
+    Stage stage;
+    stage.gate = gate->id;
+    stage.swept = free_in(*gate);
+    if (stage.swept.empty()) continue;
+    calibrate_on_gate(cfg, loader, proxies, calib, gate, policy, out.always_mae_exec, out.thresholds, stage);
+    for (std::size_t i : stage.swept) out.thresholds[i].calibrated_on = gate->id;
+    if (out.gate.empty()) {
+      out.gate = stage.gate;
+      out.swept = stage.swept;
+      out.grid = std::move(stage.grid);
+      out.how = stage.how;
+      out.risk = stage.risk;
+    } else {
+      out.stages.push_back({stage.gate, stage.swept, stage.grid.size(), stage.how, stage.risk});
+    }
+  }
+  for (const auto& t : out.thresholds)
+    if (t.calibrated && t.calibrated_on.empty())
+      throw std::invalid_argument(
+          "proxy '" + t.proxy + "' has a free threshold (" + t.parameter + ") that " +
+          (cfg.calibration.mode == "joint"
+               ? "the calibration gate" + (out.gate.empty() ? "" : " '" + out.gate + "'") + " does not use"
+               : std::string("no gate uses")) +
+          ": give it a value in experiment.proxies." + t.proxy + " or experiment.thresholds, or " +
+          (cfg.calibration.mode == "joint" ? "set experiment.calibration.gate to a gate with that proxy"
+                                           : "add a gate with that proxy"));
   return out;
 }
 

@@ -118,6 +118,8 @@ std::vector<PluginConfig> resolved_proxies(const ExperimentConfig& config) {
       set(p, "tau_area", format_double(*config.tau_area), "experiment.thresholds.tau_area", false);
     if (p.class_name == kStabilityProxyClass && config.tau_sigma)
       set(p, "tau_sigma", format_double(*config.tau_sigma), "experiment.thresholds.tau_sigma", false);
+    for (const auto& f : config.fixed_parameters)
+      if (f.proxy == p.id) p.parameters[f.parameter] = f.value;
   }
   return out;
 }
@@ -240,12 +242,32 @@ ExperimentConfig read_experiment_config(const fs::path& file) {
         }
       }
     }
+    // The paper's two by name, any proxy's parameter as id.param (checked against the proxies below).
+    std::vector<std::pair<std::string, int>> fixed_where;  // "id.param", line
     if (const YAML::Node t = e["thresholds"]) {
-      if (!t.IsMap() || !t["tau_area"] || !t["tau_sigma"])
-        throw InputError(file, yaml_line(t), "experiment.thresholds", "expected {tau_area: X, tau_sigma: Y}");
-      only_keys(file, t, "experiment.thresholds.", {"tau_area", "tau_sigma"});
-      c.tau_area = yaml_number(file, t["tau_area"], "experiment.thresholds.tau_area", 0.0, 1.0);
-      c.tau_sigma = yaml_number(file, t["tau_sigma"], "experiment.thresholds.tau_sigma", 0.0, 360.0, false, "deg");
+      if (!t.IsMap() || t.size() == 0)
+        throw InputError(file, yaml_line(t), "experiment.thresholds",
+                         "expected {tau_area: X, tau_sigma: Y} or {proxy_id.parameter: value, ...}");
+      for (const auto& item : t) {
+        const std::string key = item.first.as<std::string>();
+        const std::string where = "experiment.thresholds." + key;
+        if (key == "tau_area") {
+          c.tau_area = yaml_number(file, item.second, where, 0.0, 1.0);
+        } else if (key == "tau_sigma") {
+          c.tau_sigma = yaml_number(file, item.second, where, 0.0, 360.0, false, "deg");
+        } else {
+          const std::size_t dot = key.find('.');
+          if (dot == std::string::npos || dot == 0 || dot + 1 == key.size())
+            throw InputError(file, yaml_line(item.first), where,
+                             "is neither tau_area, tau_sigma nor proxy_id.parameter (e.g. innovation.max_nis)");
+          if (!item.second.IsScalar()) throw InputError(file, yaml_line(item.second), where, "expected a single value");
+          c.fixed_parameters.push_back(
+              {key.substr(0, dot), key.substr(dot + 1),
+               ParameterInput{item.second.Scalar(),
+                              file.string() + ":" + std::to_string(yaml_line(item.second)) + " (" + where + ")"}});
+          fixed_where.emplace_back(key, yaml_line(item.first));
+        }
+      }
     }
     if (const YAML::Node list = e["proxies"]) {
       if (!list.IsMap() || list.size() == 0)
@@ -261,8 +283,8 @@ ExperimentConfig read_experiment_config(const fs::path& file) {
     if (const YAML::Node cal = e["calibration"]) {
       if (!cal.IsMap()) throw InputError(file, yaml_line(cal), "experiment.calibration", "expected a mapping");
       only_keys(file, cal, "experiment.calibration.",
-                {"gate", "points", "grid", "area_quantiles", "sigma_quantiles", "policy", "rule", "mae_ratio", "method",
-                 "error_deg", "alpha", "delta", "block_frames", "path"});
+                {"gate", "mode", "points", "grid", "area_quantiles", "sigma_quantiles", "policy", "rule", "mae_ratio",
+                 "method", "error_deg", "alpha", "delta", "block_frames", "path"});
       auto& s = c.calibration;
       const auto points = [&](const YAML::Node& n, const std::string& key) {
         return static_cast<int>(yaml_integer(file, n, key, 2, 10000));
@@ -295,6 +317,11 @@ ExperimentConfig read_experiment_config(const fs::path& file) {
         }
       }
       if (cal["gate"]) s.gate = scalar<std::string>(file, cal["gate"], "experiment.calibration.gate", "a gate id");
+      if (cal["mode"]) {
+        s.mode = scalar<std::string>(file, cal["mode"], "experiment.calibration.mode", "staged or joint");
+        if (s.mode != "staged" && s.mode != "joint")
+          throw InputError(file, yaml_line(cal["mode"]), "experiment.calibration.mode", "must be staged or joint");
+      }
       if (cal["policy"])
         s.policy = scalar<std::string>(file, cal["policy"], "experiment.calibration.policy", "a policy id");
       if (cal["rule"])
@@ -526,6 +553,15 @@ ExperimentConfig read_experiment_config(const fs::path& file) {
     if (!found && !(c.tau_area && c.tau_sigma))
       throw InputError(file, 0, "experiment.calibration.policy",
                        "'" + c.calibration.policy + "' is not one of the policies' ids");
+    for (std::size_t i = 0; i < c.fixed_parameters.size(); ++i) {
+      const auto& f = c.fixed_parameters[i];
+      bool known = false;
+      for (const auto& p : c.proxies) known = known || p.id == f.proxy;
+      if (!known)
+        throw InputError(file, static_cast<std::size_t>(fixed_where[i].second),
+                         "experiment.thresholds." + fixed_where[i].first,
+                         "'" + f.proxy + "' is not a proxy id of experiment.proxies");
+    }
     return c;
   });
 }

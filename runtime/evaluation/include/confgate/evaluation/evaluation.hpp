@@ -29,6 +29,7 @@ struct ThresholdSetting {
   double value = 0;
   bool calibrated = false;              // swept on the grid; else fixed by the config
   double min_value = 0, max_value = 0;  // the parameter's declared bounds
+  std::string calibrated_on;            // the gate whose sweep set it ("" when fixed)
 };
 
 /// calibration.method risk: what was certified, and what the test part gives.
@@ -45,6 +46,16 @@ struct RiskCertificate {
   double test_exec_frac = 0;
 };
 
+/// A calibration after the first (calibration.mode staged): one gate's
+/// still-free thresholds swept with every other threshold fixed.
+struct CalibrationStage {
+  std::string gate;
+  std::vector<std::size_t> swept;  // indices into CalibrationResult::thresholds
+  std::size_t grid_points = 0;
+  std::string how;
+  std::optional<RiskCertificate> risk;
+};
+
 struct CalibrationResult {
   std::vector<GridPoint> grid;               // GridPoint::thresholds follow `swept`
   std::vector<ThresholdSetting> thresholds;  // every proxy with a threshold, config order
@@ -59,7 +70,8 @@ struct CalibrationResult {
   }
   std::optional<double> always_mae_exec;  // always-execute on the calibration part
   std::size_t frames = 0;
-  std::optional<RiskCertificate> risk;  // calibration.method risk only
+  std::optional<RiskCertificate> risk;   // calibration.method risk only
+  std::vector<CalibrationStage> stages;  // the later gates' sweeps (grid, gate, how above: the first)
 };
 
 struct ResultRow {

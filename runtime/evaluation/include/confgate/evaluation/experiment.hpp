@@ -24,9 +24,12 @@
 //       - {id: full, proxies: [area, stability]}
 //       - {id: mine, proxies: [area, stability, score], debounce_frames: 3}
 //     window: 5                       # stability window k of StabilityProxy proxies that set none
-//     thresholds: {tau_area: 0.025583, tau_sigma: 0.256323}  # fix the paper's two thresholds
+//     thresholds: {tau_area: 0.025583, tau_sigma: 0.256323}  # fix the paper's two thresholds,
+//                                     # or any proxy's parameter: {innovation.max_nis: 6.635}
 //     calibration:
-//       gate: full                    # whose free thresholds are swept; default: the gate with most of them
+//       mode: staged                  # the paper's two on its full gate, then each gate's own on it; or joint
+//       gate: full                    # staged: calibrated second; joint: sweeps every free threshold
+//                                     #   (default: the gate with most of them)
 //       points: 16                    # grid points per free threshold
 //       grid: {area: {from: 0.0, to: 0.3, points: 16}}   # quantile range of the proxy's values, per proxy
 //       policy: freeze                # policy whose jerk scores the grid
@@ -111,8 +114,11 @@ struct CalibrationSettings {
   int points = 16;                       // per free threshold
   std::map<std::string, GridAxis> grid;  // by proxy id
   std::string gate;                      // empty: the gate with the most free thresholds
-  std::string policy = "freeze";         // id from policies
-  std::string rule = "max_exec";         // max_exec | knee
+  /// staged: the paper's two thresholds on the paper's full gate, then each
+  /// other gate's free thresholds on it (gate first); joint: `gate` sweeps all.
+  std::string mode = "staged";
+  std::string policy = "freeze";  // id from policies
+  std::string rule = "max_exec";  // max_exec | knee
   double mae_ratio = 0.95;
 };
 
@@ -140,6 +146,12 @@ struct ExperimentConfig {
   std::vector<std::string> predictor_params;
   int window = 5;                             // of StabilityProxy proxies that set none
   std::optional<double> tau_area, tau_sigma;  // fix the thresholds of AreaProxy / StabilityProxy proxies
+  /// experiment.thresholds' proxy_id.parameter entries: fixed, never calibrated.
+  struct FixedParameter {
+    std::string proxy, parameter;
+    ParameterInput value;
+  };
+  std::vector<FixedParameter> fixed_parameters;
   CalibrationSettings calibration;
   std::vector<PluginConfig> proxies;   // id -> plugin; default: area, stability
   std::vector<GateSpec> gates;         // default: always, area, stability, full
