@@ -19,7 +19,8 @@ OUTPUTS = ["results.csv", "results.json", "tables.md", "report.md", "calibration
 BASELINES = ["ema", "rate_limit", "median"]
 GOLDEN = ["results.csv", "calibration.csv", "timeseries.csv", "closed_loop.csv"]
 CLOSED_LOOP_COLUMNS = ["condition", "level", "gate", "policy", "align_mae", "align_rmse", "align_p95", "yaw_rate_rms",
-                       "reversals", "realign_s", "trials", "align_mae_ci_lo", "align_mae_ci_hi"]
+                       "reversals", "realign_s", "align_max", "time_over_10_s", "time_over_20_s", "trials",
+                       "align_mae_ci_lo", "align_mae_ci_hi", "time_over_10_s_ci_hi"]
 
 
 def run(*args):
@@ -73,7 +74,7 @@ class Eval(unittest.TestCase):
                       "Always + ema (time_constant_s = ", "[", "95% interval"]:
             self.assertIn(title, tables)
         closed = rows(os.path.join(self.full, "closed_loop.csv"))
-        self.assertEqual(len(closed), (1 + 6 + 5) * (4 * 2 + len(BASELINES)))
+        self.assertEqual(len(closed), (1 + 6 + 5 + 4 * 3) * (4 * 2 + len(BASELINES)))
         for col in CLOSED_LOOP_COLUMNS:
             self.assertIn(col, closed[0])
         self.assertEqual({r["trials"] for r in closed}, {"8"})
@@ -299,6 +300,15 @@ class Eval(unittest.TestCase):
         with open(os.path.join(out, "report.md")) as f:
             report = f.read()
         self.assertIn("## Failure models", report)
+        self.assertIn("In the closed loop", report)
+        with open(os.path.join(out, "closed_loop.csv")) as f:
+            closed = [x for x in csv.DictReader(f) if x["condition"] == "flip" and x["level"] == "1"]
+        # A flip every second turns the vehicle: more than 10 deg off for a while, at most 180.
+        always = next(x for x in closed if x["gate"] == "always" and x["policy"] == "freeze")
+        self.assertGreater(float(always["time_over_10_s"]), 0.5)
+        self.assertGreater(float(always["align_max"]), 20)
+        self.assertLessEqual(float(always["align_max"]), 180)
+        self.assertGreaterEqual(float(always["time_over_10_s"]), float(always["time_over_20_s"]))
         self.assertRegex(report, r"\| flip \| 0.2 \| `innovation` \+ freeze \|.*\*\*gate better\*\* \|")
 
     def test_plugins_beyond_the_paper_are_calibrated_and_reported(self):

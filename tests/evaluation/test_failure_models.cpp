@@ -52,6 +52,23 @@ TEST(FailureModels, TheSameSeedGivesTheSameBurstsAndAnotherSeedOthers) {
   EXPECT_NE(ma, mc);
 }
 
+// The closed loop draws bursts frame by frame, some frames without a box:
+// the same bursts as the batch over the whole stream.
+TEST(FailureModels, FrameByFrameBurstsAreTheBatchsWithOrWithoutABox) {
+  auto obs = stream(3000), boxes = stream(3000);
+  std::vector<FrameFault> marks;
+  const FailureModel flip = model(FailureKind::kOutlierBurst, 5);
+  inject_before_prediction(flip, 1.0, 30.0, 21, obs, marks);
+  BurstProcess bursts(flip, 1.0, 30.0, 21);
+  for (std::size_t i = 0; i < boxes.size(); ++i) {
+    const FrameFault mark = i % 7 == 3 ? bursts.next_without_box() : bursts.next(boxes[i]);
+    EXPECT_EQ(mark, marks[i]) << i;
+    if (i % 7 != 3) {
+      EXPECT_EQ(boxes[i].cx, obs[i].cx) << i;
+    }
+  }
+}
+
 TEST(FailureModels, AnOutlierJumpsToADistractorAndRescalesTheBox) {
   auto obs = stream(30000);
   std::vector<FrameFault> marks;

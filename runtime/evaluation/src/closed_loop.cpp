@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include "closed_loop_run.hpp"
@@ -25,7 +26,8 @@ std::uint64_t mix(std::uint64_t z) {
 
 struct TrialMetrics {
   double mae = 0, rmse = 0, p95 = 0, yaw_rate_rms = 0, reversals = 0;
-  std::optional<double> realign;  // mean over the trial's disturbances; none if it had none
+  double max = 0, over_10_s = 0, over_20_s = 0;  // largest |error|; seconds more than 10 and 20 deg off
+  std::optional<double> realign;                 // mean over the trial's disturbances; none if it had none
 };
 
 struct Task {
@@ -89,6 +91,9 @@ ClosedLoopResult run_closed_loop(const ClosedLoopPlan& plan, PluginLoader& loade
       for (std::size_t k = 0; k < K; ++k) {
         vision::Simulator simulator(sim);
         NormalSampler normal(noise_seed);  // the same perturbation for every composition
+        const FailureModel* failure = task.slot < plan.failures.size() ? plan.failures[task.slot] : nullptr;
+        std::optional<BurstProcess> bursts;
+        if (failure) bursts.emplace(*failure, sd, fps, mix(noise_seed ^ 0xB0B5ULL));
         DecisionEngine& engine = w.engines[task.slot * K + k];
         engine.reset();
         VehicleModel vehicle(plan.settings.vehicle, dt);
@@ -99,7 +104,8 @@ ClosedLoopResult run_closed_loop(const ClosedLoopPlan& plan, PluginLoader& loade
         const bool keep = task.slot == plan.trajectory_slot && task.trial == 0;
         Trajectory trajectory;
         errors.clear();
-        double sum = 0, sum_sq = 0, rate_sq = 0, last_sign = 0, realign_sum = 0;
+        double sum = 0, sum_sq = 0, rate_sq = 0, last_sign = 0, realign_sum = 0, max_error = 0;
+        std::int64_t over_10 = 0, over_20 = 0;
         int reversals = 0, realigns = 0;
         std::int64_t settled_since = -1;  // frame a disturbance ended; -1: none pending
         bool was_disturbed = false, misaligned_in_episode = false;
@@ -116,6 +122,7 @@ ClosedLoopResult run_closed_loop(const ClosedLoopPlan& plan, PluginLoader& loade
           // Noise is drawn on every frame, box or not, so compositions see the same draws.
           const double n1 = normal(), n2 = condition == 1 ? normal() : 0.0;
           Decision decision;
+          FrameFault fault = FrameFault::kNone;
           if (d.detected) {
             const sdk::BoxFeatures b = features_of(d);
             sdk::Observation o;
@@ -126,18 +133,27 @@ ClosedLoopResult run_closed_loop(const ClosedLoopPlan& plan, PluginLoader& loade
             o.area = condition == 2 ? std::clamp(b.area * (1.0 + sd * n1), 1e-12, 1.0) : b.area;
             o.aspect_ratio = b.aspect_ratio;
             o.score = d.score;
-            sdk::PredictionContext context = context_of(d);
-            context.box = {o.cx, o.cy, o.area, o.aspect_ratio};
-            context.dt = o.stamp - previous_stamp;  // NaN on the first frame
-            previous_stamp = o.stamp;
-            // A predictor that throws is a fault of its frame (held), as in a gate: never the end of the run.
-            const sdk::HeadingEstimate estimate = guarded_predict(*w.predictor, context, nullptr);
-            o.theta_hat = estimate.heading;
-            o.heading_sigma = estimate.sigma;
             o.box_angle = d.box_angle;
             o.box_elongation = d.box_elongation;
-            decision = std::isnan(o.theta_hat) ? engine.hold_without_prediction(Reason::kNoHeading) : engine.step(o);
+            if (bursts) fault = bursts->next(o);  // a distractor's or an occluded box, in place
+            if (fault == FrameFault::kDropped) {
+              // A missed detection: no box reaches the predictor (its dt spans the gap).
+              decision = engine.hold_without_prediction(Reason::kNoDetection);
+            } else {
+              sdk::PredictionContext context = context_of(d);
+              context.box = {o.cx, o.cy, o.area, o.aspect_ratio};
+              context.box_angle = o.box_angle;
+              context.box_elongation = o.box_elongation;
+              context.dt = o.stamp - previous_stamp;  // NaN on the first frame
+              previous_stamp = o.stamp;
+              // A predictor that throws is a fault of its frame (held), as in a gate: never the end of the run.
+              const sdk::HeadingEstimate estimate = guarded_predict(*w.predictor, context, nullptr);
+              o.theta_hat = fault == FrameFault::kFlip ? sdk::wrap_deg(estimate.heading + 180.0) : estimate.heading;
+              o.heading_sigma = estimate.sigma;
+              decision = std::isnan(o.theta_hat) ? engine.hold_without_prediction(Reason::kNoHeading) : engine.step(o);
+            }
           } else {
+            if (bursts) fault = bursts->next_without_box();
             decision = engine.hold_without_prediction(Reason::kNoDetection);
           }
           if (decision.has_command) command = decision.command;
@@ -146,10 +162,14 @@ ClosedLoopResult run_closed_loop(const ClosedLoopPlan& plan, PluginLoader& loade
           errors.push_back(std::fabs(error));
           sum += std::fabs(error);
           sum_sq += error * error;
+          max_error = std::max(max_error, std::fabs(error));
+          over_10 += std::fabs(error) > 10.0;
+          over_20 += std::fabs(error) > 20.0;
           // Disturbances: an occlusion, a detour or no box. One that left the
           // vehicle misaligned (beyond realign_deg during it or at its end)
           // is timed from its end until the error is back within realign_deg.
-          const bool disturbed = frame.occlusion > 0.0 || frame.detour != 0.0 || !d.detected;
+          const bool disturbed =
+              frame.occlusion > 0.0 || frame.detour != 0.0 || !d.detected || fault != FrameFault::kNone;
           const bool aligned = std::fabs(error) <= plan.settings.realign_deg;
           if (disturbed) {
             settled_since = -1;
@@ -199,6 +219,9 @@ ClosedLoopResult run_closed_loop(const ClosedLoopPlan& plan, PluginLoader& loade
         m.p95 = *p95;
         m.yaw_rate_rms = std::sqrt(rate_sq / n);
         m.reversals = reversals;
+        m.max = max_error;
+        m.over_10_s = static_cast<double>(over_10) * dt;
+        m.over_20_s = static_cast<double>(over_20) * dt;
         if (realigns > 0) m.realign = realign_sum / realigns;
         if (keep) {
           trajectory.gate = plan.names[k].first;
@@ -216,14 +239,18 @@ ClosedLoopResult run_closed_loop(const ClosedLoopPlan& plan, PluginLoader& loade
   for (auto& t : pool) t.join();
 
   static const char* names[] = {"clean", "centroid", "area"};
+  const auto condition_name = [](int condition) {
+    return condition < 3 ? std::string(names[condition])
+                         : std::string(failure_name(static_cast<FailureKind>(condition - 3)));
+  };
   for (std::size_t s = 0; s < plan.levels.size(); ++s)
     for (std::size_t k = 0; k < K; ++k) {
       ClosedLoopRow row;
-      row.condition = names[plan.levels[s].first];
+      row.condition = condition_name(plan.levels[s].first);
       row.level = plan.levels[s].second;
       row.gate = plan.names[k].first;
       row.policy = plan.names[k].second;
-      std::vector<std::optional<double>> v[6];
+      std::vector<std::optional<double>> v[9];
       for (std::size_t i = 0; i < tasks.size(); ++i) {
         if (tasks[i].slot != s) continue;
         const TrialMetrics& m = metrics[i * K + k];
@@ -233,6 +260,9 @@ ClosedLoopResult run_closed_loop(const ClosedLoopPlan& plan, PluginLoader& loade
         v[3].push_back(m.yaw_rate_rms);
         v[4].push_back(m.reversals);
         v[5].push_back(m.realign);
+        v[6].push_back(m.max);
+        v[7].push_back(m.over_10_s);
+        v[8].push_back(m.over_20_s);
         ++row.trials;
       }
       row.align_mae = summarize(v[0]);
@@ -241,6 +271,9 @@ ClosedLoopResult run_closed_loop(const ClosedLoopPlan& plan, PluginLoader& loade
       row.yaw_rate_rms = summarize(v[3]);
       row.reversals = summarize(v[4]);
       row.realign_s = summarize(v[5]);
+      row.align_max = summarize(v[6]);
+      row.time_over_10_s = summarize(v[7]);
+      row.time_over_20_s = summarize(v[8]);
       out.rows.push_back(row);
     }
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

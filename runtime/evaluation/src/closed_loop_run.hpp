@@ -9,6 +9,7 @@
 #include "confgate/core/gate_config.hpp"
 #include "confgate/core/loader.hpp"
 #include "confgate/evaluation/closed_loop.hpp"
+#include "confgate/evaluation/failure_models.hpp"
 #include "confgate/vision/simulator.hpp"
 
 namespace confgate::runtime {
@@ -16,7 +17,9 @@ namespace confgate::runtime {
 struct ClosedLoopPlan {
   ClosedLoopSettings settings;
   std::uint64_t seed = 0;
-  std::vector<std::pair<int, double>> levels;              // slot -> (0 clean | 1 centroid | 2 area, sd)
+  // slot -> (0 clean | 1 centroid | 2 area | 3 + FailureKind, sd or bursts per second)
+  std::vector<std::pair<int, double>> levels;
+  std::vector<const FailureModel*> failures;               // slot -> its failure model, or null
   std::vector<std::pair<std::string, std::string>> names;  // composition -> (gate, policy)
   std::function<GateConfig(std::size_t composition, std::size_t slot)> config_of;
   std::string predictor, model;

@@ -137,52 +137,93 @@ void write_field_gates(const ExperimentResult& r, const ExperimentConfig& cfg, c
 
 // Per failure model and level: the gated composition with the lowest p95
 // issued error beside the best always-execute + filter baseline.
+// Of `rows` at one failure condition and level, the gated composition (a
+// gate with a proxy) and the always-execute baseline lowest on `metric`.
+template <typename Row>
+std::pair<const Row*, const Row*> best_gated_and_baseline(const ExperimentResult& r, const std::vector<Row>& rows,
+                                                          const std::string& condition, double level,
+                                                          Summary Row::*metric) {
+  const Row *gated = nullptr, *baseline = nullptr;
+  for (const auto& row : rows) {
+    if (row.condition != condition || std::fabs(row.level - level) > 1e-12 || !(row.*metric).mean) continue;
+    const bool is_baseline = row.gate == r.baseline_gate;
+    bool has_proxy = false;
+    for (const auto& [gate, proxies] : r.gate_proxies) has_proxy = has_proxy || (gate == row.gate && !proxies.empty());
+    if (!is_baseline && !has_proxy) continue;
+    const Row*& best = is_baseline ? baseline : gated;
+    if (!best || *(row.*metric).mean < *(best->*metric).mean) best = &row;
+  }
+  return {gated, baseline};
+}
+
+std::string verdict(const Summary& gated, const Summary& baseline) {
+  if (gated.ci_hi && baseline.ci_lo && *gated.ci_hi < *baseline.ci_lo) return "**gate better**";
+  if (gated.ci_lo && baseline.ci_hi && *baseline.ci_hi < *gated.ci_lo) return "**baseline better**";
+  return "no difference at 95%";
+}
+
+std::string baseline_label(const ExperimentResult& r, const std::string& policy) {
+  const bool plain = std::find(r.policies.begin(), r.policies.end(), policy) != r.policies.end();
+  return plain ? std::string("Always-execute, no filter") : "Always + " + policy;
+}
+
+// The failure conditions' levels in `rows`, by kind.
+template <typename Row>
+std::vector<std::pair<std::string, double>> failure_levels(const std::vector<Row>& rows) {
+  std::vector<std::pair<std::string, double>> out;
+  for (const char* condition : {"outlier_burst", "flip", "dropout", "occlusion"})
+    for (const auto& row : rows)
+      if (row.condition == condition &&
+          std::find(out.begin(), out.end(), std::pair<std::string, double>{condition, row.level}) == out.end())
+        out.emplace_back(condition, row.level);
+  return out;
+}
+
+// Per failure model and level: the gated composition with the lowest p95
+// issued error beside the best always-execute + filter baseline, open loop;
+// then the closed loop's time more than 10 deg off.
 std::string failure_table(const ExperimentResult& r) {
   std::ostringstream out;
-  bool any = false;
-  for (const char* condition : {"outlier_burst", "flip", "dropout", "occlusion"}) {
-    std::vector<double> levels;
-    for (const auto& row : r.rows)
-      if (row.condition == condition && std::find(levels.begin(), levels.end(), row.level) == levels.end())
-        levels.push_back(row.level);
-    for (double level : levels) {
-      if (!any) {
-        out << "Bursts per second of each failure model (`experiment.perturbations`). The gated composition "
-               "(any gate with a proxy, any policy) with the lowest p95 issued error against the always-execute "
-               "+ filter baseline with the lowest; 95% intervals over trials. `results.csv` has every row.\n\n"
-               "| Failure | Bursts/s | Best gated | p95 issued (deg) | MAE issued (deg) | Exec. (%) | Best baseline "
-               "| p95 issued (deg) | MAE issued (deg) | Verdict |\n|---|---|---|---|---|---|---|---|---|---|\n";
-        any = true;
-      }
-      const ResultRow *gated = nullptr, *baseline = nullptr;
-      for (const auto& row : r.rows) {
-        if (row.condition != condition || std::fabs(row.level - level) > 1e-12 || !row.p95_issued.mean) continue;
-        const bool is_baseline = row.gate == r.baseline_gate;
-        const ResultRow*& best = is_baseline ? baseline : gated;
-        bool has_proxy = false;
-        for (const auto& [gate, proxies] : r.gate_proxies)
-          has_proxy = has_proxy || (gate == row.gate && !proxies.empty());
-        if (!is_baseline && !has_proxy) continue;
-        if (!best || *row.p95_issued.mean < *best->p95_issued.mean) best = &row;
-      }
-      if (!gated) continue;
+  const auto open = failure_levels(r.rows);
+  if (open.empty()) return {};
+  out << "Bursts per second of each failure model (`experiment.perturbations`). The gated composition "
+         "(any gate with a proxy, any policy) with the lowest p95 issued error against the always-execute "
+         "+ filter baseline with the lowest; 95% intervals over trials. `results.csv` has every row.\n\n"
+         "| Failure | Bursts/s | Best gated | p95 issued (deg) | MAE issued (deg) | Exec. (%) | Best baseline "
+         "| p95 issued (deg) | MAE issued (deg) | Verdict |\n|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& [condition, level] : open) {
+    const auto [gated, baseline] = best_gated_and_baseline(r, r.rows, condition, level, &ResultRow::p95_issued);
+    if (!gated) continue;
+    out << "| " << condition << " | " << format_double(level) << " | " << mode_name(gated->gate) << " + "
+        << gated->policy << " | " << with_interval(gated->p95_issued, 3) << " | " << with_interval(gated->mae_issued, 3)
+        << " | " << fixed(gated->exec_frac.mean.value_or(0) * 100, 1) << " | ";
+    if (!baseline) {
+      out << "n/a | | | |\n";
+      continue;
+    }
+    out << baseline_label(r, baseline->policy) << " | " << with_interval(baseline->p95_issued, 3) << " | "
+        << with_interval(baseline->mae_issued, 3) << " | " << verdict(gated->p95_issued, baseline->p95_issued)
+        << " |\n";
+  }
+  const auto closed = failure_levels(r.closed_loop.rows);
+  if (!closed.empty()) {
+    out << "\nIn the closed loop (the vehicle steered by the command, the bursts drawn as the frames come): "
+           "seconds per trial more than 10 deg off, the lowest gated composition against the lowest baseline "
+           "(`closed_loop.csv` has align_max, time_over_20_s and the rest).\n\n"
+           "| Failure | Bursts/s | Best gated | > 10 deg (s) | max (deg) | Best baseline | > 10 deg (s) | max (deg) "
+           "| Verdict |\n|---|---|---|---|---|---|---|---|---|\n";
+    for (const auto& [condition, level] : closed) {
+      const auto [gated, baseline] =
+          best_gated_and_baseline(r, r.closed_loop.rows, condition, level, &ClosedLoopRow::time_over_10_s);
+      if (!gated || !baseline) continue;
       out << "| " << condition << " | " << format_double(level) << " | " << mode_name(gated->gate) << " + "
-          << gated->policy << " | " << with_interval(gated->p95_issued, 3) << " | "
-          << with_interval(gated->mae_issued, 3) << " | " << fixed(gated->exec_frac.mean.value_or(0) * 100, 1) << " | ";
-      if (!baseline) {
-        out << "n/a | | | |\n";
-        continue;
-      }
-      std::string verdict = "no difference at 95%";
-      const Summary &g = gated->p95_issued, &b = baseline->p95_issued;
-      if (g.ci_hi && b.ci_lo && *g.ci_hi < *b.ci_lo) verdict = "**gate better**";
-      if (g.ci_lo && b.ci_hi && *b.ci_hi < *g.ci_lo) verdict = "**baseline better**";
-      const bool plain = std::find(r.policies.begin(), r.policies.end(), baseline->policy) != r.policies.end();
-      out << (plain ? std::string("Always-execute, no filter") : "Always + " + baseline->policy) << " | "
-          << with_interval(b, 3) << " | " << with_interval(baseline->mae_issued, 3) << " | " << verdict << " |\n";
+          << gated->policy << " | " << with_interval(gated->time_over_10_s, 2) << " | "
+          << with_interval(gated->align_max, 1) << " | " << baseline_label(r, baseline->policy) << " | "
+          << with_interval(baseline->time_over_10_s, 2) << " | " << with_interval(baseline->align_max, 1) << " | "
+          << verdict(gated->time_over_10_s, baseline->time_over_10_s) << " |\n";
     }
   }
-  return any ? out.str() + "\n" : std::string();
+  return out.str() + "\n";
 }
 
 std::string condition_table(const ExperimentResult& r, const std::string& condition, double level,
@@ -543,7 +584,8 @@ void write_experiment(const ExperimentResult& r, const ExperimentConfig& cfg, co
     w.commit();
   }
   if (r.closed_loop.ran) {
-    static const char* names[] = {"align_mae", "align_rmse", "align_p95", "yaw_rate_rms", "reversals", "realign_s"};
+    static const char* names[] = {"align_mae", "align_rmse", "align_p95",      "yaw_rate_rms",  "reversals",
+                                  "realign_s", "align_max",  "time_over_10_s", "time_over_20_s"};
     OutputFile w(dir / "closed_loop.csv");
     auto& out = w.stream();
     out << "condition,level,gate,policy";
@@ -552,8 +594,8 @@ void write_experiment(const ExperimentResult& r, const ExperimentConfig& cfg, co
     for (const char* n : names) out << "," << n << "_ci_lo," << n << "_ci_hi";
     out << "\n";
     for (const auto& row : r.closed_loop.rows) {
-      const Summary* v[] = {&row.align_mae,    &row.align_rmse, &row.align_p95,
-                            &row.yaw_rate_rms, &row.reversals,  &row.realign_s};
+      const Summary* v[] = {&row.align_mae, &row.align_rmse, &row.align_p95,      &row.yaw_rate_rms,  &row.reversals,
+                            &row.realign_s, &row.align_max,  &row.time_over_10_s, &row.time_over_20_s};
       out << row.condition << "," << format_double(row.level) << "," << row.gate << "," << row.policy;
       for (const Summary* x : v) out << "," << num(x->mean);
       out << "," << row.trials;

@@ -739,9 +739,10 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
   if (closed_loop) {
     plan.settings = cfg.closed_loop;
     plan.seed = cfg.seed;
-    plan.levels.emplace_back(0, 0.0);
-    for (double l : cfg.centroid_levels) plan.levels.emplace_back(1, l);
-    for (double l : cfg.area_levels) plan.levels.emplace_back(2, l);
+    for (const Perturbation& p : slots) {  // the same slots as the open loop's (baseline choices by slot)
+      plan.levels.emplace_back(p.condition, p.level);
+      plan.failures.push_back(p.failure);
+    }
     for (const auto& g : cfg.gates)
       for (const auto& p : cfg.policies) plan.names.emplace_back(g.id, p.id);
     for (const auto& b : result.baselines) plan.names.emplace_back(result.baseline_gate, b.id);

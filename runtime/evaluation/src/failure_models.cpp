@@ -9,24 +9,6 @@
 namespace confgate::runtime {
 namespace {
 
-// splitmix64: small, seedable, the same on every platform.
-class Random {
- public:
-  explicit Random(std::uint64_t seed) : state_(seed) {}
-  std::uint64_t next() noexcept {
-    std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ULL);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-    return z ^ (z >> 31);
-  }
-  double uniform() noexcept { return (static_cast<double>(next() >> 11) + 0.5) * 0x1.0p-53; }  // (0, 1)
-  double uniform(double lo, double hi) noexcept { return lo + (hi - lo) * uniform(); }
-  double log_uniform(double lo, double hi) noexcept { return std::exp(uniform(std::log(lo), std::log(hi))); }
-
- private:
-  std::uint64_t state_;
-};
-
 struct Box {
   double x0, y0, x1, y1;
 };
@@ -53,37 +35,29 @@ void set_visible(sdk::Observation& o, Box b) noexcept {
   o.box_elongation = std::numeric_limits<double>::quiet_NaN();
 }
 
-// One burst's distractor or occluder, drawn when it starts.
-struct Burst {
-  double cx = 0, cy = 0, area_scale = 1, aspect_scale = 1;  // outlier
-  int side = 0;                                             // occlusion: 0 left, 1 right, 2 top, 3 bottom
-  bool edge = false;                                        // occlusion by the image edge
-  double hidden = 0;                                        // occluded fraction
-};
-
-void occlude(sdk::Observation& o, const Burst& burst) noexcept {
+void occlude(sdk::Observation& o, int burst_side, bool burst_edge, double burst_hidden) noexcept {
   Box b = box_of(o);
   const double w = b.x1 - b.x0, h = b.y1 - b.y0;
-  if (burst.edge) {
+  if (burst_edge) {
     // Leaving the frame: the box slides past the nearest edge by `hidden` of its size.
     const double to_edge[4] = {b.x0, 1.0 - b.x1, b.y0, 1.0 - b.y1};
     const int side = static_cast<int>(std::min_element(to_edge, to_edge + 4) - to_edge);
-    const double dx = side == 0 ? -(b.x0 + burst.hidden * w) : side == 1 ? (1.0 - b.x1) + burst.hidden * w : 0.0;
-    const double dy = side == 2 ? -(b.y0 + burst.hidden * h) : side == 3 ? (1.0 - b.y1) + burst.hidden * h : 0.0;
+    const double dx = side == 0 ? -(b.x0 + burst_hidden * w) : side == 1 ? (1.0 - b.x1) + burst_hidden * w : 0.0;
+    const double dy = side == 2 ? -(b.y0 + burst_hidden * h) : side == 3 ? (1.0 - b.y1) + burst_hidden * h : 0.0;
     b = {b.x0 + dx, b.y0 + dy, b.x1 + dx, b.y1 + dy};
   } else {
-    switch (burst.side) {
+    switch (burst_side) {
       case 0:
-        b.x0 += burst.hidden * w;
+        b.x0 += burst_hidden * w;
         break;
       case 1:
-        b.x1 -= burst.hidden * w;
+        b.x1 -= burst_hidden * w;
         break;
       case 2:
-        b.y0 += burst.hidden * h;
+        b.y0 += burst_hidden * h;
         break;
       default:
-        b.y1 -= burst.hidden * h;
+        b.y1 -= burst_hidden * h;
         break;
     }
   }
@@ -134,43 +108,66 @@ double frames_per_second(std::span<const sdk::Observation> obs) {
   return median > 0 ? 1.0 / median : 30.0;
 }
 
+BurstProcess::BurstProcess(const FailureModel& model, double level, double fps, std::uint64_t seed)
+    : kind_(model.kind), state_(seed) {
+  if (level > 0 && fps > 0) start_ = std::min(1.0, level / fps);  // a burst starts on a frame
+  stop_ = 1.0 / std::max(1.0, model.mean_frames);                 // geometric length, mean mean_frames
+}
+
+// splitmix64: small, seedable, the same on every platform.
+std::uint64_t BurstProcess::draw() noexcept {
+  std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ULL);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31);
+}
+
+double BurstProcess::uniform() noexcept { return (static_cast<double>(draw() >> 11) + 0.5) * 0x1.0p-53; }  // (0, 1)
+
+bool BurstProcess::step() noexcept {
+  if (start_ <= 0) return false;
+  if (left_ == 0 && uniform() < start_) {
+    left_ = 1;
+    while (uniform() >= stop_ && left_ < 100000) ++left_;
+    burst_.cx = uniform(0.05, 0.95);
+    burst_.cy = uniform(0.05, 0.95);
+    burst_.area_scale = std::exp(uniform(std::log(0.25), std::log(4.0)));
+    burst_.aspect_scale = std::exp(uniform(std::log(0.5), std::log(2.0)));
+    burst_.side = static_cast<int>(draw() % 4);
+    burst_.edge = uniform() < 0.5;
+    burst_.hidden = uniform(0.3, 0.8);
+  }
+  if (left_ == 0) return false;
+  --left_;
+  return true;
+}
+
+FrameFault BurstProcess::next_without_box() noexcept {
+  if (!step()) return FrameFault::kNone;
+  const FrameFault fault[] = {FrameFault::kOutlier, FrameFault::kFlip, FrameFault::kDropped, FrameFault::kOccluded};
+  return fault[static_cast<int>(kind_)];
+}
+
+FrameFault BurstProcess::next(sdk::Observation& o) noexcept {
+  const FrameFault mark = next_without_box();
+  if (mark == FrameFault::kOutlier) {
+    o.cx = burst_.cx;
+    o.cy = burst_.cy;
+    o.area = std::clamp(o.area * burst_.area_scale, 1e-12, 1.0);
+    o.aspect_ratio *= burst_.aspect_scale;
+    o.box_angle = std::numeric_limits<double>::quiet_NaN();
+    o.box_elongation = std::numeric_limits<double>::quiet_NaN();
+  } else if (mark == FrameFault::kOccluded) {
+    occlude(o, burst_.side, burst_.edge, burst_.hidden);
+  }
+  return mark;
+}
+
 void inject_before_prediction(const FailureModel& model, double level, double fps, std::uint64_t seed,
                               std::span<sdk::Observation> obs, std::vector<FrameFault>& marks) {
   marks.assign(obs.size(), FrameFault::kNone);
-  if (!(level > 0) || !(fps > 0)) return;
-  Random random(seed);
-  const double start = std::min(1.0, level / fps);             // a burst starts on a frame
-  const double stop = 1.0 / std::max(1.0, model.mean_frames);  // geometric length, mean mean_frames
-  const FrameFault fault[] = {FrameFault::kOutlier, FrameFault::kFlip, FrameFault::kDropped, FrameFault::kOccluded};
-  int left = 0;
-  Burst burst;
-  for (std::size_t i = 0; i < obs.size(); ++i) {
-    if (left == 0 && random.uniform() < start) {
-      left = 1;
-      while (random.uniform() >= stop && left < 100000) ++left;
-      burst.cx = random.uniform(0.05, 0.95);
-      burst.cy = random.uniform(0.05, 0.95);
-      burst.area_scale = random.log_uniform(0.25, 4.0);
-      burst.aspect_scale = random.log_uniform(0.5, 2.0);
-      burst.side = static_cast<int>(random.next() % 4);
-      burst.edge = random.uniform() < 0.5;
-      burst.hidden = random.uniform(0.3, 0.8);
-    }
-    if (left == 0) continue;
-    --left;
-    sdk::Observation& o = obs[i];
-    marks[i] = fault[static_cast<int>(model.kind)];
-    if (model.kind == FailureKind::kOutlierBurst) {
-      o.cx = burst.cx;
-      o.cy = burst.cy;
-      o.area = std::clamp(o.area * burst.area_scale, 1e-12, 1.0);
-      o.aspect_ratio *= burst.aspect_scale;
-      o.box_angle = std::numeric_limits<double>::quiet_NaN();
-      o.box_elongation = std::numeric_limits<double>::quiet_NaN();
-    } else if (model.kind == FailureKind::kOcclusion) {
-      occlude(o, burst);
-    }
-  }
+  BurstProcess bursts(model, level, fps, seed);
+  for (std::size_t i = 0; i < obs.size(); ++i) marks[i] = bursts.next(obs[i]);
 }
 
 void inject_after_prediction(std::span<sdk::Observation> obs, std::span<const FrameFault> marks) noexcept {

@@ -25,8 +25,8 @@ struct ClosedLoopSettings {
 };
 
 struct ClosedLoopRow {
-  std::string condition;  // clean, centroid, area
-  double level = 0;
+  std::string condition;  // clean, centroid, area, or a failure model's kind
+  double level = 0;       // noise sd, or bursts per second
   std::string gate, policy;
   int trials = 0;
   // Alignment error psi - theta* [deg]; yaw rate [deg/s]; reversals per
@@ -34,13 +34,15 @@ struct ClosedLoopRow {
   // box) that left the vehicle misaligned until re-aligned (censored at the
   // trial's end; undefined in a trial without such a disturbance).
   Summary align_mae, align_rmse, align_p95, yaw_rate_rms, reversals, realign_s;
+  // The largest |error| of a trial; seconds of it more than 10 and 20 deg off.
+  Summary align_max, time_over_10_s, time_over_20_s;
 };
 
 /// The vehicle's path in the first trial at the highest centroid noise (clean without one).
 struct Trajectory {
   std::string gate, policy;
   std::vector<double> x, y, yaw, truth, command;
-  std::vector<int> disturbed;  // occlusion, detour or no box this frame
+  std::vector<int> disturbed;  // occlusion, detour, no box or a failure burst this frame
 };
 
 struct ClosedLoopResult {

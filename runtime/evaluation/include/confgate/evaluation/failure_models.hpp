@@ -47,6 +47,37 @@ std::vector<FailureModel> default_failure_models();
 /// What a burst did to one frame.
 enum class FrameFault : std::uint8_t { kNone, kOutlier, kFlip, kDropped, kOccluded };
 
+/// One stream's bursts, frame by frame (the closed loop draws them as the
+/// frames come). Every frame advances it, with or without a box, so every
+/// composition of a trial sees the same bursts.
+class BurstProcess {
+ public:
+  BurstProcess(const FailureModel& model, double level, double frames_per_second, std::uint64_t seed);
+  /// The next frame: whether it falls in a burst; an outlier's or an
+  /// occlusion's box is changed in place.
+  FrameFault next(sdk::Observation& o) noexcept;
+  /// The next frame, which has no box.
+  FrameFault next_without_box() noexcept;
+
+ private:
+  struct Burst {
+    double cx = 0, cy = 0, area_scale = 1, aspect_scale = 1;  // outlier
+    int side = 0;                                             // occlusion: 0 left, 1 right, 2 top, 3 bottom
+    bool edge = false;                                        // occlusion by the image edge
+    double hidden = 0;                                        // occluded fraction
+  };
+  bool step() noexcept;  // true while in a burst
+  std::uint64_t draw() noexcept;
+  double uniform() noexcept;
+  double uniform(double lo, double hi) noexcept { return lo + (hi - lo) * uniform(); }
+
+  FailureKind kind_;
+  double start_ = 0, stop_ = 1;
+  std::uint64_t state_;
+  int left_ = 0;
+  Burst burst_;
+};
+
 /// Marks the frames of one stream that fall in a burst and changes the box
 /// of outlier and occlusion frames in place, before the predictor runs.
 /// frames_per_second converts the rate; marks gets one entry per frame.
