@@ -5,9 +5,11 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <mutex>
 #include <string>
+#include <system_error>
 
 #include "commands.hpp"
 #include "confgate/core/loader.hpp"
@@ -89,6 +91,17 @@ void run(const EvalOptions& o) {
                                         {"--out (sources.md)", out / "sources.md"},
                                         {"--out (sources.csv)", out / "sources.csv"}};
   runtime::check_distinct_paths(inputs, outputs);
+  // Before the run: a folder that cannot be made is said in words, not as a filesystem_error after minutes.
+  {
+    std::error_code ec;
+    std::filesystem::create_directories(out, ec);
+    if (ec || !std::filesystem::is_directory(out))
+      throw std::invalid_argument("--out " + out.string() + ": " +
+                                  (std::filesystem::exists(out) && !std::filesystem::is_directory(out)
+                                       ? std::string("is not a folder (a file or device is there)")
+                                       : "cannot be made as a folder (" + ec.message() + ")") +
+                                  "; name a folder for the results");
+  }
   runtime::PluginLoader loader(runtime::PluginLoader::default_search_path());
   if (o.risk_validity) {
     // Only the certificate's validity study: calibrate on one tour, test on another, pair after pair.

@@ -471,6 +471,13 @@ class Eval(unittest.TestCase):
         self.assertNotEqual(r.returncode, 0)
         self.assertIn("only means something with method: risk", r.stderr)
 
+    def test_an_out_folder_that_cannot_be_made_is_said_before_the_run(self):
+        for out, why in (("/dev/null", "is not a folder"), ("/dev/null/x", "cannot be made as a folder")):
+            r = run("--out", out, "--trials", 1, "--no-figures")
+            self.assertEqual(r.returncode, 2, r.stderr)
+            self.assertIn("--out " + out + ": " + why, r.stderr)
+            self.assertNotIn("filesystem error", r.stderr)
+
     def test_bad_config_is_named(self):
         cfg = os.path.join(self.tmp.name, "bad.yaml")
         with open(cfg, "w") as f:

@@ -20,6 +20,23 @@ ExperimentResult result_with(TrainingOverlap t) {
   return r;
 }
 
+// The claim that the policies never change the gate's decisions is checked
+// on the frame-by-frame actions, so it fails when a gate's actions differ.
+TEST(PaperClaims, PoliciesThatChangeActionsFailTheIdenticalDecisionsClaim) {
+  ExperimentResult r;
+  r.policies = {"freeze", "blend"};
+  r.gates = {"full"};
+  const auto identical = [&] {
+    for (const auto& c : check_paper_claims(r))
+      if (c.claim.rfind("Under identical gate decisions", 0) == 0) return std::make_pair(c.holds, c.evidence);
+    return std::make_pair(false, std::string("no such claim"));
+  };
+  EXPECT_TRUE(identical().first) << identical().second;
+  r.policy_dependent_gates = {"full"};
+  EXPECT_FALSE(identical().first);
+  EXPECT_EQ(identical().second, "actions differ between policies for gate(s) full");
+}
+
 TEST(ProtocolFindings, SaysWhereThePredictorsTrainingDataStands) {
   EXPECT_THAT(protocol_findings(result_with({})), Contains(HasSubstr("theta_hat comes from the data")));
   TrainingOverlap pinhole;

@@ -355,18 +355,23 @@ std::vector<ClaimCheck> check_paper_claims(const ExperimentResult& r) {
   };
   if (!has("freeze") || !has("blend")) return out;
   char b[512];
-  {  // identical gate decisions
-    bool same = true;
+  {  // identical gate decisions: the actions compared frame by frame, then what follows from them
+    bool same = r.policy_dependent_gates.empty();
     for (const auto& row : r.rows) {
       if (row.policy != "freeze") continue;
       const ResultRow* other = find(r, row.condition, row.level, row.gate, "blend");
       if (!other || row.exec_frac.mean != other->exec_frac.mean || row.mae_exec.mean != other->mae_exec.mean)
         same = false;
     }
+    std::string which;
+    for (const auto& g : r.policy_dependent_gates) which += (which.empty() ? "" : ", ") + g;
     out.push_back(
         {"Under identical gate decisions, executed fraction and executed-only MAE are the same for freeze "
          "and blend",
-         same, same ? "equal in every row" : "differ in some row"});
+         same,
+         same            ? "every frame's action the same under every policy, and the two metrics equal in every row"
+         : which.empty() ? "the metrics differ in some row"
+                         : "actions differ between policies for gate(s) " + which});
   }
   if (has_gate(r, "always") && has_gate(r, "area") && has_gate(r, "stability") && has_gate(r, "full")) {
     // gated variants execute a cleaner subset than always-execute (clean condition)

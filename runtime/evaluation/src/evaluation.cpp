@@ -700,7 +700,8 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
   std::vector<Metrics> metrics(tasks.size() * C);                   // [task][gate][policy], then [task][baseline]
   std::vector<std::optional<double>> p95_issued(tasks.size() * C);  // the same layout
   // Per task and gate: a hash of its actions, to find gates that decide alike.
-  std::vector<std::uint64_t> decision_hash(tasks.size() * G, kFnv1aBasis);
+  // Per task, gate and policy: a hash of the actions (gates that decide alike; policies that change actions).
+  std::vector<std::uint64_t> decision_hash(tasks.size() * G * P, kFnv1aBasis);
   result.activity.resize(proxies.size());
   for (std::size_t j = 0; j < proxies.size(); ++j) result.activity[j].proxy = proxies[j].id;
 
@@ -824,10 +825,8 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
             DecisionEngine& engine = w.engines[g * P + p];
             engine.reset();
             engine.decide_batch(obs, columns, scratch);
-            if (p == 0) {  // a gate's actions do not depend on the policy
-              std::uint64_t& h = decision_hash[k * G + g];
-              for (std::size_t i = 0; i < n; ++i) h = fnv1a(h, static_cast<unsigned char>(scratch[i].action));
-            }
+            std::uint64_t& h = decision_hash[(k * G + g) * P + p];
+            for (std::size_t i = 0; i < n; ++i) h = fnv1a(h, static_cast<unsigned char>(scratch[i].action));
             MetricsAccumulator& m = acc[g * P + p];
             MetricsAccumulator stream;
             for (std::size_t i = 0; i < n; ++i)
@@ -931,6 +930,14 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
     field.config = gate_config(cfg.gates[g], proxies, cfg.policies[best]);
     result.field_gates.push_back(std::move(field));
   }
+  // A policy shapes the command on HOLD, never the gate's actions: checked frame by frame.
+  for (std::size_t g = 0; g < G; ++g) {
+    bool alike = true;
+    for (std::size_t k = 0; k < tasks.size() && alike; ++k)
+      for (std::size_t p = 1; p < P; ++p)
+        alike = alike && decision_hash[(k * G + g) * P + p] == decision_hash[(k * G + g) * P];
+    if (!alike) result.policy_dependent_gates.push_back(gates[g]);
+  }
   // Gates whose actions agree on every test run (clean, every level, every trial).
   std::vector<bool> grouped(G, false);
   for (std::size_t a = 0; a < G; ++a) {
@@ -939,7 +946,7 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
     for (std::size_t b = a + 1; b < G; ++b) {
       bool same = true;
       for (std::size_t k = 0; k < tasks.size() && same; ++k)
-        same = decision_hash[k * G + a] == decision_hash[k * G + b];
+        same = decision_hash[(k * G + a) * P] == decision_hash[(k * G + b) * P];
       if (same) {
         grouped[b] = true;
         group.push_back(gates[b]);

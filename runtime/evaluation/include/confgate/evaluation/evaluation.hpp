@@ -145,6 +145,9 @@ struct ExperimentResult {
   std::vector<ProxyActivity> activity;  // clean test part, per configured proxy
   std::vector<std::pair<std::string, std::vector<std::string>>> gate_proxies;  // gate id -> its proxy ids
   std::vector<std::vector<std::string>> identical_gates;  // groups of gates deciding alike on every test run
+  /// Gates whose frame-by-frame actions differ between policies on some test run
+  /// (a policy should shape the command on HOLD, never the decision).
+  std::vector<std::string> policy_dependent_gates;
   std::size_t calibration_frames = 0, test_frames = 0, streams = 0;
   CalibrationResult calibration;
   std::vector<std::string> gates, policies;
