@@ -239,7 +239,8 @@ void add_node_command(CLI::App& app) {
     }
     if (flags->duration_s) config.duration_s = *flags->duration_s;
     const std::string report = node::run_node(config, g_stop);
-    if (!flags->quiet) std::printf("%s\n", report.c_str());
+    // Indented for a reader; the report file (node.report) keeps one line per run.
+    if (!flags->quiet) std::printf("%s\n", nlohmann::ordered_json::parse(report).dump(2).c_str());
     std::fflush(nullptr);
     node::tell_supervisor_finished();
   });
