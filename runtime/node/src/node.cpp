@@ -24,6 +24,10 @@
 
 namespace confgate::node {
 
+namespace {
+constexpr int kTeardownLimitSeconds = 20;
+}  // namespace
+
 void tell_supervisor_finished() noexcept {
   const char* fd = std::getenv("CONFGATE_SUPERVISOR_FD");
   if (fd == nullptr) return;
@@ -148,6 +152,16 @@ std::string run_node(const NodeConfig& config, const std::atomic<bool>& stop) {
     tell_supervisor_finished();
     std::_Exit(0);
   }
+  // The run is reported: a DDS teardown that hangs (seen once in 2 cores'
+  // worth of parallel tests) must not keep the process alive for ever.
+  std::thread([] {
+    std::this_thread::sleep_for(std::chrono::seconds(kTeardownLimitSeconds));
+    std::fprintf(stderr, "confgate node: DDS teardown did not finish in %d s; exiting without it\n",
+                 kTeardownLimitSeconds);
+    std::fflush(nullptr);
+    tell_supervisor_finished();
+    std::_Exit(0);
+  }).detach();
   // Endpoints first, so no sample reaches the recorder while it finishes the file.
   camera.reset();
   consumer.reset();
