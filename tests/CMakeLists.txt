@@ -145,6 +145,11 @@ add_test(NAME plugins.onnx_predictor
 # The ONNX detector source against hand-worked boxes (tiny graphs built with python3-onnx).
 add_test(NAME plugins.dnn_detector
   COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/plugins/sources/test_dnn_detector.py $<TARGET_FILE:confgate>)
+# Under AddressSanitizer ONNX models load in process (a forked child can
+# deadlock in the sanitizer's allocator): the tests of the bounded load skip.
+if(CONFGATE_SANITIZE)
+  set_property(TEST plugins.onnx_predictor plugins.dnn_detector APPEND PROPERTY ENVIRONMENT CONFGATE_SANITIZED=1)
+endif()
 
 # MCAP against the reference implementation (@mcap/core, installed from npm).
 add_test(NAME io.mcap_reference

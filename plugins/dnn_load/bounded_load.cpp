@@ -57,8 +57,6 @@ void write_all(int fd, const std::string& text) noexcept {
 [[noreturn]] void run_child(int fd, const LoadLimits& limits, const std::function<std::string()>& probe) noexcept {
   int code = kExitOk;
   std::string why;
-  // Under AddressSanitizer the shadow is reserved already: the cap still
-  // refuses large allocations, and the sanitizer aborts on them (a signal).
   const std::size_t now = address_space_bytes();
   if (now > 0) {
     const rlimit cap{now + limits.max_memory_bytes, now + limits.max_memory_bytes};
@@ -98,6 +96,17 @@ LoadLimits limits_from(double max_load_memory_mb, double load_timeout_s) noexcep
 }
 
 std::string run_bounded(const LoadLimits& limits, const std::function<std::string()>& probe) {
+#if defined(__SANITIZE_ADDRESS__)
+  // A child forked while another thread (OpenCV's TBB workers) holds the
+  // sanitizer's allocator lock deadlocks in its first allocation: sanitized
+  // builds load in process, unbounded.
+  (void)limits;
+  try {
+    return probe();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+#endif
   int fds[2];
   if (::pipe(fds) != 0) return std::string("cannot start the bounded load (pipe: ") + std::strerror(errno) + ")";
   std::fflush(nullptr);  // nothing buffered is written twice

@@ -63,7 +63,7 @@ foreach(needle "Clean sequence, slew HOLD policy" "`full_jump`" "MAE Issued slew
   endif()
 endforeach()
 foreach(needle "slew = example/SlewLimitHold" "jump = example/CentroidJumpProxy" "jump.max_jump = [0-9.e-]+ \\(calibrated on `full_jump`\\)"
-        "stability.tau_sigma = 0.7433271941530054 \\(calibrated on Full gate\\)"
+        "stability.tau_sigma = [0-9.e-]+ \\(calibrated on Full gate\\)"
         "full_jump` = area \\+ stability \\+ jump, debounce 3 frames" "centroid_slew.png")
   if(NOT report MATCHES "${needle}")
     message(FATAL_ERROR "report.md lacks '${needle}':\n${report}")
@@ -82,9 +82,14 @@ file(READ ${SOURCE_DIR}/examples/custom_proxy/experiment.yaml experiment)
 file(WRITE ${WORK_DIR}/joint.yaml "${experiment}  calibration: {mode: joint, points: 8}\n")
 run(${PREFIX}/bin/confgate eval --config ${WORK_DIR}/joint.yaml --out ${WORK_DIR}/joint --no-figures)
 file(READ ${WORK_DIR}/joint/report.md joint_report)
-if(NOT joint_report MATCHES "jump.max_jump = [0-9.e-]+ \\(calibrated on `full_jump`\\)" OR
-   NOT joint_report MATCHES "stability.tau_sigma = [0-9.e-]+ \\(calibrated on `full_jump`\\)" OR
-   joint_report MATCHES "tau_sigma = 0.7433271941530054")
-  message(FATAL_ERROR "joint calibration did not sweep the three on full_jump:\n${joint_report}")
+# (A sanitizer build trains the embedded ANN to other last bits: the values are compared, not spelled.)
+string(REGEX MATCH "stability.tau_sigma = ([0-9.e-]+) \\(calibrated on Full gate\\)" staged "${report}")
+set(staged_sigma "${CMAKE_MATCH_1}")
+string(REGEX MATCH "stability.tau_sigma = ([0-9.e-]+) \\(calibrated on `full_jump`\\)" joint "${joint_report}")
+set(joint_sigma "${CMAKE_MATCH_1}")
+if(NOT joint_report MATCHES "jump.max_jump = [0-9.e-]+ \\(calibrated on `full_jump`\\)" OR "${joint_sigma}" STREQUAL ""
+   OR "${staged_sigma}" STREQUAL "" OR joint_sigma STREQUAL staged_sigma)
+  message(FATAL_ERROR "joint calibration did not sweep the three on full_jump (tau_sigma ${joint_sigma} vs the "
+                      "staged ${staged_sigma}):\n${joint_report}")
 endif()
 file(REMOVE_RECURSE ${WORK_DIR})

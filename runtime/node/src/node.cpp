@@ -152,8 +152,8 @@ std::string run_node(const NodeConfig& config, const std::atomic<bool>& stop) {
     tell_supervisor_finished();
     std::_Exit(0);
   }
-  // The run is reported: a DDS teardown that hangs (seen once in 2 cores'
-  // worth of parallel tests) must not keep the process alive for ever.
+  // The run is reported: a DDS teardown that hangs must not keep the
+  // process (and a supervisor waiting for it) alive for ever.
   std::thread([] {
     std::this_thread::sleep_for(std::chrono::seconds(kTeardownLimitSeconds));
     std::fprintf(stderr, "confgate node: DDS teardown did not finish in %d s; exiting without it\n",

@@ -12,6 +12,13 @@
 namespace confgate::dnn_load {
 namespace {
 
+// Sanitized builds load in process, unbounded (bounded_load.cpp says why).
+#if defined(__SANITIZE_ADDRESS__)
+#define SKIP_WHEN_SANITIZED() GTEST_SKIP() << "sanitized builds load in process, unbounded"
+#else
+#define SKIP_WHEN_SANITIZED() (void)0
+#endif
+
 LoadLimits limits(std::size_t mib, double seconds) {
   LoadLimits l;
   l.max_memory_bytes = mib << 20;
@@ -28,6 +35,7 @@ TEST(BoundedLoad, AProbesOwnReasonIsReturned) {
 }
 
 TEST(BoundedLoad, AnAllocationPastTheCapIsRefusedAsMemory) {
+  SKIP_WHEN_SANITIZED();
   // 4 GiB asked for under a 64 MiB cap: refused in the child, the parent untouched.
   const std::string why = run_bounded(limits(64, 30), [] {
     // Through a volatile pointer, so the compiler cannot elide the allocation.
@@ -41,6 +49,7 @@ TEST(BoundedLoad, AnAllocationPastTheCapIsRefusedAsMemory) {
 }
 
 TEST(BoundedLoad, AProbeThatRunsTooLongIsKilledAtTheTimeout) {
+  SKIP_WHEN_SANITIZED();
   const auto started = std::chrono::steady_clock::now();
   const std::string why = run_bounded(limits(64, 0.3), [] {
     std::this_thread::sleep_for(std::chrono::seconds(30));
@@ -52,6 +61,7 @@ TEST(BoundedLoad, AProbeThatRunsTooLongIsKilledAtTheTimeout) {
 }
 
 TEST(BoundedLoad, AProbeThatCrashesIsRefusedWithTheSignal) {
+  SKIP_WHEN_SANITIZED();
   const std::string why = run_bounded(limits(64, 10), []() -> std::string { std::abort(); });
   EXPECT_NE(why.find("signal 6"), std::string::npos) << why;
 }

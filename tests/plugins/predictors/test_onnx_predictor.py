@@ -180,6 +180,8 @@ class OnnxPredictor(unittest.TestCase):
         self.assertNotEqual(r.returncode, 0)
         self.assertIn("five.onnx", r.stderr)
 
+    @unittest.skipIf(os.environ.get("CONFGATE_SANITIZED") == "1",
+                     "sanitized builds load ONNX models in process, unbounded")
     def test_a_huge_folded_constant_is_refused_in_bounded_memory_and_time(self):
         # Before: OpenCV's importer allocated the 2.5 GB constant (2.4 GB max RSS, 5.4 s). The load is
         # probed in a child whose address space may grow by max_load_memory_mb (1024 MiB).

@@ -126,6 +126,8 @@ class DnnDetector(unittest.TestCase):
         self.assertNotEqual(r.returncode, 0)
         self.assertIn("yolov5, yolov8 or yolov8-obb", r.stderr)
 
+    @unittest.skipIf(os.environ.get("CONFGATE_SANITIZED") == "1",
+                     "sanitized builds load ONNX models in process, unbounded")
     def test_a_model_that_needs_more_memory_to_load_than_allowed_is_refused(self):
         # 25000 x 25000 floats (2.5 GB) folded at load: refused by the bounded probe (default 1024 MiB).
         box = v8([[16, 14, 10, 6, 0.9]])
