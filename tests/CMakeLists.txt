@@ -67,6 +67,7 @@ add_executable(confgate_unit_tests
   evaluation/test_eval_report.cpp
   evaluation/test_experiment.cpp
   evaluation/test_normal_sampler.cpp
+  evaluation/test_risk_validity.cpp
   evaluation/test_source_comparison.cpp
   evaluation/test_statistics.cpp
   evaluation/test_training_record.cpp

@@ -112,12 +112,17 @@ void run(const EvalOptions& o) {
     const runtime::RiskValidityResult r = runtime::run_risk_validity(
         loader, settings, [&](int done, int total) { progress(static_cast<std::size_t>(done), total); });
     runtime::write_risk_validity(r, out);
+    char oracle[64];
+    if (r.oracle.found)
+      std::snprintf(oracle, sizeof oracle, "%.1f%%", 100 * r.oracle.mean_exec);
+    else
+      std::snprintf(oracle, sizeof oracle, "none valid");
     if (!o.quiet)
       std::printf(
           "confgate eval: risk validity: test risk above %g in %zu of %zu pairs (95%% interval %.1f-%.1f%%), "
-          "mean executed %.1f%% (hindsight bound %.1f%%) -> %s\n",
+          "mean executed %.1f%% (hindsight bound %.1f%%; population oracle %s) -> %s\n",
           settings.risk.alpha, r.exceeded, r.pairs.size(), 100 * r.exceed_lo, 100 * r.exceed_hi, 100 * r.mean_exec,
-          100 * r.mean_hindsight, (out / "risk_validity.md").string().c_str());
+          100 * r.mean_hindsight, oracle, (out / "risk_validity.md").string().c_str());
     return;
   }
   const bool more_sources = config.sources.vision.enabled || !config.sources.dut.empty();

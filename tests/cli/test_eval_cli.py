@@ -463,7 +463,9 @@ class Eval(unittest.TestCase):
             self.assertGreater(float(p["ann_over_error"]), 0.1)  # centroid noise 0.01: ~22% more than 1 deg off
             if p["certified"] == "0":
                 self.assertEqual(float(p["test_exec_frac"]), 0.0)  # nothing certified: nothing executes
-        self.assertIn("pairs whose test risk exceeds", open(os.path.join(study, "risk_validity.md")).read())
+        summary = open(os.path.join(study, "risk_validity.md")).read()
+        self.assertIn("pairs whose test risk exceeds", summary)
+        self.assertIn("Population oracle:", summary)
         # Risk settings without the method are refused.
         with open(cfg, "w") as f:
             f.write("experiment:\n  calibration: {alpha: 0.1}\n")

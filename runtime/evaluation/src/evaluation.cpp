@@ -1035,6 +1035,70 @@ double hindsight_fraction(PluginLoader& loader, const std::vector<PluginConfig>&
 
 }  // namespace
 
+PopulationOracle population_oracle(const std::vector<OracleTour>& tours, double alpha, double delta, int points) {
+  PopulationOracle best;
+  std::vector<double> areas, sigmas;
+  for (const auto& t : tours)
+    for (std::size_t i = 0; i < t.miss.size(); ++i) {
+      if (std::isfinite(t.area[i])) areas.push_back(t.area[i]);
+      if (std::isfinite(t.sigma[i])) sigmas.push_back(t.sigma[i]);
+    }
+  if (tours.empty() || areas.empty() || sigmas.empty() || points < 2) return best;
+  const std::vector<double> area_axis = quantiles(areas, 0.0, 1.0, points);
+  const std::vector<double> sigma_axis = quantiles(sigmas, 0.0, 1.0, points);
+  const double n_tours = static_cast<double>(tours.size());
+  for (double ta : area_axis)
+    for (double ts : sigma_axis) {
+      std::size_t exceeded = 0;
+      double exec = 0;
+      bool any = false;
+      for (const auto& t : tours) {
+        std::size_t n = 0, k = 0;
+        for (std::size_t i = 0; i < t.miss.size(); ++i)
+          if (t.area[i] >= ta && t.sigma[i] <= ts) {  // NaN compares false: holds
+            ++n;
+            k += t.miss[i] ? 1 : 0;
+          }
+        if (n == 0) continue;
+        any = true;
+        exec += static_cast<double>(n) / static_cast<double>(t.miss.size());
+        if (static_cast<double>(k) > alpha * static_cast<double>(n)) ++exceeded;
+      }
+      if (!any) continue;
+      const double exceed_frac = static_cast<double>(exceeded) / n_tours;
+      best.least_exceed_frac = std::min(best.least_exceed_frac, exceed_frac);
+      exec /= n_tours;
+      if (exceed_frac <= delta && (!best.found || exec > best.mean_exec)) {
+        best.found = true;
+        best.tau_area = ta;
+        best.tau_sigma = ts;
+        best.mean_exec = exec;
+        best.exceed_frac = exceed_frac;
+      }
+    }
+  return best;
+}
+
+namespace {
+
+OracleTour oracle_tour(PluginLoader& loader, const std::vector<PluginConfig>& proxies, const Segment& tour,
+                       const RiskSettings& risk) {
+  auto area = build_proxy(loader, proxy_config(proxies, "area"));
+  auto stability = build_proxy(loader, proxy_config(proxies, "stability"));
+  OracleTour out;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (std::size_t i = 0; i < tour.obs.size(); ++i) {
+    const auto a = area->evaluate(tour.obs[i]);
+    const auto s = stability->evaluate(tour.obs[i]);
+    out.area.push_back(a.ready && std::isfinite(a.value) ? a.value : nan);
+    out.sigma.push_back(s.ready && std::isfinite(s.value) ? s.value : nan);
+    out.miss.push_back(std::fabs(sdk::wrap_deg(tour.obs[i].theta_hat - tour.truth[i])) > risk.error_deg);
+  }
+  return out;
+}
+
+}  // namespace
+
 RiskValidityResult run_risk_validity(PluginLoader& loader, const RiskValiditySettings& settings,
                                      const std::function<void(int, int)>& progress) {
   const auto start = std::chrono::steady_clock::now();
@@ -1046,6 +1110,7 @@ RiskValidityResult run_risk_validity(PluginLoader& loader, const RiskValiditySet
   cfg.calibration.gate = "full";
   cfg.calibration.policy = "freeze";
   StreamPredictors predictors(PredictorFactory{});
+  std::vector<OracleTour> oracle_tours;
   for (int k = 0; k < settings.pairs; ++k) {
     RiskValidityPair pair;
     pair.calibration_seed = settings.seed + 2 * static_cast<std::uint64_t>(k);
@@ -1076,6 +1141,7 @@ RiskValidityResult run_risk_validity(PluginLoader& loader, const RiskValiditySet
       over += std::fabs(sdk::wrap_deg(b.rows[i].theta_hat - b.theta_gt[i])) > settings.risk.error_deg ? 1 : 0;
     pair.ann_over_error = b.rows.empty() ? 0.0 : static_cast<double>(over) / static_cast<double>(b.rows.size());
     pair.hindsight_exec_frac = test.empty() ? 0.0 : hindsight_fraction(loader, proxies, test.front(), settings.risk);
+    if (!test.empty()) oracle_tours.push_back(oracle_tour(loader, proxies, test.front(), settings.risk));
     if (pair.test_risk && *pair.test_risk > settings.risk.alpha) ++result.exceeded;
     result.mean_exec += pair.test_exec_frac;
     result.mean_hindsight += pair.hindsight_exec_frac;
@@ -1089,6 +1155,7 @@ RiskValidityResult run_risk_validity(PluginLoader& loader, const RiskValiditySet
     result.mean_hindsight /= n;
     result.mean_over_error /= n;
     result.exceed_frac = static_cast<double>(result.exceeded) / n;
+    result.oracle = population_oracle(oracle_tours, settings.risk.alpha, settings.risk.delta, 16);
     // 95% Clopper-Pearson: each side at 2.5%.
     result.exceed_hi = risk_upper_bound(result.exceeded, result.pairs.size(), 0.025);
     result.exceed_lo = result.exceeded == 0
@@ -1115,7 +1182,25 @@ void write_risk_validity(const RiskValidityResult& r, const std::filesystem::pat
     csv.commit();
   }
   OutputFile md(out_dir / "risk_validity.md");
-  char b[1024];
+  // What no calibration could beat: thresholds chosen knowing all test tours.
+  char o[640];
+  const PopulationOracle& po = r.oracle;
+  if (po.found)
+    std::snprintf(o, sizeof o,
+                  "Population oracle: the full gate's thresholds chosen knowing all %zu test tours at once (16 x 16 "
+                  "quantiles of their area and stability) so that at most %g of the tours exceed %g execute %.1f%% "
+                  "of a tour on average (tau_area %.6g, tau_sigma %.6g, %.1f%% of the tours exceed). No fixed "
+                  "thresholds on that grid execute more at that validity.\n",
+                  r.pairs.size(), r.settings.risk.delta, r.settings.risk.alpha, 100 * po.mean_exec, po.tau_area,
+                  po.tau_sigma, 100 * po.exceed_frac);
+  else
+    std::snprintf(o, sizeof o,
+                  "Population oracle: no thresholds of the full gate (16 x 16 quantiles of the %zu test tours' area "
+                  "and stability) keep the share of tours exceeding %g at or under %g, even chosen knowing every "
+                  "test tour (the least share is %.1f%%).\n",
+                  r.pairs.size(), r.settings.risk.alpha, r.settings.risk.delta, 100 * po.least_exceed_frac);
+  const std::string oracle = o;
+  char b[2048];
   std::snprintf(b, sizeof b,
                 "# Does the risk certificate hold?\n\n"
                 "The full gate (area + stability, freeze) calibrated with `calibration.method: risk` "
@@ -1127,12 +1212,13 @@ void write_risk_validity(const RiskValidityResult& r, const std::filesystem::pat
                 "| pairs whose test risk exceeds %g | %zu of %zu (%.1f%%, 95%% interval %.1f-%.1f%%) |\n"
                 "| mean executed fraction (test) | %.1f%% |\n"
                 "| hindsight bound (stability alone, chosen on the test tour) | %.1f%% |\n\n"
-                "%.0f s.\n",
+                "%s\n%.0f s.\n",
                 r.settings.risk.error_deg, r.settings.risk.alpha, 1 - r.settings.risk.delta,
                 r.settings.risk.block_frames, r.pairs.size(), r.settings.frames,
                 static_cast<unsigned long long>(r.settings.seed), r.settings.centroid_sd, 100 * r.mean_over_error,
                 r.settings.risk.error_deg, r.settings.risk.alpha, r.exceeded, r.pairs.size(), 100 * r.exceed_frac,
-                100 * r.exceed_lo, 100 * r.exceed_hi, 100 * r.mean_exec, 100 * r.mean_hindsight, r.seconds);
+                100 * r.exceed_lo, 100 * r.exceed_hi, 100 * r.mean_exec, 100 * r.mean_hindsight, oracle.c_str(),
+                r.seconds);
   md.stream() << b;
   md.commit();
 }
