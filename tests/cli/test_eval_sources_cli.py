@@ -96,6 +96,26 @@ class Sources(unittest.TestCase):
         self.assertLess(f("motion", "0", "standing_executed"), 0.5)
         self.assertIn("heading by predictor family", open(os.path.join(self.out, "sources.md")).read())
 
+    def test_on_real_tracks_a_gate_beats_every_filter_on_outlier_bursts_and_occlusion(self):
+        self.assertEqual(self.first.returncode, 0, self.first.stderr)
+        failures = rows(os.path.join(self.out, "dut", "failures.csv"))
+        kinds = {r["failure"] for r in failures}
+        self.assertEqual(kinds, {"outlier_burst", "flip", "dropout", "occlusion"})
+        for kind in kinds:
+            mine = [r for r in failures if r["failure"] == kind]
+            gates = [r for r in mine if r["gated"] == "1"]
+            baselines = [r for r in mine if r["gated"] == "0"]
+            self.assertEqual(len(baselines), 1 + 16 + 16 + 14)  # always, then every value of ema, rate_limit, median
+            best = lambda rs: min(rs, key=lambda r: float(r["p95_issued_moving"]))  # noqa: E731
+            gate, base = best(gates), best(baselines)
+            always = next(r for r in mine if r["composition"] == "always")
+            if kind in ("outlier_burst", "occlusion"):
+                # Intervals apart, although the baseline's grid value was chosen on these very clips.
+                self.assertLess(float(gate["p95_ci_hi"]), float(base["p95_ci_lo"]), (kind, gate, base))
+            if kind == "flip":
+                self.assertLess(float(gate["p95_issued_moving"]), float(always["p95_issued_moving"]) / 5)
+        self.assertIn("## Failure models on the test clips", open(os.path.join(self.out, "dut", "headings.md")).read())
+
     def test_training_rows_are_disjoint_from_calibration_and_test(self):
         self.assertEqual(self.first.returncode, 0, self.first.stderr)
         for sub in ("vision", "dut"):

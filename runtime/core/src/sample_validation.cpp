@@ -6,6 +6,23 @@
 #include "confgate/core/text.hpp"
 
 namespace confgate::runtime {
+
+Sample sample_of_observation(const sdk::Observation& o, std::int64_t stamp_ns) noexcept {
+  Sample s;
+  s.sequence = sequence_of_frame(o.frame);
+  s.stamp = o.stamp;
+  s.stamp_ns = stamp_ns;
+  s.cx = o.cx;
+  s.cy = o.cy;
+  s.area = o.area;
+  s.aspect_ratio = o.aspect_ratio;
+  s.score = o.score;
+  s.prediction = o.theta_hat;
+  s.box_angle = o.box_angle;
+  s.box_elongation = o.box_elongation;
+  s.prediction_sigma = o.heading_sigma;
+  return s;
+}
 namespace {
 constexpr SampleCheck reject(SampleRejection r, SampleField f) noexcept { return {r, f}; }
 }  // namespace

@@ -133,21 +133,8 @@ bool parse_in_place(std::string_view row, const std::vector<Field>& plan, sdk::O
 }  // namespace
 
 Sample sample_of_row(const ReplayInput& input, std::size_t r) noexcept {
-  const sdk::Observation& o = input.rows[r];
-  Sample s;
-  s.sequence = sequence_of_frame(o.frame);
-  s.stamp = o.stamp;
-  s.stamp_ns = r < input.stamp_ns.size() ? input.stamp_ns[r] : kNoStamp;
-  s.cx = o.cx;
-  s.cy = o.cy;
-  s.area = o.area;
-  s.aspect_ratio = o.aspect_ratio;
-  s.score = o.score;
-  s.prediction = o.theta_hat;
+  Sample s = sample_of_observation(input.rows[r], r < input.stamp_ns.size() ? input.stamp_ns[r] : kNoStamp);
   s.ground_truth = input.theta_gt[r];
-  s.box_angle = o.box_angle;
-  s.box_elongation = o.box_elongation;
-  s.prediction_sigma = o.heading_sigma;
   s.heading_unknown = r < input.no_heading.size() && input.no_heading[r];
   return s;
 }

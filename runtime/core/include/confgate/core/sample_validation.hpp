@@ -8,6 +8,7 @@
 #include <string>
 
 #include "confgate/core/stamp.hpp"
+#include "confgate/sdk/observation.hpp"
 
 namespace confgate::runtime {
 
@@ -44,6 +45,11 @@ constexpr std::uint64_t sequence_of_frame(std::int64_t frame) noexcept {
 constexpr std::int64_t frame_of_sequence(std::uint64_t sequence) noexcept {
   return static_cast<std::int64_t>(sequence ^ (std::uint64_t{1} << 63));
 }
+
+/// An observation as the gate's sample: its frame as the sequence, the
+/// box, the oriented box, the score and any prediction with its sigma.
+/// heading_unknown and ground_truth stay for the caller to set.
+Sample sample_of_observation(const sdk::Observation& o, std::int64_t stamp_ns = kNoStamp) noexcept;
 
 /// Why a sample was rejected.
 enum class SampleRejection : std::uint8_t {
