@@ -273,5 +273,9 @@ if(CONFGATE_MKDOCS)
     COMMAND ${CONFGATE_MKDOCS} build --strict --quiet -f ${PROJECT_SOURCE_DIR}/mkdocs.yml
             -d ${CMAKE_CURRENT_BINARY_DIR}/docs_site)
 endif()
+# Every sample output in the docs is what the build prints (scripts/docs_samples.py).
+add_test(NAME docs.samples
+  COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/docs/test_docs_samples.py $<TARGET_FILE_DIR:confgate>)
+set_tests_properties(docs.samples PROPERTIES TIMEOUT 300)
 add_test(NAME style.clang_format COMMAND ${PROJECT_SOURCE_DIR}/scripts/check_format.sh)
 set_tests_properties(style.clang_format PROPERTIES SKIP_RETURN_CODE 2 COST 20)
