@@ -1,6 +1,6 @@
 find_package(benchmark REQUIRED)
 add_executable(confgate_bench_decision bench_decision.cpp)
-target_link_libraries(confgate_bench_decision PRIVATE confgate_core benchmark::benchmark)
+target_link_libraries(confgate_bench_decision PRIVATE confgate_core confgate_presets benchmark::benchmark)
 target_compile_definitions(confgate_bench_decision PRIVATE CONFGATE_BENCH_PLUGIN_DIR="${CONFGATE_BUILD_PLUGIN_DIR}")
 confgate_set_warnings(confgate_bench_decision)
 add_dependencies(confgate_bench_decision confgate_area_proxy confgate_stability_proxy confgate_freeze_hold confgate_blend_hold)

@@ -21,6 +21,7 @@
 #include "confgate/core/gate_builder.hpp"
 #include "confgate/core/gate_config.hpp"
 #include "confgate/core/loader.hpp"
+#include "confgate/presets/paper_gate.hpp"
 #include "confgate/sdk/angles.hpp"
 
 namespace {
@@ -55,7 +56,7 @@ const std::vector<sdk::Observation>& frames() {
 
 runtime::DecisionEngine make_engine() {
   static runtime::PluginLoader loader({CONFGATE_BENCH_PLUGIN_DIR});
-  return runtime::build_engine(loader, runtime::default_gate_config());
+  return runtime::build_engine(loader, runtime::paper_gate());
 }
 
 // The same arithmetic as the four plugins and the engine, inlined.

@@ -1,6 +1,7 @@
 # The runtime, one folder and library per layer, in dependency order:
 #   core        plugin loading, parameters, decision engine, gate config
 #               (installed with the SDK for find_package(confgate))
+#   presets     the paper's composition as a shipped YAML preset -> core
 #   io          CSV, replay, DUT import, output files        -> core
 #   evaluation  the paper's protocol for any composition      -> io
 #   ros         .msg definitions, XCDR2 reading (no DDS)
@@ -8,6 +9,7 @@
 #   node        camera, gate and consumer stages over DDS     -> io, dds
 #   cli         the `confgate` executable                     -> all of them
 add_subdirectory(core)
+add_subdirectory(presets)
 add_subdirectory(io)
 add_subdirectory(evaluation)
 add_subdirectory(ros)

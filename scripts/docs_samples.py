@@ -28,6 +28,8 @@ import subprocess
 import sys
 import tempfile
 
+import docs_pages
+
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 OPEN = re.compile(r"^<!-- sample: (.*) -->$")
 CLOSE = "<!-- /sample -->"
@@ -97,10 +99,7 @@ def main():
     mode.add_argument("--update", action="store_true")
     mode.add_argument("--list", action="store_true")
     a = ap.parse_args()
-    pages = sorted(os.path.join(d, f) for d, _, fs in os.walk(a.docs) for f in fs if f.endswith(".md"))
-    readme = os.path.join(os.path.dirname(os.path.abspath(a.docs)), "README.md")
-    if os.path.exists(readme):
-        pages.append(readme)
+    pages = docs_pages.pages(a.docs)
     if not a.list and not a.bin:
         ap.error("--bin is required with --check and --update")
     differ, count = 0, 0

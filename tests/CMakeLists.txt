@@ -60,6 +60,7 @@ add_executable(confgate_unit_tests
   io/test_replay.cpp
   io/test_replay_prefetcher.cpp
   io/test_replay_input.cpp
+  presets/test_paper_gate.cpp
   evaluation/test_ann_training.cpp
   evaluation/test_calibration.cpp
   evaluation/test_data_source.cpp
@@ -277,5 +278,13 @@ endif()
 add_test(NAME docs.samples
   COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/docs/test_docs_samples.py $<TARGET_FILE_DIR:confgate>)
 set_tests_properties(docs.samples PROPERTIES TIMEOUT 300)
+# Every ```sh block in the docs runs (scripts/docs_commands.py) or says why it does not.
+add_test(NAME docs.commands
+  COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/docs/test_docs_commands.py $<TARGET_FILE_DIR:confgate>)
+set_tests_properties(docs.commands PROPERTIES TIMEOUT 300 COST 30)
+# The core names no plugin class: the paper's composition is the preset's (runtime/presets).
+add_test(NAME style.core_names_no_plugin
+  COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/style/check_core_names_no_plugin.py
+          ${PROJECT_SOURCE_DIR}/runtime/core)
 add_test(NAME style.clang_format COMMAND ${PROJECT_SOURCE_DIR}/scripts/check_format.sh)
 set_tests_properties(style.clang_format PROPERTIES SKIP_RETURN_CODE 2 COST 20)

@@ -18,6 +18,7 @@
 #include "confgate/io/replay_input.hpp"
 #include "confgate/io/replay_prefetcher.hpp"
 #include "confgate/node/bag_input.hpp"
+#include "confgate/presets/paper_gate.hpp"
 
 namespace confgate::cli {
 namespace {
@@ -48,7 +49,7 @@ std::string text(double v) { return runtime::format_double(v); }
 
 void run(const ReplayFlags& o) {
   using namespace confgate::runtime;
-  GateConfig config = o.config.empty() ? default_gate_config() : read_gate_config(o.config);
+  GateConfig config = o.config.empty() ? paper_gate() : read_gate_config_over_paper(o.config);
   if (!o.gate.empty()) select_gate_variant(config, *parse_gate_variant(o.gate));
   if (!o.policy.empty()) select_hold_policy(config, o.policy == "freeze" ? kFreezeHoldClass : kBlendHoldClass);
   if (o.tau_area) override_parameter(config, kAreaProxyClass, "tau_area", text(*o.tau_area), "--tau-area");

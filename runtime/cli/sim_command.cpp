@@ -21,6 +21,7 @@
 #include "confgate/io/detections_csv.hpp"
 #include "confgate/io/output_file.hpp"
 #include "confgate/io/predictor_runner.hpp"
+#include "confgate/presets/paper_gate.hpp"
 #include "confgate/sdk/angles.hpp"
 #include "confgate/sdk/detection_source.hpp"
 #include "frame_renderer.hpp"
@@ -98,7 +99,7 @@ void run(const SimOptions& o) {
   if (!o.render_dir.empty()) {
     std::filesystem::create_directories(o.render_dir);
     render = load_renderer();
-    if (predictor) gate.emplace(runtime::build_engine(loader, runtime::default_gate_config()));
+    if (predictor) gate.emplace(runtime::build_engine(loader, runtime::paper_gate()));
   }
 
   // Rows are collected first: theta_gt is written only if the source knows it.

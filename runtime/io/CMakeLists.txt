@@ -15,5 +15,5 @@ target_include_directories(confgate_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/includ
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
-target_link_libraries(confgate_io PUBLIC confgate_core Threads::Threads PRIVATE nlohmann_json::nlohmann_json PkgConfig::ZSTD PkgConfig::LZ4)
+target_link_libraries(confgate_io PUBLIC confgate_core confgate_presets Threads::Threads PRIVATE nlohmann_json::nlohmann_json PkgConfig::ZSTD PkgConfig::LZ4)
 confgate_set_warnings(confgate_io)

@@ -1,5 +1,6 @@
 // The decision layer on sequences worked out by hand.
 #include "confgate/core/decision_engine.hpp"
+#include "confgate/presets/paper_gate.hpp"
 
 #include <gtest/gtest.h>
 
@@ -155,7 +156,7 @@ TEST(DecisionEngine, HoldCountResetsOnExecute) {
 }
 
 TEST(DecisionEngine, NonFinitePredictionIsHeldNeverIssued) {
-  auto engine = build_engine(confgate::test::builtin_loader(), default_gate_config());
+  auto engine = build_engine(confgate::test::builtin_loader(), paper_gate());
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const auto d = run(engine, {{0.1, 5.0, 0}, {0.1, nan, 0}, {0.1, std::numeric_limits<double>::infinity(), 0}});
   EXPECT_EQ(d[1].action, Action::kHold);
@@ -168,7 +169,7 @@ TEST(DecisionEngine, NonFinitePredictionIsHeldNeverIssued) {
 }
 
 TEST(DecisionEngine, BeforeAnyValidPredictionThereIsNoCommand) {
-  auto engine = build_engine(confgate::test::builtin_loader(), default_gate_config());
+  auto engine = build_engine(confgate::test::builtin_loader(), paper_gate());
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const auto d = run(engine, {{0.1, nan, 0}, {0.1, 7.0, 0}});
   EXPECT_EQ(d[0].reason, Reason::kNoCommandYet);
@@ -235,8 +236,8 @@ TEST(DecisionEngine, BatchEqualsFrameByFrameIncludingNonFiniteFrames) {
     frames[i].theta_hat = confgate::sdk::wrap_deg(170.0 + 0.05 * static_cast<double>(i) + ((i % 23 == 0) ? 3.0 : 0.0));
   }
   frames[300].theta_hat = std::numeric_limits<double>::quiet_NaN();  // forces the per-frame fallback in one chunk
-  auto single = build_engine(confgate::test::builtin_loader(), default_gate_config());
-  auto batch = build_engine(confgate::test::builtin_loader(), default_gate_config());
+  auto single = build_engine(confgate::test::builtin_loader(), paper_gate());
+  auto batch = build_engine(confgate::test::builtin_loader(), paper_gate());
   std::vector<Decision> out(frames.size());
   std::vector<confgate::sdk::ProxyVerdict> verdicts(frames.size() * 2);
   batch.step_batch(frames, out, verdicts);

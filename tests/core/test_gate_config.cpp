@@ -1,4 +1,5 @@
 #include "confgate/core/gate_config.hpp"
+#include "confgate/presets/paper_gate.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -19,7 +20,7 @@ using ::testing::HasSubstr;
 std::string error_of(const std::string& yaml) {
   confgate::test::TempDir dir;
   const auto file = dir.write("g.yaml", yaml);
-  return confgate::test::message_of<InputError>([&] { read_gate_config(file); });
+  return confgate::test::message_of<InputError>([&] { read_gate_config_over_paper(file); });
 }
 
 TEST(GateConfig, ReadsNav2StyleConfig) {
@@ -35,7 +36,7 @@ TEST(GateConfig, ReadsNav2StyleConfig) {
                               "    window: 7\n"
                               "  hold_policy:\n"
                               "    plugin: confgate/FreezeHold\n");
-  const GateConfig c = read_gate_config(file);
+  const GateConfig c = read_gate_config_over_paper(file);
   ASSERT_EQ(c.proxies.size(), 2u);
   EXPECT_EQ(c.proxies[0].id, "visibility");
   EXPECT_EQ(c.proxies[0].class_name, "confgate/AreaProxy");
@@ -62,7 +63,7 @@ TEST(GateConfig, AWrittenGateReadsBackTheSame) {
   write_gate_config(c, "written by a test\nsecond line", out);
   EXPECT_THAT(out.str(), HasSubstr("# written by a test\n# second line\ngate:\n"));
   confgate::test::TempDir dir;
-  const GateConfig back = read_gate_config(dir.write("g.yaml", out.str()));
+  const GateConfig back = read_gate_config_over_paper(dir.write("g.yaml", out.str()));
   ASSERT_EQ(back.proxies.size(), 2u);
   for (std::size_t i = 0; i < 2; ++i) {
     EXPECT_EQ(back.proxies[i].id, c.proxies[i].id);
@@ -76,8 +77,10 @@ TEST(GateConfig, AWrittenGateReadsBackTheSame) {
 
 TEST(GateConfig, DebounceFramesIsAGateKey) {
   confgate::test::TempDir dir;
-  EXPECT_EQ(read_gate_config(dir.write("g.yaml", "gate:\n  proxies: [area]\n")).debounce_frames, 1u);  // the paper
-  const GateConfig c = read_gate_config(dir.write("g.yaml", "gate:\n  proxies: [area]\n  debounce_frames: 4\n"));
+  EXPECT_EQ(read_gate_config_over_paper(dir.write("g.yaml", "gate:\n  proxies: [area]\n")).debounce_frames,
+            1u);  // the paper
+  const GateConfig c =
+      read_gate_config_over_paper(dir.write("g.yaml", "gate:\n  proxies: [area]\n  debounce_frames: 4\n"));
   EXPECT_EQ(c.debounce_frames, 4u);
   EXPECT_EQ(build_engine(confgate::test::builtin_loader(), c).options().debounce_frames, 4u);
   EXPECT_THAT(error_of("gate:\n  debounce_frames: 0\n"), HasSubstr("g.yaml:2: column 'gate.debounce_frames'"));
@@ -86,7 +89,7 @@ TEST(GateConfig, DebounceFramesIsAGateKey) {
 
 TEST(GateConfig, EmptyProxyListIsTheAlwaysGate) {
   confgate::test::TempDir dir;
-  const GateConfig c = read_gate_config(dir.write("g.yaml", "gate:\n  proxies: []\n"));
+  const GateConfig c = read_gate_config_over_paper(dir.write("g.yaml", "gate:\n  proxies: []\n"));
   EXPECT_TRUE(c.proxies.empty());
   EXPECT_EQ(c.hold_policy.class_name, kBlendHoldClass);
 }
@@ -104,9 +107,10 @@ TEST(GateConfig, ErrorsNameFileLineAndKey) {
 
 TEST(GateConfig, BadParameterValueNamesFileAndLineAtBuildTime) {
   confgate::test::TempDir dir;
-  const GateConfig c = read_gate_config(dir.write("g.yaml",
-                                                  "gate:\n  proxies: [s]\n  s:\n    plugin: confgate/StabilityProxy\n"
-                                                  "    window: many\n"));
+  const GateConfig c =
+      read_gate_config_over_paper(dir.write("g.yaml",
+                                            "gate:\n  proxies: [s]\n  s:\n    plugin: confgate/StabilityProxy\n"
+                                            "    window: many\n"));
   try {
     build_engine(confgate::test::builtin_loader(), c);
     FAIL();
@@ -116,21 +120,28 @@ TEST(GateConfig, BadParameterValueNamesFileAndLineAtBuildTime) {
   }
 }
 
-TEST(GateConfig, VariantsAndOverrides) {
-  GateConfig c = default_gate_config();
-  override_parameter(c, kAreaProxyClass, "tau_area", "0.1", "--tau-area");
-  select_gate_variant(c, GateVariant::kStability);
-  ASSERT_EQ(c.proxies.size(), 1u);
-  EXPECT_EQ(c.proxies[0].class_name, kStabilityProxyClass);
-  EXPECT_THROW(override_parameter(c, kAreaProxyClass, "tau_area", "0.1", "--tau-area"), std::invalid_argument);
-  select_gate_variant(c, GateVariant::kFull);
-  EXPECT_EQ(c.proxies.size(), 2u);
-  select_gate_variant(c, GateVariant::kAlways);
-  EXPECT_TRUE(c.proxies.empty());
-  select_hold_policy(c, kFreezeHoldClass);
-  EXPECT_THROW(override_parameter(c, kBlendHoldClass, "alpha", "0.2", "--alpha"), std::invalid_argument);
-  EXPECT_EQ(parse_gate_variant("full"), GateVariant::kFull);
-  EXPECT_FALSE(parse_gate_variant("most"));
+TEST(GateConfig, WhatAFileLeavesOutComesFromTheCallersDefaults) {
+  confgate::test::TempDir dir;
+  GateConfig defaults;
+  defaults.proxies = {{"mine", "vendor/MyProxy", {{"limit", {"3", "test"}}}, "test defaults"}};
+  defaults.hold_policy = {"hold_policy", "vendor/MyHold", {}, "test defaults"};
+  // No proxies list: the defaults' proxies; no hold_policy: the defaults' policy.
+  const GateConfig all = read_gate_config(dir.write("a.yaml", "gate:\n  debounce_frames: 2\n"), defaults);
+  ASSERT_EQ(all.proxies.size(), 1u);
+  EXPECT_EQ(all.proxies[0].class_name, "vendor/MyProxy");
+  EXPECT_EQ(all.proxies[0].parameters.at("limit").text, "3");
+  EXPECT_EQ(all.hold_policy.class_name, "vendor/MyHold");
+  EXPECT_EQ(all.debounce_frames, 2u);
+  // A listed id without a section is the default of that id; an unknown one is an error.
+  EXPECT_EQ(read_gate_config(dir.write("b.yaml", "gate:\n  proxies: [mine]\n"), defaults).proxies[0].class_name,
+            "vendor/MyProxy");
+  const std::string unknown = confgate::test::message_of<InputError>(
+      [&] { read_gate_config(dir.write("c.yaml", "gate:\n  proxies: [area]\n"), defaults); });
+  EXPECT_THAT(unknown, HasSubstr("listed in gate.proxies but not defined"));
+  // Without defaults the core knows no plugin: the policy must be named.
+  const std::string no_policy = confgate::test::message_of<InputError>(
+      [&] { read_gate_config(dir.write("d.yaml", "gate:\n  proxies: []\n"), GateConfig{}); });
+  EXPECT_THAT(no_policy, AllOf(HasSubstr("d.yaml:2"), HasSubstr("gate.hold_policy"), HasSubstr("is missing")));
 }
 }  // namespace
 
@@ -166,13 +177,13 @@ TEST(GateConfig, AliasCyclesAndBombsAreRefusedWithTheLine) {
   EXPECT_THAT(error_of(deep + "\n"), HasSubstr("nested deeper than 64 levels"));
   // An alias that repeats a proxy's parameters reads as written out.
   confgate::test::TempDir dir;
-  const GateConfig c = read_gate_config(dir.write("alias.yaml",
-                                                  "gate:\n"
-                                                  "  proxies: [near, far]\n"
-                                                  "  near: &area\n"
-                                                  "    plugin: confgate/AreaProxy\n"
-                                                  "    tau_area: 0.03\n"
-                                                  "  far: *area\n"));
+  const GateConfig c = read_gate_config_over_paper(dir.write("alias.yaml",
+                                                             "gate:\n"
+                                                             "  proxies: [near, far]\n"
+                                                             "  near: &area\n"
+                                                             "    plugin: confgate/AreaProxy\n"
+                                                             "    tau_area: 0.03\n"
+                                                             "  far: *area\n"));
   ASSERT_EQ(c.proxies.size(), 2u);
   EXPECT_EQ(c.proxies[1].class_name, "confgate/AreaProxy");
   EXPECT_EQ(c.proxies[1].parameters.at("tau_area").text, "0.03");

@@ -12,6 +12,7 @@
 
 #include "confgate/core/gate_builder.hpp"
 #include "confgate/core/gate_config.hpp"
+#include "confgate/presets/paper_gate.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -21,7 +22,7 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 GateConfig area_gate_with(const char* policy) {
-  GateConfig c = default_gate_config();
+  GateConfig c = paper_gate();
   select_gate_variant(c, GateVariant::kArea);
   select_hold_policy(c, policy);
   return c;

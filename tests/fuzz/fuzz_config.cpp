@@ -4,12 +4,13 @@
 #include "confgate/core/input_error.hpp"
 #include "confgate/evaluation/experiment.hpp"
 #include "confgate/node/node_config.hpp"
+#include "confgate/presets/paper_gate.hpp"
 #include "fuzz_support.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const auto file = confgate::fuzz::write_input(data, size, ".yaml");
   try {
-    confgate::runtime::read_gate_config(file);
+    confgate::runtime::read_gate_config_over_paper(file);
   } catch (const confgate::runtime::InputError&) {
   }
   try {

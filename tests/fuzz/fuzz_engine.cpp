@@ -18,6 +18,7 @@
 #include "confgate/core/gate_builder.hpp"
 #include "confgate/core/gate_core.hpp"
 #include "confgate/core/loader.hpp"
+#include "confgate/presets/paper_gate.hpp"
 #include "confgate/sdk/reliability_proxy.hpp"
 
 namespace {
@@ -79,7 +80,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   static std::vector<Gate> gates = [] {
     std::vector<runtime::GateConfig> configs;
     for (const char* policy : {runtime::kBlendHoldClass, runtime::kFreezeHoldClass}) {
-      runtime::GateConfig config = runtime::default_gate_config();
+      runtime::GateConfig config = runtime::paper_gate();
       runtime::select_hold_policy(config, policy);
       configs.push_back(config);
     }

@@ -16,6 +16,7 @@
 #include "confgate/core/gate_builder.hpp"
 #include "confgate/core/gate_core.hpp"
 #include "confgate/core/loader.hpp"
+#include "confgate/presets/paper_gate.hpp"
 #include "confgate/sdk/angles.hpp"
 #include "heading_output.hpp"
 
@@ -75,7 +76,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   static runtime::GateCore core = [] {
     runtime::GateCoreOptions options;
     options.prediction_required = true;
-    return runtime::GateCore(runtime::build_engine(loader(), runtime::default_gate_config()), nullptr, options);
+    return runtime::GateCore(runtime::build_engine(loader(), runtime::paper_gate()), nullptr, options);
   }();
   core.reset();
   for (std::size_t i = 0; i < n; ++i) {

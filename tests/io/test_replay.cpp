@@ -1,4 +1,5 @@
 #include "confgate/io/replay.hpp"
+#include "confgate/presets/paper_gate.hpp"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -31,7 +32,7 @@ TEST(Replay, StreamsKeepSeparateState) {
                               "a,2,0.5,0.5,0.1,1,10,10\n"
                               "b,2,0.5,0.5,0.1,1,-90,-90\n");
   const auto input = read_replay_input(file);
-  GateConfig config = default_gate_config();
+  GateConfig config = paper_gate();
   override_parameter(config, kStabilityProxyClass, "window", "2", "test");
   const auto out = run_replay(input, confgate::test::builtin_loader(), config);
   ASSERT_EQ(out.decisions.size(), 4u);
@@ -70,7 +71,7 @@ TEST(Replay, HugePredictionsAreRejectedNeverExecuted) {
   const char* theta[] = {"10", "10", "10", "1e308", "-1e308", "1e308", "-1e308"};
   for (int f = 0; f < 7; ++f) body += std::to_string(f + 1) + ",0.5,0.5,0.1,1," + theta[f] + "\n";
   const auto input = lenient(dir.write("in.csv", body));
-  GateConfig config = default_gate_config();
+  GateConfig config = paper_gate();
   select_gate_variant(config, GateVariant::kStability);
   select_hold_policy(config, kFreezeHoldClass);
   const auto out = run_replay(input, confgate::test::builtin_loader(), config);
@@ -99,7 +100,7 @@ TEST(Replay, NoHeadingBeforeTheFirstValidPrediction) {
                                        "2,0.5,0.5,7,1,40,40\n"
                                        "3,0.5,0.5,0.1,1,40,40\n"
                                        "4,0.5,0.5,0.1,1,50,40\n"));
-  const auto out = run_replay(input, confgate::test::builtin_loader(), default_gate_config());
+  const auto out = run_replay(input, confgate::test::builtin_loader(), paper_gate());
   for (std::size_t r = 0; r < 2; ++r) {
     EXPECT_EQ(out.decisions[r].action, Action::kHold);
     EXPECT_EQ(out.decisions[r].reason, Reason::kNoCommandYet);
@@ -138,7 +139,7 @@ TEST(Replay, BadSamplesAreRejectedByReasonAndTheStreamGoesOn) {
                                        "4,2.0,0.5,0.1,1,12,10\n"     // cx far outside
                                        "5,0.5,0.5,0.1,0,12,10\n"     // zero-height box
                                        "9,0.5,0.5,0.1,1,13,10\n"));  // ok; frames 6..8 never in the file
-  const auto out = run_replay(input, confgate::test::builtin_loader(), default_gate_config());
+  const auto out = run_replay(input, confgate::test::builtin_loader(), paper_gate());
   using R = SampleRejection;
   EXPECT_EQ(out.rejection_of_row, (std::vector<R>{R::kNone, R::kArea, R::kNonFinite, R::kNone, R::kSequenceOrder,
                                                   R::kCentre, R::kAspectRatio, R::kNone}));
@@ -198,13 +199,13 @@ TEST(ReplayRunner, ChunksGiveTheBytesAndMetricsOfTheWholeFile) {
   lenient.validate_samples = false;
   const ReplayInput whole = read_replay_input(file, lenient);
   auto& loader = confgate::test::builtin_loader();
-  const ReplayOutcome once = run_replay(whole, loader, default_gate_config());
+  const ReplayOutcome once = run_replay(whole, loader, paper_gate());
   write_decisions_csv(dir.path() / "whole.csv", whole, once);
 
   ReplayInputReader reader(file, lenient);
   ReplayInput chunk;
   ASSERT_TRUE(reader.next(chunk, 7));
-  ReplayRunner runner(loader, default_gate_config(), {}, chunk.has_ground_truth);
+  ReplayRunner runner(loader, paper_gate(), {}, chunk.has_ground_truth);
   DecisionsWriter writer(dir.path() / "chunked.csv", runner.proxy_ids(), runner.proxy_classes());
   ReplayRows rows;
   std::size_t chunks = 0;

@@ -45,25 +45,9 @@ PluginConfig read_plugin_config(const fs::path& file, const std::string& id, con
     }
   }
   if (plugin.class_name.empty())
-    throw InputError(
-        file, yaml_line(node), key_path + ".plugin",
-        "is missing: name the plugin class, e.g. plugin: confgate/AreaProxy (see `confgate plugins list`)");
+    throw InputError(file, yaml_line(node), key_path + ".plugin",
+                     "is missing: name the plugin class, e.g. plugin: vendor/MyProxy (see `confgate plugins list`)");
   return plugin;
-}
-
-std::optional<GateVariant> parse_gate_variant(std::string_view name) noexcept {
-  if (name == "always") return GateVariant::kAlways;
-  if (name == "area") return GateVariant::kArea;
-  if (name == "stability") return GateVariant::kStability;
-  if (name == "full") return GateVariant::kFull;
-  return std::nullopt;
-}
-
-GateConfig default_gate_config() {
-  GateConfig config;
-  config.proxies = {builtin("area", kAreaProxyClass), builtin("stability", kStabilityProxyClass)};
-  config.hold_policy = builtin("hold_policy", kBlendHoldClass);
-  return config;
 }
 
 namespace {
@@ -116,7 +100,7 @@ void write_gate_config(const GateConfig& config, const std::string& comment, std
   out << "  debounce_frames: " << config.debounce_frames << "\n";
 }
 
-GateConfig read_gate_config(const fs::path& file) {
+GateConfig read_gate_config(const fs::path& file, const GateConfig& defaults) {
   return with_yaml_errors(file, [&]() -> GateConfig {
     const YAML::Node root = load_yaml_file(file);
     if (!root.IsMap()) throw InputError(file, 1, "", "expected a mapping with a top-level 'gate' key");
@@ -129,7 +113,7 @@ GateConfig read_gate_config(const fs::path& file) {
     if (!gate.IsMap()) throw InputError(file, yaml_line(gate), "gate", "expected a mapping");
 
     GateConfig config;
-    config.hold_policy = builtin("hold_policy", kBlendHoldClass);
+    config.hold_policy = defaults.hold_policy;
     std::vector<std::string> ids;
     const YAML::Node list = gate["proxies"];
     if (list) {
@@ -145,7 +129,7 @@ GateConfig read_gate_config(const fs::path& file) {
         ids.push_back(id.Scalar());
       }
     } else {
-      ids = {"area", "stability"};
+      for (const auto& p : defaults.proxies) ids.push_back(p.id);
     }
 
     std::set<std::string> defined;
@@ -172,13 +156,11 @@ GateConfig read_gate_config(const fs::path& file) {
     }
     for (const auto& id : ids) {
       if (defined.count(id) == 0) {
-        // Listing a built-in name without a section means its defaults.
-        if (id == "area") {
-          config.proxies.push_back(builtin("area", kAreaProxyClass));
-          continue;
-        }
-        if (id == "stability") {
-          config.proxies.push_back(builtin("stability", kStabilityProxyClass));
+        // Listing a default's id without a section means that default.
+        const auto d = std::find_if(defaults.proxies.begin(), defaults.proxies.end(),
+                                    [&](const PluginConfig& p) { return p.id == id; });
+        if (d != defaults.proxies.end()) {
+          config.proxies.push_back(*d);
           continue;
         }
         throw InputError(
@@ -187,22 +169,11 @@ GateConfig read_gate_config(const fs::path& file) {
       }
       config.proxies.push_back(read_plugin_config(file, id, "gate." + id, gate[id]));
     }
+    if (config.hold_policy.class_name.empty())
+      throw InputError(file, yaml_line(gate), "gate.hold_policy",
+                       "is missing: add 'hold_policy: {plugin: <class name>, ...}' (see `confgate plugins list`)");
     return config;
   });
-}
-
-void select_gate_variant(GateConfig& config, GateVariant variant) {
-  const auto keep_or_default = [&](const char* id, const char* class_name) {
-    for (const auto& p : config.proxies)
-      if (p.class_name == class_name) return p;
-    return builtin(id, class_name);
-  };
-  std::vector<PluginConfig> proxies;
-  if (variant == GateVariant::kArea || variant == GateVariant::kFull)
-    proxies.push_back(keep_or_default("area", kAreaProxyClass));
-  if (variant == GateVariant::kStability || variant == GateVariant::kFull)
-    proxies.push_back(keep_or_default("stability", kStabilityProxyClass));
-  config.proxies = std::move(proxies);
 }
 
 void select_hold_policy(GateConfig& config, const std::string& class_name) {

@@ -1,4 +1,5 @@
 #include "confgate/evaluation/dut_headings.hpp"
+#include "confgate/presets/paper_gate.hpp"
 
 #include <algorithm>
 #include <chrono>

@@ -1,4 +1,5 @@
 #include "confgate/evaluation/evaluation.hpp"
+#include "confgate/presets/paper_gate.hpp"
 
 #include "confgate/core/text.hpp"
 

@@ -1,4 +1,5 @@
 #include "confgate/evaluation/experiment.hpp"
+#include "confgate/presets/paper_gate.hpp"
 
 #include "confgate/io/csv.hpp"
 

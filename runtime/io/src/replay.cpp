@@ -1,4 +1,5 @@
 #include "confgate/io/replay.hpp"
+#include "confgate/presets/paper_gate.hpp"
 
 #include "confgate/core/stamp.hpp"
 
@@ -174,12 +175,7 @@ class RowNumbers {
 
 DecisionsWriter::DecisionsWriter(const std::filesystem::path& file, const std::vector<std::string>& proxy_ids,
                                  const std::vector<std::string>& proxy_classes, bool with_stamp)
-    : writer_(file), proxy_ids_(proxy_ids), sigma_index_(proxy_ids.size()), with_stamp_(with_stamp) {
-  for (std::size_t i = 0; i < proxy_ids.size(); ++i)  // the stability proxy's value is the sigma column
-    if (proxy_classes[i] == kStabilityProxyClass) {
-      sigma_index_ = i;
-      break;
-    }
+    : writer_(file), proxy_ids_(proxy_ids), sigma_index_(sigma_column(proxy_classes)), with_stamp_(with_stamp) {
   buffer_.reserve(kFlushBytes + 4096);
   buffer_ = with_stamp ? "frame,stamp,theta_hat,theta_gt,area,sigma,action,hold_count,u,stream,failed,reason,rejection"
                        : "frame,theta_hat,theta_gt,area,sigma,action,hold_count,u,stream,failed,reason,rejection";

@@ -9,6 +9,7 @@
 #include "confgate/core/gate_builder.hpp"
 #include "confgate/core/gate_config.hpp"
 #include "confgate/node/wire_constants.hpp"
+#include "confgate/presets/paper_gate.hpp"
 
 namespace confgate::node {
 using namespace detail;
@@ -121,7 +122,8 @@ Gate::InputFrame frame_of(const Detection& d) noexcept {
 Gate::Gate(const GateStage& s, runtime::PluginLoader& loader, dds::Participant& p, bool camera_in_process,
            dds::Xcdr2Participant* xcdr2)
     : stage_(s), participant_(p) {
-  runtime::GateConfig config = s.config.empty() ? runtime::default_gate_config() : runtime::read_gate_config(s.config);
+  runtime::GateConfig config =
+      s.config.empty() ? runtime::paper_gate() : runtime::read_gate_config_over_paper(s.config);
   if (s.debounce_frames) config.debounce_frames = *s.debounce_frames;
   // Offered (writer) deadlines must not exceed requested (reader) ones: the
   // gate writes commands at least every status period even when the stream

@@ -19,11 +19,6 @@
 
 namespace confgate::runtime {
 
-inline constexpr const char* kAreaProxyClass = "confgate/AreaProxy";
-inline constexpr const char* kStabilityProxyClass = "confgate/StabilityProxy";
-inline constexpr const char* kFreezeHoldClass = "confgate/FreezeHold";
-inline constexpr const char* kBlendHoldClass = "confgate/BoundedBlendHold";
-
 struct PluginConfig {
   std::string id;          // proxy id ("hold_policy" for the policy)
   std::string class_name;  // plugin: value
@@ -40,25 +35,16 @@ struct GateConfig {
 /// Largest debounce_frames accepted in configs (a day at 30 Hz; beyond, a typo).
 inline constexpr std::int64_t kMaxDebounceFrames = 2592000;
 
-/// The paper's four gates.
-enum class GateVariant { kAlways, kArea, kStability, kFull };
-std::optional<GateVariant> parse_gate_variant(std::string_view name) noexcept;
-
-/// Full gate (area + stability) with the plugins' defaults (the paper's
-/// thresholds) and bounded blend.
-GateConfig default_gate_config();
-
 /// Reads the YAML file; throws InputError naming file, line and key.
-GateConfig read_gate_config(const std::filesystem::path& file);
+/// `defaults` fills what the file leaves out: without `gate.proxies`, its
+/// proxies; an id listed without a section, its proxy of that id; without
+/// `hold_policy`, its policy (empty defaults: each must be given).
+GateConfig read_gate_config(const std::filesystem::path& file, const GateConfig& defaults);
 
 /// Writes `config` as a gate YAML that read_gate_config() reads back to the
 /// same proxies, parameters, policy and debounce; `comment` (lines, may be
 /// empty) goes first, each line as a YAML comment.
 void write_gate_config(const GateConfig& config, const std::string& comment, std::ostream& out);
-
-/// Replaces the proxy list by the variant's built-in proxies, keeping the
-/// parameters of any built-in proxy already configured.
-void select_gate_variant(GateConfig& config, GateVariant variant);
 
 /// Replaces the hold policy (parameters kept when the class is unchanged).
 void select_hold_policy(GateConfig& config, const std::string& class_name);
