@@ -108,16 +108,23 @@ void run(const ReplayFlags& o) {
     predictors.emplace(predictor_factory(loader, predictor_name, model, o.predictor_params));
   }
   constexpr std::size_t kChunkRows = 16384;
-  // The next chunk is parsed on a second core while this one is decided.
+  // Metrics only: read on this thread. Handing parsed rows to a second core
+  // cost more than the parse it saved (each row's cache lines cross cores):
+  // 0.65 s against 0.91 s for 3M rows. With --out or a predictor there is
+  // more work per row than the read, and reading ahead on a second core
+  // pays: 1.13 s against 1.22 s with --out (docs/performance.md).
   std::optional<ReplayPrefetcher> prefetcher;
-  if (!bag) prefetcher.emplace(*reader, kChunkRows);
-  bool more = bag || prefetcher->next(chunk);
+  if (!bag && (!o.decisions_out.empty() || !predictor_name.empty())) prefetcher.emplace(*reader, kChunkRows);
+  const auto next_chunk = [&] {
+    return prefetcher ? prefetcher->next(chunk) : (!bag && reader->next(chunk, kChunkRows));
+  };
+  bool more = bag || next_chunk();
   ReplayRunner runner(loader, config, replay, chunk.has_ground_truth);
   std::optional<DecisionsWriter> decisions;
   if (!o.decisions_out.empty())
     decisions.emplace(o.decisions_out, runner.proxy_ids(), runner.proxy_classes(), chunk.has_stamp);
   ReplayRows rows;
-  for (; more; more = prefetcher && prefetcher->next(chunk)) {
+  for (; more; more = next_chunk()) {
     if (predictors) predictors->predict_into(chunk);
     runner.run(chunk, rows);
     if (decisions) decisions->write_async(chunk, rows);  // formatted on a second core while the next is decided
