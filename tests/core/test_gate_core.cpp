@@ -5,10 +5,13 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <span>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "confgate/core/gate_builder.hpp"
 #include "confgate/core/gate_config.hpp"
@@ -443,5 +446,93 @@ TEST(GateCore, AnImplausibleSequenceJumpIsRejectedWithoutMovingTheStream) {
   EXPECT_EQ(core.counters().skipped_sequences, 999u);
   EXPECT_EQ(core.counters().rejected_by[static_cast<std::size_t>(SampleRejection::kSequenceJump)], 2u);
   EXPECT_EQ(core.counters().rejected, 2u);
+}
+
+// on_samples is on_sample frame after frame: the same outputs, verdicts,
+// counters and last error, over a stream mixing good frames, rejections
+// (order, range, non-finite), unknown headings and frames with nothing to
+// predict from, cut into calls of every length.
+TEST(GateCore, OnSamplesIsOnSampleFrameAfterFrame) {
+  std::vector<Sample> stream;
+  std::uint64_t seq = 1;
+  for (int i = 0; i < 700; ++i) {
+    Sample s = sample(seq, std::fmod(37.0 * i, 360.0) - 180.0, i % 7 == 3 ? 0.01 : 0.1, 100.0 + i / 30.0);
+    if (i % 53 == 5) s.sequence = seq - 1;  // going back: rejected
+    if (i % 61 == 7) s.area = 2.0;          // out of range: rejected
+    if (i % 67 == 9) s.cx = kInf;           // non-finite: rejected
+    if (i % 71 == 11) {                     // the predictor could not know
+      s.prediction = kNaN;
+      s.heading_unknown = true;
+    }
+    if (i % 73 == 13) s.prediction = kNaN;  // nothing to predict from (no predictor)
+    stream.push_back(s);
+    if (s.sequence == seq) ++seq;
+  }
+  GateConfig config = paper_gate();
+  config.debounce_frames = 2;
+  for (std::size_t call : {std::size_t{1}, std::size_t{5}, std::size_t{256}, std::size_t{300}, stream.size()}) {
+    GateCore one = core_of(config), many = core_of(config);
+    const std::size_t proxies = one.engine().proxy_count();
+    std::vector<GateOutput> expected;
+    std::vector<confgate::sdk::ProxyVerdict> expected_verdicts(stream.size() * proxies);
+    std::vector<std::string> expected_errors;
+    for (std::size_t i = 0; i < stream.size(); ++i) {
+      expected.push_back(one.on_sample(stream[i], {stream[i].stamp, kNaN}));
+      if (expected.back().judged)
+        std::copy(one.engine().verdicts().begin(), one.engine().verdicts().end(),
+                  expected_verdicts.begin() + static_cast<std::ptrdiff_t>(i * proxies));
+      expected_errors.push_back(one.last_error());
+    }
+    std::vector<GateClock> clocks;
+    for (const auto& s : stream) clocks.push_back({s.stamp, kNaN});
+    std::vector<GateOutput> got(stream.size());
+    std::vector<confgate::sdk::ProxyVerdict> verdicts(stream.size() * proxies);
+    std::size_t at = 0, rejections = 0;
+    while (at < stream.size()) {
+      const std::size_t n = std::min(call, stream.size() - at);
+      const std::size_t handled =
+          many.on_samples(std::span(stream).subspan(at, n), std::span(clocks).subspan(at, n),
+                          std::span(got).subspan(at, n), std::span(verdicts).subspan(at * proxies, n * proxies));
+      ASSERT_GE(handled, 1u);
+      ASSERT_LE(handled, n);
+      if (handled < n || !got[at + handled - 1].rejection.ok()) {
+        // It stopped after a rejection: the message is that frame's.
+        EXPECT_FALSE(got[at + handled - 1].rejection.ok());
+        EXPECT_EQ(many.last_error(), expected_errors[at + handled - 1]);
+        ++rejections;
+      }
+      at += handled;
+    }
+    EXPECT_GT(rejections, 20u);
+    for (std::size_t i = 0; i < stream.size(); ++i) {
+      SCOPED_TRACE("frame " + std::to_string(i) + ", calls of " + std::to_string(call));
+      EXPECT_EQ(got[i].decision.action, expected[i].decision.action);
+      EXPECT_EQ(got[i].decision.reason, expected[i].decision.reason);
+      EXPECT_EQ(got[i].decision.hold_count, expected[i].decision.hold_count);
+      EXPECT_EQ(got[i].decision.has_command, expected[i].decision.has_command);
+      if (expected[i].decision.has_command) EXPECT_EQ(got[i].decision.command, expected[i].decision.command);
+      EXPECT_EQ(got[i].decision.failed_mask, expected[i].decision.failed_mask);
+      EXPECT_EQ(got[i].judged, expected[i].judged);
+      EXPECT_EQ(got[i].new_sample, expected[i].new_sample);
+      EXPECT_EQ(got[i].sequence, expected[i].sequence);
+      EXPECT_EQ(got[i].stamp_ns, expected[i].stamp_ns);
+      EXPECT_EQ(got[i].rejection.reason, expected[i].rejection.reason);
+      EXPECT_TRUE(got[i].prediction == expected[i].prediction ||
+                  (std::isnan(got[i].prediction) && std::isnan(expected[i].prediction)));
+      if (expected[i].judged)
+        for (std::size_t p = 0; p < proxies; ++p) {
+          const auto& a = verdicts[i * proxies + p];
+          const auto& b = expected_verdicts[i * proxies + p];
+          EXPECT_EQ(a.ready, b.ready);
+          EXPECT_EQ(a.pass, b.pass);
+          EXPECT_TRUE(a.value == b.value || (std::isnan(a.value) && std::isnan(b.value)));
+        }
+    }
+    EXPECT_EQ(many.counters().received, one.counters().received);
+    EXPECT_EQ(many.counters().accepted, one.counters().accepted);
+    EXPECT_EQ(many.counters().rejected, one.counters().rejected);
+    EXPECT_EQ(many.counters().skipped_sequences, one.counters().skipped_sequences);
+    EXPECT_EQ(many.last_error(), one.last_error());
+  }
 }
 }  // namespace

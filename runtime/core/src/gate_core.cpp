@@ -9,7 +9,11 @@
 namespace confgate::runtime {
 
 GateCore::GateCore(DecisionEngine engine, PluginPtr<sdk::HeadingPredictor> predictor, GateCoreOptions options)
-    : engine_(std::move(engine)), predictor_(std::move(predictor)), options_(options) {
+    : engine_(std::move(engine)),
+      predictor_(std::move(predictor)),
+      batch_observations_(kBatchFrames),
+      batch_decisions_(kBatchFrames),
+      options_(options) {
   stale_events_.reserve(64);
   resume_events_.reserve(64);
 }
@@ -190,6 +194,20 @@ GateOutput GateCore::on_sample(const Sample& sample, const GateClock& now) noexc
       return out;
     }
   }
+  out.decision = engine_.step(observation_of(sample, prediction, sigma));
+  out.prediction = sdk::wrap_deg(prediction);
+  out.judged = true;
+  if (out.decision.fault != PluginFault::kNone) [[unlikely]] {
+    ++counters_.fault_frames;
+    try {
+      note_error(engine_.last_fault());
+    } catch (...) {
+    }
+  }
+  return out;
+}
+
+sdk::Observation GateCore::observation_of(const Sample& sample, double prediction, double sigma) const noexcept {
   sdk::Observation o;
   o.frame = options_.naming == FieldNaming::kReplayCsv ? frame_of_sequence(sample.sequence)
                                                        : static_cast<std::int64_t>(sample.sequence);
@@ -203,17 +221,70 @@ GateOutput GateCore::on_sample(const Sample& sample, const GateClock& now) noexc
   o.box_angle = sample.box_angle;
   o.box_elongation = sample.box_elongation;
   o.heading_sigma = sigma;
-  out.decision = engine_.step(o);
-  out.prediction = sdk::wrap_deg(prediction);
-  out.judged = true;
-  if (out.decision.fault != PluginFault::kNone) [[unlikely]] {
-    ++counters_.fault_frames;
-    try {
-      note_error(engine_.last_fault());
-    } catch (...) {
+  return o;
+}
+
+std::size_t GateCore::on_samples(std::span<const Sample> samples, std::span<const GateClock> clocks,
+                                 std::span<GateOutput> out, std::span<sdk::ProxyVerdict> verdicts) noexcept {
+  const std::size_t proxies = engine_.proxy_count();
+  const bool with_verdicts = !verdicts.empty();
+  std::size_t first = 0, pending = 0;  // out[first, first + pending) accepted, waiting for the engine
+  // The engine judges the waiting run, in order, before anything else may touch it.
+  const auto judge_pending = [&] {
+    if (pending == 0) return;
+    engine_.step_batch(
+        std::span<const sdk::Observation>(batch_observations_.data(), pending),
+        std::span<Decision>(batch_decisions_.data(), pending),
+        with_verdicts ? verdicts.subspan(first * proxies, pending * proxies) : std::span<sdk::ProxyVerdict>{});
+    for (std::size_t k = 0; k < pending; ++k) {
+      out[first + k].decision = batch_decisions_[k];
+      if (batch_decisions_[k].fault != PluginFault::kNone) [[unlikely]] {
+        ++counters_.fault_frames;
+        try {
+          note_error(engine_.last_fault());
+        } catch (...) {
+        }
+      }
     }
+    pending = 0;
+  };
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    const Sample& sample = samples[i];
+    const GateClock& now = clocks[i];
+    if (!std::isfinite(sample.prediction)) {  // a prediction to make, an unknown heading or a bad value
+      judge_pending();
+      out[i] = on_sample(sample, now);
+      if (!out[i].rejection.ok()) return i + 1;
+      if (with_verdicts && out[i].judged)
+        std::copy(engine_.verdicts().begin(), engine_.verdicts().end(), verdicts.begin() + i * proxies);
+      continue;
+    }
+    // on_sample's checks and bookkeeping, which never look at the engine.
+    ++counters_.received;
+    SampleCheck check = check_sample_content(sample, options_.limits, now.wall);
+    const bool was_stale = stale_at(now.steady);
+    if (check.ok() && !was_stale) check = check_order(sample, order_, options_.limits.max_sequence_jump);
+    if (!check.ok()) {
+      judge_pending();
+      out[i] = reject(check, sample);
+      return i + 1;
+    }
+    note_sequence(sample.sequence, was_stale);
+    accept(sample, now);
+    GateOutput& o = out[i];
+    o = GateOutput{};
+    o.sequence = sample.sequence;
+    o.stamp = sample.stamp;
+    o.stamp_ns = sample.stamp_ns;
+    o.new_sample = true;
+    o.prediction = sdk::wrap_deg(sample.prediction);
+    o.judged = true;
+    if (pending == kBatchFrames) judge_pending();
+    if (pending == 0) first = i;
+    batch_observations_[pending++] = observation_of(sample, sample.prediction, sample.prediction_sigma);
   }
-  return out;
+  judge_pending();
+  return samples.size();
 }
 
 std::optional<GateOutput> GateCore::on_idle(const GateClock& now) noexcept {

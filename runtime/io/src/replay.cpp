@@ -61,31 +61,58 @@ void ReplayRunner::run(const ReplayInput& input, ReplayRows& out) {
     summary_.streams.push_back(input.streams[s]);
   while (streams_.size() < input.streams.size())
     streams_.push_back(std::make_unique<Stream>(build_engine(loader_, config_), core_options_, options_.escalation));
-  for (std::size_t r = 0; r < n; ++r) {
-    Stream& stream = *streams_[input.stream_of_row[r]];
+  // Runs of consecutive rows of one stream go through the gate together
+  // (each proxy judges a chunk per call); what follows is row by row.
+  std::size_t r = 0;
+  while (r < n) {
+    const std::uint32_t stream_index = input.stream_of_row[r];
+    Stream& stream = *streams_[stream_index];
     GateCore& core = stream.core;
-    const Sample sample = sample_of_row(input, r);
-    // Replay's only clock is the capture stamp (staleness never applies).
-    const GateClock clock{sample.stamp, std::numeric_limits<double>::quiet_NaN()};
-    const bool empty_frame = !input.no_detection.empty() && input.no_detection[r];
-    GateOutput o =
-        empty_frame ? core.on_no_detection(sample.sequence, sample.stamp, clock) : core.on_sample(sample, clock);
-    stream.escalator.apply(o, sample.stamp);
-    out.decisions[r] = o.decision;
-    if (o.judged) {
-      const auto verdicts = core.engine().verdicts();
-      for (std::size_t i = 0; i < proxies; ++i) out.proxy_values[r * proxies + i] = verdicts[i].value;
+    const auto empty_frame = [&](std::size_t row) { return !input.no_detection.empty() && input.no_detection[row]; };
+    std::size_t end = r;
+    if (empty_frame(r)) {
+      end = r + 1;
+    } else {
+      // A few hundred rows at a time: the run's buffers stay in the core's cache.
+      constexpr std::size_t kRunRows = 256;
+      while (end < n && end - r < kRunRows && input.stream_of_row[end] == stream_index && !empty_frame(end)) ++end;
     }
-    if (!o.rejection.ok()) {
-      out.rejection_of_row[r] = o.rejection.reason;
-      ++summary_.rejected;
-      ++summary_.rejected_by_reason[static_cast<std::size_t>(o.rejection.reason)];
-      if (summary_.first_rejections.size() < 20)
-        summary_.first_rejections.push_back({input.line_of_row[r], o.rejection.reason, core.last_error()});
+    const std::size_t count = end - r;
+    run_samples_.resize(count);
+    run_clocks_.resize(count);
+    run_outputs_.resize(count);
+    run_verdicts_.assign(count * proxies, sdk::ProxyVerdict{});
+    for (std::size_t k = 0; k < count; ++k) {
+      run_samples_[k] = sample_of_row(input, r + k);
+      // Replay's only clock is the capture stamp (staleness never applies).
+      run_clocks_[k] = GateClock{run_samples_[k].stamp, std::numeric_limits<double>::quiet_NaN()};
     }
-    // Rejected samples and rows without a command are issued, not scored.
-    if (o.judged && o.decision.has_command)
-      stream.metrics.add(o.prediction, input.theta_gt[r], o.decision.command, o.decision.action == Action::kExecute);
+    std::size_t handled = 1;
+    if (empty_frame(r))
+      run_outputs_[0] = core.on_no_detection(run_samples_[0].sequence, run_samples_[0].stamp, run_clocks_[0]);
+    else  // up to the first rejection, whose message is then the gate's last error
+      handled = core.on_samples(run_samples_, run_clocks_, run_outputs_, run_verdicts_);
+    for (std::size_t k = 0; k < handled; ++k) {
+      const std::size_t row = r + k;
+      GateOutput& o = run_outputs_[k];
+      stream.escalator.apply(o, run_samples_[k].stamp);
+      out.decisions[row] = o.decision;
+      if (o.judged)
+        for (std::size_t i = 0; i < proxies; ++i)
+          out.proxy_values[row * proxies + i] = run_verdicts_[k * proxies + i].value;
+      if (!o.rejection.ok()) {
+        out.rejection_of_row[row] = o.rejection.reason;
+        ++summary_.rejected;
+        ++summary_.rejected_by_reason[static_cast<std::size_t>(o.rejection.reason)];
+        if (summary_.first_rejections.size() < 20)
+          summary_.first_rejections.push_back({input.line_of_row[row], o.rejection.reason, core.last_error()});
+      }
+      // Rejected samples and rows without a command are issued, not scored.
+      if (o.judged && o.decision.has_command)
+        stream.metrics.add(o.prediction, input.theta_gt[row], o.decision.command,
+                           o.decision.action == Action::kExecute);
+    }
+    r += handled;
   }
   summary_.rows += n;
 }

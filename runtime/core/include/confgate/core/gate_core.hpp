@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <limits>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -76,6 +77,17 @@ class GateCore {
 
   /// A sample arrived at `now`. Never throws.
   GateOutput on_sample(const Sample& sample, const GateClock& now) noexcept;
+  /// on_sample() over consecutive samples of this stream, each at its own
+  /// clock, with identical outputs and state: runs of samples that carry a
+  /// finite prediction are judged by the engine's step_batch (each proxy a
+  /// chunk of frames per call); any other sample takes on_sample's path.
+  /// verdicts, when not empty, receives samples.size() x proxy_count()
+  /// verdicts, row-major (a row that was not judged is left as it was).
+  /// clocks and out are as long as samples. Returns how many samples it
+  /// handled: all, or up to and including the first rejected one, so that
+  /// last_error() still tells that rejection. Never throws or allocates.
+  [[nodiscard]] std::size_t on_samples(std::span<const Sample> samples, std::span<const GateClock> clocks,
+                                       std::span<GateOutput> out, std::span<sdk::ProxyVerdict> verdicts = {}) noexcept;
   /// A frame arrived without the tracked object in it (a detector's empty
   /// result): only its stamp and sequence are checked. The stream is alive,
   /// nothing is judged, the last command is held with reason NO_DETECTION.
@@ -108,8 +120,15 @@ class GateCore {
   void note_sequence(std::uint64_t sequence, bool was_stale) noexcept;
   void note_error(std::string message) noexcept;
 
+  // A sample as the engine judges it, with the prediction it carries or was given.
+  sdk::Observation observation_of(const Sample& sample, double prediction, double sigma) const noexcept;
+
   DecisionEngine engine_;
   PluginPtr<sdk::HeadingPredictor> predictor_;
+  // on_samples' run of accepted frames, judged together (sized once, at construction).
+  static constexpr std::size_t kBatchFrames = 256;
+  std::vector<sdk::Observation> batch_observations_;
+  std::vector<Decision> batch_decisions_;
   GateCoreOptions options_;
   StreamOrder order_;
   // Sequence numbers rejected since the last accepted sample: those frames

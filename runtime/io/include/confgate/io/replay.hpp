@@ -81,6 +81,11 @@ class ReplayRunner {
   GateCoreOptions core_options_;
   std::vector<std::unique_ptr<Stream>> streams_;
   ReplaySummary summary_;
+  // One run of a stream's consecutive rows, gated together (GateCore::on_samples).
+  std::vector<Sample> run_samples_;
+  std::vector<GateClock> run_clocks_;
+  std::vector<GateOutput> run_outputs_;
+  std::vector<sdk::ProxyVerdict> run_verdicts_;
 };
 
 /// The whole input at once (tests, small files): a ReplayRunner over one chunk.
