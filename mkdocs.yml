@@ -11,6 +11,7 @@ nav:
   - "The decision layer and its configuration": decision-layer.md
   - "Writing plugins": plugins.md
   - "Performance": performance.md
+  - "Measurement log": measurement-log.md
   - "ROS 2 interop guide": ros2-interop.md
   - "A custom proxy, out of tree": custom-proxy.md
   - "Building, installing, testing": building.md
