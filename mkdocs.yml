@@ -9,6 +9,7 @@ nav:
   - "Nodes, DDS and ROS 2": nodes-and-ros2.md
   - "Reliability": reliability.md
   - "The decision layer and its configuration": decision-layer.md
+  - "Configuration reference": configuration.md
   - "Writing plugins": plugins.md
   - "Performance": performance.md
   - "Measurement log": measurement-log.md

@@ -20,6 +20,7 @@
 
 #include "confgate/core/gate_builder.hpp"
 #include "confgate/core/gate_config.hpp"
+#include "confgate/core/gate_core.hpp"
 #include "confgate/core/loader.hpp"
 #include "confgate/presets/paper_gate.hpp"
 #include "confgate/sdk/angles.hpp"
@@ -160,6 +161,38 @@ struct FusedGateRecords {
   }
 };
 
+// The frames as samples, for GateCore (the path replay, the node and the
+// evaluation take): a valid box around each frame's area and prediction.
+const std::vector<runtime::Sample>& samples() {
+  static const std::vector<runtime::Sample> data = [] {
+    std::vector<runtime::Sample> v;
+    v.reserve(frames().size());
+    for (const auto& o : frames()) {
+      runtime::Sample s = runtime::sample_of_observation(o);
+      s.cx = s.cy = 0.5;
+      s.aspect_ratio = 1.0;
+      v.push_back(s);
+    }
+    return v;
+  }();
+  return data;
+}
+
+runtime::GateCore make_gate_core() {
+  runtime::GateCoreOptions options;
+  options.naming = runtime::FieldNaming::kReplayCsv;
+  return runtime::GateCore(make_engine(), nullptr, options);
+}
+
+// GateCore::on_samples over a stretch of samples; every one is accepted.
+void gate_core_chunk(runtime::GateCore& core, std::span<const runtime::Sample> chunk,
+                     std::span<const runtime::GateClock> clocks, std::span<runtime::GateOutput> out) {
+  if (core.on_samples(chunk, clocks.first(chunk.size()), out.first(chunk.size())) != chunk.size()) {
+    std::fprintf(stderr, "GateCore rejected a bench frame: %s\n", core.last_error().c_str());
+    std::exit(1);
+  }
+}
+
 bool same_record(const runtime::Decision& a, const runtime::Decision& b) {
   return a.action == b.action && a.fault == b.fault && a.reason == b.reason && a.has_command == b.has_command &&
          a.hold_count == b.hold_count && a.command == b.command && a.failed_mask == b.failed_mask;
@@ -170,13 +203,19 @@ void check_equivalence() {
   auto batch_engine = make_engine();
   std::vector<runtime::Decision> batch(frames().size());
   batch_engine.step_batch(frames(), batch);
+  auto core = make_gate_core();
+  std::vector<runtime::GateOutput> gated(frames().size());
+  const std::vector<runtime::GateClock> clocks(frames().size());
+  gate_core_chunk(core, samples(), clocks, gated);
   FusedGate fused;
   FusedGateRecords fused_records;
   for (std::size_t i = 0; i < frames().size(); ++i) {
     const auto& o = frames()[i];
     const runtime::Decision record = engine.step(o);
-    if (!same_record(record, batch[i]) || !same_record(record, fused_records.step(o))) {
-      std::fprintf(stderr, "engine, batch and fused records disagree at frame %lld\n", static_cast<long long>(o.frame));
+    if (!same_record(record, batch[i]) || !same_record(record, fused_records.step(o)) ||
+        !same_record(record, gated[i].decision)) {
+      std::fprintf(stderr, "engine, batch, GateCore and fused records disagree at frame %lld\n",
+                   static_cast<long long>(o.frame));
       std::exit(1);
     }
     const double a = record.command, b = fused.step(o), c = batch[i].command;
@@ -210,6 +249,27 @@ void BM_DecisionEngineThroughPlugins(benchmark::State& state) {
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * data.size()));
 }
 BENCHMARK(BM_DecisionEngineThroughPlugins)->Unit(benchmark::kMillisecond);
+
+// The same through GateCore::on_samples: validation, ordering and the typed
+// reason on top of step_batch, as replay and the evaluation decide.
+void BM_GateCoreOnSamples(benchmark::State& state) {
+  auto core = make_gate_core();
+  const std::span<const runtime::Sample> data = samples();
+  std::vector<runtime::GateOutput> outputs(kConsumerChunk);
+  const std::vector<runtime::GateClock> clocks(kConsumerChunk);
+  for (auto _ : state) {
+    core.reset();
+    double acc = 0.0;
+    for (std::size_t start = 0; start < data.size(); start += kConsumerChunk) {
+      const auto chunk = data.subspan(start, std::min(kConsumerChunk, data.size() - start));
+      gate_core_chunk(core, chunk, clocks, outputs);
+      for (std::size_t i = 0; i < chunk.size(); ++i) acc += outputs[i].decision.command;
+    }
+    benchmark::DoNotOptimize(acc);
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * data.size()));
+}
+BENCHMARK(BM_GateCoreOnSamples)->Unit(benchmark::kMillisecond);
 
 // The whole input in one call into a 24 MiB array of records: the memory
 // traffic of writing and reading them back comes on top.

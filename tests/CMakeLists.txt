@@ -44,6 +44,7 @@ add_executable(confgate_unit_tests
   policies/test_rate_limit_hold.cpp
   core/test_decision_engine.cpp
   core/test_escalation.cpp
+  core/test_config_table.cpp
   core/test_gate_config.cpp
   core/test_gate_core.cpp
   core/test_loader.cpp
@@ -76,7 +77,7 @@ add_executable(confgate_unit_tests
 configure_file(test_paths.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/test_paths.cpp @ONLY)
 target_sources(confgate_unit_tests PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/test_paths.cpp)
 target_include_directories(confgate_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(confgate_unit_tests PRIVATE confgate_evaluation yaml-cpp nlohmann_json::nlohmann_json confgate_vision confgate_ann_model confgate_ground_track confgate_yolo_decoder confgate_dnn_load GTest::gmock GTest::gtest GTest::gtest_main ${CMAKE_DL_LIBS})
+target_link_libraries(confgate_unit_tests PRIVATE confgate_evaluation confgate_yaml_support nlohmann_json::nlohmann_json confgate_vision confgate_ann_model confgate_ground_track confgate_yolo_decoder confgate_dnn_load GTest::gmock GTest::gtest GTest::gtest_main ${CMAKE_DL_LIBS})
 confgate_set_warnings(confgate_unit_tests)
 add_dependencies(confgate_unit_tests ${CONFGATE_FIXTURE_TARGETS} ${CONFGATE_BUILTIN_PLUGINS})
 gtest_discover_tests(confgate_unit_tests DISCOVERY_TIMEOUT 30)
@@ -96,6 +97,7 @@ add_executable(confgate_dds_tests
   node/test_node_config.cpp
   node/test_worker_pool.cpp)
 target_link_libraries(confgate_dds_tests PRIVATE confgate_dds confgate_node GTest::gtest GTest::gtest_main)
+target_include_directories(confgate_dds_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 confgate_set_warnings(confgate_dds_tests)
 # Fast DDS 2.9 itself deletes its StatisticsReaderImpl through a base of
 # another size (new-delete-type-mismatch inside libfastrtps, not confgate):

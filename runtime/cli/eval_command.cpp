@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <mutex>
+#include <sstream>
 #include <string>
 #include <system_error>
 
@@ -28,7 +29,7 @@ namespace {
 
 struct EvalOptions {
   std::string config, data, out = "eval-output", dut, cache;
-  bool vision = false;
+  bool vision = false, config_reference = false;
   std::optional<int> trials;
   std::optional<double> tau_area, tau_sigma;
   bool no_figures = false, quiet = false, no_closed_loop = false;
@@ -231,7 +232,10 @@ void run(const EvalOptions& o) {
 void add_eval_command(CLI::App& app) {
   auto o = std::make_shared<EvalOptions>();
   CLI::App* cmd = app.add_subcommand("eval", module_command_description("eval"));
-  cmd->add_option("--config", o->config, "experiment YAML (see docs in README)")->check(CLI::ExistingFile);
+  cmd->add_option("--config", o->config, "experiment YAML (keys: confgate eval --config-reference)")
+      ->check(CLI::ExistingFile);
+  cmd->add_flag("--config-reference", o->config_reference,
+                "print every key of the experiment YAML (type, values, default, meaning) as a Markdown table");
   cmd->add_option("--data", o->data, "CSV with features and theta_gt; default: the embedded default dataset")
       ->check(CLI::ExistingFile);
   cmd->add_option("--out", o->out, "output directory")->capture_default_str();
@@ -251,7 +255,15 @@ void add_eval_command(CLI::App& app) {
                   "calibration.error_deg/alpha/delta/block_frames when it sets method: risk")
       ->check(CLI::Range(1, 100000));
   cmd->add_flag("-q,--quiet", o->quiet, "print nothing on success");
-  cmd->callback([o] { run(*o); });
+  cmd->callback([o] {
+    if (o->config_reference) {
+      std::ostringstream table;
+      runtime::write_experiment_config_reference(table);
+      std::fputs(table.str().c_str(), stdout);
+      return;
+    }
+    run(*o);
+  });
 }
 
 }  // namespace confgate::cli

@@ -52,6 +52,7 @@ struct NodeFlags {
   int restart = 0;          // set by the supervisor for a restarted child
   bool supervised = false;  // set by the supervisor for its child
   bool no_supervisor = false;
+  bool config_reference = false;
 };
 
 struct Crash {
@@ -206,9 +207,10 @@ int supervise(const NodeFlags& flags, const node::NodeConfig& config) {
 void add_node_command(CLI::App& app) {
   auto flags = std::make_shared<NodeFlags>();
   CLI::App* cmd = app.add_subcommand("node", module_command_description("node"));
-  cmd->add_option("--config", flags->file, "node YAML (see runtime/node/include/confgate/node/node_config.hpp)")
-      ->required()
+  cmd->add_option("--config", flags->file, "node YAML (keys: confgate node --config-reference)")
       ->check(CLI::ExistingFile);
+  cmd->add_flag("--config-reference", flags->config_reference,
+                "print every key of the node YAML (type, values, default, meaning) as a Markdown table");
   cmd->add_flag("-q,--quiet", flags->quiet, "do not print the report");
   cmd->add_flag("--respawn", flags->respawn,
                 "run the node as a child and restart it when it dies by a signal (backoff 0.5 s doubling to 8 s)");
@@ -224,6 +226,13 @@ void add_node_command(CLI::App& app) {
                 "run the node in this process (its own PID for a process manager or a benchmark); a plugin that "
                 "calls exit(0) then ends the node with status 0 and no report");
   cmd->callback([flags] {
+    if (flags->config_reference) {
+      std::ostringstream table;
+      node::write_node_config_reference(table);
+      std::fputs(table.str().c_str(), stdout);
+      return;
+    }
+    if (flags->file.empty()) throw CLI::RequiredError("--config");
     node::NodeConfig config = node::read_node_config(flags->file);
     if (flags->restart > 0 && !config.record.empty())
       config.record = node::restart_recording(config.record, flags->restart);

@@ -1,6 +1,7 @@
 // confgate replay INPUT.csv [...]: run a recorded sequence through a gate.
 #include <cstdio>
 #include <optional>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -24,6 +25,7 @@ namespace confgate::cli {
 namespace {
 
 struct ReplayFlags {
+  bool config_reference = false;
   std::string input;
   std::string config;
   std::string gate;
@@ -164,8 +166,11 @@ void add_replay_command(CLI::App& app) {
   cmd->add_option("--min-score", options->vision.min_score,
                   "MCAP Detection2DArray input: hypotheses below this score do not count")
       ->check(CLI::Range(0.0, 1.0));
-  cmd->add_option("--config", options->config, "gate YAML (proxies and hold policy as plugins)")
+  cmd->add_option("--config", options->config,
+                  "gate YAML (proxies and hold policy as plugins; keys: confgate replay --config-reference)")
       ->check(CLI::ExistingFile);
+  cmd->add_flag("--config-reference", options->config_reference,
+                "print every key of the gate YAML (type, values, default, meaning) as a Markdown table");
   cmd->add_option("--gate", options->gate, "paper gate variant (replaces the config's proxies)")
       ->check(CLI::IsMember({"always", "area", "stability", "full"}));
   cmd->add_option("--policy", options->policy, "HOLD policy")->check(CLI::IsMember({"freeze", "blend"}));
@@ -202,7 +207,15 @@ void add_replay_command(CLI::App& app) {
   cmd->add_flag("--strict", options->strict,
                 "stop at the first bad sample (NaN/Inf, area outside (0,1], centre far outside, frame or stamp going "
                 "back) instead of rejecting it: the frame HOLDs and is counted");
-  cmd->callback([options] { run(*options); });
+  cmd->callback([options] {
+    if (options->config_reference) {
+      std::ostringstream table;
+      runtime::write_gate_config_reference(runtime::paper_gate(), table);
+      std::fputs(table.str().c_str(), stdout);
+      return;
+    }
+    run(*options);
+  });
 }
 
 }  // namespace confgate::cli

@@ -10,6 +10,7 @@
 
 #include "confgate/core/gate_builder.hpp"
 #include "confgate/core/input_error.hpp"
+#include "config_probe.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -188,4 +189,14 @@ TEST(GateConfig, AliasCyclesAndBombsAreRefusedWithTheLine) {
   EXPECT_EQ(c.proxies[1].class_name, "confgate/AreaProxy");
   EXPECT_EQ(c.proxies[1].parameters.at("tau_area").text, "0.03");
 }
+TEST(GateConfig, EveryKeyOfTheReferenceIsReadByTheReader) {
+  const auto keys = gate_config_keys();
+  EXPECT_EQ(keys, (std::vector<std::string>{"gate", "gate.proxies", "gate.debounce_frames", "gate.hold_policy",
+                                            "gate.<proxy id>"}));
+  confgate::test::TempDir dir;
+  EXPECT_THAT(confgate::test::keys_refused_as_unknown<InputError>(
+                  keys, dir.path() / "g.yaml", [](const auto& file) { read_gate_config_over_paper(file); }),
+              ::testing::IsEmpty());
+}
+
 }  // namespace

@@ -448,11 +448,9 @@ TEST(GateCore, AnImplausibleSequenceJumpIsRejectedWithoutMovingTheStream) {
   EXPECT_EQ(core.counters().rejected, 2u);
 }
 
-// on_samples is on_sample frame after frame: the same outputs, verdicts,
-// counters and last error, over a stream mixing good frames, rejections
-// (order, range, non-finite), unknown headings and frames with nothing to
-// predict from, cut into calls of every length.
-TEST(GateCore, OnSamplesIsOnSampleFrameAfterFrame) {
+// Good frames, rejections (order, range, non-finite), unknown headings and
+// frames with nothing to predict from.
+std::vector<Sample> mixed_stream() {
   std::vector<Sample> stream;
   std::uint64_t seq = 1;
   for (int i = 0; i < 700; ++i) {
@@ -468,6 +466,15 @@ TEST(GateCore, OnSamplesIsOnSampleFrameAfterFrame) {
     stream.push_back(s);
     if (s.sequence == seq) ++seq;
   }
+  return stream;
+}
+
+// on_samples is on_sample frame after frame: the same outputs, verdicts,
+// counters and last error, over a stream mixing good frames, rejections
+// (order, range, non-finite), unknown headings and frames with nothing to
+// predict from, cut into calls of every length.
+TEST(GateCore, OnSamplesIsOnSampleFrameAfterFrame) {
+  const std::vector<Sample> stream = mixed_stream();
   GateConfig config = paper_gate();
   config.debounce_frames = 2;
   for (std::size_t call : {std::size_t{1}, std::size_t{5}, std::size_t{256}, std::size_t{300}, stream.size()}) {
@@ -510,7 +517,9 @@ TEST(GateCore, OnSamplesIsOnSampleFrameAfterFrame) {
       EXPECT_EQ(got[i].decision.reason, expected[i].decision.reason);
       EXPECT_EQ(got[i].decision.hold_count, expected[i].decision.hold_count);
       EXPECT_EQ(got[i].decision.has_command, expected[i].decision.has_command);
-      if (expected[i].decision.has_command) EXPECT_EQ(got[i].decision.command, expected[i].decision.command);
+      if (expected[i].decision.has_command) {
+        EXPECT_EQ(got[i].decision.command, expected[i].decision.command);
+      }
       EXPECT_EQ(got[i].decision.failed_mask, expected[i].decision.failed_mask);
       EXPECT_EQ(got[i].judged, expected[i].judged);
       EXPECT_EQ(got[i].new_sample, expected[i].new_sample);
@@ -534,5 +543,87 @@ TEST(GateCore, OnSamplesIsOnSampleFrameAfterFrame) {
     EXPECT_EQ(many.counters().skipped_sequences, one.counters().skipped_sequences);
     EXPECT_EQ(many.last_error(), one.last_error());
   }
+}
+
+// on_judged_samples with each proxy judged once elsewhere, on the frames a
+// gate without proxies judges, decides as on_sample does frame after frame
+// with the gate's own proxies (the evaluation's judge-once path).
+TEST(GateCore, OnJudgedSamplesWithVerdictsJudgedElsewhereIsOnSample) {
+  const std::vector<Sample> stream = mixed_stream();
+  GateConfig config = paper_gate();
+  config.debounce_frames = 2;
+  std::vector<GateClock> clocks;
+  for (const auto& s : stream) clocks.push_back({s.stamp, kNaN});
+  GateConfig bare = config;
+  bare.proxies.clear();
+  GateCore admission = core_of(bare);
+  std::vector<GateOutput> admitted(stream.size());
+  for (std::size_t at = 0; at < stream.size();)
+    at += admission.on_samples(std::span(stream).subspan(at), std::span(clocks).subspan(at),
+                               std::span(admitted).subspan(at));
+  // Each proxy judges the admitted frames once, in order.
+  std::vector<confgate::sdk::Observation> judged;
+  std::vector<std::size_t> judged_at;
+  for (std::size_t i = 0; i < stream.size(); ++i)
+    if (admitted[i].judged) {
+      confgate::sdk::Observation o;
+      o.frame = static_cast<std::int64_t>(stream[i].sequence);
+      o.cx = stream[i].cx;
+      o.cy = stream[i].cy;
+      o.area = stream[i].area;
+      o.aspect_ratio = stream[i].aspect_ratio;
+      o.theta_hat = stream[i].prediction;
+      o.stamp = stream[i].stamp;
+      judged.push_back(o);
+      judged_at.push_back(i);
+    }
+  ASSERT_GT(judged.size(), 500u);
+  ASSERT_LT(judged.size(), stream.size() - 30);
+  std::vector<std::vector<confgate::sdk::ProxyVerdict>> columns(config.proxies.size());
+  for (std::size_t p = 0; p < config.proxies.size(); ++p) {
+    auto proxy = build_proxy(confgate::test::builtin_loader(), config.proxies[p]);
+    std::vector<confgate::sdk::ProxyVerdict> verdicts(judged.size());
+    DecisionEngine::judge_batch(*proxy, judged, verdicts);
+    columns[p].assign(stream.size(), confgate::sdk::ProxyVerdict{});
+    for (std::size_t k = 0; k < judged.size(); ++k) columns[p][judged_at[k]] = verdicts[k];
+  }
+  GateCore one = core_of(config);
+  std::vector<GateOutput> expected;
+  for (std::size_t i = 0; i < stream.size(); ++i) expected.push_back(one.on_sample(stream[i], clocks[i]));
+  for (std::size_t call : {std::size_t{1}, std::size_t{7}, std::size_t{256}, stream.size()}) {
+    GateCore many = core_of(config);
+    std::vector<GateOutput> got(stream.size());
+    for (std::size_t at = 0; at < stream.size();) {
+      const std::size_t n = std::min(call, stream.size() - at);
+      std::vector<const confgate::sdk::ProxyVerdict*> rows;
+      for (const auto& c : columns) rows.push_back(c.data() + at);
+      const std::size_t handled = many.on_judged_samples(
+          std::span(stream).subspan(at, n), std::span(clocks).subspan(at, n), rows, std::span(got).subspan(at, n));
+      ASSERT_GE(handled, 1u);
+      at += handled;
+    }
+    for (std::size_t i = 0; i < stream.size(); ++i) {
+      SCOPED_TRACE("frame " + std::to_string(i) + ", calls of " + std::to_string(call));
+      EXPECT_EQ(got[i].decision.action, expected[i].decision.action);
+      EXPECT_EQ(got[i].decision.reason, expected[i].decision.reason);
+      EXPECT_EQ(got[i].decision.hold_count, expected[i].decision.hold_count);
+      EXPECT_EQ(got[i].decision.failed_mask, expected[i].decision.failed_mask);
+      EXPECT_EQ(got[i].decision.has_command, expected[i].decision.has_command);
+      if (expected[i].decision.has_command) {
+        EXPECT_EQ(got[i].decision.command, expected[i].decision.command);
+      }
+      EXPECT_EQ(got[i].judged, expected[i].judged);
+      EXPECT_EQ(got[i].rejection.reason, expected[i].rejection.reason);
+    }
+    EXPECT_EQ(many.counters().accepted, one.counters().accepted);
+    EXPECT_EQ(many.counters().rejected, one.counters().rejected);
+  }
+  // Without its columns a proxy fails every frame: nothing executes.
+  GateCore blind = core_of(config);
+  std::vector<GateOutput> got(stream.size());
+  for (std::size_t at = 0; at < stream.size();)
+    at += blind.on_judged_samples(std::span(stream).subspan(at), std::span(clocks).subspan(at), {},
+                                  std::span(got).subspan(at));
+  for (const auto& o : got) EXPECT_NE(o.decision.action, Action::kExecute);
 }
 }  // namespace

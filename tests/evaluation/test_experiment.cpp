@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "confgate/core/input_error.hpp"
+#include "config_probe.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -211,4 +212,18 @@ TEST(Experiment, ErrorsNameFileLineAndKey) {
   EXPECT_THAT(error("experiment:\n  calibration: {policy: mine}\n"), HasSubstr("not one of the policies"));
   EXPECT_THAT(error("experiment:\n  calibration: {mode: together}\n"), HasSubstr("must be staged or joint"));
 }
+}  // namespace
+
+namespace {
+// Every key of the table the reference prints is one the reader takes (see
+// NodeConfig.EveryKeyOfTheReferenceIsReadByTheReader).
+TEST(Experiment, EveryKeyOfTheReferenceIsReadByTheReader) {
+  const auto keys = confgate::runtime::experiment_config_keys();
+  EXPECT_GT(keys.size(), 60u);
+  confgate::test::TempDir dir;
+  EXPECT_THAT(confgate::test::keys_refused_as_unknown<InputError>(
+                  keys, dir.path() / "e.yaml", [](const auto& file) { read_experiment_config(file); }),
+              ::testing::IsEmpty());
+}
+
 }  // namespace

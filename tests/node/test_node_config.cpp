@@ -9,6 +9,7 @@
 
 #include "confgate/core/input_error.hpp"
 #include "confgate/node/node_config.hpp"
+#include "config_probe.hpp"
 
 namespace {
 namespace fs = std::filesystem;
@@ -181,5 +182,29 @@ TEST(NodeConfig, ACameraPublishesDetection2DArrayWithAClassAndNoPrediction) {
   EXPECT_NE(
       error_of("node:\n  camera:\n    output: vision_msgs\n    predictor: {name: ann}\n").find("carries no prediction"),
       std::string::npos);
+}
+}  // namespace
+
+namespace {
+// Every key of the table the reference prints is one the reader takes: set
+// to a probe value, a key is never refused as unknown (it may be refused
+// for its value or for what it needs beside it).
+TEST(NodeConfig, EveryKeyOfTheReferenceIsReadByTheReader) {
+  const auto keys = confgate::node::node_config_keys();
+  EXPECT_GT(keys.size(), 60u);
+  const fs::path probe = write_config("");
+  EXPECT_EQ(confgate::test::keys_refused_as_unknown<confgate::runtime::InputError>(
+                keys, probe, [](const fs::path& file) { read_node_config(file); }),
+            std::vector<std::string>{});
+  // And a key not in the table is refused, naming the table's keys.
+  std::string error;
+  try {
+    read_node_config(write_config(confgate::test::yaml_setting("node.gate.stale_timout_s", "1")));
+  } catch (const confgate::runtime::InputError& e) {
+    error = e.what();
+  }
+  EXPECT_NE(error.find("column 'node.gate.stale_timout_s': unknown key; expected one of: command_ownership"),
+            std::string::npos)
+      << error;
 }
 }  // namespace

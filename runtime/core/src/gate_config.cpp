@@ -4,10 +4,12 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <map>
 #include <ostream>
 #include <set>
 #include <stdexcept>
 
+#include "confgate/core/config_table.hpp"
 #include "confgate/core/input_error.hpp"
 #include "confgate/core/plugin_config_yaml.hpp"
 #include "confgate/core/yaml_file.hpp"
@@ -100,6 +102,104 @@ void write_gate_config(const GateConfig& config, const std::string& comment, std
   out << "  debounce_frames: " << config.debounce_frames << "\n";
 }
 
+namespace {
+
+// What the reader builds: the config, the ids gate.proxies lists and their sections.
+struct GateReading {
+  GateConfig config;
+  const GateConfig* defaults = nullptr;
+  std::vector<std::string> ids;
+  std::map<std::string, YAML::Node> sections;
+  YAML::Node list;
+};
+using Section = ConfigSection<GateReading>;
+
+Section gate_section() {
+  Section s;
+  s.begin = [](GateReading& r, const ConfigValue&) {
+    r.config.hold_policy = r.defaults->hold_policy;
+    for (const auto& p : r.defaults->proxies) r.ids.push_back(p.id);
+  };
+  s.keys = {
+      custom_key<GateReading>(
+          "proxies", "list of text", "proxy ids, each once",
+          "the proxies that must all pass for EXECUTE; each id is a section below (or a default's id); default: "
+          "area, stability",
+          [](GateReading& r, const ConfigValue& v) {
+            r.list = v.node;
+            if (!v.node.IsSequence()) v.fail("expected a list of proxy ids, e.g. [area, stability]");
+            r.ids.clear();
+            for (const auto& id : v.node) {
+              if (!id.IsScalar()) v.fail_at(id, v.key, "each entry must be a proxy id");
+              if (std::find(r.ids.begin(), r.ids.end(), id.Scalar()) != r.ids.end())
+                v.fail_at(id, v.key, "proxy id '" + id.Scalar() + "' is listed twice");
+              if (id.Scalar() == "proxies" || id.Scalar() == "hold_policy" || id.Scalar() == "debounce_frames")
+                v.fail_at(id, v.key, "'" + id.Scalar() + "' is reserved and cannot be a proxy id");
+              r.ids.push_back(id.Scalar());
+            }
+          }),
+      custom_key<GateReading>(
+          "debounce_frames", "integer", "[1, " + std::to_string(kMaxDebounceFrames) + "]",
+          "consecutive passing frames needed before EXECUTE (1: the paper)",
+          [](GateReading& r, const ConfigValue& v) {
+            r.config.debounce_frames = static_cast<std::uint32_t>(v.integer(1, kMaxDebounceFrames));
+          },
+          [](const GateReading& r) { return std::to_string(r.config.debounce_frames); }),
+      custom_key<GateReading>("hold_policy", "mapping", "{plugin: CLASS, PARAMETER: VALUE, ...}",
+                              "what is issued on HOLD (`confgate plugins list`); default: the paper's bounded blend",
+                              [](GateReading& r, const ConfigValue& v) {
+                                r.config.hold_policy = read_plugin_config(v.file, "hold_policy", v.key, v.node);
+                              }),
+  };
+  s.other = custom_key<GateReading>(
+      "<proxy id>", "mapping", "{plugin: CLASS, PARAMETER: VALUE, ...}",
+      "a proxy listed in gate.proxies: its class and parameters (`confgate plugins describe CLASS`)",
+      [](GateReading& r, const ConfigValue& v) {
+        if (std::find(r.ids.begin(), r.ids.end(), v.name) == r.ids.end()) {
+          std::string listed;
+          for (const auto& id : r.ids) listed += (listed.empty() ? "" : ", ") + id;
+          throw InputError(v.file, v.key_line, v.key,
+                           "is not a proxy id listed in gate.proxies (listed: " + (listed.empty() ? "none" : listed) +
+                               ") nor 'hold_policy' or 'debounce_frames'");
+        }
+        r.sections[v.name] = v.node;
+      });
+  s.finish = [](GateReading& r, const ConfigValue& v) {
+    for (const auto& id : r.ids) {
+      const auto section = r.sections.find(id);
+      if (section == r.sections.end()) {
+        // Listing a default's id without a section means that default.
+        const auto d = std::find_if(r.defaults->proxies.begin(), r.defaults->proxies.end(),
+                                    [&](const PluginConfig& p) { return p.id == id; });
+        if (d != r.defaults->proxies.end()) {
+          r.config.proxies.push_back(*d);
+          continue;
+        }
+        throw InputError(
+            v.file, yaml_line(r.list), "gate." + id,
+            "is listed in gate.proxies but not defined; add a section 'gate." + id + ": {plugin: <class name>, ...}'");
+      }
+      r.config.proxies.push_back(read_plugin_config(v.file, id, "gate." + id, section->second));
+    }
+    if (r.config.hold_policy.class_name.empty())
+      v.fail_at(v.node, "gate.hold_policy",
+                "is missing: add 'hold_policy: {plugin: <class name>, ...}' (see `confgate plugins list`)");
+  };
+  return s;
+}
+
+const Section& gate_file() {
+  static const Section root = [] {
+    Section s;
+    s.keys = {section_key<GateReading>("gate", "one gate: its proxies and HOLD policy", gate_section(),
+                                       [](GateReading&, const ConfigValue& v) { v.fail("expected a mapping"); })};
+    return s;
+  }();
+  return root;
+}
+
+}  // namespace
+
 GateConfig read_gate_config(const fs::path& file, const GateConfig& defaults) {
   return with_yaml_errors(file, [&]() -> GateConfig {
     const YAML::Node root = load_yaml_file(file);
@@ -108,72 +208,25 @@ GateConfig read_gate_config(const fs::path& file, const GateConfig& defaults) {
       const std::string key = item.first.as<std::string>();
       if (key != "gate") throw InputError(file, yaml_line(item.first), key, "unknown top-level key; expected 'gate'");
     }
-    const YAML::Node gate = root["gate"];
-    if (!gate) throw InputError(file, 1, "gate", "is missing");
-    if (!gate.IsMap()) throw InputError(file, yaml_line(gate), "gate", "expected a mapping");
-
-    GateConfig config;
-    config.hold_policy = defaults.hold_policy;
-    std::vector<std::string> ids;
-    const YAML::Node list = gate["proxies"];
-    if (list) {
-      if (!list.IsSequence())
-        throw InputError(file, yaml_line(list), "gate.proxies", "expected a list of proxy ids, e.g. [area, stability]");
-      for (const auto& id : list) {
-        if (!id.IsScalar()) throw InputError(file, yaml_line(id), "gate.proxies", "each entry must be a proxy id");
-        if (std::find(ids.begin(), ids.end(), id.Scalar()) != ids.end())
-          throw InputError(file, yaml_line(id), "gate.proxies", "proxy id '" + id.Scalar() + "' is listed twice");
-        if (id.Scalar() == "proxies" || id.Scalar() == "hold_policy" || id.Scalar() == "debounce_frames")
-          throw InputError(file, yaml_line(id), "gate.proxies",
-                           "'" + id.Scalar() + "' is reserved and cannot be a proxy id");
-        ids.push_back(id.Scalar());
-      }
-    } else {
-      for (const auto& p : defaults.proxies) ids.push_back(p.id);
-    }
-
-    std::set<std::string> defined;
-    for (const auto& item : gate) {
-      const std::string key = item.first.as<std::string>();
-      if (key == "proxies") continue;
-      if (key == "debounce_frames") {
-        config.debounce_frames =
-            static_cast<std::uint32_t>(yaml_integer(file, item.second, "gate.debounce_frames", 1, kMaxDebounceFrames));
-        continue;
-      }
-      if (key == "hold_policy") {
-        config.hold_policy = read_plugin_config(file, "hold_policy", "gate.hold_policy", item.second);
-        continue;
-      }
-      if (std::find(ids.begin(), ids.end(), key) == ids.end()) {
-        std::string listed;
-        for (const auto& id : ids) listed += (listed.empty() ? "" : ", ") + id;
-        throw InputError(file, yaml_line(item.first), "gate." + key,
-                         "is not a proxy id listed in gate.proxies (listed: " + (listed.empty() ? "none" : listed) +
-                             ") nor 'hold_policy' or 'debounce_frames'");
-      }
-      defined.insert(key);
-    }
-    for (const auto& id : ids) {
-      if (defined.count(id) == 0) {
-        // Listing a default's id without a section means that default.
-        const auto d = std::find_if(defaults.proxies.begin(), defaults.proxies.end(),
-                                    [&](const PluginConfig& p) { return p.id == id; });
-        if (d != defaults.proxies.end()) {
-          config.proxies.push_back(*d);
-          continue;
-        }
-        throw InputError(
-            file, yaml_line(list), "gate." + id,
-            "is listed in gate.proxies but not defined; add a section 'gate." + id + ": {plugin: <class name>, ...}'");
-      }
-      config.proxies.push_back(read_plugin_config(file, id, "gate." + id, gate[id]));
-    }
-    if (config.hold_policy.class_name.empty())
-      throw InputError(file, yaml_line(gate), "gate.hold_policy",
-                       "is missing: add 'hold_policy: {plugin: <class name>, ...}' (see `confgate plugins list`)");
-    return config;
+    if (!root["gate"]) throw InputError(file, 1, "gate", "is missing");
+    GateReading reading;
+    reading.defaults = &defaults;
+    read_config_section(reading, gate_file(), file, root, "");
+    return reading.config;
   });
+}
+
+void write_gate_config_reference(const GateConfig& defaults, std::ostream& out) {
+  GateReading reading;
+  reading.defaults = &defaults;
+  reading.config = defaults;
+  write_config_reference(gate_file(), reading, out);
+}
+
+std::vector<std::string> gate_config_keys() {
+  std::vector<std::string> keys;
+  list_config_keys(gate_file(), "", keys);
+  return keys;
 }
 
 void select_hold_policy(GateConfig& config, const std::string& class_name) {

@@ -226,16 +226,40 @@ sdk::Observation GateCore::observation_of(const Sample& sample, double predictio
 
 std::size_t GateCore::on_samples(std::span<const Sample> samples, std::span<const GateClock> clocks,
                                  std::span<GateOutput> out, std::span<sdk::ProxyVerdict> verdicts) noexcept {
+  return run_samples(samples, clocks, out, verdicts, {});
+}
+
+std::size_t GateCore::on_judged_samples(std::span<const Sample> samples, std::span<const GateClock> clocks,
+                                        std::span<const sdk::ProxyVerdict* const> columns,
+                                        std::span<GateOutput> out) noexcept {
+  // Without a column a proxy fails every frame: an empty span would mean "judge here".
+  static constexpr const sdk::ProxyVerdict* kNone[1] = {nullptr};
+  return run_samples(samples, clocks, out, {},
+                     columns.empty() ? std::span<const sdk::ProxyVerdict* const>(kNone) : columns);
+}
+
+std::size_t GateCore::run_samples(std::span<const Sample> samples, std::span<const GateClock> clocks,
+                                  std::span<GateOutput> out, std::span<sdk::ProxyVerdict> verdicts,
+                                  std::span<const sdk::ProxyVerdict* const> columns) noexcept {
   const std::size_t proxies = engine_.proxy_count();
   const bool with_verdicts = !verdicts.empty();
+  const bool judged_elsewhere = !columns.empty();
   std::size_t first = 0, pending = 0;  // out[first, first + pending) accepted, waiting for the engine
-  // The engine judges the waiting run, in order, before anything else may touch it.
+  // The engine decides the waiting run, in order, before anything else may touch it.
   const auto judge_pending = [&] {
     if (pending == 0) return;
-    engine_.step_batch(
-        std::span<const sdk::Observation>(batch_observations_.data(), pending),
-        std::span<Decision>(batch_decisions_.data(), pending),
-        with_verdicts ? verdicts.subspan(first * proxies, pending * proxies) : std::span<sdk::ProxyVerdict>{});
+    const std::span<const sdk::Observation> run(batch_observations_.data(), pending);
+    const std::span<Decision> decided(batch_decisions_.data(), pending);
+    if (judged_elsewhere) {
+      std::array<const sdk::ProxyVerdict*, DecisionEngine::kMaxProxies> rows{};
+      const std::size_t n = std::min(columns.size(), rows.size());
+      for (std::size_t i = 0; i < n; ++i) rows[i] = columns[i] ? columns[i] + first : nullptr;
+      engine_.decide_batch(run, std::span<const sdk::ProxyVerdict* const>(rows.data(), n), decided);
+    } else {
+      engine_.step_batch(
+          run, decided,
+          with_verdicts ? verdicts.subspan(first * proxies, pending * proxies) : std::span<sdk::ProxyVerdict>{});
+    }
     for (std::size_t k = 0; k < pending; ++k) {
       out[first + k].decision = batch_decisions_[k];
       if (batch_decisions_[k].fault != PluginFault::kNone) [[unlikely]] {

@@ -56,19 +56,24 @@ ClosedLoopResult run_closed_loop(const ClosedLoopPlan& plan, PluginLoader& loade
   std::vector<TrialMetrics> metrics(tasks.size() * K);
   out.trajectories.resize(K);
 
-  // Workers own their predictor and one engine per composition and slot,
-  // created here, outside the threads.
+  // Workers own their predictor and one gate per composition and slot,
+  // created here, outside the threads. A gate is the GateCore a node runs
+  // (validation, ordering, engine, reason); the predictor runs before it,
+  // as a failure model acts on its output (a flip).
   struct Worker {
     PluginPtr<sdk::HeadingPredictor> predictor;
-    std::vector<DecisionEngine> engines;  // [slot][composition]
+    std::vector<GateCore> gates;  // [slot][composition]
   };
+  GateCoreOptions gate_options;
+  gate_options.naming = FieldNaming::kReplayCsv;
   unsigned threads = std::max(1u, std::thread::hardware_concurrency());
   threads = static_cast<unsigned>(std::min<std::size_t>(threads, tasks.size()));
   std::vector<Worker> workers(threads);
   for (auto& w : workers) {
     w.predictor = load_predictor(loader, plan.predictor, plan.model, plan.predictor_params);
     for (std::size_t s = 0; s < plan.levels.size(); ++s)
-      for (std::size_t k = 0; k < K; ++k) w.engines.push_back(build_engine(loader, plan.config_of(k, s)));
+      for (std::size_t k = 0; k < K; ++k)
+        w.gates.emplace_back(build_engine(loader, plan.config_of(k, s)), nullptr, gate_options);
   }
   std::atomic<std::size_t> next{0}, done{0};
   std::mutex trajectory_mutex;
@@ -94,8 +99,8 @@ ClosedLoopResult run_closed_loop(const ClosedLoopPlan& plan, PluginLoader& loade
         const FailureModel* failure = task.slot < plan.failures.size() ? plan.failures[task.slot] : nullptr;
         std::optional<BurstProcess> bursts;
         if (failure) bursts.emplace(*failure, sd, fps, mix(noise_seed ^ 0xB0B5ULL));
-        DecisionEngine& engine = w.engines[task.slot * K + k];
-        engine.reset();
+        GateCore& gate = w.gates[task.slot * K + k];
+        gate.reset();
         VehicleModel vehicle(plan.settings.vehicle, dt);
         const vision::UgvPose start_pose = simulator.scenario().ugv_at(first);
         vision::UgvPose scripted = start_pose;  // the scenario's pose at the current frame: its speed
@@ -121,6 +126,8 @@ ClosedLoopResult run_closed_loop(const ClosedLoopPlan& plan, PluginLoader& loade
           const sdk::Detection& d = frame.detection;
           // Noise is drawn on every frame, box or not, so compositions see the same draws.
           const double n1 = normal(), n2 = condition == 1 ? normal() : 0.0;
+          const GateClock clock;  // simulated time only: the samples' stamps
+          const std::uint64_t sequence = sequence_of_frame(f);
           Decision decision;
           FrameFault fault = FrameFault::kNone;
           if (d.detected) {
@@ -138,7 +145,7 @@ ClosedLoopResult run_closed_loop(const ClosedLoopPlan& plan, PluginLoader& loade
             if (bursts) fault = bursts->next(o);  // a distractor's or an occluded box, in place
             if (fault == FrameFault::kDropped) {
               // A missed detection: no box reaches the predictor (its dt spans the gap).
-              decision = engine.hold_without_prediction(Reason::kNoDetection);
+              decision = gate.on_no_detection(sequence, o.stamp, clock).decision;
             } else {
               sdk::PredictionContext context = context_of(d);
               context.box = {o.cx, o.cy, o.area, o.aspect_ratio};
@@ -150,11 +157,13 @@ ClosedLoopResult run_closed_loop(const ClosedLoopPlan& plan, PluginLoader& loade
               const sdk::HeadingEstimate estimate = guarded_predict(*w.predictor, context, nullptr);
               o.theta_hat = fault == FrameFault::kFlip ? sdk::wrap_deg(estimate.heading + 180.0) : estimate.heading;
               o.heading_sigma = estimate.sigma;
-              decision = std::isnan(o.theta_hat) ? engine.hold_without_prediction(Reason::kNoHeading) : engine.step(o);
+              Sample sample = sample_of_observation(o);
+              sample.heading_unknown = std::isnan(o.theta_hat);  // the predictor cannot know (or failed)
+              decision = gate.on_sample(sample, clock).decision;
             }
           } else {
             if (bursts) fault = bursts->next_without_box();
-            decision = engine.hold_without_prediction(Reason::kNoDetection);
+            decision = gate.on_no_detection(sequence, static_cast<double>(f) * dt, clock).decision;
           }
           if (decision.has_command) command = decision.command;
           const double truth = d.theta_gt;

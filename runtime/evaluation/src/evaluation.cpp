@@ -30,6 +30,7 @@
 #include "confgate/io/output_file.hpp"
 #include "confgate/io/predictor_runner.hpp"
 #include "fnv1a.hpp"
+#include "gated_stream.hpp"
 
 namespace confgate::runtime {
 
@@ -84,14 +85,15 @@ struct RiskCounts {
   std::size_t frames = 0, errors = 0, blocks = 0, block_errors = 0;
 };
 
-Metrics run_segments(DecisionEngine& engine, const std::vector<Segment>& segs, std::vector<Decision>& scratch,
+Metrics run_segments(GateCore& gate, const std::vector<Segment>& segs, std::vector<Decision>& scratch,
                      const RiskSettings* risk = nullptr, RiskCounts* counts = nullptr) {
   MetricsAccumulator pooled;
+  GatedStream stream;
   for (std::size_t s = 0; s < segs.size(); ++s) {
     const auto& obs = segs[s].obs;
     scratch.resize(obs.size());
-    engine.reset();
-    engine.step_batch(obs, scratch);
+    stream.load(obs);
+    stream.run(gate, scratch);
     MetricsAccumulator acc;
     std::size_t counted_block = std::numeric_limits<std::size_t>::max();
     for (std::size_t i = 0; i < obs.size(); ++i) {
@@ -205,7 +207,7 @@ void calibrate_on_gate(const ExperimentConfig& cfg, PluginLoader& loader, std::v
       point.thresholds.push_back(t.value);
       set_threshold(trial, t, "calibration grid");
     }
-    auto engine = build_engine(loader, gate_config(*gate, trial, *policy));
+    GateCore engine = evaluation_gate(build_engine(loader, gate_config(*gate, trial, *policy)));
     const bool risk = cfg.calibration.method == "risk";
     RiskCounts counts;
     const Metrics m = run_segments(engine, calib, scratch, risk ? &cfg.calibration.risk : nullptr, &counts);
@@ -313,7 +315,8 @@ CalibrationResult calibrate(const ExperimentConfig& cfg, PluginLoader& loader, s
   if (!policy) throw std::invalid_argument("calibration policy '" + cfg.calibration.policy + "' is not configured");
   {
     std::vector<Decision> scratch;
-    auto always = build_engine(loader, gate_config(GateSpec{"always", {}, 1, ""}, proxies, *policy));
+    GateCore always =
+        evaluation_gate(build_engine(loader, gate_config(GateSpec{"always", {}, 1, ""}, proxies, *policy)));
     out.always_mae_exec = run_segments(always, calib, scratch).mae_exec;
   }
   // joint: one gate sweeps every free threshold. staged (the default): the
@@ -504,15 +507,15 @@ void calibrate_baselines(const ExperimentConfig& cfg, PluginLoader& loader, cons
       if (p.id == id) id = "baseline_" + id;
     result.baselines.push_back({id, spec.policy.class_name, spec.parameter, {}});
   }
-  auto reference = build_engine(loader, gate_config(gate, proxies, *policy));
+  GateCore reference = evaluation_gate(build_engine(loader, gate_config(gate, proxies, *policy)));
   const GateSpec always{result.baseline_gate, {}, 1, ""};
-  std::vector<std::vector<DecisionEngine>> sweeps(cfg.baselines.size());
+  std::vector<std::vector<GateCore>> sweeps(cfg.baselines.size());
   for (std::size_t b = 0; b < cfg.baselines.size(); ++b)
     for (double v : cfg.baselines[b].values)
-      sweeps[b].push_back(build_engine(
+      sweeps[b].push_back(evaluation_gate(build_engine(
           loader,
           gate_config(always, proxies,
-                      with_parameter(cfg.baselines[b].policy, cfg.baselines[b].parameter, v, "baseline grid"))));
+                      with_parameter(cfg.baselines[b].policy, cfg.baselines[b].parameter, v, "baseline grid")))));
   const std::vector<Perturbation> levels = perturbation_slots(cfg);
   std::vector<std::vector<sdk::Observation>> noisy;
   std::vector<sdk::PredictionContext> features;
@@ -640,7 +643,7 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
     for (const auto& g : cfg.gates)
       for (const auto& p : cfg.policies)
         if (g.id == result.calibration.gate && p.id == cfg.calibration.policy) {
-          auto engine = build_engine(loader, gate_config(g, proxies, p));
+          GateCore engine = evaluation_gate(build_engine(loader, gate_config(g, proxies, p)));
           std::vector<Decision> scratch;
           RiskCounts counts;
           const Metrics m = run_segments(engine, test, scratch, &cfg.calibration.risk, &counts);
@@ -717,15 +720,17 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
   unsigned threads = std::max(1u, std::thread::hardware_concurrency());
   threads = static_cast<unsigned>(std::min<std::size_t>(threads, tasks.size()));
   result.threads = threads;
-  // Each worker owns one engine per gate x policy, built like replay's: the
-  // same plugins and the same DecisionEngine, nothing re-implemented here.
-  // Each proxy judges a trial's frames once (DecisionEngine::judge_batch);
-  // every engine then decides on those verdicts (decide_batch).
+  // Each worker owns one GateCore per gate x policy, built like replay's:
+  // the same plugins, validation and engine, nothing re-implemented here.
+  // Each proxy judges a trial's frames once (DecisionEngine::judge_batch),
+  // on the frames every gate accepts (those a gate without proxies judges);
+  // every gate then decides on those verdicts (on_judged_samples).
   struct Worker {
     PluginPtr<sdk::HeadingPredictor> predictor;
     std::vector<PluginPtr<sdk::ReliabilityProxy>> judges;  // one per configured proxy
-    std::vector<DecisionEngine> engines;                   // [gate][policy]
-    std::vector<DecisionEngine> baselines;                 // always-execute + each baseline filter
+    std::vector<GateCore> engines;                         // [gate][policy]
+    std::vector<GateCore> baselines;                       // always-execute + each baseline filter
+    std::optional<GateCore> admission;                     // no proxies: which frames a gate judges
   };
   std::vector<std::vector<std::size_t>> gate_columns;  // per gate: indices into judges
   for (const auto& g : cfg.gates) {
@@ -774,13 +779,16 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
     if (perturb) w.predictor = load_predictor(loader, cfg.predictor, model, cfg.predictor_params);
     for (const auto& p : proxies) w.judges.push_back(build_proxy(loader, p));
     for (const auto& g : cfg.gates)
-      for (const auto& p : cfg.policies) w.engines.push_back(build_engine(loader, gate_config(g, proxies, p)));
+      for (const auto& p : cfg.policies)
+        w.engines.push_back(evaluation_gate(build_engine(loader, gate_config(g, proxies, p))));
     for (std::size_t slot = 0; slot < levels; ++slot)  // [level slot][baseline]: parameters differ by level
       for (std::size_t b = 0; b < B; ++b)
-        w.baselines.push_back(build_engine(
+        w.baselines.push_back(evaluation_gate(build_engine(
             loader, gate_config(GateSpec{result.baseline_gate, {}, 1, ""}, proxies,
                                 with_parameter(cfg.baselines[b].policy, result.baselines[b].parameter,
-                                               result.baselines[b].choices[slot].value, "baseline (calibrated)"))));
+                                               result.baselines[b].choices[slot].value, "baseline (calibrated)")))));
+    w.admission.emplace(evaluation_gate(
+        build_engine(loader, gate_config(GateSpec{"admission", {}, 1, ""}, proxies, cfg.policies.front()))));
   }
 
   std::atomic<std::size_t> next{0}, done{0};
@@ -791,6 +799,10 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
     std::vector<Decision> scratch;
     std::vector<std::vector<sdk::ProxyVerdict>> verdicts(w.judges.size());
     std::vector<const sdk::ProxyVerdict*> columns;
+    GatedStream gated;
+    std::vector<sdk::Observation> judged;  // the frames the gates judge, in order
+    std::vector<std::size_t> judged_at;    // their index in the stream
+    std::vector<sdk::ProxyVerdict> judged_verdicts;
     std::vector<std::vector<double>> issued_errors(C);  // per column: |error| of every issued command
     for (std::size_t k; (k = next.fetch_add(1)) < tasks.size();) {
       for (auto& e : issued_errors) e.clear();
@@ -807,10 +819,21 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
         const auto& obs = perturbed[s];
         const std::size_t n = obs.size();
         scratch.resize(n);
+        gated.load(obs);
+        gated.run(*w.admission, scratch);
+        judged.clear();
+        judged_at.clear();
+        for (std::size_t i = 0; i < n; ++i)
+          if (gated.judged(i)) {
+            judged.push_back(obs[i]);
+            judged_at.push_back(i);
+          }
+        judged_verdicts.resize(judged.size());
         for (std::size_t j = 0; j < w.judges.size(); ++j) {
-          verdicts[j].resize(n);
           w.judges[j]->reset();
-          DecisionEngine::judge_batch(*w.judges[j], obs, verdicts[j]);
+          DecisionEngine::judge_batch(*w.judges[j], judged, judged_verdicts);
+          verdicts[j].assign(n, sdk::ProxyVerdict{});  // frames not judged: not ready
+          for (std::size_t q = 0; q < judged.size(); ++q) verdicts[j][judged_at[q]] = judged_verdicts[q];
           if (task.condition != 0) continue;
           ProxyActivity& a = result.activity[j];  // one clean task: one writer
           a.frames += n;
@@ -823,9 +846,7 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
           columns.clear();
           for (std::size_t j : gate_columns[g]) columns.push_back(verdicts[j].data());
           for (std::size_t p = 0; p < P; ++p) {
-            DecisionEngine& engine = w.engines[g * P + p];
-            engine.reset();
-            engine.decide_batch(obs, columns, scratch);
+            gated.run_judged(w.engines[g * P + p], columns, scratch);
             std::uint64_t& h = decision_hash[(k * G + g) * P + p];
             for (std::size_t i = 0; i < n; ++i) h = fnv1a(h, static_cast<unsigned char>(scratch[i].action));
             MetricsAccumulator& m = acc[g * P + p];
@@ -850,9 +871,7 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
           }
         }
         for (std::size_t b = 0; b < B; ++b) {
-          DecisionEngine& engine = w.baselines[slot_of(task) * B + b];
-          engine.reset();
-          engine.decide_batch(obs, {}, scratch);
+          gated.run(w.baselines[slot_of(task) * B + b], scratch);
           MetricsAccumulator stream;
           for (std::size_t i = 0; i < n; ++i)
             stream.add(obs[i].theta_hat, test[s].truth[i], scratch[i].command, scratch[i].action == Action::kExecute);
@@ -1129,7 +1148,7 @@ RiskValidityResult run_risk_validity(PluginLoader& loader, const RiskValiditySet
     for (const auto& g : cfg.gates)
       for (const auto& policy : cfg.policies)
         if (g.id == "full" && policy.id == "freeze") {
-          auto engine = build_engine(loader, gate_config(g, proxies, policy));
+          GateCore engine = evaluation_gate(build_engine(loader, gate_config(g, proxies, policy)));
           std::vector<Decision> scratch;
           RiskCounts counts;
           const Metrics m = run_segments(engine, test, scratch, &settings.risk, &counts);

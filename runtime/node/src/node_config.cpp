@@ -4,8 +4,9 @@
 
 #include <algorithm>
 #include <limits>
-#include <set>
+#include <ostream>
 
+#include "confgate/core/config_table.hpp"
 #include "confgate/core/gate_config.hpp"
 #include "confgate/core/input_error.hpp"
 #include "confgate/core/text.hpp"
@@ -15,421 +16,593 @@
 
 namespace confgate::node {
 namespace fs = std::filesystem;
+using runtime::ConfigKey;
+using runtime::ConfigSection;
+using runtime::ConfigValue;
 using runtime::InputError;
-using runtime::load_yaml_file;
-using runtime::with_yaml_errors;
-using runtime::yaml_integer;
 using runtime::yaml_line;
-using runtime::yaml_number;
 
 namespace {
 
-void only(const fs::path& f, const YAML::Node& m, const std::string& where, const std::set<std::string>& keys) {
-  if (!m.IsMap()) throw InputError(f, yaml_line(m), where, "expected a mapping");
-  for (const auto& kv : m) {
-    const std::string k = kv.first.as<std::string>();
-    if (!keys.count(k)) {
-      std::string list;
-      for (const auto& x : keys) list += (list.empty() ? "" : ", ") + x;
-      throw InputError(f, yaml_line(kv.first), where + "." + k, "unknown key; expected one of: " + list);
-    }
-  }
+// What the reader builds: the config and the stage being read.
+struct NodeReading {
+  NodeConfig c;
+  CameraStage cam;
+  GateStage g;
+  ConsumerStage k;
+  PredictorSpec predictor;
+  std::string participant_profile;
+};
+using Section = ConfigSection<NodeReading>;
+using Key = ConfigKey<NodeReading>;
+
+template <typename Field>
+Key number(std::string name, double lo, double hi, bool lo_open, const char* unit, std::string description,
+           Field field) {
+  return runtime::number_key<NodeReading>(std::move(name), lo, hi, lo_open, unit, std::move(description), field);
+}
+template <typename Field>
+Key integer(std::string name, std::int64_t lo, std::int64_t hi, std::string description, Field field) {
+  return runtime::integer_key<NodeReading>(std::move(name), lo, hi, std::move(description), field);
+}
+template <typename Field>
+Key boolean(std::string name, std::string description, Field field) {
+  return runtime::boolean_key<NodeReading>(std::move(name), std::move(description), field);
+}
+Key custom(std::string name, std::string type, std::string range, std::string description,
+           std::function<void(NodeReading&, const ConfigValue&)> set,
+           std::function<std::string(const NodeReading&)> shown = {}) {
+  return runtime::custom_key<NodeReading>(std::move(name), std::move(type), std::move(range), std::move(description),
+                                          std::move(set), std::move(shown));
+}
+std::function<std::string(const NodeReading&)> shows(std::string text) {
+  return [text](const NodeReading&) { return text; };
 }
 
-template <typename T>
-T get(const fs::path& f, const YAML::Node& n, const std::string& key, const char* what) {
-  try {
-    if (!n.IsScalar()) throw YAML::Exception(n.Mark(), "not a scalar");
-    return n.as<T>();
-  } catch (const YAML::Exception&) {
-    throw InputError(f, yaml_line(n), key, std::string("expected ") + what);
-  }
-}
-
-std::string ros_namespace(const fs::path& f, const YAML::Node& n, const std::string& key) {
-  const std::string ns = get<std::string>(f, n, key, "a ROS 2 namespace, e.g. uav1");
+std::string ros_namespace(const ConfigValue& v) {
+  const std::string ns = v.text("a ROS 2 namespace, e.g. uav1");
   const std::string problem = dds::ros_namespace_problem(ns);
-  if (!problem.empty()) throw InputError(f, yaml_line(n), key, "'" + ns + "' " + problem);
+  if (!problem.empty()) v.fail("'" + ns + "' " + problem);
   return ns;
 }
 
-std::string one_of(const fs::path& f, const YAML::Node& n, const std::string& key,
-                   const std::set<std::string>& values) {
-  std::string list;
-  for (const auto& v : values) list += (list.empty() ? "" : ", ") + v;
-  const std::string v = get<std::string>(f, n, key, list.c_str());
-  if (!values.count(v)) throw InputError(f, yaml_line(n), key, "is '" + v + "'; must be one of: " + list);
-  return v;
+// A stage's ROS 2 namespace.
+template <typename Field>
+Key namespace_key(std::string description, Field field) {
+  return custom(
+      "namespace", "text", "a ROS 2 namespace", std::move(description),
+      [field](NodeReading& r, const ConfigValue& v) { field(r) = ros_namespace(v); },
+      [field](const NodeReading& r) {
+        NodeReading copy = r;
+        return field(copy);
+      });
 }
 
-PredictorSpec predictor(const fs::path& f, const YAML::Node& n, const std::string& where) {
-  only(f, n, where, {"name", "model", "params"});
-  PredictorSpec p;
-  if (!n["name"]) throw InputError(f, yaml_line(n), where + ".name", "is missing (ann, onnx, pinhole or a class)");
-  p.name = get<std::string>(f, n["name"], where + ".name", "a predictor name");
-  if (n["model"]) {
-    p.model = get<std::string>(f, n["model"], where + ".model", "a file name");
-    if (p.model != "default" && fs::path(p.model).is_relative()) p.model = (f.parent_path() / p.model).string();
-    std::error_code ec;
-    const auto status = fs::status(p.model, ec);
-    if (p.model != "default" && !ec && fs::exists(status) && !fs::is_regular_file(status))
-      throw InputError(f, yaml_line(n["model"]), where + ".model",
-                       p.model + " is not a regular file (a FIFO, device or directory would block the load)");
-  } else if (p.name == "ann") {
-    p.model = "default";
-  }
-  if (n["params"])
-    for (const auto& kv : n["params"])
-      p.params.push_back(kv.first.as<std::string>() + "=" + kv.second.as<std::string>());
-  return p;
+// Where a stage's predictor goes once its section is read.
+std::optional<PredictorSpec>& predictor_slot(NodeReading& r, const std::string& key) {
+  return key == "node.camera.predictor" ? r.cam.predictor : r.g.predictor;
+}
+
+Section predictor_section() {
+  Section s;
+  s.begin = [](NodeReading& r, const ConfigValue& v) {
+    r.predictor = PredictorSpec{};
+    if (!v.node["name"]) v.fail_at(v.node, v.key + ".name", "is missing (ann, onnx, pinhole or a class)");
+  };
+  s.keys = {
+      custom("name", "text", "ann, onnx, pinhole or a class name", "the heading predictor",
+             [](NodeReading& r, const ConfigValue& v) { r.predictor.name = v.text("a predictor name"); }),
+      custom("model", "file", "", "its model file; `default` = the embedded model (ann's default)",
+             [](NodeReading& r, const ConfigValue& v) {
+               r.predictor.model = v.text("a file name");
+               if (r.predictor.model != "default" && fs::path(r.predictor.model).is_relative())
+                 r.predictor.model = (v.file.parent_path() / r.predictor.model).string();
+               std::error_code ec;
+               const auto status = fs::status(r.predictor.model, ec);
+               if (r.predictor.model != "default" && !ec && fs::exists(status) && !fs::is_regular_file(status))
+                 v.fail(r.predictor.model +
+                        " is not a regular file (a FIFO, device or directory would block the load)");
+             }),
+      custom("params", "mapping", "NAME: VALUE", "the predictor's parameters (`confgate plugins describe CLASS`)",
+             [](NodeReading& r, const ConfigValue& v) {
+               if (!v.node.IsMap()) v.fail("expected a mapping");
+               for (const auto& kv : v.node)
+                 r.predictor.params.push_back(kv.first.as<std::string>() + "=" + kv.second.as<std::string>());
+             }),
+  };
+  s.finish = [](NodeReading& r, const ConfigValue& v) {
+    if (r.predictor.model.empty() && r.predictor.name == "ann") r.predictor.model = "default";
+    predictor_slot(r, v.key) = r.predictor;
+  };
+  return s;
+}
+
+Key predictor_key(std::string description) {
+  return runtime::section_key<NodeReading>("predictor", std::move(description), predictor_section(),
+                                           [](NodeReading&, const ConfigValue& v) { v.fail("expected a mapping"); });
+}
+
+// Exclusive ownership hands the commands to the strongest live writer on
+// the topic: without DDS Security, any process on the domain can be it (a
+// forged writer of strength 100 took 150 of 155 commands). Refused unless
+// the config accepts that in words.
+bool exclusive_ownership(const NodeReading& r, const ConfigValue& section) {
+  const YAML::Node& s = section.node;
+  const YAML::Node risk = s["unsecured_ownership"];
+  bool exclusive = false;
+  if (const YAML::Node o = s["command_ownership"])
+    exclusive = ConfigValue{section.file, o, s, section.key + ".command_ownership", "command_ownership"}.one_of(
+                    {"shared", "exclusive"}) == "exclusive";
+  const bool secured = !r.c.dds.security.keystore.empty();
+  if (risk && (!exclusive || secured))
+    section.fail_at(risk, section.key + ".unsecured_ownership",
+                    "only goes with command_ownership: exclusive and no node.security");
+  if (exclusive && !secured &&
+      (!risk || ConfigValue{section.file, risk, s, section.key + ".unsecured_ownership", "unsecured_ownership"}.text(
+                    "a word") != "accept_takeover_risk"))
+    section.fail_at(s["command_ownership"], section.key + ".command_ownership",
+                    "exclusive without node.security lets any writer on the domain with a higher "
+                    "ownership_strength take over the commands; configure node.security (confgate security "
+                    "init), or accept the risk in words: unsecured_ownership: accept_takeover_risk");
+  return exclusive;
+}
+
+// Read by exclusive_ownership() when the section finishes (they depend on node.security).
+Key command_ownership_key(const char* description) {
+  return custom(
+      "command_ownership", "text", "shared, exclusive", description, [](NodeReading&, const ConfigValue&) {},
+      shows("shared"));
+}
+Key unsecured_ownership_key() {
+  return custom("unsecured_ownership", "text", "accept_takeover_risk",
+                "exclusive ownership without node.security is refused unless this says so",
+                [](NodeReading&, const ConfigValue&) {});
+}
+
+Section impairment_section() {
+  Section s;
+  s.keys = {
+      number("loss_percent", 0, 99.999, false, "%", "UDP datagrams dropped on purpose (fault tests)",
+             [](NodeReading& r) -> double& { return r.c.dds.impairment.loss_percent; }),
+      number("reorder_percent", 0, 100, false, "%", "UDP datagrams delayed behind the next one",
+             [](NodeReading& r) -> double& { return r.c.dds.impairment.reorder_percent; }),
+      custom(
+          "seed", "integer", "[0, 2^64)", "the impairment's random seed",
+          [](NodeReading& r, const ConfigValue& v) {
+            r.c.dds.impairment.seed = v.scalar<std::uint64_t>("an unsigned integer");
+          },
+          [](const NodeReading& r) { return std::to_string(r.c.dds.impairment.seed); }),
+  };
+  return s;
+}
+
+Section security_section() {
+  Section s;
+  s.begin = [](NodeReading&, const ConfigValue& v) {
+    if (!v.node["keystore"])
+      v.fail_at(v.node, "node.security.keystore", "is missing (a directory made by `confgate security init`)");
+  };
+  s.keys = {
+      custom("keystore", "folder", "", "a keystore made by `confgate security init`",
+             [](NodeReading& r, const ConfigValue& v) {
+               const fs::path ks = v.path("a directory");
+               if (!fs::is_directory(ks / "enclaves"))
+                 v.fail(ks.string() + " is not a keystore (no enclaves/); make one with `confgate security init " +
+                        ks.string() + "`");
+               r.c.dds.security.keystore = ks;
+               r.c.dds.security.identity = r.c.name;
+             }),
+      custom("identity", "text", "an enclave of the keystore", "this node's enclave; default: node.name",
+             [](NodeReading& r, const ConfigValue& v) { r.c.dds.security.identity = v.text("an enclave name"); }),
+  };
+  s.finish = [](NodeReading& r, const ConfigValue& v) {
+    const fs::path& ks = r.c.dds.security.keystore;
+    if (!fs::is_directory(ks / "enclaves" / r.c.dds.security.identity))
+      v.fail_at(v.node["identity"] ? v.node["identity"] : v.node, "node.security.identity",
+                "no enclave '" + r.c.dds.security.identity + "' in " + ks.string() +
+                    "; add it with `confgate security init " + ks.string() + " --participant " +
+                    r.c.dds.security.identity + ":ROLE`");
+  };
+  return s;
+}
+
+Section ros_graph_section() {
+  Section s;
+  s.keys = {
+      boolean("enabled", "publish ros_discovery_info so that `ros2 node list` shows this node",
+              [](NodeReading& r) -> bool& { return r.c.ros_graph; }),
+      custom(
+          "distro", "text", "humble, iron, jazzy, kilted, rolling",
+          "the ROS 2 distribution of the peers (it sets rmw_dds_common's GID size)",
+          [](NodeReading& r, const ConfigValue& v) {
+            r.c.ros_distro = v.one_of({"humble", "iron", "jazzy", "kilted", "rolling"});
+          },
+          [](const NodeReading& r) { return r.c.ros_distro; }),
+  };
+  return s;
+}
+
+void set_record_file(NodeReading& r, const ConfigValue& v) {
+  r.c.record = v.text("an MCAP file name (e.g. run.mcap)");
+  if (r.c.record.is_relative()) r.c.record = v.file.parent_path() / r.c.record;
+}
+
+Section record_section() {
+  Section s;
+  s.begin = [](NodeReading&, const ConfigValue& v) {
+    if (!v.node["file"]) v.fail_at(v.node, "node.record.file", "missing: the MCAP file to write");
+  };
+  s.keys = {
+      custom("file", "file", "", "the MCAP file to write",
+             [](NodeReading& r, const ConfigValue& v) {
+               set_record_file(r, ConfigValue{v.file, v.node, v.parent, "node.record", "record"});
+             }),
+      custom(
+          "compression", "text", "zstd, lz4, none", "chunk compression",
+          [](NodeReading& r, const ConfigValue& v) {
+            const std::string comp = v.one_of({"zstd", "lz4", "none"});
+            r.c.record_compression = comp == "none" ? "" : comp;
+          },
+          [](const NodeReading& r) { return r.c.record_compression; }),
+  };
+  return s;
+}
+
+Section camera_source_section() {
+  Section s;
+  s.keys = {custom(
+      "plugin", "text", "a source class (`confgate plugins list`)", "where the frames come from",
+      [](NodeReading& r, const ConfigValue& v) { r.cam.source = v.text("a class name"); },
+      [](const NodeReading& r) { return r.cam.source; })};
+  s.other = custom("<parameter>", "scalar", "", "a parameter of the source (`confgate plugins describe CLASS`)",
+                   [](NodeReading& r, const ConfigValue& v) {
+                     r.cam.source_params[v.name] =
+                         runtime::ParameterInput{v.node.as<std::string>(),
+                                                 v.file.string() + ":" + std::to_string(v.line()) + " (" + v.key + ")"};
+                   });
+  return s;
+}
+
+Section camera_section() {
+  Section s;
+  s.keys = {
+      namespace_key("the detections go to rt/NAMESPACE/detections",
+                    [](NodeReading& r) -> std::string& { return r.cam.ns; }),
+      number("rate_hz", 0, 10000, true, "Hz", "frames per second",
+             [](NodeReading& r) -> double& { return r.cam.rate_hz; }),
+      runtime::section_key<NodeReading>(
+          "source", "the frame source plugin and its parameters", camera_source_section(),
+          [](NodeReading&, const ConfigValue& v) { v.fail("expected {plugin: ..., params}"); }),
+      predictor_key("a heading predicted on the UAV and sent with each detection (optional)"),
+      number("wait_for_subscribers_s", 0, 3600, false, "s",
+             "wait up to this long for a matched reader before the first frame",
+             [](NodeReading& r) -> double& { return r.cam.wait_for_subscribers_s; }),
+      custom(
+          "output", "text", "confgate, vision_msgs",
+          "confgate: confgate_msgs/Detection on detections; vision_msgs: vision_msgs/Detection2DArray on "
+          "detections_2d (boxes in pixels, no prediction)",
+          [](NodeReading& r, const ConfigValue& v) {
+            const std::string output = v.text("confgate or vision_msgs");
+            if (output == "vision_msgs")
+              r.cam.output = CameraStage::Output::kVisionMsgs;
+            else if (output != "confgate")
+              v.fail("'" + runtime::printable(output) + "': expected confgate or vision_msgs");
+          },
+          shows("confgate")),
+      custom(
+          "class_id", "text", "1 to 256 characters", "the class id of the boxes (output: vision_msgs)",
+          [](NodeReading& r, const ConfigValue& v) {
+            if (r.cam.output != CameraStage::Output::kVisionMsgs)
+              v.fail("only means something with output: vision_msgs");
+            r.cam.class_id = v.text("a class name");
+            if (r.cam.class_id.empty() || r.cam.class_id.size() > 256) v.fail("expected 1 to 256 characters");
+          },
+          [](const NodeReading& r) { return r.cam.class_id; }),
+  };
+  s.finish = [](NodeReading& r, const ConfigValue& v) {
+    if (r.cam.output == CameraStage::Output::kVisionMsgs && r.cam.predictor)
+      v.fail_at(v.node["predictor"], "node.camera.predictor",
+                "output: vision_msgs carries no prediction: drop it (the gate predicts: node.gate.predictor)");
+    r.c.camera = r.cam;
+  };
+  return s;
+}
+
+Section vision_msgs_section() {
+  Section s;
+  s.begin = [](NodeReading& r, const ConfigValue& v) {
+    if (r.g.input != GateStage::Input::kVisionMsgs) v.fail("only means something with input: vision_msgs");
+  };
+  s.keys = {
+      number("image_width", 0, 1e6, true, "px", "the camera's image width (Detection2DArray does not carry it)",
+             [](NodeReading& r) -> double& { return r.g.vision.image_width; }),
+      number("image_height", 0, 1e6, true, "px", "the camera's image height",
+             [](NodeReading& r) -> double& { return r.g.vision.image_height; }),
+      custom(
+          "class_id", "text", "", "the tracked object's class; empty: any class",
+          [](NodeReading& r, const ConfigValue& v) { r.g.vision.class_id = v.text("a class name"); },
+          [](const NodeReading& r) { return r.g.vision.class_id; }),
+      number("min_score", 0, 1, false, "", "hypotheses scored below this do not count",
+             [](NodeReading& r) -> double& { return r.g.vision.min_score; }),
+      integer("max_detections", 1, 65536, "a frame with more boxes is a flood: rejected whole",
+              [](NodeReading& r) -> std::size_t& { return r.g.vision.max_detections; }),
+  };
+  return s;
+}
+
+Section escalation_section() {
+  Section s;
+  s.keys = {
+      number("after_s", 0, 3600, true, "s", "a HOLD or stale spell longer than this escalates",
+             [](NodeReading& r) -> double& { return r.g.escalation.after_s; }),
+      custom(
+          "action", "text", "safe, warn, off", "safe: publish SAFE; warn: count and report only; off: never escalate",
+          [](NodeReading& r, const ConfigValue& v) {
+            const std::string a = v.one_of({"safe", "warn", "off"});
+            r.g.escalation.publish_safe = a == "safe";
+            if (a == "off") r.g.escalation.after_s = std::numeric_limits<double>::infinity();
+          },
+          shows("safe")),
+      integer("resume_frames", 1, 1000000, "consecutive EXECUTE frames that end SAFE",
+              [](NodeReading& r) -> std::uint32_t& { return r.g.escalation.resume_frames; }),
+  };
+  return s;
+}
+
+Section shard_section() {
+  Section s;
+  s.begin = [](NodeReading&, const ConfigValue& v) {
+    if (!v.node["index"] || !v.node["count"]) v.fail("needs both index and count, e.g. {index: 0, count: 2}");
+  };
+  // count first: index is checked against it.
+  s.keys = {
+      custom("count", "integer", "[1, 100000], at most the namespaces", "processes sharing the namespaces",
+             [](NodeReading& r, const ConfigValue& v) {
+               r.g.shard_count = static_cast<std::size_t>(v.integer(1, 100000));
+               if (r.g.shard_count > r.g.namespaces.size())
+                 v.fail(std::to_string(r.g.shard_count) + " shards for " + std::to_string(r.g.namespaces.size()) +
+                        " namespaces: some shard would gate nothing");
+             }),
+      custom("index", "integer", "[0, count)", "this process gates namespaces index, index + count, ...",
+             [](NodeReading& r, const ConfigValue& v) {
+               r.g.shard_index = static_cast<std::size_t>(v.integer(0, static_cast<long long>(r.g.shard_count) - 1));
+             }),
+  };
+  s.finish = [](NodeReading& r, const ConfigValue&) {
+    std::vector<std::string> mine;
+    for (std::size_t i = r.g.shard_index; i < r.g.namespaces.size(); i += r.g.shard_count)
+      mine.push_back(r.g.namespaces[i]);
+    r.g.namespaces = std::move(mine);
+  };
+  return s;
+}
+
+Section gate_section() {
+  Section s;
+  // A section appears once (duplicate keys are refused): the stage starts as its defaults.
+  s.begin = [](NodeReading& r, const ConfigValue&) { r.g.fleet_namespaces = r.g.namespaces.size(); };
+  const auto positive = [](std::string name, double hi, const char* unit, std::string description, auto field) {
+    return number(std::move(name), 0, hi, true, unit, std::move(description), field);
+  };
+  s.keys = {
+      custom(
+          "input", "text", "confgate, vision_msgs",
+          "confgate: confgate_msgs/Detection on detections; vision_msgs: vision_msgs/Detection2DArray on "
+          "detections_2d (needs vision_msgs and predictor)",
+          [](NodeReading& r, const ConfigValue& v) {
+            r.g.input = v.one_of({"confgate", "vision_msgs"}) == "vision_msgs" ? GateStage::Input::kVisionMsgs
+                                                                               : GateStage::Input::kConfgate;
+          },
+          shows("confgate")),
+      runtime::section_key<NodeReading>("vision_msgs", "how Detection2DArray boxes are read (input: vision_msgs)",
+                                        vision_msgs_section()),
+      custom(
+          "namespaces", "list of text", "ROS 2 namespaces, each once", "the vehicles gated: one engine per namespace",
+          [](NodeReading& r, const ConfigValue& v) {
+            if (!v.node.IsSequence() || v.node.size() == 0) v.fail("expected a non-empty list");
+            r.g.namespaces.clear();
+            for (const auto& item : v.node) {
+              const std::string ns = ros_namespace(ConfigValue{v.file, item, v.node, v.key, v.name});
+              // Two engines on one topic would each publish commands for the same vehicle.
+              if (std::find(r.g.namespaces.begin(), r.g.namespaces.end(), ns) != r.g.namespaces.end())
+                v.fail_at(item, v.key, "'" + ns + "' is listed twice");
+              r.g.namespaces.push_back(ns);
+            }
+            r.g.fleet_namespaces = r.g.namespaces.size();  // the fleet: the list before sharding
+          },
+          [](const NodeReading& r) { return "[" + r.g.namespaces.front() + "]"; }),
+      custom("config", "file", "a gate config (see Gate config)", "proxies and HOLD policy; default: the paper gate",
+             [](NodeReading& r, const ConfigValue& v) { r.g.config = v.path(); }),
+      predictor_key("predicts a heading for detections that carry none"),
+      custom("debounce_frames", "integer", "[1, " + std::to_string(runtime::kMaxDebounceFrames) + "]",
+             "overrides the gate config's debounce",
+             [](NodeReading& r, const ConfigValue& v) {
+               r.g.debounce_frames = static_cast<std::uint32_t>(v.integer(1, runtime::kMaxDebounceFrames));
+             }),
+      positive("plugin_budget_ms", 60000, "ms", "a plugin call longer than this is a hang (freeze HOLDs, health ERROR)",
+               [](NodeReading& r) -> double& { return r.g.plugin_budget_ms; }),
+      positive("max_clock_skew_s", 3600, "s", "detections stamped further in the future are rejected",
+               [](NodeReading& r) -> double& { return r.g.max_clock_skew_s; }),
+      positive("max_sample_age_s", 3600, "s", "detections captured longer ago are rejected (stale perception)",
+               [](NodeReading& r) -> double& { return r.g.max_sample_age_s; }),
+      positive("stale_timeout_s", 3600, "s", "no detection for this long: HOLD with reason STALE",
+               [](NodeReading& r) -> double& { return r.g.stale_timeout_s; }),
+      // The gate offers a 0.5 s command deadline and publishes at least once per status period.
+      positive("status_period_s", 0.5, "s", "status and the stale check run at least this often",
+               [](NodeReading& r) -> double& { return r.g.status_period_s; }),
+      integer("max_sequence_jump", 1, std::int64_t{1} << 62,
+              "a sequence number further ahead of the stream's last is forged or corrupt: rejected",
+              [](NodeReading& r) -> std::uint64_t& { return r.g.max_sequence_jump; }),
+      number("prediction_limit_deg", 180, 1e6, false, "deg", "|prediction| beyond this is rejected input (not wrapped)",
+             [](NodeReading& r) -> double& { return r.g.prediction_limit_deg; }),
+      runtime::section_key<NodeReading>("escalation", "what a long HOLD or stale spell does", escalation_section()),
+      command_ownership_key("exclusive: DDS OWNERSHIP EXCLUSIVE, the strongest live gate owns the command topic"),
+      custom(
+          "ownership_strength", "integer", "[0, 2147483647]", "this gate's strength (command_ownership: exclusive)",
+          [](NodeReading& r, const ConfigValue& v) {
+            r.g.ownership_strength = static_cast<std::int32_t>(v.integer(0, 2147483647));
+          },
+          shows("0")),
+      unsecured_ownership_key(),
+      custom(
+          "isolation", "text", "auto, thread, inline",
+          "thread: plugins on a worker pool (a hang stalls one namespace); inline: on the DDS thread; auto: inline "
+          "for one namespace and no camera",
+          [](NodeReading& r, const ConfigValue& v) {
+            r.g.isolation = v.text("auto, thread or inline");
+            if (r.g.isolation != "auto" && r.g.isolation != "thread" && r.g.isolation != "inline")
+              v.fail("must be auto, thread or inline");
+          },
+          [](const NodeReading& r) { return r.g.isolation; }),
+      integer("namespaces_per_receive_port", 0, 100000,
+              "input readers share a UDP port per this many namespaces (0: all on one port)",
+              [](NodeReading& r) -> std::size_t& { return r.g.namespaces_per_receive_port; }),
+      integer("workers", 0, 1024, "the worker pool's threads (isolation: thread), 0 = one per core",
+              [](NodeReading& r) -> std::size_t& { return r.g.workers; }),
+      runtime::section_key<NodeReading>("shard", "split one namespace list over several gate processes",
+                                        shard_section()),
+  };
+  s.finish = [](NodeReading& r, const ConfigValue& v) {
+    const YAML::Node& n = v.node;
+    if (r.g.input == GateStage::Input::kVisionMsgs) {
+      // Detection2DArray carries boxes in pixels but not the image size.
+      if (!(r.g.vision.image_width > 0 && r.g.vision.image_height > 0))
+        v.fail_at(n["input"], "node.gate.vision_msgs",
+                  "input: vision_msgs needs vision_msgs: {image_width: PX, image_height: PX} (the camera's "
+                  "image size, to normalise the boxes)");
+      if (!n["predictor"])
+        v.fail_at(n["input"], "node.gate.predictor",
+                  "input: vision_msgs carries no heading prediction: set node.gate.predictor (e.g. {name: "
+                  "ann, model: default})");
+    }
+    r.g.exclusive_ownership = exclusive_ownership(r, v);
+    if (n["ownership_strength"] && !r.g.exclusive_ownership)
+      v.fail_at(n["ownership_strength"], "node.gate.ownership_strength",
+                "only means something with command_ownership: exclusive");
+    r.c.gate = r.g;
+  };
+  return s;
+}
+
+Section consumer_section() {
+  Section s;
+  s.keys = {
+      namespace_key("commands are read from rt/NAMESPACE/heading_command",
+                    [](NodeReading& r) -> std::string& { return r.k.ns; }),
+      // A deadline that never expires would switch the safe behaviour off.
+      number("deadline_s", 0, 60, true, "s", "no command for this long: safe behaviour",
+             [](NodeReading& r) -> double& { return r.k.deadline_s; }),
+      number("max_yaw_rate_deg_s", 0, 10000, true, "deg/s", "the simulated vehicle turns towards the command this fast",
+             [](NodeReading& r) -> double& { return r.k.max_yaw_rate_deg_s; }),
+      custom(
+          "safe_behaviour", "text", "keep_heading, stop",
+          "on a missed deadline or SAFE: keep_heading (yaw rate 0) or stop (speed 0 too)",
+          [](NodeReading& r, const ConfigValue& v) {
+            r.k.stop_when_safe = v.one_of({"keep_heading", "stop"}) == "stop";
+          },
+          shows("keep_heading")),
+      command_ownership_key("exclusive: take commands only from the strongest live gate"),
+      unsecured_ownership_key(),
+      custom("command_log", "file", "", "a CSV of every command received, written at the end",
+             [](NodeReading& r, const ConfigValue& v) { r.k.command_log = v.path(); }),
+  };
+  s.finish = [](NodeReading& r, const ConfigValue& v) {
+    r.k.exclusive_ownership = exclusive_ownership(r, v);
+    r.c.consumer = r.k;
+  };
+  return s;
+}
+
+Section node_section() {
+  Section s;
+  s.keys = {
+      custom(
+          "name", "text", "", "the node's name (and its default security identity)",
+          [](NodeReading& r, const ConfigValue& v) { r.c.name = v.text("a name"); },
+          [](const NodeReading& r) { return r.c.name; }),
+      integer("domain", 0, 232, "the DDS domain id", [](NodeReading& r) -> int& { return r.c.dds.domain; }),
+      custom(
+          "transport", "text", "udp, udp+shm",
+          "udp: UDPv4 only (what ROS 2 peers reach); udp+shm: Fast DDS's UDP + shared memory",
+          [](NodeReading& r, const ConfigValue& v) {
+            const auto name = v.text("udp or udp+shm");
+            r.c.dds.transport = dds::canonical_transport(name);
+            if (r.c.dds.transport.empty()) v.fail("must be udp or udp+shm (UDP + shared memory), got '" + name + "'");
+          },
+          [](const NodeReading& r) { return r.c.dds.transport; }),
+      boolean("offer_deadlines", "writers offer a finite deadline, so readers that request one still match",
+              [](NodeReading& r) -> bool& { return r.c.dds.offer_deadlines; }),
+      custom("discovery_server", "text", "IP:PORT", "a Fast DDS discovery server instead of multicast discovery",
+             [](NodeReading& r, const ConfigValue& v) { r.c.dds.discovery_server = v.text("IP:PORT"); }),
+      custom("interfaces", "list of text", "local IPv4 addresses", "UDP only on these addresses; default: all",
+             [](NodeReading& r, const ConfigValue& v) {
+               if (!v.node.IsSequence()) v.fail("expected a list of addresses, e.g. [127.0.0.1]");
+               for (const auto& a : v.node) {
+                 const std::string address = ConfigValue{v.file, a, v.node, v.key, v.name}.text("an IPv4 address");
+                 const std::string problem = dds::local_interface_problem(address);
+                 if (!problem.empty()) v.fail_at(a, v.key, address + " " + problem);
+                 r.c.dds.interfaces.push_back(address);
+               }
+             }),
+      custom("profiles", "file", "a Fast DDS XML file", "XML profiles to start from (needs participant_profile)",
+             [](NodeReading& r, const ConfigValue& v) {
+               const fs::path xml = v.path("a Fast DDS XML file");
+               if (!fs::exists(xml)) v.fail(xml.string() + " does not exist");
+               r.c.dds.profiles_file = xml.string();
+               if (!v.parent["participant_profile"])
+                 v.fail_at(v.node, "node.participant_profile", "is needed with node.profiles");
+             }),
+      custom("participant_profile", "text", "a profile of node.profiles", "the participant profile to start from",
+             [](NodeReading& r, const ConfigValue& v) { r.participant_profile = v.text("a profile name"); }),
+      runtime::section_key<NodeReading>("impairment", "a lossy UDP link, for fault tests", impairment_section()),
+      runtime::section_key<NodeReading>("security", "DDS Security (authentication, access control, encryption)",
+                                        security_section()),
+      number("duration_s", 0, 1e7, false, "s (0 = until stopped)", "how long the node runs",
+             [](NodeReading& r) -> double& { return r.c.duration_s; }),
+      boolean("xcdr2_readers", "Cyclone DDS readers beside Fast DDS's for writers that offer XCDR2 only",
+              [](NodeReading& r) -> bool& { return r.c.xcdr2_readers; }),
+      runtime::section_key<NodeReading>(
+          "ros_graph", "true, false or a mapping: show this node in the ROS 2 graph", ros_graph_section(),
+          [](NodeReading& r, const ConfigValue& v) {
+            r.c.ros_graph = v.scalar<bool>("true, false or {distro: humble|iron|jazzy|kilted|rolling}");
+          },
+          "boolean or mapping"),
+      runtime::section_key<NodeReading>("record",
+                                        "a file name or a mapping: record every message published and received "
+                                        "(MCAP, rosbag2 layout)",
+                                        record_section(), set_record_file, "file or mapping"),
+      custom("report", "file", "", "a JSON report written at the end",
+             [](NodeReading& r, const ConfigValue& v) { r.c.report = v.path(); }),
+      runtime::section_key<NodeReading>("camera", "the UAV side: detections (and a prediction) out", camera_section()),
+      runtime::section_key<NodeReading>("gate", "proxies, gate and HOLD policy: detections in, commands out",
+                                        gate_section()),
+      runtime::section_key<NodeReading>("consumer", "the UGV side: commands in", consumer_section()),
+  };
+  s.finish = [](NodeReading& r, const ConfigValue& v) {
+    if (!r.c.dds.profiles_file.empty()) r.c.dds.participant_profile = r.participant_profile;
+    if (!r.c.camera && !r.c.gate && !r.c.consumer) v.fail("runs nothing: add a camera, gate or consumer section");
+  };
+  return s;
+}
+
+const Section& node_file() {
+  static const Section root = [] {
+    Section s;
+    s.keys = {runtime::section_key<NodeReading>("node", "one confgate process", node_section())};
+    return s;
+  }();
+  return root;
 }
 
 }  // namespace
 
 NodeConfig read_node_config(const fs::path& file) {
-  return with_yaml_errors(file, [&]() -> NodeConfig {
-    const YAML::Node root = load_yaml_file(file);
+  return runtime::with_yaml_errors(file, [&]() -> NodeConfig {
+    const YAML::Node root = runtime::load_yaml_file(file);
     if (!root.IsMap() || !root["node"]) throw InputError(file, 1, "node", "expected a top-level mapping 'node:'");
-    only(file, root, "", {"node"});
-    const YAML::Node n = root["node"];
-    only(file, n, "node",
-         {"name", "domain", "transport", "discovery_server", "interfaces", "profiles", "participant_profile",
-          "duration_s", "report", "impairment", "security", "camera", "gate", "consumer", "record", "ros_graph",
-          "xcdr2_readers", "offer_deadlines"});
-    NodeConfig c;
-    if (n["name"]) c.name = get<std::string>(file, n["name"], "node.name", "a name");
-    if (n["domain"]) c.dds.domain = static_cast<int>(yaml_integer(file, n["domain"], "node.domain", 0, 232));
-    if (n["transport"]) {
-      const auto name = get<std::string>(file, n["transport"], "node.transport", "udp or udp+shm");
-      c.dds.transport = dds::canonical_transport(name);
-      if (c.dds.transport.empty())
-        throw InputError(file, yaml_line(n["transport"]), "node.transport",
-                         "must be udp or udp+shm (UDP + shared memory), got '" + name + "'");
-    }
-    if (n["offer_deadlines"])
-      c.dds.offer_deadlines = get<bool>(file, n["offer_deadlines"], "node.offer_deadlines", "true or false");
-    if (n["discovery_server"])
-      c.dds.discovery_server = get<std::string>(file, n["discovery_server"], "node.discovery_server", "IP:PORT");
-    if (const YAML::Node i = n["interfaces"]) {
-      if (!i.IsSequence())
-        throw InputError(file, yaml_line(i), "node.interfaces", "expected a list of addresses, e.g. [127.0.0.1]");
-      for (const auto& a : i) {
-        const std::string address = get<std::string>(file, a, "node.interfaces", "an IPv4 address");
-        const std::string problem = dds::local_interface_problem(address);
-        if (!problem.empty()) throw InputError(file, yaml_line(a), "node.interfaces", address + " " + problem);
-        c.dds.interfaces.push_back(address);
-      }
-    }
-    if (n["profiles"]) {
-      fs::path xml = get<std::string>(file, n["profiles"], "node.profiles", "a Fast DDS XML file");
-      if (xml.is_relative()) xml = file.parent_path() / xml;
-      if (!fs::exists(xml))
-        throw InputError(file, yaml_line(n["profiles"]), "node.profiles", xml.string() + " does not exist");
-      c.dds.profiles_file = xml.string();
-      if (!n["participant_profile"])
-        throw InputError(file, yaml_line(n["profiles"]), "node.participant_profile", "is needed with node.profiles");
-      c.dds.participant_profile =
-          get<std::string>(file, n["participant_profile"], "node.participant_profile", "a profile name");
-    }
-    if (const YAML::Node i = n["impairment"]) {
-      only(file, i, "node.impairment", {"loss_percent", "reorder_percent", "seed"});
-      auto& m = c.dds.impairment;
-      if (i["loss_percent"])
-        m.loss_percent = yaml_number(file, i["loss_percent"], "node.impairment.loss_percent", 0, 99.999, false, "%");
-      if (i["reorder_percent"])
-        m.reorder_percent =
-            yaml_number(file, i["reorder_percent"], "node.impairment.reorder_percent", 0, 100, false, "%");
-      if (i["seed"]) m.seed = get<std::uint64_t>(file, i["seed"], "node.impairment.seed", "an unsigned integer");
-    }
-    if (const YAML::Node sec = n["security"]) {
-      only(file, sec, "node.security", {"keystore", "identity"});
-      if (!sec["keystore"])
-        throw InputError(file, yaml_line(sec), "node.security.keystore",
-                         "is missing (a directory made by `confgate security init`)");
-      fs::path ks = get<std::string>(file, sec["keystore"], "node.security.keystore", "a directory");
-      if (ks.is_relative()) ks = file.parent_path() / ks;
-      if (!fs::is_directory(ks / "enclaves"))
-        throw InputError(file, yaml_line(sec["keystore"]), "node.security.keystore",
-                         ks.string() + " is not a keystore (no enclaves/); make one with `confgate security init " +
-                             ks.string() + "`");
-      c.dds.security.keystore = ks;
-      c.dds.security.identity =
-          sec["identity"] ? get<std::string>(file, sec["identity"], "node.security.identity", "an enclave name")
-                          : c.name;
-      if (!fs::is_directory(ks / "enclaves" / c.dds.security.identity))
-        throw InputError(file, yaml_line(sec["identity"] ? sec["identity"] : sec), "node.security.identity",
-                         "no enclave '" + c.dds.security.identity + "' in " + ks.string() +
-                             "; add it with `confgate security init " + ks.string() + " --participant " +
-                             c.dds.security.identity + ":ROLE`");
-    }
-    if (n["duration_s"])
-      c.duration_s = yaml_number(file, n["duration_s"], "node.duration_s", 0, 1e7, false, "s (0 = until stopped)");
-    if (n["xcdr2_readers"])
-      c.xcdr2_readers = get<bool>(file, n["xcdr2_readers"], "node.xcdr2_readers", "true or false");
-    if (const YAML::Node g = n["ros_graph"]) {
-      // ros_graph: false, or ros_graph: {distro: humble}
-      if (g.IsScalar()) {
-        c.ros_graph = get<bool>(file, g, "node.ros_graph", "true, false or {distro: humble|iron|jazzy|kilted|rolling}");
-      } else {
-        only(file, g, "node.ros_graph", {"enabled", "distro"});
-        if (g["enabled"]) c.ros_graph = get<bool>(file, g["enabled"], "node.ros_graph.enabled", "true or false");
-        if (g["distro"])
-          c.ros_distro =
-              one_of(file, g["distro"], "node.ros_graph.distro", {"humble", "iron", "jazzy", "kilted", "rolling"});
-      }
-    }
-    if (const YAML::Node r = n["record"]) {
-      // record: run.mcap, or record: {file: run.mcap, compression: zstd|lz4|none}
-      // (yaml-cpp: assigning one Node to another writes through; hence no reassignment here.)
-      const YAML::Node f = r.IsMap() ? r["file"] : r;
-      if (r.IsMap()) {
-        only(file, r, "node.record", {"file", "compression"});
-        if (!f) throw InputError(file, yaml_line(r), "node.record.file", "missing: the MCAP file to write");
-        if (r["compression"]) {
-          const std::string comp = one_of(file, r["compression"], "node.record.compression", {"zstd", "lz4", "none"});
-          c.record_compression = comp == "none" ? "" : comp;
-        }
-      }
-      c.record = get<std::string>(file, f, "node.record", "an MCAP file name (e.g. run.mcap)");
-      if (c.record.is_relative()) c.record = file.parent_path() / c.record;
-    }
-    if (n["report"]) {
-      c.report = get<std::string>(file, n["report"], "node.report", "a file name");
-      if (c.report.is_relative()) c.report = file.parent_path() / c.report;
-    }
-    if (const YAML::Node s = n["camera"]) {
-      only(file, s, "node.camera",
-           {"namespace", "rate_hz", "source", "predictor", "wait_for_subscribers_s", "output", "class_id"});
-      CameraStage cam;
-      if (s["namespace"]) cam.ns = ros_namespace(file, s["namespace"], "node.camera.namespace");
-      if (s["rate_hz"]) cam.rate_hz = yaml_number(file, s["rate_hz"], "node.camera.rate_hz", 0, 10000, true, "Hz");
-      if (const YAML::Node src = s["source"]) {
-        if (!src.IsMap())
-          throw InputError(file, yaml_line(src), "node.camera.source", "expected {plugin: ..., params}");
-        for (const auto& kv : src) {
-          const std::string k = kv.first.as<std::string>();
-          if (k == "plugin")
-            cam.source = get<std::string>(file, kv.second, "node.camera.source.plugin", "a class name");
-          else
-            cam.source_params[k] = runtime::ParameterInput{
-                kv.second.as<std::string>(),
-                file.string() + ":" + std::to_string(yaml_line(kv.second)) + " (node.camera.source." + k + ")"};
-        }
-      }
-      if (s["predictor"]) cam.predictor = predictor(file, s["predictor"], "node.camera.predictor");
-      if (s["wait_for_subscribers_s"])
-        cam.wait_for_subscribers_s =
-            yaml_number(file, s["wait_for_subscribers_s"], "node.camera.wait_for_subscribers_s", 0, 3600, false, "s");
-      if (s["output"]) {
-        const std::string output = get<std::string>(file, s["output"], "node.camera.output", "confgate or vision_msgs");
-        if (output == "vision_msgs")
-          cam.output = CameraStage::Output::kVisionMsgs;
-        else if (output != "confgate")
-          throw InputError(file, yaml_line(s["output"]), "node.camera.output",
-                           "'" + runtime::printable(output) + "': expected confgate or vision_msgs");
-      }
-      if (s["class_id"]) {
-        if (cam.output != CameraStage::Output::kVisionMsgs)
-          throw InputError(file, yaml_line(s["class_id"]), "node.camera.class_id",
-                           "only means something with output: vision_msgs");
-        cam.class_id = get<std::string>(file, s["class_id"], "node.camera.class_id", "a class name");
-        if (cam.class_id.empty() || cam.class_id.size() > 256)
-          throw InputError(file, yaml_line(s["class_id"]), "node.camera.class_id", "expected 1 to 256 characters");
-      }
-      if (cam.output == CameraStage::Output::kVisionMsgs && cam.predictor)
-        throw InputError(file, yaml_line(s["predictor"]), "node.camera.predictor",
-                         "output: vision_msgs carries no prediction: drop it (the gate predicts: node.gate.predictor)");
-      c.camera = cam;
-    }
-    // Exclusive ownership hands the commands to the strongest live writer on
-    // the topic: without DDS Security, any process on the domain can be it
-    // (a forged writer of strength 100 took 150 of 155 commands). Refused
-    // unless the config accepts that in words.
-    const auto exclusive_ownership = [&](const YAML::Node& s, const std::string& section) {
-      const YAML::Node risk = s["unsecured_ownership"];
-      const bool exclusive =
-          s["command_ownership"] &&
-          one_of(file, s["command_ownership"], section + ".command_ownership", {"shared", "exclusive"}) == "exclusive";
-      const bool secured = !c.dds.security.keystore.empty();
-      if (risk && (!exclusive || secured))
-        throw InputError(file, yaml_line(risk), section + ".unsecured_ownership",
-                         "only goes with command_ownership: exclusive and no node.security");
-      if (exclusive && !secured &&
-          (!risk || get<std::string>(file, risk, section + ".unsecured_ownership", "a word") != "accept_takeover_risk"))
-        throw InputError(file, yaml_line(s["command_ownership"]), section + ".command_ownership",
-                         "exclusive without node.security lets any writer on the domain with a higher "
-                         "ownership_strength take over the commands; configure node.security (confgate security "
-                         "init), or accept the risk in words: unsecured_ownership: accept_takeover_risk");
-      return exclusive;
-    };
-    if (const YAML::Node s = n["gate"]) {
-      only(file, s, "node.gate",
-           {"namespaces",
-            "config",
-            "debounce_frames",
-            "predictor",
-            "stale_timeout_s",
-            "status_period_s",
-            "plugin_budget_ms",
-            "max_clock_skew_s",
-            "max_sample_age_s",
-            "isolation",
-            "prediction_limit_deg",
-            "max_sequence_jump",
-            "escalation",
-            "command_ownership",
-            "ownership_strength",
-            "unsecured_ownership",
-            "input",
-            "vision_msgs",
-            "workers",
-            "shard",
-            "namespaces_per_receive_port"});
-      GateStage g;
-      if (s["input"])
-        g.input = one_of(file, s["input"], "node.gate.input", {"confgate", "vision_msgs"}) == "vision_msgs"
-                      ? GateStage::Input::kVisionMsgs
-                      : GateStage::Input::kConfgate;
-      if (const YAML::Node v = s["vision_msgs"]) {
-        if (g.input != GateStage::Input::kVisionMsgs)
-          throw InputError(file, yaml_line(v), "node.gate.vision_msgs", "only means something with input: vision_msgs");
-        only(file, v, "node.gate.vision_msgs",
-             {"image_width", "image_height", "class_id", "min_score", "max_detections"});
-        if (v["image_width"])
-          g.vision.image_width =
-              yaml_number(file, v["image_width"], "node.gate.vision_msgs.image_width", 0, 1e6, true, "px");
-        if (v["image_height"])
-          g.vision.image_height =
-              yaml_number(file, v["image_height"], "node.gate.vision_msgs.image_height", 0, 1e6, true, "px");
-        if (v["class_id"])
-          g.vision.class_id = get<std::string>(file, v["class_id"], "node.gate.vision_msgs.class_id", "a class name");
-        if (v["min_score"])
-          g.vision.min_score = yaml_number(file, v["min_score"], "node.gate.vision_msgs.min_score", 0, 1, false, "");
-        if (v["max_detections"])
-          g.vision.max_detections = static_cast<std::size_t>(
-              yaml_integer(file, v["max_detections"], "node.gate.vision_msgs.max_detections", 1, 65536));
-      }
-      if (g.input == GateStage::Input::kVisionMsgs) {
-        // Detection2DArray carries boxes in pixels but not the image size.
-        if (!(g.vision.image_width > 0 && g.vision.image_height > 0))
-          throw InputError(file, yaml_line(s["input"]), "node.gate.vision_msgs",
-                           "input: vision_msgs needs vision_msgs: {image_width: PX, image_height: PX} (the camera's "
-                           "image size, to normalise the boxes)");
-        if (!s["predictor"])
-          throw InputError(file, yaml_line(s["input"]), "node.gate.predictor",
-                           "input: vision_msgs carries no heading prediction: set node.gate.predictor (e.g. {name: "
-                           "ann, model: default})");
-      }
-      if (s["namespaces"]) {
-        if (!s["namespaces"].IsSequence() || s["namespaces"].size() == 0)
-          throw InputError(file, yaml_line(s["namespaces"]), "node.gate.namespaces", "expected a non-empty list");
-        g.namespaces.clear();
-        for (const auto& v : s["namespaces"]) {
-          const std::string ns = ros_namespace(file, v, "node.gate.namespaces");
-          // Two engines on one topic would each publish commands for the same vehicle.
-          if (std::find(g.namespaces.begin(), g.namespaces.end(), ns) != g.namespaces.end())
-            throw InputError(file, yaml_line(v), "node.gate.namespaces", "'" + ns + "' is listed twice");
-          g.namespaces.push_back(ns);
-        }
-      }
-      if (s["config"]) {
-        g.config = get<std::string>(file, s["config"], "node.gate.config", "a file name");
-        if (g.config.is_relative()) g.config = file.parent_path() / g.config;
-      }
-      if (s["predictor"]) g.predictor = predictor(file, s["predictor"], "node.gate.predictor");
-      if (s["debounce_frames"])
-        g.debounce_frames = static_cast<std::uint32_t>(
-            yaml_integer(file, s["debounce_frames"], "node.gate.debounce_frames", 1, runtime::kMaxDebounceFrames));
-      const auto number = [&](const char* key, double& value, double lo, double hi, const char* unit) {
-        if (s[key]) value = yaml_number(file, s[key], std::string("node.gate.") + key, lo, hi, true, unit);
-      };
-      number("plugin_budget_ms", g.plugin_budget_ms, 0, 60000, "ms");
-      number("max_clock_skew_s", g.max_clock_skew_s, 0, 3600, "s");
-      number("max_sample_age_s", g.max_sample_age_s, 0, 3600, "s");
-      number("stale_timeout_s", g.stale_timeout_s, 0, 3600, "s");
-      // The gate offers a 0.5 s command deadline and publishes at least once per status period.
-      number("status_period_s", g.status_period_s, 0, 0.5, "s");
-      if (s["max_sequence_jump"])
-        g.max_sequence_jump = static_cast<std::uint64_t>(
-            yaml_integer(file, s["max_sequence_jump"], "node.gate.max_sequence_jump", 1, std::int64_t{1} << 62));
-      if (s["prediction_limit_deg"])
-        g.prediction_limit_deg =
-            yaml_number(file, s["prediction_limit_deg"], "node.gate.prediction_limit_deg", 180, 1e6, false, "deg");
-      if (const YAML::Node e = s["escalation"]) {
-        only(file, e, "node.gate.escalation", {"after_s", "action", "resume_frames"});
-        if (e["after_s"])
-          g.escalation.after_s = yaml_number(file, e["after_s"], "node.gate.escalation.after_s", 0, 3600, true, "s");
-        if (e["action"]) {
-          const std::string a = one_of(file, e["action"], "node.gate.escalation.action", {"safe", "warn", "off"});
-          g.escalation.publish_safe = a == "safe";
-          if (a == "off") g.escalation.after_s = std::numeric_limits<double>::infinity();
-        }
-        if (e["resume_frames"])
-          g.escalation.resume_frames = static_cast<std::uint32_t>(
-              yaml_integer(file, e["resume_frames"], "node.gate.escalation.resume_frames", 1, 1000000));
-      }
-      g.exclusive_ownership = exclusive_ownership(s, "node.gate");
-      if (s["ownership_strength"]) {
-        if (!g.exclusive_ownership)
-          throw InputError(file, yaml_line(s["ownership_strength"]), "node.gate.ownership_strength",
-                           "only means something with command_ownership: exclusive");
-        g.ownership_strength = static_cast<std::int32_t>(
-            yaml_integer(file, s["ownership_strength"], "node.gate.ownership_strength", 0, 2147483647));
-      }
-      if (s["isolation"]) {
-        g.isolation = get<std::string>(file, s["isolation"], "node.gate.isolation", "auto, thread or inline");
-        if (g.isolation != "auto" && g.isolation != "thread" && g.isolation != "inline")
-          throw InputError(file, yaml_line(s["isolation"]), "node.gate.isolation", "must be auto, thread or inline");
-      }
-      if (s["namespaces_per_receive_port"])
-        g.namespaces_per_receive_port = static_cast<std::size_t>(
-            yaml_integer(file, s["namespaces_per_receive_port"], "node.gate.namespaces_per_receive_port", 0, 100000));
-      if (s["workers"])
-        g.workers = static_cast<std::size_t>(yaml_integer(file, s["workers"], "node.gate.workers", 0, 1024));
-      g.fleet_namespaces = g.namespaces.size();
-      if (const YAML::Node sh = s["shard"]) {
-        only(file, sh, "node.gate.shard", {"index", "count"});
-        if (!sh["index"] || !sh["count"])
-          throw InputError(file, yaml_line(sh), "node.gate.shard",
-                           "needs both index and count, e.g. {index: 0, count: 2}");
-        g.shard_count = static_cast<std::size_t>(yaml_integer(file, sh["count"], "node.gate.shard.count", 1, 100000));
-        g.shard_index = static_cast<std::size_t>(
-            yaml_integer(file, sh["index"], "node.gate.shard.index", 0, static_cast<long long>(g.shard_count) - 1));
-        if (g.shard_count > g.namespaces.size())
-          throw InputError(file, yaml_line(sh["count"]), "node.gate.shard.count",
-                           std::to_string(g.shard_count) + " shards for " + std::to_string(g.namespaces.size()) +
-                               " namespaces: some shard would gate nothing");
-        std::vector<std::string> mine;
-        for (std::size_t i = g.shard_index; i < g.namespaces.size(); i += g.shard_count)
-          mine.push_back(g.namespaces[i]);
-        g.namespaces = std::move(mine);
-      }
-      c.gate = g;
-    }
-    if (const YAML::Node s = n["consumer"]) {
-      only(file, s, "node.consumer",
-           {"namespace", "deadline_s", "max_yaw_rate_deg_s", "command_log", "safe_behaviour", "command_ownership",
-            "unsecured_ownership"});
-      ConsumerStage k;
-      if (s["namespace"]) k.ns = ros_namespace(file, s["namespace"], "node.consumer.namespace");
-      // A deadline that never expires would switch the safe behaviour off.
-      if (s["deadline_s"])
-        k.deadline_s = yaml_number(file, s["deadline_s"], "node.consumer.deadline_s", 0, 60, true, "s");
-      if (s["max_yaw_rate_deg_s"])
-        k.max_yaw_rate_deg_s =
-            yaml_number(file, s["max_yaw_rate_deg_s"], "node.consumer.max_yaw_rate_deg_s", 0, 10000, true, "deg/s");
-      if (s["safe_behaviour"])
-        k.stop_when_safe =
-            one_of(file, s["safe_behaviour"], "node.consumer.safe_behaviour", {"keep_heading", "stop"}) == "stop";
-      k.exclusive_ownership = exclusive_ownership(s, "node.consumer");
-      if (s["command_log"]) {
-        k.command_log = get<std::string>(file, s["command_log"], "node.consumer.command_log", "a file name");
-        if (k.command_log.is_relative()) k.command_log = file.parent_path() / k.command_log;
-      }
-      c.consumer = k;
-    }
-    if (!c.camera && !c.gate && !c.consumer)
-      throw InputError(file, yaml_line(n), "node", "runs nothing: add a camera, gate or consumer section");
+    NodeReading reading;
+    runtime::read_config_section(reading, node_file(), file, root, "");
+    NodeConfig& c = reading.c;
     const auto model_of = [](const std::optional<PredictorSpec>& p) {
       return p && p->model != "default" ? fs::path(p->model) : fs::path();
     };
@@ -451,13 +624,24 @@ NodeConfig read_node_config(const fs::path& file) {
       std::error_code ec;
       const auto status = fs::status(c.record, ec);
       if (!ec && fs::exists(status) && !fs::is_regular_file(status))
-        throw InputError(file, yaml_line(n["record"]), "node.record",
+        throw InputError(file, yaml_line(root["node"]["record"]), "node.record",
                          c.record.string() +
                              " is not a regular file (a FIFO, device or directory): a recording is "
                              "written to a regular file");
     }
     return c;
   });
+}
+
+void write_node_config_reference(std::ostream& out) {
+  const NodeReading defaults;
+  runtime::write_config_reference(node_file(), defaults, out);
+}
+
+std::vector<std::string> node_config_keys() {
+  std::vector<std::string> keys;
+  runtime::list_config_keys(node_file(), "", keys);
+  return keys;
 }
 
 }  // namespace confgate::node

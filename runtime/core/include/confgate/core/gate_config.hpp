@@ -41,6 +41,11 @@ inline constexpr std::int64_t kMaxDebounceFrames = 2592000;
 /// `hold_policy`, its policy (empty defaults: each must be given).
 GateConfig read_gate_config(const std::filesystem::path& file, const GateConfig& defaults);
 
+/// The gate config's keys as a Markdown table (the configuration reference); `defaults` as the caller's.
+void write_gate_config_reference(const GateConfig& defaults, std::ostream& out);
+/// Every key path the reader accepts (`<proxy id>` for the user's proxy sections).
+std::vector<std::string> gate_config_keys();
+
 /// Writes `config` as a gate YAML that read_gate_config() reads back to the
 /// same proxies, parameters, policy and debounce; `comment` (lines, may be
 /// empty) goes first, each line as a YAML comment.

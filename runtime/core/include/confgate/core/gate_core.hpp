@@ -88,6 +88,19 @@ class GateCore {
   /// last_error() still tells that rejection. Never throws or allocates.
   [[nodiscard]] std::size_t on_samples(std::span<const Sample> samples, std::span<const GateClock> clocks,
                                        std::span<GateOutput> out, std::span<sdk::ProxyVerdict> verdicts = {}) noexcept;
+  /// on_samples() with the proxies' verdicts judged elsewhere, once for
+  /// every gate that runs on the same frames (the evaluation runs each gate
+  /// x policy on one stream): columns[i][k] is proxy i's verdict on
+  /// samples[k], judged (DecisionEngine::judge_batch) on exactly the frames
+  /// this gate judges, in order: the accepted samples with a finite
+  /// prediction, which are the same for every gate with these options
+  /// (out[k].judged of any of them, e.g. a gate without proxies). Rows of
+  /// other frames are not read; a missing column fails its proxy. The core
+  /// must have no predictor: samples carry their predictions. Same return
+  /// as on_samples(). Never throws or allocates.
+  [[nodiscard]] std::size_t on_judged_samples(std::span<const Sample> samples, std::span<const GateClock> clocks,
+                                              std::span<const sdk::ProxyVerdict* const> columns,
+                                              std::span<GateOutput> out) noexcept;
   /// A frame arrived without the tracked object in it (a detector's empty
   /// result): only its stamp and sequence are checked. The stream is alive,
   /// nothing is judged, the last command is held with reason NO_DETECTION.
@@ -119,6 +132,12 @@ class GateCore {
   // Counts first, restarted, skipped and unheard sequence numbers; before accept().
   void note_sequence(std::uint64_t sequence, bool was_stale) noexcept;
   void note_error(std::string message) noexcept;
+
+  // on_samples() and on_judged_samples(): the engine's own proxies judge
+  // unless columns is not empty.
+  std::size_t run_samples(std::span<const Sample> samples, std::span<const GateClock> clocks, std::span<GateOutput> out,
+                          std::span<sdk::ProxyVerdict> verdicts,
+                          std::span<const sdk::ProxyVerdict* const> columns) noexcept;
 
   // A sample as the engine judges it, with the prediction it carries or was given.
   sdk::Observation observation_of(const Sample& sample, double prediction, double sigma) const noexcept;

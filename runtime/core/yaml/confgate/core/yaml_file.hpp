@@ -87,6 +87,17 @@ auto with_yaml_errors(const std::filesystem::path& file, Body&& body) -> decltyp
   }
 }
 
+/// "[lo, hi] unit" or "(lo, hi] unit": the range a number key accepts, as messages and the reference give it.
+inline std::string yaml_number_range(double lo, double hi, bool lo_open = false, const char* unit = "") {
+  const auto b = [](double x) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%g", x);
+    return std::string(text);
+  };
+  std::string r = std::string(lo_open ? "(" : "[") + b(lo) + ", " + b(hi) + "]";
+  return *unit ? r + " " + unit : r;
+}
+
 /// A finite number in [lo, hi] (or (lo, hi] with lo_open); .inf and .nan are refused.
 inline double yaml_number(const std::filesystem::path& file, const YAML::Node& n, const std::string& key, double lo,
                           double hi, bool lo_open = false, const char* unit = "") {
@@ -99,15 +110,7 @@ inline double yaml_number(const std::filesystem::path& file, const YAML::Node& n
       ok = false;
     }
   }
-  const auto range = [&] {
-    const auto b = [](double x) {
-      char text[32];
-      std::snprintf(text, sizeof text, "%g", x);
-      return std::string(text);
-    };
-    std::string r = std::string(lo_open ? "(" : "[") + b(lo) + ", " + b(hi) + "]";
-    return *unit ? r + " " + unit : r;
-  };
+  const auto range = [&] { return yaml_number_range(lo, hi, lo_open, unit); };
   if (!ok) throw InputError(file, yaml_line(n), key, "expected a number in " + range());
   if (!std::isfinite(v) || v > hi || v < lo || (lo_open && v == lo))
     throw InputError(file, yaml_line(n), key,

@@ -1,59 +1,15 @@
 // The paper's evaluation protocol, for any gate, as a configuration
-// (`confgate eval --config`).
+// (`confgate eval --config`), e.g.
 //
 //   experiment:
-//     data: my.csv                    # default: the embedded default dataset
-//     # data: {calibration: day1.csv, test: day2.csv}   # two recordings: no split
-//     calibration_fraction: 0.5       # ordered split, per stream (one data file)
-//     seed: 2026
-//     trials: 50                      # Monte Carlo trials per noise level
-//     centroid_levels: [0.001, 0.002, 0.005, 0.01, 0.015, 0.02]
-//     area_levels: [0.02, 0.04, 0.06, 0.08, 0.10]
-//     perturbations:                  # bursts of real perception failures (failure_models.hpp); [] for none
-//       - {kind: outlier_burst, levels: [0.05, 0.2, 1.0], mean_frames: 5}   # levels: bursts per second
-//       - {kind: flip, levels: [0.05, 0.2, 1.0], mean_frames: 8}
-//       - {kind: dropout, levels: [0.05, 0.2, 1.0], mean_frames: 15}
-//       - {kind: occlusion, levels: [0.05, 0.2, 1.0], mean_frames: 15}
-//     predictor: {name: ann, model: model.yml}   # re-run on perturbed features
-//     proxies:                        # id -> plugin and parameters, as in gate.yaml
-//       area: {plugin: confgate/AreaProxy}
-//       stability: {plugin: confgate/StabilityProxy, window: 5}
-//       score: {plugin: confgate/ScoreProxy, min_score: 0.6}   # a threshold given here stays fixed
-//     gates:                          # default: the paper's four (own proxies: always and all)
-//       - {id: always, proxies: []}
-//       - {id: full, proxies: [area, stability]}
-//       - {id: mine, proxies: [area, stability, score], debounce_frames: 3}
-//     window: 5                       # stability window k of StabilityProxy proxies that set none
-//     thresholds: {tau_area: 0.025583, tau_sigma: 0.256323}  # fix the paper's two thresholds,
-//                                     # or any proxy's parameter: {innovation.max_nis: 6.635}
-//     calibration:
-//       mode: staged                  # the paper's two on its full gate, then each gate's own on it; or joint
-//       gate: full                    # staged: calibrated second; joint: sweeps every free threshold
-//                                     #   (default: the gate with most of them)
-//       points: 16                    # grid points per free threshold
-//       grid: {area: {from: 0.0, to: 0.3, points: 16}}   # quantile range of the proxy's values, per proxy
-//       policy: freeze                # policy whose jerk scores the grid
-//       rule: max_exec                # or knee
-//       mae_ratio: 0.95               # max_exec: mae_exec <= mae_ratio x always-execute's
-//       method: pareto                # or risk: certify P(|error| > error_deg | EXECUTE) <= alpha
-//       error_deg: 1                  #   with probability >= 1 - delta (Learn-then-Test, one
-//       alpha: 0.1                    #   executed frame per block_frames frames; results.json
-//       delta: 0.1                    #   "risk"); nothing certified: the gate holds every frame
-//       block_frames: 30
-//     policies:                       # HOLD policies, each run on every gate
-//       - {id: freeze, plugin: confgate/FreezeHold}
-//       - {id: blend, plugin: confgate/BoundedBlendHold, alpha: 0.1, rho: 0.3, max_hold: 15}
-//     baselines:                      # always-execute + a filter; default: ema, rate_limit, median; none: []
-//       - {id: ema, plugin: confgate/LowPassHold, parameter: time_constant_s, values: [0, 0.05, 0.1]}
-//     baseline_reference: blend       # equal smoothness with the calibration gate under this policy
-//     closed_loop:                    # on for the embedded default data, off for --data unless enabled
-//       enabled: true
-//       trials: 8                     # per condition and level, each 20 s starting along the tour
-//       duration_s: 20
-//       realign_deg: 3
-//       vehicle: {yaw_time_constant_s: 0.3, max_yaw_rate_deg_s: 90}
-//     vision: true                    # also run on vision-mode data (data_source.hpp)
-//     dut: path/to/dut                # also run on the DUT tracks
+//     data: {calibration: day1.csv, test: day2.csv}
+//     proxies: {area: {plugin: confgate/AreaProxy}, score: {plugin: confgate/ScoreProxy}}
+//     gates: [{id: always, proxies: []}, {id: mine, proxies: [area, score], debounce_frames: 3}]
+//     calibration: {method: risk, error_deg: 1, alpha: 0.1, delta: 0.1}
+//
+// Every key, with its type, range, unit and default, is in the table the
+// reader walks (experiment.cpp), printed by `confgate eval
+// --config-reference` and in docs/configuration.md.
 //
 // A baseline's parameter is chosen on the calibration part: of `values`
 // (least smoothing first), the first whose mean jerk is at most the
@@ -67,6 +23,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <iosfwd>
 #include <map>
 #include <optional>
 #include <string>
@@ -172,5 +129,10 @@ ExperimentConfig default_experiment();
 
 /// Reads the YAML; unknown keys and wrong types stop with file:line.
 ExperimentConfig read_experiment_config(const std::filesystem::path& file);
+
+/// The experiment config's keys as a Markdown table (the configuration reference).
+void write_experiment_config_reference(std::ostream& out);
+/// Every key path the reader accepts (`<proxy id>` and the like for user-named keys).
+std::vector<std::string> experiment_config_keys();
 
 }  // namespace confgate::runtime

@@ -1,54 +1,18 @@
 // One confgate process, composed from a YAML file (`confgate node --config`):
+// a camera, a gate and/or a consumer stage, e.g.
 //
 //   node:
-//     name: uav1-camera
-//     domain: 0
-//     transport: udp                # udp (the default; ROS 2 interop) | default (Fast DDS's: UDP + shared memory)
-//     discovery_server: ""          # IP:PORT of `fastdds discovery`, empty = multicast
-//     interfaces: [127.0.0.1]       # UDP only on these addresses; default: all
-//     profiles: confgate_profiles.xml   # Fast DDS XML (optional), with
-//     participant_profile: confgate_udp_only
-//     duration_s: 10                # 0 = until SIGINT/SIGTERM
-//     report: camera_report.json
-//     security: {keystore: keys, identity: gate}   # DDS Security; identity defaults to name
-//     impairment: {loss_percent: 20, reorder_percent: 20, seed: 1}   # fault tests: a lossy UDP link
-//     camera:                       # UAV side: detections (+ optional prediction) out
-//       namespace: uav1
-//       rate_hz: 30
-//       source: {plugin: confgate/SimulatedCamera, scenario: tour, frames: 100000}
-//       predictor: {name: ann, model: default}   # optional; 'default' = the embedded model
-//       wait_for_subscribers_s: 0   # wait up to this long for a matched reader before the first frame
-//       output: confgate            # confgate (Detection) | vision_msgs (Detection2DArray on detections_2d,
-//       class_id: ugv               # boxes in pixels with this class id and the source's score)
-//     gate:                         # proxies, gate, HOLD policy; one engine per namespace
-//       namespaces: [uav1]
-//       config: gate.yaml           # optional, default: paper gate + bounded blend
-//       predictor: {name: ann}      # used when a detection carries no prediction
-//       stale_timeout_s: 0.5        # no detection for this long: HOLD and report STALE
-//       status_period_s: 0.2
-//       plugin_budget_ms: 100       # a plugin call longer than this is a hang (freeze HOLDs, health ERROR)
-//       max_clock_skew_s: 0.5       # detections stamped further in the future are rejected
-//       max_sample_age_s: 1.0       # detections captured longer ago are rejected (stale perception)
-//       isolation: auto             # thread (a worker pool) | inline (DDS thread) | auto: inline for one namespace
-//       workers: 0                  # the pool's threads, 0 = one per core
-//       shard: {index: 0, count: 2} # gate every 2nd namespace of the list, from the first (several processes)
-//       namespaces_per_receive_port: 32   # input readers share a UDP port per this many namespaces (0: one port)
-//       prediction_limit_deg: 360   # |prediction| beyond this is rejected input (not wrapped)
-//       max_sequence_jump: 1000000  # a sequence number further ahead is forged or corrupt: rejected
-//       escalation: {after_s: 2.0, action: safe, resume_frames: 5}   # HOLD/stale longer than after_s -> SAFE
-//       command_ownership: shared   # shared (ROS 2 default) | exclusive: DDS OWNERSHIP EXCLUSIVE, with
-//       ownership_strength: 10      # the strongest live gate owning the command topic (primary/standby)
-//       unsecured_ownership: accept_takeover_risk  # exclusive without node.security: refused unless said so
-//     consumer:                     # UGV side: heading commands in
-//       namespace: uav1
-//       deadline_s: 0.3             # no command for this long: safe behaviour
-//       max_yaw_rate_deg_s: 90      # the simulated vehicle turns towards the command this fast
-//       command_log: commands.csv   # optional: every command received, for plots
-//       safe_behaviour: keep_heading  # keep_heading (yaw rate 0) | stop (speed 0 too), on a missed deadline or SAFE
-//       command_ownership: shared   # exclusive: take commands only from the strongest live gate
+//     name: uav1-gate
+//     domain: 7
+//     gate: {namespaces: [uav1], config: gate.yaml, stale_timeout_s: 0.5}
+//
+// Every key, with its type, range, unit and default, is in the table the
+// reader walks (node_config.cpp), printed by `confgate node
+// --config-reference` and in docs/configuration.md.
 #pragma once
 
 #include <filesystem>
+#include <iosfwd>
 #include <optional>
 #include <string>
 #include <vector>
@@ -158,5 +122,10 @@ struct NodeConfig {
 
 /// Throws runtime::InputError naming file, line and key.
 NodeConfig read_node_config(const std::filesystem::path& file);
+
+/// The node config's keys as a Markdown table (the configuration reference).
+void write_node_config_reference(std::ostream& out);
+/// Every key path the reader accepts (`node.gate.shard.index`, `<parameter>` for user-named keys).
+std::vector<std::string> node_config_keys();
 
 }  // namespace confgate::node
