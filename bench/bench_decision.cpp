@@ -55,9 +55,9 @@ const std::vector<sdk::Observation>& frames() {
   return data;
 }
 
-runtime::DecisionEngine make_engine() {
-  static runtime::PluginLoader loader({CONFGATE_BENCH_PLUGIN_DIR});
-  return runtime::build_engine(loader, runtime::paper_gate());
+core::DecisionEngine make_engine() {
+  static core::PluginLoader loader({CONFGATE_BENCH_PLUGIN_DIR});
+  return core::build_engine(loader, presets::paper_gate());
 }
 
 // The same arithmetic as the four plugins and the engine, inlined.
@@ -114,7 +114,7 @@ struct FusedGate {
 struct FusedGateRecords {
   FusedGate gate;
 
-  runtime::Decision step(const sdk::Observation& o) noexcept {
+  core::Decision step(const sdk::Observation& o) noexcept {
     const double p = o.theta_hat;
     auto& g = gate;
     g.history[g.next] = p;
@@ -134,7 +134,7 @@ struct FusedGateRecords {
       const double var = sq / k - mean * mean;
       stable = (var > 0.0 ? std::sqrt(var) : 0.0) <= kTauSigma;
     }
-    runtime::Decision d;
+    core::Decision d;
     d.failed_mask = static_cast<std::uint32_t>(!(o.area >= kTauArea)) | static_cast<std::uint32_t>(!stable) << 1;
     d.has_command = true;
     if (d.failed_mask == 0) {
@@ -163,12 +163,12 @@ struct FusedGateRecords {
 
 // The frames as samples, for GateCore (the path replay, the node and the
 // evaluation take): a valid box around each frame's area and prediction.
-const std::vector<runtime::Sample>& samples() {
-  static const std::vector<runtime::Sample> data = [] {
-    std::vector<runtime::Sample> v;
+const std::vector<core::Sample>& samples() {
+  static const std::vector<core::Sample> data = [] {
+    std::vector<core::Sample> v;
     v.reserve(frames().size());
     for (const auto& o : frames()) {
-      runtime::Sample s = runtime::sample_of_observation(o);
+      core::Sample s = core::sample_of_observation(o);
       s.cx = s.cy = 0.5;
       s.aspect_ratio = 1.0;
       v.push_back(s);
@@ -178,22 +178,22 @@ const std::vector<runtime::Sample>& samples() {
   return data;
 }
 
-runtime::GateCore make_gate_core() {
-  runtime::GateCoreOptions options;
-  options.naming = runtime::FieldNaming::kReplayCsv;
-  return runtime::GateCore(make_engine(), nullptr, options);
+core::GateCore make_gate_core() {
+  core::GateCoreOptions options;
+  options.naming = core::FieldNaming::kReplayCsv;
+  return core::GateCore(make_engine(), nullptr, options);
 }
 
 // GateCore::on_samples over a stretch of samples; every one is accepted.
-void gate_core_chunk(runtime::GateCore& core, std::span<const runtime::Sample> chunk,
-                     std::span<const runtime::GateClock> clocks, std::span<runtime::GateOutput> out) {
+void gate_core_chunk(core::GateCore& core, std::span<const core::Sample> chunk, std::span<const core::GateClock> clocks,
+                     std::span<core::GateOutput> out) {
   if (core.on_samples(chunk, clocks.first(chunk.size()), out.first(chunk.size())) != chunk.size()) {
     std::fprintf(stderr, "GateCore rejected a bench frame: %s\n", core.last_error().c_str());
     std::exit(1);
   }
 }
 
-bool same_record(const runtime::Decision& a, const runtime::Decision& b) {
+bool same_record(const core::Decision& a, const core::Decision& b) {
   return a.action == b.action && a.fault == b.fault && a.reason == b.reason && a.has_command == b.has_command &&
          a.hold_count == b.hold_count && a.command == b.command && a.failed_mask == b.failed_mask;
 }
@@ -201,17 +201,17 @@ bool same_record(const runtime::Decision& a, const runtime::Decision& b) {
 void check_equivalence() {
   auto engine = make_engine();
   auto batch_engine = make_engine();
-  std::vector<runtime::Decision> batch(frames().size());
+  std::vector<core::Decision> batch(frames().size());
   batch_engine.step_batch(frames(), batch);
   auto core = make_gate_core();
-  std::vector<runtime::GateOutput> gated(frames().size());
-  const std::vector<runtime::GateClock> clocks(frames().size());
+  std::vector<core::GateOutput> gated(frames().size());
+  const std::vector<core::GateClock> clocks(frames().size());
   gate_core_chunk(core, samples(), clocks, gated);
   FusedGate fused;
   FusedGateRecords fused_records;
   for (std::size_t i = 0; i < frames().size(); ++i) {
     const auto& o = frames()[i];
-    const runtime::Decision record = engine.step(o);
+    const core::Decision record = engine.step(o);
     if (!same_record(record, batch[i]) || !same_record(record, fused_records.step(o)) ||
         !same_record(record, gated[i].decision)) {
       std::fprintf(stderr, "engine, batch, GateCore and fused records disagree at frame %lld\n",
@@ -235,7 +235,7 @@ constexpr std::size_t kConsumerChunk = 4096;  // 96 KiB of Decision records
 void BM_DecisionEngineThroughPlugins(benchmark::State& state) {
   auto engine = make_engine();
   const std::span<const sdk::Observation> data = frames();
-  std::vector<runtime::Decision> decisions(kConsumerChunk);
+  std::vector<core::Decision> decisions(kConsumerChunk);
   for (auto _ : state) {
     engine.reset();
     double acc = 0.0;
@@ -254,9 +254,9 @@ BENCHMARK(BM_DecisionEngineThroughPlugins)->Unit(benchmark::kMillisecond);
 // reason on top of step_batch, as replay and the evaluation decide.
 void BM_GateCoreOnSamples(benchmark::State& state) {
   auto core = make_gate_core();
-  const std::span<const runtime::Sample> data = samples();
-  std::vector<runtime::GateOutput> outputs(kConsumerChunk);
-  const std::vector<runtime::GateClock> clocks(kConsumerChunk);
+  const std::span<const core::Sample> data = samples();
+  std::vector<core::GateOutput> outputs(kConsumerChunk);
+  const std::vector<core::GateClock> clocks(kConsumerChunk);
   for (auto _ : state) {
     core.reset();
     double acc = 0.0;
@@ -276,7 +276,7 @@ BENCHMARK(BM_GateCoreOnSamples)->Unit(benchmark::kMillisecond);
 void BM_DecisionEngineWholeArray(benchmark::State& state) {
   auto engine = make_engine();
   const auto& data = frames();
-  std::vector<runtime::Decision> decisions(data.size());
+  std::vector<core::Decision> decisions(data.size());
   for (auto _ : state) {
     engine.reset();
     engine.step_batch(data, decisions);
@@ -317,7 +317,7 @@ BENCHMARK(BM_FusedHandWrittenLoop)->Unit(benchmark::kMillisecond);
 // The same-output baseline, consumed like BM_DecisionEngineThroughPlugins.
 void BM_FusedLoopDecisionRecords(benchmark::State& state) {
   const auto& data = frames();
-  std::vector<runtime::Decision> decisions(kConsumerChunk);
+  std::vector<core::Decision> decisions(kConsumerChunk);
   for (auto _ : state) {
     FusedGateRecords fused;
     double acc = 0.0;

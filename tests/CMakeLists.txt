@@ -288,5 +288,8 @@ set_tests_properties(docs.commands PROPERTIES TIMEOUT 300 COST 30)
 add_test(NAME style.core_names_no_plugin
   COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/style/check_core_names_no_plugin.py
           ${PROJECT_SOURCE_DIR}/runtime/core)
+# Namespaces match folders (confgate::core for runtime/core, and so on).
+add_test(NAME style.namespaces_match_folders
+  COMMAND ${CONFGATE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/style/check_namespaces_match_folders.py ${PROJECT_SOURCE_DIR})
 add_test(NAME style.clang_format COMMAND ${PROJECT_SOURCE_DIR}/scripts/check_format.sh)
 set_tests_properties(style.clang_format PROPERTIES SKIP_RETURN_CODE 2 COST 20)

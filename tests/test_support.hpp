@@ -73,8 +73,8 @@ inline sdk::PolicyContext with_dt(sdk::PolicyContext c, double dt) {
 }
 
 /// A loader that sees only the built-in plugins (no environment influence).
-inline runtime::PluginLoader& builtin_loader() {
-  static runtime::PluginLoader loader({builtin_plugin_dir()});
+inline core::PluginLoader& builtin_loader() {
+  static core::PluginLoader loader({builtin_plugin_dir()});
   return loader;
 }
 

@@ -90,7 +90,7 @@ BagInfo read_bag_info(const std::filesystem::path& file) {
 
 std::string stamp_text(std::uint64_t ns) {
   char buffer[32];
-  return std::string(buffer, runtime::format_stamp_decimal(static_cast<std::int64_t>(ns), buffer));
+  return std::string(buffer, core::format_stamp_decimal(static_cast<std::int64_t>(ns), buffer));
 }
 
 nlohmann::ordered_json to_json(const std::filesystem::path& file, const BagInfo& info) {

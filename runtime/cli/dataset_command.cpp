@@ -25,7 +25,7 @@ void add_dataset_command(CLI::App& app) {
     std::error_code ec;
     if (std::filesystem::weakly_canonical(*out, ec) == std::filesystem::weakly_canonical(*dir, ec))
       throw std::invalid_argument("--out " + *out + " is the DUT folder itself: choose another output folder");
-    const auto clips = runtime::import_dut(*dir, *out);
+    const auto clips = io::import_dut(*dir, *out);
     std::size_t rows = 0;
     std::printf("%-18s %7s %9s %8s %8s\n", "clip", "rows", "vehicles", "corners", "skipped");
     for (const auto& c : clips) {

@@ -86,15 +86,14 @@ void run(const DemoOptions& o) {
     common += "  security: {keystore: " + keystore.string() + "}\n";
   }
   write(out / "ugv.yaml", "node:\n  name: ugv1\n" + common +
-                              "  duration_s: " + runtime::format_double(o.duration + 2 * tail) +
+                              "  duration_s: " + core::format_double(o.duration + 2 * tail) +
                               "\n  report: ugv_report.json\n  consumer:\n    namespace: uav1\n    deadline_s: 0.3\n");
   write(out / "gate.yaml",
-        "node:\n  name: gate\n" + common + "  duration_s: " + runtime::format_double(o.duration + tail) +
+        "node:\n  name: gate\n" + common + "  duration_s: " + core::format_double(o.duration + tail) +
             "\n  report: gate_report.json\n  gate:\n    namespaces: [uav1]\n" +
             (o.gate_config.empty() ? "" : "    config: " + fs::absolute(o.gate_config).string() + "\n") +
             "    stale_timeout_s: 0.5\n    status_period_s: 0.2\n");
-  write(out / "uav.yaml", "node:\n  name: uav1-camera\n" + common +
-                              "  duration_s: " + runtime::format_double(o.duration) +
+  write(out / "uav.yaml", "node:\n  name: uav1-camera\n" + common + "  duration_s: " + core::format_double(o.duration) +
                               "\n  report: uav_report.json\n  camera:\n    namespace: uav1\n    rate_hz: 30\n"
                               "    source: {plugin: confgate/SimulatedCamera, scenario: tour, frames: " +
                               std::to_string(frames) +

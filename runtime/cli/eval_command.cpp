@@ -58,8 +58,8 @@ class Progress {
 };
 
 void run(const EvalOptions& o) {
-  runtime::ExperimentConfig config =
-      o.config.empty() ? runtime::default_experiment() : runtime::read_experiment_config(o.config);
+  evaluation::ExperimentConfig config =
+      o.config.empty() ? evaluation::default_experiment() : evaluation::read_experiment_config(o.config);
   if (!o.data.empty()) {
     config.data = o.data;
     if (config.predictor == "ann" && config.predictor_model.empty())
@@ -79,19 +79,19 @@ void run(const EvalOptions& o) {
   }
   // Every file the run writes into --out, against every file it reads.
   const std::filesystem::path out(o.out);
-  const runtime::NamedPath inputs[] = {
+  const io::NamedPath inputs[] = {
       {"the data", config.data}, {"--config", o.config}, {"the predictor model", config.predictor_model}};
-  const runtime::NamedPath outputs[] = {{"--out (results.csv)", out / "results.csv"},
-                                        {"--out (results.json)", out / "results.json"},
-                                        {"--out (calibration.csv)", out / "calibration.csv"},
-                                        {"--out (timeseries.csv)", out / "timeseries.csv"},
-                                        {"--out (tables.md)", out / "tables.md"},
-                                        {"--out (report.md)", out / "report.md"},
-                                        {"--out (closed_loop.csv)", out / "closed_loop.csv"},
-                                        {"--out (closed_loop_trajectories.csv)", out / "closed_loop_trajectories.csv"},
-                                        {"--out (sources.md)", out / "sources.md"},
-                                        {"--out (sources.csv)", out / "sources.csv"}};
-  runtime::check_distinct_paths(inputs, outputs);
+  const io::NamedPath outputs[] = {{"--out (results.csv)", out / "results.csv"},
+                                   {"--out (results.json)", out / "results.json"},
+                                   {"--out (calibration.csv)", out / "calibration.csv"},
+                                   {"--out (timeseries.csv)", out / "timeseries.csv"},
+                                   {"--out (tables.md)", out / "tables.md"},
+                                   {"--out (report.md)", out / "report.md"},
+                                   {"--out (closed_loop.csv)", out / "closed_loop.csv"},
+                                   {"--out (closed_loop_trajectories.csv)", out / "closed_loop_trajectories.csv"},
+                                   {"--out (sources.md)", out / "sources.md"},
+                                   {"--out (sources.csv)", out / "sources.csv"}};
+  io::check_distinct_paths(inputs, outputs);
   // Before the run: a folder that cannot be made is said in words, not as a filesystem_error after minutes.
   {
     std::error_code ec;
@@ -103,16 +103,16 @@ void run(const EvalOptions& o) {
                                        : "cannot be made as a folder (" + ec.message() + ")") +
                                   "; name a folder for the results");
   }
-  runtime::PluginLoader loader(runtime::PluginLoader::default_search_path());
+  core::PluginLoader loader(core::PluginLoader::default_search_path());
   if (o.risk_validity) {
     // Only the certificate's validity study: calibrate on one tour, test on another, pair after pair.
-    runtime::RiskValiditySettings settings;
+    evaluation::RiskValiditySettings settings;
     settings.pairs = *o.risk_validity;
     if (config.calibration.method == "risk") settings.risk = config.calibration.risk;
     Progress progress(!o.quiet);
-    const runtime::RiskValidityResult r = runtime::run_risk_validity(
+    const evaluation::RiskValidityResult r = evaluation::run_risk_validity(
         loader, settings, [&](int done, int total) { progress(static_cast<std::size_t>(done), total); });
-    runtime::write_risk_validity(r, out);
+    evaluation::write_risk_validity(r, out);
     char oracle[64];
     if (r.oracle.found)
       std::snprintf(oracle, sizeof oracle, "%.1f%%", 100 * r.oracle.mean_exec);
@@ -135,49 +135,50 @@ void run(const EvalOptions& o) {
   const auto say = [&](const std::string& stage) {
     if (!o.quiet) std::fprintf(stderr, "confgate eval: %s\n", stage.c_str());
   };
-  const auto run_one = [&](const runtime::ExperimentConfig& c, const std::filesystem::path& dir) {
+  const auto run_one = [&](const evaluation::ExperimentConfig& c, const std::filesystem::path& dir) {
     Progress progress(!o.quiet);
-    runtime::ExperimentResult r =
-        runtime::run_experiment(c, loader, [&](std::size_t d, std::size_t t) { progress(d, t); });
-    runtime::write_experiment(r, c, dir);
+    evaluation::ExperimentResult r =
+        evaluation::run_experiment(c, loader, [&](std::size_t d, std::size_t t) { progress(d, t); });
+    evaluation::write_experiment(r, c, dir);
     return r;
   };
-  const runtime::ExperimentResult result = run_one(config, out);
-  std::vector<runtime::SourceRun> runs;
+  const evaluation::ExperimentResult result = run_one(config, out);
+  std::vector<evaluation::SourceRun> runs;
   if (more_sources) {
     runs.push_back({"", config.data.empty() ? "sim geometric" : config.data.filename().string(),
                     config.data.empty() ? "a simulated tour of its own (seed 1; evaluated: seed 2026)" : "", false, 0.0,
                     result});
     const std::filesystem::path cache =
-        config.sources.cache.empty() ? runtime::default_cache_directory() : config.sources.cache;
-    const auto add = [&](const runtime::PreparedSource& source, const char* closed_loop_note) {
-      runtime::ExperimentConfig c = config;
+        config.sources.cache.empty() ? evaluation::default_cache_directory() : config.sources.cache;
+    const auto add = [&](const evaluation::PreparedSource& source, const char* closed_loop_note) {
+      evaluation::ExperimentConfig c = config;
       c.data = source.data;
       c.predictor_model = source.model.string();
       c.predictor_params.clear();
       c.closed_loop.enabled = false;
       say(source.id + ": running the protocol on " + source.data.string());
-      runtime::SourceRun run{source.id,         source.title,   source.training_rule,
-                             source.from_cache, source.seconds, run_one(c, out / source.id)};
+      evaluation::SourceRun run{source.id,         source.title,   source.training_rule,
+                                source.from_cache, source.seconds, run_one(c, out / source.id)};
       run.result.closed_loop.note = closed_loop_note;
       runs.push_back(std::move(run));
     };
     if (config.sources.vision.enabled)
-      add(runtime::prepare_vision_source(config.sources.vision, config.sources.training_iterations, cache, loader, say),
+      add(evaluation::prepare_vision_source(config.sources.vision, config.sources.training_iterations, cache, loader,
+                                            say),
           "not run: the closed loop steers the geometric simulator; rendering each trial's frames is not built");
     if (!config.sources.dut.empty()) {
-      const runtime::PreparedSource dut =
-          runtime::prepare_dut_source(config.sources.dut, config.sources.training_iterations, cache, say);
+      const evaluation::PreparedSource dut =
+          evaluation::prepare_dut_source(config.sources.dut, config.sources.training_iterations, cache, say);
       add(dut, "not run: recorded tracks cannot be steered");
       // Every predictor family on the same clips, through the gate: headings.md beside the protocol's tables.
-      const runtime::DutHeadingSettings settings;
-      const runtime::DutHeadingResult headings =
-          runtime::run_dut_headings(loader, config.sources.dut, dut.model, settings, say);
-      runtime::write_dut_headings(headings, settings, out / dut.id);
+      const evaluation::DutHeadingSettings settings;
+      const evaluation::DutHeadingResult headings =
+          evaluation::run_dut_headings(loader, config.sources.dut, dut.model, settings, say);
+      evaluation::write_dut_headings(headings, settings, out / dut.id);
       say("dut: heading by predictor family -> " + (out / dut.id / "headings.md").string() + " (" +
-          runtime::format_double(std::round(headings.seconds * 10) / 10) + " s)");
+          core::format_double(std::round(headings.seconds * 10) / 10) + " s)");
     }
-    runtime::write_source_comparison(runs, out);
+    evaluation::write_source_comparison(runs, out);
     // The DUT's heading table, beside the protocol's comparison.
     if (!config.sources.dut.empty()) {
       std::ifstream headings(out / "dut" / "headings.md");
@@ -192,34 +193,34 @@ void run(const EvalOptions& o) {
   if (!o.no_figures) {
     for (const auto& r : runs)
       if (!r.id.empty())
-        if (const std::string problem = runtime::plot_experiment(out / r.id); !problem.empty())
+        if (const std::string problem = evaluation::plot_experiment(out / r.id); !problem.empty())
           throw std::runtime_error(problem);
-    const std::string problem = runtime::plot_experiment(o.out);
+    const std::string problem = evaluation::plot_experiment(o.out);
     if (!problem.empty()) throw std::runtime_error(problem);
     figures = "figures written";
   }
   if (o.quiet) return;
   std::string thresholds;
   for (const auto& t : result.calibration.thresholds)
-    thresholds += " " + t.proxy + "." + t.parameter + "=" + runtime::format_double(t.value);
+    thresholds += " " + t.proxy + "." + t.parameter + "=" + core::format_double(t.value);
   std::printf("confgate eval: %zu calibration + %zu test frames, %zu gates x %zu policies,%s (%s)\n",
               result.calibration_frames, result.test_frames, result.gates.size(), result.policies.size(),
               thresholds.c_str(), result.calibration.how.c_str());
   std::printf("  %zu result rows in %.1f s on %u threads (closed loop: %s); %s -> %s/report.md\n", result.rows.size(),
               result.seconds, result.threads,
               result.closed_loop.ran ? (std::to_string(result.closed_loop.rows.size()) + " rows in " +
-                                        runtime::format_double(std::round(result.closed_loop.seconds * 10) / 10) + " s")
+                                        core::format_double(std::round(result.closed_loop.seconds * 10) / 10) + " s")
                                            .c_str()
                                      : result.closed_loop.note.c_str(),
               figures.c_str(), o.out.c_str());
-  for (const auto& f : runtime::protocol_findings(result))
+  for (const auto& f : evaluation::protocol_findings(result))
     if (f.rfind("**", 0) == 0) std::printf("  %s\n", f.c_str());  // warnings and flags
-  for (const auto& c : runtime::check_paper_claims(result))
+  for (const auto& c : evaluation::check_paper_claims(result))
     std::printf("  [%s] %s (%s)\n", c.holds ? "holds" : "FAILS", c.claim.c_str(), c.evidence.c_str());
   for (const auto& r : runs) {
     if (r.id.empty()) continue;
     std::size_t holds = 0;
-    const auto claims = runtime::check_paper_claims(r.result);
+    const auto claims = evaluation::check_paper_claims(r.result);
     for (const auto& c : claims) holds += c.holds;
     std::printf("  %s: %zu calibration + %zu test frames, %zu of %zu claims hold -> %s/report.md\n", r.title.c_str(),
                 r.result.calibration_frames, r.result.test_frames, holds, claims.size(), (out / r.id).string().c_str());
@@ -258,7 +259,7 @@ void add_eval_command(CLI::App& app) {
   cmd->callback([o] {
     if (o->config_reference) {
       std::ostringstream table;
-      runtime::write_experiment_config_reference(table);
+      evaluation::write_experiment_config_reference(table);
       std::fputs(table.str().c_str(), stdout);
       return;
     }

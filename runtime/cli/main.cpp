@@ -27,7 +27,7 @@ std::string_view chosen_command(int argc, char** argv) {
 // Loads the command's library (kept for the process's lifetime: its
 // callbacks run during parse) and lets it register the command.
 void add_module_command(CLI::App& app, const ModuleCommand& command) {
-  const auto file = confgate::runtime::runtime_library_directory() / command.library;
+  const auto file = confgate::core::runtime_library_directory() / command.library;
   void* handle = dlopen(file.c_str(), RTLD_NOW | RTLD_LOCAL);
   if (!handle)
     throw std::runtime_error(std::string("the '") + command.name + "' command lives in " + file.string() +
@@ -70,7 +70,7 @@ int main(int argc, char** argv) {
   } catch (const std::exception& e) {
     // Configuration and input errors end here: one clear line, non-zero exit.
     // Printable, as a message may quote a file's or a path's bytes.
-    std::fprintf(stderr, "confgate: error: %s\n", confgate::runtime::printable(e.what()).c_str());
+    std::fprintf(stderr, "confgate: error: %s\n", confgate::core::printable(e.what()).c_str());
     return 2;
   }
   return 0;

@@ -85,7 +85,7 @@ void record_supervision(const node::NodeConfig& config, int restarts, int max_re
   // A child that crashed before writing leaves no (or half a) report: start one.
   if (report.is_discarded() || !report.is_object()) report = {{"node", config.name}};
   report["supervisor"] = supervisor;
-  runtime::OutputFile out(config.report);
+  io::OutputFile out(config.report);
   out.stream() << report.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace) << "\n";
   out.commit();
 }
@@ -114,7 +114,7 @@ int supervise(const NodeFlags& flags, const node::NodeConfig& config) {
     if (duration > 0) {
       const double left = duration - seconds_since(start);
       if (left <= 0.05) break;
-      args.insert(args.end(), {"--duration", runtime::format_double(left)});
+      args.insert(args.end(), {"--duration", core::format_double(left)});
     }
     const auto started = std::chrono::steady_clock::now();
     // The child says "finished" on this pipe when its run ends: an exit

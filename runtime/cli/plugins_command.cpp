@@ -12,7 +12,7 @@ namespace confgate::cli {
 namespace {
 
 void list_plugins() {
-  runtime::PluginLoader loader(runtime::PluginLoader::default_search_path());
+  core::PluginLoader loader(core::PluginLoader::default_search_path());
   std::printf("search path:\n");
   for (const auto& dir : loader.search_path()) std::printf("  %s\n", dir.c_str());
   std::printf("\n%-30s %-34s %s\n", "class", "interface", "manifest");
@@ -21,11 +21,11 @@ void list_plugins() {
   for (const auto& d : loader.diagnostics()) std::printf("warning: %s\n", d.c_str());
 }
 
-std::string bound(double v) { return std::isinf(v) ? (v > 0 ? "inf" : "-inf") : runtime::format_double(v); }
+std::string bound(double v) { return std::isinf(v) ? (v > 0 ? "inf" : "-inf") : core::format_double(v); }
 
 void describe_plugin(const std::string& name) {
-  runtime::PluginLoader loader(runtime::PluginLoader::default_search_path());
-  const runtime::ClassDescription d = loader.describe(name);
+  core::PluginLoader loader(core::PluginLoader::default_search_path());
+  const core::ClassDescription d = loader.describe(name);
   std::printf(
       "%s\n  family:      %s (%s)\n  type:        %s\n  library:     %s\n  manifest:    %s\n  description: %s\n",
       name.c_str(), sdk::family_label(d.family), d.info.entry.base_class_type.c_str(), d.info.entry.type.c_str(),
@@ -41,9 +41,9 @@ void describe_plugin(const std::string& name) {
     const char* role = p.role == CONFGATE_ROLE_THRESHOLD_PASS_AT_OR_ABOVE   ? "  [threshold: value >= it passes]"
                        : p.role == CONFGATE_ROLE_THRESHOLD_PASS_AT_OR_BELOW ? "  [threshold: value <= it passes]"
                                                                             : "";
-    std::printf("    %-12s %-8s default %-10s unit %-24s %s%s\n      %s\n", p.name,
-                runtime::parameter_kind_name(p.kind), *p.default_value ? p.default_value : "\"\"",
-                (p.unit && *p.unit) ? p.unit : "(dimensionless)", range.c_str(), role, p.description);
+    std::printf("    %-12s %-8s default %-10s unit %-24s %s%s\n      %s\n", p.name, core::parameter_kind_name(p.kind),
+                *p.default_value ? p.default_value : "\"\"", (p.unit && *p.unit) ? p.unit : "(dimensionless)",
+                range.c_str(), role, p.description);
   }
 }
 

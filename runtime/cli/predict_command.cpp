@@ -30,18 +30,18 @@ std::string field(std::string_view text) {
 }
 
 void run(const PredictOptions& o) {
-  const runtime::NamedPath inputs[] = {{"the input", o.input}, {"--model", o.model}};
-  const runtime::NamedPath outputs[] = {{"--out", o.out}};
-  runtime::check_distinct_paths(inputs, outputs);
-  runtime::ReplayInput input = runtime::read_replay_input(o.input, {.require_theta_hat = false});
-  runtime::PluginLoader loader(runtime::PluginLoader::default_search_path());
-  runtime::StreamPredictors predictors(runtime::predictor_factory(loader, o.predictor, o.model, o.params));
+  const io::NamedPath inputs[] = {{"the input", o.input}, {"--model", o.model}};
+  const io::NamedPath outputs[] = {{"--out", o.out}};
+  io::check_distinct_paths(inputs, outputs);
+  io::ReplayInput input = io::read_replay_input(o.input, {.require_theta_hat = false});
+  core::PluginLoader loader(core::PluginLoader::default_search_path());
+  io::StreamPredictors predictors(io::predictor_factory(loader, o.predictor, o.model, o.params));
   predictors.predict_into(input);
 
   // Copy every input column through, then theta_hat.
-  runtime::CsvReader reader(o.input);
+  io::CsvReader reader(o.input);
   const auto replaced = reader.column("theta_hat");
-  runtime::OutputFile writer(o.out);
+  io::OutputFile writer(o.out);
   auto& out = writer.stream();
   bool first = true;
   for (std::size_t i = 0; i < reader.header().size(); ++i) {
@@ -62,15 +62,15 @@ void run(const PredictOptions& o) {
       out << (first ? "" : ",") << field(fields[i]);
       first = false;
     }
-    out << "," << runtime::format_double(input.rows[row].theta_hat);
-    if (with_sigma) out << "," << runtime::format_double(input.rows[row].heading_sigma);
+    out << "," << core::format_double(input.rows[row].theta_hat);
+    if (with_sigma) out << "," << core::format_double(input.rows[row].heading_sigma);
     out << "\n";
     ++row;
   }
   writer.commit();
   if (o.quiet) return;
   std::printf("confgate predict: %zu frames with %s -> %s\n", input.rows.size(),
-              runtime::predictor_class(o.predictor).c_str(), o.out.c_str());
+              io::predictor_class(o.predictor).c_str(), o.out.c_str());
   if (input.has_ground_truth) {
     double e = 0, s = 0;
     std::size_t known = 0;

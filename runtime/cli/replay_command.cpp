@@ -47,10 +47,12 @@ struct ReplayFlags {
   node::VisionInput vision;
 };
 
-std::string text(double v) { return runtime::format_double(v); }
+std::string text(double v) { return core::format_double(v); }
 
 void run(const ReplayFlags& o) {
-  using namespace confgate::runtime;
+  using namespace confgate::core;
+  using namespace confgate::presets;
+  using namespace confgate::io;
   GateConfig config = o.config.empty() ? paper_gate() : read_gate_config_over_paper(o.config);
   if (!o.gate.empty()) select_gate_variant(config, *parse_gate_variant(o.gate));
   if (!o.policy.empty()) select_hold_policy(config, o.policy == "freeze" ? kFreezeHoldClass : kBlendHoldClass);
@@ -72,7 +74,7 @@ void run(const ReplayFlags& o) {
         "--out - and --metrics - would mix CSV rows and JSON on standard output; send one "
         "of them to a file");
   check_distinct_paths(inputs, outputs);
-  runtime::ReplayOptions replay;
+  io::ReplayOptions replay;
   replay.limits.prediction_limit_deg = o.prediction_limit_deg;
   if (o.escalate_after_s) replay.escalation = {*o.escalate_after_s, true, o.resume_frames};
   node::check_named_mcap_is_mcap(file);
@@ -106,7 +108,7 @@ void run(const ReplayFlags& o) {
   std::optional<StreamPredictors> predictors;
   if (!predictor_name.empty()) {
     const std::string model =
-        model_name == "default" ? (runtime::data_directory() / "models" / "default_ann.yml").string() : model_name;
+        model_name == "default" ? (core::data_directory() / "models" / "default_ann.yml").string() : model_name;
     predictors.emplace(predictor_factory(loader, predictor_name, model, o.predictor_params));
   }
   constexpr std::size_t kChunkRows = 16384;
@@ -179,7 +181,7 @@ void add_replay_command(CLI::App& app) {
   cmd->add_option("--window", options->window, "stability window k [frames]");
   cmd->add_option("--debounce-frames", options->debounce_frames,
                   "passing frames in a row before EXECUTE resumes after a HOLD (default 1, or the config's)")
-      ->check(CLI::Range(1u, static_cast<std::uint32_t>(runtime::kMaxDebounceFrames)));
+      ->check(CLI::Range(1u, static_cast<std::uint32_t>(core::kMaxDebounceFrames)));
   cmd->add_option("--alpha", options->alpha, "blend factor for short holds");
   cmd->add_option("--rho", options->rho, "blend factor after max-hold held frames");
   cmd->add_option("--max-hold", options->max_hold, "held frames blended with alpha [frames]");
@@ -193,10 +195,10 @@ void add_replay_command(CLI::App& app) {
                   "reject predictions with |theta_hat| above this [deg] instead of wrapping them (180 to 1e6)")
       ->check([](const std::string& text) {
         // 180 at least: a tighter limit rejects real headings (and NaN or 0 would reject every frame).
-        const std::optional<double> v = runtime::parse_double(text);
+        const std::optional<double> v = core::parse_double(text);
         return v && *v >= 180.0 && *v <= 1e6
                    ? std::string()
-                   : "--prediction-limit takes a number of degrees from 180 to 1e6, got " + runtime::quote_field(text);
+                   : "--prediction-limit takes a number of degrees from 180 to 1e6, got " + core::quote_field(text);
       });
   cmd->add_option("--escalate-after", options->escalate_after_s,
                   "a HOLD period longer than this (by the stamp column) becomes SAFE, as in a gate node [s]")
@@ -210,7 +212,7 @@ void add_replay_command(CLI::App& app) {
   cmd->callback([options] {
     if (options->config_reference) {
       std::ostringstream table;
-      runtime::write_gate_config_reference(runtime::paper_gate(), table);
+      core::write_gate_config_reference(presets::paper_gate(), table);
       std::fputs(table.str().c_str(), stdout);
       return;
     }

@@ -47,7 +47,7 @@ struct SimOptions {
 
 // The PNG writer is a separate library, loaded on first use (see frame_renderer.hpp).
 confgate_render_fn load_renderer() {
-  const auto file = runtime::runtime_library_directory() / "libconfgate_render.so";
+  const auto file = core::runtime_library_directory() / "libconfgate_render.so";
   void* handle = dlopen(file.c_str(), RTLD_NOW | RTLD_LOCAL);  // kept for the process lifetime
   if (!handle) throw std::runtime_error("--render needs " + file.string() + ": " + dlerror());
   auto fn = reinterpret_cast<confgate_render_fn>(dlsym(handle, CONFGATE_RENDER_SYMBOL));
@@ -55,11 +55,9 @@ confgate_render_fn load_renderer() {
   return fn;
 }
 
-runtime::ParameterInputs source_parameters(const SimOptions& o) {
-  runtime::ParameterInputs p;
-  const auto set = [&](const char* k, const std::string& v, const char* flag) {
-    p[k] = runtime::ParameterInput{v, flag};
-  };
+core::ParameterInputs source_parameters(const SimOptions& o) {
+  core::ParameterInputs p;
+  const auto set = [&](const char* k, const std::string& v, const char* flag) { p[k] = core::ParameterInput{v, flag}; };
   if (o.input.empty()) {
     set("scenario", o.scenario, "--scenario");
     set("frames", std::to_string(o.frames), "--frames");
@@ -73,33 +71,33 @@ runtime::ParameterInputs source_parameters(const SimOptions& o) {
     const auto eq = s.find('=');
     if (eq == std::string::npos || eq == 0)
       throw std::invalid_argument("--source-param expects key=value, got '" + s + "'");
-    p[s.substr(0, eq)] = runtime::ParameterInput{s.substr(eq + 1), "--source-param " + s};
+    p[s.substr(0, eq)] = core::ParameterInput{s.substr(eq + 1), "--source-param " + s};
   }
   return p;
 }
 
 void run(const SimOptions& o) {
-  const runtime::NamedPath inputs[] = {{"--input", o.input}, {"--model", o.model}};
-  const runtime::NamedPath outputs[] = {{"--out", o.out}};
-  runtime::check_distinct_paths(inputs, outputs);
-  runtime::PluginLoader loader(runtime::PluginLoader::default_search_path());
+  const io::NamedPath inputs[] = {{"--input", o.input}, {"--model", o.model}};
+  const io::NamedPath outputs[] = {{"--out", o.out}};
+  io::check_distinct_paths(inputs, outputs);
+  core::PluginLoader loader(core::PluginLoader::default_search_path());
   const std::string source_class = o.input.empty()       ? "confgate/SimulatedCamera"
                                    : o.detector == "dnn" ? "confgate/DnnDetector"
                                                          : "confgate/VideoDetector";
-  runtime::PluginPtr<sdk::DetectionSource> source;
+  core::PluginPtr<sdk::DetectionSource> source;
   try {
     source = loader.create<sdk::DetectionSource>(source_class, source_parameters(o));
-  } catch (const runtime::PluginError& e) {
+  } catch (const core::PluginError& e) {
     throw std::runtime_error(source_class + ": " + e.what());
   }
-  runtime::PluginPtr<sdk::HeadingPredictor> predictor;
-  if (!o.predictor.empty()) predictor = runtime::load_predictor(loader, o.predictor, o.model, o.predictor_params);
-  std::optional<runtime::DecisionEngine> gate;
+  core::PluginPtr<sdk::HeadingPredictor> predictor;
+  if (!o.predictor.empty()) predictor = io::load_predictor(loader, o.predictor, o.model, o.predictor_params);
+  std::optional<core::DecisionEngine> gate;
   confgate_render_fn render = nullptr;
   if (!o.render_dir.empty()) {
     std::filesystem::create_directories(o.render_dir);
     render = load_renderer();
-    if (predictor) gate.emplace(runtime::build_engine(loader, runtime::paper_gate()));
+    if (predictor) gate.emplace(core::build_engine(loader, presets::paper_gate()));
   }
 
   // Rows are collected first: theta_gt is written only if the source knows it.
@@ -121,12 +119,12 @@ void run(const SimOptions& o) {
     ++frames;
     has_truth |= std::isfinite(d.theta_gt);
     double theta_hat = std::numeric_limits<double>::quiet_NaN();
-    std::optional<runtime::Decision> decision;
-    if (runtime::has_box(d)) {
-      const sdk::BoxFeatures f = runtime::features_of(d);
+    std::optional<core::Decision> decision;
+    if (core::has_box(d)) {
+      const sdk::BoxFeatures f = core::features_of(d);
       sdk::HeadingEstimate estimate;
       if (predictor) {
-        sdk::PredictionContext context = runtime::context_of(d);
+        sdk::PredictionContext context = core::context_of(d);
         context.dt = d.stamp - previous_stamp;  // NaN for the first frame
         previous_stamp = d.stamp;
         estimate = predictor->predict(context);
@@ -153,7 +151,7 @@ void run(const SimOptions& o) {
                                       &d,
                                       theta_hat,
                                       decision ? 1 : 0,
-                                      decision && decision->action == runtime::Action::kExecute ? 1 : 0,
+                                      decision && decision->action == core::Action::kExecute ? 1 : 0,
                                       decision ? decision->hold_count : 0u,
                                       decision ? decision->command : 0.0,
                                       file.c_str()};
@@ -163,14 +161,14 @@ void run(const SimOptions& o) {
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
-  runtime::OutputFile writer(o.out);
+  io::OutputFile writer(o.out);
   auto& out = writer.stream();
   bool oriented = false;
   for (const Row& r : rows) oriented = oriented || std::isfinite(r.d.box_angle);
-  const runtime::DetectionCsvColumns columns{
+  const io::DetectionCsvColumns columns{
       .theta_gt = has_truth, .theta_hat = static_cast<bool>(predictor), .oriented = oriented};
-  runtime::write_detection_csv_header(out, columns);
-  for (const Row& r : rows) runtime::write_detection_csv_row(out, r.d, r.f, columns, r.theta_hat);
+  io::write_detection_csv_header(out, columns);
+  for (const Row& r : rows) io::write_detection_csv_row(out, r.d, r.f, columns, r.theta_hat);
   writer.commit();
   if (!o.quiet)
     std::printf("confgate sim: %lld frames (%lld without a box, not written), %.0f frames/s -> %s\n",

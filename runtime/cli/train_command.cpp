@@ -62,16 +62,16 @@ struct TrainOptions {
 };
 
 void run(const TrainOptions& o) {
-  const runtime::NamedPath inputs[] = {{"the input", o.input}};
-  const runtime::NamedPath outputs[] = {{"--out", o.out}};
-  runtime::check_distinct_paths(inputs, outputs);
-  runtime::ReplayInput input = runtime::read_replay_input(o.input, {.require_theta_hat = false});
+  const io::NamedPath inputs[] = {{"the input", o.input}};
+  const io::NamedPath outputs[] = {{"--out", o.out}};
+  io::check_distinct_paths(inputs, outputs);
+  io::ReplayInput input = io::read_replay_input(o.input, {.require_theta_hat = false});
   if (!input.has_ground_truth)
-    throw runtime::InputError(o.input, 1, "theta_gt", "is required to train (the heading each box should map to)");
+    throw core::InputError(o.input, 1, "theta_gt", "is required to train (the heading each box should map to)");
   // 1: every row (a training run of its own, disjoint from what is evaluated).
   const std::vector<bool> calibration = o.calibration_fraction == 1.0
                                             ? std::vector<bool>(input.rows.size(), true)
-                                            : runtime::calibration_mask(input, o.calibration_fraction);
+                                            : evaluation::calibration_mask(input, o.calibration_fraction);
   predictors::AnnTrainingOptions options;
   options.hidden_layers.clear();
   std::stringstream layers(o.hidden);
@@ -106,21 +106,21 @@ void run(const TrainOptions& o) {
     if (options.validation_fraction == 0) heartbeat.emplace("fitting (one RPROP run)", std::chrono::seconds(10));
   }
   predictors::AnnModel model;
-  if (runtime::is_stream_target(o.out)) {
+  if (io::is_stream_target(o.out)) {
     // OpenCV writes models by file name: write a temporary file, then copy it
     // into the device, FIFO or standard output as it is.
     const auto temporary =
         std::filesystem::temp_directory_path() / ("confgate_model_" + std::to_string(::getpid()) + ".yml");
-    model = runtime::train_ann_model(input, trained_rows, options, temporary, &result);
+    model = evaluation::train_ann_model(input, trained_rows, options, temporary, &result);
     {
       std::ifstream in(temporary, std::ios::binary);
-      runtime::OutputFile out(o.out);
+      io::OutputFile out(o.out);
       out.stream() << in.rdbuf();
       out.commit();
     }
     std::filesystem::remove(temporary);
   } else {
-    model = runtime::train_ann_model(input, trained_rows, options, o.out, &result);
+    model = evaluation::train_ann_model(input, trained_rows, options, o.out, &result);
   }
   if (!o.quiet) {
     const double seconds = heartbeat ? heartbeat->seconds() : 0.0;

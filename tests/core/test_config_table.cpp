@@ -11,7 +11,7 @@
 #include "test_support.hpp"
 
 namespace {
-using namespace confgate::runtime;
+using namespace confgate::core;
 using ::testing::AllOf;
 using ::testing::HasSubstr;
 

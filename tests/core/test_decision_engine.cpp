@@ -14,7 +14,8 @@
 #include "test_support.hpp"
 
 namespace {
-using namespace confgate::runtime;
+using namespace confgate::core;
+using namespace confgate::presets;
 
 struct Frame {
   double area, theta_hat, theta_gt;

@@ -7,7 +7,7 @@
 #include <limits>
 
 namespace {
-using namespace confgate::runtime;
+using namespace confgate::core;
 
 GateOutput output(Action action, Reason reason, double command, std::uint32_t hold_count = 0) {
   GateOutput o;

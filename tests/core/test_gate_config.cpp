@@ -14,7 +14,8 @@
 #include "test_support.hpp"
 
 namespace {
-using namespace confgate::runtime;
+using namespace confgate::core;
+using namespace confgate::presets;
 using ::testing::AllOf;
 using ::testing::HasSubstr;
 

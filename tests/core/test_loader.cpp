@@ -14,7 +14,7 @@
 #include "test_support.hpp"
 
 namespace {
-using namespace confgate::runtime;
+using namespace confgate::core;
 using confgate::sdk::HoldPolicy;
 using confgate::sdk::ReliabilityProxy;
 using confgate::test::fixture_dir;

@@ -7,7 +7,7 @@
 #include "test_support.hpp"
 
 namespace {
-using namespace confgate::runtime;
+using namespace confgate::core;
 using ::testing::HasSubstr;
 
 std::string error_of(const std::string& xml) {

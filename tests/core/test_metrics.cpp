@@ -6,7 +6,7 @@
 #include <limits>
 
 namespace {
-using confgate::runtime::MetricsAccumulator;
+using confgate::core::MetricsAccumulator;
 const double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 TEST(Metrics, EmptyIsAllNull) {

@@ -9,7 +9,7 @@
 #include "test_support.hpp"
 
 namespace {
-using namespace confgate::runtime;
+using namespace confgate::core;
 using ::testing::HasSubstr;
 
 const double kInf = std::numeric_limits<double>::infinity();

@@ -6,7 +6,7 @@
 #include <limits>
 
 namespace {
-using namespace confgate::runtime;
+using namespace confgate::core;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
@@ -95,8 +95,8 @@ namespace {
 // The oriented box is optional (NaN); present, it must be an axis and an
 // elongation, and garbage there is rejected like garbage anywhere else.
 TEST(SampleValidation, TheOrientedBoxIsOptionalButNeverGarbage) {
-  using confgate::runtime::SampleField;
-  using confgate::runtime::SampleRejection;
+  using confgate::core::SampleField;
+  using confgate::core::SampleRejection;
   Sample s = good();
   EXPECT_TRUE(check_sample_content(s, {}, kNaN).ok());  // NaN: an axis-aligned detector
   s.box_angle = -90.0;
@@ -110,6 +110,6 @@ TEST(SampleValidation, TheOrientedBoxIsOptionalButNeverGarbage) {
   s.box_elongation = 0.5;
   const auto check = check_sample_content(s, {}, kNaN);
   EXPECT_EQ(check.reason, SampleRejection::kElongationRange);
-  EXPECT_EQ(std::string(sample_field_name(check.field, confgate::runtime::FieldNaming::kReplayCsv)), "box_elongation");
+  EXPECT_EQ(std::string(sample_field_name(check.field, confgate::core::FieldNaming::kReplayCsv)), "box_elongation");
 }
 }  // namespace

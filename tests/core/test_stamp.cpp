@@ -11,7 +11,7 @@
 #include <string>
 
 namespace {
-using namespace confgate::runtime;
+using namespace confgate::core;
 
 std::string text_of(std::int64_t ns) {
   char buffer[32];

@@ -6,8 +6,8 @@
 #include <string>
 
 namespace {
-using confgate::runtime::printable;
-using confgate::runtime::quote_field;
+using confgate::core::printable;
+using confgate::core::quote_field;
 
 TEST(QuoteField, ShortValuesAreQuotedOrBare) {
   EXPECT_EQ(quote_field("abc"), "'abc'");

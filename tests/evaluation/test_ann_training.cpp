@@ -6,7 +6,9 @@
 #include "test_support.hpp"
 
 namespace {
-using namespace confgate::runtime;
+using namespace confgate::core;
+using namespace confgate::evaluation;
+using namespace confgate::io;
 
 // The saved model is the returned one, and it records exactly the rows it was fitted on.
 TEST(TrainAnnModel, SavesTheModelWithTheRowsItWasFittedOn) {

@@ -3,7 +3,8 @@
 #include <gtest/gtest.h>
 
 namespace {
-using namespace confgate::runtime;
+using namespace confgate::core;
+using namespace confgate::evaluation;
 
 GridPoint pt(double a, double s, double exec, double mae, double jerk) { return {{a, s}, exec, mae, jerk, false}; }
 
@@ -56,10 +57,10 @@ TEST(Calibration, NothingExecutedIsAnError) {
 }  // namespace
 
 namespace {
-using confgate::runtime::binomial_cdf;
-using confgate::runtime::GridPoint;
-using confgate::runtime::risk_upper_bound;
-using confgate::runtime::select_risk_certified;
+using confgate::evaluation::binomial_cdf;
+using confgate::evaluation::GridPoint;
+using confgate::evaluation::risk_upper_bound;
+using confgate::evaluation::select_risk_certified;
 
 // Values from the binomial sums written out (Python's math.comb, exact).
 TEST(RiskCalibration, BinomialTailsAndTheClopperPearsonBoundByHand) {

@@ -13,7 +13,9 @@
 #include "test_support.hpp"
 
 namespace {
-using namespace confgate::runtime;
+using namespace confgate::core;
+using namespace confgate::io;
+using namespace confgate::evaluation;
 
 // Sets an environment variable for one scope, then restores it.
 class ScopedEnv {

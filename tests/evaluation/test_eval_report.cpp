@@ -4,7 +4,8 @@
 #include <gtest/gtest.h>
 
 namespace {
-using namespace confgate::runtime;
+using namespace confgate::core;
+using namespace confgate::evaluation;
 using ::testing::AllOf;
 using ::testing::Contains;
 using ::testing::HasSubstr;

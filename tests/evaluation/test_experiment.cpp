@@ -9,7 +9,9 @@
 #include "test_support.hpp"
 
 namespace {
-using namespace confgate::runtime;
+using namespace confgate::core;
+using namespace confgate::presets;
+using namespace confgate::evaluation;
 using ::testing::HasSubstr;
 
 TEST(Experiment, DefaultsAreThePapersProtocol) {
@@ -218,7 +220,7 @@ namespace {
 // Every key of the table the reference prints is one the reader takes (see
 // NodeConfig.EveryKeyOfTheReferenceIsReadByTheReader).
 TEST(Experiment, EveryKeyOfTheReferenceIsReadByTheReader) {
-  const auto keys = confgate::runtime::experiment_config_keys();
+  const auto keys = confgate::evaluation::experiment_config_keys();
   EXPECT_GT(keys.size(), 60u);
   confgate::test::TempDir dir;
   EXPECT_THAT(confgate::test::keys_refused_as_unknown<InputError>(

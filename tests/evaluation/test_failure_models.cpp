@@ -5,7 +5,7 @@
 #include <cmath>
 #include <vector>
 
-namespace confgate::runtime {
+namespace confgate::evaluation {
 namespace {
 
 // A stream at 30 Hz with a box of area 0.01 (0.1 x 0.1) in the middle.
@@ -143,4 +143,4 @@ TEST(FailureModels, NamesRoundTrip) {
 }
 
 }  // namespace
-}  // namespace confgate::runtime
+}  // namespace confgate::evaluation

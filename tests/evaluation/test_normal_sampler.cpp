@@ -7,7 +7,7 @@
 #include <vector>
 
 namespace {
-using confgate::runtime::NormalSampler;
+using confgate::evaluation::NormalSampler;
 
 TEST(NormalSampler, MomentsAndDistributionOfAMillionDraws) {
   NormalSampler n(123);

@@ -4,8 +4,8 @@
 
 #include <limits>
 
-using confgate::runtime::OracleTour;
-using confgate::runtime::population_oracle;
+using confgate::evaluation::OracleTour;
+using confgate::evaluation::population_oracle;
 
 namespace {
 const double kNotReady = std::numeric_limits<double>::quiet_NaN();

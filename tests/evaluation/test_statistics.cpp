@@ -3,7 +3,7 @@
 #include <gtest/gtest.h>
 
 namespace {
-using confgate::runtime::summarize;
+using confgate::evaluation::summarize;
 
 TEST(Statistics, MeanAndStudentIntervalByHand) {
   // 1..5: mean 3, sd sqrt(2.5); t(0.975, 4) = 2.776445 -> half width 1.963243.

@@ -11,7 +11,9 @@
 #include "test_support.hpp"
 
 namespace {
-using namespace confgate::runtime;
+using namespace confgate::core;
+using namespace confgate::evaluation;
+using namespace confgate::io;
 
 std::string rows_csv(int first, int count) {
   std::string csv = "frame,cx,cy,area,aspect_ratio,theta_gt\n";

@@ -5,8 +5,8 @@
 #include <cmath>
 
 namespace {
-using confgate::runtime::VehicleModel;
-using confgate::runtime::VehicleParameters;
+using confgate::evaluation::VehicleModel;
+using confgate::evaluation::VehicleParameters;
 
 // Against the analytic step response of a first-order lag: psi(t) = u (1 - e^{-t / tau}).
 TEST(VehicleModel, StepResponseIsFirstOrder) {

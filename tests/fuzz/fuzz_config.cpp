@@ -10,16 +10,16 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const auto file = confgate::fuzz::write_input(data, size, ".yaml");
   try {
-    confgate::runtime::read_gate_config_over_paper(file);
-  } catch (const confgate::runtime::InputError&) {
+    confgate::presets::read_gate_config_over_paper(file);
+  } catch (const confgate::core::InputError&) {
   }
   try {
-    confgate::runtime::read_experiment_config(file);
-  } catch (const confgate::runtime::InputError&) {
+    confgate::evaluation::read_experiment_config(file);
+  } catch (const confgate::core::InputError&) {
   }
   try {
     confgate::node::read_node_config(file);
-  } catch (const confgate::runtime::InputError&) {
+  } catch (const confgate::core::InputError&) {
   }
   return 0;
 }

@@ -10,7 +10,7 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const auto file = confgate::fuzz::write_input(data, size, ".csv");
   try {
-    const auto in = confgate::runtime::read_replay_input(file);
+    const auto in = confgate::io::read_replay_input(file);
     for (std::size_t r = 0; r < in.rows.size(); ++r) {
       const auto& o = in.rows[r];
       if (!(o.area > 0 && o.area <= 1) || !std::isfinite(o.cx) || !std::isfinite(o.cy) || !(o.aspect_ratio > 0) ||
@@ -18,7 +18,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         std::abort();  // an invalid row got through
       if (in.stream_of_row[r] >= in.streams.size()) std::abort();
     }
-  } catch (const confgate::runtime::InputError&) {
+  } catch (const confgate::core::InputError&) {
   }
   return 0;
 }

@@ -24,8 +24,8 @@
 namespace {
 using namespace confgate;
 
-runtime::PluginLoader& loader() {
-  static runtime::PluginLoader l({CONFGATE_FUZZ_PLUGIN_DIR});
+core::PluginLoader& loader() {
+  static core::PluginLoader l({CONFGATE_FUZZ_PLUGIN_DIR});
   return l;
 }
 
@@ -41,7 +41,7 @@ double take(const std::uint8_t*& p, const std::uint8_t* end) {
 }
 
 // Written from the documented rules, not from sample_validation.cpp.
-bool plainly_valid(const runtime::Sample& s) {
+bool plainly_valid(const core::Sample& s) {
   const auto finite = [](double x) { return x - x == 0.0; };
   return finite(s.cx) && finite(s.cy) && finite(s.area) && finite(s.aspect_ratio) && finite(s.prediction) &&
          s.area > 0.0 && s.area <= 1.0 && s.aspect_ratio > 0.0 && std::fabs(s.cx - 0.5) <= 1.0 &&
@@ -54,11 +54,11 @@ void check(bool ok) {
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  std::vector<runtime::Sample> samples;
+  std::vector<core::Sample> samples;
   const std::uint8_t* p = data;
   const std::uint8_t* end = data + size;
   while (p < end && samples.size() < 4096) {
-    runtime::Sample s;
+    core::Sample s;
     s.area = take(p, end);
     s.prediction = take(p, end);
     s.cx = take(p, end);
@@ -72,46 +72,46 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   // Engines live for the whole process: the plugin libraries must stay mapped,
   // because libFuzzer keeps touching the coverage counters of every module it saw.
   struct Gate {
-    runtime::GateCore core;
-    runtime::DecisionEngine single, batch, judged;
-    std::vector<runtime::PluginPtr<sdk::ReliabilityProxy>> judges;
+    core::GateCore core;
+    core::DecisionEngine single, batch, judged;
+    std::vector<core::PluginPtr<sdk::ReliabilityProxy>> judges;
     bool paper;
   };
   static std::vector<Gate> gates = [] {
-    std::vector<runtime::GateConfig> configs;
-    for (const char* policy : {runtime::kBlendHoldClass, runtime::kFreezeHoldClass}) {
-      runtime::GateConfig config = runtime::paper_gate();
-      runtime::select_hold_policy(config, policy);
+    std::vector<core::GateConfig> configs;
+    for (const char* policy : {presets::kBlendHoldClass, presets::kFreezeHoldClass}) {
+      core::GateConfig config = presets::paper_gate();
+      core::select_hold_policy(config, policy);
       configs.push_back(config);
     }
-    runtime::GateConfig beyond;
+    core::GateConfig beyond;
     beyond.proxies = {{"score", "confgate/ScoreProxy", {{"unknown_score", {"1", "fuzz"}}}, "fuzz"},
                       {"innovation", "confgate/InnovationProxy", {}, "fuzz"},
-                      {"area", runtime::kAreaProxyClass, {}, "fuzz"}};
+                      {"area", presets::kAreaProxyClass, {}, "fuzz"}};
     beyond.hold_policy = {"hold_policy", "confgate/RateLimitHold", {{"hold", {"blend", "fuzz"}}}, "fuzz"};
     beyond.debounce_frames = 3;
     configs.push_back(beyond);
     std::vector<Gate> g;
     for (const auto& config : configs) {
-      runtime::GateCoreOptions options;  // the gate as replay runs it
+      core::GateCoreOptions options;  // the gate as replay runs it
       options.prediction_required = true;
-      std::vector<runtime::PluginPtr<sdk::ReliabilityProxy>> judges;
+      std::vector<core::PluginPtr<sdk::ReliabilityProxy>> judges;
       for (const auto& p : config.proxies)
         judges.push_back(loader().create<sdk::ReliabilityProxy>(p.class_name, p.parameters));
-      g.push_back({runtime::GateCore(runtime::build_engine(loader(), config), nullptr, options),
-                   runtime::build_engine(loader(), config), runtime::build_engine(loader(), config),
-                   runtime::build_engine(loader(), config), std::move(judges), config.debounce_frames == 1});
+      g.push_back({core::GateCore(core::build_engine(loader(), config), nullptr, options),
+                   core::build_engine(loader(), config), core::build_engine(loader(), config),
+                   core::build_engine(loader(), config), std::move(judges), config.debounce_frames == 1});
     }
     return g;
   }();
   for (auto& g : gates) {
-    runtime::GateCore& core = g.core;
+    core::GateCore& core = g.core;
     core.reset();
     std::uint32_t previous_hold = 0;
     for (const auto& s : samples) {
-      const runtime::GateOutput out = core.on_sample(s, {});
-      const runtime::Decision& d = out.decision;
-      if (d.action == runtime::Action::kExecute) {
+      const core::GateOutput out = core.on_sample(s, {});
+      const core::Decision& d = out.decision;
+      if (d.action == core::Action::kExecute) {
         check(plainly_valid(s));
         check(out.judged);
         const auto v = core.engine().verdicts();
@@ -142,25 +142,25 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     g.single.reset();
     g.batch.reset();
     g.judged.reset();
-    std::vector<runtime::Decision> batch(frames.size()), judged(frames.size());
+    std::vector<core::Decision> batch(frames.size()), judged(frames.size());
     g.batch.step_batch(frames, batch);
     std::vector<std::vector<sdk::ProxyVerdict>> columns(g.judges.size(), std::vector<sdk::ProxyVerdict>(frames.size()));
     std::vector<const sdk::ProxyVerdict*> pointers;
     for (std::size_t j = 0; j < g.judges.size(); ++j) {
       g.judges[j]->reset();
-      runtime::DecisionEngine::judge_batch(*g.judges[j], frames, columns[j]);
+      core::DecisionEngine::judge_batch(*g.judges[j], frames, columns[j]);
       pointers.push_back(columns[j].data());
     }
     g.judged.decide_batch(frames, pointers, judged);
-    const auto same = [](const runtime::Decision& a, const runtime::Decision& b) {
+    const auto same = [](const core::Decision& a, const core::Decision& b) {
       return a.reason == b.reason && a.action == b.action && a.hold_count == b.hold_count &&
              (a.command == b.command || (std::isnan(a.command) && std::isnan(b.command)));
     };
     for (std::size_t i = 0; i < frames.size(); ++i) {
-      const runtime::Decision d = g.single.step(frames[i]);
+      const core::Decision d = g.single.step(frames[i]);
       check(same(d, batch[i]));
       check(same(d, judged[i]));
-      if (d.action == runtime::Action::kExecute) check(std::isfinite(frames[i].theta_hat));
+      if (d.action == core::Action::kExecute) check(std::isfinite(frames[i].theta_hat));
     }
   }
   return 0;

@@ -30,7 +30,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const auto input = confgate::node::read_bag_replay_input(file, options);
     if (input.rows.size() != input.theta_gt.size() || input.rows.size() != input.no_detection.size()) std::abort();
   } catch (const mcap::FormatError&) {
-  } catch (const confgate::runtime::InputError&) {
+  } catch (const confgate::core::InputError&) {
   } catch (const std::invalid_argument&) {  // a Detection2DArray topic without an image size
   }
   return 0;

@@ -27,8 +27,8 @@ void check(bool ok) {
   if (!ok) std::abort();
 }
 
-runtime::PluginLoader& loader() {
-  static runtime::PluginLoader l({CONFGATE_FUZZ_PLUGIN_DIR});
+core::PluginLoader& loader() {
+  static core::PluginLoader l({CONFGATE_FUZZ_PLUGIN_DIR});
   return l;
 }
 
@@ -73,21 +73,21 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
   }
   // The paper's gate on those predictions (features that pass the area proxy).
-  static runtime::GateCore core = [] {
-    runtime::GateCoreOptions options;
+  static core::GateCore core = [] {
+    core::GateCoreOptions options;
     options.prediction_required = true;
-    return runtime::GateCore(runtime::build_engine(loader(), runtime::paper_gate()), nullptr, options);
+    return core::GateCore(core::build_engine(loader(), presets::paper_gate()), nullptr, options);
   }();
   core.reset();
   for (std::size_t i = 0; i < n; ++i) {
-    runtime::Sample s;
+    core::Sample s;
     s.sequence = i + 1;
     s.cx = s.cy = 0.5;
     s.area = 0.05;
     s.aspect_ratio = 1.0;
     s.prediction = headings[i];
-    const runtime::GateOutput out = core.on_sample(s, {});
-    if (out.decision.action == runtime::Action::kExecute) {
+    const core::GateOutput out = core.on_sample(s, {});
+    if (out.decision.action == core::Action::kExecute) {
       check(read);
       // The model's value, as the gate wraps headings into [-180, 180).
       check(std::isfinite(headings[i]) &&

@@ -30,10 +30,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   (void)decode<confgate_msgs::msg::HeadingCommandPubSubType>(data, size, c);
   vision_msgs::msg::Detection2DArray a;
   if (decode<vision_msgs::msg::Detection2DArrayPubSubType>(data, size, a)) {
-    confgate::runtime::Sample s;
+    confgate::core::Sample s;
     if (confgate::node::select_detection(a, {640, 480, "", 0.0}, 1, s)) {
       // Whatever the box, the gate's content check decides; it must not crash on it.
-      (void)confgate::runtime::check_sample_content(s, {}, 1e9);
+      (void)confgate::core::check_sample_content(s, {}, 1e9);
     }
   }
   return 0;

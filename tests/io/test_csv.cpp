@@ -13,7 +13,8 @@
 #include "test_support.hpp"
 
 namespace {
-using namespace confgate::runtime;
+using namespace confgate::core;
+using namespace confgate::io;
 
 TEST(CsvReader, ReadsHeaderRowsAndQuotedFields) {
   confgate::test::TempDir dir;

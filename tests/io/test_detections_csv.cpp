@@ -11,7 +11,8 @@
 #include "test_support.hpp"
 
 namespace {
-using namespace confgate::runtime;
+using namespace confgate::core;
+using namespace confgate::io;
 using confgate::sdk::Detection;
 
 // A 200 x 100 image, box (50, 20)-(150, 60): cx = 200/400 = 0.5,

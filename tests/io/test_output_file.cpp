@@ -12,7 +12,8 @@
 #include "test_support.hpp"
 
 namespace {
-using namespace confgate::runtime;
+using namespace confgate::core;
+using namespace confgate::io;
 using ::testing::HasSubstr;
 namespace fs = std::filesystem;
 

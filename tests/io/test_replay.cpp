@@ -12,7 +12,9 @@
 #include "test_support.hpp"
 
 namespace {
-using namespace confgate::runtime;
+using namespace confgate::core;
+using namespace confgate::presets;
+using namespace confgate::io;
 
 std::string slurp(const std::filesystem::path& f) {
   std::ifstream in(f);
@@ -177,7 +179,9 @@ TEST(Replay, MetricsJsonHasThePromisedKeysAndNulls) {
 }  // namespace
 
 namespace {
-using namespace confgate::runtime;
+using namespace confgate::core;
+using namespace confgate::presets;
+using namespace confgate::io;
 
 // Streaming changes nothing: chunk after chunk (7 rows, so chunks split
 // streams, runs of holds and rejected rows) gives the bytes and the metrics

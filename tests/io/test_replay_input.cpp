@@ -9,7 +9,8 @@
 #include "test_support.hpp"
 
 namespace {
-using namespace confgate::runtime;
+using namespace confgate::core;
+using namespace confgate::io;
 using ::testing::HasSubstr;
 using ::testing::Not;
 

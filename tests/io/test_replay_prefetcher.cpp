@@ -7,7 +7,8 @@
 #include "test_support.hpp"
 
 namespace {
-using namespace confgate::runtime;
+using namespace confgate::core;
+using namespace confgate::io;
 
 std::string rows(int n, int bad_line = -1) {
   std::string csv = "stream,frame,cx,cy,area,aspect_ratio,theta_hat\n";

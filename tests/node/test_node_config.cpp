@@ -57,7 +57,7 @@ TEST(NodeConfig, WritersOfferDeadlinesUnlessTurnedOff) {
   try {
     read_node_config(write_config("node:\n  offer_deadlines: sometimes\n"));
     ADD_FAILURE() << "accepted offer_deadlines: sometimes";
-  } catch (const confgate::runtime::InputError& e) {
+  } catch (const confgate::core::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("node.offer_deadlines"), std::string::npos) << e.what();
   }
 }
@@ -73,7 +73,7 @@ TEST(NodeConfig, TransportIsUdpOrUdpPlusShmAndDefaultIsTheOlderSpellingOfTheLatt
   try {
     read("shm");
     ADD_FAILURE() << "accepted transport: shm";
-  } catch (const confgate::runtime::InputError& e) {
+  } catch (const confgate::core::InputError& e) {
     const std::string what = e.what();
     EXPECT_NE(what.find("node.transport"), std::string::npos) << what;
     EXPECT_NE(what.find("must be udp or udp+shm"), std::string::npos) << what;
@@ -94,7 +94,7 @@ TEST(NodeConfig, ABadShardIsNamed) {
     try {
       read_node_config(write_config(gate_with(yaml)));
       ADD_FAILURE() << "accepted: " << yaml;
-    } catch (const confgate::runtime::InputError& e) {
+    } catch (const confgate::core::InputError& e) {
       EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
     }
   }
@@ -106,7 +106,7 @@ namespace {
 std::string error_of(const std::string& text) {
   try {
     read_node_config(write_config(text));
-  } catch (const confgate::runtime::InputError& e) {
+  } catch (const confgate::core::InputError& e) {
     return e.what();
   }
   return "(accepted)";
@@ -193,14 +193,14 @@ TEST(NodeConfig, EveryKeyOfTheReferenceIsReadByTheReader) {
   const auto keys = confgate::node::node_config_keys();
   EXPECT_GT(keys.size(), 60u);
   const fs::path probe = write_config("");
-  EXPECT_EQ(confgate::test::keys_refused_as_unknown<confgate::runtime::InputError>(
+  EXPECT_EQ(confgate::test::keys_refused_as_unknown<confgate::core::InputError>(
                 keys, probe, [](const fs::path& file) { read_node_config(file); }),
             std::vector<std::string>{});
   // And a key not in the table is refused, naming the table's keys.
   std::string error;
   try {
     read_node_config(write_config(confgate::test::yaml_setting("node.gate.stale_timout_s", "1")));
-  } catch (const confgate::runtime::InputError& e) {
+  } catch (const confgate::core::InputError& e) {
     error = e.what();
   }
   EXPECT_NE(error.find("column 'node.gate.stale_timout_s': unknown key; expected one of: command_ownership"),

@@ -31,7 +31,7 @@ TEST(VisionInput, PicksTheBestOfTheClassAndNormalisesByTheImage) {
   a.detections().push_back(box("ugv", 0.6, 100, 100, 10, 10));
   a.detections().push_back(box("ugv", 0.8, 320, 120, 64, 32));  // this one
   const VisionInput config{640, 480, "ugv", 0.0};
-  confgate::runtime::Sample s;
+  confgate::core::Sample s;
   ASSERT_TRUE(select_detection(a, config, 7, s));
   EXPECT_EQ(s.sequence, 7u);
   EXPECT_DOUBLE_EQ(s.stamp, 10.5);
@@ -47,7 +47,7 @@ TEST(VisionInput, NothingOfTheClassOrAboveTheScoreIsNoDetection) {
   vision_msgs::msg::Detection2DArray a;
   a.detections().push_back(box("person", 0.99, 10, 10, 5, 5));
   a.detections().push_back(box("ugv", 0.3, 10, 10, 5, 5));
-  confgate::runtime::Sample s;
+  confgate::core::Sample s;
   EXPECT_FALSE(select_detection(a, VisionInput{640, 480, "ugv", 0.5}, 1, s));
   EXPECT_FALSE(select_detection(vision_msgs::msg::Detection2DArray{}, VisionInput{640, 480, "", 0.0}, 1, s));
   // Any class: the most confident box, whatever it is.
@@ -63,7 +63,7 @@ TEST(VisionInput, AHypothesisOfTheClassCountsAmongOthers) {
   ugv.hypothesis().score(0.4);
   d.results().push_back(ugv);
   a.detections().push_back(d);
-  confgate::runtime::Sample s;
+  confgate::core::Sample s;
   ASSERT_TRUE(select_detection(a, VisionInput{640, 480, "ugv", 0.0}, 1, s));
   EXPECT_DOUBLE_EQ(s.score, 0.4);
   EXPECT_DOUBLE_EQ(s.cx, 0.1);
@@ -72,7 +72,7 @@ TEST(VisionInput, AHypothesisOfTheClassCountsAmongOthers) {
 TEST(VisionInput, ADegenerateBoxIsPassedOnForTheGateToReject) {
   vision_msgs::msg::Detection2DArray a;
   a.detections().push_back(box("ugv", 0.9, 64, 48, 0, 8));
-  confgate::runtime::Sample s;
+  confgate::core::Sample s;
   ASSERT_TRUE(select_detection(a, VisionInput{640, 480, "ugv", 0.0}, 1, s));
   EXPECT_EQ(s.area, 0.0);                   // area_out_of_range at the gate
   EXPECT_TRUE(std::isinf(s.aspect_ratio));  // non-finite at the gate
@@ -88,7 +88,7 @@ TEST(VisionInput, AnOrientedBoxGivesItsAxisAndTheBoxAroundIt) {
   auto d = box("ugv", 0.9, 320, 240, 64, 32);
   d.bbox().center().theta(M_PI / 6);
   a.detections().push_back(d);
-  confgate::runtime::Sample s;
+  confgate::core::Sample s;
   ASSERT_TRUE(select_detection(a, VisionInput{640, 480, "ugv", 0.0}, 1, s));
   const double w = 64 * std::cos(M_PI / 6) + 32 * 0.5, h = 64 * 0.5 + 32 * std::cos(M_PI / 6);
   EXPECT_DOUBLE_EQ(s.area, w * h / (640.0 * 480.0));
@@ -117,19 +117,19 @@ TEST(VisionInput, AFloodOfDetectionsIsRejectedWholeAndCounted) {
   vision_msgs::msg::Detection2DArray a;
   a.header().stamp().sec(3);
   for (int i = 0; i < 257; ++i) a.detections().push_back(box("ugv", 0.9, 10 + i, 10, 5, 5));
-  confgate::runtime::Sample s;
+  confgate::core::Sample s;
   VisionInput config{640, 480, "ugv", 0.0};
   ASSERT_EQ(config.max_detections, 256u);
   ASSERT_TRUE(select_detection(a, config, 4, s));
   EXPECT_EQ(s.detections_in_frame, 257u);
   EXPECT_EQ(s.sequence, 4u);
   EXPECT_EQ(s.stamp_ns, 3'000'000'000);
-  const auto check = confgate::runtime::check_sample_content(s, {}, std::numeric_limits<double>::quiet_NaN());
-  EXPECT_EQ(check.reason, confgate::runtime::SampleRejection::kTooManyDetections);
-  EXPECT_EQ(std::string(confgate::runtime::sample_rejection_key(check.reason)), "too_many_detections");
+  const auto check = confgate::core::check_sample_content(s, {}, std::numeric_limits<double>::quiet_NaN());
+  EXPECT_EQ(check.reason, confgate::core::SampleRejection::kTooManyDetections);
+  EXPECT_EQ(std::string(confgate::core::sample_rejection_key(check.reason)), "too_many_detections");
   a.detections().resize(256);  // at the limit: an ordinary frame
   ASSERT_TRUE(select_detection(a, config, 5, s));
   EXPECT_EQ(s.detections_in_frame, 0u);
-  EXPECT_TRUE(confgate::runtime::check_sample_content(s, {}, std::numeric_limits<double>::quiet_NaN()).ok());
+  EXPECT_TRUE(confgate::core::check_sample_content(s, {}, std::numeric_limits<double>::quiet_NaN()).ok());
 }
 }  // namespace

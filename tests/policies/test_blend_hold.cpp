@@ -4,7 +4,7 @@
 #include "test_support.hpp"
 
 namespace {
-confgate::runtime::PluginPtr<confgate::sdk::HoldPolicy> make(const char* alpha, const char* rho, const char* max_hold) {
+confgate::core::PluginPtr<confgate::sdk::HoldPolicy> make(const char* alpha, const char* rho, const char* max_hold) {
   return confgate::test::builtin_loader().create<confgate::sdk::HoldPolicy>(
       "confgate/BoundedBlendHold",
       {{"alpha", {alpha, "test"}}, {"rho", {rho, "test"}}, {"max_hold", {max_hold, "test"}}});
@@ -41,8 +41,8 @@ TEST(BoundedBlendHold, IssuesThePredictionOnExecute) {
 }
 
 TEST(BoundedBlendHold, RejectsFactorsOutsideUnitInterval) {
-  EXPECT_THROW(make("1.5", "0.3", "15"), confgate::runtime::ParameterError);
-  EXPECT_THROW(make("0.1", "-0.1", "15"), confgate::runtime::ParameterError);
-  EXPECT_THROW(make("0.1", "0.3", "-1"), confgate::runtime::ParameterError);
+  EXPECT_THROW(make("1.5", "0.3", "15"), confgate::core::ParameterError);
+  EXPECT_THROW(make("0.1", "-0.1", "15"), confgate::core::ParameterError);
+  EXPECT_THROW(make("0.1", "0.3", "-1"), confgate::core::ParameterError);
 }
 }  // namespace

@@ -22,5 +22,5 @@ TEST(FreezeHold, IssuesThePredictionOnExecuteAndOnTheFirstFrame) {
 TEST(FreezeHold, HasNoParameters) {
   EXPECT_THROW(confgate::test::builtin_loader().create<confgate::sdk::HoldPolicy>("confgate/FreezeHold",
                                                                                   {{"alpha", {"0.1", "test"}}}),
-               confgate::runtime::ParameterError);
+               confgate::core::ParameterError);
 }

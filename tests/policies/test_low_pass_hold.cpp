@@ -12,7 +12,7 @@ using confgate::test::execute_context;
 using confgate::test::hold_context;
 using confgate::test::with_dt;
 
-confgate::runtime::PluginPtr<HoldPolicy> make(confgate::runtime::ParameterInputs p = {}) {
+confgate::core::PluginPtr<HoldPolicy> make(confgate::core::ParameterInputs p = {}) {
   return confgate::test::builtin_loader().create<HoldPolicy>("confgate/LowPassHold", p);
 }
 
@@ -35,6 +35,6 @@ TEST(LowPassHold, FreezeOnHoldAndNoFilterAtZeroTau) {
   auto nominal = make({{"time_constant_s", {"0.1", "test"}}, {"nominal_dt_s", {"0.1", "test"}}});
   EXPECT_NEAR(nominal->issue(with_dt(execute_context(0.0, 10.0), std::numeric_limits<double>::quiet_NaN())),
               10.0 * (1.0 - std::exp(-1.0)), 1e-12);
-  EXPECT_THROW(make({{"on_hold", {"blend", "test"}}}), confgate::runtime::ParameterError);
+  EXPECT_THROW(make({{"on_hold", {"blend", "test"}}}), confgate::core::ParameterError);
 }
 }  // namespace

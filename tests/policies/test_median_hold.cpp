@@ -8,7 +8,7 @@ using confgate::sdk::HoldPolicy;
 using confgate::test::execute_context;
 using confgate::test::hold_context;
 
-confgate::runtime::PluginPtr<HoldPolicy> make(confgate::runtime::ParameterInputs p = {}) {
+confgate::core::PluginPtr<HoldPolicy> make(confgate::core::ParameterInputs p = {}) {
   return confgate::test::builtin_loader().create<HoldPolicy>("confgate/MedianHold", p);
 }
 
@@ -32,8 +32,8 @@ TEST(MedianHold, FreezeOnHoldAndLimits) {
   auto freeze = make({{"window", {"3", "test"}}, {"on_hold", {"freeze", "test"}}});
   freeze->issue(execute_context(0.0, 10.0));
   EXPECT_EQ(freeze->issue(hold_context(10.0, 50.0, 1)), 10.0);
-  EXPECT_THROW(make({{"window", {"0", "test"}}}), confgate::runtime::ParameterError);
-  EXPECT_THROW(make({{"window", {"102", "test"}}}), confgate::runtime::ParameterError);
-  EXPECT_THROW(make({{"on_hold", {"blend", "test"}}}), confgate::runtime::ParameterError);
+  EXPECT_THROW(make({{"window", {"0", "test"}}}), confgate::core::ParameterError);
+  EXPECT_THROW(make({{"window", {"102", "test"}}}), confgate::core::ParameterError);
+  EXPECT_THROW(make({{"on_hold", {"blend", "test"}}}), confgate::core::ParameterError);
 }
 }  // namespace

@@ -11,7 +11,7 @@ using confgate::test::execute_context;
 using confgate::test::hold_context;
 using confgate::test::with_dt;
 
-confgate::runtime::PluginPtr<HoldPolicy> make(confgate::runtime::ParameterInputs p = {}) {
+confgate::core::PluginPtr<HoldPolicy> make(confgate::core::ParameterInputs p = {}) {
   return confgate::test::builtin_loader().create<HoldPolicy>("confgate/RateLimitHold", p);
 }
 
@@ -44,6 +44,6 @@ TEST(RateLimitHold, UsesTheNominalIntervalWithoutStampsAndIssuesP1First) {
   auto first = execute_context(nan, 33.0);
   first.has_previous = false;
   EXPECT_EQ(policy->issue(first), 33.0);
-  EXPECT_THROW(make({{"hold", {"stop", "test"}}}), confgate::runtime::ParameterError);
+  EXPECT_THROW(make({{"hold", {"stop", "test"}}}), confgate::core::ParameterError);
 }
 }  // namespace

@@ -5,7 +5,8 @@
 #include <stdexcept>
 
 namespace {
-using namespace confgate::runtime;
+using namespace confgate::core;
+using namespace confgate::presets;
 
 // The shipped preset is the paper's composition, with the plugins' defaults.
 TEST(PaperGate, IsTheFullGateWithBoundedBlend) {

@@ -14,11 +14,11 @@ using confgate::sdk::ReliabilityProxy;
 
 // r = 1 deg, q = 1 deg/s^2, initial rate std 1 deg/s, warm-up 2: unit
 // variances so the first step can be checked by hand.
-confgate::runtime::PluginPtr<ReliabilityProxy> make(confgate::runtime::ParameterInputs extra = {}) {
-  confgate::runtime::ParameterInputs p{{"measurement_std_deg", {"1", "test"}},
-                                       {"turn_accel_std_deg_s2", {"1", "test"}},
-                                       {"initial_rate_std_deg_s", {"1", "test"}},
-                                       {"warmup_frames", {"2", "test"}}};
+confgate::core::PluginPtr<ReliabilityProxy> make(confgate::core::ParameterInputs extra = {}) {
+  confgate::core::ParameterInputs p{{"measurement_std_deg", {"1", "test"}},
+                                    {"turn_accel_std_deg_s2", {"1", "test"}},
+                                    {"initial_rate_std_deg_s", {"1", "test"}},
+                                    {"warmup_frames", {"2", "test"}}};
   for (auto& [k, v] : extra) p[k] = v;
   return confgate::test::builtin_loader().create<ReliabilityProxy>("confgate/InnovationProxy", p);
 }

@@ -9,7 +9,7 @@ namespace {
 using confgate::sdk::Observation;
 using confgate::sdk::ReliabilityProxy;
 
-confgate::runtime::PluginPtr<ReliabilityProxy> make(confgate::runtime::ParameterInputs params) {
+confgate::core::PluginPtr<ReliabilityProxy> make(confgate::core::ParameterInputs params) {
   return confgate::test::builtin_loader().create<ReliabilityProxy>("confgate/ScoreProxy", params);
 }
 
@@ -48,6 +48,6 @@ TEST(ScoreProxy, DeclaresMinScoreAsItsThreshold) {
   EXPECT_STREQ(d.parameters[0].name, "min_score");
   EXPECT_EQ(d.parameters[0].role, CONFGATE_ROLE_THRESHOLD_PASS_AT_OR_ABOVE);
   EXPECT_EQ(d.parameters[1].role, CONFGATE_ROLE_PLAIN);
-  EXPECT_THROW(make({{"min_score", {"1.5", "test"}}}), confgate::runtime::ParameterError);
+  EXPECT_THROW(make({{"min_score", {"1.5", "test"}}}), confgate::core::ParameterError);
 }
 }  // namespace

@@ -16,7 +16,7 @@ using confgate::sdk::Observation;
 using confgate::sdk::ProxyVerdict;
 using confgate::sdk::ReliabilityProxy;
 
-confgate::runtime::PluginPtr<ReliabilityProxy> make(int window, double tau) {
+confgate::core::PluginPtr<ReliabilityProxy> make(int window, double tau) {
   return confgate::test::builtin_loader().create<ReliabilityProxy>(
       "confgate/StabilityProxy",
       {{"window", {std::to_string(window), "test"}}, {"tau_sigma", {std::to_string(tau), "test"}}});
@@ -141,5 +141,5 @@ TEST(StabilityProxy, BatchesAreBitIdenticalToFrameByFrame) {
   }
 }
 
-TEST(StabilityProxy, RejectsWindowBelowTwo) { EXPECT_THROW(make(1, 1.0), confgate::runtime::ParameterError); }
+TEST(StabilityProxy, RejectsWindowBelowTwo) { EXPECT_THROW(make(1, 1.0), confgate::core::ParameterError); }
 }  // namespace

@@ -8,7 +8,7 @@
 #include "test_support.hpp"
 
 namespace {
-using confgate::runtime::ParameterInputs;
+using confgate::core::ParameterInputs;
 using confgate::sdk::Observation;
 using confgate::sdk::ReliabilityProxy;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();

@@ -6,7 +6,7 @@
 
 #include "confgate/sdk/angles.hpp"
 
-namespace confgate::runtime {
+namespace confgate::core {
 
 DecisionEngine::DecisionEngine(std::vector<ProxySlot> proxies, PluginPtr<sdk::HoldPolicy> policy,
                                std::string policy_class, EngineOptions options)
@@ -139,4 +139,4 @@ void DecisionEngine::reset() noexcept {
   has_command_ = false;
 }
 
-}  // namespace confgate::runtime
+}  // namespace confgate::core

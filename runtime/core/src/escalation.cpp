@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-namespace confgate::runtime {
+namespace confgate::core {
 
 void Escalator::to_safe(GateOutput& out, Reason reason) const noexcept {
   out.decision.action = Action::kSafe;
@@ -68,4 +68,4 @@ std::optional<GateOutput> Escalator::timeout_hold(double busy_since) const noexc
   return out;
 }
 
-}  // namespace confgate::runtime
+}  // namespace confgate::core

@@ -2,7 +2,7 @@
 
 #include "confgate/core/loader_errors.hpp"
 
-namespace confgate::runtime {
+namespace confgate::core {
 
 namespace {
 std::string context(const PluginConfig& plugin) {
@@ -73,4 +73,4 @@ std::string describe_gate(PluginLoader& loader, const GateConfig& config) {
   return out;
 }
 
-}  // namespace confgate::runtime
+}  // namespace confgate::core

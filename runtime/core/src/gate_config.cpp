@@ -14,7 +14,7 @@
 #include "confgate/core/plugin_config_yaml.hpp"
 #include "confgate/core/yaml_file.hpp"
 
-namespace confgate::runtime {
+namespace confgate::core {
 namespace fs = std::filesystem;
 
 namespace {
@@ -249,4 +249,4 @@ void override_parameter(GateConfig& config, const std::string& class_name, const
                                 ", which this gate does not use (check --gate / --policy or the config)");
 }
 
-}  // namespace confgate::runtime
+}  // namespace confgate::core

@@ -6,7 +6,7 @@
 
 #include "confgate/core/text.hpp"
 
-namespace confgate::runtime {
+namespace confgate::core {
 
 GateCore::GateCore(DecisionEngine engine, PluginPtr<sdk::HeadingPredictor> predictor, GateCoreOptions options)
     : engine_(std::move(engine)),
@@ -208,20 +208,7 @@ GateOutput GateCore::on_sample(const Sample& sample, const GateClock& now) noexc
 }
 
 sdk::Observation GateCore::observation_of(const Sample& sample, double prediction, double sigma) const noexcept {
-  sdk::Observation o;
-  o.frame = options_.naming == FieldNaming::kReplayCsv ? frame_of_sequence(sample.sequence)
-                                                       : static_cast<std::int64_t>(sample.sequence);
-  o.cx = sample.cx;
-  o.cy = sample.cy;
-  o.area = sample.area;
-  o.aspect_ratio = sample.aspect_ratio;
-  o.theta_hat = prediction;
-  o.stamp = sample.stamp;
-  o.score = sample.score;
-  o.box_angle = sample.box_angle;
-  o.box_elongation = sample.box_elongation;
-  o.heading_sigma = sigma;
-  return o;
+  return observation_of_sample(sample, prediction, sigma, options_.naming);
 }
 
 std::size_t GateCore::on_samples(std::span<const Sample> samples, std::span<const GateClock> clocks,
@@ -366,4 +353,4 @@ sdk::HeadingEstimate guarded_predict(sdk::HeadingPredictor& predictor, const sdk
   return {};
 }
 
-}  // namespace confgate::runtime
+}  // namespace confgate::core

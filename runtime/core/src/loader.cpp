@@ -12,7 +12,7 @@
 #include <set>
 #include <system_error>
 
-namespace confgate::runtime {
+namespace confgate::core {
 namespace fs = std::filesystem;
 
 namespace {
@@ -265,4 +265,4 @@ PluginLoader::Created PluginLoader::create_raw(const std::string& class_name, st
   return {instance, std::move(library), d.destroy};
 }
 
-}  // namespace confgate::runtime
+}  // namespace confgate::core

@@ -6,7 +6,7 @@
 
 #include "confgate/core/loader_errors.hpp"
 
-namespace confgate::runtime {
+namespace confgate::core {
 namespace {
 
 [[noreturn]] void fail(const std::filesystem::path& file, int line, const std::string& what) {
@@ -76,4 +76,4 @@ std::vector<std::filesystem::path> library_candidates(const Manifest& manifest) 
   return {base.parent_path() / ("lib" + name + ".so"), base.parent_path() / (name + ".so"), base};
 }
 
-}  // namespace confgate::runtime
+}  // namespace confgate::core

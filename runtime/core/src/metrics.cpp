@@ -4,7 +4,7 @@
 
 #include "confgate/sdk/angles.hpp"
 
-namespace confgate::runtime {
+namespace confgate::core {
 
 void MetricsAccumulator::merge(const MetricsAccumulator& other) noexcept {
   frames_ += other.frames_;
@@ -37,4 +37,4 @@ Metrics MetricsAccumulator::result() const noexcept {
   return m;
 }
 
-}  // namespace confgate::runtime
+}  // namespace confgate::core

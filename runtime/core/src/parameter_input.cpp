@@ -9,7 +9,7 @@
 
 #include "confgate/core/loader_errors.hpp"
 
-namespace confgate::runtime {
+namespace confgate::core {
 namespace {
 
 std::string format_bound(double v) {
@@ -121,4 +121,4 @@ sdk::ParameterSet build_parameter_set(const std::string& class_name, const confg
   return set;
 }
 
-}  // namespace confgate::runtime
+}  // namespace confgate::core

@@ -5,7 +5,7 @@
 #include <stdexcept>
 #include <system_error>
 
-namespace confgate::runtime {
+namespace confgate::core {
 namespace fs = std::filesystem;
 
 fs::path runtime_library_directory() {
@@ -39,4 +39,4 @@ fs::path default_dataset() {
   return file;
 }
 
-}  // namespace confgate::runtime
+}  // namespace confgate::core

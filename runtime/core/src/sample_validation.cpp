@@ -5,7 +5,7 @@
 #include "confgate/core/features.hpp"
 #include "confgate/core/text.hpp"
 
-namespace confgate::runtime {
+namespace confgate::core {
 
 Sample sample_of_observation(const sdk::Observation& o, std::int64_t stamp_ns) noexcept {
   Sample s;
@@ -23,6 +23,22 @@ Sample sample_of_observation(const sdk::Observation& o, std::int64_t stamp_ns) n
   s.prediction_sigma = o.heading_sigma;
   return s;
 }
+sdk::Observation observation_of_sample(const Sample& s, double prediction, double sigma, FieldNaming naming) noexcept {
+  sdk::Observation o;
+  o.frame = naming == FieldNaming::kReplayCsv ? frame_of_sequence(s.sequence) : static_cast<std::int64_t>(s.sequence);
+  o.cx = s.cx;
+  o.cy = s.cy;
+  o.area = s.area;
+  o.aspect_ratio = s.aspect_ratio;
+  o.theta_hat = prediction;
+  o.stamp = s.stamp;
+  o.score = s.score;
+  o.box_angle = s.box_angle;
+  o.box_elongation = s.box_elongation;
+  o.heading_sigma = sigma;
+  return o;
+}
+
 namespace {
 constexpr SampleCheck reject(SampleRejection r, SampleField f) noexcept { return {r, f}; }
 }  // namespace
@@ -238,4 +254,4 @@ std::string describe_rejection(const SampleCheck& c, const Sample& s, const Stre
   return "?";
 }
 
-}  // namespace confgate::runtime
+}  // namespace confgate::core

@@ -2,7 +2,7 @@
 
 #include <cstring>
 
-namespace confgate::runtime {
+namespace confgate::core {
 
 std::optional<std::int64_t> parse_stamp_decimal(std::string_view text) noexcept {
   std::size_t i = 0;
@@ -69,4 +69,4 @@ std::size_t format_stamp_decimal(std::int64_t ns, char* out) noexcept {
   return static_cast<std::size_t>(p - out);
 }
 
-}  // namespace confgate::runtime
+}  // namespace confgate::core

@@ -7,7 +7,7 @@
 #include <limits>
 #include <system_error>
 
-namespace confgate::runtime {
+namespace confgate::core {
 namespace {
 
 // A decimal number that from_chars read whole but found outside the range
@@ -132,4 +132,4 @@ std::string format_double(double value) {
   return std::string(buffer.data(), ec == std::errc() ? ptr : buffer.data());
 }
 
-}  // namespace confgate::runtime
+}  // namespace confgate::core

@@ -4,7 +4,9 @@
 
 #include "confgate/evaluation/training_record.hpp"
 
-namespace confgate::runtime {
+namespace confgate::evaluation {
+
+using namespace confgate::io;
 
 predictors::AnnModel train_ann_model(const ReplayInput& input, const std::vector<std::size_t>& rows,
                                      const predictors::AnnTrainingOptions& options,
@@ -25,4 +27,4 @@ predictors::AnnModel train_ann_model(const ReplayInput& input, const std::vector
   return model;
 }
 
-}  // namespace confgate::runtime
+}  // namespace confgate::evaluation

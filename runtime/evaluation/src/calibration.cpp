@@ -5,7 +5,8 @@
 #include <cstdio>
 #include <stdexcept>
 
-namespace confgate::runtime {
+namespace confgate::evaluation {
+
 namespace {
 
 bool scored(const GridPoint& p) { return p.mae_exec && p.mean_jerk; }
@@ -133,4 +134,4 @@ const GridPoint& select_thresholds(std::vector<GridPoint>& grid, const Calibrati
   return *chosen;
 }
 
-}  // namespace confgate::runtime
+}  // namespace confgate::evaluation

@@ -14,7 +14,10 @@
 #include "confgate/io/predictor_runner.hpp"
 #include "confgate/sdk/angles.hpp"
 
-namespace confgate::runtime {
+namespace confgate::evaluation {
+
+using namespace confgate::core;
+using namespace confgate::io;
 namespace {
 
 std::uint64_t mix(std::uint64_t z) {
@@ -289,4 +292,4 @@ ClosedLoopResult run_closed_loop(const ClosedLoopPlan& plan, PluginLoader& loade
   return out;
 }
 
-}  // namespace confgate::runtime
+}  // namespace confgate::evaluation

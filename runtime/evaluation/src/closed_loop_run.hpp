@@ -12,7 +12,7 @@
 #include "confgate/evaluation/failure_models.hpp"
 #include "confgate/vision/simulator.hpp"
 
-namespace confgate::runtime {
+namespace confgate::evaluation {
 
 struct ClosedLoopPlan {
   ClosedLoopSettings settings;
@@ -21,7 +21,7 @@ struct ClosedLoopPlan {
   std::vector<std::pair<int, double>> levels;
   std::vector<const FailureModel*> failures;               // slot -> its failure model, or null
   std::vector<std::pair<std::string, std::string>> names;  // composition -> (gate, policy)
-  std::function<GateConfig(std::size_t composition, std::size_t slot)> config_of;
+  std::function<core::GateConfig(std::size_t composition, std::size_t slot)> config_of;
   std::string predictor, model;
   std::vector<std::string> predictor_params;
   vision::SimConfig sim;            // the scenario, length and camera the trials start along
@@ -32,7 +32,7 @@ struct ClosedLoopPlan {
 std::size_t closed_loop_tasks(const ClosedLoopPlan& plan);
 
 /// progress(done) after each task, from worker threads.
-ClosedLoopResult run_closed_loop(const ClosedLoopPlan& plan, PluginLoader& loader,
+ClosedLoopResult run_closed_loop(const ClosedLoopPlan& plan, core::PluginLoader& loader,
                                  const std::function<void(std::size_t)>& progress);
 
-}  // namespace confgate::runtime
+}  // namespace confgate::evaluation

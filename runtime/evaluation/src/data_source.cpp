@@ -23,7 +23,10 @@
 #include "confgate/sdk/detection_source.hpp"
 #include "fnv1a.hpp"
 
-namespace confgate::runtime {
+namespace confgate::evaluation {
+
+using namespace confgate::core;
+using namespace confgate::io;
 namespace fs = std::filesystem;
 
 namespace {
@@ -312,4 +315,4 @@ PreparedSource prepare_dut_source(const fs::path& dut_dir, int iterations, const
   return out;
 }
 
-}  // namespace confgate::runtime
+}  // namespace confgate::evaluation

@@ -20,7 +20,11 @@
 #include "confgate/io/output_file.hpp"
 #include "confgate/sdk/angles.hpp"
 
-namespace confgate::runtime {
+namespace confgate::evaluation {
+
+using namespace confgate::core;
+using namespace confgate::io;
+using namespace confgate::presets;
 namespace fs = std::filesystem;
 
 namespace {
@@ -525,4 +529,4 @@ void write_dut_headings(const DutHeadingResult& r, const DutHeadingSettings& set
   md.commit();
 }
 
-}  // namespace confgate::runtime
+}  // namespace confgate::evaluation

@@ -15,7 +15,10 @@
 #include "confgate/core/paths.hpp"
 #include "confgate/io/csv.hpp"
 
-namespace confgate::runtime {
+namespace confgate::evaluation {
+
+using namespace confgate::core;
+using namespace confgate::io;
 namespace fs = std::filesystem;
 
 namespace {
@@ -776,4 +779,4 @@ std::string plot_experiment(const fs::path& dir) {
   return "";
 }
 
-}  // namespace confgate::runtime
+}  // namespace confgate::evaluation

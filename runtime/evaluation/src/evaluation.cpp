@@ -32,7 +32,11 @@
 #include "fnv1a.hpp"
 #include "gated_stream.hpp"
 
-namespace confgate::runtime {
+namespace confgate::evaluation {
+
+using namespace confgate::core;
+using namespace confgate::io;
+using namespace confgate::presets;
 
 namespace {
 
@@ -1243,4 +1247,4 @@ void write_risk_validity(const RiskValidityResult& r, const std::filesystem::pat
   md.commit();
 }
 
-}  // namespace confgate::runtime
+}  // namespace confgate::evaluation

@@ -16,7 +16,10 @@
 #include "confgate/core/plugin_config_yaml.hpp"
 #include "confgate/core/yaml_file.hpp"
 
-namespace confgate::runtime {
+namespace confgate::evaluation {
+
+using namespace confgate::core;
+using namespace confgate::presets;
 namespace fs = std::filesystem;
 
 namespace {
@@ -750,4 +753,4 @@ std::vector<std::string> experiment_config_keys() {
   return keys;
 }
 
-}  // namespace confgate::runtime
+}  // namespace confgate::evaluation

@@ -6,7 +6,8 @@
 
 #include "confgate/sdk/angles.hpp"
 
-namespace confgate::runtime {
+namespace confgate::evaluation {
+
 namespace {
 
 struct Box {
@@ -177,4 +178,4 @@ void inject_after_prediction(std::span<sdk::Observation> obs, std::span<const Fr
   }
 }
 
-}  // namespace confgate::runtime
+}  // namespace confgate::evaluation

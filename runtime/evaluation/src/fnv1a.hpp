@@ -6,7 +6,7 @@
 #include <cstddef>
 #include <cstdint>
 
-namespace confgate::runtime {
+namespace confgate::evaluation {
 
 inline constexpr std::uint64_t kFnv1aBasis = 0xcbf29ce484222325ULL;
 
@@ -18,4 +18,4 @@ inline std::uint64_t fnv1a(std::uint64_t h, const void* data, std::size_t n) noe
   return h;
 }
 
-}  // namespace confgate::runtime
+}  // namespace confgate::evaluation

@@ -12,15 +12,15 @@
 #include "confgate/core/sample_validation.hpp"
 #include "confgate/sdk/reliability_proxy.hpp"
 
-namespace confgate::runtime {
+namespace confgate::evaluation {
 
 /// A gate for evaluated streams: no predictor (the evaluation predicts once
 /// per perturbed trial), no clocks (samples carry their stamps), replay's
 /// frame numbering.
-inline GateCore evaluation_gate(DecisionEngine engine) {
-  GateCoreOptions options;
-  options.naming = FieldNaming::kReplayCsv;
-  return GateCore(std::move(engine), nullptr, options);
+inline core::GateCore evaluation_gate(core::DecisionEngine engine) {
+  core::GateCoreOptions options;
+  options.naming = core::FieldNaming::kReplayCsv;
+  return core::GateCore(std::move(engine), nullptr, options);
 }
 
 /// One stream's frames as samples, and a gate's decisions on them.
@@ -31,18 +31,19 @@ class GatedStream {
   void load(std::span<const sdk::Observation> frames) {
     samples_.resize(frames.size());
     for (std::size_t i = 0; i < frames.size(); ++i) {
-      samples_[i] = sample_of_observation(frames[i]);
+      samples_[i] = core::sample_of_observation(frames[i]);
       samples_[i].heading_unknown = std::isnan(frames[i].theta_hat);
     }
-    clocks_.assign(frames.size(), GateClock{});
+    clocks_.assign(frames.size(), core::GateClock{});
     outputs_.resize(frames.size());
   }
 
   /// `gate` on every loaded frame, from a reset; its own proxies judge.
-  void run(GateCore& gate, std::span<Decision> decisions) { run_impl(gate, decisions, nullptr); }
+  void run(core::GateCore& gate, std::span<core::Decision> decisions) { run_impl(gate, decisions, nullptr); }
   /// The same with verdicts judged once elsewhere (GateCore::on_judged_samples):
   /// columns[i][k] is proxy i's verdict on frame k.
-  void run_judged(GateCore& gate, std::span<const sdk::ProxyVerdict* const> columns, std::span<Decision> decisions) {
+  void run_judged(core::GateCore& gate, std::span<const sdk::ProxyVerdict* const> columns,
+                  std::span<core::Decision> decisions) {
     run_impl(gate, decisions, &columns);
   }
 
@@ -51,13 +52,13 @@ class GatedStream {
   bool judged(std::size_t k) const noexcept { return outputs_[k].judged; }
 
  private:
-  void run_impl(GateCore& gate, std::span<Decision> decisions,
+  void run_impl(core::GateCore& gate, std::span<core::Decision> decisions,
                 const std::span<const sdk::ProxyVerdict* const>* columns) {
     gate.reset();
     const std::size_t n = samples_.size();
-    const std::span<const Sample> samples(samples_);
-    const std::span<const GateClock> clocks(clocks_);
-    const std::span<GateOutput> outputs(outputs_);
+    const std::span<const core::Sample> samples(samples_);
+    const std::span<const core::GateClock> clocks(clocks_);
+    const std::span<core::GateOutput> outputs(outputs_);
     // A rejected sample ends a call (GateCore keeps its message); the next call goes on after it.
     for (std::size_t k = 0; k < n;) {
       if (columns) {
@@ -71,10 +72,10 @@ class GatedStream {
     for (std::size_t k = 0; k < n; ++k) decisions[k] = outputs_[k].decision;
   }
 
-  std::vector<Sample> samples_;
-  std::vector<GateClock> clocks_;
-  std::vector<GateOutput> outputs_;
+  std::vector<core::Sample> samples_;
+  std::vector<core::GateClock> clocks_;
+  std::vector<core::GateOutput> outputs_;
   std::vector<const sdk::ProxyVerdict*> shifted_;
 };
 
-}  // namespace confgate::runtime
+}  // namespace confgate::evaluation

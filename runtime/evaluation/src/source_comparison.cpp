@@ -11,7 +11,10 @@
 #include "confgate/io/csv.hpp"
 #include "confgate/io/output_file.hpp"
 
-namespace confgate::runtime {
+namespace confgate::evaluation {
+
+using namespace confgate::core;
+using namespace confgate::io;
 namespace fs = std::filesystem;
 
 namespace {
@@ -202,4 +205,4 @@ void write_source_comparison(const std::vector<SourceRun>& runs, const fs::path&
   w.commit();
 }
 
-}  // namespace confgate::runtime
+}  // namespace confgate::evaluation

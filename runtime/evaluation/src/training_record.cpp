@@ -9,7 +9,9 @@
 
 #include "fnv1a.hpp"
 
-namespace confgate::runtime {
+namespace confgate::evaluation {
+
+using namespace confgate::io;
 
 std::uint32_t row_fingerprint(const ReplayInput& input, std::size_t row) noexcept {
   const sdk::Observation& o = input.rows[row];
@@ -83,4 +85,4 @@ std::size_t overlapping_rows(const TrainingRecord& record, const ReplayInput& in
   return n;
 }
 
-}  // namespace confgate::runtime
+}  // namespace confgate::evaluation

@@ -7,7 +7,9 @@
 
 #include "confgate/core/input_error.hpp"
 
-namespace confgate::runtime {
+namespace confgate::io {
+
+using namespace confgate::core;
 
 void append_csv_field(std::string& out, std::string_view text) {
   if (text.find_first_of(",\"\n") == std::string_view::npos) {
@@ -164,4 +166,4 @@ bool CsvReader::next(std::vector<std::string_view>& fields) {
   return true;
 }
 
-}  // namespace confgate::runtime
+}  // namespace confgate::io

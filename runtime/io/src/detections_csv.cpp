@@ -5,7 +5,9 @@
 
 #include "confgate/core/text.hpp"
 
-namespace confgate::runtime {
+namespace confgate::io {
+
+using namespace confgate::core;
 namespace {
 std::string known(double v) { return std::isfinite(v) ? format_double(v) : std::string(); }
 }  // namespace
@@ -25,4 +27,4 @@ void write_detection_csv_row(std::ostream& out, const sdk::Detection& d, const s
   out << "\n";
 }
 
-}  // namespace confgate::runtime
+}  // namespace confgate::io

@@ -14,7 +14,9 @@
 #include "confgate/io/csv.hpp"
 #include "confgate/sdk/angles.hpp"
 
-namespace confgate::runtime {
+namespace confgate::io {
+
+using namespace confgate::core;
 namespace fs = std::filesystem;
 
 namespace {
@@ -183,4 +185,4 @@ std::vector<DutClipSummary> import_dut(const fs::path& dut_dir, const fs::path& 
   return summaries;
 }
 
-}  // namespace confgate::runtime
+}  // namespace confgate::io

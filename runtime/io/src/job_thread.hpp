@@ -10,7 +10,7 @@
 #include <thread>
 #include <utility>
 
-namespace confgate::runtime {
+namespace confgate::io {
 
 class JobThread {
  public:
@@ -70,4 +70,4 @@ class JobThread {
   std::thread thread_;  // last: started once the state above exists
 };
 
-}  // namespace confgate::runtime
+}  // namespace confgate::io

@@ -247,7 +247,7 @@ Record decode(std::uint8_t opcode, const Bytes& content, std::uint64_t at) {
       a.crc = c.u32();
       // CRC of every field before it (0: not computed).
       if (a.crc != 0 && crc32(content.data(), content.size() >= 4 ? content.size() - 4 : 0) != a.crc && c.done())
-        throw FormatError("attachment " + runtime::quote_field(a.name, 80) + " at offset " + std::to_string(at) +
+        throw FormatError("attachment " + core::quote_field(a.name, 80) + " at offset " + std::to_string(at) +
                           " fails its CRC");
       return a;
     }
@@ -371,8 +371,8 @@ Bytes decompress(Chunk& k, std::uint64_t at) {
                         " bytes, its header says " + std::to_string(out.size()));
     return out;
   }
-  throw FormatError("chunk at offset " + std::to_string(at) + " uses compression " +
-                    runtime::quote_field(k.compression) + " (this reader knows '', zstd and lz4)");
+  throw FormatError("chunk at offset " + std::to_string(at) + " uses compression " + core::quote_field(k.compression) +
+                    " (this reader knows '', zstd and lz4)");
 }
 
 Bytes compress(const std::string& compression, const Bytes& in) {

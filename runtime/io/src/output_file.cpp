@@ -9,7 +9,9 @@
 
 #include "confgate/core/input_error.hpp"
 
-namespace confgate::runtime {
+namespace confgate::io {
+
+using namespace confgate::core;
 namespace fs = std::filesystem;
 
 bool is_stream_target(const fs::path& path) {
@@ -83,4 +85,4 @@ void check_distinct_paths(std::span<const NamedPath> inputs, std::span<const Nam
   }
 }
 
-}  // namespace confgate::runtime
+}  // namespace confgate::io

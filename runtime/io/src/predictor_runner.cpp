@@ -9,7 +9,9 @@
 #include "confgate/core/input_error.hpp"
 #include "confgate/core/stamp.hpp"
 
-namespace confgate::runtime {
+namespace confgate::io {
+
+using namespace confgate::core;
 
 std::string predictor_class(const std::string& name) {
   if (name == "ann") return "confgate/AnnPredictor";
@@ -128,4 +130,4 @@ void StreamPredictors::predict_into(ReplayInput& input) {
   input.has_theta_hat = true;
 }
 
-}  // namespace confgate::runtime
+}  // namespace confgate::io

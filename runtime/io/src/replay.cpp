@@ -18,7 +18,10 @@
 #include "confgate/io/csv.hpp"
 #include "job_thread.hpp"
 
-namespace confgate::runtime {
+namespace confgate::io {
+
+using namespace confgate::core;
+using namespace confgate::presets;
 
 struct ReplayRunner::Stream {
   Stream(DecisionEngine engine, const GateCoreOptions& core_options, const EscalationOptions& escalation)
@@ -360,4 +363,4 @@ std::string format_metrics_table(const std::filesystem::path& file, const Replay
   return out.str();
 }
 
-}  // namespace confgate::runtime
+}  // namespace confgate::io

@@ -12,7 +12,9 @@
 #include "confgate/core/stamp.hpp"
 #include "confgate/io/csv.hpp"
 
-namespace confgate::runtime {
+namespace confgate::io {
+
+using namespace confgate::core;
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -316,4 +318,4 @@ ReplayInput read_replay_input(const std::filesystem::path& file, const ReplayInp
   return input;
 }
 
-}  // namespace confgate::runtime
+}  // namespace confgate::io

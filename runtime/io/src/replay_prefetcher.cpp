@@ -4,7 +4,7 @@
 
 #include "job_thread.hpp"
 
-namespace confgate::runtime {
+namespace confgate::io {
 
 ReplayPrefetcher::ReplayPrefetcher(ReplayInputReader& reader, std::size_t chunk_rows)
     : reader_(reader),
@@ -41,4 +41,4 @@ bool ReplayPrefetcher::next(ReplayInput& chunk) {
   return more;
 }
 
-}  // namespace confgate::runtime
+}  // namespace confgate::io

@@ -15,6 +15,7 @@
 #include "confgate/core/stamp.hpp"
 #include "confgate/core/text.hpp"
 #include "confgate/io/mcap.hpp"
+#include "confgate/node/detection_sample.hpp"
 #include "confgate/ros/cdr_decode.hpp"
 #include "confgate/ros/message_definition.hpp"
 #include "confgate_msgs/msg/Detection.h"
@@ -60,7 +61,7 @@ void check_named_mcap_is_mcap(const std::filesystem::path& file) {
   if (n == 0) {
     message += "it is empty";
   } else {
-    message += "it starts with " + runtime::quote_field(std::string_view(start, n), 48) + ", not the MCAP magic";
+    message += "it starts with " + core::quote_field(std::string_view(start, n), 48) + ", not the MCAP magic";
     if (std::string_view(start, n).starts_with("version https://git-lfs"))
       message += " (a git-lfs pointer: fetch the file itself with `git lfs pull`)";
   }
@@ -104,7 +105,7 @@ VisionInput vision_input_of(const std::filesystem::path& file, const std::string
   return v;
 }
 
-runtime::ReplayInput read_bag_replay_input(const std::filesystem::path& file, const BagInputOptions& options) {
+io::ReplayInput read_bag_replay_input(const std::filesystem::path& file, const BagInputOptions& options) {
   // Which topic: the one asked for, or the only one of a detection type.
   std::set<std::string> candidates, all;
   std::string topic = options.topic, type;
@@ -124,20 +125,20 @@ runtime::ReplayInput read_bag_replay_input(const std::filesystem::path& file, co
   };
   if (topic.empty()) {
     if (candidates.size() != 1)
-      throw runtime::InputError(
-          file, 0, "--topic",
-          candidates.empty() ? "no topic of type " + std::string(kDetection) + " or " + kDetection2DArray +
-                                   " in the bag (its topics: " + listing(all) + ")"
-                             : "several detection topics (" + listing(candidates) + "): choose one with --topic");
+      throw core::InputError(file, 0, "--topic",
+                             candidates.empty()
+                                 ? "no topic of type " + std::string(kDetection) + " or " + kDetection2DArray +
+                                       " in the bag (its topics: " + listing(all) + ")"
+                                 : "several detection topics (" + listing(candidates) + "): choose one with --topic");
     topic = *candidates.begin();
   } else if (!candidates.count(topic)) {
-    throw runtime::InputError(file, 0, "--topic",
-                              "'" + topic + "' has no " + kDetection + " or " + kDetection2DArray +
-                                  " messages (detection topics: " + listing(candidates) +
-                                  "; all topics: " + listing(all) + ")");
+    throw core::InputError(file, 0, "--topic",
+                           "'" + topic + "' has no " + kDetection + " or " + kDetection2DArray +
+                               " messages (detection topics: " + listing(candidates) + "; all topics: " + listing(all) +
+                               ")");
   }
 
-  runtime::ReplayInput input;
+  io::ReplayInput input;
   input.file = file;
   input.has_stamp = true;
   bool every_prediction = true;
@@ -147,11 +148,11 @@ runtime::ReplayInput read_bag_replay_input(const std::filesystem::path& file, co
     auto it = stream_index.find(name);
     if (it == stream_index.end()) {
       // A gate each: made-up stream ids must not grow memory without bound.
-      if (input.streams.size() >= runtime::kMaxReplayStreams)
-        throw runtime::InputError(file, index, "stream_id",
-                                  runtime::quote_field(name) + " would be stream number " +
-                                      std::to_string(runtime::kMaxReplayStreams + 1) + ": a replay holds at most " +
-                                      std::to_string(runtime::kMaxReplayStreams) + " streams (a gate each)");
+      if (input.streams.size() >= io::kMaxReplayStreams)
+        throw core::InputError(file, index, "stream_id",
+                               core::quote_field(name) + " would be stream number " +
+                                   std::to_string(io::kMaxReplayStreams + 1) + ": a replay holds at most " +
+                                   std::to_string(io::kMaxReplayStreams) + " streams (a gate each)");
       it = stream_index.emplace(name, static_cast<std::uint32_t>(input.streams.size())).first;
       input.streams.push_back(name);
     }
@@ -169,35 +170,24 @@ runtime::ReplayInput read_bag_replay_input(const std::filesystem::path& file, co
         sdk::Observation o;
         double gt = kNaN;
         bool empty_frame = false;
-        std::int64_t stamp_ns_of_row = runtime::kNoStamp;
+        std::int64_t stamp_ns_of_row = core::kNoStamp;
         std::string stream = topic;
         if (t == kDetection) {
           confgate_msgs::msg::Detection d;
           if (!decode(m.message.data, kDetection, d, scratch))
-            throw runtime::InputError(file, index, topic, "message does not decode as " + std::string(kDetection));
-          o.frame = static_cast<std::int64_t>(d.sequence_number());
-          stamp_ns_of_row = runtime::stamp_from_ros(d.header().stamp().sec(), d.header().stamp().nanosec());
-          o.stamp = runtime::stamp_seconds(stamp_ns_of_row);
-          o.cx = d.cx();
-          o.cy = d.cy();
-          o.area = d.area();
-          o.aspect_ratio = d.aspect_ratio();
-          o.score = d.score();
-          o.theta_hat = d.has_prediction() ? d.prediction() : kNaN;
+            throw core::InputError(file, index, topic, "message does not decode as " + std::string(kDetection));
+          const core::Sample s = sample_of_detection(d);
+          o = core::observation_of_sample(s, s.prediction, kNaN, core::FieldNaming::kDetectionMessage);
+          stamp_ns_of_row = s.stamp_ns;
           every_prediction = every_prediction && d.has_prediction();
-          gt = d.ground_truth();
-          if (d.has_oriented_box()) {
-            o.box_angle = d.box_angle();
-            o.box_elongation = d.box_elongation();
-          }
+          gt = s.ground_truth;
           if (!d.stream_id().empty()) stream = d.stream_id();
         } else {
           if (!vision) vision = vision_input_of(file, topic, m.channel, options.vision);
           vision_msgs::msg::Detection2DArray a;
           if (!decode(m.message.data, kDetection2DArray, a, scratch))
-            throw runtime::InputError(file, index, topic,
-                                      "message does not decode as " + std::string(kDetection2DArray));
-          runtime::Sample s;
+            throw core::InputError(file, index, topic, "message does not decode as " + std::string(kDetection2DArray));
+          core::Sample s;
           const bool found = select_detection(a, *vision, index, s);
           if (s.detections_in_frame > 0) ++floods;  // more detections than max_detections: none looked at
           if (!found || s.detections_in_frame > 0) {
@@ -208,17 +198,9 @@ runtime::ReplayInput read_bag_replay_input(const std::filesystem::path& file, co
             s.area = 0.5;
             s.aspect_ratio = 1.0;
           }
+          stamp_ns_of_row = core::stamp_from_ros(a.header().stamp().sec(), a.header().stamp().nanosec());
+          o = core::observation_of_sample(s, kNaN, kNaN, core::FieldNaming::kDetectionMessage);
           o.frame = static_cast<std::int64_t>(index);
-          stamp_ns_of_row = runtime::stamp_from_ros(a.header().stamp().sec(), a.header().stamp().nanosec());
-          o.stamp = s.stamp;
-          o.cx = s.cx;
-          o.cy = s.cy;
-          o.area = s.area;
-          o.aspect_ratio = s.aspect_ratio;
-          o.score = s.score;
-          o.box_angle = s.box_angle;
-          o.box_elongation = s.box_elongation;
-          o.theta_hat = kNaN;
           every_prediction = false;
         }
         input.rows.push_back(o);
@@ -235,7 +217,7 @@ runtime::ReplayInput read_bag_replay_input(const std::filesystem::path& file, co
     input.warning += (input.warning.empty() ? "" : "; ") + std::to_string(floods) +
                      " Detection2DArray frames held more than " + std::to_string(options.vision.max_detections) +
                      " detections: gated as frames without the object (NO_DETECTION)";
-  if (input.rows.empty()) throw runtime::InputError(file, 0, topic, "no messages on this topic");
+  if (input.rows.empty()) throw core::InputError(file, 0, topic, "no messages on this topic");
   input.has_theta_hat = every_prediction;
   return input;
 }

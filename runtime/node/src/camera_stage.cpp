@@ -17,7 +17,7 @@ namespace {
 dds::QosTiming timing(const CameraStage& s) { return {std::max(0.5, 5.0 / s.rate_hz), 1.0}; }
 }  // namespace
 
-Camera::Camera(const CameraStage& s, runtime::PluginLoader& loader, dds::Participant& p) : stage_(s), participant_(p) {
+Camera::Camera(const CameraStage& s, core::PluginLoader& loader, dds::Participant& p) : stage_(s), participant_(p) {
   if (s.output == CameraStage::Output::kVisionMsgs) {
     topic_ = dds::ros_topic(s.ns, "detections_2d");
     vision_writer_ =
@@ -36,7 +36,7 @@ Camera::Camera(const CameraStage& s, runtime::PluginLoader& loader, dds::Partici
   }
   try {
     source_ = loader.create<sdk::DetectionSource>(s.source, s.source_params);
-  } catch (const runtime::PluginError& e) {
+  } catch (const core::PluginError& e) {
     throw std::runtime_error("camera source " + s.source + ": " + e.what());
   }
   if (s.predictor) predictor_ = make_predictor(loader, *s.predictor);  // node_config: never with vision_msgs
@@ -56,7 +56,7 @@ void Camera::wait_for_subscribers(const std::atomic<bool>& stop) {
 }
 
 bool Camera::publish_detection(const sdk::Detection& d) {
-  const sdk::BoxFeatures f = runtime::features_of(d);
+  const sdk::BoxFeatures f = core::features_of(d);
   set_stamp_ns(msg_.header().stamp(), wall_now_ns());
   msg_.header().frame_id(stage_.ns + "/camera");
   msg_.sequence_number(++sequence_);
@@ -74,11 +74,10 @@ bool Camera::publish_detection(const sdk::Detection& d) {
   // A failing predictor sends NaN: the gate then predicts itself or holds.
   double prediction = kNaN;
   if (predictor_) {
-    sdk::PredictionContext context = runtime::context_of(d);
-    context.stamp_ns = runtime::stamp_from_ros(msg_.header().stamp().sec(), msg_.header().stamp().nanosec());
-    context.dt = previous_stamp_ns_ == runtime::kNoStamp
-                     ? kNaN
-                     : static_cast<double>(context.stamp_ns - previous_stamp_ns_) * 1e-9;
+    sdk::PredictionContext context = core::context_of(d);
+    context.stamp_ns = core::stamp_from_ros(msg_.header().stamp().sec(), msg_.header().stamp().nanosec());
+    context.dt =
+        previous_stamp_ns_ == core::kNoStamp ? kNaN : static_cast<double>(context.stamp_ns - previous_stamp_ns_) * 1e-9;
     previous_stamp_ns_ = context.stamp_ns;
     context.frame = static_cast<std::int64_t>(sequence_);
     last_predictor_error_.clear();
@@ -106,7 +105,7 @@ bool Camera::publish_vision(const sdk::Detection& d) {
   }
   set_stamp_ns(vision_msg_.header().stamp(), wall_now_ns());
   vision_msg_.header().frame_id(stage_.ns + "/camera");
-  const bool box = runtime::has_box(d);
+  const bool box = core::has_box(d);
   vision_msg_.detections().resize(box ? 1 : 0);
   if (box) {
     auto& det = vision_msg_.detections()[0];
@@ -115,7 +114,7 @@ bool Camera::publish_vision(const sdk::Detection& d) {
     auto& bbox = det.bbox();
     bbox.center().position().x(0.5 * (d.x1 + d.x2));
     bbox.center().position().y(0.5 * (d.y1 + d.y2));
-    const runtime::OrientedSides sides = runtime::oriented_sides_of(d);
+    const core::OrientedSides sides = core::oriented_sides_of(d);
     bbox.center().theta(sides.theta_rad);  // 0: axis-aligned
     bbox.size_x(sides.size_x);
     bbox.size_y(sides.size_y);
@@ -162,7 +161,7 @@ void Camera::run(const std::atomic<bool>& stop, double duration_s) {
     }
     if (vision_writer_) {
       if (publish_vision(d)) ++published_;
-    } else if (runtime::has_box(d)) {
+    } else if (core::has_box(d)) {
       if (publish_detection(d)) ++published_;
     } else {
       ++no_box_;

@@ -21,7 +21,7 @@ namespace confgate::node {
 
 class Camera {
  public:
-  Camera(const CameraStage& s, runtime::PluginLoader& loader, dds::Participant& p);
+  Camera(const CameraStage& s, core::PluginLoader& loader, dds::Participant& p);
   /// Until the source ends or fails, stop is set, or duration_s has passed
   /// (counted from the first frame, after the subscriber wait).
   void run(const std::atomic<bool>& stop, double duration_s);
@@ -42,9 +42,9 @@ class Camera {
   confgate_msgs::msg::Detection msg_;
   vision_msgs::msg::Detection2DArray vision_msg_;
   bool described_ = false;  // the recording knows the image size
-  runtime::PluginPtr<sdk::DetectionSource> source_;
-  runtime::PluginPtr<sdk::HeadingPredictor> predictor_;
-  std::int64_t previous_stamp_ns_ = runtime::kNoStamp;  // the last published detection's, for the predictor's dt
+  core::PluginPtr<sdk::DetectionSource> source_;
+  core::PluginPtr<sdk::HeadingPredictor> predictor_;
+  std::int64_t previous_stamp_ns_ = core::kNoStamp;  // the last published detection's, for the predictor's dt
   std::uint64_t sequence_ = 0, published_ = 0, no_box_ = 0, predictor_faults_ = 0, empty_frames_ = 0;
   double waited_s_ = 0.0;
   std::string error_, last_predictor_error_;

@@ -11,8 +11,8 @@
 namespace confgate::node {
 using namespace detail;
 using confgate_msgs::msg::HeadingCommand;
-using runtime::Action;
-using runtime::Reason;
+using core::Action;
+using core::Reason;
 
 namespace {
 dds::QosTiming command_timing(const ConsumerStage& s) {
@@ -82,7 +82,7 @@ void Consumer::on_command(const HeadingCommand& c) {
     if (action == Action::kSafe) {
       ++safe_commands_;
       enter_safe(SafeCause::kGateSafe);
-    } else if (has_heading && runtime::built_on_fresh_perception(action, reason)) {
+    } else if (has_heading && core::built_on_fresh_perception(action, reason)) {
       heading_ = h;
       last_fresh_ = Clock::now();
       fresh_seen_ = true;
@@ -146,7 +146,7 @@ void Consumer::tick() {
 void Consumer::write_command_log() {
   if (stage_.command_log.empty()) return;
   std::lock_guard lock(mutex_);
-  runtime::OutputFile w(stage_.command_log);
+  io::OutputFile w(stage_.command_log);
   w.stream() << "wall_time,sequence,heading,action,reason,hold_count,source,latency_ms,yaw,valid,safe\n";
   for (const auto& c : log_) {
     const bool known = wire::known_action(c.action) && wire::known_reason(c.reason);
@@ -157,9 +157,9 @@ void Consumer::write_command_log() {
                                           : r == Reason::kPluginTimeout ? "plugin_timeout"
                                                                         : "repeat")
                                        : "detection";
-    w.stream() << runtime::format_double(c.wall_time) << "," << c.sequence << "," << num(c.heading) << ","
-               << (known ? runtime::action_name(wire::to_action(c.action)) : "UNKNOWN") << ","
-               << (known ? runtime::reason_name(r) : "UNKNOWN") << "," << c.hold_count << "," << source << ","
+    w.stream() << core::format_double(c.wall_time) << "," << c.sequence << "," << num(c.heading) << ","
+               << (known ? core::action_name(wire::to_action(c.action)) : "UNKNOWN") << ","
+               << (known ? core::reason_name(r) : "UNKNOWN") << "," << c.hold_count << "," << source << ","
                << num(c.latency_ms) << "," << num(c.yaw) << "," << (c.valid ? 1 : 0) << "," << (c.safe ? 1 : 0) << "\n";
   }
   w.commit();
@@ -174,7 +174,7 @@ nlohmann::ordered_json Consumer::report() {
   };
   nlohmann::ordered_json by_reason = nlohmann::ordered_json::object();
   for (std::size_t r = 0; r < by_reason_.size(); ++r)
-    by_reason[runtime::reason_name(static_cast<Reason>(r))] = by_reason_[r];
+    by_reason[core::reason_name(static_cast<Reason>(r))] = by_reason_[r];
   nlohmann::ordered_json o;
   o["namespace"] = stage_.ns;
   o["received"] = received_;

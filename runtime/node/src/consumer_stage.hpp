@@ -62,7 +62,7 @@ class Consumer {
   std::uint64_t received_ = 0, fresh_ = 0, lost_ = 0, first_sequence_ = 0, last_sequence_ = 0, safe_entries_ = 0,
                 recoveries_ = 0, invalid_ = 0, safe_commands_ = 0;
   std::array<std::uint64_t, 2> safe_entries_by_cause_{};
-  std::array<std::uint64_t, static_cast<std::size_t>(runtime::Reason::kCount)> by_reason_{};
+  std::array<std::uint64_t, static_cast<std::size_t>(core::Reason::kCount)> by_reason_{};
   bool have_sequence_ = false, safe_ = false, fresh_seen_ = false;
   double heading_ = detail::kNaN, yaw_ = detail::kNaN;
   double tracking_error_sum_ = 0.0, safe_seconds_ = 0.0;

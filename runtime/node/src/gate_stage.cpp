@@ -8,6 +8,7 @@
 
 #include "confgate/core/gate_builder.hpp"
 #include "confgate/core/gate_config.hpp"
+#include "confgate/node/detection_sample.hpp"
 #include "confgate/node/wire_constants.hpp"
 #include "confgate/presets/paper_gate.hpp"
 
@@ -25,8 +26,8 @@ namespace status_health = confgate_msgs::msg::GateStatus_Constants;
 
 namespace {
 constexpr double kOfferedCommandDeadline = 0.5;  // [s]
-constexpr std::size_t kReasons = static_cast<std::size_t>(runtime::Reason::kCount);
-constexpr std::size_t kRejections = static_cast<std::size_t>(runtime::SampleRejection::kCount);
+constexpr std::size_t kReasons = static_cast<std::size_t>(core::Reason::kCount);
+constexpr std::size_t kRejections = static_cast<std::size_t>(core::SampleRejection::kCount);
 // 1 s at 30 Hz: a stream further behind than that drops (and counts) detections.
 constexpr std::size_t kQueuePerNamespace = 32;
 
@@ -34,18 +35,18 @@ std::int64_t now_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count();
 }
 double steady_now() { return dds::steady_seconds(); }  // the clock of discovered_at and opened_at()
-runtime::GateClock clock_now() { return {steady_now(), wall_now()}; }
+core::GateClock clock_now() { return {steady_now(), wall_now()}; }
 }  // namespace
 
 struct Gate::Stream {
   std::string ns;
   // Decision side: the worker (or DDS thread), and the status thread when it gets the lock.
   std::mutex core_mutex;
-  std::optional<runtime::GateCore> core;
-  runtime::MetricsAccumulator metrics;  // against the simulator's ground truth, when sent
+  std::optional<core::GateCore> core;
+  core::MetricsAccumulator metrics;  // against the simulator's ground truth, when sent
   // Publish side: every command of this stream goes out under this lock.
   std::mutex publish_mutex;
-  runtime::Escalator escalator;
+  core::Escalator escalator;
   HeadingCommand command;
   std::array<std::uint64_t, kReasons> published_by_reason{};
   std::unique_ptr<dds::Writer<HeadingCommand, HeadingCommandPubSubType>> commands;
@@ -98,32 +99,15 @@ std::string shortest_text(double v) {
 
 Gate::InputFrame frame_of(const Detection& d) noexcept {
   Gate::InputFrame f;
-  runtime::Sample& sample = f.sample;
-  sample.sequence = d.sequence_number();
-  sample.stamp = seconds(d.header().stamp());
-  sample.stamp_ns = stamp_ns(d.header().stamp());
-  sample.cx = d.cx();
-  sample.cy = d.cy();
-  sample.area = d.area();
-  sample.aspect_ratio = d.aspect_ratio();
-  sample.score = d.score();
-  // A stock ROS 2 publisher leaves prediction at 0.0 and has_prediction false:
-  // that is "predict it", never a heading of 0 deg.
-  sample.prediction = d.has_prediction() ? d.prediction() : kNaN;
-  sample.ground_truth = d.ground_truth();
-  if (d.has_oriented_box()) {
-    sample.box_angle = d.box_angle();
-    sample.box_elongation = d.box_elongation();
-  }
+  f.sample = sample_of_detection(d);
   return f;
 }
 }  // namespace
 
-Gate::Gate(const GateStage& s, runtime::PluginLoader& loader, dds::Participant& p, bool camera_in_process,
+Gate::Gate(const GateStage& s, core::PluginLoader& loader, dds::Participant& p, bool camera_in_process,
            dds::Xcdr2Participant* xcdr2)
     : stage_(s), participant_(p) {
-  runtime::GateConfig config =
-      s.config.empty() ? runtime::paper_gate() : runtime::read_gate_config_over_paper(s.config);
+  core::GateConfig config = s.config.empty() ? presets::paper_gate() : presets::read_gate_config_over_paper(s.config);
   if (s.debounce_frames) config.debounce_frames = *s.debounce_frames;
   // Offered (writer) deadlines must not exceed requested (reader) ones: the
   // gate writes commands at least every status period even when the stream
@@ -135,13 +119,13 @@ Gate::Gate(const GateStage& s, runtime::PluginLoader& loader, dds::Participant& 
   command_qos.ownership_strength = s.ownership_strength;
   if (s.status_period_s > kOfferedCommandDeadline)
     throw std::invalid_argument("node.gate.status_period_s must be <= 0.5 s (the command deadline the gate offers)");
-  runtime::GateCoreOptions options;
+  core::GateCoreOptions options;
   options.limits.prediction_limit_deg = s.prediction_limit_deg;
   options.limits.max_clock_skew_s = s.max_clock_skew_s;
   options.limits.max_age_s = s.max_sample_age_s;
   options.limits.max_sequence_jump = s.max_sequence_jump;
   options.stale_timeout_s = s.stale_timeout_s;
-  options.naming = runtime::FieldNaming::kDetectionMessage;
+  options.naming = core::FieldNaming::kDetectionMessage;
   // auto: inline only when nothing else can stall: one namespace, and no
   // camera in this process (its writes would run the plugins on its thread).
   const bool threaded =
@@ -167,15 +151,15 @@ Gate::Gate(const GateStage& s, runtime::PluginLoader& loader, dds::Participant& 
     auto st = std::make_unique<Stream>();
     st->ns = ns;
     st->lane = streams_.size();
-    st->core.emplace(runtime::build_engine(loader, config),
-                     s.predictor ? make_predictor(loader, *s.predictor) : nullptr, options);
-    st->escalator = runtime::Escalator(s.escalation);
+    st->core.emplace(core::build_engine(loader, config), s.predictor ? make_predictor(loader, *s.predictor) : nullptr,
+                     options);
+    st->escalator = core::Escalator(s.escalation);
     st->commands = std::make_unique<dds::Writer<HeadingCommand, HeadingCommandPubSubType>>(
         p, dds::ros_topic(ns, "heading_command"), dds::QosKind::kReliable, command_qos);
     st->status = std::make_unique<dds::Writer<GateStatus, GateStatusPubSubType>>(p, dds::ros_topic(ns, "gate_status"),
                                                                                  dds::QosKind::kReliable, reliable);
     Stream* raw = st.get();
-    const runtime::DecisionEngine& engine = raw->core->engine();
+    const core::DecisionEngine& engine = raw->core->engine();
     for (std::size_t i = 0; i < engine.proxy_count(); ++i) raw->command.proxy_names().push_back(engine.proxy(i).id);
     raw->command.proxy_values().assign(engine.proxy_count(), kNaN);
     raw->command.stream_id(ns);
@@ -277,28 +261,28 @@ void Gate::enqueue(Stream& s, const InputFrame& d) noexcept {
 
 void Gate::gate_one(Stream& s, const InputFrame& f) noexcept {
   std::lock_guard core_lock(s.core_mutex);
-  const runtime::Sample& sample = f.sample;
+  const core::Sample& sample = f.sample;
   s.busy_sequence = sample.sequence;
   s.busy_since_ns = now_ns();
-  runtime::GateCore& core = *s.core;
-  const runtime::GateClock now = clock_now();
-  runtime::GateOutput out = f.no_detection ? core.on_no_detection(sample.sequence, sample.stamp, now, sample.stamp_ns)
-                                           : core.on_sample(sample, now);  // the plugins run here
+  core::GateCore& core = *s.core;
+  const core::GateClock now = clock_now();
+  core::GateOutput out = f.no_detection ? core.on_no_detection(sample.sequence, sample.stamp, now, sample.stamp_ns)
+                                        : core.on_sample(sample, now);  // the plugins run here
   s.core_rejected = core.counters().rejected;
-  if (out.decision.fault != runtime::PluginFault::kNone) ++s.faults_seen;
+  if (out.decision.fault != core::PluginFault::kNone) ++s.faults_seen;
   if (out.judged && out.decision.has_command)
     s.metrics.add(out.prediction, sample.ground_truth, out.decision.command,
-                  out.decision.action == runtime::Action::kExecute);
+                  out.decision.action == core::Action::kExecute);
   std::lock_guard publish_lock(s.publish_mutex);
   publish(s, out, now.steady, core.engine().verdicts());  // the engine is still ours: the verdicts are this frame's
   s.busy_since_ns = 0;  // under the publish lock: the watchdog sees this frame either busy or published
 }
 
-void Gate::publish(Stream& s, runtime::GateOutput& out, double steady,
+void Gate::publish(Stream& s, core::GateOutput& out, double steady,
                    std::span<const sdk::ProxyVerdict> verdicts) noexcept {
   if (s.abandoned) return;  // shutdown went on without this worker: its writers are gone
   s.escalator.apply(out, steady);
-  const runtime::Decision& d = out.decision;
+  const core::Decision& d = out.decision;
   HeadingCommand& c = s.command;
   set_stamp_ns(c.header().stamp(), out.stamp_ns);  // the detection's, bit for bit (this host's clock when none)
   c.sequence_number(out.sequence);
@@ -318,9 +302,7 @@ void Gate::publish(Stream& s, runtime::GateOutput& out, double steady,
       failed += c.proxy_names()[i];
     }
   ++s.published_by_reason[static_cast<std::size_t>(d.reason)];
-  (d.action == runtime::Action::kExecute ? s.executed
-   : d.action == runtime::Action::kHold  ? s.held
-                                         : s.safe_commands) += 1;
+  (d.action == core::Action::kExecute ? s.executed : d.action == core::Action::kHold ? s.held : s.safe_commands) += 1;
   s.last_reason = c.reason();
   s.safe = s.escalator.safe();
   s.escalated = s.escalator.escalated();
@@ -336,7 +318,7 @@ void Gate::watchdog_hold(Stream& s) noexcept {
   if (busy == 0) return;  // the frame was published meanwhile: nothing to cover for
   const double now = steady_now();
   const double since_s = now - static_cast<double>(now_ns() - busy) * 1e-9;
-  std::optional<runtime::GateOutput> out = s.escalator.timeout_hold(since_s);
+  std::optional<core::GateOutput> out = s.escalator.timeout_hold(since_s);
   if (!out) return;  // nothing published yet: no command to repeat
   ++s.timeout_commands;
   publish(s, *out, now);
@@ -355,7 +337,7 @@ void Gate::watch() {
         ++s.hangs;
         s.hang_events.push_back(wall_now());
         s.hang_error = "a plugin did not return within node.gate.plugin_budget_ms = " +
-                       runtime::format_double(stage_.plugin_budget_ms) + " ms on detection " +
+                       core::format_double(stage_.plugin_budget_ms) + " ms on detection " +
                        std::to_string(s.busy_sequence.load()) + ": the gate repeats the last command until it returns";
         s.last_watchdog_hold = Clock::now() - std::chrono::hours(1);
       }
@@ -436,9 +418,9 @@ void Gate::tick() {
     } else {
       std::unique_lock core_lock(s.core_mutex, std::try_to_lock);
       if (core_lock.owns_lock()) {
-        runtime::GateCore& core = *s.core;
-        const runtime::GateClock now = clock_now();
-        std::optional<runtime::GateOutput> out = core.on_idle(now);
+        core::GateCore& core = *s.core;
+        const core::GateClock now = clock_now();
+        std::optional<core::GateOutput> out = core.on_idle(now);
         if (out) {
           ++s.stale_periods;
           std::lock_guard publish_lock(s.publish_mutex);
@@ -563,7 +545,7 @@ nlohmann::ordered_json Gate::report() {
       std::lock_guard publish_lock(s.publish_mutex);
       nlohmann::ordered_json by_reason = nlohmann::ordered_json::object();
       for (std::size_t r = 0; r < kReasons; ++r)
-        by_reason[runtime::reason_name(static_cast<runtime::Reason>(r))] = s.published_by_reason[r];
+        by_reason[core::reason_name(static_cast<core::Reason>(r))] = s.published_by_reason[r];
       o["commands_by_reason"] = by_reason;
       o["escalation"] = {{"after_s", num(stage_.escalation.after_s)},
                          {"action", stage_.escalation.publish_safe ? "safe" : "warn"},
@@ -575,14 +557,14 @@ nlohmann::ordered_json Gate::report() {
                          {"safe_at_exit", s.escalator.safe()}};
     }
     if (lock.owns_lock()) {
-      const runtime::GateCore& core = *s.core;
-      const runtime::GateCounters& c = core.counters();
+      const core::GateCore& core = *s.core;
+      const core::GateCounters& c = core.counters();
       const auto m = s.metrics.result();
-      const runtime::FaultCounts& f = core.engine().faults();
+      const core::FaultCounts& f = core.engine().faults();
       o["received"] = c.received;
       nlohmann::ordered_json rejected = nlohmann::ordered_json::object();
       for (std::size_t r = 1; r < kRejections; ++r)
-        rejected[runtime::sample_rejection_key(static_cast<runtime::SampleRejection>(r))] = c.rejected_by[r];
+        rejected[core::sample_rejection_key(static_cast<core::SampleRejection>(r))] = c.rejected_by[r];
       rejected["gate_busy"] = s.busy_rejected.load();
       o["rejected_by_reason"] = rejected;
       o["skipped_sequences"] = c.skipped_sequences;

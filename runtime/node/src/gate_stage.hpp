@@ -1,4 +1,4 @@
-// The gate of a node: the DDS adapter around runtime::GateCore (one per
+// The gate of a node: the DDS adapter around core::GateCore (one per
 // namespace). Detections in; commands and status out.
 //
 // Threads and locks, per stream:
@@ -62,14 +62,14 @@ class Gate {
   /// One input frame as the worker gates it (copied from the DDS sample on
   /// the DDS thread: no strings, no allocation).
   struct InputFrame {
-    runtime::Sample sample;
+    core::Sample sample;
     bool no_detection = false;  // vision_msgs input: nothing of the tracked class in the frame
   };
 
   /// camera_in_process: a camera stage shares this participant (auto isolation then uses threads).
   /// xcdr2: readers for XCDR2-only writers beside Fast DDS's, each opened
   /// when the first such writer on its topic is discovered (null: none).
-  Gate(const GateStage& s, runtime::PluginLoader& loader, dds::Participant& p, bool camera_in_process,
+  Gate(const GateStage& s, core::PluginLoader& loader, dds::Participant& p, bool camera_in_process,
        dds::Xcdr2Participant* xcdr2 = nullptr);
   ~Gate();
   Gate(const Gate&) = delete;
@@ -96,7 +96,7 @@ class Gate {
   void enqueue(Stream& s, const InputFrame& f) noexcept;
   void gate_one(Stream& s, const InputFrame& f) noexcept;
   // Caller holds s.publish_mutex.
-  void publish(Stream& s, runtime::GateOutput& out, double steady_now,
+  void publish(Stream& s, core::GateOutput& out, double steady_now,
                std::span<const sdk::ProxyVerdict> verdicts = {}) noexcept;
   void watchdog_hold(Stream& s) noexcept;
   void check_input_writers(Stream& s);

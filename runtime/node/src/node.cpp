@@ -37,7 +37,7 @@ void tell_supervisor_finished() noexcept {
 using namespace detail;
 
 std::string run_node(const NodeConfig& config, const std::atomic<bool>& stop) {
-  runtime::PluginLoader loader(runtime::PluginLoader::default_search_path());
+  core::PluginLoader loader(core::PluginLoader::default_search_path());
   // Outlives the participant: DDS threads write to it until their endpoints are gone.
   std::unique_ptr<Recorder> recorder;
   if (!config.record.empty()) recorder = std::make_unique<Recorder>(config.record, config.record_compression);
@@ -138,7 +138,7 @@ std::string run_node(const NodeConfig& config, const std::atomic<bool>& stop) {
   const std::string report = o.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace);
   if (consumer) consumer->write_command_log();
   if (!config.report.empty()) {
-    runtime::OutputFile w(config.report);
+    io::OutputFile w(config.report);
     w.stream() << report << "\n";
     w.commit();
   }

@@ -16,11 +16,11 @@
 
 namespace confgate::node {
 namespace fs = std::filesystem;
-using runtime::ConfigKey;
-using runtime::ConfigSection;
-using runtime::ConfigValue;
-using runtime::InputError;
-using runtime::yaml_line;
+using core::ConfigKey;
+using core::ConfigSection;
+using core::ConfigValue;
+using core::InputError;
+using core::yaml_line;
 
 namespace {
 
@@ -39,21 +39,21 @@ using Key = ConfigKey<NodeReading>;
 template <typename Field>
 Key number(std::string name, double lo, double hi, bool lo_open, const char* unit, std::string description,
            Field field) {
-  return runtime::number_key<NodeReading>(std::move(name), lo, hi, lo_open, unit, std::move(description), field);
+  return core::number_key<NodeReading>(std::move(name), lo, hi, lo_open, unit, std::move(description), field);
 }
 template <typename Field>
 Key integer(std::string name, std::int64_t lo, std::int64_t hi, std::string description, Field field) {
-  return runtime::integer_key<NodeReading>(std::move(name), lo, hi, std::move(description), field);
+  return core::integer_key<NodeReading>(std::move(name), lo, hi, std::move(description), field);
 }
 template <typename Field>
 Key boolean(std::string name, std::string description, Field field) {
-  return runtime::boolean_key<NodeReading>(std::move(name), std::move(description), field);
+  return core::boolean_key<NodeReading>(std::move(name), std::move(description), field);
 }
 Key custom(std::string name, std::string type, std::string range, std::string description,
            std::function<void(NodeReading&, const ConfigValue&)> set,
            std::function<std::string(const NodeReading&)> shown = {}) {
-  return runtime::custom_key<NodeReading>(std::move(name), std::move(type), std::move(range), std::move(description),
-                                          std::move(set), std::move(shown));
+  return core::custom_key<NodeReading>(std::move(name), std::move(type), std::move(range), std::move(description),
+                                       std::move(set), std::move(shown));
 }
 std::function<std::string(const NodeReading&)> shows(std::string text) {
   return [text](const NodeReading&) { return text; };
@@ -118,8 +118,8 @@ Section predictor_section() {
 }
 
 Key predictor_key(std::string description) {
-  return runtime::section_key<NodeReading>("predictor", std::move(description), predictor_section(),
-                                           [](NodeReading&, const ConfigValue& v) { v.fail("expected a mapping"); });
+  return core::section_key<NodeReading>("predictor", std::move(description), predictor_section(),
+                                        [](NodeReading&, const ConfigValue& v) { v.fail("expected a mapping"); });
 }
 
 // Exclusive ownership hands the commands to the strongest live writer on
@@ -257,8 +257,8 @@ Section camera_source_section() {
   s.other = custom("<parameter>", "scalar", "", "a parameter of the source (`confgate plugins describe CLASS`)",
                    [](NodeReading& r, const ConfigValue& v) {
                      r.cam.source_params[v.name] =
-                         runtime::ParameterInput{v.node.as<std::string>(),
-                                                 v.file.string() + ":" + std::to_string(v.line()) + " (" + v.key + ")"};
+                         core::ParameterInput{v.node.as<std::string>(),
+                                              v.file.string() + ":" + std::to_string(v.line()) + " (" + v.key + ")"};
                    });
   return s;
 }
@@ -270,7 +270,7 @@ Section camera_section() {
                     [](NodeReading& r) -> std::string& { return r.cam.ns; }),
       number("rate_hz", 0, 10000, true, "Hz", "frames per second",
              [](NodeReading& r) -> double& { return r.cam.rate_hz; }),
-      runtime::section_key<NodeReading>(
+      core::section_key<NodeReading>(
           "source", "the frame source plugin and its parameters", camera_source_section(),
           [](NodeReading&, const ConfigValue& v) { v.fail("expected {plugin: ..., params}"); }),
       predictor_key("a heading predicted on the UAV and sent with each detection (optional)"),
@@ -286,7 +286,7 @@ Section camera_section() {
             if (output == "vision_msgs")
               r.cam.output = CameraStage::Output::kVisionMsgs;
             else if (output != "confgate")
-              v.fail("'" + runtime::printable(output) + "': expected confgate or vision_msgs");
+              v.fail("'" + core::printable(output) + "': expected confgate or vision_msgs");
           },
           shows("confgate")),
       custom(
@@ -394,8 +394,8 @@ Section gate_section() {
                                                                                : GateStage::Input::kConfgate;
           },
           shows("confgate")),
-      runtime::section_key<NodeReading>("vision_msgs", "how Detection2DArray boxes are read (input: vision_msgs)",
-                                        vision_msgs_section()),
+      core::section_key<NodeReading>("vision_msgs", "how Detection2DArray boxes are read (input: vision_msgs)",
+                                     vision_msgs_section()),
       custom(
           "namespaces", "list of text", "ROS 2 namespaces, each once", "the vehicles gated: one engine per namespace",
           [](NodeReading& r, const ConfigValue& v) {
@@ -414,10 +414,10 @@ Section gate_section() {
       custom("config", "file", "a gate config (see Gate config)", "proxies and HOLD policy; default: the paper gate",
              [](NodeReading& r, const ConfigValue& v) { r.g.config = v.path(); }),
       predictor_key("predicts a heading for detections that carry none"),
-      custom("debounce_frames", "integer", "[1, " + std::to_string(runtime::kMaxDebounceFrames) + "]",
+      custom("debounce_frames", "integer", "[1, " + std::to_string(core::kMaxDebounceFrames) + "]",
              "overrides the gate config's debounce",
              [](NodeReading& r, const ConfigValue& v) {
-               r.g.debounce_frames = static_cast<std::uint32_t>(v.integer(1, runtime::kMaxDebounceFrames));
+               r.g.debounce_frames = static_cast<std::uint32_t>(v.integer(1, core::kMaxDebounceFrames));
              }),
       positive("plugin_budget_ms", 60000, "ms", "a plugin call longer than this is a hang (freeze HOLDs, health ERROR)",
                [](NodeReading& r) -> double& { return r.g.plugin_budget_ms; }),
@@ -435,7 +435,7 @@ Section gate_section() {
               [](NodeReading& r) -> std::uint64_t& { return r.g.max_sequence_jump; }),
       number("prediction_limit_deg", 180, 1e6, false, "deg", "|prediction| beyond this is rejected input (not wrapped)",
              [](NodeReading& r) -> double& { return r.g.prediction_limit_deg; }),
-      runtime::section_key<NodeReading>("escalation", "what a long HOLD or stale spell does", escalation_section()),
+      core::section_key<NodeReading>("escalation", "what a long HOLD or stale spell does", escalation_section()),
       command_ownership_key("exclusive: DDS OWNERSHIP EXCLUSIVE, the strongest live gate owns the command topic"),
       custom(
           "ownership_strength", "integer", "[0, 2147483647]", "this gate's strength (command_ownership: exclusive)",
@@ -459,8 +459,7 @@ Section gate_section() {
               [](NodeReading& r) -> std::size_t& { return r.g.namespaces_per_receive_port; }),
       integer("workers", 0, 1024, "the worker pool's threads (isolation: thread), 0 = one per core",
               [](NodeReading& r) -> std::size_t& { return r.g.workers; }),
-      runtime::section_key<NodeReading>("shard", "split one namespace list over several gate processes",
-                                        shard_section()),
+      core::section_key<NodeReading>("shard", "split one namespace list over several gate processes", shard_section()),
   };
   s.finish = [](NodeReading& r, const ConfigValue& v) {
     const YAML::Node& n = v.node;
@@ -554,29 +553,29 @@ Section node_section() {
              }),
       custom("participant_profile", "text", "a profile of node.profiles", "the participant profile to start from",
              [](NodeReading& r, const ConfigValue& v) { r.participant_profile = v.text("a profile name"); }),
-      runtime::section_key<NodeReading>("impairment", "a lossy UDP link, for fault tests", impairment_section()),
-      runtime::section_key<NodeReading>("security", "DDS Security (authentication, access control, encryption)",
-                                        security_section()),
+      core::section_key<NodeReading>("impairment", "a lossy UDP link, for fault tests", impairment_section()),
+      core::section_key<NodeReading>("security", "DDS Security (authentication, access control, encryption)",
+                                     security_section()),
       number("duration_s", 0, 1e7, false, "s (0 = until stopped)", "how long the node runs",
              [](NodeReading& r) -> double& { return r.c.duration_s; }),
       boolean("xcdr2_readers", "Cyclone DDS readers beside Fast DDS's for writers that offer XCDR2 only",
               [](NodeReading& r) -> bool& { return r.c.xcdr2_readers; }),
-      runtime::section_key<NodeReading>(
+      core::section_key<NodeReading>(
           "ros_graph", "true, false or a mapping: show this node in the ROS 2 graph", ros_graph_section(),
           [](NodeReading& r, const ConfigValue& v) {
             r.c.ros_graph = v.scalar<bool>("true, false or {distro: humble|iron|jazzy|kilted|rolling}");
           },
           "boolean or mapping"),
-      runtime::section_key<NodeReading>("record",
-                                        "a file name or a mapping: record every message published and received "
-                                        "(MCAP, rosbag2 layout)",
-                                        record_section(), set_record_file, "file or mapping"),
+      core::section_key<NodeReading>("record",
+                                     "a file name or a mapping: record every message published and received "
+                                     "(MCAP, rosbag2 layout)",
+                                     record_section(), set_record_file, "file or mapping"),
       custom("report", "file", "", "a JSON report written at the end",
              [](NodeReading& r, const ConfigValue& v) { r.c.report = v.path(); }),
-      runtime::section_key<NodeReading>("camera", "the UAV side: detections (and a prediction) out", camera_section()),
-      runtime::section_key<NodeReading>("gate", "proxies, gate and HOLD policy: detections in, commands out",
-                                        gate_section()),
-      runtime::section_key<NodeReading>("consumer", "the UGV side: commands in", consumer_section()),
+      core::section_key<NodeReading>("camera", "the UAV side: detections (and a prediction) out", camera_section()),
+      core::section_key<NodeReading>("gate", "proxies, gate and HOLD policy: detections in, commands out",
+                                     gate_section()),
+      core::section_key<NodeReading>("consumer", "the UGV side: commands in", consumer_section()),
   };
   s.finish = [](NodeReading& r, const ConfigValue& v) {
     if (!r.c.dds.profiles_file.empty()) r.c.dds.participant_profile = r.participant_profile;
@@ -588,7 +587,7 @@ Section node_section() {
 const Section& node_file() {
   static const Section root = [] {
     Section s;
-    s.keys = {runtime::section_key<NodeReading>("node", "one confgate process", node_section())};
+    s.keys = {core::section_key<NodeReading>("node", "one confgate process", node_section())};
     return s;
   }();
   return root;
@@ -597,27 +596,26 @@ const Section& node_file() {
 }  // namespace
 
 NodeConfig read_node_config(const fs::path& file) {
-  return runtime::with_yaml_errors(file, [&]() -> NodeConfig {
-    const YAML::Node root = runtime::load_yaml_file(file);
+  return core::with_yaml_errors(file, [&]() -> NodeConfig {
+    const YAML::Node root = core::load_yaml_file(file);
     if (!root.IsMap() || !root["node"]) throw InputError(file, 1, "node", "expected a top-level mapping 'node:'");
     NodeReading reading;
-    runtime::read_config_section(reading, node_file(), file, root, "");
+    core::read_config_section(reading, node_file(), file, root, "");
     NodeConfig& c = reading.c;
     const auto model_of = [](const std::optional<PredictorSpec>& p) {
       return p && p->model != "default" ? fs::path(p->model) : fs::path();
     };
     // Outputs never replace inputs: a recording over the model would truncate it.
-    const runtime::NamedPath inputs[] = {
+    const io::NamedPath inputs[] = {
         {"the node config", file},
         {"node.gate.config", c.gate ? c.gate->config : fs::path()},
         {"node.profiles", c.dds.profiles_file},
         {"node.gate.predictor.model", c.gate ? model_of(c.gate->predictor) : fs::path()},
         {"node.camera.predictor.model", c.camera ? model_of(c.camera->predictor) : fs::path()}};
-    const runtime::NamedPath outputs[] = {
-        {"node.report", c.report},
-        {"node.consumer.command_log", c.consumer ? c.consumer->command_log : fs::path()},
-        {"node.record", c.record}};
-    runtime::check_distinct_paths(inputs, outputs);
+    const io::NamedPath outputs[] = {{"node.report", c.report},
+                                     {"node.consumer.command_log", c.consumer ? c.consumer->command_log : fs::path()},
+                                     {"node.record", c.record}};
+    io::check_distinct_paths(inputs, outputs);
     // A FIFO or device would block the node before DDS starts (a recording is
     // written from DDS threads and must never wait on a reader).
     if (!c.record.empty()) {
@@ -635,12 +633,12 @@ NodeConfig read_node_config(const fs::path& file) {
 
 void write_node_config_reference(std::ostream& out) {
   const NodeReading defaults;
-  runtime::write_config_reference(node_file(), defaults, out);
+  core::write_config_reference(node_file(), defaults, out);
 }
 
 std::vector<std::string> node_config_keys() {
   std::vector<std::string> keys;
-  runtime::list_config_keys(node_file(), "", keys);
+  core::list_config_keys(node_file(), "", keys);
   return keys;
 }
 

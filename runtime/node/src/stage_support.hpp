@@ -39,13 +39,13 @@ inline std::int64_t wall_now_ns() {
 /// Writes an integer stamp exactly; one outside ROS 2's int32 seconds (or
 /// none) gets this host's clock instead.
 inline void set_stamp_ns(builtin_interfaces::msg::Time& t, std::int64_t ns) {
-  std::optional<runtime::RosTime> ros = runtime::ros_from_stamp(ns);
-  if (!ros) ros = runtime::ros_from_stamp(wall_now_ns());
+  std::optional<core::RosTime> ros = core::ros_from_stamp(ns);
+  if (!ros) ros = core::ros_from_stamp(wall_now_ns());
   t.sec(ros ? ros->sec : 0);
   t.nanosec(ros ? ros->nanosec : 0);
 }
 inline std::int64_t stamp_ns(const builtin_interfaces::msg::Time& t) {
-  return runtime::stamp_from_ros(t.sec(), t.nanosec());
+  return core::stamp_from_ros(t.sec(), t.nanosec());
 }
 /// Seconds for arithmetic (latency, age); never written back into a stamp.
 inline double seconds(const builtin_interfaces::msg::Time& t) { return t.sec() + t.nanosec() * 1e-9; }
@@ -59,12 +59,12 @@ inline nlohmann::ordered_json list(const std::vector<double>& v) {
   return out;
 }
 
-inline runtime::PluginPtr<sdk::HeadingPredictor> make_predictor(runtime::PluginLoader& loader, const PredictorSpec& p) {
+inline core::PluginPtr<sdk::HeadingPredictor> make_predictor(core::PluginLoader& loader, const PredictorSpec& p) {
   const std::string model =
-      p.model == "default" ? (runtime::data_directory() / "models" / "default_ann.yml").string() : p.model;
-  return runtime::load_predictor(loader, p.name, model, p.params);
+      p.model == "default" ? (core::data_directory() / "models" / "default_ann.yml").string() : p.model;
+  return io::load_predictor(loader, p.name, model, p.params);
 }
 
-using runtime::guarded_predict;
+using core::guarded_predict;
 
 }  // namespace confgate::node::detail

@@ -8,14 +8,14 @@
 namespace confgate::node {
 
 bool select_detection(const vision_msgs::msg::Detection2DArray& frame, const VisionInput& config,
-                      std::uint64_t sequence, runtime::Sample& out) noexcept {
+                      std::uint64_t sequence, core::Sample& out) noexcept {
   constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
   if (frame.detections().size() > config.max_detections) {
     // A flood: rejected by the gate as such, never searched.
-    out = runtime::Sample{};
+    out = core::Sample{};
     out.sequence = sequence;
     out.stamp = frame.header().stamp().sec() + frame.header().stamp().nanosec() * 1e-9;
-    out.stamp_ns = runtime::stamp_from_ros(frame.header().stamp().sec(), frame.header().stamp().nanosec());
+    out.stamp_ns = core::stamp_from_ros(frame.header().stamp().sec(), frame.header().stamp().nanosec());
     out.cx = out.cy = 0.5;
     out.area = 0.5;
     out.aspect_ratio = 1.0;
@@ -47,10 +47,10 @@ bool select_detection(const vision_msgs::msg::Detection2DArray& frame, const Vis
   if (best == nullptr) return false;
   const auto& box = best->bbox();
   const double w = config.image_width, h = config.image_height;
-  out = runtime::Sample{};
+  out = core::Sample{};
   out.sequence = sequence;
   out.stamp = frame.header().stamp().sec() + frame.header().stamp().nanosec() * 1e-9;
-  out.stamp_ns = runtime::stamp_from_ros(frame.header().stamp().sec(), frame.header().stamp().nanosec());
+  out.stamp_ns = core::stamp_from_ros(frame.header().stamp().sec(), frame.header().stamp().nanosec());
   out.cx = box.center().position().x() / w;
   out.cy = box.center().position().y() / h;
   const double theta = box.center().theta();
@@ -59,7 +59,7 @@ bool select_detection(const vision_msgs::msg::Detection2DArray& frame, const Vis
     out.aspect_ratio = box.size_y() / box.size_x();  // NaN or inf for a degenerate box: rejected by the gate
   } else {
     // An oriented box (radians on the wire): the gate's features are of the axis-aligned box around it.
-    const runtime::OrientedBox o = runtime::oriented_box_of(box.size_x(), box.size_y(), theta);
+    const core::OrientedBox o = core::oriented_box_of(box.size_x(), box.size_y(), theta);
     out.area = o.aligned_width * o.aligned_height / (w * h);
     out.aspect_ratio = o.aligned_height / o.aligned_width;
     out.box_angle = std::isfinite(theta) ? o.angle_deg : theta;  // a non-finite theta is rejected as such

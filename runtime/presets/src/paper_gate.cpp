@@ -5,7 +5,9 @@
 
 #include "confgate/core/paths.hpp"
 
-namespace confgate::runtime {
+namespace confgate::presets {
+
+using namespace confgate::core;
 namespace fs = std::filesystem;
 
 fs::path paper_gate_file() {
@@ -61,4 +63,4 @@ std::size_t sigma_column(const std::vector<std::string>& proxy_classes) noexcept
   return proxy_classes.size();
 }
 
-}  // namespace confgate::runtime
+}  // namespace confgate::presets

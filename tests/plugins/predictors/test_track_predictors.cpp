@@ -14,8 +14,8 @@
 #include "test_support.hpp"
 
 namespace {
-using confgate::runtime::ParameterInputs;
-using confgate::runtime::PluginPtr;
+using confgate::core::ParameterInputs;
+using confgate::core::PluginPtr;
 using confgate::sdk::HeadingEstimate;
 using confgate::sdk::HeadingPredictor;
 using confgate::sdk::PredictionContext;
@@ -97,11 +97,11 @@ TEST(MotionHeadingPredictor, AStandingVehicleHasNoHeadingAndTheHomographySetsThe
 }
 
 TEST(MotionHeadingPredictor, ARefusedHomographyNamesWhatIsWrong) {
-  const auto msg = confgate::test::message_of<confgate::runtime::PluginError>([] {
+  const auto msg = confgate::test::message_of<confgate::core::PluginError>([] {
     make("confgate/MotionHeadingPredictor", {{"homography", {"1 0 0 0 1 0", "test"}}});
   });
   EXPECT_NE(msg.find("homography must be 9 numbers"), std::string::npos) << msg;
-  const auto singular = confgate::test::message_of<confgate::runtime::PluginError>([] {
+  const auto singular = confgate::test::message_of<confgate::core::PluginError>([] {
     make("confgate/MotionHeadingPredictor", {{"homography", {"1 2 0 2 4 0 0 0 1", "test"}}});
   });
   EXPECT_NE(singular.find("singular"), std::string::npos) << singular;
@@ -159,7 +159,7 @@ TEST(FusionHeadingPredictor, HeadingsEitherSideOfTheWrapAverageToTheWrapNotToZer
   HeadingEstimate e;
   for (int i = 0; i <= 10; ++i) e = oriented_only->predict(at(0.9 - 0.01 * i, 0.5, 0.1, -10.0, 3.0));
   EXPECT_DOUBLE_EQ(e.heading, 170.0);
-  const auto msg = confgate::test::message_of<confgate::runtime::PluginError>([] {
+  const auto msg = confgate::test::message_of<confgate::core::PluginError>([] {
     make("confgate/FusionHeadingPredictor", {{"sources", {"motion,radar", "test"}}});
   });
   EXPECT_NE(msg.find("unknown source 'radar'"), std::string::npos) << msg;

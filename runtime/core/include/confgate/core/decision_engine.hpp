@@ -18,7 +18,7 @@
 #include "confgate/sdk/observation.hpp"
 #include "confgate/sdk/reliability_proxy.hpp"
 
-namespace confgate::runtime {
+namespace confgate::core {
 
 /// A plugin that misbehaved on this frame (the engine isolated it).
 enum class PluginFault : std::uint8_t {
@@ -413,4 +413,4 @@ inline void DecisionEngine::decide_batch(std::span<const sdk::Observation> in,
   }
 }
 
-}  // namespace confgate::runtime
+}  // namespace confgate::core

@@ -13,7 +13,7 @@
 
 #include "confgate/core/gate_core.hpp"
 
-namespace confgate::runtime {
+namespace confgate::core {
 
 struct EscalationOptions {
   /// A HOLD period longer than this escalates; infinity: never.
@@ -61,4 +61,4 @@ class Escalator {
   std::vector<double> escalation_times_, recovery_times_;
 };
 
-}  // namespace confgate::runtime
+}  // namespace confgate::core

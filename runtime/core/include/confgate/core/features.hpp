@@ -7,7 +7,7 @@
 #include "confgate/sdk/detection_source.hpp"
 #include "confgate/sdk/heading_predictor.hpp"
 
-namespace confgate::runtime {
+namespace confgate::core {
 
 /// cx = (x1+x2)/2W, cy = (y1+y2)/2H, area = (x2-x1)(y2-y1)/(WH),
 /// aspect_ratio = (y2-y1)/(x2-x1). The detection must have a box of positive size.
@@ -88,4 +88,4 @@ inline bool has_box(const sdk::Detection& d) noexcept {
   return d.detected && d.image_width > 0 && d.image_height > 0 && d.x2 > d.x1 && d.y2 > d.y1;
 }
 
-}  // namespace confgate::runtime
+}  // namespace confgate::core

@@ -10,7 +10,7 @@
 #include "confgate/core/gate_config.hpp"
 #include "confgate/core/loader.hpp"
 
-namespace confgate::runtime {
+namespace confgate::core {
 
 /// A plugin error with the config context (which id, which file) prepended.
 class GateConfigError : public std::runtime_error {
@@ -34,4 +34,4 @@ std::vector<std::pair<std::string, std::string>> resolved_parameters(PluginLoade
 /// One line per plugin, e.g. "area: confgate/AreaProxy tau_area=0.025583".
 std::string describe_gate(PluginLoader& loader, const GateConfig& config);
 
-}  // namespace confgate::runtime
+}  // namespace confgate::core

@@ -17,7 +17,7 @@
 
 #include "confgate/core/parameter_input.hpp"
 
-namespace confgate::runtime {
+namespace confgate::core {
 
 struct PluginConfig {
   std::string id;          // proxy id ("hold_policy" for the policy)
@@ -59,4 +59,4 @@ void select_hold_policy(GateConfig& config, const std::string& class_name);
 void override_parameter(GateConfig& config, const std::string& class_name, const std::string& key,
                         const std::string& value, const std::string& flag);
 
-}  // namespace confgate::runtime
+}  // namespace confgate::core

@@ -20,7 +20,7 @@
 #include "confgate/core/sample_validation.hpp"
 #include "confgate/sdk/heading_predictor.hpp"
 
-namespace confgate::runtime {
+namespace confgate::core {
 
 /// Seconds on two clocks: steady for liveness, wall (system) for comparing
 /// with capture stamps. NaN: not known (replay has no receive clock).
@@ -179,4 +179,4 @@ sdk::PredictionContext prediction_context_of(const Sample& sample) noexcept;
 /// either is unknown.
 double seconds_between(const StreamOrder& previous, const Sample& sample) noexcept;
 
-}  // namespace confgate::runtime
+}  // namespace confgate::core

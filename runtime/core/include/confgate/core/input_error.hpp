@@ -8,7 +8,7 @@
 
 #include "confgate/core/text.hpp"
 
-namespace confgate::runtime {
+namespace confgate::core {
 
 class InputError : public std::runtime_error {
  public:
@@ -31,4 +31,4 @@ class InputError : public std::runtime_error {
   std::string column_;
 };
 
-}  // namespace confgate::runtime
+}  // namespace confgate::core

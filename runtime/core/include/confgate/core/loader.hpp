@@ -16,7 +16,7 @@
 #include "confgate/sdk/abi.hpp"
 #include "confgate/sdk/family.hpp"
 
-namespace confgate::runtime {
+namespace confgate::core {
 
 /// A dlopen()ed plugin library; closed when the last owner lets go.
 class PluginLibrary {
@@ -133,4 +133,4 @@ class PluginLoader {
   std::map<std::filesystem::path, std::weak_ptr<PluginLibrary>> libraries_;
 };
 
-}  // namespace confgate::runtime
+}  // namespace confgate::core

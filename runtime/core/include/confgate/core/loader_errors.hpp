@@ -5,7 +5,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace confgate::runtime {
+namespace confgate::core {
 
 class PluginError : public std::runtime_error {
  public:
@@ -61,4 +61,4 @@ class ParameterError : public PluginError {
   using PluginError::PluginError;
 };
 
-}  // namespace confgate::runtime
+}  // namespace confgate::core

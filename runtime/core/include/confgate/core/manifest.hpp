@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-namespace confgate::runtime {
+namespace confgate::core {
 
 struct ManifestClass {
   std::string name;             // lookup name used in configs
@@ -34,4 +34,4 @@ Manifest read_manifest(const std::filesystem::path& file);
 /// "name" -> dir/name, dir/libname.so, dir/name.so (an absolute path is kept).
 std::vector<std::filesystem::path> library_candidates(const Manifest& manifest);
 
-}  // namespace confgate::runtime
+}  // namespace confgate::core

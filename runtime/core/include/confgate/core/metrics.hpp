@@ -8,7 +8,7 @@
 
 #include "confgate/sdk/angles.hpp"
 
-namespace confgate::runtime {
+namespace confgate::core {
 
 struct Metrics {
   std::uint64_t frames = 0;
@@ -80,4 +80,4 @@ inline void MetricsAccumulator::add(double theta_hat, double theta_gt, double co
   ++stream_frames_;
 }
 
-}  // namespace confgate::runtime
+}  // namespace confgate::core

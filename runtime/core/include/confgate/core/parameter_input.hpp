@@ -8,7 +8,7 @@
 #include "confgate/sdk/abi.hpp"
 #include "confgate/sdk/parameters.hpp"
 
-namespace confgate::runtime {
+namespace confgate::core {
 
 struct ParameterInput {
   std::string text;   // the value as written (YAML scalar or CLI flag)
@@ -26,4 +26,4 @@ sdk::ParameterSet build_parameter_set(const std::string& class_name, const confg
 /// "number", "integer", ... for messages and `plugins describe`.
 const char* parameter_kind_name(std::uint32_t kind) noexcept;
 
-}  // namespace confgate::runtime
+}  // namespace confgate::core

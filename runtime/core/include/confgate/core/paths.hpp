@@ -4,7 +4,7 @@
 
 #include <filesystem>
 
-namespace confgate::runtime {
+namespace confgate::core {
 
 /// Directory holding libconfgate_runtime.so (empty if it cannot be found).
 std::filesystem::path runtime_library_directory();
@@ -17,4 +17,4 @@ std::filesystem::path data_directory();
 /// std::runtime_error when the build did not produce it.
 std::filesystem::path default_dataset();
 
-}  // namespace confgate::runtime
+}  // namespace confgate::core

@@ -7,7 +7,7 @@
 
 #include "confgate/sdk/decision.hpp"
 
-namespace confgate::runtime {
+namespace confgate::core {
 
 using sdk::Action;
 using sdk::action_name;
@@ -22,4 +22,4 @@ inline constexpr bool built_on_fresh_perception(Action action, Reason reason) no
           reason == Reason::kDebouncing || reason == Reason::kNoDetection || reason == Reason::kNoHeading);
 }
 
-}  // namespace confgate::runtime
+}  // namespace confgate::core

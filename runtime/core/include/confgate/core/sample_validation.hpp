@@ -10,7 +10,7 @@
 #include "confgate/core/stamp.hpp"
 #include "confgate/sdk/observation.hpp"
 
-namespace confgate::runtime {
+namespace confgate::core {
 
 /// One detection as the gate sees it, before any prediction is made.
 struct Sample {
@@ -92,6 +92,11 @@ enum class SampleField : std::uint8_t {
 /// Field names as the user wrote them: replay CSV columns or Detection message fields.
 enum class FieldNaming : std::uint8_t { kReplayCsv, kDetectionMessage };
 
+/// A sample as the engine judges it (sample_of_observation's inverse),
+/// with the prediction and sigma decided on: its frame is the replay
+/// frame (kReplayCsv) or the sequence number (kDetectionMessage).
+sdk::Observation observation_of_sample(const Sample& s, double prediction, double sigma, FieldNaming naming) noexcept;
+
 struct SampleLimits {
   double prediction_limit_deg = 360.0;  // |prediction| above this is garbage, not an angle to wrap
   double max_clock_skew_s = 0.5;        // stamps further ahead of the receive clock are rejected
@@ -147,4 +152,4 @@ const char* sample_field_name(SampleField field, FieldNaming naming) noexcept;
 std::string describe_rejection(const SampleCheck& check, const Sample& sample, const StreamOrder& order,
                                const SampleLimits& limits, FieldNaming naming);
 
-}  // namespace confgate::runtime
+}  // namespace confgate::core

@@ -11,7 +11,7 @@
 #include <optional>
 #include <string_view>
 
-namespace confgate::runtime {
+namespace confgate::core {
 
 /// No stamp (a CSV without a stamp column, an empty field, a NaN).
 inline constexpr std::int64_t kNoStamp = std::numeric_limits<std::int64_t>::min();
@@ -62,4 +62,4 @@ std::optional<std::int64_t> parse_stamp_decimal(std::string_view text) noexcept;
 /// Writes at most 32 characters into out; returns the length.
 std::size_t format_stamp_decimal(std::int64_t ns, char* out) noexcept;
 
-}  // namespace confgate::runtime
+}  // namespace confgate::core

@@ -7,7 +7,7 @@
 #include <string>
 #include <string_view>
 
-namespace confgate::runtime {
+namespace confgate::core {
 
 /// 'text' for messages, cut to a short prefix (with the full length) when
 /// long; quotes=false leaves a short value bare (numbers read better so).
@@ -27,4 +27,4 @@ std::optional<double> parse_double(std::string_view text) noexcept;
 /// Shortest text that reads back as the same double.
 std::string format_double(double value);
 
-}  // namespace confgate::runtime
+}  // namespace confgate::core

@@ -23,7 +23,7 @@
 #include "confgate/core/text.hpp"
 #include "confgate/core/yaml_file.hpp"
 
-namespace confgate::runtime {
+namespace confgate::core {
 
 /// One value of a config file as a setter sees it: the file, the node, the
 /// mapping holding it, its full key (node.gate.stale_timeout_s) and its own
@@ -305,4 +305,4 @@ ConfigKey<State> list_key(std::string name, std::string description, ConfigSecti
   return k;
 }
 
-}  // namespace confgate::runtime
+}  // namespace confgate::core

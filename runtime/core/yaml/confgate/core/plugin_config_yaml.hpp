@@ -9,10 +9,10 @@
 
 #include "confgate/core/gate_config.hpp"
 
-namespace confgate::runtime {
+namespace confgate::core {
 
 /// Throws InputError naming file, line and key_path.
 PluginConfig read_plugin_config(const std::filesystem::path& file, const std::string& id, const std::string& key_path,
                                 const YAML::Node& node);
 
-}  // namespace confgate::runtime
+}  // namespace confgate::core

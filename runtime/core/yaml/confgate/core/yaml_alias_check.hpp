@@ -18,7 +18,7 @@
 
 #include "confgate/core/input_error.hpp"
 
-namespace confgate::runtime {
+namespace confgate::core {
 
 /// Nodes a config may hold once its aliases are expanded, and how deep.
 inline constexpr std::uint64_t kMaxYamlNodes = 100'000;
@@ -106,4 +106,4 @@ inline void check_yaml_aliases(const std::filesystem::path& file, const std::str
   }
 }
 
-}  // namespace confgate::runtime
+}  // namespace confgate::core

@@ -18,7 +18,7 @@
 #include "confgate/core/text.hpp"
 #include "confgate/core/yaml_alias_check.hpp"
 
-namespace confgate::runtime {
+namespace confgate::core {
 
 /// Configs are small; anything larger is not one (and /dev/zero must not eat the memory).
 inline constexpr std::size_t kMaxConfigBytes = std::size_t{4} << 20;
@@ -138,4 +138,4 @@ inline std::int64_t yaml_integer(const std::filesystem::path& file, const YAML::
   return v;
 }
 
-}  // namespace confgate::runtime
+}  // namespace confgate::core

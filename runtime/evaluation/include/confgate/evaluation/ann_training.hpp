@@ -10,14 +10,14 @@
 #include "confgate/io/replay_input.hpp"
 #include "confgate/predictors/ann_model.hpp"
 
-namespace confgate::runtime {
+namespace confgate::evaluation {
 
 /// Fits features -> theta_gt on `rows` of `input` and saves the model with
 /// its training record to `model_file` (an OpenCV YAML file name). Throws
 /// std::invalid_argument when there is nothing to fit.
-predictors::AnnModel train_ann_model(const ReplayInput& input, const std::vector<std::size_t>& rows,
+predictors::AnnModel train_ann_model(const io::ReplayInput& input, const std::vector<std::size_t>& rows,
                                      const predictors::AnnTrainingOptions& options,
                                      const std::filesystem::path& model_file,
                                      predictors::AnnTrainingResult* result = nullptr);
 
-}  // namespace confgate::runtime
+}  // namespace confgate::evaluation

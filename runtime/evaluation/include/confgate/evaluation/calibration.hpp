@@ -8,7 +8,7 @@
 
 #include "confgate/evaluation/experiment.hpp"
 
-namespace confgate::runtime {
+namespace confgate::evaluation {
 
 /// One grid point scored on the calibration part.
 struct GridPoint {
@@ -59,4 +59,4 @@ void mark_pareto_front(std::vector<GridPoint>& grid);
 const GridPoint& select_thresholds(std::vector<GridPoint>& grid, const CalibrationSettings& settings,
                                    std::optional<double> always_mae_exec, std::string& how);
 
-}  // namespace confgate::runtime
+}  // namespace confgate::evaluation

@@ -14,7 +14,7 @@
 #include "confgate/evaluation/statistics.hpp"
 #include "confgate/evaluation/vehicle_model.hpp"
 
-namespace confgate::runtime {
+namespace confgate::evaluation {
 
 struct ClosedLoopSettings {
   std::optional<bool> enabled;  // unset: on for the embedded default data, off for --data
@@ -56,4 +56,4 @@ struct ClosedLoopResult {
   double seconds = 0;
 };
 
-}  // namespace confgate::runtime
+}  // namespace confgate::evaluation

@@ -24,7 +24,7 @@
 
 #include "confgate/core/loader.hpp"
 
-namespace confgate::runtime {
+namespace confgate::evaluation {
 
 struct VisionSourceSettings {
   bool enabled = false;
@@ -60,7 +60,7 @@ using StageReporter = std::function<void(const std::string&)>;
 /// with mode=vision), trains the ann on the training tour. Cached by every
 /// setting and by the build of the simulator and the trainer.
 PreparedSource prepare_vision_source(const VisionSourceSettings& settings, int training_iterations,
-                                     const std::filesystem::path& cache, PluginLoader& loader,
+                                     const std::filesystem::path& cache, core::PluginLoader& loader,
                                      const StageReporter& say = {});
 
 /// Imports the DUT tracks, keeps alternate clips (by name) for training and
@@ -73,4 +73,4 @@ PreparedSource prepare_dut_source(const std::filesystem::path& dut_dir, int trai
 /// every second one, so each location has clips on both sides.
 std::vector<std::string> dut_training_clips(const std::vector<std::string>& sorted_clips);
 
-}  // namespace confgate::runtime
+}  // namespace confgate::evaluation

@@ -16,7 +16,7 @@
 
 #include "confgate/core/loader.hpp"
 
-namespace confgate::runtime {
+namespace confgate::evaluation {
 
 struct DutHeadingSettings {
   std::vector<double> corner_noise_px{0.0, 1.0, 2.0, 4.0};
@@ -74,7 +74,7 @@ struct DutHeadingResult {
 };
 
 /// ann_model: the `ann` trained on the training clips (prepare_dut_source's).
-DutHeadingResult run_dut_headings(PluginLoader& loader, const std::filesystem::path& dut_dir,
+DutHeadingResult run_dut_headings(core::PluginLoader& loader, const std::filesystem::path& dut_dir,
                                   const std::filesystem::path& ann_model, const DutHeadingSettings& settings = {},
                                   const std::function<void(const std::string&)>& say = {});
 
@@ -83,4 +83,4 @@ DutHeadingResult run_dut_headings(PluginLoader& loader, const std::filesystem::p
 void write_dut_headings(const DutHeadingResult& result, const DutHeadingSettings& settings,
                         const std::filesystem::path& out_dir);
 
-}  // namespace confgate::runtime
+}  // namespace confgate::evaluation

@@ -9,7 +9,7 @@
 
 #include "confgate/evaluation/evaluation.hpp"
 
-namespace confgate::runtime {
+namespace confgate::evaluation {
 
 void write_experiment(const ExperimentResult& result, const ExperimentConfig& config, const std::filesystem::path& dir);
 
@@ -30,4 +30,4 @@ std::vector<ClaimCheck> check_paper_claims(const ExperimentResult& result);
 /// were tuned. Warnings and flags start with "**".
 std::vector<std::string> protocol_findings(const ExperimentResult& result);
 
-}  // namespace confgate::runtime
+}  // namespace confgate::evaluation

@@ -20,7 +20,7 @@
 #include "confgate/evaluation/statistics.hpp"
 #include "confgate/io/replay_input.hpp"
 
-namespace confgate::runtime {
+namespace confgate::evaluation {
 
 /// A proxy's threshold as the evaluation ran it.
 struct ThresholdSetting {
@@ -132,7 +132,7 @@ struct ProxyActivity {
 /// lowest issued MAE on the clean test part.
 struct FieldGate {
   std::string gate, policy;
-  GateConfig config;
+  core::GateConfig config;
   std::optional<double> clean_mae_issued, clean_exec_frac;
 };
 
@@ -161,7 +161,7 @@ struct ExperimentResult {
 };
 
 /// progress(done, total) is called from worker threads.
-ExperimentResult run_experiment(const ExperimentConfig& config, PluginLoader& loader,
+ExperimentResult run_experiment(const ExperimentConfig& config, core::PluginLoader& loader,
                                 const std::function<void(std::size_t, std::size_t)>& progress = {});
 
-}  // namespace confgate::runtime
+}  // namespace confgate::evaluation

@@ -34,7 +34,7 @@
 #include "confgate/evaluation/data_source.hpp"
 #include "confgate/evaluation/failure_models.hpp"
 
-namespace confgate::runtime {
+namespace confgate::evaluation {
 
 /// Quantile range of one proxy's calibration values that its grid spans.
 struct GridAxis {
@@ -81,7 +81,7 @@ struct CalibrationSettings {
 
 /// Always-execute followed by a filter, its smoothing chosen on the calibration part.
 struct BaselineSpec {
-  PluginConfig policy;         // run on every frame; `parameter` set from `values`
+  core::PluginConfig policy;   // run on every frame; `parameter` set from `values`
   std::string parameter;       // swept
   std::vector<double> values;  // least smoothing first
 };
@@ -106,13 +106,13 @@ struct ExperimentConfig {
   /// experiment.thresholds' proxy_id.parameter entries: fixed, never calibrated.
   struct FixedParameter {
     std::string proxy, parameter;
-    ParameterInput value;
+    core::ParameterInput value;
   };
   std::vector<FixedParameter> fixed_parameters;
   CalibrationSettings calibration;
-  std::vector<PluginConfig> proxies;   // id -> plugin; default: area, stability
-  std::vector<GateSpec> gates;         // default: always, area, stability, full
-  std::vector<PluginConfig> policies;  // id = column name in the results
+  std::vector<core::PluginConfig> proxies;   // id -> plugin; default: area, stability
+  std::vector<GateSpec> gates;               // default: always, area, stability, full
+  std::vector<core::PluginConfig> policies;  // id = column name in the results
   std::vector<BaselineSpec> baselines = default_baselines();
   std::string baseline_reference = "blend";  // a policy id; absent: the last policy
   ClosedLoopSettings closed_loop;
@@ -122,7 +122,7 @@ struct ExperimentConfig {
 /// Every configured proxy with the experiment-wide settings applied: window
 /// on StabilityProxy proxies that set none, thresholds (tau_area, tau_sigma)
 /// on AreaProxy / StabilityProxy proxies.
-std::vector<PluginConfig> resolved_proxies(const ExperimentConfig& config);
+std::vector<core::PluginConfig> resolved_proxies(const ExperimentConfig& config);
 
 /// Defaults: the paper's protocol on the embedded dataset: its four gates, freeze and blend.
 ExperimentConfig default_experiment();
@@ -135,4 +135,4 @@ void write_experiment_config_reference(std::ostream& out);
 /// Every key path the reader accepts (`<proxy id>` and the like for user-named keys).
 std::vector<std::string> experiment_config_keys();
 
-}  // namespace confgate::runtime
+}  // namespace confgate::evaluation

@@ -25,7 +25,7 @@
 
 #include "confgate/sdk/observation.hpp"
 
-namespace confgate::runtime {
+namespace confgate::evaluation {
 
 enum class FailureKind : std::uint8_t { kOutlierBurst, kFlip, kDropout, kOcclusion };
 inline constexpr int kFailureKinds = 4;
@@ -91,4 +91,4 @@ void inject_after_prediction(std::span<sdk::Observation> obs, std::span<const Fr
 /// The frame rate of a stream from its stamps (the median step), else 30.
 double frames_per_second(std::span<const sdk::Observation> obs);
 
-}  // namespace confgate::runtime
+}  // namespace confgate::evaluation

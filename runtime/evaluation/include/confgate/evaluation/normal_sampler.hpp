@@ -8,7 +8,7 @@
 #include <cstdint>
 #include <random>
 
-namespace confgate::runtime {
+namespace confgate::evaluation {
 
 class NormalSampler {
  public:
@@ -73,4 +73,4 @@ class NormalSampler {
   std::mt19937_64 rng_;
 };
 
-}  // namespace confgate::runtime
+}  // namespace confgate::evaluation

@@ -21,7 +21,7 @@
 #include "confgate/core/loader.hpp"
 #include "confgate/evaluation/experiment.hpp"
 
-namespace confgate::runtime {
+namespace confgate::evaluation {
 
 struct RiskValiditySettings {
   int pairs = 50;
@@ -73,10 +73,10 @@ struct RiskValidityResult {
   double seconds = 0;
 };
 
-RiskValidityResult run_risk_validity(PluginLoader& loader, const RiskValiditySettings& settings,
+RiskValidityResult run_risk_validity(core::PluginLoader& loader, const RiskValiditySettings& settings,
                                      const std::function<void(int done, int total)>& progress = {});
 
 /// OUT_DIR/risk_validity.csv (a row per pair) and risk_validity.md (the summary).
 void write_risk_validity(const RiskValidityResult& result, const std::filesystem::path& out_dir);
 
-}  // namespace confgate::runtime
+}  // namespace confgate::evaluation

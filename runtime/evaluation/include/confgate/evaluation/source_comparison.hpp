@@ -8,7 +8,7 @@
 
 #include "confgate/evaluation/evaluation.hpp"
 
-namespace confgate::runtime {
+namespace confgate::evaluation {
 
 struct SourceRun {
   std::string id;             // the output subfolder ("" for the primary run in the top folder)
@@ -24,4 +24,4 @@ struct SourceRun {
 /// and sources.csv (every result row, with a `source` column) into `dir`.
 void write_source_comparison(const std::vector<SourceRun>& runs, const std::filesystem::path& dir);
 
-}  // namespace confgate::runtime
+}  // namespace confgate::evaluation

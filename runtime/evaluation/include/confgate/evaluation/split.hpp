@@ -9,10 +9,10 @@
 
 #include "confgate/io/replay_input.hpp"
 
-namespace confgate::runtime {
+namespace confgate::evaluation {
 
 /// true for calibration rows. Throws std::invalid_argument unless 0 < fraction < 1.
-inline std::vector<bool> calibration_mask(const ReplayInput& input, double fraction) {
+inline std::vector<bool> calibration_mask(const io::ReplayInput& input, double fraction) {
   if (!(fraction > 0.0 && fraction < 1.0))
     throw std::invalid_argument("the calibration fraction must be in (0, 1), got " + std::to_string(fraction));
   std::vector<std::size_t> size(input.streams.size(), 0), seen(input.streams.size(), 0);
@@ -25,4 +25,4 @@ inline std::vector<bool> calibration_mask(const ReplayInput& input, double fract
   return mask;
 }
 
-}  // namespace confgate::runtime
+}  // namespace confgate::evaluation

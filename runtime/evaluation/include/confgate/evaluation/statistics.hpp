@@ -5,7 +5,7 @@
 #include <optional>
 #include <vector>
 
-namespace confgate::runtime {
+namespace confgate::evaluation {
 
 struct Summary {
   std::optional<double> mean, ci_lo, ci_hi;  // null when no trial defined the metric
@@ -43,4 +43,4 @@ inline Summary summarize(const std::vector<std::optional<double>>& values) {
   return s;
 }
 
-}  // namespace confgate::runtime
+}  // namespace confgate::evaluation

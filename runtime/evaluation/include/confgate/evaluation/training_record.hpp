@@ -16,7 +16,7 @@ namespace cv {
 class FileStorage;
 }  // namespace cv
 
-namespace confgate::runtime {
+namespace confgate::evaluation {
 
 struct TrainingRecord {
   bool known = false;                       // false: the model file records no training data
@@ -31,10 +31,10 @@ struct TrainingRecord {
 };
 
 /// 32 bits of FNV-1a over cx, cy, area, aspect_ratio and theta_gt.
-std::uint32_t row_fingerprint(const ReplayInput& input, std::size_t row) noexcept;
+std::uint32_t row_fingerprint(const io::ReplayInput& input, std::size_t row) noexcept;
 
 /// The record of `rows` of `input` (indices into input.rows).
-TrainingRecord training_record_of(const ReplayInput& input, const std::vector<std::size_t>& rows);
+TrainingRecord training_record_of(const io::ReplayInput& input, const std::vector<std::size_t>& rows);
 
 /// Writes the record as the top-level key `training` of an OpenCV model
 /// file being written (AnnModel::save's `extra`).
@@ -46,7 +46,7 @@ void write_training_record(cv::FileStorage& fs, const TrainingRecord& record);
 TrainingRecord read_training_record(const std::filesystem::path& model_file) noexcept;
 
 /// Rows among `rows` of `input` whose fingerprint is a training row's.
-std::size_t overlapping_rows(const TrainingRecord& record, const ReplayInput& input,
+std::size_t overlapping_rows(const TrainingRecord& record, const io::ReplayInput& input,
                              const std::vector<std::size_t>& rows);
 
-}  // namespace confgate::runtime
+}  // namespace confgate::evaluation

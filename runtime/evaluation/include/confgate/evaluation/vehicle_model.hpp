@@ -16,7 +16,7 @@
 
 #include "confgate/sdk/angles.hpp"
 
-namespace confgate::runtime {
+namespace confgate::evaluation {
 
 struct VehicleParameters {
   double yaw_time_constant_s = 0.3;  // tau: first-order lag of the yaw towards the command
@@ -56,4 +56,4 @@ class VehicleModel {
   double yaw_rate_ = 0.0;
 };
 
-}  // namespace confgate::runtime
+}  // namespace confgate::evaluation

@@ -14,7 +14,7 @@
 #include "confgate/core/text.hpp"
 #include "confgate/io/output_file.hpp"
 
-namespace confgate::runtime {
+namespace confgate::io {
 
 /// Lines longer than this are an error (a CSV row is a few hundred bytes;
 /// a file without newlines, such as /dev/zero, must not eat the memory).
@@ -61,4 +61,4 @@ class CsvReader {
   std::size_t line_ = 0;
 };
 
-}  // namespace confgate::runtime
+}  // namespace confgate::io

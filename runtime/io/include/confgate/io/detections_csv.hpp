@@ -7,7 +7,7 @@
 #include "confgate/sdk/detection_source.hpp"
 #include "confgate/sdk/heading_predictor.hpp"
 
-namespace confgate::runtime {
+namespace confgate::io {
 
 /// Optional trailing columns: theta_gt when the source knows the true
 /// heading, theta_hat when a predictor ran, box_angle and box_elongation
@@ -26,4 +26,4 @@ void write_detection_csv_header(std::ostream& out, DetectionCsvColumns columns);
 void write_detection_csv_row(std::ostream& out, const sdk::Detection& d, const sdk::BoxFeatures& f,
                              DetectionCsvColumns columns, double theta_hat);
 
-}  // namespace confgate::runtime
+}  // namespace confgate::io

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-namespace confgate::runtime {
+namespace confgate::io {
 
 /// One vehicle in one frame: its oriented box's corners [px] (front-left,
 /// front-right, rear-right, rear-left; x, y each), the EKF heading [deg,
@@ -57,4 +57,4 @@ struct DutClipSummary {
 /// Throws InputError naming file and line.
 std::vector<DutClipSummary> import_dut(const std::filesystem::path& dut_dir, const std::filesystem::path& out_dir);
 
-}  // namespace confgate::runtime
+}  // namespace confgate::io

@@ -11,7 +11,7 @@
 #include <span>
 #include <string>
 
-namespace confgate::runtime {
+namespace confgate::io {
 
 class OutputFile {
  public:
@@ -47,4 +47,4 @@ struct NamedPath {
 /// devices, FIFOs) and empty paths are exempt.
 void check_distinct_paths(std::span<const NamedPath> inputs, std::span<const NamedPath> outputs);
 
-}  // namespace confgate::runtime
+}  // namespace confgate::io

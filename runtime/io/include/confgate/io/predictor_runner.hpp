@@ -12,24 +12,25 @@
 #include "confgate/io/replay_input.hpp"
 #include "confgate/sdk/heading_predictor.hpp"
 
-namespace confgate::runtime {
+namespace confgate::io {
 
 /// "ann", "onnx", "pinhole", "motion", "oriented", "fusion" -> their
 /// confgate/ class; anything else is taken as a class name.
 std::string predictor_class(const std::string& name);
 
 /// Makes a configured predictor; each call a new instance (a stream's).
-using PredictorFactory = std::function<PluginPtr<sdk::HeadingPredictor>()>;
+using PredictorFactory = std::function<core::PluginPtr<sdk::HeadingPredictor>()>;
 
 /// `model` (may be empty) becomes the "model" parameter; `settings` are
 /// "key=value" strings. One instance is made at once, so a bad class,
 /// parameter or model fails here with std::runtime_error naming it.
-PredictorFactory predictor_factory(PluginLoader& loader, const std::string& name, const std::string& model,
+PredictorFactory predictor_factory(core::PluginLoader& loader, const std::string& name, const std::string& model,
                                    const std::vector<std::string>& settings);
 
 /// One instance (predictor_factory(...)()).
-PluginPtr<sdk::HeadingPredictor> load_predictor(PluginLoader& loader, const std::string& name, const std::string& model,
-                                                const std::vector<std::string>& settings);
+core::PluginPtr<sdk::HeadingPredictor> load_predictor(core::PluginLoader& loader, const std::string& name,
+                                                      const std::string& model,
+                                                      const std::vector<std::string>& settings);
 
 /// A predictor per stream of a replay, made on the stream's first row and
 /// kept across chunks, with the time of the stream's last predicted row
@@ -55,4 +56,4 @@ class StreamPredictors {
   std::vector<std::unique_ptr<Stream>> streams_;
 };
 
-}  // namespace confgate::runtime
+}  // namespace confgate::io

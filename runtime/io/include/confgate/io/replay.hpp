@@ -15,25 +15,25 @@
 #include "confgate/io/output_file.hpp"
 #include "confgate/io/replay_input.hpp"
 
-namespace confgate::runtime {
+namespace confgate::io {
 
 struct RejectedRow {
   std::size_t line;
-  SampleRejection reason;
+  core::SampleRejection reason;
   std::string detail;
 };
 
 struct ReplayOptions {
-  SampleLimits limits{};
+  core::SampleLimits limits{};
   /// Off by default (the paper has no escalation); with stamps it runs as in a node.
-  EscalationOptions escalation{std::numeric_limits<double>::infinity(), true, 5};
+  core::EscalationOptions escalation{std::numeric_limits<double>::infinity(), true, 5};
 };
 
 /// Per row of what was replayed (one chunk, or the whole input).
 struct ReplayRows {
-  std::vector<Decision> decisions;                // one per input row, in input order
-  std::vector<double> proxy_values;               // row-major rows x proxies; NaN while not ready
-  std::vector<SampleRejection> rejection_of_row;  // kNone for accepted rows
+  std::vector<core::Decision> decisions;                // one per input row, in input order
+  std::vector<double> proxy_values;                     // row-major rows x proxies; NaN while not ready
+  std::vector<core::SampleRejection> rejection_of_row;  // kNone for accepted rows
 };
 
 /// What a whole replay adds up to.
@@ -43,11 +43,11 @@ struct ReplaySummary {
   std::vector<std::string> proxy_ids;
   std::vector<std::string> proxy_classes;
   std::string policy_class;
-  Metrics metrics;  // all streams pooled; rejected rows and rows without a command left out
-  std::vector<Metrics> stream_metrics;
+  core::Metrics metrics;  // all streams pooled; rejected rows and rows without a command left out
+  std::vector<core::Metrics> stream_metrics;
   std::vector<RejectedRow> first_rejections;  // the first 20, in input order, for messages
   std::size_t rejected = 0;
-  std::array<std::size_t, static_cast<std::size_t>(SampleRejection::kCount)> rejected_by_reason{};
+  std::array<std::size_t, static_cast<std::size_t>(core::SampleRejection::kCount)> rejected_by_reason{};
   std::size_t skipped_frames = 0;  // gaps in the frame numbers of a stream (counted, not rejected)
   std::size_t rows = 0;
 };
@@ -55,13 +55,14 @@ struct ReplaySummary {
 struct ReplayOutcome : ReplayRows, ReplaySummary {};
 
 /// Replays chunk after chunk (ReplayInputReader) with memory independent of
-/// the input's length. Each stream gets its own runtime::GateCore (own
+/// the input's length. Each stream gets its own core::GateCore (own
 /// windows, hold counts, commands), built when the stream first appears and
 /// fed row by row as a gate node is fed detection by detection; metrics
 /// accumulate in the same pass.
 class ReplayRunner {
  public:
-  ReplayRunner(PluginLoader& loader, const GateConfig& config, const ReplayOptions& options, bool has_ground_truth);
+  ReplayRunner(core::PluginLoader& loader, const core::GateConfig& config, const ReplayOptions& options,
+               bool has_ground_truth);
   ~ReplayRunner();
   ReplayRunner(const ReplayRunner&) = delete;
   ReplayRunner& operator=(const ReplayRunner&) = delete;
@@ -75,21 +76,21 @@ class ReplayRunner {
 
  private:
   struct Stream;
-  PluginLoader& loader_;
-  GateConfig config_;
+  core::PluginLoader& loader_;
+  core::GateConfig config_;
   ReplayOptions options_;
-  GateCoreOptions core_options_;
+  core::GateCoreOptions core_options_;
   std::vector<std::unique_ptr<Stream>> streams_;
   ReplaySummary summary_;
   // One run of a stream's consecutive rows, gated together (GateCore::on_samples).
-  std::vector<Sample> run_samples_;
-  std::vector<GateClock> run_clocks_;
-  std::vector<GateOutput> run_outputs_;
+  std::vector<core::Sample> run_samples_;
+  std::vector<core::GateClock> run_clocks_;
+  std::vector<core::GateOutput> run_outputs_;
   std::vector<sdk::ProxyVerdict> run_verdicts_;
 };
 
 /// The whole input at once (tests, small files): a ReplayRunner over one chunk.
-ReplayOutcome run_replay(const ReplayInput& input, PluginLoader& loader, const GateConfig& config,
+ReplayOutcome run_replay(const ReplayInput& input, core::PluginLoader& loader, const core::GateConfig& config,
                          const ReplayOptions& options = {});
 
 /// Writes the decisions CSV chunk by chunk, numbers formatted with to_chars
@@ -135,10 +136,10 @@ class DecisionsWriter {
 void write_decisions_csv(const std::filesystem::path& file, const ReplayInput& input, const ReplayOutcome& outcome);
 
 /// {"frames","exec_frac","mae_exec","mae_issued","mean_jerk","mae_pred","rmse_pred"}; null where undefined.
-void write_metrics_json(const std::filesystem::path& file, const Metrics& metrics);
-std::string metrics_json(const Metrics& metrics);
+void write_metrics_json(const std::filesystem::path& file, const core::Metrics& metrics);
+std::string metrics_json(const core::Metrics& metrics);
 
 /// Human-readable table for stdout; `file` names the input in messages.
 std::string format_metrics_table(const std::filesystem::path& file, const ReplaySummary& summary);
 
-}  // namespace confgate::runtime
+}  // namespace confgate::io

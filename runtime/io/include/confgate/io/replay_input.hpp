@@ -14,7 +14,7 @@
 #include "confgate/core/sample_validation.hpp"
 #include "confgate/sdk/observation.hpp"
 
-namespace confgate::runtime {
+namespace confgate::io {
 
 struct ReplayInput {
   std::filesystem::path file;
@@ -41,7 +41,7 @@ struct ReplayInput {
 };
 
 /// Row r as the gate sees it.
-Sample sample_of_row(const ReplayInput& input, std::size_t r) noexcept;
+core::Sample sample_of_row(const ReplayInput& input, std::size_t r) noexcept;
 
 /// Distinct streams one replay input may hold: each has a gate of its own
 /// (a few KB), so a file of made-up stream ids must not grow memory without
@@ -55,7 +55,7 @@ struct ReplayInputOptions {
   /// (evaluations need clean data). false: bad samples are read as they are
   /// and the gate rejects them.
   bool validate_samples = true;
-  SampleLimits limits{};
+  core::SampleLimits limits{};
 };
 
 /// Reads a replay CSV in chunks of rows, so a file of any length is replayed
@@ -86,4 +86,4 @@ class ReplayInputReader {
 /// (check_sample_content and check_order per stream).
 ReplayInput read_replay_input(const std::filesystem::path& file, const ReplayInputOptions& options = {});
 
-}  // namespace confgate::runtime
+}  // namespace confgate::io

@@ -8,7 +8,7 @@
 
 #include "confgate/io/replay_input.hpp"
 
-namespace confgate::runtime {
+namespace confgate::io {
 
 class JobThread;
 
@@ -33,4 +33,4 @@ class ReplayPrefetcher {
   std::unique_ptr<JobThread> reading_;  // last: stopped before the chunk it fills goes
 };
 
-}  // namespace confgate::runtime
+}  // namespace confgate::io

@@ -20,11 +20,11 @@ struct BagInputOptions {
   VisionInput vision;
 };
 
-/// Throws runtime::InputError (file, message number, what) for an unknown
+/// Throws core::InputError (file, message number, what) for an unknown
 /// or ambiguous topic or a message that does not decode;
 /// std::invalid_argument for a Detection2DArray topic without an image size
 /// (vision_input_of); io::mcap::FormatError for a malformed file.
-runtime::ReplayInput read_bag_replay_input(const std::filesystem::path& file, const BagInputOptions& options);
+io::ReplayInput read_bag_replay_input(const std::filesystem::path& file, const BagInputOptions& options);
 
 /// The Detection2DArray settings of a recorded topic: each flag given, else
 /// what a confgate recording stored in the channel metadata

@@ -34,7 +34,7 @@ struct CameraStage {
   std::string ns = "uav1";
   double rate_hz = 30.0;
   std::string source = "confgate/SimulatedCamera";
-  runtime::ParameterInputs source_params;
+  core::ParameterInputs source_params;
   std::optional<PredictorSpec> predictor;
   // Frames sent before discovery has matched a reader are heard by nobody;
   // a camera may wait for its first subscriber (then streams regardless).
@@ -86,7 +86,7 @@ struct GateStage {
   // the participant's port.
   std::size_t namespaces_per_receive_port = 32;
   double prediction_limit_deg = 360.0;
-  runtime::EscalationOptions escalation;
+  core::EscalationOptions escalation;
   bool exclusive_ownership = false;  // command_ownership: exclusive
   std::int32_t ownership_strength = 0;
 };
@@ -120,7 +120,7 @@ struct NodeConfig {
   std::optional<ConsumerStage> consumer;
 };
 
-/// Throws runtime::InputError naming file, line and key.
+/// Throws core::InputError naming file, line and key.
 NodeConfig read_node_config(const std::filesystem::path& file);
 
 /// The node config's keys as a Markdown table (the configuration reference).

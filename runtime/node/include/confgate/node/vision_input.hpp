@@ -28,6 +28,6 @@ struct VisionInput {
 /// `sequence`, no prediction (the gate predicts). False when nothing
 /// matches. Never throws, never allocates.
 bool select_detection(const vision_msgs::msg::Detection2DArray& frame, const VisionInput& config,
-                      std::uint64_t sequence, runtime::Sample& out) noexcept;
+                      std::uint64_t sequence, core::Sample& out) noexcept;
 
 }  // namespace confgate::node

@@ -1,4 +1,4 @@
-// runtime::Action / runtime::Reason <-> the generated HeadingCommand
+// core::Action / core::Reason <-> the generated HeadingCommand
 // constants. The values are the same by design; the asserts keep the IDL,
 // the .msg package and the engine in step.
 #pragma once
@@ -10,8 +10,8 @@
 
 namespace confgate::node::wire {
 namespace k = confgate_msgs::msg::HeadingCommand_Constants;
-using runtime::Action;
-using runtime::Reason;
+using core::Action;
+using core::Reason;
 
 static_assert(k::EXECUTE == static_cast<std::uint8_t>(Action::kExecute));
 static_assert(k::HOLD == static_cast<std::uint8_t>(Action::kHold));

@@ -13,7 +13,7 @@
 
 #include "confgate/core/gate_config.hpp"
 
-namespace confgate::runtime {
+namespace confgate::presets {
 
 inline constexpr const char* kAreaProxyClass = "confgate/AreaProxy";
 inline constexpr const char* kStabilityProxyClass = "confgate/StabilityProxy";
@@ -26,11 +26,11 @@ std::filesystem::path paper_gate_file();
 /// The paper's gate: full gate (area + stability) with the plugins' defaults
 /// (the paper's thresholds) and bounded blend. Throws std::runtime_error
 /// saying how to fix it when the preset is missing.
-GateConfig paper_gate();
+core::GateConfig paper_gate();
 
 /// A gate YAML, the paper's gate filling what it leaves out (see
 /// read_gate_config): what `confgate replay --config` and a gate node read.
-GateConfig read_gate_config_over_paper(const std::filesystem::path& file);
+core::GateConfig read_gate_config_over_paper(const std::filesystem::path& file);
 
 /// The paper's four gates.
 enum class GateVariant { kAlways, kArea, kStability, kFull };
@@ -38,10 +38,10 @@ std::optional<GateVariant> parse_gate_variant(std::string_view name) noexcept;
 
 /// Replaces the proxy list by the variant's proxies, keeping the parameters
 /// of an area or stability proxy already configured.
-void select_gate_variant(GateConfig& config, GateVariant variant);
+void select_gate_variant(core::GateConfig& config, GateVariant variant);
 
 /// The index of the first stability proxy among a gate's proxy classes (its
 /// value fills the replay's sigma column), or classes.size() without one.
 std::size_t sigma_column(const std::vector<std::string>& proxy_classes) noexcept;
 
-}  // namespace confgate::runtime
+}  // namespace confgate::presets
