@@ -22,6 +22,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -192,6 +193,72 @@ void run_load(const LoadOptions& o) {
   std::ofstream(fs::path(o.dir) / ("load_" + std::to_string(o.index) + ".json")) << j.dump() << "\n";
 }
 
+// ------------------------------------------------------------- raw echo
+// The floor under the gate's CPU per detection: the same DDS layer, types,
+// topics, QoS and receive-port groups as a gate of the same shard, answering
+// each detection with a command and nothing else (no validation, plugins,
+// status or watchdog).
+struct EchoOptions {
+  int domain = 0;
+  std::string transport = "udp";
+  bool offer_deadlines = true;
+  int pairs = 0, index = 0, count = 1;  // this echo: pairs index, index + count, ...
+  std::string report;                   // JSON with "handled", written when stopped
+};
+
+std::atomic<bool> g_echo_stop{false};
+extern "C" void on_fleet_echo_signal(int) { g_echo_stop = true; }
+
+struct EchoPair {
+  std::mutex m;
+  HeadingCommand command;
+  std::unique_ptr<dds::Writer<HeadingCommand, HeadingCommandPubSubType>> out;
+  std::unique_ptr<dds::Reader<Detection, DetectionPubSubType>> in;
+};
+
+void run_fleet_echo(const EchoOptions& o) {
+  std::signal(SIGTERM, on_fleet_echo_signal);
+  std::signal(SIGINT, on_fleet_echo_signal);
+  dds::DdsSettings settings = loopback(o.domain, o.transport);
+  settings.offer_deadlines = o.offer_deadlines;
+  dds::Participant p("fleet-echo-" + std::to_string(o.index), settings);
+  std::atomic<std::uint64_t> handled{0};
+  std::vector<std::unique_ptr<EchoPair>> pairs;
+  dds::QosTiming input_timing = kSensor;
+  for (int i = o.index; i < o.pairs; i += o.count) {
+    if (pairs.size() % 32 == 0) {  // as a gate's inputs (node.gate.namespaces_per_receive_port)
+      const dds::Participant::ReceivePort port = p.reserve_receive_port();
+      input_timing.unicast_port = port.port;
+      input_timing.unicast_addresses = port.addresses;
+    }
+    auto pr = std::make_unique<EchoPair>();
+    EchoPair* raw = pr.get();
+    const std::string ns = pair_name(i);
+    raw->command.stream_id(ns);
+    raw->command.header().frame_id(ns + "/base_link");
+    raw->command.proxy_names({"area", "stability"});  // a gate's payload: two proxies and the policy
+    raw->command.proxy_values({0.05, 0.1});
+    raw->command.policy("confgate/BoundedBlendHold");
+    raw->out = std::make_unique<dds::Writer<HeadingCommand, HeadingCommandPubSubType>>(
+        p, dds::ros_topic(ns, "heading_command"), dds::QosKind::kReliable, kReliable);
+    raw->in = std::make_unique<dds::Reader<Detection, DetectionPubSubType>>(
+        p, dds::ros_topic(ns, "detections"), dds::QosKind::kSensor, input_timing, [raw, &handled](const Detection& d) {
+          std::lock_guard lock(raw->m);
+          raw->command.header().stamp(d.header().stamp());
+          raw->command.sequence_number(d.sequence_number());
+          raw->command.heading(d.prediction());
+          raw->command.prediction(d.prediction());
+          (void)raw->out->write(raw->command);  // a refused command is a lost one, counted by the load
+          ++handled;
+        });
+    pairs.push_back(std::move(pr));
+  }
+  while (!g_echo_stop) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  nlohmann::json j;
+  j["handled"] = handled.load();
+  std::ofstream(o.report) << j.dump() << "\n";
+}
+
 // ------------------------------------------------------------- the run
 struct FleetOptions {
   int pairs = 200;
@@ -204,7 +271,8 @@ struct FleetOptions {
   bool offer_deadlines = true;   // node.offer_deadlines of the gates, and the generators' writers alike
   std::string load = "cyclone";  // the generators' DDS: cyclone (cyclone_load.c) or fastdds (run_load)
   std::string out = "bench-output";
-  int domain = -1;  // -1: picked by the process id
+  int domain = -1;   // -1: picked by the process id
+  bool echo = true;  // then the same load through raw echoes: the CPU-per-detection floor
 };
 
 void write_gate_config(const fs::path& file, const FleetOptions& o, int domain, int shard) {
@@ -233,26 +301,35 @@ bool wait_for_files(const fs::path& dir, const std::string& prefix, int count, d
   return false;
 }
 
-void run_fleet(const FleetOptions& o) {
-  if (o.pairs < 1 || o.gates < 1 || o.gates > o.pairs) throw std::invalid_argument("need 1 <= --gates <= --pairs");
-  const fs::path dir = fs::absolute(o.out);
-  fs::create_directories(dir);
+// What one phase measured: the responders are the gates, or raw echoes.
+struct PhaseResult {
+  std::uint64_t sent = 0, answered = 0, late = 0, handled = 0, rejected = 0;
+  std::size_t namespaces = 0;
+  double discovery_s = 0, cpu = 0, idle_cpu = 0, idle_window = 2.0, rss_total = 0, load_cpu = 0;
+  std::vector<double> rtts;
+  // CPU per detection beyond idle [us]; NaN without detections.
+  double us_per_detection(double window) const {
+    return handled ? 1e6 * (cpu - idle_cpu / idle_window * window) / double(handled) : NAN;
+  }
+};
+
+PhaseResult run_phase(const FleetOptions& o, const fs::path& dir, int domain, int loaders, bool echo) {
   for (const auto& e : fs::directory_iterator(dir)) {
     const std::string name = e.path().filename().string();
-    if (name == "go" || name.rfind("ready_", 0) == 0 || name.rfind("load_", 0) == 0 || name.rfind("rtt_", 0) == 0)
+    if (name == "go" || name.rfind("ready_", 0) == 0 || name.rfind("load_", 0) == 0 || name.rfind("rtt_", 0) == 0 ||
+        name.rfind("fleet_echo_", 0) == 0)
       fs::remove(e.path());
   }
-  const int loaders = o.loaders > 0 ? o.loaders : std::max(1, (o.pairs + 249) / 250);
-  const int domain = o.domain >= 0 ? o.domain : static_cast<int>(getpid() % 100) + 20;
-  std::printf(
-      "confgate-bench fleet: %d UAV-UGV pairs at %.0f Hz for %.0f s through %d gate process%s, load from %d "
-      "%s process%s, transport %s, %s\n",
-      o.pairs, o.rate, o.seconds, o.gates, o.gates > 1 ? "es" : "", loaders,
-      o.load == "cyclone" ? "Cyclone DDS" : "Fast DDS", loaders > 1 ? "es" : "", o.transport.c_str(),
-      o.offer_deadlines ? "writers offer deadlines" : "no deadlines offered");
-  std::fflush(stdout);
   std::vector<pid_t> gates, loads;
   for (int g = 0; g < o.gates; ++g) {
+    if (echo) {
+      gates.push_back(spawn({self_binary(), "fleet-echo", "--domain", std::to_string(domain), "--transport",
+                             o.transport, "--offer-deadlines", o.offer_deadlines ? "true" : "false", "--pairs",
+                             std::to_string(o.pairs), "--index", std::to_string(g), "--count", std::to_string(o.gates),
+                             "--report", (dir / ("fleet_echo_" + std::to_string(g) + ".json")).string()},
+                            dir / ("fleet_echo_" + std::to_string(g) + ".log")));
+      continue;
+    }
     const fs::path config = dir / ("fleet_gate_" + std::to_string(g) + ".yaml");
     write_gate_config(config, o, domain, g);
     gates.push_back(spawn({confgate_cli(), "node", "--config", config.string(), "--quiet", "--no-supervisor"},
@@ -291,14 +368,16 @@ void run_fleet(const FleetOptions& o) {
   everyone.insert(everyone.end(), loads.begin(), loads.end());
   const auto discovery_start = Clock::now();
   const bool ready = wait_for_files(dir, "ready_", loaders, 240.0, everyone);
-  const double discovery_s = std::chrono::duration<double>(Clock::now() - discovery_start).count();
+  PhaseResult r;
+  r.discovery_s = std::chrono::duration<double>(Clock::now() - discovery_start).count();
   const auto stop_all = [&] {
     for (pid_t pid : everyone) kill(pid, SIGTERM);
     for (pid_t pid : everyone) waitpid(pid, nullptr, 0);
   };
   if (!ready) {
     stop_all();
-    throw std::runtime_error("the fleet did not come up within 240 s: see " + dir.string() + "/fleet_*.log");
+    throw std::runtime_error(std::string("the fleet") + (echo ? " of raw echoes" : "") +
+                             " did not come up within 240 s: see " + dir.string() + "/fleet_*.log");
   }
   // Idle gate CPU first (status, heartbeats): what the fleet costs at rest.
   std::vector<double> cpu_idle0, cpu0, cpu1, rss;
@@ -306,7 +385,6 @@ void run_fleet(const FleetOptions& o) {
   std::this_thread::sleep_for(std::chrono::seconds(2));
   for (pid_t g : gates) cpu0.push_back(process_cpu_seconds(g));
   std::vector<double> cpu_idle1 = cpu0;
-  const double idle_window = 2.0;
   const double start = wall_now() + 0.5;
   {
     std::ofstream go(dir / "go.tmp");
@@ -318,49 +396,68 @@ void run_fleet(const FleetOptions& o) {
   sleep_until_wall(start);
   for (std::size_t g = 0; g < gates.size(); ++g) cpu0[g] = process_cpu_seconds(gates[g]);
   sleep_until_wall(start + o.seconds);
-  const double window = o.seconds;
   for (pid_t g : gates) cpu1.push_back(process_cpu_seconds(g));
   for (pid_t l : loads) waitpid(l, nullptr, 0);
   for (pid_t g : gates) rss.push_back(process_peak_rss_mb(g));
   for (pid_t g : gates) kill(g, SIGTERM);
   for (pid_t g : gates) waitpid(g, nullptr, 0);
 
-  std::uint64_t sent = 0, answered = 0, late = 0, handled = 0, gate_rejected = 0;
-  double load_cpu = 0;
-  std::vector<double> rtts;
   for (int l = 0; l < loaders; ++l) {
     std::ifstream f(dir / ("load_" + std::to_string(l) + ".json"));
     const nlohmann::json j = nlohmann::json::parse(f, nullptr, false);
     if (j.is_discarded()) throw std::runtime_error("load generator " + std::to_string(l) + " wrote no result");
-    sent += j.value("sent", std::uint64_t{0});
-    answered += j.value("answered", std::uint64_t{0});
-    late += j.value("late", std::uint64_t{0});
-    load_cpu += j.value("cpu_seconds", 0.0);
-    std::ifstream r(dir / ("rtt_" + std::to_string(l) + ".bin"), std::ios::binary);
+    r.sent += j.value("sent", std::uint64_t{0});
+    r.answered += j.value("answered", std::uint64_t{0});
+    r.late += j.value("late", std::uint64_t{0});
+    r.load_cpu += j.value("cpu_seconds", 0.0);
+    std::ifstream rtt(dir / ("rtt_" + std::to_string(l) + ".bin"), std::ios::binary);
     float v;
-    while (r.read(reinterpret_cast<char*>(&v), sizeof v)) rtts.push_back(v);
+    while (rtt.read(reinterpret_cast<char*>(&v), sizeof v)) r.rtts.push_back(v);
   }
-  std::size_t shard_namespaces = 0;
   for (int g = 0; g < o.gates; ++g) {
-    std::ifstream f(dir / ("fleet_gate_" + std::to_string(g) + ".json"));
+    std::ifstream f(dir / ((echo ? "fleet_echo_" : "fleet_gate_") + std::to_string(g) + ".json"));
     const nlohmann::json j = nlohmann::json::parse(f, nullptr, false);
-    if (j.is_discarded() || !j.contains("gate")) continue;
-    for (const auto& stream : j["gate"]) {
-      handled += stream.value("received", std::uint64_t{0});
-      gate_rejected += stream.value("rejected", std::uint64_t{0});
+    if (j.is_discarded()) continue;
+    if (echo) {
+      r.handled += j.value("handled", std::uint64_t{0});
+      continue;
     }
-    shard_namespaces += j.value("gate_shard", nlohmann::json::object()).value("namespaces", std::size_t{0});
+    if (!j.contains("gate")) continue;
+    for (const auto& stream : j["gate"]) {
+      r.handled += stream.value("received", std::uint64_t{0});
+      r.rejected += stream.value("rejected", std::uint64_t{0});
+    }
+    r.namespaces += j.value("gate_shard", nlohmann::json::object()).value("namespaces", std::size_t{0});
   }
-  double cpu = 0, idle_cpu = 0, rss_total = 0;
   for (std::size_t g = 0; g < gates.size(); ++g) {
-    cpu += cpu1[g] - cpu0[g];
-    idle_cpu += cpu_idle1[g] - cpu_idle0[g];
-    rss_total += rss[g];
+    r.cpu += cpu1[g] - cpu0[g];
+    r.idle_cpu += cpu_idle1[g] - cpu_idle0[g];
+    r.rss_total += rss[g];
   }
+  return r;
+}
+
+void run_fleet(const FleetOptions& o) {
+  if (o.pairs < 1 || o.gates < 1 || o.gates > o.pairs) throw std::invalid_argument("need 1 <= --gates <= --pairs");
+  const fs::path dir = fs::absolute(o.out);
+  fs::create_directories(dir);
+  const int loaders = o.loaders > 0 ? o.loaders : std::max(1, (o.pairs + 249) / 250);
+  const int domain = o.domain >= 0 ? o.domain : static_cast<int>(getpid() % 100) + 20;
+  std::printf(
+      "confgate-bench fleet: %d UAV-UGV pairs at %.0f Hz for %.0f s through %d gate process%s, load from %d "
+      "%s process%s, transport %s, %s\n",
+      o.pairs, o.rate, o.seconds, o.gates, o.gates > 1 ? "es" : "", loaders,
+      o.load == "cyclone" ? "Cyclone DDS" : "Fast DDS", loaders > 1 ? "es" : "", o.transport.c_str(),
+      o.offer_deadlines ? "writers offer deadlines" : "no deadlines offered");
+  std::fflush(stdout);
+  const PhaseResult r = run_phase(o, dir, domain, loaders, false);
+  const double window = o.seconds;
+  const std::uint64_t sent = r.sent, answered = r.answered, late = r.late, handled = r.handled;
+  const double cpu = r.cpu, idle_cpu = r.idle_cpu, idle_window = r.idle_window, rss_total = r.rss_total;
   const long long lost = static_cast<long long>(sent) - static_cast<long long>(answered);
   const double cpu_percent = 100.0 * cpu / window;
-  const double p50 = quantile(rtts, 0.5), p99 = quantile(rtts, 0.99);
-  const double us_per_detection = handled ? 1e6 * (cpu - idle_cpu / idle_window * window) / double(handled) : NAN;
+  const double p50 = quantile(r.rtts, 0.5), p99 = quantile(r.rtts, 0.99);
+  const double us_per_detection = r.us_per_detection(window);
   char b[2048];
   std::snprintf(b, sizeof b,
                 "| fleet | value |\n|---|---|\n"
@@ -373,13 +470,33 @@ void run_fleet(const FleetOptions& o) {
                 "| gate CPU | %.1f%% of one core (%.1f%% idle, %.1f us per detection beyond idle) |\n"
                 "| gate peak RSS | %.1f MB (%.3f MB per pair) |\n"
                 "| load generators' CPU | %.1f%% of one core |\n",
-                o.pairs, o.rate, o.seconds, discovery_s, o.gates, shard_namespaces,
-                static_cast<unsigned long long>(sent), static_cast<unsigned long long>(handled),
-                static_cast<unsigned long long>(answered), lost, static_cast<unsigned long long>(gate_rejected),
-                static_cast<unsigned long long>(late), p50, p99, cpu_percent, 100.0 * idle_cpu / idle_window,
-                us_per_detection, rss_total, rss_total / o.pairs, 100.0 * load_cpu / window);
-  std::printf("%s", b);
-  std::ofstream(dir / "fleet.md") << b;
+                o.pairs, o.rate, o.seconds, r.discovery_s, o.gates, r.namespaces, static_cast<unsigned long long>(sent),
+                static_cast<unsigned long long>(handled), static_cast<unsigned long long>(answered), lost,
+                static_cast<unsigned long long>(r.rejected), static_cast<unsigned long long>(late), p50, p99,
+                cpu_percent, 100.0 * idle_cpu / idle_window, us_per_detection, rss_total, rss_total / o.pairs,
+                100.0 * r.load_cpu / window);
+  std::string table = b;
+  if (o.echo) {
+    // The same load again, answered by raw echoes in as many processes: the DDS stack's own cost.
+    std::printf("%s(then the same load through %d raw echo process%s)\n", table.c_str(), o.gates,
+                o.gates > 1 ? "es" : "");
+    std::fflush(stdout);
+    const PhaseResult e = run_phase(o, dir, domain, loaders, true);
+    const double echo_us = e.us_per_detection(window);
+    std::snprintf(b, sizeof b,
+                  "| raw echo (same DDS layer and types, no gating): lost / CPU per detection beyond idle | %lld / "
+                  "%.1f us |\n"
+                  "| gate / raw echo, CPU per detection | %.2f |\n",
+                  static_cast<long long>(e.sent) - static_cast<long long>(e.answered), echo_us,
+                  us_per_detection / echo_us);
+    std::printf("%s", b);
+    table += b;
+    std::printf("cpu_per_detection: gate_us=%.1f echo_us=%.1f ratio=%.2f\n", us_per_detection, echo_us,
+                us_per_detection / echo_us);
+  } else {
+    std::printf("%s", b);
+  }
+  std::ofstream(dir / "fleet.md") << table;
   std::printf(
       "pairs=%d gates=%d sent=%llu handled=%llu lost=%lld p50_ms=%.3f p99_ms=%.3f gate_cpu_percent=%.1f "
       "rss_mb=%.1f\n",
@@ -413,6 +530,11 @@ void add_fleet_bench_commands(CLI::App& app) {
       ->capture_default_str();
   fleet->add_option("--out", fo->out, "output directory")->capture_default_str();
   fleet->add_option("--domain", fo->domain, "DDS domain id (default: from the process id)")->check(CLI::Range(0, 232));
+  fleet
+      ->add_option("--echo", fo->echo,
+                   "then run the same load through raw echoes (same DDS layer and types, no gating) and print the "
+                   "gate's CPU per detection as a ratio to theirs")
+      ->capture_default_str();
   fleet->callback([fo] { run_fleet(*fo); });
 
   auto lo = std::make_shared<LoadOptions>();
@@ -428,6 +550,18 @@ void add_fleet_bench_commands(CLI::App& app) {
   load->add_option("--seconds", lo->seconds);
   load->add_option("--dir", lo->dir)->required();
   load->callback([lo] { run_load(*lo); });
+
+  auto eo = std::make_shared<EchoOptions>();
+  CLI::App* echo = app.add_subcommand("fleet-echo", "(internal) a raw echo process of `confgate-bench fleet`");
+  echo->group("");
+  echo->add_option("--domain", eo->domain)->required();
+  echo->add_option("--transport", eo->transport);
+  echo->add_option("--offer-deadlines", eo->offer_deadlines);
+  echo->add_option("--pairs", eo->pairs)->required();
+  echo->add_option("--index", eo->index);
+  echo->add_option("--count", eo->count);
+  echo->add_option("--report", eo->report)->required();
+  echo->callback([eo] { run_fleet_echo(*eo); });
 }
 
 }  // namespace confgate::bench

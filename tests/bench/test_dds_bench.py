@@ -56,11 +56,20 @@ class Bench(unittest.TestCase):
         self.assertGreater(rss, 10)
         self.assertIn("| gate processes (shards) / namespaces gated | 1 / 70 |", out)
         self.assertIn("load from 1 Cyclone DDS process", out)  # the default generator
+        # Then the same load through a raw echo: every detection answered, and the gate's CPU per
+        # detection as a ratio to the echo's, both measured in this run.
+        m = re.search(r"^cpu_per_detection: gate_us=([\d.]+) echo_us=([\d.]+) ratio=([\d.]+)$", out, re.M)
+        self.assertIsNotNone(m, out)
+        gate_us, echo_us, ratio = (float(x) for x in m.groups())
+        self.assertGreater(echo_us, 0)
+        self.assertAlmostEqual(ratio, gate_us / echo_us, delta=0.01 + 0.01 * ratio)
+        self.assertIn("| raw echo (same DDS layer and types, no gating): lost / CPU per detection beyond idle | 0 /",
+                      out)
 
     def test_fleet_with_fast_dds_load_generators(self):
         # The other generator: Fast DDS, two processes, each its share of the pairs.
         out, (pairs, gates, sent, handled, lost, *_rest) = self.run_fleet(
-            "--pairs", "12", "--loaders", "2", "--seconds", "2", "--load", "fastdds")
+            "--pairs", "12", "--loaders", "2", "--seconds", "2", "--load", "fastdds", "--echo", "false")
         self.assertIn("load from 2 Fast DDS processes", out)
         self.assertEqual(sent, 12 * 30 * 2)
         self.assertEqual(handled, sent)
@@ -69,7 +78,7 @@ class Bench(unittest.TestCase):
     def test_fleet_sharded_over_two_gates(self):
         # Without offered deadlines (node.offer_deadlines: false), gates and generators alike.
         out, (pairs, gates, sent, handled, lost, *_rest) = self.run_fleet(
-            "--pairs", "20", "--gates", "2", "--seconds", "2", "--offer-deadlines", "false")
+            "--pairs", "20", "--gates", "2", "--seconds", "2", "--offer-deadlines", "false", "--echo", "false")
         self.assertIn("no deadlines offered", out)
         self.assertEqual((pairs, gates), (20, 2))
         self.assertEqual(handled, sent)  # every detection reached the one shard that gates it

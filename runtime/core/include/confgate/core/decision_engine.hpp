@@ -340,9 +340,9 @@ inline void DecisionEngine::step_batch(std::span<const sdk::Observation> in, std
     }
     frame_fault_ = PluginFault::kNone;
     // The next chunk's frames come into the cache while this one is decided,
-    // a frame's prefetch per decided frame (interleaved A/B runs of
-    // bench_decision: 1.15-1.17x the fused loop, against 1.24-1.27x with the
-    // whole next chunk prefetched at once before the proxies run).
+    // a frame's prefetch per decided frame: faster in interleaved A/B runs of
+    // bench_decision than the whole next chunk prefetched at once before the
+    // proxies run (docs/measurement-log.md).
     const std::size_t ahead = std::min(kChunk, in.size() - std::min(in.size(), start + kChunk));
     for (std::size_t f = 0; f < count; ++f) {
       if (f < ahead) __builtin_prefetch(&in[start + kChunk + f].theta_hat);

@@ -61,8 +61,9 @@ struct DdsSettings {
   /// Writers offer a finite deadline (and readers request none), so that a
   /// peer's reader that requests a deadline still matches. The price: Fast
   /// DDS 2.9 restarts a deadline timer on every write, and each restart
-  /// re-sorts all of the participant's timers on its event thread; with
-  /// hundreds of writers in one participant that was 27-39% of a gate's CPU.
+  /// re-sorts all of the participant's timers on its event thread, which with
+  /// hundreds of writers in one participant is a large share of a gate's CPU
+  /// (measured in docs/measurement-log.md).
   /// false: writers offer an infinite deadline, which matches every reader
   /// that requests none (stock ROS 2's default) and no reader that requests one.
   bool offer_deadlines = true;

@@ -69,8 +69,8 @@ struct GateStage {
   // corrupt (9 h at 30 Hz without a stale spell): rejected, the stream unmoved.
   std::uint64_t max_sequence_jump = 1'000'000;
   // thread: plugins run on a worker per namespace (a hang stalls only its
-  // namespace); inline: on the DDS thread (about 40 us less per detection,
-  // but a hang also stalls the node's other namespaces); auto: inline for
+  // namespace); inline: on the DDS thread (no hand-over, so cheaper per
+  // detection, but a hang also stalls the node's other namespaces); auto: inline for
   // one namespace and no camera stage in the node (nothing else to stall),
   // thread otherwise.
   std::string isolation = "auto";
