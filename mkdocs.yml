@@ -11,6 +11,7 @@ nav:
   - "The decision layer and its configuration": decision-layer.md
   - "Configuration reference": configuration.md
   - "Writing plugins": plugins.md
+  - "Design": design.md
   - "Performance": performance.md
   - "Measurement log": measurement-log.md
   - "ROS 2 interop guide": ros2-interop.md
