@@ -25,4 +25,4 @@ experiment:
   centroid_levels: [0.01]
   area_levels: []
   baseline_reference: freeze
-  closed_loop: {trials: 40}       # 20 s each: short bursts are rare events per trial
+  closed_loop: {trials: 100}      # 20 s each: short bursts are rare events per trial

@@ -73,7 +73,8 @@ add_executable(confgate_unit_tests
   evaluation/test_source_comparison.cpp
   evaluation/test_statistics.cpp
   evaluation/test_training_record.cpp
-  evaluation/test_vehicle_model.cpp)
+  evaluation/test_vehicle_model.cpp
+  evaluation/test_following_uav.cpp)
 configure_file(test_paths.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/test_paths.cpp @ONLY)
 target_sources(confgate_unit_tests PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/test_paths.cpp)
 target_include_directories(confgate_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -5,7 +5,12 @@
 // is at most max_nis (chi-square, 1 degree of freedom: 3.841 = 95%,
 // 6.635 = 99%). Only passing predictions are fused, so an outlier cannot
 // drag the track; after max_rejections failures in a row the track restarts
-// on the newest prediction (a real manoeuvre the model missed). Angles are
+// on the newest prediction (a real manoeuvre the model missed). A run of
+// failures that all sit within flip_window_deg of the track's opposite is
+// the 180 deg ambiguity of a box, not a manoeuvre (no vehicle reverses in
+// a frame): an established track (fused max_flip_rejections times) restarts
+// on it only after max_flip_rejections; a younger one, which may have
+// started on a flip itself, after max_rejections. Angles are
 // wrapped at every step, so the track crosses +-180 like any other heading.
 #include <Eigen/Core>
 
@@ -33,6 +38,8 @@ class InnovationProxy final : public sdk::ReliabilityProxy {
     max_gap_ = p.number("max_gap_s");
     warmup_ = static_cast<std::uint32_t>(p.integer("warmup_frames"));
     max_rejections_ = static_cast<std::uint32_t>(p.integer("max_rejections"));
+    max_flip_rejections_ = static_cast<std::uint32_t>(p.integer("max_flip_rejections"));
+    flip_window_ = p.number("flip_window_deg");
     if (!(r2_ > 0.0)) throw sdk::ConfigError("measurement_std_deg must be > 0");
     if (!(nominal_dt_ > 0.0)) throw sdk::ConfigError("nominal_dt_s must be > 0");
     reset();
@@ -42,6 +49,7 @@ class InnovationProxy final : public sdk::ReliabilityProxy {
     tracking_ = false;
     fused_ = 0;
     rejections_ = 0;
+    unflipped_rejections_ = 0;
     last_stamp_ = std::numeric_limits<double>::quiet_NaN();
   }
 
@@ -83,8 +91,16 @@ class InnovationProxy final : public sdk::ReliabilityProxy {
       p_ = i_kh * p_ * i_kh.transpose() + r2_ * k * k.transpose();
       ++fused_;
       rejections_ = 0;
-    } else if (++rejections_ >= max_rejections_) {
-      start(z);  // this frame's verdict still fails; the next ones judge the new track
+      unflipped_rejections_ = 0;
+    } else {
+      ++rejections_;
+      // Flipped: the prediction is nearer the track's opposite than flip_window_deg.
+      if (!(flip_window_ > 0.0) || std::fabs(innovation) < 180.0 - flip_window_) ++unflipped_rejections_;
+      // Only an established track (fused at least max_flip_rejections times)
+      // outlasts flips: a young one may itself have started on a flip.
+      const bool hold_through = unflipped_rejections_ == 0 && fused_ >= max_flip_rejections_;
+      if (rejections_ >= (hold_through ? max_flip_rejections_ : max_rejections_))
+        start(z);  // this frame's verdict still fails; the next ones judge the new track
     }
     return {nis, ready, ready && pass};
   }
@@ -96,10 +112,13 @@ class InnovationProxy final : public sdk::ReliabilityProxy {
     tracking_ = true;
     fused_ = 1;
     rejections_ = 0;
+    unflipped_rejections_ = 0;
   }
 
   double max_nis_ = 6.635, r2_ = 1.0, q2_ = 900.0, rate0_var_ = 8100.0, nominal_dt_ = 1.0 / 30.0, max_gap_ = 1.0;
-  std::uint32_t warmup_ = 3, max_rejections_ = 15;
+  double flip_window_ = 30.0;
+  std::uint32_t warmup_ = 3, max_rejections_ = 15, max_flip_rejections_ = 90;
+  std::uint32_t unflipped_rejections_ = 0;  // of the current run of rejections
   Eigen::Vector2d x_ = Eigen::Vector2d::Zero();
   Eigen::Matrix2d p_ = Eigen::Matrix2d::Identity();
   bool tracking_ = false;
@@ -134,6 +153,13 @@ const confgate_param_spec kParams[] = {
     {"max_rejections", CONFGATE_PARAM_INTEGER, "15", "frames",
      "Failing frames in a row after which the track restarts on the newest prediction (0.5 s at 30 Hz).", 1.0,
      4294967295.0, CONFGATE_ROLE_PLAIN},
+    {"flip_window_deg", CONFGATE_PARAM_NUMBER, "30", "deg",
+     "A failing prediction within this of the track's opposite (180 deg away) is a flip (0: none is).", 0.0, 90.0,
+     CONFGATE_ROLE_PLAIN},
+    {"max_flip_rejections", CONFGATE_PARAM_INTEGER, "90", "frames",
+     "Failing frames in a row, all flips, after which a track fused at least as many times restarts on the "
+     "newest prediction (3 s at 30 Hz): a box's 180 deg ambiguity outlasts a missed manoeuvre.",
+     1.0, 4294967295.0, CONFGATE_ROLE_PLAIN},
 };
 }  // namespace
 

@@ -182,11 +182,12 @@ class Eval(unittest.TestCase):
             self.assertEqual(outputs[("default", f)], outputs[("spelled", f)], f)
 
     def run_example(self, name, trials):
-        """`confgate eval` of examples/NAME at `trials` trials; returns its output folder."""
+        """`confgate eval` of examples/NAME at `trials` trials (once per class); returns its output folder."""
         cfg = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "examples", name)
-        out = os.path.join(self.tmp.name, os.path.splitext(name)[0])
-        r = run("--config", cfg, "--trials", trials, "--out", out, "--no-figures")
-        self.assertEqual(r.returncode, 0, r.stderr)
+        out = os.path.join(self.tmp.name, f"{os.path.splitext(name)[0]}-{trials}")
+        if not os.path.isdir(out):
+            r = run("--config", cfg, "--trials", trials, "--out", out, "--no-figures")
+            self.assertEqual(r.returncode, 0, r.stderr)
         return out
 
     def test_two_recordings_calibrate_on_one_and_test_on_the_other(self):
@@ -310,6 +311,22 @@ class Eval(unittest.TestCase):
         self.assertLessEqual(float(always["align_max"]), 180)
         self.assertGreaterEqual(float(always["time_over_10_s"]), float(always["time_over_20_s"]))
         self.assertRegex(report, r"\| flip \| 0.2 \| `innovation` \+ freeze \|.*\*\*gate better\*\* \|")
+        # The closed loop on the path with turns: at 0.2 flips per second the best gated composition is
+        # less time more than 10 deg off than every baseline, by the intervals and trial by trial.
+        closed_table = report[report.index("In the closed loop"):]
+        self.assertRegex(closed_table, r"\| flip \| 0.2 \| `innovation[^|]*` \+ freeze \|"
+                                       r"[^\n]*\| \*\*gate better\*\* \|[^|\n]*\| \*\*gate better\*\* \|")
+
+    @unittest.expectedFailure
+    def test_closed_loop_gate_beats_every_filter_on_outlier_bursts(self):
+        # Fails: a 5-frame outlier burst lasts 0.17 s and the vehicle's lag (tau = 0.3 s) keeps it under
+        # 10 deg off whatever the composition; the time over 10 deg is the tour's detours, common to all.
+        out = self.run_example("failure_gates.yaml", 10)
+        with open(os.path.join(out, "report.md")) as f:
+            report = f.read()
+        closed_table = report[report.index("In the closed loop"):]
+        self.assertRegex(closed_table, r"\| outlier_burst \| 0.2 \|[^\n]*\| \*\*gate better\*\* \|[^|\n]*"
+                                       r"\| \*\*gate better\*\* \|")
 
     def test_plugins_beyond_the_paper_are_calibrated_and_reported(self):
         out = self.run_example("beyond_the_paper.yaml", 2)
@@ -420,15 +437,35 @@ class Eval(unittest.TestCase):
         freeze = self.closed("centroid", self.top(), "full", "freeze")
         blend = self.closed("centroid", self.top(), "full", "blend")
         always = self.closed("centroid", self.top(), "always", "freeze")
+        clean = self.closed("clean", 0, "always", "freeze")
         self.assertLess(float(blend["align_mae"]), float(freeze["align_mae"]))
-        self.assertLess(float(blend["yaw_rate_rms"]), 0.6 * float(always["yaw_rate_rms"]))
+        # On a path with turns the yaw rate is the turns' (the clean loop's) plus the noise's: gating
+        # removes most of the noise's share of the mean square.
+        def noise_share(r):
+            return float(r["yaw_rate_rms"]) ** 2 - float(clean["yaw_rate_rms"]) ** 2
+        self.assertGreater(noise_share(always), 0)
+        self.assertLess(noise_share(blend), 0.5 * noise_share(always))
         self.assertLess(float(blend["reversals"]), 0.5 * float(always["reversals"]))
+
+    def test_closed_loop_drives_a_path_with_turns(self):
+        # The UAV flies and the target bearing turns: within the kept trial the true bearing sweeps
+        # tens of degrees (a hovering camera: about 1 deg in 20 s), and the vehicle's yaw follows it.
+        path = [r for r in rows(os.path.join(self.full, "closed_loop_trajectories.csv"))
+                if r["gate"] == "always" and r["policy"] == "freeze"]
+        truth = [float(r["truth"]) for r in path]
+        yaw = [float(r["yaw"]) for r in path]
+        self.assertEqual(len(path), 600)
+        self.assertGreater(max(truth) - min(truth), 20)
+        self.assertGreater(max(yaw) - min(yaw), 20)
+        error = [abs((y - t + 180) % 360 - 180) for y, t in zip(yaw, truth)]
+        self.assertLess(sum(error) / len(error), 3)
 
     @unittest.expectedFailure
     def test_closed_loop_gate_aligns_the_vehicle_better_than_always_execute(self):
-        # Fails: the vehicle's own lag (tau = 0.3 s) already smooths always-execute's noisy commands, so
-        # at the highest centroid noise its alignment error is as low as the gated ones'; the gate's gain
-        # in the loop is steering effort (yaw rate, reversals), not alignment.
+        # Fails: the vehicle's own lag (tau = 0.3 s) already smooths always-execute's noisy commands, and
+        # on the path with turns the stability proxy fails in every turn (the predictions move), so the
+        # gate holds while the bearing turns; the gate's gain in the loop is steering effort (yaw rate,
+        # reversals), not alignment.
         blend = self.closed("centroid", self.top(), "full", "blend")
         always = self.closed("centroid", self.top(), "always", "freeze")
         self.assertLess(float(blend["align_mae"]), float(always["align_mae"]))

@@ -47,6 +47,30 @@ TEST(Experiment, ReadsAConfig) {
   EXPECT_EQ(c.policies[1].parameters.at("alpha").text, "0.5");
 }
 
+// The closed loop's path: turns by default; its keys read; a wrong kind refused with the choices.
+TEST(Experiment, ReadsTheClosedLoopPath) {
+  EXPECT_EQ(default_experiment().closed_loop.path.kind, "turns");
+  confgate::test::TempDir dir;
+  const auto c = read_experiment_config(
+      dir.write("e.yaml",
+                "experiment:\n  closed_loop:\n    path: {kind: straight, turn_every_s: 3, max_offset_deg: 10,\n"
+                "           turn_rate_deg_s: 30, follow_time_constant_s: 0.5}\n"));
+  EXPECT_EQ(c.closed_loop.path.kind, "straight");
+  EXPECT_EQ(c.closed_loop.path.turn_every_s, 3.0);
+  EXPECT_EQ(c.closed_loop.path.max_offset_deg, 10.0);
+  EXPECT_EQ(c.closed_loop.path.turn_rate_deg_s, 30.0);
+  EXPECT_EQ(c.closed_loop.path.follow_time_constant_s, 0.5);
+  const std::string error = confgate::test::message_of<InputError>(
+      [&] { read_experiment_config(dir.write("f.yaml", "experiment:\n  closed_loop: {path: {kind: circle}}\n")); });
+  EXPECT_THAT(error, HasSubstr("experiment.closed_loop.path.kind"));
+  EXPECT_THAT(error, HasSubstr("must be one of: turns, straight"));
+  EXPECT_THAT(
+      confgate::test::message_of<InputError>([&] {
+        read_experiment_config(dir.write("g.yaml", "experiment:\n  closed_loop: {path: {max_offset_deg: 40}}\n"));
+      }),
+      HasSubstr("outside [0, 30]"));
+}
+
 // More data sources: off by default; paths relative to the config file.
 TEST(Experiment, ReadsTheVisionAndDutSources) {
   EXPECT_FALSE(default_experiment().sources.vision.enabled);

@@ -95,6 +95,40 @@ TEST(InnovationProxy, RestartsAfterMaxRejectionsSoARealManoeuvreIsAccepted) {
   EXPECT_FALSE(at(*proxy, 8.0, 0.0).ready);
 }
 
+// A run of predictions opposite the track (within flip_window_deg of 180 deg
+// away) is a box's ambiguity: an established track (fused at least
+// max_flip_rejections times) holds for max_flip_rejections, then restarts; a
+// younger track, or a run with one prediction off the opposite, restarts
+// after max_rejections.
+TEST(InnovationProxy, AFlippedRunRestartsAnEstablishedTrackOnlyAfterMaxFlipRejections) {
+  const confgate::core::ParameterInputs limits{{"max_rejections", {"3", "test"}},
+                                               {"max_flip_rejections", {"6", "test"}}};
+  auto proxy = make(limits);
+  for (int t = 0; t < 6; ++t) at(*proxy, t, 10.0);  // fused 6 times: established
+  for (int t = 6; t < 11; ++t) EXPECT_FALSE(at(*proxy, t, t % 2 ? -165.0 : 175.0).pass) << t;  // 5 flips: 175, 185 off
+  EXPECT_TRUE(at(*proxy, 11.0, 10.0).pass) << "the track held through the flips";
+  for (int t = 12; t < 18; ++t) EXPECT_FALSE(at(*proxy, t, -170.0).pass) << t;  // the sixth restarts it at -170
+  EXPECT_FALSE(at(*proxy, 18.0, -170.0).ready);
+  EXPECT_TRUE(at(*proxy, 19.0, -170.0).pass);
+  // The new track (fused 3 times) is young: the true heading, opposite it, takes it back after 3.
+  for (int t = 20; t < 23; ++t) EXPECT_FALSE(at(*proxy, t, 10.0).pass) << t;
+  EXPECT_FALSE(at(*proxy, 23.0, 10.0).ready);
+  EXPECT_TRUE(at(*proxy, 24.0, 10.0).pass);
+  // 140 deg off is outside the 30 deg window: an ordinary run, restarted after 3.
+  auto mixed = make(limits);
+  for (int t = 0; t < 6; ++t) at(*mixed, t, 0.0);
+  EXPECT_FALSE(at(*mixed, 6.0, 180.0).pass);
+  EXPECT_FALSE(at(*mixed, 7.0, 140.0).pass);
+  EXPECT_FALSE(at(*mixed, 8.0, 180.0).pass);  // third rejection, one not a flip: restart at 180
+  EXPECT_FALSE(at(*mixed, 9.0, 180.0).ready);
+  // flip_window_deg 0: no prediction is a flip.
+  auto off = make(
+      {{"max_rejections", {"3", "test"}}, {"max_flip_rejections", {"6", "test"}}, {"flip_window_deg", {"0", "test"}}});
+  for (int t = 0; t < 6; ++t) at(*off, t, 0.0);
+  for (int t = 6; t < 9; ++t) at(*off, t, 180.0);
+  EXPECT_FALSE(at(*off, 9.0, 180.0).ready);
+}
+
 TEST(InnovationProxy, DeclaresMaxNisAsItsThreshold) {
   const auto d = confgate::test::builtin_loader().describe("confgate/InnovationProxy");
   EXPECT_STREQ(d.parameters[0].name, "max_nis");

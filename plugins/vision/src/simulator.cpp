@@ -48,9 +48,14 @@ bool Simulator::next(SimFrame& out) {
 }
 
 void Simulator::observe(std::int64_t frame, const UgvPose& pose, SimFrame& out) {
+  observe(frame, pose, config_.camera.position, out);
+}
+
+void Simulator::observe(std::int64_t frame, const UgvPose& pose, const cv::Vec3d& camera_position, SimFrame& out) {
   const double t = static_cast<double>(frame) / config_.fps;
 
   out.camera = config_.camera;
+  out.camera.position = camera_position;
   // Hover drift: slow sinusoids, amplitude uav_drift, periods of 7-13 s.
   const double periods[3] = {11.0, 13.0, 7.0};
   for (int i = 0; i < 3; ++i)

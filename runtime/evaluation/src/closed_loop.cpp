@@ -109,6 +109,9 @@ ClosedLoopResult run_closed_loop(const ClosedLoopPlan& plan, PluginLoader& loade
         vision::UgvPose scripted = start_pose;  // the scenario's pose at the current frame: its speed
         vehicle.reset(start_pose.x, start_pose.y,
                       vision::bearing_deg(sim.camera.position, start_pose.x, start_pose.y));  // aligned at start
+        // The UAV's turns are the trial's: the same at every level and for every composition.
+        FollowingUav uav(plan.settings.path, dt, mix(seed ^ 0x7A7B5ULL));
+        uav.reset({sim.camera.position[0], sim.camera.position[1]}, {start_pose.x, start_pose.y}, sim.camera.yaw_deg);
         const bool keep = task.slot == plan.trajectory_slot && task.trial == 0;
         Trajectory trajectory;
         errors.clear();
@@ -125,7 +128,7 @@ ClosedLoopResult run_closed_loop(const ClosedLoopPlan& plan, PluginLoader& loade
           pose.x = vehicle.state()(0);
           pose.y = vehicle.state()(1);
           pose.heading_deg = vehicle.yaw_deg();
-          simulator.observe(f, pose, frame);
+          simulator.observe(f, pose, {uav.position().x(), uav.position().y(), sim.camera.position[2]}, frame);
           const sdk::Detection& d = frame.detection;
           // Noise is drawn on every frame, box or not, so compositions see the same draws.
           const double n1 = normal(), n2 = condition == 1 ? normal() : 0.0;
@@ -209,6 +212,7 @@ ClosedLoopResult run_closed_loop(const ClosedLoopPlan& plan, PluginLoader& loade
           const vision::UgvPose next_pose = simulator.scenario().ugv_at(f + 1);
           vehicle.step(command, std::hypot(next_pose.x - scripted.x, next_pose.y - scripted.y) * fps);
           scripted = next_pose;
+          uav.step(vehicle.state().head<2>());
           const double rate = vehicle.yaw_rate_deg_s();
           rate_sq += rate * rate;
           // A steering reversal: the turn changes direction (rates below 1 deg/s are no turn).
@@ -275,6 +279,7 @@ ClosedLoopResult run_closed_loop(const ClosedLoopPlan& plan, PluginLoader& loade
         v[6].push_back(m.max);
         v[7].push_back(m.over_10_s);
         v[8].push_back(m.over_20_s);
+        row.time_over_10_s_by_trial.push_back(m.over_10_s);
         ++row.trials;
       }
       row.align_mae = summarize(v[0]);

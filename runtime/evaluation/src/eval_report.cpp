@@ -165,6 +165,14 @@ std::string verdict(const Summary& gated, const Summary& baseline) {
   return "no difference at 95%";
 }
 
+// Trial-by-trial differences gated - baseline (the trials are paired: the
+// same noise, episodes and bursts for both): their mean and 95% interval.
+Summary paired_difference(const std::vector<double>& gated, const std::vector<double>& baseline) {
+  std::vector<std::optional<double>> d;
+  for (std::size_t i = 0; i < gated.size() && i < baseline.size(); ++i) d.push_back(gated[i] - baseline[i]);
+  return summarize(d);
+}
+
 std::string baseline_label(const ExperimentResult& r, const std::string& policy) {
   const bool plain = std::find(r.policies.begin(), r.policies.end(), policy) != r.policies.end();
   return plain ? std::string("Always-execute, no filter") : "Always + " + policy;
@@ -212,18 +220,33 @@ std::string failure_table(const ExperimentResult& r) {
   if (!closed.empty()) {
     out << "\nIn the closed loop (the vehicle steered by the command, the bursts drawn as the frames come): "
            "seconds per trial more than 10 deg off, the lowest gated composition against the lowest baseline "
-           "(`closed_loop.csv` has align_max, time_over_20_s and the rest).\n\n"
+           "(`closed_loop.csv` has align_max, time_over_20_s and the rest). Verdict: by the two intervals. "
+           "Paired: the trial-by-trial difference from the best baseline [95%], and its verdict against every "
+           "baseline (gate better: its difference from each is below 0 at 95%; the trials' own detours and "
+           "occlusions, common to all, cancel).\n\n"
            "| Failure | Bursts/s | Best gated | > 10 deg (s) | max (deg) | Best baseline | > 10 deg (s) | max (deg) "
-           "| Verdict |\n|---|---|---|---|---|---|---|---|---|\n";
+           "| Verdict | Paired difference (s) | Paired verdict |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& [condition, level] : closed) {
       const auto [gated, baseline] =
           best_gated_and_baseline(r, r.closed_loop.rows, condition, level, &ClosedLoopRow::time_over_10_s);
       if (!gated || !baseline) continue;
+      const Summary difference = paired_difference(gated->time_over_10_s_by_trial, baseline->time_over_10_s_by_trial);
+      bool better_than_each = true, worse_than_one = false;
+      for (const auto& row : r.closed_loop.rows) {
+        if (row.condition != condition || std::fabs(row.level - level) > 1e-12 || row.gate != r.baseline_gate) continue;
+        const Summary d = paired_difference(gated->time_over_10_s_by_trial, row.time_over_10_s_by_trial);
+        better_than_each = better_than_each && d.ci_hi && *d.ci_hi < 0.0;
+        worse_than_one = worse_than_one || (d.ci_lo && *d.ci_lo > 0.0);
+      }
       out << "| " << condition << " | " << format_double(level) << " | " << mode_name(gated->gate) << " + "
           << gated->policy << " | " << with_interval(gated->time_over_10_s, 2) << " | "
           << with_interval(gated->align_max, 1) << " | " << baseline_label(r, baseline->policy) << " | "
           << with_interval(baseline->time_over_10_s, 2) << " | " << with_interval(baseline->align_max, 1) << " | "
-          << verdict(gated->time_over_10_s, baseline->time_over_10_s) << " |\n";
+          << verdict(gated->time_over_10_s, baseline->time_over_10_s) << " | " << with_interval(difference, 2) << " | "
+          << (better_than_each ? "**gate better**"
+              : worse_than_one ? "**a baseline better**"
+                               : "no difference at 95%")
+          << " |\n";
     }
   }
   return out.str() + "\n";
@@ -714,8 +737,17 @@ void write_experiment(const ExperimentResult& r, const ExperimentConfig& cfg, co
       out << "The UGV is steered by the issued command: its yaw follows the command through a first-order lag "
           << "(tau = " << format_double(cfg.closed_loop.vehicle.yaw_time_constant_s) << " s) at most "
           << format_double(cfg.closed_loop.vehicle.max_yaw_rate_deg_s) << " deg/s, and it drives on along its yaw at "
-          << "the scenario's speed; what the camera sees next and the true bearing follow from that. " << p.note << " ("
-          << p.frames_per_trial << " frames each), aligned at the start; the same detector noise and "
+          << "the scenario's speed; what the camera sees next and the true bearing follow from that. ";
+      const PathSettings& path = cfg.closed_loop.path;
+      if (path.kind == "turns")
+        out << "The UAV flies to hold the UGV at a target bearing that turns every " << format_double(path.turn_every_s)
+            << " s to a new offset of up to " << format_double(path.max_offset_deg)
+            << " deg on the other side of the camera's axis, at " << format_double(path.turn_rate_deg_s)
+            << " deg/s, with a position lag of " << format_double(path.follow_time_constant_s)
+            << " s; so the UGV drives a path with turns. ";
+      else
+        out << "The UAV hovers: the UGV drives along the line of sight. ";
+      out << p.note << " (" << p.frames_per_trial << " frames each), aligned at the start; the same detector noise and "
           << "episodes for every composition within a trial. Re-align: seconds from the end of a disturbance "
           << "(occlusion, detour, no box) that left the heading more than "
           << format_double(cfg.closed_loop.realign_deg)

@@ -533,6 +533,27 @@ Section vehicle_section() {
   return s;
 }
 
+Section path_section() {
+  Section s;
+  s.keys = {custom(
+                "kind", "string", "turns, straight",
+                "turns: the UAV flies to hold the UGV at a target bearing that turns; straight: it hovers",
+                [](ExperimentReading& r, const ConfigValue& v) {
+                  r.c.closed_loop.path.kind = v.one_of({"turns", "straight"});
+                },
+                [](const ExperimentReading& r) { return r.c.closed_loop.path.kind; }),
+            number("turn_every_s", 0.0, 390.0, true, "s", "a new target bearing this often",
+                   [](ExperimentReading& r) -> double& { return r.c.closed_loop.path.turn_every_s; }),
+            number("max_offset_deg", 0.0, 30.0, false, "deg",
+                   "largest target offset from the camera's axis (the image's half-width is 32.6 deg)",
+                   [](ExperimentReading& r) -> double& { return r.c.closed_loop.path.max_offset_deg; }),
+            number("turn_rate_deg_s", 0.0, 360.0, true, "deg/s", "the target bearing's slew rate",
+                   [](ExperimentReading& r) -> double& { return r.c.closed_loop.path.turn_rate_deg_s; }),
+            number("follow_time_constant_s", 0.0, 60.0, true, "s", "the UAV's position lag towards its set point",
+                   [](ExperimentReading& r) -> double& { return r.c.closed_loop.path.follow_time_constant_s; })};
+  return s;
+}
+
 Section closed_loop_section() {
   Section s;
   s.keys = {
@@ -545,6 +566,7 @@ Section closed_loop_section() {
       number("realign_deg", 0.0, 180.0, true, "deg", "re-aligned once the heading is within this of the truth",
              [](ExperimentReading& r) -> double& { return r.c.closed_loop.realign_deg; }),
       section_key<ExperimentReading>("vehicle", "the simulated UGV's steering", vehicle_section()),
+      section_key<ExperimentReading>("path", "the UAV's flight, which sets the target bearing", path_section()),
   };
   return s;
 }

@@ -58,6 +58,9 @@ class Simulator {
   /// the given pose) and the detector model as in next(). Any frame number,
   /// in any order; each call draws the same random numbers as next().
   void observe(std::int64_t frame, const UgvPose& pose, SimFrame& out);
+  /// The same with the camera's nominal position moved to `camera_position`
+  /// (a UAV that flies; its yaw, tilt and intrinsics stay), drift added.
+  void observe(std::int64_t frame, const UgvPose& pose, const cv::Vec3d& camera_position, SimFrame& out);
   const SimConfig& config() const noexcept { return config_; }
   const Scenario& scenario() const noexcept { return scenario_; }
 

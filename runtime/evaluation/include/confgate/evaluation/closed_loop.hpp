@@ -1,7 +1,7 @@
 // Closed-loop evaluation: in the simulator, the UGV is steered by the issued
 // command (VehicleModel), so its pose, what the camera sees next and the
 // ground truth (the UAV-to-UGV bearing) all follow from the gate's
-// decisions. Every gate x policy and every baseline, clean and at each
+// decisions; the UAV flies a path with turns (FollowingUav). Every gate x policy and every baseline, clean and at each
 // perturbation level, over seeded trials that start along the evaluation
 // tour; the same noise for every composition within a trial.
 #pragma once
@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "confgate/evaluation/following_uav.hpp"
 #include "confgate/evaluation/statistics.hpp"
 #include "confgate/evaluation/vehicle_model.hpp"
 
@@ -22,6 +23,7 @@ struct ClosedLoopSettings {
   double duration_s = 20.0;     // per trial
   double realign_deg = 3.0;     // re-aligned once |heading - truth| is within this
   VehicleParameters vehicle;
+  PathSettings path;  // the UAV's flight, which sets the target bearing
 };
 
 struct ClosedLoopRow {
@@ -36,6 +38,9 @@ struct ClosedLoopRow {
   Summary align_mae, align_rmse, align_p95, yaw_rate_rms, reversals, realign_s;
   // The largest |error| of a trial; seconds of it more than 10 and 20 deg off.
   Summary align_max, time_over_10_s, time_over_20_s;
+  // Seconds more than 10 deg off, trial by trial: every composition's trial
+  // t sees the same noise, so two compositions compare pair by pair.
+  std::vector<double> time_over_10_s_by_trial;
 };
 
 /// The vehicle's path in the first trial at the highest centroid noise (clean without one).
