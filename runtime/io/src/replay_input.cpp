@@ -65,7 +65,9 @@ std::vector<Field> field_plan(const Columns& c, std::size_t columns) {
 // the same values wherever both apply.
 bool parse_in_place(std::string_view row, const std::vector<Field>& plan, sdk::Observation& obs, double& truth,
                     std::string_view& stream, std::int64_t& stamp_ns) noexcept {
-  if (std::memchr(row.data(), '"', row.size())) return false;
+  // A quote can only open a text field: from_chars takes none, and a number
+  // must be followed by ',' or the row's end, so a quote next to a number
+  // fails below. Text fields are searched for one here.
   const char* p = row.data();
   const char* const end = p + row.size();
   const std::size_t n = plan.size();
@@ -74,6 +76,7 @@ bool parse_in_place(std::string_view row, const std::vector<Field>& plan, sdk::O
     if (f == Field::kSkip || f == Field::kStream) {
       const void* comma = std::memchr(p, ',', static_cast<std::size_t>(end - p));
       const char* q = comma ? static_cast<const char*>(comma) : end;
+      if (std::memchr(p, '"', static_cast<std::size_t>(q - p))) return false;  // quoted: the checked path
       if (f == Field::kStream) stream = std::string_view(p, static_cast<std::size_t>(q - p));
       p = q;
     } else if (f == Field::kFrame) {
