@@ -72,12 +72,12 @@ TEST(ReplayInput, RowsParsedInPlaceOrFieldByFieldReadTheSame) {
   confgate::test::TempDir dir;
   const char* header = "stream,frame,cx,cy,area,aspect_ratio,theta_hat,note,score\n";
   const char* rows[] = {
-      "a,7,0.25,0.5,0.125,1.5,-12.5,x,0.75\n",        // in place
-      "a, 7 ,+0.25,0.5 ,0.125,1.5,-12.5,x,0.75\n",    // padding and '+'
-      "a,7,0.25,0.5,0.125,1.5,-12.5,\"x,y\",0.75\n",  // a quoted field with a comma
-      "a,7,0.25,0.5,0.125,1.5,-12.5,x,\n",            // empty score: NaN
-      "a,7,2.5e-1,0.5,0.125,1.5,-1.25e1,x,0.75\r\n",  // exponents, CRLF
-      "\"a\",7,0.25,0.5,0.125,1.5,-12.5,x,0.75\n",    // a quoted stream: its name unquoted
+      "a,7,0.25,0.5,0.125,1.5,-12.5,x,0.75\n",              // in place
+      "a, 7 ,+0.25,0.5 ,0.125,1.5,-12.5,x,0.75\n",          // padding and '+'
+      "a,7,0.25,0.5,0.125,1.5,-12.5,\"x,y\",0.75\n",        // a quoted field with a comma
+      "a,7,0.25,0.5,0.125,1.5,-12.5,x,\n",                  // empty score: NaN
+      "a,7,2.5e-1,0.5,0.125,1.5,-1.25e1,x,0.75\r\n",        // exponents, CRLF
+      "\"a\",7,0.25,0.5,0.125,1.5,-12.5,x,0.75\n",          // a quoted stream: its name unquoted
       "a,\"7\",\"0.25\",0.5,0.125,1.5,-12.5,x,\"0.75\"\n",  // quoted numbers, the last one too
   };
   for (std::size_t i = 0; i < std::size(rows); ++i) {
