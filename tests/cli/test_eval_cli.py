@@ -190,6 +190,38 @@ class Eval(unittest.TestCase):
             self.assertEqual(r.returncode, 0, r.stderr)
         return out
 
+    def test_a_predictor_that_cannot_know_holds_those_frames(self):
+        # `motion` has no heading for a box that barely moves (NaN, "cannot know"): those frames HOLD
+        # (NO_HEADING), count in exec_frac's denominator and are left out of the MAEs. Checked against
+        # `confgate predict` of the same data and the protocol's split (the first half of the stream).
+        with open(os.path.join(self.full, "results.json")) as f:
+            data = json.load(f)["data"]
+        cfg = os.path.join(self.tmp.name, "motion.yaml")
+        with open(cfg, "w") as f:
+            f.write("experiment:\n  predictor: {name: motion}\n  trials: 2\n  centroid_levels: [0.01]\n"
+                    "  area_levels: []\n  perturbations: []\n  closed_loop: {enabled: false}\n")
+        out = os.path.join(self.tmp.name, "motion")
+        r = run("--config", cfg, "--out", out, "--no-figures", "-q")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        predicted = os.path.join(self.tmp.name, "motion_predicted.csv")
+        r = subprocess.run([BINARY, "predict", data, "--predictor", "motion", "--out", predicted, "-q"],
+                           capture_output=True, text=True)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        test = rows(predicted)
+        test = test[len(test) // 2:]
+        known = [x for x in test if x["theta_hat"] not in ("", "nan")]
+        self.assertGreater(len(known), 0)
+        self.assertLess(len(known), len(test))
+        mae = sum(abs((float(x["theta_hat"]) - float(x["theta_gt"]) + 180) % 360 - 180) for x in known) / len(known)
+        got = {(x["condition"], x["gate"], x["policy"]): x for x in rows(os.path.join(out, "results.csv"))}
+        always = got[("clean", "always", "freeze")]
+        self.assertAlmostEqual(float(always["exec_frac"]), len(known) / len(test), places=12)
+        self.assertAlmostEqual(float(always["mae_exec"]), mae, places=9)
+        self.assertAlmostEqual(float(always["mae_pred"]), mae, places=9)
+        for x in got.values():
+            for col in ("exec_frac", "mae_issued", "mean_jerk"):
+                self.assertTrue(math.isfinite(float(x[col])), (x["condition"], x["gate"], x["policy"], col))
+
     def test_two_recordings_calibrate_on_one_and_test_on_the_other(self):
         # The default data cut at the ordered split into two files gives the same evaluation as the
         # one file split by calibration_fraction 0.5 (to the ANN's last bits: its vector kernel puts

@@ -618,12 +618,6 @@ ExperimentResult run_experiment(const ExperimentConfig& cfg, PluginLoader& loade
       if (in->rows.empty()) continue;
       StreamPredictors predictors(predictor_factory(loader, cfg.predictor, model, cfg.predictor_params));
       predictors.predict_into(*in);
-      const auto unknown = std::count(in->no_heading.begin(), in->no_heading.end(), std::uint8_t{1});
-      if (unknown > 0)
-        throw std::invalid_argument("experiment.predictor '" + cfg.predictor + "' cannot know the heading of " +
-                                    std::to_string(unknown) + " rows of " + in->file.string() +
-                                    " (NaN): this protocol needs a heading on every frame (for predictors "
-                                    "that may abstain, see confgate eval --dut's heading table)");
     }
   }
   const std::vector<bool> mask =
