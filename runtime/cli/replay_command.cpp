@@ -77,6 +77,7 @@ void run(const ReplayFlags& o) {
   io::ReplayOptions replay;
   replay.limits.prediction_limit_deg = o.prediction_limit_deg;
   if (o.escalate_after_s) replay.escalation = {*o.escalate_after_s, true, o.resume_frames};
+  replay.keep_rows = !o.decisions_out.empty();  // metrics only: nothing per row to write
   node::check_named_mcap_is_mcap(file);
   const bool bag = node::is_mcap_file(file);
   if (!bag && (!o.topic.empty() || o.vision.image_width > 0 || o.vision.image_height > 0 || !o.vision.class_id.empty()))

@@ -5,8 +5,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <cmath>
 #include <cstdint>
+#include <optional>
 #include <random>
 #include <string>
 
@@ -64,6 +66,41 @@ TEST(Stamp, DecimalTextIsExact) {
   for (int i = 0; i < 100000; ++i) {
     const std::int64_t ns = static_cast<std::int64_t>(rng() % 4000000000000000000ull) - 2000000000000000000;
     EXPECT_EQ(parse_stamp_decimal(text_of(ns)), ns) << text_of(ns);
+  }
+}
+
+// The digit-by-digit reading of the same rules (at most 10 whole digits, 9
+// fraction digits, the 10th rounding half up), against parse_stamp_decimal,
+// which reads eight fraction digits at a time.
+std::optional<std::int64_t> reference_stamp(const std::string& t) {
+  std::size_t i = 0;
+  bool negative = false;
+  if (i < t.size() && (t[i] == '-' || t[i] == '+')) negative = t[i++] == '-';
+  std::string whole, fraction;
+  while (i < t.size() && std::isdigit(static_cast<unsigned char>(t[i]))) whole += t[i++];
+  if (i < t.size() && t[i] == '.')
+    for (++i; i < t.size() && std::isdigit(static_cast<unsigned char>(t[i]));) fraction += t[i++];
+  if (i != t.size() || whole.size() + fraction.size() == 0 || whole.size() > 10) return std::nullopt;
+  const std::int64_t sec = whole.empty() ? 0 : std::stoll(whole);
+  if (sec >= 9'200'000'000) return std::nullopt;
+  const bool up = fraction.size() > 9 && fraction[9] >= '5';
+  fraction.resize(9, '0');
+  const std::int64_t ns = sec * 1'000'000'000 + std::stoll(fraction) + (up ? 1 : 0);
+  return negative ? -ns : ns;
+}
+
+TEST(Stamp, EightFractionDigitsAtATimeReadAsOneByOne) {
+  std::mt19937_64 rng(11);
+  const std::string alphabet = "0123456789.-+e x/:";
+  for (int i = 0; i < 200000; ++i) {
+    std::string t = std::to_string(rng() % 100000);
+    if (rng() % 4 != 0) {
+      t += '.';
+      for (std::size_t d = rng() % 21; d > 0; --d) t += static_cast<char>('0' + rng() % 10);
+    }
+    if (rng() % 5 == 0) t[rng() % t.size()] = alphabet[rng() % alphabet.size()];  // junk, or another digit
+    if (rng() % 7 == 0) t.insert(0, "-");
+    EXPECT_EQ(parse_stamp_decimal(t), reference_stamp(t)) << t;
   }
 }
 

@@ -1,8 +1,31 @@
 #include "confgate/core/stamp.hpp"
 
+#include <bit>
+#include <cstdint>
 #include <cstring>
 
 namespace confgate::core {
+namespace {
+// Eight ASCII characters at a time (the SWAR tricks of fast_float), for the
+// fraction of a stamp, which a double formats with up to 17 digits.
+std::uint64_t load_eight(const char* p) noexcept {
+  std::uint64_t v;
+  std::memcpy(&v, p, 8);
+  return v;
+}
+bool eight_digits(std::uint64_t v) noexcept {
+  return ((((v + 0x4646464646464646ULL) | (v - 0x3030303030303030ULL)) & 0x8080808080808080ULL) == 0);
+}
+// The value of eight digits, the first the most significant (little-endian load).
+std::uint32_t value_of_eight(std::uint64_t v) noexcept {
+  v -= 0x3030303030303030ULL;
+  v = v * 10 + (v >> 8);
+  v = (((v & 0x000000FF000000FFULL) * 0x000F424000000064ULL) +
+       (((v >> 16) & 0x000000FF000000FFULL) * 0x0000271000000001ULL)) >>
+      32;
+  return static_cast<std::uint32_t>(v);
+}
+}  // namespace
 
 std::optional<std::int64_t> parse_stamp_decimal(std::string_view text) noexcept {
   std::size_t i = 0;
@@ -20,6 +43,14 @@ std::optional<std::int64_t> parse_stamp_decimal(std::string_view text) noexcept 
   bool round_up = false;
   if (i < text.size() && text[i] == '.') {
     ++i;
+    if constexpr (std::endian::native == std::endian::little) {
+      if (text.size() - i >= 8)
+        if (const std::uint64_t v = load_eight(text.data() + i); eight_digits(v)) {
+          fraction = value_of_eight(v);
+          fraction_digits = 8;
+          i += 8;
+        }
+    }
     for (; i < text.size() && text[i] >= '0' && text[i] <= '9'; ++i) {
       if (fraction_digits < 9) {
         fraction = fraction * 10 + (text[i] - '0');

@@ -57,9 +57,10 @@ const std::vector<std::string>& ReplayRunner::proxy_classes() const noexcept { r
 void ReplayRunner::run(const ReplayInput& input, ReplayRows& out) {
   const std::size_t proxies = summary_.proxy_ids.size();
   const std::size_t n = input.rows.size();
-  out.decisions.resize(n);
-  out.rejection_of_row.assign(n, SampleRejection::kNone);
-  out.proxy_values.assign(n * proxies, std::numeric_limits<double>::quiet_NaN());
+  const bool keep = options_.keep_rows;
+  out.decisions.resize(keep ? n : 0);
+  out.rejection_of_row.assign(keep ? n : 0, SampleRejection::kNone);
+  out.proxy_values.assign(keep ? n * proxies : 0, std::numeric_limits<double>::quiet_NaN());
   for (std::size_t s = summary_.streams.size(); s < input.streams.size(); ++s)
     summary_.streams.push_back(input.streams[s]);
   while (streams_.size() < input.streams.size())
@@ -99,12 +100,14 @@ void ReplayRunner::run(const ReplayInput& input, ReplayRows& out) {
       const std::size_t row = r + k;
       GateOutput& o = run_outputs_[k];
       stream.escalator.apply(o, run_samples_[k].stamp);
-      out.decisions[row] = o.decision;
-      if (o.judged)
-        for (std::size_t i = 0; i < proxies; ++i)
-          out.proxy_values[row * proxies + i] = run_verdicts_[k * proxies + i].value;
+      if (keep) {
+        out.decisions[row] = o.decision;
+        if (o.judged)
+          for (std::size_t i = 0; i < proxies; ++i)
+            out.proxy_values[row * proxies + i] = run_verdicts_[k * proxies + i].value;
+        if (!o.rejection.ok()) out.rejection_of_row[row] = o.rejection.reason;
+      }
       if (!o.rejection.ok()) {
-        out.rejection_of_row[row] = o.rejection.reason;
         ++summary_.rejected;
         ++summary_.rejected_by_reason[static_cast<std::size_t>(o.rejection.reason)];
         if (summary_.first_rejections.size() < 20)

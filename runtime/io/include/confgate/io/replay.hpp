@@ -27,6 +27,8 @@ struct ReplayOptions {
   core::SampleLimits limits{};
   /// Off by default (the paper has no escalation); with stamps it runs as in a node.
   core::EscalationOptions escalation{std::numeric_limits<double>::infinity(), true, 5};
+  /// false: metrics only, nothing per row is kept (ReplayRows stays empty).
+  bool keep_rows = true;
 };
 
 /// Per row of what was replayed (one chunk, or the whole input).
