@@ -59,7 +59,6 @@ add_executable(confgate_unit_tests
   io/test_mcap.cpp
   io/test_output_file.cpp
   io/test_replay.cpp
-  io/test_replay_prefetcher.cpp
   io/test_replay_input.cpp
   presets/test_paper_gate.cpp
   evaluation/test_ann_training.cpp

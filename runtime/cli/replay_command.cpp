@@ -17,7 +17,6 @@
 #include "confgate/io/predictor_runner.hpp"
 #include "confgate/io/replay.hpp"
 #include "confgate/io/replay_input.hpp"
-#include "confgate/io/replay_prefetcher.hpp"
 #include "confgate/node/bag_input.hpp"
 #include "confgate/presets/paper_gate.hpp"
 
@@ -102,9 +101,11 @@ void run(const ReplayFlags& o) {
                      "embedded model (--predictor ann --model default; name another with --predictor)\n");
     }
   } else {
-    reader.emplace(
-        file, ReplayInputOptions{
-                  .require_theta_hat = o.predictor.empty(), .validate_samples = o.strict, .limits = replay.limits});
+    reader.emplace(file, ReplayInputOptions{.require_theta_hat = o.predictor.empty(),
+                                            .validate_samples = o.strict,
+                                            .limits = replay.limits,
+                                            // Parsing is most of a replay's work: a second core shares it.
+                                            .parse_threads = 1});
   }
   std::optional<StreamPredictors> predictors;
   if (!predictor_name.empty()) {
@@ -113,16 +114,7 @@ void run(const ReplayFlags& o) {
     predictors.emplace(predictor_factory(loader, predictor_name, model, o.predictor_params));
   }
   constexpr std::size_t kChunkRows = 16384;
-  // Metrics only: read on this thread. Handing parsed rows to a second core
-  // cost more than the parse it saved (each row's cache lines cross cores):
-  // 0.65 s against 0.91 s for 3M rows. With --out or a predictor there is
-  // more work per row than the read, and reading ahead on a second core
-  // pays: 1.13 s against 1.22 s with --out (docs/performance.md).
-  std::optional<ReplayPrefetcher> prefetcher;
-  if (!bag && (!o.decisions_out.empty() || !predictor_name.empty())) prefetcher.emplace(*reader, kChunkRows);
-  const auto next_chunk = [&] {
-    return prefetcher ? prefetcher->next(chunk) : (!bag && reader->next(chunk, kChunkRows));
-  };
+  const auto next_chunk = [&] { return !bag && reader->next(chunk, kChunkRows); };
   bool more = bag || next_chunk();
   ReplayRunner runner(loader, config, replay, chunk.has_ground_truth);
   std::optional<DecisionsWriter> decisions;

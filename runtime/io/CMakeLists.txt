@@ -9,7 +9,7 @@ add_library(confgate_io STATIC
   src/predictor_runner.cpp
   src/replay.cpp
   src/replay_input.cpp
-  src/replay_prefetcher.cpp)
+)
 set_target_properties(confgate_io PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(confgate_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 find_package(PkgConfig REQUIRED)

@@ -208,4 +208,119 @@ TEST(ReplayInput, DevZeroFailsFastWithTheRightMessage) {
 }
 
 TEST(ReplayInput, HeaderOnlyIsAnError) { EXPECT_THAT(error_of(""), HasSubstr("no rows")); }
+
+// A file of many blocks (the reader parses about 512 KiB at a time) whose
+// rows take every path: plain, quoted stream names with commas, padding,
+// CRLF, blank lines. What each row must read as is known from writing it.
+struct Written {
+  std::string csv;
+  std::vector<std::size_t> line;  // of row k
+  std::vector<std::string> stream;
+};
+Written many_blocks(int rows, int bad_row = -1, const std::string& bad_line = "") {
+  Written w;
+  w.csv = "stream,frame,cx,cy,area,aspect_ratio,theta_hat\n";
+  std::size_t line = 1;
+  for (int i = 0; i < rows; ++i) {
+    if (i % 11 == 5) {
+      w.csv += i % 2 ? "\n" : "  \t\r\n";  // blank lines count, give no row
+      ++line;
+    }
+    ++line;
+    if (i == bad_row) {
+      w.csv += bad_line + "\n";
+      continue;
+    }
+    const std::string stream = i % 7 == 3 ? "s,1" : (i % 3 ? "b" : "a");
+    const std::string field = i % 7 == 3 ? "\"s,1\"" : stream;
+    const std::string cx = i % 5 == 1 ? " 0.25 " : std::to_string(0.001 * (i % 997));
+    w.csv += field + "," + std::to_string(i) + "," + cx + ",0.5,0.1,1," + std::to_string(i % 360) +
+             (i % 13 == 0 ? "\r\n" : "\n");
+    w.line.push_back(line);
+    w.stream.push_back(stream);
+  }
+  return w;
+}
+
+// Every row, line number and stream, in order, whatever the chunk size and
+// however many threads parse: chunks span blocks and blocks span chunks.
+TEST(ReplayInput, ParseThreadsReadEveryRowOfManyBlocksInOrder) {
+  confgate::test::TempDir dir;
+  const Written w = many_blocks(60000);
+  const auto file = dir.write("in.csv", w.csv);
+  ASSERT_GT(w.csv.size(), std::size_t{3} << 19);  // more than three blocks
+  for (std::size_t threads : {0u, 1u, 2u})
+    for (std::size_t chunk_rows : {std::size_t{777}, std::size_t{16384}, std::size_t{1} << 30}) {
+      ReplayInputReader reader(file, {.parse_threads = threads});
+      ReplayInput chunk;
+      std::size_t k = 0, chunks = 0;
+      while (reader.next(chunk, chunk_rows)) {
+        ++chunks;
+        ASSERT_LE(chunk.rows.size(), chunk_rows);
+        for (std::size_t r = 0; r < chunk.rows.size(); ++r, ++k) {
+          ASSERT_LT(k, w.line.size());
+          const auto i = static_cast<int>(k);
+          ASSERT_EQ(chunk.rows[r].frame, i) << "threads " << threads << ", chunk rows " << chunk_rows;
+          ASSERT_EQ(chunk.line_of_row[r], w.line[k]) << "row " << k;
+          ASSERT_EQ(chunk.streams[chunk.stream_of_row[r]], w.stream[k]) << "row " << k;
+          ASSERT_EQ(chunk.rows[r].cx, i % 5 == 1 ? 0.25 : std::stod(std::to_string(0.001 * (i % 997))));
+          ASSERT_EQ(chunk.rows[r].theta_hat, i % 360);
+        }
+      }
+      EXPECT_EQ(k, w.line.size());
+      EXPECT_EQ(chunks, (w.line.size() + chunk_rows - 1) / chunk_rows);
+      EXPECT_EQ(reader.rows_read(), w.line.size());
+      EXPECT_FALSE(reader.next(chunk, chunk_rows));  // and for good
+      EXPECT_TRUE(chunk.rows.empty());
+    }
+}
+
+// Deep in the file, the bad line is named by its number in the file; the
+// rows before it arrive first, nothing after.
+TEST(ReplayInput, ParseThreadsNameABadLineDeepInTheFile) {
+  confgate::test::TempDir dir;
+  const std::string too_long(kMaxCsvLineBytes + 1, '7');
+  const struct {
+    std::string line, message;
+  } cases[] = {{"a,45000,0.5,oops,0.1,1,3", "column 'cy': 'oops' is not a number"},
+               {"a,45000,0.5,0.5,0.1,1", "has 6 fields, the header has 7"},
+               {"\"a,45000,0.5,0.5,0.1,1,3", "unterminated quoted field"},
+               {too_long, "line is longer than 1048576 bytes"}};
+  for (const auto& c : cases)
+    for (std::size_t threads : {0u, 1u}) {
+      const Written w = many_blocks(60000, 45000, c.line);
+      const auto file = dir.write("bad.csv", w.csv);
+      const std::size_t bad_line = w.line[44999] + 1 + (45000 % 11 == 5 ? 1 : 0);
+      ReplayInputReader reader(file, {.parse_threads = threads});
+      ReplayInput chunk;
+      std::size_t rows = 0;
+      const auto message = confgate::test::message_of<InputError>([&] {
+        while (reader.next(chunk, 1000)) rows += chunk.rows.size();
+      });
+      EXPECT_THAT(message, HasSubstr("bad.csv:" + std::to_string(bad_line) + ": ")) << c.message;
+      EXPECT_THAT(message, HasSubstr(c.message));
+      EXPECT_EQ(rows, 45000u);  // 45 chunks before the one that holds the bad line
+      EXPECT_FALSE(reader.next(chunk, 1000));
+    }
+}
+
+// A last line without its newline, across a block's end; and a reader
+// dropped mid-file with blocks in flight, which joins without reading on.
+TEST(ReplayInput, ParseThreadsEndWithTheLastLineAndStopCleanlyMidFile) {
+  confgate::test::TempDir dir;
+  Written w = many_blocks(30000);
+  w.csv.pop_back();  // no final newline
+  const auto file = dir.write("in.csv", w.csv);
+  ReplayInput all = read_replay_input(file);
+  ASSERT_EQ(all.rows.size(), 30000u);
+  EXPECT_EQ(all.rows.back().frame, 29999);
+  EXPECT_EQ(all.line_of_row.back(), w.line.back());
+  for (int i = 0; i < 20; ++i) {
+    ReplayInputReader reader(file, {.parse_threads = 1});
+    ReplayInput chunk;
+    if (i % 2) {
+      EXPECT_TRUE(reader.next(chunk, 100));
+    }
+  }
+}
 }  // namespace

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstring>
 #include <system_error>
 
@@ -97,47 +98,99 @@ std::optional<std::size_t> CsvReader::column(std::string_view name) const {
   return std::nullopt;
 }
 
-void CsvReader::split(std::vector<std::string_view>& fields) {
+bool split_csv_line(std::string_view line, std::vector<std::string_view>& fields, std::string& unquoted) {
   fields.clear();
-  if (text_.find('"') == std::string_view::npos) {
-    std::string_view rest(text_);
+  if (line.find('"') == std::string_view::npos) {
     for (;;) {
-      const auto comma = rest.find(',');
-      fields.push_back(rest.substr(0, comma));
+      const auto comma = line.find(',');
+      fields.push_back(line.substr(0, comma));
       if (comma == std::string_view::npos) break;
-      rest.remove_prefix(comma + 1);
+      line.remove_prefix(comma + 1);
     }
-    return;
+    return true;
   }
   // Quoted fields: unquote into a side buffer, then take views into it.
-  unquoted_.clear();
-  unquoted_.reserve(text_.size());
+  unquoted.clear();
+  unquoted.reserve(line.size());
   std::vector<std::pair<std::size_t, std::size_t>> spans;
   std::size_t start = 0;
   bool quoted = false;
-  for (std::size_t i = 0; i < text_.size(); ++i) {
-    const char c = text_[i];
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
     if (quoted) {
-      if (c == '"' && i + 1 < text_.size() && text_[i + 1] == '"') {
-        unquoted_.push_back('"');
+      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+        unquoted.push_back('"');
         ++i;
       } else if (c == '"') {
         quoted = false;
       } else {
-        unquoted_.push_back(c);
+        unquoted.push_back(c);
       }
     } else if (c == '"') {
       quoted = true;
     } else if (c == ',') {
-      spans.emplace_back(start, unquoted_.size() - start);
-      start = unquoted_.size();
+      spans.emplace_back(start, unquoted.size() - start);
+      start = unquoted.size();
     } else {
-      unquoted_.push_back(c);
+      unquoted.push_back(c);
     }
   }
-  if (quoted) throw InputError(file_, line_, "", "unterminated quoted field");
-  spans.emplace_back(start, unquoted_.size() - start);
-  for (auto [b, n] : spans) fields.emplace_back(unquoted_.data() + b, n);
+  if (quoted) return false;
+  spans.emplace_back(start, unquoted.size() - start);
+  for (auto [b, n] : spans) fields.emplace_back(unquoted.data() + b, n);
+  return true;
+}
+
+void CsvReader::split(std::vector<std::string_view>& fields) {
+  if (!split_csv_line(text_, fields, unquoted_)) throw InputError(file_, line_, "", "unterminated quoted field");
+}
+
+CsvLines CsvReader::read_lines(std::string& out, std::size_t bytes) {
+  out.swap(pending_);
+  pending_.clear();
+  // What the line reader had read past the last line it returned.
+  out.append(block_.data() + block_pos_, block_end_ - block_pos_);
+  block_pos_ = block_end_ = 0;
+  std::size_t searched = 0;  // out[0, searched) is known to hold no newline
+  std::size_t last_newline = std::string::npos;
+  const auto find_last_newline = [&] {
+    for (std::size_t i = out.size(); i > searched; --i)
+      if (out[i - 1] == '\n') return i - 1;
+    return std::string::npos;
+  };
+  for (;;) {
+    if (out.size() >= bytes || at_end_) {
+      last_newline = find_last_newline();
+      if (last_newline != std::string::npos || at_end_) break;
+      // A line longer than the block: read on, but not without bound.
+      if (out.size() > kMaxCsvLineBytes) {
+        out.clear();
+        return CsvLines::kLineTooLong;
+      }
+      searched = out.size();
+    }
+    const std::size_t at = out.size();
+    const std::size_t want = std::max(bytes > at ? bytes - at : 0, std::size_t{1} << 16);
+    out.resize(at + want);
+    const auto got = static_cast<std::size_t>(in_.rdbuf()->sgetn(out.data() + at, static_cast<std::streamsize>(want)));
+    out.resize(at + got);
+    if (got == 0) {
+      at_end_ = true;
+      read_error_ = in_.bad();  // reported once the lines before it are
+    }
+  }
+  if (at_end_ && last_newline == std::string::npos) {
+    // The file's last line, without a newline (or nothing at all).
+    if (out.size() > kMaxCsvLineBytes) {
+      out.clear();
+      return CsvLines::kLineTooLong;
+    }
+    if (out.empty()) return read_error_ ? CsvLines::kReadError : CsvLines::kEnd;
+    return CsvLines::kLines;
+  }
+  if (last_newline + 1 < out.size()) pending_.assign(out, last_newline + 1);
+  out.resize(last_newline + 1);
+  return CsvLines::kLines;
 }
 
 bool CsvReader::next_row(std::string_view& row) {

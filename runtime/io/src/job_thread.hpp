@@ -1,6 +1,6 @@
 // A thread that runs one fixed job at a time, on request: the caller hands
-// work over, does its own, then waits. Replay uses it to read ahead and to
-// write behind on the second core.
+// work over, does its own, then waits. Replay uses it to write behind on
+// the second core.
 #pragma once
 
 #include <condition_variable>

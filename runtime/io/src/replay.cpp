@@ -217,12 +217,30 @@ DecisionsWriter::DecisionsWriter(const std::filesystem::path& file, const std::v
     append_csv_field(buffer_, "proxy." + id);
   }
   buffer_ += '\n';
+  // The failed column of every mask, ready to copy (up to 8 proxies; more are joined per row).
+  if (proxy_ids_.size() <= 8)
+    for (std::uint32_t mask = 0; mask < (1u << proxy_ids_.size()); ++mask)
+      append_failed_field(failed_fields_.emplace_back(), mask);
+}
+
+void DecisionsWriter::append_failed_field(std::string& out, std::uint32_t mask) const {
+  // The failing proxies' ids joined by '|', one field.
+  std::string ids;
+  for (std::size_t i = 0; i < proxy_ids_.size(); ++i)
+    if (mask & (1u << i)) {
+      if (!ids.empty()) ids += '|';
+      ids += proxy_ids_[i];
+    }
+  append_csv_field(out, ids);
 }
 
 void DecisionsWriter::write(const ReplayInput& input, const ReplayRows& rows) {
   const std::size_t proxies = proxy_ids_.size();
-  while (stream_fields_.size() < input.streams.size())
-    stream_fields_.push_back(printable(input.streams[stream_fields_.size()]));
+  while (stream_fields_.size() < input.streams.size()) {
+    std::string field;
+    append_csv_field(field, printable(input.streams[stream_fields_.size()]));
+    stream_fields_.push_back(std::move(field));
+  }
   std::string& line = buffer_;
   for (std::size_t r = 0; r < input.rows.size(); ++r) {
     const auto& obs = input.rows[r];
@@ -256,16 +274,15 @@ void DecisionsWriter::write(const ReplayInput& input, const ReplayRows& rows) {
     line += ',';
     if (d.has_command) numbers.append(d.command);
     line += ',';
-    append_csv_field(line, stream_fields_[input.stream_of_row[r]]);
+    line += stream_fields_[input.stream_of_row[r]];
     line += ',';
-    // The failing proxies' ids joined by '|', one field (a reused buffer: no allocation per row).
-    failed_.clear();
-    for (std::size_t i = 0; i < proxies; ++i)
-      if (d.failed_mask & (1u << i)) {
-        if (!failed_.empty()) failed_ += '|';
-        failed_ += proxy_ids_[i];
-      }
-    append_csv_field(line, failed_);
+    if (d.failed_mask < failed_fields_.size()) {
+      line += failed_fields_[d.failed_mask];
+    } else {
+      failed_.clear();
+      append_failed_field(failed_, d.failed_mask);
+      line += failed_;
+    }
     line += ',';
     line += reason_name(d.reason);
     line += ',';

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 
@@ -24,6 +25,18 @@ inline constexpr std::size_t kMaxCsvLineBytes = std::size_t{1} << 20;
 /// when it holds a comma, a quote or a newline.
 void append_csv_field(std::string& out, std::string_view text);
 
+/// Splits one line into fields (RFC 4180 quotes undone into `unquoted`,
+/// which the views may point into). False for an unterminated quoted field.
+[[nodiscard]] bool split_csv_line(std::string_view line, std::vector<std::string_view>& fields, std::string& unquoted);
+
+/// What CsvReader::read_lines found.
+enum class CsvLines : std::uint8_t {
+  kLines,        ///< whole lines (the file's last may lack its newline)
+  kEnd,          ///< nothing more: end of file
+  kLineTooLong,  ///< no lines: the next is over kMaxCsvLineBytes
+  kReadError,    ///< no lines: the file could not be read on (after all lines before it)
+};
+
 class CsvReader {
  public:
   /// Opens the file and reads the header; throws InputError (also for a
@@ -44,6 +57,11 @@ class CsvReader {
   /// next()'s fields and errors for the same row.
   bool next_row(std::string_view& row);
   void split_row(std::vector<std::string_view>& fields);
+  /// The rest of the file after the rows returned so far, as raw whole lines
+  /// of about `bytes` (at least one line), for callers that split lines
+  /// themselves: `out` is replaced, line() no longer advances. Do not mix
+  /// with next()/next_row().
+  [[nodiscard]] CsvLines read_lines(std::string& out, std::size_t bytes);
   /// 1-based line number of the row last returned.
   std::size_t line() const noexcept { return line_; }
 
@@ -58,6 +76,9 @@ class CsvReader {
   std::string buffer_;     // a line spanning two blocks
   std::string_view text_;  // the current line: in block_ or in buffer_
   std::string unquoted_;
+  std::string pending_;      // read_lines: the start of a line not yet whole
+  bool at_end_ = false;      // read_lines: the file is read to its end
+  bool read_error_ = false;  // read_lines: ... because a read failed
   std::size_t line_ = 0;
 };
 

@@ -123,12 +123,16 @@ class DecisionsWriter {
   void commit();
 
  private:
+  void append_failed_field(std::string& out, std::uint32_t failed_mask) const;
+
   OutputFile writer_;
   std::vector<std::string> proxy_ids_;
   std::size_t sigma_index_;
   bool with_stamp_;
   std::string buffer_, failed_;
-  std::vector<std::string> stream_fields_;  // each stream id once, control bytes as \xHH (a `cat` runs no escape)
+  // Each stream's field once, control bytes as \xHH (a `cat` runs no escape), quoted as CSV needs.
+  std::vector<std::string> stream_fields_;
+  std::vector<std::string> failed_fields_;  // the failed column, by mask
   // write_async's hand-over: one chunk in flight.
   ReplayInput pending_chunk_;
   ReplayRows pending_rows_;

@@ -56,6 +56,9 @@ struct ReplayInputOptions {
   /// and the gate rejects them.
   bool validate_samples = true;
   core::SampleLimits limits{};
+  /// Threads that read and parse ahead of the caller, beside its own
+  /// (ReplayInputReader only; 0: all on the caller's thread).
+  std::size_t parse_threads = 0;
 };
 
 /// Reads a replay CSV in chunks of rows, so a file of any length is replayed
