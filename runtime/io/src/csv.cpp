@@ -146,7 +146,8 @@ void CsvReader::split(std::vector<std::string_view>& fields) {
 }
 
 CsvLines CsvReader::read_lines(std::string& out, std::size_t bytes) {
-  out.swap(pending_);
+  // Copied, not swapped: `out` keeps its capacity from one block to the next.
+  out.assign(pending_);
   pending_.clear();
   // What the line reader had read past the last line it returned.
   out.append(block_.data() + block_pos_, block_end_ - block_pos_);
@@ -169,8 +170,9 @@ CsvLines CsvReader::read_lines(std::string& out, std::size_t bytes) {
       }
       searched = out.size();
     }
+    // 64 KiB at a time: a small file costs no more than that.
     const std::size_t at = out.size();
-    const std::size_t want = std::max(bytes > at ? bytes - at : 0, std::size_t{1} << 16);
+    constexpr std::size_t want = std::size_t{1} << 16;
     out.resize(at + want);
     const auto got = static_cast<std::size_t>(in_.rdbuf()->sgetn(out.data() + at, static_cast<std::streamsize>(want)));
     out.resize(at + got);
