@@ -202,6 +202,7 @@ struct EchoOptions {
   int domain = 0;
   std::string transport = "udp";
   bool offer_deadlines = true;
+  double nack_suppression_s = 0.0;
   int pairs = 0, index = 0, count = 1;  // this echo: pairs index, index + count, ...
   std::string report;                   // JSON with "handled", written when stopped
 };
@@ -221,6 +222,7 @@ void run_fleet_echo(const EchoOptions& o) {
   std::signal(SIGINT, on_fleet_echo_signal);
   dds::DdsSettings settings = loopback(o.domain, o.transport);
   settings.offer_deadlines = o.offer_deadlines;
+  settings.nack_suppression_s = o.nack_suppression_s;
   dds::Participant p("fleet-echo-" + std::to_string(o.index), settings);
   std::atomic<std::uint64_t> handled{0};
   std::vector<std::unique_ptr<EchoPair>> pairs;
@@ -268,8 +270,9 @@ struct FleetOptions {
   double rate = 30.0;
   double seconds = 10.0;
   std::string transport = "udp";
-  bool offer_deadlines = true;   // node.offer_deadlines of the gates, and the generators' writers alike
-  std::string load = "cyclone";  // the generators' DDS: cyclone (cyclone_load.c) or fastdds (run_load)
+  bool offer_deadlines = true;    // node.offer_deadlines of the gates, and the generators' writers alike
+  double nack_suppression_s = 0;  // node.nack_suppression_s of the gates (and the echoes)
+  std::string load = "cyclone";   // the generators' DDS: cyclone (cyclone_load.c) or fastdds (run_load)
   std::string out = "bench-output";
   int domain = -1;   // -1: picked by the process id
   bool echo = true;  // then the same load through raw echoes: the CPU-per-detection floor
@@ -279,6 +282,7 @@ void write_gate_config(const fs::path& file, const FleetOptions& o, int domain, 
   std::ofstream f(file);
   f << "node:\n  name: fleet-gate-" << shard << "\n  domain: " << domain << "\n  transport: " << o.transport
     << "\n  offer_deadlines: " << (o.offer_deadlines ? "true" : "false")
+    << "\n  nack_suppression_s: " << o.nack_suppression_s
     << "\n  interfaces: [127.0.0.1]\n  duration_s: 0\n  report: fleet_gate_" << shard
     << ".json\n  gate:\n    namespaces: [";
   for (int i = 0; i < o.pairs; ++i) f << (i ? ", " : "") << pair_name(i);
@@ -324,7 +328,8 @@ PhaseResult run_phase(const FleetOptions& o, const fs::path& dir, int domain, in
   for (int g = 0; g < o.gates; ++g) {
     if (echo) {
       gates.push_back(spawn({self_binary(), "fleet-echo", "--domain", std::to_string(domain), "--transport",
-                             o.transport, "--offer-deadlines", o.offer_deadlines ? "true" : "false", "--pairs",
+                             o.transport, "--offer-deadlines", o.offer_deadlines ? "true" : "false",
+                             "--nack-suppression-s", std::to_string(o.nack_suppression_s), "--pairs",
                              std::to_string(o.pairs), "--index", std::to_string(g), "--count", std::to_string(o.gates),
                              "--report", (dir / ("fleet_echo_" + std::to_string(g) + ".json")).string()},
                             dir / ("fleet_echo_" + std::to_string(g) + ".log")));
@@ -445,10 +450,10 @@ void run_fleet(const FleetOptions& o) {
   const int domain = o.domain >= 0 ? o.domain : static_cast<int>(getpid() % 100) + 20;
   std::printf(
       "confgate-bench fleet: %d UAV-UGV pairs at %.0f Hz for %.0f s through %d gate process%s, load from %d "
-      "%s process%s, transport %s, %s\n",
+      "%s process%s, transport %s, %s, NACK suppression %g s\n",
       o.pairs, o.rate, o.seconds, o.gates, o.gates > 1 ? "es" : "", loaders,
       o.load == "cyclone" ? "Cyclone DDS" : "Fast DDS", loaders > 1 ? "es" : "", o.transport.c_str(),
-      o.offer_deadlines ? "writers offer deadlines" : "no deadlines offered");
+      o.offer_deadlines ? "writers offer deadlines" : "no deadlines offered", o.nack_suppression_s);
   std::fflush(stdout);
   const PhaseResult r = run_phase(o, dir, domain, loaders, false);
   const double window = o.seconds;
@@ -524,6 +529,11 @@ void add_fleet_bench_commands(CLI::App& app) {
                    "writers offer a deadline (node.offer_deadlines; false: cheaper, see the README)")
       ->capture_default_str();
   fleet
+      ->add_option("--nack-suppression-s", fo->nack_suppression_s,
+                   "the gates' reliable writers repair no sooner than this after a send (node.nack_suppression_s)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  fleet
       ->add_option("--load", fo->load,
                    "the load generators' DDS: cyclone (stock rclcpp QoS, cheaper per detection here) or fastdds")
       ->check(CLI::IsMember({"cyclone", "fastdds"}))
@@ -557,6 +567,7 @@ void add_fleet_bench_commands(CLI::App& app) {
   echo->add_option("--domain", eo->domain)->required();
   echo->add_option("--transport", eo->transport);
   echo->add_option("--offer-deadlines", eo->offer_deadlines);
+  echo->add_option("--nack-suppression-s", eo->nack_suppression_s);
   echo->add_option("--pairs", eo->pairs)->required();
   echo->add_option("--index", eo->index);
   echo->add_option("--count", eo->count);

@@ -68,6 +68,24 @@ TEST(WriterQos, OffersTheTimingsDeadlineByDefault) {
   EXPECT_EQ(reader_outcome(p, "rt/offers/detections", asks), Outcome::kMatched);
 }
 
+TEST(WriterQos, ReliableWritersTakeTheParticipantsNackSuppression) {
+  // Fast DDS's default (0) unless the participant says otherwise; only
+  // reliable writers have the setting, and it stays off the wire (no QoS to match).
+  EXPECT_EQ(writer_qos(QosKind::kReliable, QosTiming{}).reliable_writer_qos().times.nackSupressionDuration,
+            eprosima::fastrtps::Duration_t(0, 0));
+  DdsSettings settings = loopback(false);
+  settings.nack_suppression_s = 0.05;
+  Participant p("nack", settings);
+  Writer<Detection, DetectionPubSubType> reliable(p, "rt/nack/detections", QosKind::kReliable, QosTiming{});
+  const auto d = reliable.get().get_qos().reliable_writer_qos().times.nackSupressionDuration;
+  EXPECT_EQ(d.seconds, 0);
+  EXPECT_EQ(d.nanosec, 50000000u);
+  EXPECT_EQ(reliable.get().get_qos().reliable_writer_qos().times.heartbeatPeriod,
+            eprosima::fastrtps::Duration_t(0, 50000000u));
+  // A stock reliable reader (rclcpp's default QoS) still matches.
+  EXPECT_EQ(reader_outcome(p, "rt/nack/detections", reader_qos(QosKind::kReliable, QosTiming{})), Outcome::kMatched);
+}
+
 TEST(WriterQos, WithoutOfferedDeadlinesMatchesStockReadersOnly) {
   Participant p("no-deadlines", loopback(false));
   Writer<Detection, DetectionPubSubType> writer(p, "rt/nodeadline/detections", QosKind::kSensor, QosTiming{0.5, 1.0});

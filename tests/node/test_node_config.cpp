@@ -62,6 +62,20 @@ TEST(NodeConfig, WritersOfferDeadlinesUnlessTurnedOff) {
   }
 }
 
+TEST(NodeConfig, NackSuppressionIsFastDdssZeroUnlessGivenWithinASecond) {
+  EXPECT_EQ(read_node_config(write_config(gate_with(""))).dds.nack_suppression_s, 0.0);
+  const auto set = read_node_config(write_config("node:\n  nack_suppression_s: 0.05\n  gate:\n    namespaces: [a]\n"));
+  EXPECT_DOUBLE_EQ(set.dds.nack_suppression_s, 0.05);
+  for (const char* bad : {"-0.01", "1.5", ".nan", "soon"}) {
+    try {
+      read_node_config(write_config(std::string("node:\n  nack_suppression_s: ") + bad + "\n"));
+      ADD_FAILURE() << "accepted nack_suppression_s: " << bad;
+    } catch (const confgate::core::InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("node.nack_suppression_s"), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(NodeConfig, TransportIsUdpOrUdpPlusShmAndDefaultIsTheOlderSpellingOfTheLatter) {
   const auto read = [](const std::string& transport) {
     return read_node_config(write_config("node:\n  transport: " + transport + "\n  gate:\n    namespaces: [a]\n"))

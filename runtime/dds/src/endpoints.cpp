@@ -39,7 +39,10 @@ DataWriterQos writer_qos(QosKind kind, const QosTiming& timing) {
   q.liveliness().announcement_period = duration(timing.liveliness_lease_s / 3.0);
   // Fast DDS heartbeats every 3 s by default: a lost sample would wait that
   // long for repair and could fall out of a keep-last history meanwhile.
-  if (kind == QosKind::kReliable) q.reliable_writer_qos().times.heartbeatPeriod = duration(0.05);
+  if (kind == QosKind::kReliable) {
+    q.reliable_writer_qos().times.heartbeatPeriod = duration(0.05);
+    q.reliable_writer_qos().times.nackSupressionDuration = duration(timing.nack_suppression_s);
+  }
   // Unbounded strings keep data sharing off by itself; say so explicitly.
   q.data_sharing().off();
   q.ownership_strength().value = static_cast<std::uint32_t>(timing.ownership_strength);

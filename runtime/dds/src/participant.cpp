@@ -350,7 +350,7 @@ class DiscoveryListener : public DomainParticipantListener {
 };
 
 Participant::Participant(const std::string& name, const DdsSettings& settings)
-    : offer_deadlines_(settings.offer_deadlines) {
+    : offer_deadlines_(settings.offer_deadlines), nack_suppression_s_(settings.nack_suppression_s) {
   DomainParticipantQos qos = PARTICIPANT_QOS_DEFAULT;
   auto* factory = DomainParticipantFactory::get_instance();
   if (!settings.profiles_file.empty()) {

@@ -531,6 +531,10 @@ Section node_section() {
           [](const NodeReading& r) { return r.c.dds.transport; }),
       boolean("offer_deadlines", "writers offer a finite deadline, so readers that request one still match",
               [](NodeReading& r) -> bool& { return r.c.dds.offer_deadlines; }),
+      number("nack_suppression_s", 0, 1, false, "s",
+             "reliable writers repair a lost sample no sooner than this after sending it; more costs less CPU "
+             "with many writers",
+             [](NodeReading& r) -> double& { return r.c.dds.nack_suppression_s; }),
       custom("discovery_server", "text", "IP:PORT", "a Fast DDS discovery server instead of multicast discovery",
              [](NodeReading& r, const ConfigValue& v) { r.c.dds.discovery_server = v.text("IP:PORT"); }),
       custom("interfaces", "list of text", "local IPv4 addresses", "UDP only on these addresses; default: all",

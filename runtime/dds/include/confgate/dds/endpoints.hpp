@@ -48,6 +48,9 @@ struct QosTiming {
   /// writers must agree, so stock ROS 2 endpoints (SHARED) cannot match it.
   bool exclusive_ownership = false;
   std::int32_t ownership_strength = 0;  // writers only
+  /// Reliable writers only: DdsSettings::nack_suppression_s (a Writer takes
+  /// its participant's).
+  double nack_suppression_s = 0.0;
   /// Readers only: receive on this UDP port (Participant::reserve_receive_port)
   /// at these addresses instead of on the participant's port (0: the participant's).
   std::uint16_t unicast_port = 0;
@@ -84,6 +87,7 @@ class Writer : private eprosima::fastdds::dds::DataWriterListener {
     auto& t = p.topic(topic, eprosima::fastdds::dds::TypeSupport(new RosType<PubSubType>()));
     QosTiming offered = timing;
     if (!p.offers_deadlines()) offered.deadline_s = std::numeric_limits<double>::infinity();
+    offered.nack_suppression_s = p.nack_suppression_s();
     const auto qos = writer_qos(kind, offered);
     writer_ = p.publisher().create_datawriter(&t, qos, this, incompatible_qos_mask());
     if (writer_ == nullptr)

@@ -67,6 +67,17 @@ struct DdsSettings {
   /// false: writers offer an infinite deadline, which matches every reader
   /// that requests none (stock ROS 2's default) and no reader that requests one.
   bool offer_deadlines = true;
+  /// Reliable writers ignore a reader's NACK of a sample for this long after
+  /// sending it (Fast DDS's nack suppression duration; its default, 0,
+  /// repairs at once). Fast DDS 2.9 starts a timer of this length after each
+  /// send to a reliable reader, and each start wakes the participant's event
+  /// thread to re-sort all of its timers: with hundreds of writers per
+  /// participant, a longer one is measurably cheaper (a timer that is
+  /// already running is not restarted), at the price of repairs that come up
+  /// to this much later. Keep it below the time a sample stays in the
+  /// writer's history (keep last 10 at 30 Hz: 0.33 s), or lost samples are
+  /// not repaired at all (docs/measurement-log.md).
+  double nack_suppression_s = 0.0;
 };
 
 /// ROS 2 topic naming: rt/<namespace>/<name>.
@@ -184,9 +195,12 @@ class Participant {
   ReceivePort reserve_receive_port() const;
   /// DdsSettings::offer_deadlines.
   bool offers_deadlines() const noexcept { return offer_deadlines_; }
+  /// DdsSettings::nack_suppression_s.
+  double nack_suppression_s() const noexcept { return nack_suppression_s_; }
 
  private:
   bool offer_deadlines_ = true;
+  double nack_suppression_s_ = 0.0;
   std::vector<std::string> receive_addresses_;  // empty: no ports of our own
   Diagnostics diagnostics_;
   SampleTap* tap_ = nullptr;
